@@ -1,0 +1,67 @@
+"""`skyspec VERB ...`. Each verb lives in its own module with ``register(subparsers)``;
+the handler returns an exit code. Exit codes: 0 done, 2 bad input, 3 infeasible or
+unrepairable, 4 verification failed, 1 anything else. ``--json`` prints one JSON object."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+
+from missions.errors import SkyspecError
+
+# Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
+VERBS = ["world", "stl"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's own exit code (2) is ours too
+        self.print_usage(sys.stderr)
+        print(f"skyspec: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="skyspec", description="Natural language -> STL -> plan -> verified flight.")
+    sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
+    for name in VERBS:
+        importlib.import_module(f"gcs.cli.{name}").register(sub)
+    return parser
+
+
+def emit(args, payload: dict, text: str) -> None:
+    """One JSON object with --json, else the human text."""
+    if getattr(args, "json", False):
+        print(json.dumps(payload, default=_jsonable))
+    else:
+        print(text)
+
+
+def _jsonable(o):
+    try:
+        import numpy as np
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, np.generic):
+            return o.item()
+    except ImportError:
+        pass
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except SkyspecError as e:
+        if getattr(args, "json", False):
+            print(json.dumps({"error": e.message, "where": e.where, "expected": e.expected, "exit_code": e.exit_code}))
+        print(f"skyspec: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("skyspec: interrupted", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""skyspec stl parse TEXT | skyspec stl robustness TEXT --trace FILE.csv"""
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+from missions import stl
+from missions.errors import InputError
+from missions.robustness import evaluate
+from missions.spec import bind
+from missions.trajectory import Trajectory
+from missions.world import load_world
+
+from . import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("stl", help="STL formulas")
+    s = p.add_subparsers(dest="stl_verb", required=True)
+    c = s.add_parser("parse", help="parse a formula, print it in both notations and as a tree")
+    c.add_argument("text")
+    c.add_argument("--world", help="bind atoms to this world's regions")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(handler=parse_cmd)
+    r = s.add_parser("robustness", help="robustness of a recorded trace (CSV t,x,y,z[,vx,vy,vz])")
+    r.add_argument("text")
+    r.add_argument("--trace", required=True)
+    r.add_argument("--world", required=True)
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(handler=robustness_cmd)
+
+
+def _tree(f: stl.Formula) -> list[str]:
+    out = []
+    for nid, node in stl.walk(f):
+        depth = nid.count(".")
+        label = type(node).__name__
+        if isinstance(node, (stl.Always, stl.Eventually, stl.Until)):
+            label += f"[{node.a},{node.b}]"
+        if isinstance(node, stl.Atom):
+            label = node.name
+        if isinstance(node, stl.Linear):
+            label = stl.linear_text(node)
+        out.append(f"{'  ' * depth}{nid}  {label}")
+    return out
+
+
+def parse_cmd(args) -> int:
+    f = stl.parse(args.text)
+    atom_info = [{"name": a} for a in stl.atoms(f)]
+    if args.world:
+        w = load_world(args.world)
+        spec = bind(f, w, source="stl")
+        atom_info = [{"name": a, "region": spec.region(a).name, "kind": spec.region(a).kind,
+                      "role": spec.region(a).role} for a in stl.atoms(f)]
+        f = spec.formula
+    c = stl.canonical(f)
+    payload = {"canonical": stl.to_dataset(c), "dataset": stl.to_dataset(f), "paper": stl.to_paper(f),
+               "paper_ascii": stl.to_paper(f, unicode=False), "horizon": stl.horizon(f), "atoms": atom_info}
+    text = "\n".join([f"dataset:   {payload['dataset']}", f"paper:     {payload['paper']}",
+                      f"canonical: {payload['canonical']}", f"horizon:   {payload['horizon']} steps", "tree:"]
+                     + ["  " + ln for ln in _tree(f)])
+    emit(args, payload, text)
+    return 0
+
+
+def read_trace(path: str) -> Trajectory:
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as e:
+        raise InputError(f"cannot read trace: {e}", where=path) from None
+    if not rows:
+        raise InputError("empty trace", where=path)
+    header = [h.strip() for h in rows[0]]
+    need = ["t", "x", "y", "z"]
+    missing = [h for h in need if h not in header]
+    if missing:
+        raise InputError(f"missing columns {missing}", where=f"{path}:1", expected="header t,x,y,z[,vx,vy,vz]")
+    data = []
+    for i, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        if len(row) != len(header):
+            raise InputError(f"{len(row)} values for {len(header)} columns", where=f"{path}:{i}")
+        try:
+            data.append([float(x) for x in row])
+        except ValueError:
+            raise InputError("non-numeric value", where=f"{path}:{i}", expected="numbers") from None
+    a = np.array(data)
+    col = {h: a[:, header.index(h)] for h in header}
+    p = np.stack([col["x"], col["y"], col["z"]], axis=1)
+    v = np.stack([col.get(k, np.zeros(len(a))) for k in ("vx", "vy", "vz")], axis=1)
+    return Trajectory(col["t"], p, v)
+
+
+def robustness_cmd(args) -> int:
+    w = load_world(args.world)
+    spec = bind(args.text, w)
+    traj = read_trace(args.trace)
+    rep = evaluate(spec, traj)
+    lines = [f"robustness at t=0: {rep.robustness:.4f} ({'satisfied' if rep.satisfied else 'VIOLATED'})"]
+    for n in rep.nodes:
+        at = f" (critical step {n.critical_step})" if n.critical_step is not None else ""
+        lines.append(f"  {n.node_id:10s} {n.robustness:10.4f} {n.role:6s} {n.text}{at}")
+    emit(args, rep.to_dict(), "\n".join(lines))
+    return 0

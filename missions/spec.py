@@ -1,0 +1,66 @@
+"""A specification bound to a world: the value that flows from translator to planner."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import stl
+from .errors import HorizonError, UnknownRegionError
+from .regions import Region
+from .world import World
+
+
+@dataclass(frozen=True)
+class Spec:
+    """An STL formula whose atoms name regions of ``world`` (by their canonical names)."""
+
+    formula: stl.Formula
+    world: World
+    text: str                      # what the operator or translator gave, verbatim
+    horizon: int                   # planning horizon H in steps (>= the formula's own)
+
+    def region(self, atom: str) -> Region:
+        return self.world.region(atom)
+
+    def role(self, node: stl.Formula) -> str:
+        """'safety' for atoms of obstacle / no-fly / geofence regions, else 'task'."""
+        if isinstance(node, stl.Atom):
+            return self.region(node.name).role
+        return "task"
+
+    @property
+    def dataset(self) -> str:
+        return stl.to_dataset(self.formula)
+
+    @property
+    def paper(self) -> str:
+        return stl.to_paper(self.formula)
+
+
+def bind(formula: stl.Formula | str, world: World, horizon: int | None = None, source: str = "stl") -> Spec:
+    """Resolve every atom to a world region (names and aliases, case-insensitive), rename it
+    to the region's name, and check the bounds against the horizon."""
+    text = formula if isinstance(formula, str) else stl.to_dataset(formula)
+    f = stl.parse(formula, source) if isinstance(formula, str) else formula
+    mapping: dict[str, str] = {}
+    for name in stl.atoms(f):
+        col = text.find(name)
+        where = f"{source}:1:{col + 1}" if col >= 0 else source
+        try:
+            mapping[name] = world.region(name, where=where).name
+        except UnknownRegionError:
+            raise
+    f = _rename(f, mapping)
+    need = stl.horizon(f)
+    if horizon is None:
+        horizon = need
+    if need > horizon:
+        raise HorizonError(f"the formula needs {need} steps but the horizon is {horizon}", where=source,
+                           expected=f"bounds within [0, {horizon}]")
+    return Spec(f, world, text, horizon)
+
+
+def _rename(f: stl.Formula, mapping: dict[str, str]) -> stl.Formula:
+    if isinstance(f, stl.Atom):
+        return stl.Atom(mapping[f.name])
+    kids = [_rename(c, mapping) for c in stl.children(f)]
+    return stl._rebuild(f, kids)

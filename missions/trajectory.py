@@ -1,0 +1,73 @@
+"""Trajectory and plan values shared by planner, sitl and gcs (SI units, local ENU)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Sampled states: t (N,), p (N, 3), v (N, 3); u (N-1, 3) acceleration inputs or None."""
+
+    t: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    u: np.ndarray | None = None
+
+    def __post_init__(self):
+        n = len(self.t)
+        if self.p.shape != (n, 3) or self.v.shape != (n, 3):
+            raise ValueError(f"trajectory arrays disagree: t {self.t.shape}, p {self.p.shape}, v {self.v.shape}")
+        if self.u is not None and self.u.shape != (max(n - 1, 0), 3):
+            raise ValueError(f"u must be (N-1, 3), got {self.u.shape}")
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def sample(self, times: np.ndarray) -> "Trajectory":
+        """Linear interpolation of p and v at ``times`` (clamped to the recorded span)."""
+        times = np.asarray(times, dtype=float)
+        p = np.stack([np.interp(times, self.t, self.p[:, i]) for i in range(3)], axis=1)
+        v = np.stack([np.interp(times, self.t, self.v[:, i]) for i in range(3)], axis=1)
+        return Trajectory(times, p, v)
+
+    def to_dict(self) -> dict:
+        d = {"t": self.t.tolist(), "p": self.p.tolist(), "v": self.v.tolist()}
+        if self.u is not None:
+            d["u"] = self.u.tolist()
+        return d
+
+    @staticmethod
+    def from_dict(d: dict) -> "Trajectory":
+        u = np.asarray(d["u"], dtype=float).reshape(-1, 3) if d.get("u") is not None else None
+        return Trajectory(np.asarray(d["t"], dtype=float), np.asarray(d["p"], dtype=float).reshape(-1, 3),
+                          np.asarray(d["v"], dtype=float).reshape(-1, 3), u)
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A solved plan. ``robustness`` is computed by missions.robustness, never by the solver."""
+
+    trajectory: Trajectory
+    spec_text: str                 # the STL planned for, dataset notation
+    gamma: float                   # the solver's margin
+    robustness: float              # independent check on the trajectory
+    status: str                    # "optimal" | "feasible" | "timeout" (timeout: an incumbent exists)
+    solve_time_s: float
+    first_feasible_s: float | None
+    nodes: int
+    gap: float
+    binaries: int
+    rows: int
+    encoding: str
+    objective: float | None = None
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {
+            "status": self.status, "stl": self.spec_text, "gamma": self.gamma, "robustness": self.robustness,
+            "solve_time_s": self.solve_time_s, "first_feasible_s": self.first_feasible_s, "nodes": self.nodes,
+            "gap": self.gap, "binaries": self.binaries, "rows": self.rows, "encoding": self.encoding,
+            "objective": self.objective, "trajectory": self.trajectory.to_dict(), **self.extra,
+        }
