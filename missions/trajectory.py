@@ -71,3 +71,20 @@ class Plan:
             "gap": self.gap, "binaries": self.binaries, "rows": self.rows, "encoding": self.encoding,
             "objective": self.objective, "trajectory": self.trajectory.to_dict(), **self.extra,
         }
+
+
+@dataclass(frozen=True, eq=False)
+class Infeasible:
+    """No plan: ``status`` is "infeasible" (proven by the solver) or "timeout" (no incumbent)."""
+
+    spec_text: str
+    status: str
+    solve_time_s: float
+    reason: str
+    diagnosis: object | None = None    # planner.diagnose fills it; see planner/diagnosis.py
+
+    def to_dict(self) -> dict:
+        d = {"status": self.status, "stl": self.spec_text, "solve_time_s": self.solve_time_s, "reason": self.reason}
+        if self.diagnosis is not None and hasattr(self.diagnosis, "to_dict"):
+            d["diagnosis"] = self.diagnosis.to_dict()
+        return d
