@@ -108,20 +108,18 @@ def convex_polygon(points, where: str) -> tuple[tuple[float, float], ...]:
     if np.allclose(v[0], v[-1]) and len(v) > 3:
         v = v[:-1]  # closed ring written with the first vertex repeated
     n = len(v)
+    crosses = np.array([_turn(v, i)[0] for i in range(n)])
+    turning = sum(np.arctan2(*_turn(v, i)) for i in range(n))
+    same_sign = np.all(crosses >= -1e-9) or np.all(crosses <= 1e-9)
+    if not same_sign or abs(abs(turning) - 2 * np.pi) > 1e-6:
+        raise WorldError("polygon is not convex or intersects itself; split it into convex parts "
+                         "(one region each, with the same kind)", where=where,
+                         expected="vertices of a convex polygon in order")
     area2 = sum(v[i, 0] * v[(i + 1) % n, 1] - v[(i + 1) % n, 0] * v[i, 1] for i in range(n))
     if abs(area2) < 1e-9:
         raise WorldError("degenerate polygon (zero area)", where=where)
     if area2 < 0:
         v = v[::-1]
-    crosses = []
-    for i in range(n):
-        a, b, c = v[i], v[(i + 1) % n], v[(i + 2) % n]
-        crosses.append((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]))
-    turning = sum(np.arctan2(*_turn(v, i)) for i in range(n))
-    if min(crosses) < -1e-9 or abs(abs(turning) - 2 * np.pi) > 1e-6:
-        raise WorldError("polygon is not convex or intersects itself; split it into convex parts "
-                         "(one region each, with the same kind)", where=where,
-                         expected="vertices of a convex polygon in order")
     return tuple((float(x), float(y)) for x, y in v)
 
 
