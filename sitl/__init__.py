@@ -1,0 +1,1 @@
+"""JSBSim multirotor + PX4-style flight controller + MAVLink endpoint (pymavlink)."""
