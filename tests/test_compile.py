@@ -1,0 +1,163 @@
+"""Plan -> waypoint mission, offboard stream and geofence (missions.compile)."""
+import numpy as np
+import pytest
+
+from missions import mission_items as mi
+from missions.compile import CompileOptions, compile_plan, geofence, home_of, offboard_stream, predict, to_local
+from missions.robustness import robustness
+from missions.spec import bind
+from missions.trajectory import Plan, Trajectory
+from missions.world import load_mission
+
+EXAMPLES = "missions/examples"
+
+
+def polyline(points, speed, horizon, dt=1.0, waits=None):
+    """Constant-speed flight through ``points`` sampled every dt, hovering at the end;
+    ``waits`` = {point index: seconds} hovers at a point."""
+    waits = waits or {}
+    t_knots, p_knots, t = [0.0], [points[0]], 0.0
+    for i in range(1, len(points)):
+        t += np.linalg.norm(np.subtract(points[i], points[i - 1])) / speed
+        t_knots.append(t), p_knots.append(points[i])
+        if i in waits:
+            t += waits[i]
+            t_knots.append(t), p_knots.append(points[i])
+    ts = np.arange(0.0, horizon + 1e-9, dt)
+    pk = np.asarray(p_knots, float)
+    p = np.stack([np.interp(ts, t_knots, pk[:, j]) for j in range(3)], axis=1)
+    return Trajectory(ts, p, np.gradient(p, dt, axis=0))
+
+
+def as_plan(spec, traj) -> Plan:
+    return Plan(traj, spec.dataset, 0.0, robustness(spec, traj), "feasible", 0.0, 0.0, 0, 0.0, 0, 0, "test")
+
+
+def sar():
+    m = load_mission(f"{EXAMPLES}/sar.mission.yaml")
+    spec = bind(m.stl, m.world)
+    z = m.world.planar_altitude
+    route = [(5, 5, z), (40, 5, z), (88, 43, z), (62, 58, z), (53, 88, z), (13, 88, z)]
+    return spec, as_plan(spec, polyline(route, 4.0, 60))
+
+
+def test_reduced_mission_keeps_the_stl_and_the_timing():
+    spec, plan = sar()
+    assert plan.robustness > 0
+    c = compile_plan(plan, spec)
+    assert c.robustness >= c.required >= 0.8 * plan.robustness - 1e-9
+    assert robustness(spec, c.predicted) == pytest.approx(c.robustness)
+    assert c.deviation <= 1.0
+    waypoints = [it for it in c.mission.items if it.command == mi.Cmd.NAV_WAYPOINT]
+    assert len(waypoints) < len(plan.trajectory) / 3, "reduction kept too many points"
+    # Each waypoint is reached at the plan's time for it.
+    for it in waypoints:
+        k = int(round(it.t))
+        q = to_local(spec.world, c.mission.home, it.lat, it.lon, it.alt)
+        assert np.linalg.norm(q - plan.trajectory.p[k]) < 1e-3
+        assert np.linalg.norm(c.predicted.p[k] - plan.trajectory.p[k]) < 1e-3
+    cmds = [it.command for it in c.mission.items]
+    assert cmds[0] == mi.Cmd.NAV_TAKEOFF and cmds[-1] == mi.Cmd.NAV_LAND
+    assert mi.Cmd.DO_CHANGE_SPEED in cmds
+
+
+def test_robustness_check_adds_the_corner_a_loose_tolerance_would_cut():
+    # Around the obstacle of Task 3 with a 1 m clearance: without the check, the
+    # straight line from start to goal crosses the obstacle.
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    spec = bind("G[0,60](~R_o) & F[0,60](R_g)", m.world)
+    z = m.world.planar_altitude
+    traj = polyline([(5, 50, z), (34, 76, z), (66, 76, z), (90, 50, z)], 2.0, 60)
+    plan = as_plan(spec, traj)
+    assert plan.robustness > 0
+    endpoints = compile_plan(plan, spec, CompileOptions(tolerance=1e3, keep_margin=-1e9))
+    assert robustness(spec, endpoints.predicted) < 0, "the test needs a plan whose chord cuts the obstacle"
+    c = compile_plan(plan, spec, CompileOptions(tolerance=1e3))
+    assert c.robustness >= c.required > 0
+    assert len(c.keyframes) > 2
+
+
+def test_a_wait_in_the_plan_becomes_a_delay():
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    spec = bind("F[0,40](G[0,10](R_g))", m.world)
+    z = m.world.planar_altitude
+    traj = polyline([(5, 50, z), (30, 80, z), (70, 80, z), (90, 50, z)], 5.0, 50, waits={3: 12})
+    plan = as_plan(spec, traj)
+    c = compile_plan(plan, spec)
+    delays = [it for it in c.mission.items if it.command == mi.Cmd.NAV_DELAY]
+    assert delays and sum(d.params[0] for d in delays) >= 10
+    assert c.robustness >= c.required > 0
+
+
+def test_predict_follows_commanded_speeds_and_holds():
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    w = m.world
+    home = home_of(w)
+    from missions.compile import to_global
+    a = to_global(w, home, (5, 50, 10))
+    b = to_global(w, home, (25, 50, 10))
+    mission = mi.WaypointMission((mi.takeoff(*a), mi.change_speed(4.0), mi.waypoint(*b, hold=3.0),
+                                  mi.change_speed(2.0), mi.waypoint(*a)), home)
+    tr = predict(mission, w, np.arange(0, 20.0, 0.5))
+    assert tr.p[tr.t == 5.0][0] == pytest.approx([25, 50, 10], abs=1e-3)     # 20 m at 4 m/s
+    assert tr.p[tr.t == 7.5][0] == pytest.approx([25, 50, 10], abs=1e-3)     # holding 3 s
+    assert tr.p[tr.t == 13.0][0] == pytest.approx([15, 50, 10], abs=1e-3)    # back at 2 m/s
+    assert tr.v[tr.t == 2.0][0] == pytest.approx([4, 0, 0], abs=1e-6)
+
+
+def test_offboard_stream_is_the_plan_in_ned_about_home():
+    spec, plan = sar()
+    s = offboard_stream(plan, spec.world, rate_hz=4.0)
+    assert s.rate_hz == pytest.approx(4.0)
+    tr = plan.trajectory
+    sx, sy, _ = spec.world.start.p
+    for k in (0, 13, 37, 60):
+        i = int(np.argmin(abs(s.t - tr.t[k])))
+        north, east, down = s.p_ned[i]
+        assert (east, north, -down) == pytest.approx((tr.p[k, 0] - sx, tr.p[k, 1] - sy, tr.p[k, 2]), abs=0.01)
+    p, v = s.at(1e6)
+    assert np.allclose(v, 0)
+    with pytest.raises(ValueError):
+        offboard_stream(plan, spec.world, rate_hz=1.0)
+
+
+def test_offboard_stream_uses_the_exact_double_integrator():
+    spec, _ = sar()
+    t = np.arange(0.0, 5.0)
+    u = np.tile([1.0, 0.0, 0.0], (4, 1))
+    v = np.column_stack([t, 0 * t, 0 * t])
+    p = np.column_stack([5 + 0.5 * t ** 2, 5 + 0 * t, 10 + 0 * t])
+    plan = as_plan(bind("F[0,4](H)", spec.world), Trajectory(t, p, v, u))
+    s = offboard_stream(plan, spec.world, rate_hz=10)
+    i = int(np.argmin(abs(s.t - 2.5)))
+    assert s.p_ned[i, 1] == pytest.approx(0.5 * 2.5 ** 2, abs=1e-3)
+    assert s.v_ned[i, 1] == pytest.approx(2.5, abs=1e-6)
+
+
+def test_geofence_has_the_workspace_and_every_no_fly_zone():
+    spec, plan = sar()
+    w = spec.world
+    fence = geofence(w, plan.trajectory)
+    inc = [p for p in fence.polygons if p.inclusion]
+    exc = {p.name: p for p in fence.polygons if not p.inclusion}
+    assert len(inc) == 1 and set(exc) == {r.name for r in w.of_kind("no_fly", "obstacle")}
+    for r in w.of_kind("no_fly"):
+        lat, lon = np.array(exc[r.name].vertices).T
+        back = w.frame.to_enu(lat, lon, w.origin.alt)[:, :2]
+        assert np.allclose(back, np.asarray(r.shape.vertices), atol=1e-3)
+    items = fence.items()
+    assert all(it.params[0] == 4 for it in items)
+    back = mi.Geofence.from_items(items).polygons
+    assert [(p.vertices, p.inclusion) for p in back] == [(p.vertices, p.inclusion) for p in fence.polygons]
+
+
+def test_geofence_leaves_out_an_obstacle_the_plan_flies_over():
+    import dataclasses
+    from missions.regions import Prism, Region
+    spec, plan = sar()
+    w = spec.world
+    low = Region("low_block", "obstacle", Prism.box(40, 50, 0, 10, 0, 5))
+    w3 = dataclasses.replace(w, planar_altitude=None, regions=w.regions + (low,))
+    fence = geofence(w3, plan.trajectory)
+    assert "low_block" not in {p.name for p in fence.polygons}
+    assert any("low_block" in n for n in fence.notes)

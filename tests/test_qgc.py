@@ -1,0 +1,199 @@
+"""QGroundControl .plan and .waypoints import/export (missions.qgc)."""
+import json
+import math
+
+import pytest
+
+from missions import mission_items as mi
+from missions import qgc
+from missions.compile import compile_plan
+from missions.errors import InputError
+
+from test_compile import sar
+
+# A plan as QGroundControl 4.x saves it (PX4 multirotor): takeoff, a speed change, waypoints
+# with hold and acceptance radius, RTL; an inclusion polygon, an exclusion circle, a rally point.
+QGC_PLAN = """{
+    "fileType": "Plan",
+    "geoFence": {
+        "circles": [
+            {
+                "circle": {
+                    "center": [47.39774, 8.54623],
+                    "radius": 25.5
+                },
+                "inclusion": false,
+                "version": 1
+            }
+        ],
+        "polygons": [
+            {
+                "inclusion": true,
+                "polygon": [
+                    [47.39670, 8.54450],
+                    [47.39670, 8.54850],
+                    [47.39900, 8.54850],
+                    [47.39900, 8.54450]
+                ],
+                "version": 1
+            }
+        ],
+        "version": 2
+    },
+    "groundStation": "QGroundControl",
+    "mission": {
+        "cruiseSpeed": 15,
+        "firmwareType": 12,
+        "globalPlanAltitudeMode": 1,
+        "hoverSpeed": 5,
+        "items": [
+            {
+                "AMSLAltAboveTerrain": null,
+                "Altitude": 20,
+                "AltitudeMode": 1,
+                "autoContinue": true,
+                "command": 22,
+                "doJumpId": 1,
+                "frame": 3,
+                "params": [0, 0, 0, null, 47.3976, 8.5455, 20],
+                "type": "SimpleItem"
+            },
+            {
+                "autoContinue": true,
+                "command": 178,
+                "doJumpId": 2,
+                "frame": 2,
+                "params": [1, 4, -1, 0, 0, 0, 0],
+                "type": "SimpleItem"
+            },
+            {
+                "AMSLAltAboveTerrain": null,
+                "Altitude": 20,
+                "AltitudeMode": 1,
+                "autoContinue": true,
+                "command": 16,
+                "doJumpId": 3,
+                "frame": 3,
+                "params": [2, 1.5, 0, null, 47.3982, 8.5462, 20],
+                "type": "SimpleItem"
+            },
+            {
+                "AMSLAltAboveTerrain": null,
+                "Altitude": 25,
+                "AltitudeMode": 1,
+                "autoContinue": true,
+                "command": 16,
+                "doJumpId": 4,
+                "frame": 3,
+                "params": [0, 0, 0, null, 47.3986, 8.5472, 25],
+                "type": "SimpleItem"
+            },
+            {
+                "autoContinue": true,
+                "command": 20,
+                "doJumpId": 5,
+                "frame": 2,
+                "params": [0, 0, 0, 0, 0, 0, 0],
+                "type": "SimpleItem"
+            }
+        ],
+        "plannedHomePosition": [47.3977419, 8.5455939, 488.0],
+        "vehicleType": 2,
+        "version": 2
+    },
+    "rallyPoints": {
+        "points": [
+            [47.3979, 8.5458, 15]
+        ],
+        "version": 2
+    },
+    "version": 1
+}
+"""
+
+
+def same_item(a: mi.MissionItem, b: mi.MissionItem) -> bool:
+    nums = lambda it: list(it.params) + [it.lat, it.lon, it.alt]  # noqa: E731
+    return (a.command, a.frame, a.autocontinue) == (b.command, b.frame, b.autocontinue) and all(
+        (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, abs=1e-9) for x, y in zip(nums(a), nums(b)))
+
+
+def test_a_plan_saved_by_qgroundcontrol_imports(tmp_path):
+    f = tmp_path / "qgc.plan"
+    f.write_text(QGC_PLAN)
+    m = qgc.read_plan(f)
+    assert [it.command for it in m.items] == [22, 178, 16, 16, 20]
+    assert math.isnan(m.items[0].params[3])
+    assert m.items[2].params[:2] == (2.0, 1.5) and m.items[2].lat == 47.3982 and m.items[3].alt == 25
+    assert m.items[1].params[1] == 4 and m.items[1].frame == mi.Frame.MISSION
+    assert m.home == mi.GeoPoint(47.3977419, 8.5455939, 488.0)
+    assert len(m.geofence.polygons) == 1 and m.geofence.polygons[0].inclusion
+    assert m.geofence.circles[0].radius == 25.5 and not m.geofence.circles[0].inclusion
+    assert m.rally == (mi.RallyPoint(47.3979, 8.5458, 15.0),)
+    # ... and is written back the way it came.
+    again = qgc.from_plan(json.loads(json.dumps(qgc.to_plan(m))))
+    assert all(same_item(a, b) for a, b in zip(m.items, again.items)) and len(again.items) == 5
+    assert again.geofence == m.geofence and again.rally == m.rally and again.home == m.home
+
+
+def test_compiled_mission_round_trips_through_plan_and_waypoints(tmp_path):
+    spec, plan = sar()
+    mission = compile_plan(plan, spec).mission
+    back = qgc.read_plan(qgc.write_plan(mission, tmp_path / "m.plan"))
+    assert len(back.items) == len(mission.items) and all(map(same_item, mission.items, back.items))
+    assert [(p.vertices, p.inclusion) for p in back.geofence.polygons] == \
+        [(p.vertices, p.inclusion) for p in mission.geofence.polygons]
+    assert back.home == mission.home and back.cruise_speed == mission.cruise_speed
+    wpl = qgc.read_wpl(qgc.write_wpl(mission, tmp_path / "m.waypoints"))
+    assert len(wpl.items) == len(mission.items) and all(map(same_item, mission.items, wpl.items))
+    assert wpl.home == mission.home
+    assert all(map(same_item, qgc.read_mission_file(tmp_path / "m.waypoints").items, wpl.items))
+
+
+def test_empty_fence_and_rally_blocks_are_always_written():
+    spec, plan = sar()
+    m = compile_plan(plan, spec).mission
+    bare = mi.WaypointMission(m.items, m.home)
+    doc = qgc.to_plan(bare)
+    assert doc["geoFence"] == {"circles": [], "polygons": [], "version": 2}
+    assert doc["rallyPoints"] == {"points": [], "version": 2}
+
+
+def test_waypoints_file_format():
+    spec, plan = sar()
+    text = qgc.to_wpl(compile_plan(plan, spec).mission)
+    lines = text.splitlines()
+    assert lines[0] == "QGC WPL 110"
+    cols = lines[1].split("\t")
+    assert len(cols) == 12 and cols[:4] == ["0", "1", "0", "16"]
+    assert lines[2].split("\t")[3] == "22"
+
+
+@pytest.mark.parametrize("mutate, where", [
+    (lambda d: d["mission"]["items"].append({"type": "ComplexItem", "complexItemType": "survey"}), "mission.items[5]"),
+    (lambda d: d["mission"]["items"][2].update(params=[0, 0, 0]), "mission.items[2].params"),
+    (lambda d: d.update(fileType="Mission"), "fileType"),
+    (lambda d: d["geoFence"]["polygons"][0].update(polygon=[[1, 2]]), "geoFence.polygons[0]"),
+])
+def test_bad_plans_name_the_field(mutate, where):
+    doc = json.loads(QGC_PLAN)
+    mutate(doc)
+    with pytest.raises(InputError) as e:
+        qgc.from_plan(doc, "x.plan")
+    assert where in str(e.value) and e.value.exit_code == 2
+
+
+def test_bad_waypoints_name_the_line():
+    with pytest.raises(InputError, match="x.waypoints:1"):
+        qgc.from_wpl("QGC WPL 100\n", "x.waypoints")
+    with pytest.raises(InputError, match="x.waypoints:3"):
+        qgc.from_wpl("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t1\t2\t3\t1\n1\t0\t3\t16\t0\t0\n", "x.waypoints")
+    with pytest.raises(InputError, match="x.waypoints:2"):
+        qgc.from_wpl("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\tone\t2\t3\t1\n", "x.waypoints")
+
+
+def test_unreadable_plan_is_an_input_error(tmp_path):
+    bad = tmp_path / "bad.plan"
+    bad.write_text("{ not json")
+    with pytest.raises(InputError, match="bad.plan:1"):
+        qgc.read_plan(bad)
