@@ -1,0 +1,100 @@
+"""A recorded flight: telemetry as the vehicle reported it, on the vehicle's own clock.
+
+The link fills a ``Recorder`` from its callbacks; ``Flight`` is the frozen result that
+verification, the logbook and the plots read. The vehicle clock (MAVLink time_boot_ms) is
+used rather than the station's wall clock, so a SITL running faster than real time records
+the same trajectory as a real flight.
+"""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from missions.geodesy import GeoPoint
+from missions.trajectory import Trajectory
+from missions.world import World
+
+
+@dataclass(frozen=True)
+class Flight:
+    t: np.ndarray                 # (N,) vehicle time, s
+    lat: np.ndarray               # (N,) degrees
+    lon: np.ndarray
+    rel_alt: np.ndarray           # (N,) metres above home
+    vel_ned: np.ndarray           # (N, 3) m/s
+    home: GeoPoint
+    attitude: tuple = ()          # (t, w, x, y, z)
+    battery: tuple = ()           # (t, voltage V, remaining 0..1 or nan)
+    modes: tuple = ()             # (t, PX4 mode name)
+    progress: tuple = ()          # (t, current item, total items)
+    status: tuple = ()            # (t, MAV_SEVERITY, text)
+    t_start: float | None = None  # vehicle time at which plan time 0 is
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def local(self, world: World) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (N, 3) in the world's ENU frame and velocities (N, 3) ENU."""
+        p = world.frame.to_enu(self.lat, self.lon, self.rel_alt + self.home.alt)
+        v = np.stack([self.vel_ned[:, 1], self.vel_ned[:, 0], -self.vel_ned[:, 2]], axis=1)
+        return np.atleast_2d(p), v
+
+    def covered(self) -> float:
+        """Seconds of plan time the recording covers after t_start."""
+        if self.t_start is None or not len(self.t):
+            return 0.0
+        return float(self.t[-1] - self.t_start)
+
+    def trajectory(self, world: World, horizon_steps: int) -> Trajectory:
+        """The flown trajectory on the plan's grid: plan step k is vehicle time t_start + k dt."""
+        if self.t_start is None:
+            raise ValueError("the flight never reached the plan's start")
+        times = self.t_start + world.dt * np.arange(horizon_steps + 1)
+        p, v = self.local(world)
+        return Trajectory(times - self.t_start, *_resample(self.t, p, v, times))
+
+
+def _resample(t, p, v, times):
+    ps = np.stack([np.interp(times, t, p[:, i]) for i in range(3)], axis=1)
+    vs = np.stack([np.interp(times, t, v[:, i]) for i in range(3)], axis=1)
+    return ps, vs
+
+
+@dataclass
+class Recorder:
+    """Thread-safe accumulation of telemetry from MAVLink callbacks."""
+
+    home: GeoPoint | None = None
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    rows: list = field(default_factory=list)          # (t, lat, lon, rel_alt, vn, ve, vd)
+    attitude: list = field(default_factory=list)
+    battery: list = field(default_factory=list)
+    modes: list = field(default_factory=list)
+    progress: list = field(default_factory=list)
+    status: list = field(default_factory=list)
+    t_start: float | None = None
+
+    def add(self, kind: str, row: tuple) -> None:
+        with self._lock:
+            getattr(self, kind).append(row)
+
+    @property
+    def last_time(self) -> float | None:
+        with self._lock:
+            return self.rows[-1][0] if self.rows else None
+
+    def last_row(self):
+        with self._lock:
+            return self.rows[-1] if self.rows else None
+
+    def freeze(self) -> Flight:
+        with self._lock:
+            rows = sorted(set(self.rows))              # by vehicle time; duplicates from re-sent messages
+            a = np.asarray(rows, dtype=float).reshape(-1, 7)
+            _, first = np.unique(a[:, 0], return_index=True)
+            a = a[first]
+            return Flight(a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 4:7], self.home or GeoPoint(0, 0, 0),
+                          tuple(self.attitude), tuple(self.battery), tuple(self.modes), tuple(self.progress),
+                          tuple(self.status), self.t_start)

@@ -1,0 +1,272 @@
+"""One MCAP file per run, readable by Foxglove.
+
+Protobuf channels use the foxglove schemas (SceneUpdate for regions and fence, GeoJSON for the
+map, PosesInFrame for the planned trajectory, LocationFix / PoseInFrame for telemetry, Log for
+STATUSTEXT); the station's own records (instruction, STL, diagnosis, repair, plan, mission
+items, verification, battery, mode, progress) are JSON channels with a JSON schema. Every
+timestamp is in ns; each topic's log times are strictly increasing. The .plan is attached.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from foxglove_schemas_protobuf.Color_pb2 import Color
+from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
+from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
+from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
+from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
+from foxglove_schemas_protobuf.Log_pb2 import Log
+from foxglove_schemas_protobuf.Point3_pb2 import Point3
+from foxglove_schemas_protobuf.Pose_pb2 import Pose
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame
+from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+from google.protobuf.timestamp_pb2 import Timestamp
+from mcap.writer import CompressionType, Writer
+from mcap_protobuf.schema import register_schema
+
+from missions import mission_items as mi
+from missions.world import World
+
+from .flight import Flight
+
+FRAME = "world"            # the world's local ENU frame (x east, y north, z up)
+_COLORS = {"obstacle": (0.8, 0.1, 0.1, 0.5), "no_fly": (0.9, 0.2, 0.1, 0.4), "geofence": (0.2, 0.2, 0.9, 0.2),
+           "home": (0.1, 0.6, 0.1, 0.4)}
+_TASK_COLOR = (0.1, 0.5, 0.9, 0.4)
+# MAV_SEVERITY 0..7 -> foxglove.Log level (1 DEBUG, 2 INFO, 3 WARNING, 4 ERROR, 5 FATAL)
+_LOG_LEVEL = {0: 5, 1: 5, 2: 5, 3: 4, 4: 3, 5: 2, 6: 2, 7: 1}
+
+
+def _ts(ns: int) -> Timestamp:
+    return Timestamp(seconds=ns // 1_000_000_000, nanos=ns % 1_000_000_000)
+
+
+class Logbook:
+    """Open, write records as the run goes, ``close()`` (or use as a context manager)."""
+
+    def __init__(self, path: str | Path, start_ns: int | None = None):
+        self.path = Path(path)
+        self._f = open(self.path, "wb")
+        self._w = Writer(self._f, compression=CompressionType.ZSTD)
+        self._w.start(profile="", library="skyspec")
+        self.start_ns = time.time_ns() if start_ns is None else start_ns
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._last: dict[str, int] = {}
+
+    # ------------------------------------------------------------------ plumbing
+
+    def _stamp(self, topic: str, ns: int | None) -> int:
+        ns = self.start_ns if ns is None else int(ns)
+        last = self._last.get(topic)
+        if last is not None and ns <= last:
+            ns = last + 1
+        self._last[topic] = ns
+        return ns
+
+    def _channel(self, topic: str, encoding: str, schema_key: str, make_schema) -> int:
+        if topic not in self._channels:
+            if schema_key not in self._schemas:
+                self._schemas[schema_key] = make_schema()
+            self._channels[topic] = self._w.register_channel(topic, encoding, self._schemas[schema_key])
+        return self._channels[topic]
+
+    def proto(self, topic: str, message, ns: int | None = None) -> None:
+        cls = type(message)
+        ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
+        t = self._stamp(topic, ns)
+        self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+
+    def record(self, topic: str, payload: dict, ns: int | None = None) -> None:
+        """A JSON record (schema: any object, named after the topic)."""
+        name = "skyspec" + topic.replace("/", ".")
+        ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
+            name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
+        t = self._stamp(topic, ns)
+        self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(), publish_time=t)
+
+    def at(self, seconds: float) -> int:
+        """Run-relative seconds -> log time (ns)."""
+        return self.start_ns + int(round(seconds * 1e9))
+
+    # ------------------------------------------------------------------ the run
+
+    def instruction(self, text: str | None, source: str = "operator") -> None:
+        self.record("/instruction", {"text": text, "source": source})
+
+    def stl(self, original: str, repaired: str | None = None, paper: str | None = None) -> None:
+        self.record("/stl", {"original": original, "repaired": repaired, "paper": paper})
+
+    def diagnosis(self, payload: dict) -> None:
+        self.record("/diagnosis", payload)
+
+    def repair(self, payload: dict) -> None:
+        self.record("/repair", payload)
+
+    def plan(self, plan_dict: dict, world: World) -> None:
+        self.record("/plan", plan_dict)
+        traj = plan_dict["trajectory"]
+        poses = [Pose(position=Vector3(x=p[0], y=p[1], z=p[2]), orientation=Quaternion(w=1.0)) for p in traj["p"]]
+        self.proto("/plan/trajectory", PosesInFrame(timestamp=_ts(self.start_ns), frame_id=FRAME, poses=poses))
+
+    def mission(self, mission: mi.WaypointMission, plan_path: str | Path | None = None) -> None:
+        self.record("/mission/items", {"home": vars(mission.home) if mission.home else None,
+                                       "items": [{**it.to_mavlink(i), "name": it.name, "t": it.t}
+                                                 for i, it in enumerate(mission.items)],
+                                       "geofence_notes": list(mission.geofence.notes)})
+        if plan_path is not None:
+            data = Path(plan_path).read_bytes()
+            self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
+                                   media_type="application/json", data=data)
+
+    def scene(self, world: World, mission: mi.WaypointMission | None = None) -> None:
+        """Regions (and the fence) as a SceneUpdate in the local frame and as GeoJSON on the map."""
+        entities = [self._region_entity(r) for r in world.regions]
+        self.proto("/world/regions", SceneUpdate(entities=entities))
+        features = [_feature(world, r.shape.vertices, {"name": r.name, "kind": r.kind}) for r in world.regions]
+        if mission is not None:
+            for p in mission.geofence.polygons:
+                ring = [[lon, lat] for lat, lon in p.vertices]
+                features.append({"type": "Feature", "properties": {"name": p.name or "fence",
+                                 "kind": "fence inclusion" if p.inclusion else "fence exclusion"},
+                                 "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}})
+        self.proto("/world/geojson", GeoJSON(geojson=json.dumps({"type": "FeatureCollection", "features": features})))
+
+    def _region_entity(self, r) -> SceneEntity:
+        c = Color(**dict(zip("rgba", _COLORS.get(r.kind, _TASK_COLOR))))
+        lo, hi = r.shape.bounds()
+        e = SceneEntity(timestamp=_ts(self.start_ns), frame_id=FRAME, id=r.name)
+        if r.shape.is_box:
+            mid, size = (lo + hi) / 2, hi - lo
+            e.cubes.append(CubePrimitive(pose=Pose(position=Vector3(x=mid[0], y=mid[1], z=mid[2]),
+                                                   orientation=Quaternion(w=1.0)),
+                                         size=Vector3(x=size[0], y=size[1], z=size[2]), color=c))
+        else:
+            for z in (lo[2], hi[2]):
+                e.lines.append(LinePrimitive(type=LinePrimitive.LINE_LOOP, thickness=0.3, color=c,
+                                             pose=Pose(orientation=Quaternion(w=1.0)),
+                                             points=[Point3(x=x, y=y, z=z) for x, y in r.shape.vertices]))
+        return e
+
+    def telemetry(self, flight: Flight, world: World, t_offset: float = 0.0) -> None:
+        """Every sample at run time ``t_offset + (vehicle time - first sample time)``."""
+        if not len(flight):
+            return
+        t0 = float(flight.t[0])
+        ns = lambda t: self.at(t_offset + t - t0)  # noqa: E731
+        p, _ = flight.local(world)
+        alt = flight.rel_alt + flight.home.alt
+        att = np.asarray(flight.attitude, dtype=float).reshape(-1, 5)
+        nearest = np.clip(np.searchsorted(att[:, 0], flight.t), 0, max(len(att) - 1, 0))
+        for i, t in enumerate(flight.t):
+            stamp = ns(t)
+            self.proto("/telemetry/location", LocationFix(timestamp=_ts(stamp), frame_id=FRAME, latitude=flight.lat[i],
+                                                          longitude=flight.lon[i], altitude=alt[i]), stamp)
+            q = att[nearest[i], 1:] if len(att) else (1.0, 0.0, 0.0, 0.0)
+            self.proto("/telemetry/pose", PoseInFrame(timestamp=_ts(stamp), frame_id=FRAME, pose=Pose(
+                position=Vector3(x=p[i, 0], y=p[i, 1], z=p[i, 2]),
+                orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))), stamp)
+        for t, volts, remaining in flight.battery:
+            self.record("/telemetry/battery", {"voltage_v": volts, "remaining": remaining}, ns(t))
+        for t, mode in flight.modes:
+            self.record("/telemetry/mode", {"mode": mode}, ns(t))
+        for t, current, total in flight.progress:
+            self.record("/mission/progress", {"current": current, "total": total}, ns(t))
+        for t, severity, text in flight.status:
+            self.proto("/statustext", Log(timestamp=_ts(ns(t)), level=_LOG_LEVEL.get(int(severity), 2),
+                                          message=text, name="vehicle"), ns(t))
+
+    def verification(self, payload: dict, ns: int | None = None) -> None:
+        self.record("/verification", payload, ns)
+
+    def note(self, text: str, level: int = 2, ns: int | None = None) -> None:
+        """A station message (foxglove.Log) next to the vehicle's STATUSTEXT."""
+        t = self.start_ns if ns is None else ns
+        self.proto("/station/log", Log(timestamp=_ts(t), level=level, message=text, name="skyspec"), t)
+
+    def close(self) -> Path:
+        if not self._f.closed:
+            self._w.finish()
+            self._f.close()
+        return self.path
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _feature(world: World, vertices, props: dict) -> dict:
+    v = np.asarray(vertices, dtype=float)
+    lat, lon, _ = world.frame.from_enu(np.column_stack([v, np.zeros(len(v))]))
+    ring = [[float(b), float(a)] for a, b in zip(lat, lon)]
+    return {"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}}
+
+
+def _clean(o):
+    """JSON-ready: arrays to lists, NaN/inf to null (JSON has no NaN)."""
+    if isinstance(o, dict):
+        return {str(k): _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _clean(o.tolist())
+    if isinstance(o, np.generic):
+        o = o.item()
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o
+
+
+class LogbookError(ValueError):
+    pass
+
+
+def validate(path: str | Path) -> dict:
+    """Container check: walk every record with CRCs validated (data section, chunks, attachments),
+    and check that messages refer to known channels and schemas, that each channel's log times
+    increase, and that the summary's statistics and attachment index agree with the records."""
+    from mcap import records as r
+    from mcap.stream_reader import StreamReader
+
+    schemas, channels, counts, last = {0}, {}, {}, {}
+    attachments, stats, att_index = [], None, []
+    with open(path, "rb") as f:
+        for rec in StreamReader(f, validate_crcs=True).records:
+            if isinstance(rec, r.Schema):
+                schemas.add(rec.id)
+            elif isinstance(rec, r.Channel):
+                if rec.schema_id not in schemas:
+                    raise LogbookError(f"channel {rec.topic} refers to unknown schema {rec.schema_id}")
+                channels[rec.id] = rec.topic
+            elif isinstance(rec, r.Message):
+                topic = channels.get(rec.channel_id)
+                if topic is None:
+                    raise LogbookError(f"message on unknown channel {rec.channel_id}")
+                if rec.log_time <= last.get(topic, -1):
+                    raise LogbookError(f"{topic}: log time {rec.log_time} does not increase")
+                last[topic] = rec.log_time
+                counts[topic] = counts.get(topic, 0) + 1
+            elif isinstance(rec, r.Attachment):
+                attachments.append(rec.name)
+            elif isinstance(rec, r.AttachmentIndex):
+                att_index.append(rec.name)
+            elif isinstance(rec, r.Statistics):
+                stats = rec
+    if stats is None:
+        raise LogbookError("no statistics record in the summary")
+    by_id = {channels[c]: n for c, n in stats.channel_message_counts.items()}
+    if by_id != counts or stats.message_count != sum(counts.values()):
+        raise LogbookError(f"statistics disagree with the messages: {by_id} vs {counts}")
+    if sorted(att_index) != sorted(attachments) or stats.attachment_count != len(attachments):
+        raise LogbookError("attachment index disagrees with the attachments")
+    return {"messages": counts, "attachments": attachments}

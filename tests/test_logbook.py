@@ -1,0 +1,143 @@
+"""The MCAP logbook: written, read back with the mcap reader, checked as a container."""
+import json
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from gcs.flight import Flight
+from gcs.logbook import Logbook, LogbookError, validate
+from missions import qgc
+from missions.compile import compile_plan, to_global
+
+from test_compile import sar
+
+
+def synthetic_flight(world, mission, plan):
+    """A flight that follows the plan 1 s late, sampled at 5 Hz on the vehicle clock."""
+    t = np.arange(0.0, 70.0, 0.2)
+    tr = plan.trajectory
+    p = np.stack([np.interp(t - 1.0, tr.t, tr.p[:, i]) for i in range(3)], axis=1)
+    lat, lon, rel = np.array([to_global(world, mission.home, q) for q in p]).T
+    return Flight(t + 100.0, lat, lon, rel, np.zeros((len(t), 3)), mission.home,
+                  attitude=tuple((ti + 100.0, 1.0, 0.0, 0.0, 0.0) for ti in t[::5]),
+                  battery=((100.0, 50.4, 1.0), (160.0, 49.8, 0.93)),
+                  modes=((100.0, "TAKEOFF"), (101.0, "MISSION"), (165.0, "LAND")),
+                  progress=((101.0, 1, 10), (130.0, 5, 10)),
+                  status=((100.5, 6, "Takeoff detected"), (100.5, 4, "low battery")),
+                  t_start=101.0)
+
+
+@pytest.fixture()
+def logfile(tmp_path):
+    spec, plan = sar()
+    c = compile_plan(plan, spec)
+    plan_file = qgc.write_plan(c.mission, tmp_path / "sar.plan")
+    path = tmp_path / "run.mcap"
+    with Logbook(path) as log:
+        log.instruction("Search the three rescue areas within 60 seconds.")
+        log.stl(spec.dataset, None, spec.paper)
+        log.plan(plan.to_dict(), spec.world)
+        log.mission(c.mission, plan_file)
+        log.scene(spec.world, c.mission)
+        log.telemetry(synthetic_flight(spec.world, c.mission, plan), spec.world, t_offset=2.0)
+        log.verification({"verdict": "PASS", "robustness": 0.9, "per_subformula": []}, log.at(80))
+        log.note("verification passed")
+    return path, spec, c
+
+
+def test_logbook_reads_back_with_foxglove_schemas(logfile):
+    path, spec, c = logfile
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        schemas = {ch.topic: summary.schemas[ch.schema_id].name for ch in summary.channels.values()}
+        assert schemas["/world/regions"] == "foxglove.SceneUpdate"
+        assert schemas["/world/geojson"] == "foxglove.GeoJSON"
+        assert schemas["/plan/trajectory"] == "foxglove.PosesInFrame"
+        assert schemas["/telemetry/location"] == "foxglove.LocationFix"
+        assert schemas["/telemetry/pose"] == "foxglove.PoseInFrame"
+        assert schemas["/statustext"] == "foxglove.Log"
+        decoded = {}
+        for _, ch, msg, proto in reader.iter_decoded_messages(topics=[t for t, s in schemas.items()
+                                                                      if s.startswith("foxglove.")]):
+            decoded.setdefault(ch.topic, []).append(proto)
+        f.seek(0)
+        records = {}
+        for _, ch, msg in make_reader(f).iter_messages(topics=[t for t, s in schemas.items() if s.startswith("skyspec")]):
+            records.setdefault(ch.topic, []).append(json.loads(msg.data))
+        f.seek(0)
+        atts = list(make_reader(f).iter_attachments())
+    poses = decoded["/plan/trajectory"][0].poses
+    assert len(poses) == len(c.predicted)
+    assert [poses[7].position.x, poses[7].position.y] == pytest.approx(records_plan_p(records, 7)[:2])
+    regions = {e.id for e in decoded["/world/regions"][0].entities}
+    assert regions == {r.name for r in spec.world.regions}
+    geo = json.loads(decoded["/world/geojson"][0].geojson)
+    assert {ft["properties"]["name"] for ft in geo["features"]} >= regions | {"workspace"}
+    fixes = decoded["/telemetry/location"]
+    assert len(fixes) == 350 and abs(fixes[0].latitude - c.mission.home.lat) < 1e-4
+    assert [m.level for m in decoded["/statustext"]] == [2, 3]
+    assert records["/stl"][0]["original"] == spec.dataset
+    assert records["/mission/items"][0]["items"][0]["name"] == "NAV_TAKEOFF"
+    assert records["/mission/items"][0]["items"][0]["param4"] is None          # NaN -> null
+    assert records["/verification"][0]["verdict"] == "PASS"
+    assert [r["mode"] for r in records["/telemetry/mode"]] == ["TAKEOFF", "MISSION", "LAND"]
+    assert atts[0].name == "sar.plan"
+    assert [it.command for it in qgc.from_plan(json.loads(atts[0].data)).items] == [it.command for it in c.mission.items]
+
+
+def records_plan_p(records, k):
+    return records["/plan"][0]["trajectory"]["p"][k]
+
+
+def test_timestamps_are_ns_and_increase_per_topic(logfile):
+    path, *_ = logfile
+    report = validate(path)
+    assert report["attachments"] == ["sar.plan"]
+    assert report["messages"]["/telemetry/location"] == 350
+    with open(path, "rb") as f:
+        times = {}
+        for _, ch, msg in make_reader(f).iter_messages(log_time_order=False):
+            times.setdefault(ch.topic, []).append(msg.log_time)
+    for topic, ts in times.items():
+        assert all(b > a for a, b in zip(ts, ts[1:])), topic
+        assert ts[0] > 1.5e18, "log times are unix ns"
+    loc = np.diff(times["/telemetry/location"])
+    assert np.allclose(loc, 0.2e9, atol=10)                       # the vehicle clock, in ns
+    # Two STATUSTEXTs in the same vehicle millisecond still get increasing times.
+    assert len(times["/statustext"]) == 2
+
+
+def test_validator_catches_a_corrupt_file(logfile, tmp_path):
+    path, *_ = logfile
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(Exception):
+        validate(bad)
+    with pytest.raises(LogbookError):
+        validate_truncated(path, tmp_path)
+
+
+def validate_truncated(path, tmp_path):
+    """A log whose statistics were tampered with must not pass."""
+    from mcap.reader import make_reader as mk
+    from mcap.writer import Writer
+    out = tmp_path / "resummed.mcap"
+    with open(path, "rb") as f, open(out, "wb") as g:
+        r = mk(f)
+        w = Writer(g)
+        w.start()
+        s = r.get_summary()
+        ids = {}
+        for sid, sc in s.schemas.items():
+            ids[sid] = w.register_schema(sc.name, sc.encoding, sc.data)
+        chans = {cid: w.register_channel(ch.topic, ch.message_encoding, ids[ch.schema_id]) for cid, ch in s.channels.items()}
+        for _, ch, msg in r.iter_messages(log_time_order=False):
+            w.add_message(chans[ch.id], msg.log_time, msg.data, msg.publish_time)
+            w.add_message(chans[ch.id], msg.log_time, msg.data, msg.publish_time)   # a repeated time
+        w.finish()
+    return validate(out)
