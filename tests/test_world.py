@@ -156,3 +156,13 @@ def test_cli_stl_robustness_of_a_trace(tmp_path):
     bad.write_text("t,x,y\n0,1,2\n")
     r = run_cli("stl", "robustness", "F_[0,0] R_g", "--trace", str(bad), "--world", str(EXAMPLES / "task3.mission.yaml"))
     assert r.returncode == 2 and "missing columns" in r.stderr
+
+
+def test_cli_stl_robustness_without_world_reads_atom_signals(tmp_path):
+    trace = tmp_path / "s.csv"
+    trace.write_text("t,a,b\n0,-1,2\n1,3,-4\n2,0.5,1\n")
+    r = run_cli("stl", "robustness", "F[0:2](a) & G[0:1](b)", "--trace", str(trace), "--json")
+    d = json.loads(r.stdout)
+    assert d["robustness"] == -4.0
+    r = run_cli("stl", "robustness", "F[0:2](c)", "--trace", str(trace))
+    assert r.returncode == 2 and "missing columns ['c']" in r.stderr

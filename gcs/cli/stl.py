@@ -6,8 +6,8 @@ import csv
 import numpy as np
 
 from missions import stl
-from missions.errors import InputError
-from missions.robustness import evaluate
+from missions.errors import HorizonError, InputError
+from missions.robustness import evaluate, linear_value, signal
 from missions.spec import bind
 from missions.trajectory import Trajectory
 from missions.world import load_world
@@ -23,10 +23,11 @@ def register(sub) -> None:
     c.add_argument("--world", help="bind atoms to this world's regions")
     c.add_argument("--json", action="store_true")
     c.set_defaults(handler=parse_cmd)
-    r = s.add_parser("robustness", help="robustness of a recorded trace (CSV t,x,y,z[,vx,vy,vz])")
+    r = s.add_parser("robustness", help="robustness of a recorded trace: CSV t,x,y,z[,vx,vy,vz] with a world, "
+                                         "or columns named after the atoms (their signals) without one")
     r.add_argument("text")
     r.add_argument("--trace", required=True)
-    r.add_argument("--world", required=True)
+    r.add_argument("--world", help="bind atoms to regions; without it each atom is a column of the trace")
     r.add_argument("--json", action="store_true")
     r.set_defaults(handler=robustness_cmd)
 
@@ -65,7 +66,7 @@ def parse_cmd(args) -> int:
     return 0
 
 
-def read_trace(path: str) -> Trajectory:
+def read_csv(path: str, need: list[str]) -> dict[str, np.ndarray]:
     try:
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
@@ -74,10 +75,10 @@ def read_trace(path: str) -> Trajectory:
     if not rows:
         raise InputError("empty trace", where=path)
     header = [h.strip() for h in rows[0]]
-    need = ["t", "x", "y", "z"]
     missing = [h for h in need if h not in header]
     if missing:
-        raise InputError(f"missing columns {missing}", where=f"{path}:1", expected="header t,x,y,z[,vx,vy,vz]")
+        raise InputError(f"missing columns {missing}", where=f"{path}:1",
+                         expected=f"a header with {', '.join(need)} (has {', '.join(header)})")
     data = []
     for i, row in enumerate(rows[1:], start=2):
         if not row:
@@ -88,21 +89,42 @@ def read_trace(path: str) -> Trajectory:
             data.append([float(x) for x in row])
         except ValueError:
             raise InputError("non-numeric value", where=f"{path}:{i}", expected="numbers") from None
-    a = np.array(data)
-    col = {h: a[:, header.index(h)] for h in header}
+    a = np.array(data).reshape(-1, len(header))
+    return {h: a[:, j] for j, h in enumerate(header)}
+
+
+def read_trace(path: str) -> Trajectory:
+    col = read_csv(path, ["t", "x", "y", "z"])
+    n = len(col["t"])
     p = np.stack([col["x"], col["y"], col["z"]], axis=1)
-    v = np.stack([col.get(k, np.zeros(len(a))) for k in ("vx", "vy", "vz")], axis=1)
+    v = np.stack([col.get(k, np.zeros(n)) for k in ("vx", "vy", "vz")], axis=1)
     return Trajectory(col["t"], p, v)
 
 
 def robustness_cmd(args) -> int:
-    w = load_world(args.world)
-    spec = bind(args.text, w)
-    traj = read_trace(args.trace)
-    rep = evaluate(spec, traj)
-    lines = [f"robustness at t=0: {rep.robustness:.4f} ({'satisfied' if rep.satisfied else 'VIOLATED'})"]
-    for n in rep.nodes:
-        at = f" (critical step {n.critical_step})" if n.critical_step is not None else ""
-        lines.append(f"  {n.node_id:10s} {n.robustness:10.4f} {n.role:6s} {n.text}{at}")
-    emit(args, rep.to_dict(), "\n".join(lines))
+    if args.world:
+        spec = bind(args.text, load_world(args.world))
+        rep = evaluate(spec, read_trace(args.trace))
+        payload = rep.to_dict()
+        lines = [f"robustness at t=0: {rep.robustness:.4f} ({'satisfied' if rep.satisfied else 'VIOLATED'})"]
+        for n in rep.nodes:
+            at = f" (critical step {n.critical_step})" if n.critical_step is not None else ""
+            lines.append(f"  {n.node_id:10s} {n.robustness:10.4f} {n.role:6s} {n.text}{at}")
+    else:
+        f = stl.parse(args.text)
+        col = read_csv(args.trace, ["t"] + stl.atoms(f))
+        n = len(col["t"])
+        if n < stl.horizon(f) + 1:
+            raise HorizonError(f"trace has {n} samples but the formula needs {stl.horizon(f) + 1}", where=args.trace)
+        zero = np.zeros(n)
+        p = np.stack([col.get(k, zero) for k in "xyz"], axis=1)
+        v = np.stack([col.get(k, zero) for k in ("vx", "vy", "vz")], axis=1)
+        leaf = lambda node: col[node.name] if isinstance(node, stl.Atom) else linear_value(node, p, v)  # noqa: E731
+        cache: dict = {}
+        top = signal(f, leaf, n, cache)
+        per = [{"node_id": nid, "text": stl.to_dataset(node), "robustness": float(cache[nid][0])}
+               for nid, node in stl.walk(f)]
+        payload = {"robustness": float(top[0]), "satisfied": bool(top[0] >= 0), "per_subformula": per}
+        lines = [f"robustness at t=0: {top[0]:.4f}"] + [f"  {d['node_id']:10s} {d['robustness']:10.4f} {d['text']}" for d in per]
+    emit(args, payload, "\n".join(lines))
     return 0
