@@ -1,0 +1,96 @@
+"""Planner options: one frozen value, validated before anything is built."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from missions.errors import InputError
+
+ENCODINGS = ("standard", "compact")
+OBJECTIVES = ("quadratic", "l1", "gamma")
+LIMITS = ("polygon", "box")
+DYNAMICS = ("exact", "euler")
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """How to build and solve problem (P1).
+
+    encoding   'standard': a binary per predicate per step, both big-M directions (Raman et al.,
+               the paper's eq. bigm_predicate) - the baseline. 'compact': only disjunctions get
+               binaries, conjunctions and G pass their activation down (Kurtz & Lin), nested
+               disjunctions are flattened into one choice.
+    objective  'quadratic': -gamma + sum_k r|u_k|^2 + q_p|p_k|^2 + q_v|v_k|^2 (P1);
+               'l1': the same with 1-norms; 'gamma': -gamma only.
+    limits     'polygon': Euclidean speed/acceleration limits as inscribed polygons with
+               `facets` sides (the real norm never exceeds the limit); 'box': per-axis limits.
+    dynamics   'exact': p+ = p + v dt + u dt^2/2 (the paper); 'euler': p+ = p + v dt (stlpy's
+               unit-step benchmark model).
+    prune      reachability presolve: per-step position bounds from the vehicle envelope give
+               tight per-step big-M values and drop disjuncts the vehicle cannot reach in time.
+               Diagnosis should build with prune=False so an IIS shows dynamics rows.
+    relax      {node_id: 'temporal' | 'predicate'} (ids of missions.stl.walk on spec.formula):
+               repair relaxations, cost lambda_t per step of tau and lambda_p per metre of slack.
+               'temporal' on F/U extends the upper bound by tau in [0, tau_max], on G it shortens
+               the window by tau; 'predicate' adds one slack per atom (the atoms under a temporal
+               node), Plan.extra['relaxation'] is keyed by those atom ids. Never on safety nodes.
+    time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap.
+    mip_gap    relative gap at which a solution counts as optimal.
+    """
+
+    encoding: str = "compact"
+    objective: str = "quadratic"
+    r: float = 0.01
+    q_p: float = 0.0
+    q_v: float = 0.0
+    gamma_min: float = 0.0
+    gamma_max: float | None = None
+    limits: str = "polygon"
+    facets: int = 16
+    dynamics: str = "exact"
+    prune: bool = True
+    time_limit: float | None = 60.0
+    mip_gap: float = 0.01
+    seed: int = 0
+    threads: int = 1
+    horizon: int | None = None
+    relax: dict = field(default_factory=dict)
+    lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
+    lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
+    tau_max: int = 10
+    warm_start: bool = True
+    scip_params: dict = field(default_factory=dict)
+    verbose: bool = False
+
+    def validate(self) -> "PlanOptions":
+        def bad(name, value, expected):
+            raise InputError(f"plan option {name} = {value!r} is not valid", where=f"options.{name}", expected=expected)
+
+        for name, choices in (("encoding", ENCODINGS), ("objective", OBJECTIVES), ("limits", LIMITS),
+                              ("dynamics", DYNAMICS)):
+            if getattr(self, name) not in choices:
+                bad(name, getattr(self, name), "one of " + ", ".join(choices))
+        for name in ("r", "q_p", "q_v", "lambda_p", "lambda_t"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                bad(name, v, "a finite number >= 0")
+        if not isinstance(self.gamma_min, (int, float)) or not math.isfinite(self.gamma_min) or self.gamma_min < 0:
+            bad("gamma_min", self.gamma_min, "a finite number >= 0 (a negative margin would accept violations)")
+        if self.gamma_max is not None and not (math.isfinite(self.gamma_max) and self.gamma_max >= self.gamma_min):
+            bad("gamma_max", self.gamma_max, f"a finite number >= gamma_min = {self.gamma_min}")
+        if not isinstance(self.facets, int) or self.facets < 4:
+            bad("facets", self.facets, "an integer >= 4")
+        if self.time_limit is not None and not (self.time_limit > 0):
+            bad("time_limit", self.time_limit, "seconds > 0 or None")
+        if not 0 <= self.mip_gap < 1:
+            bad("mip_gap", self.mip_gap, "a relative gap in [0, 1)")
+        if not isinstance(self.tau_max, int) or self.tau_max < 0:
+            bad("tau_max", self.tau_max, "an integer >= 0")
+        if self.horizon is not None and (not isinstance(self.horizon, int) or self.horizon < 1):
+            bad("horizon", self.horizon, "an integer number of steps >= 1")
+        for nid, mode in self.relax.items():
+            if mode not in ("temporal", "predicate"):
+                bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
+        if self.relax and self.encoding != "compact":
+            bad("encoding", self.encoding, "'compact' when relaxations are requested")
+        return self

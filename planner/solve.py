@@ -1,0 +1,117 @@
+"""planner.plan: bind, validate, build (P1), solve with SCIP, check independently."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
+
+from missions import stl
+from missions.errors import SkyspecError
+from missions.trajectory import Infeasible, Plan, Trajectory
+from missions.world import World
+
+from . import check
+from .encoding import Built, build
+from .options import PlanOptions
+
+CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the independent check
+FEASTOL = 1e-7
+
+
+class PlanCheckError(SkyspecError):
+    """The solver's plan failed the independent robustness check: a planner bug, never a plan."""
+
+    exit_code = 1
+
+
+def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infeasible:
+    """Solve (P1) for ``spec`` (a Spec, STL text or Formula) in ``world``."""
+    t0 = time.perf_counter()
+    built = build(world, spec, options)
+    build_s = time.perf_counter() - t0
+    return solve(built, build_s)
+
+
+class _FirstSolution(Eventhdlr):
+    """Records the solving time of the first incumbent."""
+
+    def __init__(self):
+        self.time: float | None = None
+
+    def eventinit(self):
+        self.model.catchEvent(SCIP_EVENTTYPE.BESTSOLFOUND, self)
+
+    def eventexit(self):
+        self.model.dropEvent(SCIP_EVENTTYPE.BESTSOLFOUND, self)
+
+    def eventexec(self, event):
+        if self.time is None:
+            self.time = self.model.getSolvingTime()
+
+
+def solve(built: Built, build_s: float = 0.0) -> Plan | Infeasible:
+    m, o, spec = built.model, built.options, built.spec
+    m.setParam("numerics/feastol", FEASTOL)
+    m.setParam("limits/gap", o.mip_gap)
+    if o.time_limit is not None:
+        m.setParam("limits/time", float(o.time_limit))
+    first = _FirstSolution()
+    m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
+    m.optimize()
+    status = m.getStatus()
+    secs = float(m.getSolvingTime())
+    text = stl.to_dataset(spec.formula)
+    if m.getNSols() == 0:
+        if status == "infeasible":
+            return Infeasible(text, "infeasible", secs, "SCIP proved that no trajectory satisfies the specification "
+                              "within the vehicle limits")
+        if status == "timelimit":
+            return Infeasible(text, "timeout", secs, f"no trajectory found within the time limit of {o.time_limit} s")
+        raise SkyspecError(f"SCIP stopped with status {status!r} and no solution")
+    sol = m.getBestSol()
+    traj = _trajectory(built, sol)
+    gamma = float(m.getSolVal(sol, built.gamma))
+    relaxation = _relaxation(built, sol)
+    rho = check.robustness(spec, traj, relaxation)
+    if rho < 0 or rho < gamma - CHECK_TOL:
+        raise PlanCheckError(f"planner bug: the solver's trajectory has robustness {rho:.6g} "
+                             f"but the solver claims a margin gamma = {gamma:.6g}")
+    gap = float(m.getGap())
+    kind = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}.get(status, "feasible")
+    extra = {"build_s": build_s, "steps": built.steps, "scip_status": status}
+    if relaxation:
+        extra["relaxation"] = {nid: ({"tau": r["tau"], "bound": r["bound"]} if "tau" in r else {"slack": r["slack"]})
+                               for nid, r in relaxation.items()}
+    return Plan(traj, text, gamma, rho, kind, secs, first.time, int(m.getNNodes()), gap if math.isfinite(gap) else None,
+                built.binaries, len(built.records), o.encoding, float(m.getSolObjVal(sol)), extra)
+
+
+def _trajectory(built: Built, sol) -> Trajectory:
+    m, w, N = built.model, built.spec.world, built.steps
+    d = w.dims
+
+    def arr(vs, rows):
+        out = np.zeros((rows, 3))
+        for k in range(rows):
+            for i in range(d):
+                out[k, i] = m.getSolVal(sol, vs[k][i])
+        return out
+
+    p, v, u = arr(built.p, N + 1), arr(built.v, N + 1), arr(built.u, N)
+    if w.planar:
+        p[:, 2] = w.planar_altitude
+    return Trajectory(np.arange(N + 1) * w.dt, p, v, u)
+
+
+def _relaxation(built: Built, sol) -> dict:
+    m, out = built.model, {}
+    for nid, ds in built.taus.items():
+        tau = int(round(sum(m.getSolVal(sol, d) for d in ds)))
+        node = stl.node_at(built.spec.formula, nid)
+        out[nid] = {"tau": tau, "bound": node.b + built.tau_sign[nid] * tau}
+    for nid, s in built.slacks.items():
+        val = max(0.0, float(m.getSolVal(sol, s)))
+        out[nid] = {"slack": val, "shift": built.polarity.get(nid, 1) * val}
+    return out
