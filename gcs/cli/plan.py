@@ -1,0 +1,87 @@
+"""skyspec plan --world FILE (--spec TEXT | --mission FILE) [--encoding E] [--time-limit S]
+              [--json] [--out plan.json] [--plot plan.png]
+
+Plans a trajectory for an STL specification (problem P1, SCIP). Exit codes: 0 plan found
+(optimal, feasible, or the incumbent at the time limit), 2 bad input (before any solve),
+3 proven infeasible (try `skyspec repair`), 1 time limit without any trajectory."""
+from __future__ import annotations
+
+import json
+import math
+
+from missions.errors import InputError
+from missions.spec import bind
+from missions.trajectory import Plan
+from missions.world import load_mission, load_world
+
+from . import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plan", help="plan a trajectory satisfying an STL specification (MILP in SCIP)")
+    p.add_argument("--world", help="world file (or a mission file's world); overrides the mission's world")
+    p.add_argument("--spec", help="STL specification (paper or dataset notation); overrides the mission's")
+    p.add_argument("--mission", help="mission file: world and STL")
+    p.add_argument("--encoding", choices=("compact", "standard"), default="compact",
+                   help="compact: fewer binaries (default); standard: a binary per predicate per step (baseline)")
+    p.add_argument("--objective", choices=("quadratic", "l1", "gamma"), default="quadratic")
+    p.add_argument("--limits", choices=("polygon", "box"), default="polygon",
+                   help="speed/acceleration limits: inscribed polygons of the Euclidean norm (default) or per axis")
+    p.add_argument("--time-limit", type=float, default=60.0, help="seconds (default 60)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", help="write the plan (or the infeasibility) as JSON to this file")
+    p.add_argument("--plot", help="write a PNG of the plan")
+    p.set_defaults(handler=run)
+
+
+def inputs(args):
+    """(world, Spec) from --world / --mission / --spec, refused before any solve when incomplete."""
+    if not args.mission and not (args.world and args.spec):
+        raise InputError("nothing to plan", where="plan", expected="--mission FILE, or --world FILE with --spec TEXT")
+    mission = load_mission(args.mission) if args.mission else None
+    world = load_world(args.world) if args.world else mission.world
+    text = args.spec or mission.stl
+    if not text:
+        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected="--spec TEXT")
+    source = "--spec" if args.spec else f"{args.mission}:stl"
+    return world, bind(text, world, source=source)
+
+
+def run(args) -> int:
+    from planner import PlanOptions, plan
+    if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
+        raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
+    world, spec = inputs(args)
+    options = PlanOptions(encoding=args.encoding, objective=args.objective, limits=args.limits,
+                          time_limit=args.time_limit, seed=args.seed)
+    result = plan(world, spec, options)
+    if isinstance(result, Plan):
+        payload = result.to_dict()
+        if args.plot:
+            from planner.plot import save_png
+            save_png(world, result, args.plot)
+        text = (f"plan {result.status}: gamma {result.gamma:.3f} m, robustness {result.robustness:.3f} m "
+                f"(independent check), {result.solve_time_s:.2f} s"
+                + (f", first trajectory after {result.first_feasible_s:.2f} s" if result.first_feasible_s is not None else "")
+                + f", gap {result.gap if result.gap is not None else float('nan'):.2%}, {result.binaries} binaries, "
+                f"{len(result.trajectory)} samples of {world.dt:g} s")
+        code = 0
+    else:
+        # Hook for the diagnosis room: planner.diagnose(spec, options) may fill result.diagnosis
+        # here; today `skyspec repair` runs the diagnosis.
+        payload = result.to_dict()
+        if result.status == "infeasible":
+            payload["hint"] = "run `skyspec repair` with the same --world/--mission/--spec to diagnose and repair it"
+            text = (f"infeasible: {result.reason} ({result.solve_time_s:.2f} s).\n"
+                    f"hint: {payload['hint']}")
+            code = 3
+        else:
+            text = f"timeout: {result.reason}"
+            code = 1
+    if args.out:
+        with open(args.out, "w") as fh:
+            json.dump(payload, fh, indent=1)
+    emit(args, payload, text)
+    return code
+
