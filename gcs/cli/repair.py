@@ -1,0 +1,109 @@
+"""skyspec repair --world FILE (--spec TEXT | --mission FILE) [--instruction TEXT]
+                 [--advisor rules|model|NODE=MODE,...] [--json]
+
+Diagnoses an infeasible mission and repairs it without touching a safety constraint. Exit
+codes: 0 feasible or repaired, 2 bad input, 3 unrepairable."""
+from __future__ import annotations
+
+from missions.errors import InputError
+from missions.spec import bind
+from missions.world import load_mission, load_world
+
+from . import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("repair", help="diagnose an infeasible mission and repair it (safety is never relaxed)")
+    p.add_argument("--world", help="world file (or a mission file's world); overrides the mission's world")
+    p.add_argument("--spec", help="STL specification (paper or dataset notation); overrides the mission's")
+    p.add_argument("--mission", help="mission file: world, instruction and STL")
+    p.add_argument("--instruction", help="the operator's instruction (read by the advisor)")
+    p.add_argument("--advisor", default="rules",
+                   help="rules (default), model (the translator's language model, rules as fallback), or the "
+                        "operator's choice per event: NODE=temporal|predicate[,...] (NODE: node id or region name)")
+    p.add_argument("--diagnosis", choices=("auto", "iis", "filter"), default="auto",
+                   help="auto races SCIP's IIS against the STL deletion filter (default)")
+    p.add_argument("--time-limit", type=float, default=60.0, help="seconds per solve")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=run)
+
+
+def _inputs(args):
+    if not args.mission and not (args.world and args.spec):
+        raise InputError("nothing to repair", where="repair", expected="--mission FILE, or --world FILE with --spec TEXT")
+    mission = load_mission(args.mission) if args.mission else None
+    world = load_world(args.world) if args.world else mission.world
+    text = args.spec or (mission.stl if mission else None)
+    if not text:
+        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected="--spec TEXT")
+    instruction = args.instruction or (mission.instruction if mission else None)
+    return world, bind(text, world, source="--spec" if args.spec else f"{args.mission}:stl"), instruction
+
+
+def make_advisor(value: str, spec=None, generate=None):
+    """rules | model | NODE=MODE,... (the operator's choice on top of the rules)."""
+    from planner.advisor import ModelAdvisor, OverrideAdvisor, RuleAdvisor, parse_overrides
+    from planner.diagnosis import events
+    v = (value or "rules").strip()
+    if v == "rules":
+        return RuleAdvisor()
+    if v == "model":
+        return ModelAdvisor(generate or translator_generate())
+    safety = tuple(e for e in events(spec).values() if e.role == "safety") if spec is not None else ()
+    return OverrideAdvisor(parse_overrides(v), RuleAdvisor(), safety=safety)
+
+
+def translator_generate():
+    """The translator room's text generator; if it is not there, a generator that says so
+    (the model advisor then falls back to the rules and records why)."""
+    try:
+        import translator
+        gen = getattr(translator, "chat", None) or getattr(translator, "generate", None)
+    except ImportError as e:
+        gen, why = None, str(e)
+    else:
+        why = "translator exposes no chat/generate"
+    if callable(gen):
+        return gen
+
+    def unavailable(prompt: str) -> str:
+        raise RuntimeError(f"language model unavailable: {why}")
+    return unavailable
+
+
+def run(args) -> int:
+    from planner.options import PlanOptions
+    from planner.repair import repair
+    world, spec, instruction = _inputs(args)
+    advisor = make_advisor(args.advisor, spec)
+    if args.time_limit <= 0:
+        raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
+    res = repair(spec, instruction=instruction, advisor=advisor, method=args.diagnosis,
+                 options=PlanOptions(time_limit=args.time_limit), time_limit=args.time_limit)
+    emit(args, res.to_dict(), _text(res))
+    return res.exit_code
+
+
+def _text(res) -> str:
+    lines = [f"status: {res.status}", f"original: {res.original.dataset}"]
+    d = res.diagnosis
+    if d:
+        lines.append(f"diagnosis ({d.method}, {d.seconds:.3f} s; {', '.join(f'{k}: {v}' for k, v in d.timings.items())}):")
+        for c in d.conflicts:
+            mu, sigma, op, role = c.tuple
+            lines.append(f"  {c.node_id:10s} mu={mu}  sigma={list(sigma) if sigma else '-'}  O={op or '-'}  R={role}")
+        lines.append("  " + d.explanation)
+    for ch in res.choices:
+        lines.append(f"choice {ch.node_id}: {ch.mode} on {', '.join(ch.targets)} [{ch.source}] {ch.reason}")
+    if res.repaired is not None and res.status == "repaired":
+        lines.append(f"repaired: {res.repaired.dataset}")
+        for c in res.changes:
+            lines.append(f"  change {c.node_id}: {c.text}")
+        for m in res.minimality:
+            state = {False: "infeasible (minimal)", True: "FEASIBLE", None: "-"}[m.probe_feasible]
+            lines.append(f"  minimality {m.node_id}: {m.value:g} -> {m.probe:g} is {state}")
+    if res.plan is not None and res.check is not None:
+        lines.append(f"plan: {res.plan.status}, robustness vs repaired spec {res.check.robustness:.4f} "
+                     f"({'satisfied' if res.check.satisfied else 'VIOLATED'})")
+    lines.append(res.message)
+    return "\n".join(lines)

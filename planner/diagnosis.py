@@ -1,0 +1,666 @@
+"""Why a mission is infeasible (paper Sec. V-C).
+
+Two diagnoses, raced against each other (the first to answer wins, the other is stopped):
+  * ``iis``:    SCIP's irreducible infeasible subsystem of the MILP, its rows mapped through
+                the encoder's traceability records to STL nodes and time steps;
+  * ``filter``: an STL-level deletion filter over groups (the top-level conjuncts and the
+                vehicle limits): drop a group, re-solve, keep it out while still infeasible.
+Both end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event,
+and a paragraph for the operator. The planner is imported inside functions: planner's own
+``__init__`` may import this module.
+"""
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing
+import multiprocessing.connection
+import time
+import traceback
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from missions import stl
+from missions.spec import Spec
+from missions.trajectory import Plan
+from missions.world import VehicleProfile
+
+VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acceleration)
+START = "start"              # pseudo node id of the initial state
+WORKSPACE = "workspace"      # pseudo node id of the workspace box
+_LIMIT_SCALE = 1000.0        # "no vehicle limits" for the filter: every limit times this
+
+
+@dataclass(frozen=True)
+class Conflict:
+    """One infeasible atomic event: the paper's (mu, sigma, O, R) and where it sits."""
+
+    node_id: str                     # the atom (or Linear) node, or VEHICLE / START / WORKSPACE
+    predicate: str                   # mu, short: region name, linear inequality, limit
+    inequality: str                  # mu spelled out: the region's half-spaces, the limit's value
+    support: tuple[int, int] | None  # sigma: absolute steps at which the event is evaluated
+    operator: str | None             # O: the nearest enclosing temporal operator, dataset notation
+    operator_id: str | None
+    role: str                        # R: 'safety' | 'task'
+    kind: str                        # region kind, 'linear', 'vehicle', 'start', 'workspace'
+    negated: bool = False
+    conjunct: str | None = None      # the top-level conjunct that holds it
+    enclosing: tuple[tuple[str, str], ...] = ()   # relaxable temporal ancestors, inner to outer: (id, 'F'|'G'|'U')
+    names: tuple[str, ...] = ()      # how the instruction may call it (region name and aliases)
+    steps: tuple[int, ...] = ()      # steps whose rows are in the IIS (empty for the filter)
+    ops: tuple[str, ...] = ()        # all temporal ancestors' letters, inner to outer
+
+    @property
+    def tuple(self) -> tuple[str, tuple[int, int] | None, str | None, str]:
+        mu = ("not " if self.negated else "") + self.predicate
+        return mu, self.support, self.operator, f"{self.role} ({self.kind})"
+
+    def to_dict(self) -> dict:
+        mu, sigma, op, role = self.tuple
+        return {"node_id": self.node_id, "mu": mu, "inequality": self.inequality,
+                "sigma": list(sigma) if sigma else None, "operator": op, "operator_id": self.operator_id,
+                "role": self.role, "kind": self.kind, "conjunct": self.conjunct,
+                "steps": _ranges(self.steps) if self.steps else None}
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    spec_text: str
+    method: str                          # 'iis' | 'filter': the one that answered first
+    conflicts: tuple[Conflict, ...]
+    groups: tuple[str, ...]              # conflicting top-level conjunct ids (+ VEHICLE ...)
+    explanation: str
+    seconds: float                       # time of the winning method
+    timings: dict = field(default_factory=dict)   # method -> seconds or a note (stopped, failed)
+    earliest: dict = field(default_factory=dict)  # temporal node id -> smallest feasible upper bound (steps)
+    blocked: dict = field(default_factory=dict)   # task event id -> safety regions that make it unreachable
+    earliest_plan: object | None = None  # the relaxed plan behind ``earliest`` (reused by the repair)
+    explain_seconds: float = 0.0
+
+    @property
+    def safety_only(self) -> bool:
+        return not any(c.role == "task" for c in self.conflicts)
+
+    @property
+    def task(self) -> tuple[Conflict, ...]:
+        return tuple(c for c in self.conflicts if c.role == "task")
+
+    @property
+    def safety(self) -> tuple[Conflict, ...]:
+        return tuple(c for c in self.conflicts if c.role != "task")
+
+    def to_dict(self) -> dict:
+        return {"method": self.method, "seconds": self.seconds, "timings": self.timings,
+                "groups": list(self.groups),
+                "earliest_steps": self.earliest, "blocked": self.blocked,
+                "safety_only": self.safety_only, "explanation": self.explanation}
+
+
+def _ranges(steps) -> list[list[int]]:
+    out: list[list[int]] = []
+    for k in sorted(set(steps)):
+        if out and k == out[-1][1] + 1:
+            out[-1][1] = k
+        else:
+            out.append([k, k])
+    return out
+
+
+# --------------------------------------------------------------------------- events of a spec
+
+def conjuncts(f: stl.Formula, node_id: str = "0") -> list[str]:
+    """Ids of the maximal non-And nodes reachable from the root through And nodes."""
+    if isinstance(f, stl.And):
+        return [g for i, c in enumerate(f.children) for g in conjuncts(c, f"{node_id}.{i}")]
+    return [node_id]
+
+
+def events(spec: Spec) -> dict[str, Conflict]:
+    """Every atomic event of the spec (atoms and linear predicates) with its tuple, keyed by node id."""
+    out: dict[str, Conflict] = {}
+    tops = conjuncts(spec.formula)
+    world = spec.world
+    # temporal operators with a safety atom below are never relaxed (the encoder refuses them)
+    task_op = {nid: all(spec.region(a).role != "safety" for a in stl.atoms(node))
+               for nid, node in stl.walk(spec.formula) if isinstance(node, stl.Temporal)}
+
+    def rec(node, nid, lo, hi, encl, neg):
+        if isinstance(node, (stl.Atom, stl.Linear)):
+            top = next((t for t in tops if nid == t or nid.startswith(t + ".")), None)
+            op_id = encl[0][0] if encl else None
+            op = _op_text(stl.node_at(spec.formula, op_id)) if op_id else None
+            relaxable = tuple((i, t) for i, t in encl if task_op[i])
+            if isinstance(node, stl.Atom):
+                reg = spec.region(node.name)
+                out[nid] = Conflict(nid, reg.name, region_inequality(reg, world.dims), (lo, hi), op, op_id,
+                                    reg.role, reg.kind, neg, top, relaxable, (reg.name, *reg.aliases),
+                                    ops=tuple(t for _, t in encl))
+            else:
+                text = stl.linear_text(node)
+                out[nid] = Conflict(nid, text, text, (lo, hi), op, op_id, "task", "linear", neg, top,
+                                    relaxable, (text,), ops=tuple(t for _, t in encl))
+            return
+        if isinstance(node, stl.Not):
+            rec(node.child, f"{nid}.0", lo, hi, encl, not neg)
+        elif isinstance(node, (stl.And, stl.Or)):
+            for i, c in enumerate(node.children):
+                rec(c, f"{nid}.{i}", lo, hi, encl, neg)
+        elif isinstance(node, (stl.Always, stl.Eventually)):
+            tag = "G" if isinstance(node, stl.Always) else "F"
+            rec(node.child, f"{nid}.0", lo + node.a, hi + node.b, [(nid, tag)] + encl, neg)
+        elif isinstance(node, stl.Until):
+            rec(node.left, f"{nid}.0", lo, hi + node.b, [(nid, "U")] + encl, neg)
+            rec(node.right, f"{nid}.1", lo + node.a, hi + node.b, [(nid, "U")] + encl, neg)
+
+    rec(spec.formula, "0", 0, 0, [], False)
+    return out
+
+
+def _op_text(node: stl.Formula) -> str:
+    if isinstance(node, stl.Always):
+        return f"G[{node.a}:{node.b}]"
+    if isinstance(node, stl.Eventually):
+        return f"F[{node.a}:{node.b}]"
+    return f"U[{node.a}:{node.b}]"
+
+
+def region_inequality(region, dims: int) -> str:
+    """The region as its half-spaces, e.g. '85 <= x <= 95, 45 <= y <= 55' for a box."""
+    lo, hi = region.shape.bounds()
+    axes = "xyz"[:dims]
+    if region.shape.is_box:
+        return ", ".join(f"{_n(lo[i])} <= {axes[i]} <= {_n(hi[i])}" for i in range(dims))
+    A, b = region.shape.halfspaces(dims)
+    rows = []
+    for a, bi in zip(A, b):
+        terms = " ".join(f"{'+' if c >= 0 else '-'} {abs(c):.4g}*{axes[j]}" for j, c in enumerate(a) if abs(c) > 1e-12)
+        rows.append(f"{terms.lstrip('+ ')} <= {bi:.4g}")
+    return ", ".join(rows)
+
+
+def _n(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def vehicle_conflict(vehicle: VehicleProfile, dims: int, horizon: int, steps=()) -> Conflict:
+    text = f"|v| <= {_n(vehicle.v_max)} m/s, |a| <= {_n(vehicle.a_max)} m/s^2"
+    if dims == 3:
+        text += (f", climb <= {_n(vehicle.v_up_max)} m/s, descent <= {_n(vehicle.v_down_max)} m/s, "
+                 f"|a_z| <= {_n(vehicle.a_z_max)} m/s^2")
+    return Conflict(VEHICLE, f"vehicle limits of {vehicle.name}", text, (0, horizon), None, None, "safety",
+                    "vehicle", steps=tuple(steps))
+
+
+def start_conflict(spec: Spec) -> Conflict:
+    s = spec.world.start
+    d = spec.world.dims
+    text = f"p(0) = {tuple(_r(x) for x in s.p[:d])}, v(0) = {tuple(_r(x) for x in s.v[:d])}"
+    return Conflict(START, "initial state", text, (0, 0), None, None, "safety", "start")
+
+
+def _r(x: float) -> float:
+    return float(round(x, 3))
+
+
+# --------------------------------------------------------------------------- solving helpers
+
+def _feasibility_options(options, time_limit: float | None):
+    """The caller's options made a pure feasibility question: margin fixed at gamma_min, no
+    effort terms, first solution ends the solve."""
+    from .options import PlanOptions
+    base = options or PlanOptions()
+    params = dict(base.scip_params)
+    params["limits/solutions"] = 1
+    return dataclasses.replace(base, objective="gamma", gamma_max=base.gamma_min, time_limit=time_limit,
+                               scip_params=params)
+
+
+def is_feasible(spec: Spec, options=None, time_limit: float | None = 30.0) -> bool | None:
+    """True (a plan exists), False (proven infeasible) or None (time-out without an answer)."""
+    from . import plan as planner_plan
+    res = planner_plan(spec.world, spec, _feasibility_options(options, time_limit))
+    if isinstance(res, Plan):
+        return True
+    return False if res.status == "infeasible" else None
+
+
+def spec_without(spec: Spec, drop: set[str]) -> Spec:
+    """The spec with the dropped groups left out (conjuncts -> true, VEHICLE -> no limits);
+    the horizon stays, so dynamics and the remaining windows are unchanged."""
+    keep = [nid for nid in conjuncts(spec.formula) if nid not in drop]
+    parts = [stl.node_at(spec.formula, nid) for nid in keep]
+    f = parts[0] if len(parts) == 1 else (stl.And(tuple(parts)) if parts else stl.TrueF())
+    world = spec.world
+    if VEHICLE in drop:
+        v = world.vehicle
+        world = dataclasses.replace(world, vehicle=VehicleProfile(
+            v.name + "-unlimited", *(getattr(v, k) * _LIMIT_SCALE for k in
+                                     ("v_max", "a_max", "v_up_max", "v_down_max", "a_z_max"))))
+    return Spec(f, world, spec.text, spec.horizon)
+
+
+# --------------------------------------------------------------------------- the two methods
+
+def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list[str], int]:
+    """Minimal infeasible set of groups (conjunct ids and VEHICLE) and the number of solves.
+
+    Task conjuncts are tried first: if a conflict among safety groups alone exists, it is the
+    one found, and then no repair of the task can help."""
+    deadline = time.monotonic() + time_limit
+    evs = events(spec)
+    tops = conjuncts(spec.formula)
+    task = [t for t in tops if any(e.role == "task" for e in evs.values() if e.conjunct == t)]
+    order = task + [t for t in tops if t not in task] + [VEHICLE]
+    kept = list(order)
+    solves = 0
+    for g in order:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            break  # out of time: the rest stays in (a conflict, maybe not minimal)
+        trial = set(order) - set(kept) | {g}
+        solves += 1
+        if is_feasible(spec_without(spec, trial), options, left) is False:
+            kept.remove(g)
+    return kept, solves
+
+
+def iis_rows(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list, bool]:
+    """The traceability records of the rows in SCIP's IIS, and whether SCIP made it
+    irreducible within the time limit (else it is an infeasible, not minimal, subsystem)."""
+    from .encoding import build
+    from .options import PlanOptions
+    opts = dataclasses.replace(_feasibility_options(options, time_limit), prune=False)
+    built = build(spec.world, spec, opts)
+    m = built.model
+    m.hideOutput()
+    m.setParam("iis/time", float(time_limit))
+    m.setParam("iis/silent", True)
+    iis = m.generateIIS()
+    if not iis.isSubscipInfeasible():
+        raise RuntimeError("SCIP's IIS finder ended without an infeasible subsystem")
+    names = [c.name for c in iis.getSubscip().getConss()]
+    return [built.records[n] for n in names if n in built.records], bool(iis.isSubscipIrreducible())
+
+
+def _conflicts_from_records(spec: Spec, records) -> tuple[list[Conflict], list[str]]:
+    evs = events(spec)
+    steps: dict[str, set[int]] = {}
+    touched: set[str] = set()
+    vehicle_steps: set[int] = set()
+    workspace_steps: set[int] = set()
+    start = False
+    for r in records:
+        nid = r.node_id
+        if nid is None:   # the vehicle model's rows: limits, initial state, workspace, dynamics
+            if r.kind in ("speed_limit", "accel_limit"):
+                vehicle_steps.add(int(r.step or 0))
+            elif r.kind == "init":
+                start = True
+            elif r.kind == "workspace":
+                workspace_steps.add(int(r.step or 0))
+            continue
+        if nid in evs:
+            steps.setdefault(nid, set()).add(int(r.step))
+        else:
+            touched.add(nid)
+    # an operator row in the IIS without its atoms' rows (e.g. a G whose atoms carry no
+    # binaries) stands for all the atoms below it
+    for nid in touched:
+        below = [e for e in evs if e.startswith(nid + ".")]
+        if not any(e in steps for e in below):
+            for e in below:
+                steps.setdefault(e, set())
+    out = [dataclasses.replace(evs[e], steps=tuple(sorted(s))) for e, s in sorted(steps.items(), key=lambda kv: _key(kv[0]))]
+    if vehicle_steps:
+        out.append(vehicle_conflict(spec.world.vehicle, spec.world.dims, spec.horizon, sorted(vehicle_steps)))
+    if start:
+        out.append(start_conflict(spec))
+    if workspace_steps:
+        lo, hi = spec.world.lo, spec.world.hi
+        d = spec.world.dims
+        out.append(Conflict(WORKSPACE, "workspace", ", ".join(f"{_n(lo[i])} <= {'xyz'[i]} <= {_n(hi[i])}" for i in range(d)),
+                            (0, spec.horizon), None, None, "safety", "workspace", steps=tuple(sorted(workspace_steps))))
+    groups = sorted({c.conjunct for c in out if c.conjunct}, key=_key) + ([VEHICLE] if vehicle_steps else [])
+    return out, groups
+
+
+def _conflicts_from_groups(spec: Spec, groups: list[str]) -> list[Conflict]:
+    evs = events(spec)
+    out = [e for nid, e in sorted(evs.items(), key=lambda kv: _key(kv[0])) if e.conjunct in groups]
+    if VEHICLE in groups:
+        out.append(vehicle_conflict(spec.world.vehicle, spec.world.dims, spec.horizon))
+    return out
+
+
+def _key(nid: str) -> tuple:
+    return tuple(int(p) for p in nid.split(".")) if nid[:1].isdigit() else (1 << 30,)
+
+
+def _run_method(method: str, spec: Spec, options, time_limit: float) -> tuple[list[Conflict], list[str], str]:
+    if method == "iis":
+        records, irreducible = iis_rows(spec, options, time_limit)
+        conflicts, groups = _conflicts_from_records(spec, records)
+        return conflicts, groups, f"{len(records)} rows, " + ("irreducible" if irreducible else
+                                                              "not irreducible within the time limit")
+    groups, solves = deletion_filter(spec, options, time_limit)
+    return _conflicts_from_groups(spec, groups), groups, f"{solves} solves"
+
+
+def _child(conn, method, spec, options, time_limit):
+    t0 = time.perf_counter()
+    try:
+        conflicts, groups, note = _run_method(method, spec, options, time_limit)
+        conn.send(("ok", method, conflicts, groups, time.perf_counter() - t0, note))
+    except Exception as e:  # reported to the parent, which uses the other method
+        conn.send(("error", method, f"{type(e).__name__}: {e}", traceback.format_exc(limit=3), time.perf_counter() - t0))
+    finally:
+        conn.close()
+
+
+def race(spec: Spec, options=None, time_limit: float = 20.0, methods=("iis", "filter")):
+    """Run the methods in parallel processes; the first usable answer wins and the others are
+    stopped. Returns (method, conflicts, groups, seconds, timings)."""
+    if len(methods) == 1:
+        t0 = time.perf_counter()
+        conflicts, groups, note = _run_method(methods[0], spec, options, time_limit)
+        dt = time.perf_counter() - t0
+        return methods[0], conflicts, groups, dt, {methods[0]: round(dt, 4), methods[0] + "_note": note}
+    ctx = multiprocessing.get_context("fork")
+    procs, conns = {}, {}
+    t0 = time.perf_counter()
+    for m in methods:
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_child, args=(send, m, spec, options, time_limit), daemon=True)
+        p.start()
+        send.close()
+        procs[m], conns[m] = p, recv
+    timings: dict = {}
+    winner = None
+    pending = dict(conns)
+    while pending and winner is None:
+        ready = multiprocessing.connection.wait(list(pending.values()), timeout=time_limit + 5)
+        if not ready:
+            break
+        for conn in ready:
+            m = next(k for k, c in pending.items() if c is conn)
+            del pending[m]
+            try:
+                msg = conn.recv()
+            except EOFError:
+                timings[m] = "failed (process ended without an answer)"
+                continue
+            if msg[0] == "ok" and winner is None:
+                winner = msg
+                timings[m] = round(msg[4], 4)
+                timings[m + "_note"] = msg[5]
+            elif msg[0] != "ok":
+                timings[m] = f"failed: {msg[2]}"
+    for m, p in procs.items():
+        if p.is_alive():
+            p.terminate()
+            timings.setdefault(m, f"stopped after {time.perf_counter() - t0:.3f} s (the other answered first)")
+        p.join()
+    for c in conns.values():
+        c.close()
+    if winner is None:
+        raise RuntimeError("no diagnosis method answered: " + "; ".join(f"{k}: {v}" for k, v in timings.items()))
+    _, method, conflicts, groups, dt, _ = winner
+    return method, conflicts, groups, dt, timings
+
+
+# --------------------------------------------------------------------------- explanation
+
+def extends(f: stl.Formula, nid: str) -> bool:
+    """Temporal relaxation extends the upper bound (F, U; G under negation) or shortens the
+    window (G; F under negation) - the encoder's convention."""
+    node, neg = f, False
+    for p in nid.split(".")[1:]:
+        neg ^= isinstance(node, stl.Not)
+        node = stl.children(node)[int(p)]
+    return isinstance(node, stl.Until) or (isinstance(node, stl.Eventually) != neg)
+
+
+def with_bound(node: stl.Formula, b: int) -> stl.Formula:
+    if isinstance(node, stl.Always):
+        return stl.Always(node.a, b, node.child)
+    if isinstance(node, stl.Eventually):
+        return stl.Eventually(node.a, b, node.child)
+    return stl.Until(node.a, b, node.left, node.right)
+
+
+def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.Formula, list[str]]:
+    """Safety G conjuncts of ``formula`` that end at the spec's horizon ("always"), made to end
+    at ``horizon`` when the mission grows longer: a strengthening, never a relaxation."""
+    moved = []
+    if horizon <= spec.horizon:
+        return formula, moved
+    for nid in conjuncts(formula):
+        node = stl.node_at(formula, nid)
+        names = stl.atoms(node)
+        if (isinstance(node, stl.Always) and node.b + stl.horizon(node.child) >= spec.horizon and names
+                and all(spec.region(a).role == "safety" for a in names)):
+            formula = stl.replace_at(formula, nid, stl.Always(node.a, horizon - stl.horizon(node.child), node.child))
+            moved.append(nid)
+    return formula, moved
+
+
+def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int | None = None,
+                   lambda_p: float = 100.0, lambda_t: float = 100.0, time_limit: float | None = 60.0):
+    """The smallest relaxation of the given nodes that makes the spec feasible: the encoder's
+    slack with the cost of eq. repair_objective, solved lexicographically (the margin is fixed
+    at gamma_min and the effort terms are left out here; the exact re-plan of the repaired
+    spec optimises them). The tau range grows (10, 20, 40, ...) up to ``tau_cap`` while the
+    model is infeasible or a tau sits at the range's end. The relaxed model already sees the
+    safety windows stretched to the longest mission the range allows."""
+    from . import plan as planner_plan
+    from .options import PlanOptions
+    base = options or PlanOptions()
+    cap = tau_cap if tau_cap is not None else max(base.tau_max, spec.horizon)
+    temporal = [n for n, m in relax.items() if m == "temporal"]
+    ranges = sorted({min(cap, t) for t in (10, 20, 40, 80, 160)} | {cap}) if temporal else [0]
+    res = None
+    for t in ranges:
+        longest = spec.formula
+        for n in temporal:
+            if extends(spec.formula, n):
+                node = stl.node_at(longest, n)
+                longest = stl.replace_at(longest, n, with_bound(node, node.b + t))
+        wide_f, _ = stretch_safety(spec, spec.formula, stl.horizon(longest))
+        wide = Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f)))
+        res = planner_plan(spec.world, wide, dataclasses.replace(
+            base, relax=dict(relax), tau_max=t, lambda_p=lambda_p, lambda_t=lambda_t, encoding="compact",
+            objective="gamma", gamma_max=base.gamma_min, mip_gap=0.0, time_limit=time_limit))
+        if isinstance(res, Plan):
+            rel = res.extra.get("relaxation", {})
+            if t == cap or all(rel.get(n, {}).get("tau", 0) < t for n in temporal):
+                return res
+        elif res.status != "infeasible":
+            return res
+    return res
+
+
+def earliest_bounds(spec: Spec, nodes: list[str], options=None, time_limit: float = 20.0):
+    """Smallest feasible upper bound of each temporal node, relaxing only those nodes' time
+    bounds together (the solver minimises the total extension); and the relaxed plan."""
+    if not nodes:
+        return {}, None
+    res = min_relaxation(spec, {n: "temporal" for n in nodes}, options, time_limit=time_limit)
+    if not isinstance(res, Plan):
+        return {}, None
+    rel = res.extra.get("relaxation", {})
+    return {n: int(rel[n]["bound"]) for n in nodes if n in rel}, res
+
+
+def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> dict[str, list[str]]:
+    """Task events whose region no path can reach while the safety regions that are avoided
+    throughout are avoided: the region lies inside them, or they wall in the start. Returns
+    {event id: [the safety regions responsible]}. Free space is over-approximated (a cell is
+    blocked only when it lies wholly inside a safety region), so 'blocked' is never claimed
+    for an event that some path could reach."""
+    world = spec.world
+    evs = events(spec)
+    tasks = [c for c in conflicts if c.role == "task" and not c.negated and c.kind != "linear"]
+    if not tasks:
+        return {}
+    hard = [e for e in evs.values() if e.role == "safety" and e.ops and _always_path(spec.formula, e.node_id)]
+    avoid = [e for e in hard if e.negated]
+    stay = [e for e in hard if not e.negated]
+    dims = world.dims
+    h = resolution or (0.5 if dims == 2 else 2.0)
+    lo, hi = np.array(world.lo[:dims], float), np.array(world.hi[:dims], float)
+    axes = [np.arange(lo[i] + h / 2, hi[i], h) for i in range(dims)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    pts = grid.reshape(-1, dims)
+    p3 = np.zeros((len(pts), 3))
+    p3[:, :dims] = pts
+    half = h * np.sqrt(dims) / 2
+    out: dict[str, list[str]] = {}
+    for c in tasks:
+        end = c.support[1]
+        walls = [e for e in avoid if e.support[0] == 0 and e.support[1] >= end]
+        fences = [e for e in stay if e.support[0] == 0 and e.support[1] >= end]
+        blocked = np.zeros(len(pts), bool)
+        culprit = np.full(len(pts), -1)
+        for i, e in enumerate(walls):
+            inside = spec.region(e.predicate).shape.depth(p3, dims) > half
+            culprit[inside & ~blocked] = i
+            blocked |= inside
+        for e in fences:
+            outside = spec.region(e.predicate).shape.depth(p3, dims) < -half
+            blocked |= outside
+        goal = spec.region(c.predicate).shape.depth(p3, dims) >= -half
+        start = np.array(world.start.p[:dims])
+        reach = _flood(~blocked.reshape(grid.shape[:-1]), tuple(np.clip(((start - lo) // h).astype(int), 0,
+                                                                          np.array(grid.shape[:-1]) - 1)))
+        if not np.any(reach.reshape(-1) & goal):
+            grown = _dilate(reach) & blocked.reshape(grid.shape[:-1])
+            near = set(culprit.reshape(grid.shape[:-1])[grown & (culprit.reshape(grid.shape[:-1]) >= 0)].tolist())
+            inside_goal = set(culprit[goal & (culprit >= 0)].tolist())
+            names = [walls[i].predicate for i in sorted(near | inside_goal)] + [e.predicate for e in fences]
+            out[c.node_id] = sorted(set(names)) or ["workspace"]
+    return out
+
+
+def _always_path(f: stl.Formula, nid: str) -> bool:
+    """True when the atom at nid holds whenever the spec does: only And and G above it
+    (and a Not right above the atom)."""
+    node = f
+    parts = nid.split(".")[1:]
+    for i, p in enumerate(parts):
+        last = i == len(parts) - 1
+        if not (isinstance(node, (stl.And, stl.Always)) or (isinstance(node, stl.Not) and last)):
+            return False
+        node = stl.children(node)[int(p)]
+    return True
+
+
+def _dilate(a: np.ndarray) -> np.ndarray:
+    out = a.copy()
+    for ax in range(a.ndim):
+        out[(slice(None),) * ax + (slice(1, None),)] |= a[(slice(None),) * ax + (slice(None, -1),)]
+        out[(slice(None),) * ax + (slice(None, -1),)] |= a[(slice(None),) * ax + (slice(1, None),)]
+    return out
+
+
+def _flood(free: np.ndarray, seed: tuple) -> np.ndarray:
+    reach = np.zeros_like(free)
+    if not free[seed]:
+        return reach
+    reach[seed] = True
+    while True:
+        nxt = _dilate(reach) & free
+        if nxt.sum() == reach.sum():
+            return reach
+        reach = nxt
+
+
+def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, list[str]]) -> str:
+    """One paragraph: what cannot be met, against what, and what would be feasible."""
+    w = spec.world
+    task = [c for c in conflicts if c.role == "task"]
+    safety = [c for c in conflicts if c.role == "safety" and c.kind not in ("vehicle", "start")]
+    vehicle = next((c for c in conflicts if c.kind == "vehicle"), None)
+    start = tuple(_r(x) for x in w.start.p[:w.dims])
+
+    def name(c):
+        return ("avoid " if c.negated else "") + c.predicate
+
+    def tops(cs):
+        ids = sorted({c.conjunct for c in cs if c.conjunct}, key=_key)
+        return ", ".join(stl.to_dataset(stl.node_at(spec.formula, i)) for i in ids)
+
+    parts = []
+    if not task:
+        against = tops(safety) or "the safety constraints"
+        lim = f" under the vehicle limits ({vehicle.inequality})" if vehicle else ""
+        parts.append(f"The safety constraints conflict among themselves: {against}{lim} cannot all hold from the "
+                     f"start {start}. No task requirement is involved, so no repair exists; safety constraints "
+                     f"are never relaxed.")
+        return " ".join(parts)
+    parts.append(f"The task requirement{'s' if len({c.conjunct for c in task}) > 1 else ''} {tops(task)} "
+                 f"cannot be met")
+    if safety:
+        kinds = sorted({c.kind.replace('_', '-') for c in safety})
+        parts[-1] += f" together with {tops(safety)} ({' and '.join(kinds)}, safety)"
+    if vehicle:
+        parts[-1] += f" under the vehicle limits ({vehicle.inequality})"
+    parts[-1] += f", starting from {start}."
+    for c in task:
+        if c.node_id in blocked:
+            parts.append(f"{c.predicate} cannot be reached at any time: it lies inside or behind "
+                         f"{', '.join(blocked[c.node_id])}, which must be avoided; no relaxation of a task bound helps, "
+                         f"and safety is never relaxed.")
+    detour = [s.predicate for s in safety if s.negated and any(_crosses(spec, start, t.predicate, s.predicate)
+                                                               for t in task if not t.negated and t.kind != "linear")]
+    if detour:
+        parts.append(f"{', '.join(sorted(set(detour)))} lies between the start and the target and forces a detour.")
+    for nid, b in earliest.items():
+        node = stl.node_at(spec.formula, nid)
+        what = ("the hold can last only until" if isinstance(node, stl.Always) else
+                "the earliest time the requirement can be met is")
+        parts.append(f"With only the time bound of {_op_text(node)} relaxed, {what} {_n(w.seconds(b))} s "
+                     f"(bound {b} instead of {node.b} steps).")
+    return " ".join(parts)
+
+
+def _crosses(spec: Spec, start, target: str, obstacle: str) -> bool:
+    d = spec.world.dims
+    lo, hi = spec.region(target).shape.bounds()
+    goal = (lo[:d] + hi[:d]) / 2
+    s = np.asarray(start, float)
+    ts = np.linspace(0, 1, 200)[:, None]
+    seg = s + ts * (goal - s)
+    p3 = np.zeros((len(seg), 3))
+    p3[:, :d] = seg
+    return bool(np.any(spec.region(obstacle).shape.depth(p3, d) > 0))
+
+
+# --------------------------------------------------------------------------- entry point
+
+def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
+             explain_time_limit: float = 20.0) -> Diagnosis:
+    """Diagnose an infeasible spec. ``method``: 'auto' (race IIS and filter), 'iis', 'filter'."""
+    methods = {"auto": ("iis", "filter"), "iis": ("iis",), "filter": ("filter",)}.get(method)
+    if methods is None:
+        from missions.errors import InputError
+        raise InputError(f"unknown diagnosis method {method!r}", where="diagnosis", expected="auto, iis or filter")
+    used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
+    t0 = time.perf_counter()
+    blocked = blocked_events(spec, conflicts)
+    task_ops = []
+    for c in conflicts:
+        if c.role == "task" and c.node_id not in blocked:
+            for nid, op in c.enclosing:
+                if op in ("F", "U") and nid not in task_ops and _relaxable(spec, nid):
+                    task_ops.append(nid)
+                    break
+    earliest, relaxed = earliest_bounds(spec, task_ops, options, time_limit=explain_time_limit)
+    text = explain(spec, conflicts, earliest, blocked)
+    return Diagnosis(spec.dataset, used, tuple(conflicts), tuple(groups), text, round(dt, 4), timings, earliest,
+                     blocked, relaxed, round(time.perf_counter() - t0, 4))
+
+
+def _relaxable(spec: Spec, nid: str) -> bool:
+    """A temporal node may be relaxed only when no safety atom lies below it."""
+    node = stl.node_at(spec.formula, nid)
+    return all(spec.region(a).role != "safety" for a in stl.atoms(node))

@@ -1,0 +1,375 @@
+"""Repair of an infeasible mission (paper Sec. V-D): never a safety constraint.
+
+    diagnose -> advisor (temporal | predicate per task event) -> relaxed MILP (encoder's slack,
+    objective eq. repair_objective) -> repaired STL without slack -> exact re-plan ->
+    independent robustness check -> minimality check (one step / a little less slack fails).
+
+Repaired STL:
+  * temporal: new bounds (F, U: upper bound extended by tau; G: window shortened by tau);
+  * predicate: a region atom grown by s metres on every facet is written as the conjunction of
+    its facet inequalities with the shifted thresholds (``x >= 82.5 & x <= 97.5 & ...``), the
+    same robustness as the region grown by s, so the repaired text stands on the original
+    world without a new region; a negated (task) region shrinks the same way; a linear
+    predicate gets its threshold moved.
+Safety "always" windows that ended at the mission's horizon move with a longer horizon (a
+strengthening: the vehicle avoids them for the whole new mission too).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from missions import stl
+from missions.errors import InputError
+from missions.robustness import Report, evaluate
+from missions.spec import Spec, bind
+from missions.trajectory import Plan
+
+from .advisor import AdviceRequest, Advisor, Choice, RuleAdvisor
+from .diagnosis import Diagnosis, diagnose, extends, is_feasible, min_relaxation, stretch_safety, with_bound
+
+SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before reconstruction
+SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
+DEFAULT_LAMBDA = 100.0     # per step / per metre: larger than any margin gamma can gain
+
+
+@dataclass(frozen=True)
+class Change:
+    node_id: str
+    what: str            # 'deadline' | 'window' | 'region' | 'threshold' | 'safety_window'
+    before: str          # dataset notation of the node before
+    after: str
+    amount: float        # seconds for time, metres (or predicate units) for thresholds
+    unit: str
+    steps: int | None
+    text: str
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Minimality:
+    node_id: str
+    value: float                # the repaired tau (steps) or slack (m)
+    probe: float                # one step less / SLACK_PROBE less
+    probe_feasible: bool | None  # False: minimal as claimed
+    refined_from: float | None  # the optimiser's value when a smaller one turned out feasible
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class RepairResult:
+    status: str                     # 'feasible' | 'repaired' | 'unrepairable'
+    original: Spec
+    diagnosis: Diagnosis | None
+    choices: tuple[Choice, ...]
+    repaired: Spec | None
+    changes: tuple[Change, ...]
+    plan: Plan | None
+    check: Report | None            # robustness of the plan against the repaired spec
+    safety_check: dict              # original safety conjunct id -> robustness on the new plan
+    minimality: tuple[Minimality, ...]
+    message: str
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def exit_code(self) -> int:
+        return 3 if self.status == "unrepairable" else 0
+
+    def to_dict(self) -> dict:
+        return {
+            "status": self.status,
+            "original_stl": self.original.dataset,
+            "conflicts": [c.to_dict() for c in self.diagnosis.conflicts] if self.diagnosis else [],
+            "diagnosis": self.diagnosis.to_dict() if self.diagnosis else None,
+            "choices": [c.to_dict() for c in self.choices],
+            "repaired_stl": self.repaired.dataset if self.repaired else None,
+            "changes": [c.to_dict() for c in self.changes],
+            "plan": self.plan.to_dict() if self.plan else None,
+            "check": ({"robustness": self.check.robustness, "satisfied": self.check.satisfied}
+                      if self.check else None),
+            "safety_check": self.safety_check,
+            "minimality": [m.to_dict() for m in self.minimality],
+            "message": self.message,
+            "timings": self.timings,
+        }
+
+
+# --------------------------------------------------------------------------- helpers
+
+def negated_at(f: stl.Formula, nid: str) -> bool:
+    node, neg = f, False
+    for p in nid.split(".")[1:]:
+        neg ^= isinstance(node, stl.Not)
+        node = stl.children(node)[int(p)]
+    return neg
+
+
+def region_rows(spec: Spec, name: str, grow: float) -> stl.Formula:
+    """The region grown by ``grow`` metres (shrunk when negative) as facet inequalities."""
+    A, b = spec.region(name).shape.halfspaces(spec.world.dims)
+    rows = []
+    for a, bi in zip(A, b):
+        rhs = bi + grow
+        nz = [(v, float(c)) for v, c in zip("xyz", a) if abs(c) > 1e-12]
+        if len(nz) == 1 and abs(abs(nz[0][1]) - 1) < 1e-12:
+            v, c = nz[0]
+            rows.append(stl.Linear(((v, 1.0),), "<=", _clean(rhs)) if c > 0 else
+                        stl.Linear(((v, 1.0),), ">=", _clean(-rhs)))
+        else:
+            rows.append(stl.Linear(tuple(nz), "<=", _clean(rhs)))
+    return stl.And(tuple(rows))
+
+
+def _clean(x: float) -> float:
+    return float(round(x, 6))
+
+
+def move_threshold(node: stl.Linear, s: float, negated: bool) -> stl.Linear:
+    """Make the predicate easier by s (its satisfied side grows); under a negation the other way."""
+    easier = -s if node.op == ">=" else s
+    return stl.Linear(node.terms, node.op, _clean(node.rhs - easier if negated else node.rhs + easier))
+
+
+@dataclass(frozen=True)
+class _Amounts:
+    taus: dict          # temporal node id -> steps
+    slacks: dict        # atom node id -> metres (rounded up)
+
+
+def reconstruct(spec: Spec, amounts: _Amounts) -> tuple[Spec, list[Change]]:
+    """The repaired spec, without slack, and what changed per node."""
+    f = spec.formula
+    w = spec.world
+    changes: list[Change] = []
+    for nid, tau in sorted(amounts.taus.items()):
+        if tau <= 0:
+            continue
+        node = stl.node_at(f, nid)
+        ext = extends(spec.formula, nid)
+        new = with_bound(node, node.b + tau if ext else node.b - tau)
+        f = stl.replace_at(f, nid, new)
+        what = "deadline" if ext else "window"
+        verb = "extended" if ext else "shortened"
+        changes.append(Change(nid, what, stl.to_dataset(node), stl.to_dataset(new), w.seconds(tau), "s", tau,
+                              f"{'upper bound' if ext else 'hold window'} of {stl.to_dataset(node)} {verb} from "
+                              f"{_s(w.seconds(node.b))} s to {_s(w.seconds(new.b))} s "
+                              f"({'+' if ext else '-'}{_s(w.seconds(tau))} s)"))
+    for nid, s in sorted(amounts.slacks.items()):
+        if s <= 0:
+            continue
+        node = stl.node_at(f, nid)
+        neg = negated_at(spec.formula, nid)
+        if isinstance(node, stl.Atom):
+            new = region_rows(spec, node.name, -s if neg else s)
+            unit, what = "m", "region"
+            desc = (f"region {node.name} {'shrunk' if neg else 'grown'} by {_s(s)} m on every side "
+                    f"(written as {stl.to_dataset(new)})")
+        else:
+            new = move_threshold(node, s, neg)
+            unit, what = ("m" if _metric(node) else "units of the predicate"), "threshold"
+            desc = f"threshold of {stl.linear_text(node)} moved by {_s(s)} {unit} to {stl.linear_text(new)}"
+        f = stl.replace_at(f, nid, new)
+        changes.append(Change(nid, what, stl.to_dataset(node), stl.to_dataset(new), s, unit, None, desc))
+    moved_f, moved = stretch_safety(spec, f, stl.horizon(f))
+    for nid in moved:
+        before, after = stl.node_at(f, nid), stl.node_at(moved_f, nid)
+        changes.append(Change(nid, "safety_window", stl.to_dataset(before), stl.to_dataset(after),
+                              w.seconds(after.b - before.b), "s", after.b - before.b,
+                              f"safety window {stl.to_dataset(before)} follows the longer mission to "
+                              f"{_s(w.seconds(after.b))} s (strengthened, not relaxed)"))
+    repaired = bind(moved_f, w, horizon=max(spec.horizon, stl.horizon(moved_f)))
+    return repaired, changes
+
+
+def _metric(node: stl.Linear) -> bool:
+    return all(v in ("x", "y", "z") for v, _ in node.terms) and abs(math.hypot(*[c for _, c in node.terms]) - 1) < 1e-9
+
+
+def _s(x: float) -> str:
+    return f"{x:.6g}"
+
+
+# --------------------------------------------------------------------------- the loop
+
+def relax_of(choices) -> dict[str, str]:
+    """PlanOptions.relax from the advisor's choices."""
+    relax: dict[str, str] = {}
+    for ch in choices:
+        for t in ch.targets:
+            relax[t] = ch.mode
+    return relax
+
+
+def _amounts(plan: Plan) -> _Amounts:
+    rel = plan.extra.get("relaxation", {}) or {}
+    taus, slacks = {}, {}
+    for nid, v in rel.items():
+        if "tau" in v:
+            taus[nid] = int(round(v["tau"]))
+        elif "slack" in v and v["slack"] > 1e-7:
+            slacks[nid] = math.ceil(v["slack"] / SLACK_RESOLUTION - 1e-6) * SLACK_RESOLUTION
+    return _Amounts(taus, slacks)
+
+
+def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> tuple[_Amounts, list[Minimality]]:
+    """Each relaxed node one notch tighter (others fixed) must be infeasible; when it is not,
+    the amount is lowered until it is (temporal: step by step; predicate: bisection)."""
+    taus, slacks = dict(amounts.taus), dict(amounts.slacks)
+    out = []
+    for nid in sorted(taus):
+        t0 = taus[nid]
+        if t0 <= 0:
+            continue
+        t = t0
+        while t > 0:
+            trial = reconstruct(spec, _Amounts({**taus, nid: t - 1}, slacks))[0]
+            if is_feasible(trial, options, time_limit) is False:
+                break
+            t -= 1
+        taus[nid] = t
+        probe_ok = None if t == 0 else False
+        out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0))
+    for nid in sorted(slacks):
+        s0 = slacks[nid]
+        probe = max(0.0, s0 - SLACK_PROBE)
+        trial = reconstruct(spec, _Amounts(taus, {**slacks, nid: probe}))[0]
+        feas = is_feasible(trial, options, time_limit)
+        s = s0
+        if feas:
+            lo, hi = 0.0, probe          # hi feasible; find the smallest feasible to SLACK_PROBE / 2
+            if is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: 0.0}))[0], options, time_limit):
+                hi = 0.0
+            while hi - lo > SLACK_PROBE / 2:
+                mid = round((lo + hi) / 2, 4)
+                if is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: mid}))[0], options, time_limit):
+                    hi = mid
+                else:
+                    lo = mid
+            s = hi
+            slacks[nid] = s
+            probe = max(0.0, s - SLACK_PROBE)
+            feas = None if s == 0 else is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: probe}))[0],
+                                                    options, time_limit)
+        out.append(Minimality(nid, s, probe, feas, None if s == s0 else s0))
+    return _Amounts(taus, slacks), out
+
+
+def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None = None, options=None,
+           method: str = "auto", lambda_p: float = DEFAULT_LAMBDA, lambda_t: float = DEFAULT_LAMBDA,
+           tau_max: int | None = None, time_limit: float = 60.0, check_minimality: bool = True) -> RepairResult:
+    from . import plan as planner_plan
+    from .options import PlanOptions
+    base = (options or PlanOptions()).validate()
+    advisor = advisor or RuleAdvisor()
+    timings: dict = {}
+    t0 = time.perf_counter()
+    first = planner_plan(spec.world, spec, base)
+    timings["plan_s"] = round(time.perf_counter() - t0, 4)
+    if isinstance(first, Plan):
+        return RepairResult("feasible", spec, None, (), spec, (), first, evaluate(spec, first.trajectory), {}, (),
+                            "the mission is feasible as given; nothing to repair", timings)
+    if first.status != "infeasible":
+        raise InputError(f"the planner gave no answer ({first.status}: {first.reason}); infeasibility is not "
+                         f"proven, so nothing is relaxed", where="planner", expected="a larger time limit")
+    t1 = time.perf_counter()
+    diag = diagnose(spec, base, method=method, time_limit=min(time_limit, 30.0))
+    timings["diagnosis_s"] = round(time.perf_counter() - t1, 4)
+    timings["diagnosis_method"] = diag.method
+
+    def unrepairable(msg: str, choices=()) -> RepairResult:
+        timings["total_s"] = round(time.perf_counter() - t0, 4)
+        return RepairResult("unrepairable", spec, diag, tuple(choices), None, (), None, None, {}, (), msg, timings)
+
+    safety_names = _safety_names(diag)
+    if diag.safety_only:
+        return unrepairable(f"no repair exists: only safety constraints conflict ({safety_names}); "
+                            f"safety constraints are never relaxed")
+    if diag.blocked:
+        what = "; ".join(f"{_event_name(diag, e)} is unreachable because of {', '.join(r)}"
+                         for e, r in diag.blocked.items())
+        return unrepairable(f"no repair exists: {what}. Reaching it would mean crossing a safety constraint "
+                            f"({safety_names}), and safety constraints are never relaxed")
+    request = AdviceRequest(instruction, spec.dataset, diag.task)
+    choices = tuple(advisor.choose(request))
+    _validate_choices(choices, diag)
+    relax = relax_of(choices)
+    t2 = time.perf_counter()
+    if relax == {n: "temporal" for n in diag.earliest} and diag.earliest_plan is not None:
+        relaxed = diag.earliest_plan       # the diagnosis already solved exactly this relaxation
+    else:
+        relaxed = min_relaxation(spec, relax, base, tau_max, lambda_p, lambda_t, time_limit)
+    timings["relaxed_solve_s"] = round(time.perf_counter() - t2, 4)
+    if not isinstance(relaxed, Plan):
+        return unrepairable(f"no repair with these choices ({relaxed.status} even with the relaxations "
+                            f"{', '.join(f'{k}={v}' for k, v in relax.items())}); conflicting safety constraints: "
+                            f"{safety_names}. Another choice per event may help (--advisor NODE=MODE)", choices)
+    amounts = _amounts(relaxed)
+    t3 = time.perf_counter()
+    minimal: list[Minimality] = []
+    if check_minimality:
+        amounts, minimal = check_minimal(spec, amounts, base, min(time_limit, 30.0))
+    timings["minimality_s"] = round(time.perf_counter() - t3, 4)
+    repaired, changes = reconstruct(spec, amounts)
+    t4 = time.perf_counter()
+    final = planner_plan(spec.world, repaired, base)
+    timings["replan_s"] = round(time.perf_counter() - t4, 4)
+    timings["total_s"] = round(time.perf_counter() - t0, 4)
+    if not isinstance(final, Plan):
+        return unrepairable(f"the reconstructed specification {repaired.dataset} did not re-plan "
+                            f"({final.status}); this is a bug in the repair, nothing was flown", choices)
+    report = evaluate(repaired, final.trajectory)
+    safety = _safety_robustness(spec, final)
+    msg = "; ".join(c.text for c in changes if c.what != "safety_window") or "no change needed"
+    return RepairResult("repaired", spec, diag, choices, repaired, tuple(changes), final, report, safety,
+                        tuple(minimal), msg, timings)
+
+
+def _safety_robustness(spec: Spec, plan: Plan) -> dict:
+    """Every original safety conjunct on the new plan: never weakened, so each must be >= 0."""
+    from .diagnosis import conjuncts
+    from missions.robustness import robustness
+    out = {}
+    for nid in conjuncts(spec.formula):
+        node = stl.node_at(spec.formula, nid)
+        names = stl.atoms(node)
+        if names and all(spec.region(a).role == "safety" for a in names):
+            out[nid] = robustness(Spec(node, spec.world, spec.text, spec.horizon), plan.trajectory)
+    return out
+
+
+def _validate_choices(choices, diag: Diagnosis) -> None:
+    task = {c.node_id for c in diag.task}
+    seen = set()
+    for ch in choices:
+        if ch.node_id not in task:
+            raise InputError(f"the advisor chose for {ch.node_id}, which is not an infeasible task event",
+                             where="advisor", expected="one of " + ", ".join(sorted(task)))
+        if ch.node_id in seen:
+            raise InputError(f"two repair modes for event {ch.node_id}: never both for one event", where="advisor")
+        seen.add(ch.node_id)
+
+
+def _safety_names(diag: Diagnosis) -> str:
+    names = []
+    for c in diag.safety:
+        label = f"{'avoid ' if c.negated else ''}{c.predicate} ({c.kind.replace('_', '-')})"
+        if c.kind == "vehicle":
+            label = f"vehicle limits ({c.inequality})"
+        if c.kind == "start":
+            label = f"initial state ({c.inequality})"
+        if label not in names:
+            names.append(label)
+    return ", ".join(names) or "none named"
+
+
+def _event_name(diag: Diagnosis, nid: str) -> str:
+    c = next((c for c in diag.conflicts if c.node_id == nid), None)
+    return f"{c.predicate} ({c.kind}, node {nid})" if c else nid
