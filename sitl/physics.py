@@ -22,8 +22,9 @@ AIRCRAFT_ROOT = Path(__file__).parent
 
 @dataclass
 class State:
-    """Ground truth in the world frame: ENU position/velocity (m, m/s), attitude as the
-    NED->body rotation (roll, pitch, yaw rad), body rates FRD (rad/s)."""
+    """Ground truth in the world frame: ENU position/velocity (m, m/s) of the gear's contact
+    point (the CG lowered by the airframe's rest height, so z = ground when standing), attitude
+    as the NED->body rotation (roll, pitch, yaw rad), body rates FRD (rad/s)."""
 
     t: float
     p: tuple[float, float, float]
@@ -37,6 +38,7 @@ class State:
 class Physics:
     def __init__(self, frame: LocalFrame, start_enu, aircraft: str = "m300", dt: float = 0.01,
                  seed: int = 0, ground_alt: float = 0.0):
+        jsbsim.FGJSBBase().debug_lvl = 0          # no banner on stdout (the CLI's --json owns it)
         self.fdm = jsbsim.FGFDMExec(str(AIRCRAFT_ROOT))
         self.fdm.set_debug_level(0)
         self.fdm.set_aircraft_path("aircraft")
@@ -81,13 +83,13 @@ class Physics:
         r = self._r
         p = (r[0][0] * ex + r[0][1] * ey + r[0][2] * ez,
              r[1][0] * ex + r[1][1] * ey + r[1][2] * ez,
-             r[2][0] * ex + r[2][1] * ey + r[2][2] * ez)
+             r[2][0] * ex + r[2][1] * ey + r[2][2] * ez - self.airframe.rest_height)
         v = (f["velocities/v-east-fps"] * FT, f["velocities/v-north-fps"] * FT, -f["velocities/v-down-fps"] * FT)
         return State(
             t=f["simulation/sim-time-sec"], p=p, v=v,
             rpy=(f["attitude/phi-rad"], f["attitude/theta-rad"], f["attitude/psi-rad"]),
             rates=(f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"]),
-            on_ground=p[2] - self.ground_alt < self.airframe.rest_height + 0.05,
+            on_ground=p[2] - self.ground_alt < 0.05,
             thrust=tuple(f[k] for k in self._thrust_keys))
 
     # ------------------------------------------------------------------ environment

@@ -177,5 +177,21 @@
           <property>metrics/Sw-sqft</property></product>
       </function>
     </axis>
+    <!-- Rotational damping of the rotor disks and arms, 0.05 N m per rad/s on each axis. -->
+    <axis name="ROLL">
+      <function name="aero/moment/damping-roll">
+        <product><value>-0.05</value><property>velocities/p-aero-rad_sec</property><property>rotor/lbfft-per-Nm</property></product>
+      </function>
+    </axis>
+    <axis name="PITCH">
+      <function name="aero/moment/damping-pitch">
+        <product><value>-0.05</value><property>velocities/q-aero-rad_sec</property><property>rotor/lbfft-per-Nm</property></product>
+      </function>
+    </axis>
+    <axis name="YAW">
+      <function name="aero/moment/damping-yaw">
+        <product><value>-0.05</value><property>velocities/r-aero-rad_sec</property><property>rotor/lbfft-per-Nm</property></product>
+      </function>
+    </axis>
   </aerodynamics>
 </fdm_config>
