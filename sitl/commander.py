@@ -322,6 +322,9 @@ class Commander:
                 if math.dist(a, b) > 0.01:
                     self._legs.append(Leg(a, b, self._cruise(), **self._limits()))
             self._phase = "return"
+            if not self._legs:               # already above home and low: land here
+                self._land_legs(ref)
+                self._phase = "landing"
         if self._phase == "return" and self._legs[-1].done:
             end = self._legs[-1].end
             self._legs.clear()

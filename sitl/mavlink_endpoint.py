@@ -99,7 +99,6 @@ class Endpoint:
             self.sock.bind(("0.0.0.0", 0))
             self.peer = (host, port)
         self.mav = mav.MAVLink(self, srcSystem=SYS, srcComponent=COMP)
-        self.mav.robust_parsing = True
         self.rates = dict(STREAMS)
         self.next_send = {m: 0.0 for m in STREAMS}
         self.last_heard = None           # wall time of the last GCS heartbeat
@@ -144,9 +143,14 @@ class Endpoint:
             if not self.v.link_up():
                 continue                 # injected link drop: lost on the way in too
             self.peer = addr             # answer whoever talks to us
+            # A datagram holds whole frames: a fresh parser per datagram keeps a truncated or
+            # garbage frame from swallowing the next datagram's messages.
+            parser = mav.MAVLink(None)
+            parser.robust_parsing = True
             try:
-                msgs = self.mav.parse_buffer(data) or []
+                msgs = parser.parse_buffer(data) or []
             except Exception:            # a malformed frame is dropped, never fatal
+                self.rejected += 1
                 continue
             for m in msgs:
                 self._dispatch(m)

@@ -16,6 +16,7 @@ import dataclasses
 import math
 import threading
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
@@ -81,6 +82,7 @@ class Vehicle:
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
         self.endpoint = None
+        self.error: Exception | None = None
         if listen:
             from .mavlink_endpoint import Endpoint
             self.endpoint = Endpoint(self, listen)
@@ -187,6 +189,13 @@ class Vehicle:
         self.stop()
 
     def _loop(self) -> None:
+        try:
+            self._run_loop()
+        except Exception as e:           # the vehicle is dead: say so loudly, keep the error for the caller
+            self.error = e
+            traceback.print_exc()
+
+    def _run_loop(self) -> None:
         wall0, sim0 = time.perf_counter(), self.truth.t
         while not self._stop.is_set():
             self.step()
