@@ -40,7 +40,7 @@ class PlanOptions:
 
     encoding: str = "compact"
     objective: str = "quadratic"
-    r: float = 0.01
+    r: float = 1e-3           # effort weight: robustness first, effort as the regulariser
     q_p: float = 0.0
     q_v: float = 0.0
     gamma_min: float = 0.0

@@ -15,6 +15,7 @@ from missions.world import World
 from . import check
 from .encoding import Built, build
 from .options import PlanOptions
+from .warmstart import warm_start
 
 CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the independent check
 FEASTOL = 1e-7
@@ -31,7 +32,8 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     t0 = time.perf_counter()
     built = build(world, spec, options)
     build_s = time.perf_counter() - t0
-    return solve(built, build_s)
+    warm = warm_start(built, plan) if built.options.warm_start else {}
+    return solve(built, build_s, warm)
 
 
 class _FirstSolution(Eventhdlr):
@@ -51,17 +53,19 @@ class _FirstSolution(Eventhdlr):
             self.time = self.model.getSolvingTime()
 
 
-def solve(built: Built, build_s: float = 0.0) -> Plan | Infeasible:
+def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan | Infeasible:
     m, o, spec = built.model, built.options, built.spec
     m.setParam("numerics/feastol", FEASTOL)
     m.setParam("limits/gap", o.mip_gap)
-    if o.time_limit is not None:
-        m.setParam("limits/time", float(o.time_limit))
+    if o.time_limit is not None:   # what the warm start used comes off the budget
+        m.setParam("limits/time", max(0.1, float(o.time_limit) - float((warm or {}).get("warm_start_s", 0.0))))
     first = _FirstSolution()
     m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
     m.optimize()
     status = m.getStatus()
-    secs = float(m.getSolvingTime())
+    # Honest clocks: the warm start's coarse solves count as solving time.
+    pre = float((warm or {}).get("warm_start_s", 0.0))
+    secs = pre + float(m.getSolvingTime())
     text = stl.to_dataset(spec.formula)
     if m.getNSols() == 0:
         if status == "infeasible":
@@ -80,11 +84,12 @@ def solve(built: Built, build_s: float = 0.0) -> Plan | Infeasible:
                              f"but the solver claims a margin gamma = {gamma:.6g}")
     gap = float(m.getGap())
     kind = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}.get(status, "feasible")
-    extra = {"build_s": build_s, "steps": built.steps, "scip_status": status}
+    extra = {"build_s": build_s, "steps": built.steps, "scip_status": status, **(warm or {})}
     if relaxation:
         extra["relaxation"] = {nid: ({"tau": r["tau"], "bound": r["bound"]} if "tau" in r else {"slack": r["slack"]})
                                for nid, r in relaxation.items()}
-    return Plan(traj, text, gamma, rho, kind, secs, first.time, int(m.getNNodes()), gap if math.isfinite(gap) else None,
+    first_s = None if first.time is None else pre + first.time
+    return Plan(traj, text, gamma, rho, kind, secs, first_s, int(m.getNNodes()), gap if math.isfinite(gap) else None,
                 built.binaries, len(built.records), o.encoding, float(m.getSolObjVal(sol)), extra)
 
 

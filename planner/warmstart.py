@@ -1,0 +1,115 @@
+"""Coarse-to-fine warm start.
+
+The same problem on a grid of 2*dt (half the steps, about half the binaries, STL bounds
+halved) solves in a fraction of the time. A coarse input held for two fine steps is a fine
+input, so the coarse trajectory is exactly a fine one; reading every disjunction's choice off
+it (the alternative with the largest robustness) gives SCIP a partial solution of binaries,
+which its completesol heuristic turns into a first incumbent by solving for the rest.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from missions import stl
+from missions.robustness import signal, trajectory_leaves
+from missions.spec import Spec
+from missions.trajectory import Plan, Trajectory
+
+FACTOR = 2
+MIN_BINARIES = 250        # below this SCIP finds an incumbent faster than the coarse solve
+
+
+def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
+    """Bounds [a, b] -> [ceil(a/f), floor(b/f)]; None when a window vanishes."""
+    kids = [coarse_formula(c, factor) for c in stl.children(f)]
+    if any(k is None for k in kids):
+        return None
+    if isinstance(f, stl.Temporal):
+        a, b = -(-f.a // factor), f.b // factor
+        if a > b:
+            return None
+        if isinstance(f, stl.Until):
+            return stl.Until(a, b, kids[0], kids[1])
+        return type(f)(a, b, kids[0])
+    return stl._rebuild(f, kids)
+
+
+def warm_start(built, plan_fn) -> dict:
+    """Add a partial solution to ``built.model`` from a coarse solve; returns what happened."""
+    o, spec = built.options, built.spec
+    if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
+        return {"warm_start": "skipped"}
+    f = coarse_formula(spec.formula, FACTOR)
+    if f is None:
+        return {"warm_start": "skipped (a window shorter than the coarse step)"}
+    world = dataclasses.replace(spec.world, dt=spec.world.dt * FACTOR)
+    horizon = max(stl.horizon(f), built.steps // FACTOR)
+    coarse = Spec(f, world, stl.to_dataset(f), horizon)
+    budget = None if o.time_limit is None else max(0.2, o.time_limit / 4)
+    res = plan_fn(world, coarse, dataclasses.replace(o, objective="gamma", time_limit=budget, horizon=None))
+    if not isinstance(res, Plan):
+        return {"warm_start": f"coarse {res.status}", "warm_start_s": res.solve_time_s}
+    traj = refine(res.trajectory, FACTOR, built.steps, spec.world.dt, o.dynamics)
+    sol = built.model.createPartialSol()
+    for var, val in choose(built, traj):
+        built.model.setSolVal(sol, var, val)
+    built.model.addSol(sol)
+    return {"warm_start": "coarse", "warm_start_s": res.solve_time_s + res.extra.get("build_s", 0.0),
+            "warm_start_gamma": res.gamma}
+
+
+def refine(tr: Trajectory, factor: int, steps: int, dt: float, dynamics: str) -> Trajectory:
+    """The fine samples of a coarse trajectory whose inputs are held over ``factor`` steps."""
+    p, v = np.zeros((steps + 1, 3)), np.zeros((steps + 1, 3))
+    u = np.zeros((steps, 3))
+    last = len(tr.t) - 1
+    for k in range(steps + 1):
+        j, r = divmod(k, factor)
+        if j >= last:
+            p[k], v[k] = tr.p[last], 0.0
+            continue
+        a = tr.u[j]
+        s = r * dt
+        p[k] = tr.p[j] + tr.v[j] * s + (0.5 * a * s * s if dynamics == "exact" else 0.0)
+        v[k] = tr.v[j] + a * s
+        if k < steps:
+            u[k] = a
+    return Trajectory(np.arange(steps + 1) * dt, p, v, u)
+
+
+def choose(built, traj: Trajectory):
+    """(binary, value) pairs: in each disjunction the alternative with the largest robustness."""
+    spec: Spec = built.spec
+    leaf = trajectory_leaves(spec, traj)
+    n, d = len(traj), spec.world.dims
+    cache: dict[str, np.ndarray] = {}
+
+    def rho(node, nid: str, neg: bool, k: int) -> float:
+        if nid not in cache:
+            cache[nid] = signal(node, leaf, n)
+        s = cache[nid]
+        if k >= len(s):
+            return -math.inf
+        return -float(s[k]) if neg else float(s[k])
+
+    def score(alt) -> float:
+        kind, obj, nid, neg, k = alt[:5]
+        if kind == "pred":
+            return float(obj.cp @ traj.p[k, :d] + obj.cv @ traj.v[k, :d] + obj.c0)
+        if kind == "until":
+            j = alt[5]
+            hold = min(rho(obj.left, nid + ".0", False, k + i) for i in range(j + 1))
+            return min(rho(obj.right, nid + ".1", False, k + j), hold)
+        return rho(obj, nid, neg, k)
+
+    for zs, alts in built.choices:
+        scores = [score(a) for a in alts]
+        if len(zs) == 1:
+            yield zs[0], 1.0 if scores[0] >= 0 else 0.0
+            continue
+        best = int(np.argmax(scores))
+        for i, z in enumerate(zs):
+            yield z, 1.0 if i == best else 0.0
