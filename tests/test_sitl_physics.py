@@ -37,7 +37,7 @@ def test_rests_on_its_gear_with_motors_off(craft):
     for _ in range(300):
         ph.step([0.0] * 4)
     s = ph.state()
-    assert s.on_ground and abs(s.p[2] - ph.airframe.rest_height) < 0.02
+    assert s.on_ground and abs(s.p[2]) < 0.02      # z is the gear's contact point
     assert max(abs(x) for x in s.v) < 0.01
 
 
