@@ -1,0 +1,96 @@
+"""skyspec fly "INSTRUCTION" --world FILE [--sitl | --connect URL] [--repair auto|ask|never]
+            [--log run.mcap] [--json]       (or --mission FILE: world, instruction and STL)
+
+translate -> plan -> (diagnose, repair) -> compile -> check -> upload -> fly -> verify -> log.
+The SITL is the default vehicle; a real one is flown only with --connect, and only after the
+mission passed verification in the SITL. Exit codes: 0 done, 2 bad input, 3 infeasible or
+unrepairable, 4 verification failed, 1 link or other failure."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from missions.errors import InputError
+from missions.world import load_mission, load_world
+
+from . import emit
+from .verify import add_disturbance_args, disturbances, speed_of
+
+
+def register(sub) -> None:
+    p = sub.add_parser("fly", help="instruction -> STL -> plan -> mission -> fly (SITL) -> verify -> log")
+    p.add_argument("instruction", nargs="?", help="the mission in plain language")
+    p.add_argument("--world", help="world file (or a mission file's world)")
+    p.add_argument("--mission", help="mission file: world, instruction and STL (flies its STL, no translation)")
+    p.add_argument("--stl", help="fly this STL instead of translating the instruction")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--sitl", action="store_true", help="fly the simulated vehicle only (the default)")
+    where.add_argument("--connect", help="a real vehicle after SITL verification: udpin://0.0.0.0:14540, "
+                                         "tcpout://HOST:PORT, serial:///dev/ttyUSB0:57600")
+    p.add_argument("--repair", choices=("auto", "ask", "never"), default="auto",
+                   help="when the mission is infeasible: repair it (auto), propose and ask, or stop (never)")
+    p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
+    p.add_argument("--time-limit", type=float, default=30.0, help="planner time limit, s (default 30)")
+    add_disturbance_args(p)
+    p.add_argument("--log", help="write the run's MCAP log here")
+    p.add_argument("--plan-file", help="write the QGroundControl .plan here (default: next to the log)")
+    p.add_argument("--png", help="write a PNG of planned vs flown")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=run)
+
+
+def request(args):
+    from gcs.link import check_url
+    from gcs.pipeline import Request
+    if not args.world and not args.mission:
+        raise InputError("no world", where="fly", expected="--world FILE or --mission FILE")
+    mission = load_mission(args.mission) if args.mission else None
+    world = load_world(args.world) if args.world else mission.world
+    instruction = args.instruction or (mission.instruction if mission else None)
+    stl = args.stl or (mission.stl if mission and not args.instruction else None)
+    if not instruction and not stl:
+        raise InputError("nothing to fly", where="fly", expected='an instruction ("search area 1 within 60 s"), '
+                                                                 "--stl TEXT or --mission FILE")
+    if args.connect:
+        check_url(args.connect)
+    plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
+    return Request(world, instruction, stl, args.repair, args.connect, args.offboard, disturbances(args),
+                   Path(args.log) if args.log else None, Path(plan_file) if plan_file else None,
+                   args.time_limit, speed_of(args), confirm=_ask if args.repair == "ask" else None)
+
+
+def _ask(question: str) -> bool:
+    if not sys.stdin.isatty():
+        print(f"{question} [y/N]: no answer (stdin is not a terminal): not flown", file=sys.stderr)
+        return False
+    return input(f"{question} [y/N] ").strip().lower() in ("y", "yes")
+
+
+def run(args) -> int:
+    from gcs.pipeline import run as run_pipeline
+    req = request(args)
+    say = (lambda stage, text: None) if args.json else _progress
+    res = run_pipeline(req, say)
+    if args.png and res.verification is not None and res.plan is not None:
+        write_png(args.png, res)
+    emit(args, res.to_dict(), f"\n{res.summary}")
+    return res.exit_code
+
+
+def write_png(path: str, res) -> Path:
+    import numpy as np
+
+    from gcs.plot import planned_vs_flown
+    from missions import mission_items as mi
+    from missions.compile import to_local
+    m = res.compiled.mission
+    wps = np.array([to_local(res.spec.world, m.home, it.lat, it.lon, it.alt) for it in m.items
+                    if it.command == mi.Cmd.NAV_WAYPOINT])
+    return planned_vs_flown(path, res.spec.world, res.plan.trajectory,
+                            [r.flown for r in res.verification.runs if r.flown is not None], wps,
+                            title=f"{res.spec.world.name}: {res.verification.verdict}, "
+                            f"margin {res.verification.worst.robustness:+.2f} m")
+
+
+def _progress(stage: str, text: str) -> None:
+    print(f"[{stage:>9}] {text}", file=sys.stderr, flush=True)

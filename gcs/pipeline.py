@@ -1,0 +1,280 @@
+"""The station's one path: instruction -> STL -> plan -> (diagnose, repair) -> compile -> check
+-> upload -> fly -> verify -> log. ``skyspec fly`` and ``skyspec demo`` run it; ``say`` gets
+one line per stage for the progress display.
+
+Without ``connect`` nothing but the SITL is ever flown. With it, the mission is verified in
+the SITL first and sent to the real vehicle only after that verification passed.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from missions import qgc
+from missions.compile import CompileOptions, Compiled, compile_plan, offboard_stream
+from missions.errors import InputError
+from missions.feasibility import Limits, require
+from missions.spec import Spec, bind
+from missions.trajectory import Plan
+from missions.world import World
+
+from .logbook import Logbook
+from .verify import SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, fly, verify
+
+EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
+
+
+@dataclass
+class Request:
+    world: World
+    instruction: str | None = None
+    stl: str | None = None                 # given: the translator is not used
+    repair: str = "auto"                   # auto | ask | never
+    connect: str | None = None             # a real vehicle's URL; None: SITL only
+    offboard: bool = False
+    disturbances: list[Disturbance] = field(default_factory=lambda: [Disturbance()])
+    log: Path | None = None
+    plan_file: Path | None = None
+    time_limit: float = 30.0
+    speed: float | None = SITL_SPEED       # SITL real-time factor
+    confirm: Callable[[str], bool] | None = None   # --repair ask: the operator's answer
+
+
+@dataclass
+class Result:
+    exit_code: int = 0
+    stl: str | None = None
+    repaired_stl: str | None = None
+    translation: dict | None = None
+    plan: Plan | None = None
+    spec: Spec | None = None
+    repair: dict | None = None
+    compiled: Compiled | None = None
+    verification: Verification | None = None
+    first_verification: Verification | None = None   # the waypoint mission's, when a refinement flew instead
+    real_flight: Run | None = None
+    log: Path | None = None
+    plan_file: Path | None = None
+    timings: dict = field(default_factory=dict)
+    summary: str = ""
+
+    def to_dict(self) -> dict:
+        v = self.verification
+        return {
+            "stl": self.stl, "repaired_stl": self.repaired_stl,
+            "plan": self.plan.to_dict() if self.plan else None,
+            "mission_items": len(self.compiled.mission.items) if self.compiled else 0,
+            "verification": v.to_dict() if v else None,
+            "first_verification": self.first_verification.to_dict() if self.first_verification else None,
+            "real_flight": self.real_flight.to_dict() if self.real_flight else None,
+            "translation": self.translation, "repair": self.repair,
+            "compiled": self.compiled.to_dict() if self.compiled else None,
+            "log": str(self.log) if self.log else None,
+            "plan_file": str(self.plan_file) if self.plan_file else None,
+            "timings": self.timings, "exit_code": self.exit_code, "summary": self.summary,
+        }
+
+
+def translate(instruction: str, world: World) -> dict:
+    try:
+        from translator import translate as _translate
+    except ImportError:
+        raise InputError("the translator is not available in this installation", where="instruction",
+                         expected="--mission FILE or --stl TEXT") from None
+    t = _translate(instruction, world)
+    d = t.to_dict() if hasattr(t, "to_dict") else {"stl": t.dataset}
+    d.setdefault("stl", getattr(t, "dataset", None))
+    return d
+
+
+def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None) -> Result:
+    import planner
+    res = Result()
+    clock = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        res.timings[name + "_s"] = round(now - clock, 3)
+        clock = now
+
+    log = Logbook(req.log) if req.log else None
+    res.log = log.path if log else None
+    try:
+        world = req.world
+        if log:
+            log.instruction(req.instruction)
+            log.scene(world)
+        # -- translate
+        text = req.stl
+        if text is None:
+            if not req.instruction:
+                raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
+            say("translate", req.instruction)
+            res.translation = translate(req.instruction, world)
+            text = res.translation["stl"]
+        lap("translate")
+        spec = bind(text, world)
+        res.stl = spec.dataset
+        say("stl", spec.paper)
+        # -- plan, and repair when infeasible
+        options = planner.PlanOptions(time_limit=req.time_limit)
+        plan = planner.plan(world, spec, options)
+        lap("plan")
+        if not isinstance(plan, Plan):
+            say("plan", f"infeasible ({plan.status}): {plan.reason}")
+            spec, plan = _repair(req, spec, options, res, log, say)
+            lap("repair")
+            if plan is None:
+                res.exit_code = EXIT_INFEASIBLE
+                return res
+        res.plan, res.spec = plan, spec
+        say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
+        if log:
+            log.stl(res.stl, res.repaired_stl, spec.paper)
+            log.plan(plan.to_dict(), world)
+        # -- compile and check
+        compiled = compile_plan(plan, spec, CompileOptions())
+        require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
+        res.compiled = compiled
+        plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
+        res.plan_file = qgc.write_plan(compiled.mission, plan_file)
+        lap("compile")
+        say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
+            f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m; {res.plan_file}")
+        if log:
+            log.mission(compiled.mission, res.plan_file)
+            log.scene(world, compiled.mission)
+        # -- fly in the SITL (the verification), then the real vehicle if asked
+        stream = offboard_stream(plan, world) if req.offboard else None
+        n = len(req.disturbances)
+        say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
+        v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
+                   on_event=lambda e: say("vehicle", e),
+                   on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
+                                           f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
+        if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
+            res.first_verification = v
+            v, compiled, stream = _refine(req, spec, plan, compiled, v, say)
+            res.compiled = compiled
+            if not stream:
+                res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
+        res.verification = v
+        lap("fly_verify")
+        if log:
+            for r in v.runs[:1]:
+                if r.flight is not None:
+                    log.telemetry(r.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - r.wall_s)
+            log.verification(v.to_dict())
+        if v.verdict != "PASS":
+            res.exit_code = EXIT_VERIFY_FAILED
+        elif req.connect:
+            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
+            lap("real_flight")
+            if not res.real_flight.passed:
+                res.exit_code = EXIT_VERIFY_FAILED
+        return res
+    finally:
+        res.summary = summarize(res)
+        if log:
+            log.note(res.summary)
+            log.close()
+
+
+def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
+    """The waypoint mission failed where the plan passed: fly the refined mission (more points,
+    for corner cutting) and then the plan as an offboard stream, until one passes."""
+    say("refine", f"{failed.diagnosis.text}; trying: {failed.suggestion}")
+    tries = []
+    if failed.refined is not None:
+        tries.append((failed.refined, None))
+    tries.append((compiled, offboard_stream(plan, spec.world)))
+    v = failed
+    for compiled, stream in tries:
+        v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
+                   on_event=lambda e: say("vehicle", e))
+        say("verify", f"{'offboard stream' if stream else 'refined mission'}: {v.verdict}, "
+            f"worst margin {v.worst.robustness:+.2f} m")
+        if v.verdict == "PASS":
+            return v, compiled, stream
+    return v, compiled, stream
+
+
+def _repair(req: Request, spec: Spec, options, res: Result, log, say):
+    import planner
+    if req.repair == "never":
+        diag = planner.diagnose(spec, options)
+        res.repair = {"status": "infeasible", "diagnosis": diag.to_dict()}
+        say("diagnose", diag.explanation)
+        if log:
+            log.diagnosis(diag.to_dict())
+        return spec, None
+    say("repair", "diagnosing and repairing (safety constraints are never relaxed)")
+    rep = planner.repair(spec, req.instruction, options=options, time_limit=req.time_limit)
+    res.repair = {k: v for k, v in rep.to_dict().items() if k != "plan"}
+    if log:
+        if rep.diagnosis is not None:
+            log.diagnosis(rep.diagnosis.to_dict())
+        log.repair(res.repair)
+    if rep.status != "repaired":
+        say("repair", rep.message)
+        return spec, None
+    say("repair", f"{rep.message} -> {rep.repaired.dataset}")
+    if req.repair == "ask" and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
+        say("repair", "the operator declined the repair")
+        return spec, None
+    res.repaired_stl = rep.repaired.dataset
+    return rep.repaired, rep.plan
+
+
+def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) -> Run:
+    """The real vehicle, through the same link; evaluated like a verification run."""
+    say("fly", f"real vehicle at {req.connect}")
+    t0 = time.perf_counter()
+    flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
+                 on_event=lambda e: say("vehicle", e))
+    flown, report, err = evaluate_flight(spec, flight)
+    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0)
+    if log:
+        log.telemetry(flight, spec.world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - run.wall_s)
+        log.verification({"real_flight": run.to_dict()})
+    return run
+
+
+def summarize(res: Result) -> str:
+    """A plain-language paragraph for the operator."""
+    if res.plan is None:
+        msg = (res.repair or {}).get("message") or ((res.repair or {}).get("diagnosis") or {}).get("explanation")
+        return f"Not flown: the mission {res.stl or ''} is infeasible. {msg or ''}".strip()
+    parts = []
+    if res.repaired_stl:
+        parts.append(f"The mission as given was infeasible; it was repaired to {res.repaired_stl} "
+                     f"({(res.repair or {}).get('message', '')}).")
+    parts.append(f"The plan satisfies the STL with a margin of {res.plan.robustness:.2f} m.")
+    if res.compiled:
+        parts.append(f"It was compiled into {len(res.compiled.mission.items)} mission items.")
+    v = res.verification
+    first = res.first_verification
+    if first is not None and first.diagnosis is not None:
+        parts.append(f"The waypoint mission failed verification ({first.diagnosis.cause}: {first.diagnosis.text}); "
+                     f"the {'offboard setpoint stream' if v.mode == 'offboard' else 'refined mission'} was "
+                     "verified instead.")
+    if v is not None:
+        if len(v.runs) == 1:
+            parts.append(f"Flown in the SITL, the vehicle kept the STL with a margin of {v.worst.robustness:.2f} m: "
+                         f"{v.verdict}." if v.worst.report else f"The SITL flight failed: {v.worst.error}.")
+        else:
+            parts.append(f"In {len(v.runs)} SITL runs {v.pass_fraction:.0%} passed; the worst margin was "
+                         f"{v.worst.robustness:.2f} m: {v.verdict}.")
+        if v.diagnosis and v.diagnosis.cause != "link":
+            parts.append("Why: " + v.diagnosis.text + ".")
+        if v.suggestion:
+            parts.append("Suggestion: " + v.suggestion + ".")
+    if res.real_flight is not None:
+        parts.append(f"The real vehicle flew it with a margin of {res.real_flight.robustness:.2f} m.")
+    if res.log:
+        parts.append(f"Log: {res.log}.")
+    return " ".join(parts)

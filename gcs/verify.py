@@ -1,0 +1,302 @@
+"""Pre-flight verification: fly the compiled mission in the SITL through the same MAVSDK path a
+real flight uses, record telemetry, resample it onto the plan's time grid and evaluate the STL
+robustness of what was flown, per subformula. PASS when every run keeps robustness >= 0.
+
+Monte-Carlo runs draw wind, turbulence and GPS noise per run (seeded); the result is the worst
+margin and the fraction that passed. A failure is explained (timing: the vehicle flew the
+path but late or early; corner cutting: it left the path) and a refined mission is offered.
+"""
+from __future__ import annotations
+
+import socket
+import time
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from missions.robustness import Report, evaluate
+from missions.spec import Spec
+from missions.trajectory import Plan, Trajectory
+from missions.world import World
+
+from .flight import Flight
+from .link import LinkError, Timeouts, VehicleLink
+
+# SITL real-time factor for verification: the SITL streams telemetry at up to 50 Hz of wall
+# time, so 20x keeps 2.5 samples per second of vehicle time (a 60 s mission flies in ~3 s).
+SITL_SPEED = 20.0
+START_ALT_TOL = 0.5          # m: takeoff is complete this close to the first point's altitude (PX4 and SITL)
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    wind: tuple[float, float] = (0.0, 0.0)    # mean wind toward (east, north), m/s
+    turbulence: int = 0                       # MIL-F-8785C severity 0..7
+    gps_noise: float = 0.0                    # 1-sigma horizontal, m
+    seed: int = 0
+
+    def to_dict(self) -> dict:
+        return {"wind": list(self.wind), "turbulence": self.turbulence, "gps_noise": self.gps_noise, "seed": self.seed}
+
+
+def monte_carlo(n: int, wind_speed: float, turbulence: int = 1, gps_noise: float = 0.3, seed: int = 0) -> list[Disturbance]:
+    """n disturbances: wind of ``wind_speed`` from a uniformly drawn direction (+-20% speed),
+    the given turbulence severity and GPS noise, one seed per run."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n):
+        heading = rng.uniform(0, 2 * np.pi)
+        speed = wind_speed * rng.uniform(0.8, 1.2) if wind_speed > 0 else 0.0
+        out.append(Disturbance((float(speed * np.sin(heading)), float(speed * np.cos(heading))), turbulence,
+                               gps_noise, seed + i))
+    return out
+
+
+@dataclass(frozen=True)
+class Run:
+    disturbance: Disturbance
+    flight: Flight | None
+    flown: Trajectory | None
+    report: Report | None
+    error: str | None = None
+    wall_s: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        return self.report is not None and self.report.satisfied
+
+    @property
+    def robustness(self) -> float:
+        return self.report.robustness if self.report is not None else float("-inf")
+
+    def to_dict(self) -> dict:
+        d = {"verdict": "PASS" if self.passed else "FAIL", "robustness": _finite(self.robustness),
+             "disturbance": self.disturbance.to_dict(), "wall_s": round(self.wall_s, 2)}
+        if self.report is not None:
+            d["per_subformula"] = self.report.to_dict()["per_subformula"]
+        if self.error:
+            d["error"] = self.error
+        return d
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    cause: str                # "timing" | "corner cutting" | "link" | "none"
+    text: str
+    lag_s: float = 0.0        # best time shift of the flown path against the plan (+: late)
+    off_path_m: float = 0.0   # distance from the planned path at the critical step
+
+    def to_dict(self) -> dict:
+        return {"cause": self.cause, "text": self.text, "lag_s": round(self.lag_s, 2),
+                "off_path_m": round(self.off_path_m, 2)}
+
+
+@dataclass(frozen=True)
+class Verification:
+    spec_text: str
+    mode: str                          # "mission" | "offboard"
+    runs: tuple[Run, ...]
+    diagnosis: Diagnosis | None = None
+    refined: Compiled | None = None    # a mission with more points, when that is the remedy
+    suggestion: str | None = None
+
+    @property
+    def verdict(self) -> str:
+        return "PASS" if self.runs and all(r.passed for r in self.runs) else "FAIL"
+
+    @property
+    def worst(self) -> Run:
+        return min(self.runs, key=lambda r: r.robustness)
+
+    @property
+    def pass_fraction(self) -> float:
+        return sum(r.passed for r in self.runs) / len(self.runs) if self.runs else 0.0
+
+    def to_dict(self) -> dict:
+        w = self.worst
+        d = {"verdict": self.verdict, "robustness": _finite(w.robustness), "stl": self.spec_text, "mode": self.mode,
+             "per_subformula": w.report.to_dict()["per_subformula"] if w.report else [],
+             "runs": len(self.runs), "passed": sum(r.passed for r in self.runs), "pass_fraction": self.pass_fraction,
+             "worst_margin": _finite(w.robustness), "run_results": [r.to_dict() for r in self.runs]}
+        if self.diagnosis:
+            d["diagnosis"] = self.diagnosis.to_dict()
+        if self.suggestion:
+            d["suggestion"] = self.suggestion
+        if self.refined is not None:
+            d["refined"] = self.refined.to_dict()
+        return d
+
+
+def _finite(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+# --------------------------------------------------------------------------- flying in the SITL
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
+    """The project's SITL vehicle at the world's home, sending MAVLink to 127.0.0.1:port."""
+    from sitl.environment import Environment
+    from sitl.vehicle import Vehicle
+    env = Environment(wind=tuple(d.wind), turbulence=d.turbulence, gps_noise=d.gps_noise)
+    return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=speed, env=env, seed=d.seed).start()
+
+
+def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Disturbance = Disturbance(),
+        speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
+        on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None) -> Flight:
+    """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
+    ``url`` a SITL vehicle is started for this flight alone and stopped afterwards."""
+    vehicle = None
+    if url is None:
+        port = free_udp_port()
+        vehicle = start_sitl(world, port, d, speed)
+        url = f"udpin://127.0.0.1:{port}"
+    try:
+        with VehicleLink(url, timeouts, on_event) as link:
+            link.wait_healthy()
+            if isinstance(what, SetpointStream):
+                link.fly_offboard(what, takeoff_alt)
+                flight = link.rec.freeze()
+            else:
+                link.upload(what.mission)
+                link.arm()
+                link.start_mission()
+                duration = float(what.predicted.t[-1])
+                outcome = link.wait_mission(max_vehicle_s or duration * 2 + 120.0)
+                t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+                if outcome.startswith("left") and t_start is not None:
+                    # A failsafe took over: keep recording what the vehicle does until the
+                    # plan's horizon is covered, so the STL is judged on the whole flight.
+                    if on_event:
+                        on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
+                    link.wait_mission(duration + 10.0, until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
+                flight = replace(link.rec.freeze(), t_start=t_start)
+            return flight
+    finally:
+        if vehicle is not None:
+            vehicle.stop()
+
+
+def takeoff_time(flight: Flight, takeoff_alt: float) -> float | None:
+    """Plan time 0: the first sample at the first point's altitude (the takeoff item is done)."""
+    ok = np.nonzero(flight.rel_alt >= takeoff_alt - START_ALT_TOL)[0]
+    return float(flight.t[ok[0]]) if len(ok) else None
+
+
+def evaluate_flight(spec: Spec, flight: Flight) -> tuple[Trajectory | None, Report | None, str | None]:
+    """The flown trajectory on the plan's grid and its robustness report, or why there is none."""
+    if flight.t_start is None:
+        return None, None, "the vehicle never reached the mission's first point"
+    need = spec.horizon * spec.world.dt
+    if flight.covered() < need - 1e-9:
+        return None, None, f"the recording covers {flight.covered():.1f} s of the {need:.0f} s the STL needs"
+    flown = flight.trajectory(spec.world, spec.horizon)
+    return flown, evaluate(spec, flown), None
+
+
+# --------------------------------------------------------------------------- verification
+
+def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream | None = None,
+           disturbances: list[Disturbance] | None = None, speed: float | None = SITL_SPEED,
+           on_event: Callable[[str], None] | None = None, on_run: Callable[[int, Run], None] | None = None,
+           plan: Plan | None = None, timeouts: Timeouts = Timeouts()) -> Verification:
+    """Fly ``compiled`` (a waypoint mission) or ``stream`` (offboard) once per disturbance."""
+    if (compiled is None) == (stream is None):
+        raise ValueError("verify a compiled mission or an offboard stream, one of them")
+    mode = "mission" if compiled is not None else "offboard"
+    alt = _first_altitude(spec.world, compiled, stream)
+    runs = []
+    for i, d in enumerate(disturbances or [Disturbance()]):
+        t0 = time.perf_counter()
+        try:
+            flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
+                         timeouts=timeouts, on_event=on_event)
+            flown, report, err = evaluate_flight(spec, flight)
+        except LinkError as e:
+            flight, flown, report, err = None, None, None, str(e)
+        run = Run(d, flight, flown, report, err, time.perf_counter() - t0)
+        runs.append(run)
+        if on_run:
+            on_run(i, run)
+    v = Verification(spec.dataset, mode, tuple(runs))
+    if v.verdict == "FAIL":
+        reference = plan.trajectory if plan is not None else (compiled.predicted if compiled else None)
+        diag = explain(spec, reference, v.worst) if reference is not None else None
+        refined, suggestion = remedy(spec, plan, compiled, diag)
+        v = replace(v, diagnosis=diag, refined=refined, suggestion=suggestion)
+    return v
+
+
+def _first_altitude(world: World, compiled: Compiled | None, stream: SetpointStream | None) -> float:
+    if compiled is not None:
+        return float(compiled.mission.items[0].alt)
+    return float(-stream.p_ned[0, 2])
+
+
+def explain(spec: Spec, planned: Trajectory, run: Run) -> Diagnosis:
+    """Why the flown trajectory failed where the plan passed. Timing: the flown path stays near
+    the planned *path* but not near the planned *position at that time* (the best time shift
+    says how late); corner cutting: at the failing step it is off the planned path itself."""
+    if run.report is None or run.flown is None:
+        return Diagnosis("link", run.error or "no flight recorded")
+    failing = sorted((n for n in run.report.nodes if n.robustness < 0 and n.critical_step is not None),
+                     key=lambda n: n.robustness)
+    flown = run.flown
+    k = failing[0].critical_step if failing else int(np.argmax(np.linalg.norm(flown.p - planned.p, axis=1)))
+    k = min(k, len(flown) - 1)
+    dense = planned.sample(np.linspace(planned.t[0], planned.t[-1], 20 * len(planned)))
+    off_path = float(np.min(np.linalg.norm(dense.p - flown.p[k], axis=1)))
+    off_time = float(np.linalg.norm(planned.p[min(k, len(planned) - 1)] - flown.p[k]))
+    lag = _best_lag(planned, flown)
+    node = failing[0].text if failing else "the formula"
+    t = k * spec.world.dt
+    warned = [text for _, sev, text in (run.flight.status if run.flight else ()) if sev <= 4]
+    said = f"; the vehicle reported: {', '.join(dict.fromkeys(warned))}" if warned else ""
+    if off_path <= max(1.0, 0.5 * off_time):
+        return Diagnosis("timing", f"{node} failed at t = {t:.0f} s: the vehicle flew the planned path but "
+                         f"{abs(lag):.1f} s {'late' if lag >= 0 else 'early'} (it was {off_time:.1f} m from where "
+                         f"the plan was at that time, on the path itself){said}", lag, off_path)
+    return Diagnosis("corner cutting", f"{node} failed at t = {t:.0f} s: the vehicle left the planned path by "
+                     f"{off_path:.1f} m there (cutting a corner between waypoints){said}", lag, off_path)
+
+
+def _best_lag(planned: Trajectory, flown: Trajectory) -> float:
+    """The time shift s that best explains flown(t) = planned(t - s), s in [-10, 10] s."""
+    shifts = np.arange(-10.0, 10.01, 0.1)
+    err = [np.mean(np.linalg.norm(planned.sample(np.clip(flown.t - s, planned.t[0], planned.t[-1])).p - flown.p, axis=1))
+           for s in shifts]
+    return float(shifts[int(np.argmin(err))])
+
+
+def remedy(spec: Spec, plan: Plan | None, compiled: Compiled | None, diag: Diagnosis | None) -> tuple[Compiled | None, str]:
+    """More waypoints for corner cutting; for timing, fly the plan as an offboard stream (the
+    waypoint mission cannot hold its clock) or re-plan with a larger margin gamma."""
+    if diag is None or diag.cause == "link":
+        return None, "check the link and fly the verification again"
+    if diag.cause == "corner cutting" and plan is not None and compiled is not None:
+        tighter = CompileOptions(tolerance=0.25, keep_margin=0.95, acceptance_radius=0.5)
+        refined = compile_plan(plan, spec, tighter)
+        return refined, (f"a refined mission with {len(refined.keyframes)} waypoints (was {len(compiled.keyframes)}) "
+                         "that stays within 0.25 m of the plan; or re-plan with a larger gamma")
+    return None, (f"fly the plan as an offboard setpoint stream (skyspec fly --offboard), which holds the plan's "
+                  f"clock; or re-plan with a larger gamma (the vehicle ran {diag.lag_s:+.1f} s off the plan's timing)")
+
+
+def per_subformula_lines(report: Report, limit: int = 12) -> list[str]:
+    """Plain lines for the top-level subformulas: margin and where it is smallest."""
+    top = [n for n in report.nodes if n.node_id.count(".") <= 1]
+    out = []
+    for n in top[:limit]:
+        where = f" (critical at step {n.critical_step})" if n.critical_step is not None else ""
+        mark = "ok " if n.robustness >= 0 else "VIOLATED "
+        out.append(f"  {mark}{n.text}: margin {n.robustness:+.2f} m{where}")
+    return out
+
