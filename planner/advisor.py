@@ -72,11 +72,11 @@ _DEADLINE = re.compile(r"\b(within|in|by|before|under|after|for)\s+(\d+(?:\.\d+)
 _FIRM_TIME = re.compile(r"\b(no later than|at the latest|strict(ly)?|sharp|hard deadline|firm deadline|"
                         r"not a second later|without fail|exactly)\b", re.I)
 _SOFT_TIME = re.compile(r"\b(as soon as possible|asap|as quickly as possible|when(ever)? possible|if possible|"
-                        r"roughly|approximately|about|around|eventually|at some point)\b", re.I)
+                        r"roughly|approximately|about \d|around \d|eventually|at some point)\b", re.I)
 _MUST = re.compile(r"\b(must|has to|have to|required to|need to|needs to|shall)\b", re.I)
 _FIRM_HOLD = re.compile(r"\b(at least|no less than|a minimum of|minimum|a full|the whole|the entire)\b", re.I)
-_HOLD = re.compile(r"\b(stay|stays|hold|holds|remain|remains|loiter|hover|keep)\b", re.I)
-_PLACES = {"goal", "target", "home", "landing", "waypoint", "authorization"}
+_HOLD = re.compile(r"\b(stay|stays|hold|holds|remain|remains|loiter|loiters|hover|hovers)\b", re.I)
+_PLACES = {"goal", "target", "home", "landing", "waypoint", "authorization"}  # reached, not resized
 
 
 def clause_about(instruction: str | None, names: tuple[str, ...]) -> str | None:
@@ -87,9 +87,11 @@ def clause_about(instruction: str | None, names: tuple[str, ...]) -> str | None:
         return None
     clauses = re.split(r"[.;,]\s+|\s+(?:and|then|but|while|after that)\s+", instruction)
     for cl in clauses:
-        low = cl.lower()
-        if any(n and re.search(r"(?<![\w])" + re.escape(n.lower()) + r"(?![\w])", low) for n in names):
-            return cl.strip()
+        for n in names:
+            # short names ('A', 'T') only in their own case: 'a' is an article
+            flags = re.I if len(n) > 2 else 0
+            if n and re.search(r"(?<![\w])" + re.escape(n) + r"(?![\w])", cl, flags):
+                return cl.strip()
     return None
 
 
@@ -109,8 +111,8 @@ class RuleAdvisor:
         firm_hold = bool(_FIRM_HOLD.search(text))
         holds = firm_hold or bool(_HOLD.search(text))
 
-        def temporal(why: str) -> Choice | None:
-            targets = temporal_targets(c, keep_holds=holds)
+        def temporal(why: str, keep_holds: bool = holds) -> Choice | None:
+            targets = temporal_targets(c, keep_holds=keep_holds)
             if not targets:
                 return None
             return Choice(c.node_id, "temporal", targets, why, "rules")
@@ -127,26 +129,19 @@ class RuleAdvisor:
                              f"its duration is kept and the boundary of {c.predicate} is relaxed")
         if _SOFT_TIME.search(text):
             ch = temporal(f"the instruction treats the timing as soft ('{_SOFT_TIME.search(text).group(0)}'){said}; "
-                          f"{c.predicate} is kept as it is and the time bound moves")
+                          f"{c.predicate} is kept as it is and the time bound moves", keep_holds=firm_hold)
             if ch:
                 return ch
         keep = "; the hold duration is kept" if holds else ""
-        if c.kind in _PLACES:
-            ch = temporal(f"{c.predicate} is a {c.kind} region, a place to be reached{said}: its geometry is kept "
-                          f"and the time bound {c.operator or ''} is relaxed{keep}")
+        what = (f"a {c.kind} region, a place to be reached" if c.kind in _PLACES else
+                "a threshold to be reached" if c.kind == "linear" else f"a {c.kind} area to be reached")
+        if any(op in ("F", "U") for _, op in c.enclosing):
+            ch = temporal(f"{c.predicate} is {what} by a deadline{said}: its geometry is kept and the time bound "
+                          f"{c.operator or ''} is relaxed{keep}")
             if ch:
                 return ch
-            return predicate(f"{c.predicate} is a {c.kind} region but its time bound is a firm hold{said}; "
-                             f"the region's boundary is relaxed")
-        if c.kind == "linear":
-            if any(op in ("F", "U") for _, op in c.enclosing):
-                ch = temporal(f"{c.predicate} is a threshold to be reached{said}; the threshold is kept "
-                              f"and the time bound {c.operator or ''} is relaxed{keep}")
-                if ch:
-                    return ch
-            return predicate(f"{c.predicate} is a numeric threshold held over time{said}; the threshold is relaxed")
-        return predicate(f"{c.predicate} is a {c.kind} area whose boundary is a soft task limit{said}; "
-                         f"the boundary is relaxed and the timing kept")
+        return predicate(f"{c.predicate} must hold throughout {c.operator or 'the mission'} and no time bound is "
+                         f"soft{said}; its boundary is relaxed and the timing kept")
 
 
 # --------------------------------------------------------------------------- language model

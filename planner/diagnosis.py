@@ -329,7 +329,7 @@ def _conflicts_from_groups(spec: Spec, groups: list[str]) -> list[Conflict]:
     out = [e for nid, e in sorted(evs.items(), key=lambda kv: _key(kv[0])) if e.conjunct in groups]
     if VEHICLE in groups:
         out.append(vehicle_conflict(spec.world.vehicle, spec.world.dims, spec.horizon))
-    return out
+    return out + [start_conflict(spec)]   # every conflict starts from the given state
 
 
 def _key(nid: str) -> tuple:
@@ -455,7 +455,7 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
     from . import plan as planner_plan
     from .options import PlanOptions
     base = options or PlanOptions()
-    cap = tau_cap if tau_cap is not None else max(base.tau_max, spec.horizon)
+    cap = tau_cap if tau_cap is not None else max(base.tau_max, 2 * spec.horizon, 30)
     temporal = [n for n, m in relax.items() if m == "temporal"]
     ranges = sorted({min(cap, t) for t in (10, 20, 40, 80, 160)} | {cap}) if temporal else [0]
     res = None
@@ -612,7 +612,7 @@ def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, 
                          f"and safety is never relaxed.")
     detour = [s.predicate for s in safety if s.negated and any(_crosses(spec, start, t.predicate, s.predicate)
                                                                for t in task if not t.negated and t.kind != "linear")]
-    if detour:
+    if detour and not blocked:
         parts.append(f"{', '.join(sorted(set(detour)))} lies between the start and the target and forces a detour.")
     for nid, b in earliest.items():
         node = stl.node_at(spec.formula, nid)
@@ -637,13 +637,36 @@ def _crosses(spec: Spec, start, target: str, obstacle: str) -> bool:
 
 # --------------------------------------------------------------------------- entry point
 
+def geometric_diagnosis(spec: Spec) -> Diagnosis | None:
+    """A diagnosis without a solver when a task region cannot be reached at any time (inside
+    or walled in by safety regions avoided throughout): sound, and instant where the MILP can
+    take long to prove it. None when every task region is reachable in free space."""
+    t0 = time.perf_counter()
+    evs = events(spec)
+    blocked = blocked_events(spec, list(evs.values()))
+    if not blocked:
+        return None
+    names = {n for regs in blocked.values() for n in regs}
+    conflicts = [evs[e] for e in blocked] + [e for e in evs.values() if e.role == "safety" and e.predicate in names]
+    conflicts = sorted(conflicts, key=lambda c: _key(c.node_id)) + [start_conflict(spec)]
+    groups = sorted({c.conjunct for c in conflicts if c.conjunct}, key=_key)
+    dt = round(time.perf_counter() - t0, 4)
+    return Diagnosis(spec.dataset, "geometry", tuple(conflicts), tuple(groups), explain(spec, conflicts, {}, blocked),
+                     dt, {"geometry": dt}, {}, blocked)
+
+
 def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
              explain_time_limit: float = 20.0) -> Diagnosis:
-    """Diagnose an infeasible spec. ``method``: 'auto' (race IIS and filter), 'iis', 'filter'."""
+    """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then the race of
+    IIS and filter), 'iis', 'filter'."""
     methods = {"auto": ("iis", "filter"), "iis": ("iis",), "filter": ("filter",)}.get(method)
     if methods is None:
         from missions.errors import InputError
         raise InputError(f"unknown diagnosis method {method!r}", where="diagnosis", expected="auto, iis or filter")
+    if method == "auto":
+        geo = geometric_diagnosis(spec)
+        if geo is not None:
+            return geo
     used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
     t0 = time.perf_counter()
     blocked = blocked_events(spec, conflicts)
@@ -651,16 +674,10 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
     for c in conflicts:
         if c.role == "task" and c.node_id not in blocked:
             for nid, op in c.enclosing:
-                if op in ("F", "U") and nid not in task_ops and _relaxable(spec, nid):
+                if op in ("F", "U") and nid not in task_ops:
                     task_ops.append(nid)
                     break
     earliest, relaxed = earliest_bounds(spec, task_ops, options, time_limit=explain_time_limit)
     text = explain(spec, conflicts, earliest, blocked)
     return Diagnosis(spec.dataset, used, tuple(conflicts), tuple(groups), text, round(dt, 4), timings, earliest,
                      blocked, relaxed, round(time.perf_counter() - t0, 4))
-
-
-def _relaxable(spec: Spec, nid: str) -> bool:
-    """A temporal node may be relaxed only when no safety atom lies below it."""
-    node = stl.node_at(spec.formula, nid)
-    return all(spec.region(a).role != "safety" for a in stl.atoms(node))

@@ -24,13 +24,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from missions import stl
-from missions.errors import InputError
+from missions.errors import InputError, SkyspecError
 from missions.robustness import Report, evaluate
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
 
 from .advisor import AdviceRequest, Advisor, Choice, RuleAdvisor
-from .diagnosis import Diagnosis, diagnose, extends, is_feasible, min_relaxation, stretch_safety, with_bound
+from .diagnosis import (Diagnosis, diagnose, extends, geometric_diagnosis, is_feasible, min_relaxation,
+                        stretch_safety, with_bound)
 
 SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before reconstruction
 SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
@@ -271,14 +272,19 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     advisor = advisor or RuleAdvisor()
     timings: dict = {}
     t0 = time.perf_counter()
+    geo = geometric_diagnosis(spec)
+    if geo is not None:    # a task region no path reaches: no solve needed, and no repair
+        timings["diagnosis_s"] = geo.seconds
+        timings["diagnosis_method"] = geo.method
+        return _blocked(spec, geo, timings, t0)
     first = planner_plan(spec.world, spec, base)
     timings["plan_s"] = round(time.perf_counter() - t0, 4)
     if isinstance(first, Plan):
         return RepairResult("feasible", spec, None, (), spec, (), first, evaluate(spec, first.trajectory), {}, (),
                             "the mission is feasible as given; nothing to repair", timings)
     if first.status != "infeasible":
-        raise InputError(f"the planner gave no answer ({first.status}: {first.reason}); infeasibility is not "
-                         f"proven, so nothing is relaxed", where="planner", expected="a larger time limit")
+        raise SkyspecError(f"the planner gave no answer ({first.status}: {first.reason}); infeasibility is not "
+                           f"proven, so nothing is relaxed", where="planner", expected="a larger time limit")
     t1 = time.perf_counter()
     diag = diagnose(spec, base, method=method, time_limit=min(time_limit, 30.0))
     timings["diagnosis_s"] = round(time.perf_counter() - t1, 4)
@@ -293,10 +299,7 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
         return unrepairable(f"no repair exists: only safety constraints conflict ({safety_names}); "
                             f"safety constraints are never relaxed")
     if diag.blocked:
-        what = "; ".join(f"{_event_name(diag, e)} is unreachable because of {', '.join(r)}"
-                         for e, r in diag.blocked.items())
-        return unrepairable(f"no repair exists: {what}. Reaching it would mean crossing a safety constraint "
-                            f"({safety_names}), and safety constraints are never relaxed")
+        return _blocked(spec, diag, timings, t0)
     request = AdviceRequest(instruction, spec.dataset, diag.task)
     choices = tuple(advisor.choose(request))
     _validate_choices(choices, diag)
@@ -330,6 +333,15 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     msg = "; ".join(c.text for c in changes if c.what != "safety_window") or "no change needed"
     return RepairResult("repaired", spec, diag, choices, repaired, tuple(changes), final, report, safety,
                         tuple(minimal), msg, timings)
+
+
+def _blocked(spec: Spec, diag: Diagnosis, timings: dict, t0: float) -> RepairResult:
+    what = "; ".join(f"{_event_name(diag, e)} cannot be reached at any time because of {', '.join(r)}"
+                     for e, r in diag.blocked.items())
+    timings["total_s"] = round(time.perf_counter() - t0, 4)
+    return RepairResult("unrepairable", spec, diag, (), None, (), None, None, {}, (),
+                        f"no repair exists: {what}. Reaching it would mean violating a safety constraint "
+                        f"({_safety_names(diag)}), and safety constraints are never relaxed", timings)
 
 
 def _safety_robustness(spec: Spec, plan: Plan) -> dict:

@@ -1,0 +1,91 @@
+"""Diagnosis of infeasible missions: conflict tuples from SCIP's IIS and the STL deletion filter."""
+from __future__ import annotations
+
+import pytest
+
+from missions import stl
+from missions.spec import Spec, bind
+from missions.world import load_mission
+from planner.diagnosis import diagnose, events, geometric_diagnosis, is_feasible, with_bound
+from planner.repair_cases import unrepairable_cases, world
+
+TASK3 = "missions/examples/task3.mission.yaml"
+
+
+@pytest.fixture(scope="module")
+def task3() -> Spec:
+    m = load_mission(TASK3)
+    return bind(m.stl, m.world)
+
+
+def _with_bound(spec: Spec, nid: str, b: int) -> Spec:
+    f = stl.replace_at(spec.formula, nid, with_bound(stl.node_at(spec.formula, nid), b))
+    return bind(f, spec.world, horizon=max(spec.horizon, stl.horizon(f)))
+
+
+def test_events_carry_support_operator_and_role():
+    w = world("ev", [("A", "target", (10, 20, 10, 20)), ("B", "no_fly", (40, 50, 40, 50)),
+                     ("C", "goal", (80, 90, 80, 90))])
+    spec = bind("F[0:10](G[2:5](A)) & (~B U[0:7] C)", w)
+    ev = events(spec)
+    a, b, c = ev["0.0.0.0"], ev["0.1.0.0"], ev["0.1.1"]
+    assert (a.predicate, a.support, a.operator, a.role, a.kind) == ("A", (2, 15), "G[2:5]", "task", "target")
+    assert [op for _, op in a.enclosing] == ["G", "F"]
+    assert (b.negated, b.support, b.role, b.kind) == (True, (0, 7), "safety", "no_fly")
+    assert (c.support, c.operator) == ((0, 7), "U[0:7]")
+    # the until has a safety atom below it: it is never offered for a temporal relaxation
+    assert c.enclosing == ()
+    assert a.inequality == "10 <= x <= 20, 10 <= y <= 20"
+
+
+def test_filter_finds_goal_obstacle_and_vehicle_limits(task3):
+    d = diagnose(task3, method="filter")
+    assert d.method == "filter"
+    by_id = {c.node_id: c for c in d.conflicts}
+    goal, obstacle = by_id["0.1.0"], by_id["0.0.0.0"]
+    assert goal.tuple == ("R_g", (0, 20), "F[0:20]", "task (goal)")
+    assert obstacle.tuple == ("not R_o", (0, 40), "G[0:40]", "safety (obstacle)")
+    assert "vehicle" in by_id and "5 m/s" in by_id["vehicle"].inequality
+    assert set(d.groups) == {"0.0", "0.1", "vehicle"}
+    # dropping any one group makes the rest feasible: the filter's set is irreducible
+    assert is_feasible(Spec(task3.formula.children[0], task3.world, task3.text, task3.horizon)) is True
+    assert is_feasible(Spec(task3.formula.children[1], task3.world, task3.text, task3.horizon)) is True
+
+
+def test_explanation_reports_the_earliest_arrival(task3):
+    d = diagnose(task3, method="filter")
+    b = d.earliest["0.1"]
+    assert b > 20
+    assert f"{b} s" in d.explanation and "R_o" in d.explanation and "detour" in d.explanation
+    # the reported earliest bound is feasible and one step less is not (checked by re-planning)
+    assert is_feasible(_with_bound(task3, "0.1", b)) is True
+    assert is_feasible(_with_bound(task3, "0.1", b - 1)) is False
+
+
+def test_iis_rows_map_to_nodes_steps_and_vehicle_limits():
+    spec = bind("F[0:3](x >= 90)", world("tiny", [], start=(0.0, 50.0)))
+    d = diagnose(spec, method="iis", time_limit=20)
+    assert d.method == "iis" and "irreducible" in d.timings["iis_note"]
+    by_id = {c.node_id: c for c in d.conflicts}
+    assert by_id["0.0"].kind == "linear" and set(by_id["0.0"].steps) <= {0, 1, 2, 3} and by_id["0.0"].steps
+    assert by_id["vehicle"].steps, "speed/acceleration rows must be visible in the IIS"
+    assert "start" in by_id
+
+
+def test_race_reports_which_method_answered(task3):
+    d = diagnose(task3, method="auto")
+    assert d.method in ("iis", "filter")
+    other = "filter" if d.method == "iis" else "iis"
+    assert isinstance(d.timings[d.method], float)
+    assert other in d.timings
+    assert {c.node_id for c in d.task} == {"0.1.0"}
+
+
+def test_geometric_diagnosis_names_the_safety_regions():
+    goal_in_nfz, boxed_in, _ = unrepairable_cases()
+    d = geometric_diagnosis(goal_in_nfz.spec)
+    assert d is not None and d.method == "geometry" and d.blocked == {"0.1.0": ["N"]}
+    d = geometric_diagnosis(boxed_in.spec)
+    assert d is not None and set(d.blocked["0.4.0"]) == {"Ow", "Oe", "Os", "On"}
+    m = load_mission(TASK3)
+    assert geometric_diagnosis(bind(m.stl, m.world)) is None
