@@ -81,7 +81,9 @@ def refine(tr: Trajectory, factor: int, steps: int, dt: float, dynamics: str) ->
 
 
 def choose(built, traj: Trajectory):
-    """(binary, value) pairs: in each disjunction the alternative with the largest robustness."""
+    """(binary, value) pairs: in each disjunction the alternative with the largest robustness
+    when it holds on the refined trajectory; a choice nothing satisfies (a disjunction that is
+    not needed, or a corner cut between coarse samples) is left to SCIP's completion."""
     spec: Spec = built.spec
     leaf = trajectory_leaves(spec, traj)
     n, d = len(traj), spec.world.dims
@@ -107,9 +109,8 @@ def choose(built, traj: Trajectory):
 
     for zs, alts in built.choices:
         scores = [score(a) for a in alts]
-        if len(zs) == 1:
-            yield zs[0], 1.0 if scores[0] >= 0 else 0.0
-            continue
         best = int(np.argmax(scores))
+        if scores[best] < 0:
+            continue
         for i, z in enumerate(zs):
             yield z, 1.0 if i == best else 0.0
