@@ -41,7 +41,7 @@ class Commander:
         self._phase = ""                 # sub-state of RTL/LAND/mission items
         self._timer = 0.0
         self._ground_since = None
-        self._armed_at = 0.0
+        self._idle_since = 0.0
         self._fence_breached = False
         self._speed = None               # DO_CHANGE_SPEED override of the cruise speed
         self._last_sp: Setpoint | None = None
@@ -57,8 +57,8 @@ class Commander:
             return None
         if not state.on_ground:
             return "not on the ground"
-        self.armed, self.landed, self._armed_at = True, True, self.t
-        self._ground_since = self.t
+        self.armed, self.landed = True, True
+        self._idle_since = self.t_link
         self.text(6, "Armed")
         return None
 
@@ -142,8 +142,9 @@ class Commander:
                 self.landed = False
                 self._ground_since = None
             elif sp is None or (sp.p is not None and sp.p[2] <= self.ground + 0.1):
-                # on the ground and not asked to climb: auto-disarm after COM_DISARM_PRFLT
-                if p["COM_DISARM_PRFLT"] > 0 and self.t - (self._ground_since or self.t) > p["COM_DISARM_PRFLT"]:
+                # on the ground and not asked to climb: auto-disarm after COM_DISARM_PRFLT, counted on
+                # the link clock because it waits for the operator (wall time when a GCS is connected)
+                if p["COM_DISARM_PRFLT"] > 0 and self.t_link - self._idle_since > p["COM_DISARM_PRFLT"]:
                     self.disarm()
             return
         if s.on_ground and abs(s.v[2]) < 0.15 and self._descending(sp):
@@ -165,7 +166,7 @@ class Commander:
             self._reached(self.current)
             self.current = len(self.mission)
             self.mission_done = True
-        self._ground_since = self.t
+        self._idle_since = self.t_link
         if self.params["COM_DISARM_LAND"] >= 0:
             self._disarm_at = self.t + self.params["COM_DISARM_LAND"]
         else:

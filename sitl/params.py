@@ -40,6 +40,13 @@ DEFS = [
     ParamDef("BAT_EMERGEN_THR", 0.05, 0.03, 0.5),
     ParamDef("MAV_SYS_ID", 1, 1, 250, INT32),
     ParamDef("MAV_TYPE", 2, 0, 40, INT32),
+    # Read by QGroundControl's PX4 plugin to show a set-up, calibrated quadrotor without RC.
+    ParamDef("SYS_AUTOSTART", 4001, 4001, 4001, INT32),     # generic quadrotor X
+    ParamDef("SYS_HITL", 0, 0, 0, INT32),
+    ParamDef("COM_RC_IN_MODE", 4, 0, 4, INT32),             # 4: RC disabled (a GCS-only vehicle)
+    ParamDef("CAL_ACC0_ID", 1310988, 1310988, 1310988, INT32),
+    ParamDef("CAL_GYRO0_ID", 1310988, 1310988, 1310988, INT32),
+    ParamDef("CAL_MAG0_ID", 197388, 197388, 197388, INT32),
 ]
 
 
