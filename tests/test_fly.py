@@ -1,0 +1,70 @@
+"""`skyspec fly` and `skyspec verify` end to end: real planner, SITL, MAVSDK, MCAP."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from gcs.logbook import validate
+from missions import qgc
+from missions.compile import compile_plan
+
+from test_compile import sar
+
+pytestmark = pytest.mark.sitl
+
+
+def skyspec(*args, timeout=300):
+    p = subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, timeout=timeout)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_fly_task3_repairs_flies_verifies_and_logs(tmp_path):
+    log, png = tmp_path / "task3.mcap", tmp_path / "task3.png"
+    code, out, err = skyspec("fly", "--mission", "missions/examples/task3.mission.yaml", "--log", str(log),
+                             "--png", str(png), "--json")
+    assert code == 0, err[-2000:]
+    d = json.loads(out)
+    assert d["stl"] == "G[0:40](~R_o)&F[0:20](R_g)"
+    assert d["repaired_stl"] and "F[0:20]" not in d["repaired_stl"] and "G[0:40](~R_o)" in d["repaired_stl"]
+    assert d["plan"]["robustness"] > 0 and d["mission_items"] > 3
+    v = d["verification"]
+    assert v["verdict"] == "PASS" and v["robustness"] >= 0 and v["per_subformula"]
+    assert d["log"] == str(log) and png.stat().st_size > 10_000
+    counts = validate(log)["messages"]
+    for topic in ("/instruction", "/stl", "/diagnosis", "/repair", "/plan", "/plan/trajectory", "/mission/items",
+                  "/world/regions", "/world/geojson", "/telemetry/location", "/telemetry/pose", "/verification",
+                  "/statustext"):
+        assert counts.get(topic, 0) > 0, topic
+    assert validate(log)["attachments"] == ["task3.plan"]
+
+
+def test_fly_never_repair_exits_3_with_the_diagnosis():
+    code, out, err = skyspec("fly", "--mission", "missions/examples/task3.mission.yaml", "--repair", "never", "--json")
+    assert code == 3, err[-2000:]
+    d = json.loads(out)
+    assert d["verification"] is None and d["repair"]["status"] == "infeasible"
+    assert "R_g" in json.dumps(d["repair"]["diagnosis"])
+
+
+@pytest.mark.parametrize("args, where", [
+    (["fly", "search area 1"], "fly"),
+    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--connect", "http://vehicle"], "--connect"),
+    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--stl", "F[0:10](atlantis)"], "stl"),
+    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--wind", "fast"], "--wind"),
+    (["verify", "--world", "missions/examples/sar.world.yaml"], "verify"),
+])
+def test_bad_input_is_exit_2_without_traceback(args, where):
+    code, out, err = skyspec(*args, "--json", timeout=60)
+    assert code == 2, err
+    assert "Traceback" not in err
+    assert where in json.loads(out)["where"]
+
+
+def test_verify_a_qgroundcontrol_plan_file(tmp_path):
+    spec, plan = sar()
+    f = qgc.write_plan(compile_plan(plan, spec).mission, tmp_path / "sar.plan")
+    code, out, err = skyspec("verify", "--mission", "missions/examples/sar.mission.yaml", "--qgc", str(f), "--json")
+    assert code == 0, err[-2000:]
+    d = json.loads(out)
+    assert d["verdict"] == "PASS" and d["mode"] == "mission" and d["runs"] == 1
