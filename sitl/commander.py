@@ -51,6 +51,11 @@ class Commander:
         self._takeoff_alt = ground + params["MIS_TAKEOFF_ALT"]
         self.t_link = 0.0                # link clock (wall time with a GCS), set by the vehicle
 
+    @property
+    def landing(self) -> bool:
+        """Descending to touch down (LAND, or the last phase of RTL or a mission landing)."""
+        return not self.landed and (self.mode == "LAND" or self._phase == "landing")
+
     # ------------------------------------------------------------------ commands (return None or a reason)
     def arm(self, state) -> str | None:
         if self.armed:
@@ -73,8 +78,9 @@ class Commander:
     def set_mode(self, mode: str, state) -> str | None:
         if mode not in MODES:
             return f"unknown mode {mode}"
-        if mode == "OFFBOARD" and self.offboard_sp is None:
-            return "no offboard setpoint"
+        if mode == "OFFBOARD" and (self.offboard_sp is None
+                                   or self.t_link - self.offboard_time > self.params["COM_OF_LOSS_T"]):
+            return "no recent offboard setpoint"      # PX4: the stream must be running before the switch
         if mode == "MISSION" and not self.mission:
             return "no mission"
         if mode == "TAKEOFF" and not self.armed:

@@ -233,7 +233,7 @@ class Endpoint:
                 landed = M.MAV_LANDED_STATE_ON_GROUND
             elif c.mode == "TAKEOFF":
                 landed = M.MAV_LANDED_STATE_TAKEOFF
-            elif c.mode == "LAND" or c._phase == "landing":
+            elif c.landing:
                 landed = M.MAV_LANDED_STATE_LANDING
             else:
                 landed = M.MAV_LANDED_STATE_IN_AIR

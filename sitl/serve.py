@@ -13,6 +13,7 @@ from missions.errors import InputError
 from missions.world import load_world
 
 from .mavlink_endpoint import parse_listen
+from .physics import AIRCRAFT_ROOT
 from .vehicle import DEFAULT_WORLD, Vehicle
 
 DEFAULT_LISTEN = "udpout:127.0.0.1:14540"
@@ -25,6 +26,7 @@ def add_arguments(p) -> None:
     p.add_argument("--speed", default="1", help="real-time factor N (> 0), or 'max' for as fast as possible")
     p.add_argument("--wind", default="0,0", help="mean wind E,N in m/s (the direction the air moves toward)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--aircraft", default="m300", help="airframe file sitl/aircraft/NAME/NAME.xml")
     p.add_argument("--duration", type=float, default=None, help="stop after this many simulated seconds")
     p.add_argument("--log", default=None, help="write 10 Hz ground-truth telemetry to this CSV file")
 
@@ -60,9 +62,12 @@ def parse_wind(text: str) -> tuple[float, float]:
 def build(args) -> Vehicle:
     world = load_world(args.world)
     parse_listen(args.listen)
+    known = sorted(d.name for d in (AIRCRAFT_ROOT / "aircraft").iterdir() if (d / f"{d.name}.xml").is_file())
+    if args.aircraft not in known:
+        raise InputError(f"--aircraft {args.aircraft!r}: no such airframe", expected="one of " + ", ".join(known))
     try:
         return Vehicle(world, listen=args.listen, speed=parse_speed(args.speed), wind=parse_wind(args.wind),
-                       seed=args.seed, log=args.log)
+                       seed=args.seed, log=args.log, aircraft=args.aircraft)
     except OSError as e:
         raise InputError(f"cannot open {args.listen}: {e.strerror}", expected="a free UDP port") from None
 
@@ -94,10 +99,10 @@ def serve(vehicle: Vehicle, duration: float | None = None) -> dict:
 
 def spawn(world: str | Path | None = None, listen: str = DEFAULT_LISTEN, speed: float | str = 1,
           wind: tuple[float, float] = (0.0, 0.0), seed: int = 0, log: str | Path | None = None,
-          duration: float | None = None) -> subprocess.Popen:
+          duration: float | None = None, aircraft: str = "m300") -> subprocess.Popen:
     """Start a vehicle in a subprocess (`python -m sitl ...`); stop it with ``.terminate()``."""
     cmd = [sys.executable, "-m", "sitl", "--world", str(world or DEFAULT_WORLD), "--listen", listen,
-           "--speed", str(speed), "--wind", f"{wind[0]},{wind[1]}", "--seed", str(seed)]
+           "--speed", str(speed), "--wind", f"{wind[0]},{wind[1]}", "--seed", str(seed), "--aircraft", aircraft]
     if log:
         cmd += ["--log", str(log)]
     if duration is not None:

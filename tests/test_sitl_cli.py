@@ -31,7 +31,7 @@ def test_runs_for_a_duration_and_writes_a_telemetry_log(tmp_path):
 
 
 @pytest.mark.parametrize("args", [["--wind", "3"], ["--speed", "-1"], ["--listen", "tcp:1.2.3.4:5"],
-                                  ["--world", "no/such/world.yaml"]])
+                                  ["--world", "no/such/world.yaml"], ["--aircraft", "f450"]])
 def test_bad_arguments_exit_2_with_a_message(args):
     r = skyspec("sitl", "--duration", "1", *args)
     assert r.returncode == 2 and "error" in r.stderr and "Traceback" not in r.stderr

@@ -231,8 +231,10 @@ def test_geofence_breach_triggers_the_configured_action():
             await s.action.arm()
             await s.mission.start_mission()
             await s.flight_mode_is(FlightMode.RETURN_TO_LAUNCH, timeout=20.0)
-            x = s.vehicle.truth.p[0] - h[0]
-            assert 14.0 < x < 22.0            # caught at the fence, not at the waypoint
+            # where the vehicle was when it switched: at the fence (15 m), not at the waypoint (40 m)
+            x = next(p[0] for _, p, _, mode in s.vehicle.track if mode == "RTL") - h[0]
+            assert 14.0 < x < 20.0
+            assert max(p[0] for _, p, _, _ in s.vehicle.track) - h[0] < 22.0
     run(body())
 
 
@@ -287,4 +289,24 @@ def test_a_mission_with_an_unsupported_command_is_rejected_and_the_old_one_kept(
             assert len(kept.mission_items) == 1
             # MAVSDK sent the waypoint as NAV_WAYPOINT + DO_CHANGE_SPEED; the vehicle still flies exactly that
             assert [i.command for i in s.vehicle.commander.mission] == [16, 178]
+    run(body())
+
+
+def test_goto_location_repositions_in_hold_and_land_disarms():
+    async def body():
+        async with session(speed=20.0) as s:
+            await s.airborne_at(5.0)
+            h = s.vehicle.home
+            lat, lon = s.latlon(h[0] - 20, h[1] + 15)
+            home_amsl = (await s.telemetry.home()).absolute_altitude_m
+            await s.action.goto_location(lat, lon, home_amsl + 12.0, float("nan"))
+            await s.until(lambda: _true(math.dist(s.vehicle.truth.p, (h[0] - 20, h[1] + 15, 12.0)) < 0.5),
+                          20.0, "arrival at the goto position")
+            assert await s.telemetry.flight_mode() == FlightMode.HOLD
+            await s.action.land()
+            await s.until(lambda: _true(not s.vehicle.armed), 30.0, "landed and auto-disarmed")
+            async def on_ground():
+                return not await s.telemetry.armed() and not await s.telemetry.in_air()
+            await s.until(on_ground, 5.0, "MAVSDK seeing it disarmed on the ground")
+            assert math.dist(s.vehicle.truth.p[:2], (h[0] - 20, h[1] + 15)) < 0.5
     run(body())

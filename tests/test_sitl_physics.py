@@ -63,3 +63,20 @@ def test_motor_lag_limits_thrust_rise(craft):
     # first-order lag: one 10 ms step reaches a small fraction of the final value, then the limit
     assert 0.05 * full < first < 0.3 * full
     assert full == pytest.approx(ph.airframe.thrust_max, rel=0.01)
+
+
+def test_a_second_airframe_is_a_second_file():
+    w = load_world(WORLD)
+    heavy = Physics(w.frame, w.start.p, aircraft="m300_mtow")
+    assert heavy.airframe.mass == pytest.approx(9.0, rel=1e-6) and heavy.airframe.inertia[0] == pytest.approx(0.26, rel=1e-3)
+    c = Controller(heavy.airframe)
+    x0, y0, _ = heavy.state().p
+    s = fly(heavy, c, Setpoint(p=(x0 + 10.0, y0, 8.0)), 20.0)
+    assert math.dist(s.p, (x0 + 10.0, y0, 8.0)) < 0.1
+    assert sum(s.thrust) == pytest.approx(9.0 * 9.80665, rel=0.02)
+
+
+def test_unknown_aircraft_is_refused():
+    w = load_world(WORLD)
+    with pytest.raises(FileNotFoundError):
+        Physics(w.frame, w.start.p, aircraft="no_such_airframe")
