@@ -251,13 +251,22 @@ class OverrideAdvisor:
     name = "operator"
 
     def __init__(self, overrides: dict[str, str], base: Advisor | None = None,
-                 safety: tuple[Conflict, ...] = ()):
+                 safety: tuple[Conflict, ...] = (), task: tuple[Conflict, ...] | None = None):
+        """``safety`` / ``task``: the spec's events, when known, so that a key naming only a
+        safety constraint is refused before anything is solved."""
         for mode in overrides.values():
             if mode not in MODES:
                 raise InputError(f"unknown repair mode {mode!r}", where="--advisor", expected="temporal or predicate")
         self.overrides = overrides
         self.base = base or RuleAdvisor()
         self.safety = safety
+        if task is not None:
+            for key in overrides:
+                hit = [c for c in safety if self._matches(key, c)]
+                if hit and not any(self._matches(key, c) for c in task):
+                    raise InputError(f"{key!r} is the safety constraint {hit[0].predicate} ({hit[0].kind}); "
+                                     f"safety constraints are never relaxed", where="--advisor",
+                                     expected="a task event: " + ", ".join(_event_names(task)))
 
     @staticmethod
     def _matches(key: str, c: Conflict) -> bool:

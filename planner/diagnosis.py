@@ -269,7 +269,10 @@ def iis_rows(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list, 
     irreducible within the time limit (else it is an infeasible, not minimal, subsystem)."""
     from .encoding import build
     from .options import PlanOptions
-    opts = dataclasses.replace(_feasibility_options(options, time_limit), prune=False)
+    # with the reachability presolve (prune) SCIP's greedy deletion gets much further in the
+    # same time; the per-step reachable boxes it adds are variable bounds derived from the
+    # vehicle limits and the start, reported as those
+    opts = dataclasses.replace(_feasibility_options(options, time_limit), prune=True)
     built = build(spec.world, spec, opts)
     m = built.model
     m.hideOutput()
@@ -299,6 +302,9 @@ def _conflicts_from_records(spec: Spec, records) -> tuple[list[Conflict], list[s
             elif r.kind == "workspace":
                 workspace_steps.add(int(r.step or 0))
             continue
+        if r.kind == "unreachable":   # the reachability presolve: vehicle limits from the start
+            vehicle_steps.add(int(r.step or 0))
+            start = True
         if nid in evs:
             steps.setdefault(nid, set()).add(int(r.step))
         else:
@@ -445,13 +451,14 @@ def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.
 
 
 def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int | None = None,
-                   lambda_p: float = 100.0, lambda_t: float = 100.0, time_limit: float | None = 60.0):
+                   lambda_p: float = 100.0, lambda_t: float = 100.0, time_limit: float | None = 10.0):
     """The smallest relaxation of the given nodes that makes the spec feasible: the encoder's
     slack with the cost of eq. repair_objective, solved lexicographically (the margin is fixed
     at gamma_min and the effort terms are left out here; the exact re-plan of the repaired
     spec optimises them). The tau range grows (10, 20, 40, ...) up to ``tau_cap`` while the
     model is infeasible or a tau sits at the range's end. The relaxed model already sees the
-    safety windows stretched to the longest mission the range allows."""
+    safety windows stretched to the longest mission the range allows. At the time limit the
+    incumbent is returned (status 'timeout'); the repair's minimality check then lowers it."""
     from . import plan as planner_plan
     from .options import PlanOptions
     base = options or PlanOptions()
@@ -574,7 +581,8 @@ def _flood(free: np.ndarray, seed: tuple) -> np.ndarray:
         reach = nxt
 
 
-def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, list[str]]) -> str:
+def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, list[str]],
+            proven: bool = True) -> str:
     """One paragraph: what cannot be met, against what, and what would be feasible."""
     w = spec.world
     task = [c for c in conflicts if c.role == "task"]
@@ -618,8 +626,9 @@ def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, 
         node = stl.node_at(spec.formula, nid)
         what = ("the hold can last only until" if isinstance(node, stl.Always) else
                 "the earliest time the requirement can be met is")
-        parts.append(f"With only the time bound of {_op_text(node)} relaxed, {what} {_n(w.seconds(b))} s "
-                     f"(bound {b} instead of {node.b} steps).")
+        parts.append(f"With only the time bound of {_op_text(node)} relaxed, {what} "
+                     f"{'' if proven else 'at most '}{_n(w.seconds(b))} s (bound {b} instead of {node.b} steps"
+                     f"{'' if proven else '; not proven minimal within the time limit'}).")
     return " ".join(parts)
 
 
@@ -656,7 +665,7 @@ def geometric_diagnosis(spec: Spec) -> Diagnosis | None:
 
 
 def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
-             explain_time_limit: float = 20.0) -> Diagnosis:
+             explain_time_limit: float = 10.0) -> Diagnosis:
     """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then the race of
     IIS and filter), 'iis', 'filter'."""
     methods = {"auto": ("iis", "filter"), "iis": ("iis",), "filter": ("filter",)}.get(method)
@@ -678,6 +687,6 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
                     task_ops.append(nid)
                     break
     earliest, relaxed = earliest_bounds(spec, task_ops, options, time_limit=explain_time_limit)
-    text = explain(spec, conflicts, earliest, blocked)
+    text = explain(spec, conflicts, earliest, blocked, proven=relaxed is None or relaxed.status != "timeout")
     return Diagnosis(spec.dataset, used, tuple(conflicts), tuple(groups), text, round(dt, 4), timings, earliest,
                      blocked, relaxed, round(time.perf_counter() - t0, 4))

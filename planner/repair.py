@@ -60,6 +60,7 @@ class Minimality:
     probe: float                # one step less / SLACK_PROBE less
     probe_feasible: bool | None  # False: minimal as claimed
     refined_from: float | None  # the optimiser's value when a smaller one turned out feasible
+    bound: int | None = None    # temporal: the repaired bound (steps); the probe is one step tighter
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -225,19 +226,27 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> 
     the amount is lowered until it is (temporal: step by step; predicate: bisection)."""
     taus, slacks = dict(amounts.taus), dict(amounts.slacks)
     out = []
+    def feasible_tau(nid, t):
+        return is_feasible(reconstruct(spec, _Amounts({**taus, nid: t}, slacks))[0], options, time_limit) is True
+
     for nid in sorted(taus):
         t0 = taus[nid]
         if t0 <= 0:
             continue
         t = t0
-        while t > 0:
-            trial = reconstruct(spec, _Amounts({**taus, nid: t - 1}, slacks))[0]
-            if is_feasible(trial, options, time_limit) is False:
-                break
-            t -= 1
+        if feasible_tau(nid, t - 1):      # not minimal (a time-limited relaxed solve): bisect below
+            lo, t = -1, t - 1             # lo infeasible (or below range), t feasible
+            while t - lo > 1:
+                mid = (lo + t) // 2
+                if mid >= 0 and feasible_tau(nid, mid):
+                    t = mid
+                else:
+                    lo = mid
         taus[nid] = t
         probe_ok = None if t == 0 else False
-        out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0))
+        node = stl.node_at(spec.formula, nid)
+        bound = node.b + t if extends(spec.formula, nid) else node.b - t
+        out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0, bound))
     for nid in sorted(slacks):
         s0 = slacks[nid]
         probe = max(0.0, s0 - SLACK_PROBE)
@@ -277,14 +286,18 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
         timings["diagnosis_s"] = geo.seconds
         timings["diagnosis_method"] = geo.method
         return _blocked(spec, geo, timings, t0)
-    first = planner_plan(spec.world, spec, base)
-    timings["plan_s"] = round(time.perf_counter() - t0, 4)
-    if isinstance(first, Plan):
-        return RepairResult("feasible", spec, None, (), spec, (), first, evaluate(spec, first.trajectory), {}, (),
-                            "the mission is feasible as given; nothing to repair", timings)
-    if first.status != "infeasible":
-        raise SkyspecError(f"the planner gave no answer ({first.status}: {first.reason}); infeasibility is not "
-                           f"proven, so nothing is relaxed", where="planner", expected="a larger time limit")
+    # a feasibility question first: proving infeasibility without the effort terms is faster
+    feasible = is_feasible(spec, base, time_limit)
+    if feasible is not False:
+        first = planner_plan(spec.world, spec, base)
+        timings["plan_s"] = round(time.perf_counter() - t0, 4)
+        if isinstance(first, Plan):
+            return RepairResult("feasible", spec, None, (), spec, (), first, evaluate(spec, first.trajectory), {},
+                                (), "the mission is feasible as given; nothing to repair", timings)
+        if first.status != "infeasible":
+            raise SkyspecError(f"the planner gave no answer ({first.status}: {first.reason}); infeasibility is "
+                               f"not proven, so nothing is relaxed", where="planner", expected="a larger time limit")
+    timings["feasibility_s"] = round(time.perf_counter() - t0, 4)
     t1 = time.perf_counter()
     diag = diagnose(spec, base, method=method, time_limit=min(time_limit, 30.0))
     timings["diagnosis_s"] = round(time.perf_counter() - t1, 4)
@@ -308,7 +321,7 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     if relax == {n: "temporal" for n in diag.earliest} and diag.earliest_plan is not None:
         relaxed = diag.earliest_plan       # the diagnosis already solved exactly this relaxation
     else:
-        relaxed = min_relaxation(spec, relax, base, tau_max, lambda_p, lambda_t, time_limit)
+        relaxed = min_relaxation(spec, relax, base, tau_max, lambda_p, lambda_t, min(time_limit, 10.0))
     timings["relaxed_solve_s"] = round(time.perf_counter() - t2, 4)
     if not isinstance(relaxed, Plan):
         return unrepairable(f"no repair with these choices ({relaxed.status} even with the relaxations "

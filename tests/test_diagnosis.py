@@ -18,6 +18,11 @@ def task3() -> Spec:
     return bind(m.stl, m.world)
 
 
+@pytest.fixture(scope="module")
+def task3_filter(task3):
+    return diagnose(task3, method="filter")
+
+
 def _with_bound(spec: Spec, nid: str, b: int) -> Spec:
     f = stl.replace_at(spec.formula, nid, with_bound(stl.node_at(spec.formula, nid), b))
     return bind(f, spec.world, horizon=max(spec.horizon, stl.horizon(f)))
@@ -38,8 +43,8 @@ def test_events_carry_support_operator_and_role():
     assert a.inequality == "10 <= x <= 20, 10 <= y <= 20"
 
 
-def test_filter_finds_goal_obstacle_and_vehicle_limits(task3):
-    d = diagnose(task3, method="filter")
+def test_filter_finds_goal_obstacle_and_vehicle_limits(task3, task3_filter):
+    d = task3_filter
     assert d.method == "filter"
     by_id = {c.node_id: c for c in d.conflicts}
     goal, obstacle = by_id["0.1.0"], by_id["0.0.0.0"]
@@ -52,8 +57,8 @@ def test_filter_finds_goal_obstacle_and_vehicle_limits(task3):
     assert is_feasible(Spec(task3.formula.children[1], task3.world, task3.text, task3.horizon)) is True
 
 
-def test_explanation_reports_the_earliest_arrival(task3):
-    d = diagnose(task3, method="filter")
+def test_explanation_reports_the_earliest_arrival(task3, task3_filter):
+    d = task3_filter
     b = d.earliest["0.1"]
     assert b > 20
     assert f"{b} s" in d.explanation and "R_o" in d.explanation and "detour" in d.explanation
@@ -63,13 +68,23 @@ def test_explanation_reports_the_earliest_arrival(task3):
 
 
 def test_iis_rows_map_to_nodes_steps_and_vehicle_limits():
-    spec = bind("F[0:3](x >= 90)", world("tiny", [], start=(0.0, 50.0)))
-    d = diagnose(spec, method="iis", time_limit=20)
+    w = world("small", [("O", "obstacle", (15, 25, 40, 60)), ("T", "target", (30, 40, 45, 55))])
+    spec = bind("G[0:8](~O) & F[0:8](T)", w)
+    d = diagnose(spec, method="iis", time_limit=60)
     assert d.method == "iis" and "irreducible" in d.timings["iis_note"]
     by_id = {c.node_id: c for c in d.conflicts}
-    assert by_id["0.0"].kind == "linear" and set(by_id["0.0"].steps) <= {0, 1, 2, 3} and by_id["0.0"].steps
+    target, obstacle = by_id["0.1.0"], by_id["0.0.0.0"]
+    assert target.steps and set(target.steps) <= set(range(0, 9))
+    assert obstacle.steps and set(obstacle.steps) <= set(range(0, 9)) and obstacle.role == "safety"
     assert by_id["vehicle"].steps, "speed/acceleration rows must be visible in the IIS"
-    assert "start" in by_id
+    # the IIS's rows are a conflict: without the obstacle rows' conjunct the rest is feasible
+    assert is_feasible(Spec(spec.formula.children[1], w, spec.text, spec.horizon)) is True
+
+
+def test_iis_of_an_unreachable_threshold_names_the_vehicle_limits():
+    spec = bind("F[0:3](x >= 90)", world("tiny", [], start=(0.0, 50.0)))
+    d = diagnose(spec, method="iis", time_limit=20)
+    assert {c.node_id for c in d.conflicts} == {"0.0", "vehicle", "start"}
 
 
 def test_race_reports_which_method_answered(task3):

@@ -5,6 +5,7 @@ Diagnoses an infeasible mission and repairs it without touching a safety constra
 codes: 0 feasible or repaired, 2 bad input, 3 unrepairable."""
 from __future__ import annotations
 
+from missions import stl
 from missions.errors import InputError
 from missions.spec import bind
 from missions.world import load_mission, load_world
@@ -49,8 +50,9 @@ def make_advisor(value: str, spec=None, generate=None):
         return RuleAdvisor()
     if v == "model":
         return ModelAdvisor(generate or translator_generate())
-    safety = tuple(e for e in events(spec).values() if e.role == "safety") if spec is not None else ()
-    return OverrideAdvisor(parse_overrides(v), RuleAdvisor(), safety=safety)
+    evs = list(events(spec).values()) if spec is not None else []
+    return OverrideAdvisor(parse_overrides(v), RuleAdvisor(), safety=tuple(e for e in evs if e.role == "safety"),
+                           task=tuple(e for e in evs if e.role == "task") if spec is not None else None)
 
 
 def translator_generate():
@@ -100,8 +102,12 @@ def _text(res) -> str:
         for c in res.changes:
             lines.append(f"  change {c.node_id}: {c.text}")
         for m in res.minimality:
-            state = {False: "infeasible (minimal)", True: "FEASIBLE", None: "-"}[m.probe_feasible]
-            lines.append(f"  minimality {m.node_id}: {m.value:g} -> {m.probe:g} is {state}")
+            state = {False: "infeasible: minimal", True: "FEASIBLE", None: "not needed"}[m.probe_feasible]
+            if m.bound is not None:
+                tighter = m.bound - 1 if m.bound > stl.node_at(res.original.formula, m.node_id).b else m.bound + 1
+                lines.append(f"  minimality {m.node_id}: bound {m.bound} steps; {tighter} is {state}")
+            else:
+                lines.append(f"  minimality {m.node_id}: slack {m.value:g}; {m.probe:g} is {state}")
     if res.plan is not None and res.check is not None:
         lines.append(f"plan: {res.plan.status}, robustness vs repaired spec {res.check.robustness:.4f} "
                      f"({'satisfied' if res.check.satisfied else 'VIOLATED'})")
