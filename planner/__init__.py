@@ -2,7 +2,7 @@
 
 ``plan(world, spec, options)`` solves problem (P1) of the paper; ``build`` gives the SCIP model
 with traceability records without solving (for diagnosis). ``diagnose`` and ``repair`` live in
-planner.diagnosis / planner.repair and are loaded on first use.
+planner.diagnosis / planner.repair.
 """
 from __future__ import annotations
 
@@ -13,12 +13,7 @@ from .solve import PlanCheckError, plan
 __all__ = ["plan", "build", "Built", "TraceRecord", "PlanOptions", "PlanCheckError", "diagnose", "repair"]
 
 
-def __getattr__(name: str):
-    # The diagnosis/repair modules are optional at import time of the planner itself.
-    if name == "diagnose":
-        from .diagnosis import diagnose
-        return diagnose
-    if name == "repair":
-        from .repair import repair
-        return repair
-    raise AttributeError(name)
+# Imported last and eagerly: the functions shadow their submodules' names on the package, so
+# ``planner.repair(...)`` stays the function however often planner.repair is imported.
+from .diagnosis import diagnose  # noqa: E402
+from .repair import repair  # noqa: E402

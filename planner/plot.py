@@ -11,29 +11,35 @@ COLOURS = {"obstacle": "#c0392b", "no_fly": "#e74c3c", "geofence": "#8e44ad", "t
            "search": "#16a085", "authorization": "#2980b9", "corridor": "#f39c12", "home": "#7f8c8d"}
 
 
-def save_png(world: World, plan: Plan, path: str, title: str | None = None) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def draw_world(ax, world: World) -> None:
+    """Top view of the workspace with its regions coloured by kind and named."""
     from matplotlib.patches import Polygon
 
-    tr = plan.trajectory
-    fig = plt.figure(figsize=(11, 6))
-    ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
     for r in world.regions:
         c = COLOURS.get(r.kind, "#95a5a6")
         ax.add_patch(Polygon(np.asarray(r.shape.vertices), closed=True, fc=c, ec=c, alpha=0.35))
         cx, cy = np.mean(np.asarray(r.shape.vertices), axis=0)
         ax.text(cx, cy, r.name, ha="center", va="center", fontsize=8)
-    ax.plot(tr.p[:, 0], tr.p[:, 1], "-o", ms=2.5, lw=1.2, color="#2c3e50")
-    every = max(1, len(tr.t) // 12)
-    for k in range(0, len(tr.t), every):
-        ax.annotate(f"{tr.t[k]:g}s", tr.p[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xlim(world.lo[0], world.hi[0])
     ax.set_ylim(world.lo[1], world.hi[1])
     ax.set_aspect("equal")
     ax.set_xlabel("east x [m]")
     ax.set_ylabel("north y [m]")
+
+
+def save_png(world: World, plan: Plan, path: str, title: str | None = None) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tr = plan.trajectory
+    fig = plt.figure(figsize=(11, 6))
+    ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
+    draw_world(ax, world)
+    ax.plot(tr.p[:, 0], tr.p[:, 1], "-o", ms=2.5, lw=1.2, color="#2c3e50")
+    every = max(1, len(tr.t) // 12)
+    for k in range(0, len(tr.t), every):
+        ax.annotate(f"{tr.t[k]:g}s", tr.p[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_title(title or f"{world.name}: {plan.status}, gamma {plan.gamma:.2f} m, robustness {plan.robustness:.2f} m",
                  fontsize=9)
     veh = world.vehicle
