@@ -31,7 +31,7 @@ bench: $(STAMP_DEV)
 	$(BIN)/python -m planner.bench --out docs/benchmarks.md
 
 train-translator: $(STAMP_MAIN)
-	$(BIN)/python -m translator.train
+	nice -n 10 $(BIN)/python -m translator.train
 
 clean:
 	rm -rf $(VENV) build *.egg-info

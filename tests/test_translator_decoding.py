@@ -1,0 +1,116 @@
+"""Grammar-constrained decoding keeps every output valid, even from untrained models, and any
+local Hugging Face causal LM (here a tiny random Qwen2 with a foreign tokenizer) plugs in."""
+import re
+
+import pytest
+import torch
+
+from missions import stl
+from translator import data, decoding, engine
+from translator.model import generate, load
+from translator.vocab import STRUCTURAL, Vocab, build_tokenizer
+
+SENTENCES = [
+    "The UAV must avoid the zorblax pylon and reach the quide mast within 45 timesteps.",
+    "Visit R_s1, R_s2 and R_s3 within 60 steps, then return to home by 90 steps, staying above 10 m.",
+    "Loiter over the Kestrel-7 helipad for 10 steps within 80 steps and keep the speed under 4 m/s.",
+    "first go to area 2, then to checkpoint B, and finally to the dock within 120 steps",
+]
+
+
+@pytest.fixture(scope="module")
+def tok():
+    texts = [p.sentence for p in data.load_dataset()[:300]] + SENTENCES
+    return build_tokenizer(texts, vocab_size=500)
+
+
+def _tiny_llama(vocab_size: int):
+    from transformers import LlamaConfig, LlamaForCausalLM
+    torch.manual_seed(0)
+    cfg = LlamaConfig(vocab_size=vocab_size, hidden_size=32, intermediate_size=64, num_hidden_layers=2,
+                      num_attention_heads=2, num_key_value_heads=2, max_position_embeddings=1024)
+    return LlamaForCausalLM(cfg).eval()
+
+
+def _check_valid(d: decoding.Decoded, sentence: str) -> None:
+    text = stl.to_dataset(d.formula)
+    assert stl.canonical(stl.parse(text)) == stl.canonical(d.formula)   # the parser accepts it, same tree
+    words = " ".join(re.findall(r"[\w\-'./#]+", sentence))
+    for a in stl.atoms(d.formula):
+        assert a in words, a                                             # atoms are copied spans
+    nums = set(engine.numbers_in(sentence))
+    allowed = {0} | nums | {a - b for a in nums for b in nums}
+    for _, node in stl.walk(d.formula):
+        if isinstance(node, stl.Temporal):
+            assert node.a in allowed and node.b in allowed and node.a <= node.b
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_model_samples_are_always_valid(tok, seed):
+    v = Vocab(tok)
+    model = _tiny_llama(len(tok))
+    g = torch.Generator().manual_seed(seed)
+    valid = 0
+    for s in SENTENCES:
+        try:
+            d = decoding.decode(model, v, s, cot=seed % 2 == 0, temperature=1.5, generator=g, max_think=16)
+        except decoding.TranslationError:
+            continue   # an explicit refusal (grammar budget), never an invalid string
+        _check_valid(d, s)
+        valid += 1
+    assert valid >= 1
+
+
+def _foreign_tokenizer(tmp_path):
+    """A byte-level BPE that knows nothing of skyspec's grammar tokens (like any pretrained tokenizer)."""
+    from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
+    from transformers import PreTrainedTokenizerFast
+    t = Tokenizer(models.BPE())
+    t.pre_tokenizer = pre_tokenizers.ByteLevel(add_prefix_space=False)
+    t.decoder = decoders.ByteLevel()
+    t.train_from_iterator([p.sentence for p in data.load_dataset()[:200]],
+                          trainers.BpeTrainer(vocab_size=400, special_tokens=["<|endoftext|>"],
+                                              initial_alphabet=pre_tokenizers.ByteLevel.alphabet()))
+    return PreTrainedTokenizerFast(tokenizer_object=t, eos_token="<|endoftext|>", pad_token="<|endoftext|>")
+
+
+@pytest.fixture(scope="module")
+def qwen_dir(tmp_path_factory):
+    from transformers import Qwen2Config, Qwen2ForCausalLM
+    d = tmp_path_factory.mktemp("tiny-qwen2")
+    tk = _foreign_tokenizer(d)
+    torch.manual_seed(1)
+    cfg = Qwen2Config(vocab_size=len(tk), hidden_size=32, intermediate_size=64, num_hidden_layers=2,
+                      num_attention_heads=2, num_key_value_heads=1, max_position_embeddings=1024)
+    Qwen2ForCausalLM(cfg).save_pretrained(str(d))
+    tk.save_pretrained(str(d))
+    return d
+
+
+def test_any_local_causal_lm_loads_and_decodes_valid_stl(qwen_dir):
+    loaded = load(qwen_dir)
+    assert type(loaded.model).__name__ == "Qwen2ForCausalLM"
+    v = loaded.vocab
+    assert all(v.tok.convert_tokens_to_ids(s) is not None for s in STRUCTURAL)       # grammar tokens added
+    assert loaded.model.get_input_embeddings().weight.shape[0] >= len(v.tok)          # and embeddings resized
+    g = torch.Generator().manual_seed(0)
+    ok = 0
+    for s in SENTENCES:
+        try:
+            _check_valid(decoding.decode(loaded.model, v, s, temperature=1.0, generator=g, max_think=12), s)
+            ok += 1
+        except decoding.TranslationError:
+            pass
+    assert ok >= 1
+    assert isinstance(generate(loaded, "Reach the tower within 10 steps", max_new_tokens=5), str)
+
+
+def test_lora_adapter_path(qwen_dir, tmp_path):
+    from peft import LoraConfig, get_peft_model
+    base = load(qwen_dir)
+    peft_model = get_peft_model(base.model, LoraConfig(r=2, target_modules=["q_proj", "v_proj"], task_type="CAUSAL_LM"))
+    peft_model.save_pretrained(str(tmp_path / "adapter"))
+    loaded = load(qwen_dir, adapter=tmp_path / "adapter")
+    assert type(loaded.model).__name__ == "PeftModelForCausalLM"
+    d = decoding.decode(loaded.model, loaded.vocab, SENTENCES[0], cot=False)
+    _check_valid(d, SENTENCES[0])

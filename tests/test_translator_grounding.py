@@ -1,0 +1,85 @@
+"""Grounding mentions in a world, group phrases, enforced safety zones, contradictions, bad input."""
+from pathlib import Path
+
+import pytest
+
+from missions import stl
+from missions.errors import InputError, UnknownRegionError
+from missions.world import load_world
+from translator import guard
+from translator.grounding import contradictions, ground, resolve
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def sar():
+    return load_world(ROOT / "missions/examples/sar.world.yaml")
+
+
+@pytest.fixture(scope="module")
+def campus():
+    return load_world(ROOT / "translator/data/worlds/campus.world.yaml")
+
+
+@pytest.mark.parametrize("mention,region", [("R_s2", "R_s2"), ("rescue area 2", "R_s2"), ("Rescue Area 2", "R_s2"),
+                                            ("r-s2", "R_s2"), ("the launch point", "H"), ("home", "H")])
+def test_names_aliases_case(sar, mention, region):
+    assert resolve(mention, sar).regions == (region,)
+
+
+def test_group_phrases_expand_to_every_region_of_the_kind(sar, campus):
+    g = resolve("no-fly zones", sar)
+    assert g.group and g.regions == ("R_nf1", "R_nf2", "R_nf3", "R_nf4", "R_nf5")
+    assert resolve("all rescue areas", sar).regions == ("R_s1", "R_s2", "R_s3")
+    assert resolve("obstacles", campus).regions == ("crane",)
+    assert resolve("the corridor", campus).regions == ("east corridor",)   # the only one of its kind
+
+
+def test_plural_of_a_region_name(campus):
+    assert resolve("water tanks", campus).regions == ("water tank",)
+
+
+def test_unknown_region_lists_close_matches(sar):
+    with pytest.raises(UnknownRegionError) as e:
+        resolve("rescue area 7", sar)
+    assert e.value.candidates and "rescue area" in e.value.candidates[0]
+    with pytest.raises(InputError, match="no region of kind"):
+        resolve("all obstacles", sar)
+
+
+def test_ground_expands_groups_and_adds_forgotten_safety(sar):
+    f = stl.parse("F[0:60](rescue area 1)&G[0:60](~no-fly zone 2)")
+    g, found, added = ground(f, sar)
+    assert found["rescue area 1"].regions == ("R_s1",)
+    assert sorted(added) == sorted(f"G[0:60](~{r})" for r in ("R_nf1", "R_nf3", "R_nf4", "R_nf5"))
+    kids = {stl.to_dataset(k) for k in g.children}
+    assert {"F[0:60](R_s1)", "G[0:60](~R_nf2)"} <= kids and len(kids) == 6
+    g2, _, added2 = ground(stl.parse("F[0:60](R_s1)&G[0:60](~no-fly zones)"), sar)
+    assert added2 == [] and len(g2.children) == 6
+
+
+def test_a_weaker_avoidance_does_not_count_as_enforced(sar):
+    _, _, added = ground(stl.parse("F[0:90](R_s1)&G[0:30](~R_nf1)"), sar)
+    assert "G[0:90](~R_nf1)" in added
+
+
+def test_contradictions():
+    assert contradictions(stl.parse("F[0:50](a)&G[0:50](~a)"))
+    assert contradictions(stl.parse("F[0:50](a)&G[0:50](z >= 30)&G[0:50](z <= 10)"))
+    assert not contradictions(stl.parse("F[0:50](a)&G[0:50](~b)&G[0:50](z >= 10)&G[0:50](z <= 30)"))
+
+
+@pytest.mark.parametrize("text,msg", [("", "empty"), ("   \n", "empty"), ("reach A within 10 s " * 600, "longer than"),
+                                      ("飞到救援区域二，六十秒内", "English"),
+                                      ("Vuela hasta la zona dos dentro de sesenta segundos", "English"),
+                                      ("what's the weather like today?", "mission"),
+                                      ("reach the tower and avoid the pond", "time limit")])
+def test_guard_refuses_bad_input(text, msg):
+    with pytest.raises(InputError, match=msg) as e:
+        guard.check(text)
+    assert e.value.exit_code == 2
+
+
+def test_guard_accepts_missions():
+    assert guard.check("  Reach the tower\nwithin 2 minutes ") == "Reach the tower within 2 minutes"

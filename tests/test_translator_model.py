@@ -1,0 +1,120 @@
+"""The shipped model through the station's interface and the CLI (loaded once per session)."""
+import json
+from pathlib import Path
+
+import pytest
+
+from missions import stl
+from missions.errors import InputError, UnknownRegionError
+from missions.world import load_world
+
+ROOT = Path(__file__).resolve().parents[1]
+SAR = str(ROOT / "missions/examples/sar.world.yaml")
+CAMPUS = str(ROOT / "translator/data/worlds/campus.world.yaml")
+pytestmark = pytest.mark.skipif(not (ROOT / "translator/model/model.safetensors").exists(), reason="no shipped model")
+
+
+@pytest.fixture(scope="session")
+def translate():
+    import translator
+    translator.get_model()          # load once
+    return translator.translate
+
+
+@pytest.fixture(scope="session")
+def sar():
+    return load_world(SAR)
+
+
+def test_shipped_model_is_small_and_documented():
+    folder = ROOT / "translator/model"
+    assert (folder / "model.safetensors").stat().st_size <= 20 * 1024 * 1024
+    card = (folder / "README.md").read_text()
+    assert "CC BY 4.0" in card and "UAV-NL2STL" in card and "SANIS-HITSZ" in card
+    assert not list(folder.glob("*.bin")) and not list(folder.glob("*.pt"))   # safetensors only
+
+
+def test_held_out_rows(translate):
+    from translator.data import load_dataset, splits
+    rows = splits(load_dataset())["test"][::6]
+    hits = sum(stl.canonical(translate(p.sentence).formula) == stl.canonical(p.formula) for p in rows)
+    assert hits >= 0.9 * len(rows)
+
+
+def test_translation_fields_and_spans(translate):
+    text = "The UAV must avoid the zorblax pylon and reach the quide mast within 45 timesteps."
+    t = translate(text)
+    assert stl.parse(t.stl) is not None and t.paper and t.canonical
+    assert t.think
+    for a in t.atoms:
+        assert text[a.start:a.end] == a.name
+    assert t.timings_ms["total"] > 0
+
+
+def test_world_grounding_and_enforced_safety(translate, sar):
+    t = translate("Search rescue area 1 and R_s2 within 60 seconds.", world=sar)
+    assert set(stl.atoms(t.formula)) >= {"R_s1", "R_s2"}
+    assert sorted(t.added_safety) == sorted(f"G[0:60](~R_nf{i})" for i in range(1, 6))
+    assert t.spec is not None and t.spec.world is sar
+    t2 = translate("Search rescue area 1 within 60 seconds while avoiding all no-fly zones.", world=sar)
+    assert t2.added_safety == ()
+    assert {f"R_nf{i}" for i in range(1, 6)} <= set(stl.atoms(t2.formula))
+
+
+def test_unknown_region_is_an_error_with_close_matches(translate, sar):
+    with pytest.raises(UnknownRegionError) as e:
+        translate("Fly to rescue area 9 within 60 seconds.", world=sar)
+    assert e.value.exit_code == 2 and e.value.candidates
+
+
+def test_minutes_and_dt(translate):
+    campus = load_world(CAMPUS)   # dt = 0.5 s
+    t = translate("Reach the water tank within 1 minute.", world=campus)
+    assert "F[0:120](water tank)" in t.stl
+
+
+def test_generate_interface():
+    import translator
+    out = translator.generate("Reach the tower within 10 steps", max_new_tokens=8)
+    assert isinstance(out, str)
+
+
+def _cli(capsys, *argv):
+    from gcs.cli import main
+    code = main(list(argv))
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1            # exactly one JSON object on stdout
+    return code, json.loads(out[0])
+
+
+def test_cli_translate_json(capsys, translate):
+    code, obj = _cli(capsys, "translate", "Reach R_s3 within 40 s and avoid no-fly zone 2.", "--world", SAR, "--json")
+    assert code == 0
+    assert {"stl", "paper", "canonical", "think", "atoms", "added_safety", "latency_ms"} <= set(obj)
+    assert "R_s3" in obj["stl"] and len(obj["added_safety"]) == 4
+
+
+@pytest.mark.parametrize("text", ["", "   ", "x" * 10_000, "what's the weather?", "Vuela a la zona dos en un minuto",
+                                  "Reach the tower within 50 seconds and never enter the tower."])
+def test_cli_bad_input_exit_2(capsys, translate, text):
+    code, obj = _cli(capsys, "translate", text, "--json")
+    assert code == 2 and obj["error"]
+
+
+def test_cli_unknown_region_exit_2(capsys, translate):
+    code, obj = _cli(capsys, "translate", "Reach the helipad within 30 s.", "--world", SAR, "--json")
+    assert code == 2 and "helipad" in obj["error"]
+
+
+def test_cli_eval(capsys, tmp_path, translate):
+    from translator.data import load_dataset, splits
+    rows = splits(load_dataset())["test"][:4]
+    f = tmp_path / "few.jsonl"
+    f.write_text("".join(json.dumps({"sentence": p.sentence, "stl": stl.to_dataset(p.formula)}) + "\n" for p in rows))
+    code, obj = _cli(capsys, "translate", "eval", str(f), "--json")
+    assert code == 0 and obj["n"] == 4 and 0 <= obj["exact_match"] <= 1 and obj["syntax_valid"] == 1.0
+    assert {"per_family", "latency_ms_p50", "latency_ms_p95"} <= set(obj)
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"sentence": "x"}\n')
+    code, obj = _cli(capsys, "translate", "eval", str(bad), "--json")
+    assert code == 2 and "bad.jsonl:1" in obj["where"]

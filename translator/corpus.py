@@ -1,0 +1,31 @@
+"""Training, dev and test examples: the dataset split by canonical formula plus generated pairs
+(generated pairs whose canonical formula falls in dev/test are dropped, so no formula leaks)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from missions import stl
+
+from . import data, generator
+from .units import to_steps
+
+
+@dataclass(frozen=True)
+class Example:
+    text: str            # the sentence as the model sees it (durations in steps)
+    formula: stl.Formula
+    family: str
+    source: str
+
+
+def _ex(p: data.Pair) -> Example:
+    return Example(to_steps(p.sentence)[0], p.formula, p.family, p.source)
+
+
+def build(n_template: int = 4000, n_extended: int = 5000, seed: int = 0) -> dict[str, list[Example]]:
+    sp = data.splits(data.load_dataset())
+    pool = sorted({a for p in sp["train"] for a in stl.atoms(p.formula)})
+    gen = generator.generate(generator.templates_of(sp["train"]), pool, n_template, n_extended, seed)
+    gen = [p for p in gen if data.split_of(p.formula) == "train"]
+    return {"train": [_ex(p) for p in sp["train"] + gen], "dev": [_ex(p) for p in sp["dev"]],
+            "test": [_ex(p) for p in sp["test"]]}

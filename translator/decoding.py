@@ -1,0 +1,253 @@
+"""Grammar-constrained decoding: the model only ever chooses among tokens that the STL
+grammar allows at that point, so the answer is a well-formed formula by construction.
+
+* Operators, brackets and connectives are grammar tokens; a token the grammar forces is fed
+  without asking the model (several forced tokens go through the model in one call).
+* Atoms are copied: the first token must start a word of the sentence, each further token must
+  continue a span of the sentence, and the atom may only end at a word boundary. Unseen names
+  are therefore copied as easily as seen ones.
+* Numbers are digit sequences restricted to the bounds the sentence can justify: its numbers,
+  their differences (deadline - hold) and 0; predicate constants are the sentence's numbers
+  or their negatives.
+* The reasoning trace is free text up to ``max_think`` tokens, then ``</think>`` is forced.
+"""
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass, field
+
+import torch
+
+from missions import stl
+from missions.errors import InputError
+
+from .engine import numbers_in
+from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
+
+MAX_DEPTH = 4       # nesting of temporal operators / groups the grammar allows
+MAX_ANSWER = 400    # tokens; a longer answer is refused rather than cut
+
+
+class TranslationError(InputError):
+    """The model could not produce a translation within the grammar's limits."""
+
+
+@dataclass
+class Decoded:
+    formula: stl.Formula
+    think: str
+    prompt_ids: list[int]
+    completion_ids: list[int]
+    spans: dict[str, tuple[int, int]] = field(default_factory=dict)   # atom -> (first, end) sentence token index
+    forward_calls: int = 0
+
+
+def _cache_kw(model) -> str:
+    """transformers 5 renamed the forward argument ``past_key_values`` to ``cache``."""
+    base = getattr(model, "get_base_model", lambda: model)()
+    return "cache" if "cache" in inspect.signature(base.forward).parameters else "past_key_values"
+
+
+class Stepper:
+    """Feeds tokens through the model with a KV cache and picks among allowed ids."""
+
+    def __init__(self, model, prompt: list[int], temperature: float = 0.0, generator: torch.Generator | None = None):
+        self.model = model
+        self.cache = None
+        self.pending = list(prompt)
+        self.out: list[int] = []
+        self.temperature = temperature
+        self.generator = generator
+        self.calls = 0
+        self.logits: torch.Tensor | None = None
+
+    def _advance(self) -> torch.Tensor:
+        if self.pending:
+            with torch.inference_mode():
+                res = self.model(input_ids=torch.tensor([self.pending]), use_cache=True, **{_cache_kw(self.model): self.cache})
+            self.cache = res.past_key_values
+            self.logits = res.logits[0, -1].float()
+            self.pending = []
+            self.calls += 1
+        return self.logits
+
+    def feed(self, i: int) -> None:
+        self.pending.append(i)
+        self.out.append(i)
+
+    def choose(self, allowed) -> int:
+        allowed = list(allowed)
+        if len(allowed) == 1:
+            self.feed(allowed[0])
+            return allowed[0]
+        logits = self._advance()[torch.tensor(allowed)]
+        if self.temperature > 0:
+            p = torch.softmax(logits / self.temperature, dim=-1)
+            k = int(torch.multinomial(p, 1, generator=self.generator))
+        else:
+            k = int(torch.argmax(logits))
+        self.feed(allowed[k])
+        return allowed[k]
+
+    def choose_masked(self, mask: torch.Tensor) -> int:
+        logits = self._advance().masked_fill(~mask, float("-inf"))
+        if self.temperature > 0:
+            p = torch.softmax(logits / self.temperature, dim=-1)
+            i = int(torch.multinomial(p, 1, generator=self.generator))
+        else:
+            i = int(torch.argmax(logits))
+        self.feed(i)
+        return i
+
+
+class _Answer:
+    def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str):
+        self.st, self.v, self.sent = st, v, sent
+        I = v.id
+        self.I = I
+        self.pending: int | None = None
+        nums = set(numbers_in(text))
+        self.bounds = {0} | nums | {a - b for a in nums for b in nums if a > b}
+        self.consts = nums | {-n for n in nums}
+        n = len(sent)
+        self.starts = [p for p in range(n) if v.copyable(sent[p]) and (v.word_start(sent[p]) or p == 0 or (
+            v.piece(sent[p]) == " " and p + 1 < n and v.piece(sent[p + 1])[:1].isalnum()))]  # ' ' 'qu' 'ide
+        self.start_ids = sorted({sent[p] for p in self.starts})
+        self.spans: dict[str, tuple[int, int]] = {}
+        self.vars = [I["@" + x] for x in stl.STATE_VARS]
+
+    def boundary(self, q: int) -> bool:
+        n = len(self.sent)
+        if q >= n or not self.v.copyable(self.sent[q]):
+            return True
+        c = self.v.piece(self.sent[q])[0]
+        return not (c.isalnum() or c in "_-'")   # ' x', '.', '/' start a new word; '-off', 's1' do not
+
+    def check_budget(self) -> None:
+        if len(self.st.out) > MAX_ANSWER:
+            raise TranslationError("the instruction is too long or too complex to translate in one formula",
+                                   expected="a shorter instruction, or several missions")
+
+    # -- grammar: expr := conj ('|' conj)* ; conj := until ('&' until)* ;
+    #    until := unary ['U[a:b]' '(' expr ')'] ; unary := '~' neg | F/G[a:b] '(' expr ')' | '(' expr ')' | atom | pred
+    def expr(self, follow: set[int], depth: int) -> stl.Formula:
+        cont = follow | {self.I["@|"]}
+        kids = [self.conj(cont, depth)]
+        while self.pending == self.I["@|"]:
+            kids.append(self.conj(cont, depth))
+        return kids[0] if len(kids) == 1 else stl.Or(tuple(kids))
+
+    def conj(self, cont: set[int], depth: int) -> stl.Formula:
+        c = cont | {self.I["@&"]}
+        kids = [self.until(c, depth)]
+        while self.pending == self.I["@&"]:
+            kids.append(self.until(c, depth))
+        return kids[0] if len(kids) == 1 else stl.And(tuple(kids))
+
+    def until(self, cont: set[int], depth: int) -> stl.Formula:
+        left = self.unary(cont, depth)
+        if self.pending != self.I["@U["]:
+            return left
+        a, b = self.interval()
+        self.st.feed(self.I["@("])
+        right = self.expr({self.I["@)"]}, depth + 1)
+        self.pending = self.st.choose(cont)
+        return stl.Until(a, b, left, right)
+
+    def unary(self, cont: set[int], depth: int) -> stl.Formula:
+        self.check_budget()
+        I = self.I
+        deep = depth >= MAX_DEPTH
+        opts = [I["@~"]] + ([] if deep else [I["@F["], I["@G["], I["@("]]) + self.start_ids + self.vars
+        t = self.st.choose(opts)
+        if t == I["@~"]:
+            opts = ([] if deep else [I["@("]]) + self.start_ids + self.vars
+            t = self.st.choose(opts)
+            return stl.Not(self.operand(t, cont, depth))
+        if t in (I["@F["], I["@G["]):
+            a, b = self.interval()
+            self.st.feed(I["@("])
+            child = self.expr({I["@)"]}, depth + 1)
+            self.pending = self.st.choose(cont)
+            return stl.Eventually(a, b, child) if t == I["@F["] else stl.Always(a, b, child)
+        return self.operand(t, cont, depth, group_until=True)
+
+    def operand(self, t: int, cont: set[int], depth: int, group_until: bool = False) -> stl.Formula:
+        I = self.I
+        if t == I["@("]:
+            inner = self.expr({I["@)"]}, depth + 1)
+            self.pending = self.st.choose(cont | ({I["@U["]} if group_until else set()))
+            return inner
+        if t in self.vars:
+            var = stl.STATE_VARS[self.vars.index(t)]
+            op = self.st.choose([I["@>="], I["@<="]])
+            rhs = self.number(self.consts, cont)
+            return stl.Linear(((var, 1.0),), ">=" if op == I["@>="] else "<=", float(rhs))
+        return self.atom(t, cont)
+
+    def atom(self, first: int, cont: set[int]) -> stl.Formula:
+        cands = [p for p in self.starts if self.sent[p] == first]
+        toks = [first]
+        while True:
+            k = len(toks)
+            ends = [p for p in cands if self.v.piece(toks[-1]) != " " and self.boundary(p + k)]
+            nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])}
+            t = self.st.choose(sorted(nexts | (cont if ends else set())))
+            if t in cont and ends:
+                self.pending = t
+                name = " ".join(self.v.tok.decode(toks).split())
+                self.spans.setdefault(name, (ends[0], ends[0] + k))
+                return stl.Atom(name)
+            cands = [p for p in cands if p + k < len(self.sent) and self.sent[p + k] == t]
+            toks.append(t)
+            self.check_budget()
+
+    def interval(self) -> tuple[int, int]:
+        a = self.number(self.bounds, {self.I["@:"]})
+        b = self.number({x for x in self.bounds if x >= a}, {self.I["@]"]})
+        return a, b
+
+    def number(self, values: set[int], cont: set[int]) -> int:
+        cands = {str(v) for v in values}
+        d = self.v.digit
+        prefix = ""
+        while True:
+            nxt = {c[len(prefix)] for c in cands if c.startswith(prefix) and len(c) > len(prefix)}
+            allowed = [self.I["@-"] if ch == "-" else d[ch] for ch in sorted(nxt)]
+            if prefix in cands:
+                allowed += sorted(cont)
+            t = self.st.choose(allowed)
+            if t in cont:
+                self.pending = t
+                return int(prefix)
+            prefix += "-" if t == self.I["@-"] else next(ch for ch in d if d[ch] == t)
+
+
+def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96,
+           temperature: float = 0.0, generator: torch.Generator | None = None) -> Decoded:
+    """Translate normalised instruction text into a formula with the model."""
+    prompt, sent, _ = vocab.prompt(text)
+    st = Stepper(model, prompt, temperature, generator)
+    think = ""
+    if cot:
+        st.feed(vocab.id[THINK])
+        mask = torch.ones(model.get_output_embeddings().weight.shape[0], dtype=torch.bool)
+        for i in vocab.structural_ids:
+            mask[i] = False
+        mask[vocab.id[END_THINK]] = True
+        if vocab.tok.eos_token_id is not None:
+            mask[vocab.tok.eos_token_id] = False
+        mask[len(vocab):] = False
+        start = len(st.out)
+        while len(st.out) - start < max_think:
+            if st.choose_masked(mask) == vocab.id[END_THINK]:
+                break
+        else:
+            st.feed(vocab.id[END_THINK])
+        think = vocab.tok.decode(st.out[start:-1]).strip()
+    st.feed(vocab.id[ANSWER])
+    ans = _Answer(st, vocab, sent, text)
+    f = ans.expr({vocab.id[END_ANSWER]}, 0)
+    if vocab.tok.eos_token_id is not None:
+        st.feed(vocab.tok.eos_token_id)
+    return Decoded(f, think, prompt, list(st.out), ans.spans, st.calls)

@@ -1,0 +1,159 @@
+"""Grounding a translated formula in a world: region mentions -> region names, group phrases
+("all no-fly zones") -> every region of that kind, and the world's obstacles and no-fly zones
+always enforced as G[0,H] ~R even when the instruction forgets them."""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from missions import stl
+from missions.errors import InputError, UnknownRegionError
+from missions.world import World
+
+# Phrases (singular) that name a kind of region.
+KIND_WORDS = {
+    "no_fly": ["no-fly zone", "no fly zone", "nfz", "no-fly area", "no fly area", "restricted airspace zone",
+               "restricted airspace", "no-fly region", "no fly region"],
+    "obstacle": ["obstacle", "obstruction"],
+    "search": ["search area", "rescue area", "search zone", "rescue zone", "search region", "search and rescue area"],
+    "target": ["target"],
+    "waypoint": ["waypoint"],
+    "landing": ["landing zone", "landing pad", "landing site"],
+    "corridor": ["corridor"],
+    "home": ["home", "home base", "launch point", "base"],
+    "goal": ["goal"],
+    "authorization": ["checkpoint", "authorization point"],
+    "restricted": ["restricted area", "restricted zone"],
+    "geofence": ["geofence"],
+}
+SAFETY_ENFORCED = ("obstacle", "no_fly")
+_LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
+
+
+def _key(s: str) -> str:
+    return " ".join(s.lower().replace("_", " ").replace("-", " ").split())
+
+
+def _singular(s: str) -> str | None:
+    if s.endswith("ies"):
+        return s[:-3] + "y"
+    if s.endswith("es") and s[:-2].endswith(("s", "x", "ch", "sh")):
+        return s[:-2]
+    if s.endswith("s") and not s.endswith("ss"):
+        return s[:-1]
+    return None
+
+
+def _kind_of(phrase: str) -> str | None:
+    k = _key(phrase)
+    for kind, words in KIND_WORDS.items():
+        if k in {_key(w) for w in words}:
+            return kind
+    return None
+
+
+@dataclass(frozen=True)
+class Grounded:
+    mention: str
+    regions: tuple[str, ...]
+    kind: str
+    group: bool
+
+
+def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
+    """One mention -> its region(s): names and aliases (case, '_'/'-'/' '), plurals, group phrases."""
+    tries = [mention, _LEAD.sub("", mention)]
+    for m in tries:
+        try:
+            r = world.region(m)
+            return Grounded(mention, (r.name,), r.kind, False)
+        except UnknownRegionError:
+            pass
+    bare = tries[-1]
+    sing = _singular(bare)
+    for phrase, plural in ((sing, True), (bare, False)):
+        if phrase is None:
+            continue
+        kind = _kind_of(phrase)
+        if kind is not None:
+            members = [r.name for r in world.of_kind(kind)]
+            if not members:
+                raise InputError(f"the instruction mentions {mention!r} but world {world.name!r} has no region "
+                                 f"of kind {kind}", where=where, expected="regions the world defines")
+            if not plural and len(members) > 1:
+                raise InputError(f"{mention!r} is ambiguous in world {world.name!r}: {', '.join(members)}",
+                                 where=where, expected="one region name")
+            return Grounded(mention, tuple(members), kind, plural)
+    if sing is not None:
+        try:
+            r = world.region(sing)
+            return Grounded(mention, (r.name,), r.kind, False)
+        except UnknownRegionError:
+            pass
+    world.region(bare, where=where)  # raises UnknownRegionError with close matches
+    raise AssertionError("unreachable")
+
+
+def ground(f: stl.Formula, world: World) -> tuple[stl.Formula, dict[str, Grounded], list[str]]:
+    """(grounded formula, mention -> grounding, added safety conjuncts in dataset notation)."""
+    found = {a: resolve(a, world, where=f"instruction: {a!r}") for a in stl.atoms(f)}
+    kids = list(f.children) if isinstance(f, stl.And) else [f]
+    out: list[stl.Formula] = []
+    for k in kids:
+        expanded = [k]
+        for a in stl.atoms(k):
+            g = found[a]
+            expanded = [_rename(e, a, r) for e in expanded for r in g.regions]
+        out.extend(expanded)
+    grounded = out[0] if len(out) == 1 else stl.And(tuple(out))
+    h = max(stl.horizon(grounded), 1)
+    added = []
+    for r in world.of_kind(*SAFETY_ENFORCED):
+        if not any(_avoids(k, r.name, h) for k in out):
+            g = stl.Always(0, h, stl.Not(stl.Atom(r.name)))
+            out.append(g)
+            added.append(stl.to_dataset(g))
+    grounded = out[0] if len(out) == 1 else stl.And(tuple(out))
+    return grounded, found, added
+
+
+def _avoids(k: stl.Formula, name: str, h: int) -> bool:
+    return (isinstance(k, stl.Always) and k.a == 0 and k.b >= h and isinstance(k.child, stl.Not)
+            and k.child.child == stl.Atom(name))
+
+
+def _rename(f: stl.Formula, old: str, new: str) -> stl.Formula:
+    if isinstance(f, stl.Atom):
+        return stl.Atom(new) if f.name == old else f
+    return stl._rebuild(f, [_rename(c, old, new) for c in stl.children(f)])
+
+
+def contradictions(f: stl.Formula) -> list[str]:
+    """Top-level requirements that cannot hold together: reach and avoid the same region over
+    the same window, altitude/speed bounds with an empty range."""
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    reach: dict[str, list[tuple[int, int]]] = {}
+    avoid: dict[str, list[tuple[int, int]]] = {}
+    lo: dict[str, float] = {}
+    hi: dict[str, float] = {}
+    for k in kids:
+        if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom):
+            reach.setdefault(k.child.name, []).append((k.a, k.b))
+        if isinstance(k, stl.Always) and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom):
+            avoid.setdefault(k.child.child.name, []).append((k.a, k.b))
+        if isinstance(k, stl.Always) and isinstance(k.child, stl.Linear) and len(k.child.terms) == 1:
+            (var, c), p = k.child.terms[0], k.child
+            bound = p.rhs / c
+            if (p.op == ">=") == (c > 0):
+                lo[var] = max(lo.get(var, -1e18), bound)
+            else:
+                hi[var] = min(hi.get(var, 1e18), bound)
+    out = []
+    for name, windows in reach.items():
+        for a, b in windows:
+            if any(a2 <= a and b <= b2 for a2, b2 in avoid.get(name, [])):
+                out.append(f"{name!r} must be reached and avoided over the same time")
+    for var in lo:
+        if var in hi and lo[var] > hi[var]:
+            out.append(f"{var} must be at least {lo[var]:g} and at most {hi[var]:g}")
+    return out

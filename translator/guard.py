@@ -1,0 +1,43 @@
+"""Refusing what is not a mission before the model sees it: empty or huge text, another
+language, chit-chat, missions without a time limit."""
+from __future__ import annotations
+
+import re
+
+from missions.errors import InputError
+
+MAX_CHARS = 1000
+VERBS = ("reach", "visit", "go", "fly", "avoid", "stay", "head", "get", "arrive", "navigate", "search", "survey",
+         "cover", "inspect", "loiter", "hover", "hold", "orbit", "remain", "keep", "return", "come", "land",
+         "patrol", "check", "move", "travel", "proceed", "steer", "never", "enter", "circle", "scan", "pass",
+         "sweep", "make", "route", "bypass", "wait", "stop", "drop", "deliver", "climb", "descend", "transit",
+         "approach", "tour", "explore", "monitor", "overfly", "pick", "leave", "dodge", "skirt", "bypassing")
+ENGLISH = ("the", "to", "and", "of", "within", "in", "at", "for", "then", "before", "after", "by", "must",
+           "should", "a", "an", "while", "or", "all", "every", "from", "into", "over", "uav", "drone", "steps",
+           "seconds", "minutes", "s", "timesteps", "first", "finally", "no", "not", "any", "each", "it", "is")
+_WORD = re.compile(r"[^\W\d_]+", re.U)
+
+
+def check(text) -> str:
+    """The instruction, stripped, or an InputError that says what was expected."""
+    if not isinstance(text, str) or not text.strip():
+        raise InputError("empty instruction", where="instruction", expected="a mission in English, e.g. "
+                         "'reach the helipad within 60 s and avoid all no-fly zones'")
+    text = " ".join(text.split())
+    if len(text) > MAX_CHARS:
+        raise InputError(f"instruction of {len(text)} characters is longer than {MAX_CHARS}", where="instruction",
+                         expected="one mission in a few sentences")
+    words = [w.lower() for w in _WORD.findall(text)]
+    letters = [c for c in text if c.isalpha()]
+    if letters and sum(c.isascii() for c in letters) / len(letters) < 0.9 or \
+            (len(words) >= 3 and not any(w in ENGLISH for w in words)):
+        raise InputError("the instruction does not look like English", where="instruction",
+                         expected="an English mission instruction")
+    if not any(w in VERBS or w.rstrip("s") in VERBS or w.removesuffix("ing") in VERBS for w in words):
+        raise InputError("this does not look like a mission: no task for the vehicle (reach, visit, avoid, "
+                         "loiter, return ...)", where="instruction", expected="a mission instruction")
+    if not re.search(r"\d|\b(a|an|one|two|three|four|five|ten|twenty|thirty|sixty|half a)\s+(minute|second|hour)",
+                     text, re.I):
+        raise InputError("the mission has no time limit", where="instruction",
+                         expected="a deadline such as 'within 60 s' or 'in 2 minutes'")
+    return text

@@ -1,0 +1,91 @@
+"""Ablation table, Fig. 4-style plot, metrics CSV and the model card of the shipped model."""
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+from pathlib import Path
+
+ROWS = (("nocot", "SFT w/o CoT"), ("cot", "cold start SFT w/ CoT"), ("grpo", "cold start + GRPO (CoT)"))
+
+
+def ablation_markdown(results: dict) -> str:
+    lines = ["| method | params | exact match | syntax valid | p50 ms | p95 ms |", "| --- | --- | --- | --- | --- | --- |"]
+    for key, label in ROWS:
+        r = results.get(key)
+        if r:
+            lines.append(f"| {label} | {r['params'] / 1e6:.2f}M | {100 * r['exact_match']:.1f}% | "
+                         f"{100 * r['syntax_valid']:.1f}% | {r['latency_ms_p50']:.0f} | {r['latency_ms_p95']:.0f} |")
+    return "\n".join(lines)
+
+
+def plot(metrics: Path, png: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    series: dict[str, list[tuple[int, float]]] = {}
+    with open(metrics) as fh:
+        for row in csv.DictReader(fh):
+            if row["dev_exact_match"]:
+                series.setdefault(row["stage"], []).append((int(row["step"]), 100 * float(row["dev_exact_match"])))
+    offset = max((s for s, _ in series.get("cold start (CoT)", [])), default=0)
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for stage, pts in series.items():
+        shift = offset if stage == "GRPO" else 0
+        ax.plot([s + shift for s, _ in pts], [v for _, v in pts], marker="o", ms=3, label=stage)
+    ax.set_xlabel("training step (GRPO continues from the cold-start model)")
+    ax.set_ylabel("dev exact match (%)")
+    ax.set_title("NL-to-STL accuracy over training (cf. paper Fig. 4)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+
+
+def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args) -> None:
+    shutil.copy(out / "metrics.csv", dest / "metrics.csv")
+    plot(out / "metrics.csv", dest / "accuracy.png")
+    (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best}, indent=1))
+    r = results[best]
+    fams = "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in r["per_family"].items())
+    card = f"""---
+license: cc-by-4.0
+library_name: transformers
+tags: [signal-temporal-logic, nl2stl, uav]
+---
+# skyspec translator: natural language -> STL
+
+A {r['params'] / 1e6:.2f}M-parameter Llama-architecture causal LM trained **from scratch** on CPU by
+`make train-translator` (`python -m translator.train`), Hugging Face format (config, model.safetensors,
+byte-level BPE tokenizer built with `tokenizers`). It writes `<think>reasoning</think><answer>STL</answer>`;
+skyspec decodes it under the STL grammar (atoms copied from the instruction), so every answer parses.
+
+## Data
+- UAV-NL2STL validation split (SANIS-HITSZ, release v1.0.0, **CC BY 4.0**): split by a hash of the canonical
+  formula into train {sum(1 for e in data['train'] if e.source == 'dataset')} / dev {len(data['dev'])} / held-out test {len(data['test'])} rows
+  (no canonical formula in two splits). The dataset's own test split was never used.
+- Its training sentences re-filled with new names and numbers ({args.n_template} pairs, bounds recomputed, e.g.
+  deadline - hold), and {args.n_extended} generated missions of the families the dataset lacks (ordered visits,
+  coverage, loiter/hold, return home, altitude and speed bounds, corridors, authorization-before-entry,
+  group phrases, durations in seconds/minutes). Generated pairs whose formula falls in dev/test are dropped.
+- Reasoning traces by skyspec's own data engine (`translator/engine.py`): regions, operators, bound arithmetic.
+
+## Training
+`python -m translator.train` (stages: SFT without CoT for the ablation, cold-start SFT with CoT, then GRPO with the
+paper's composite reward: format k1/k2/k3, length k4*min(L, Lmax), syntax +-k5, BLEU k6; group-relative advantages,
+clipped ratio, KL to the cold-start reference). Steps: SFT {args.sft_steps}, no-CoT {args.nocot_steps}, GRPO {args.grpo_steps}.
+Curves: `metrics.csv`, `accuracy.png`.
+
+## Metrics (held-out split of the five dataset families, {r['n']} rows, exact match after canonical normalisation)
+{ablation_markdown(results)}
+
+| family | n | exact match |
+| --- | --- | --- |
+{fams}
+
+Latency is one instruction at a time on one CPU thread of the shared 2-core development machine, reasoning included.
+
+## Credit
+Trained on data derived from UAV-NL2STL (SANIS-HITSZ), licensed CC BY 4.0. This model is released under CC BY 4.0.
+"""
+    (dest / "README.md").write_text(card)

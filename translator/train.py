@@ -1,0 +1,190 @@
+"""`python -m translator.train`: the whole pipeline from scratch, as `make train-translator` runs it.
+
+Stages (each resumable from its checkpoint under --out):
+  nocot  SFT without reasoning (the ablation's first row, Fig. 4 "SFT")
+  cot    cold-start SFT on NL-CoT-STL triplets (Fig. 4 "cold start")
+  grpo   GRPO from the cold-start model with the composite reward (Fig. 4 "GRPO")
+  ship   evaluate the three on the held-out split, write the ablation table, the CSV, the
+         figure, the shipped model and its card (translator/model/)
+With --model PATH a pretrained local causal LM is fine-tuned with LoRA instead (GPU advised).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+
+import torch
+
+from . import corpus, engine
+from .grpo import GRPOConfig
+from .grpo import train as grpo_train
+from .evaluate import score
+from .model import SHIPPED, set_threads, tiny_llama_config
+from .sft import SFTConfig
+from .sft import train as sft_train
+from .vocab import Vocab, build_tokenizer
+
+STAGES = ("nocot", "cot", "grpo", "ship")
+
+
+def _tokenizer(out: Path, data: dict, base: str | None):
+    from transformers import AutoTokenizer
+    folder = out / "tokenizer"
+    if base:
+        return AutoTokenizer.from_pretrained(base)
+    if not (folder / "tokenizer.json").exists():
+        texts = [e.text for e in data["train"]] + [engine.think_text(e.text, e.formula) for e in data["train"]]
+        build_tokenizer(texts).save_pretrained(str(folder))
+    return AutoTokenizer.from_pretrained(str(folder))
+
+
+def _new_model(tok, base: str | None, lora: bool):
+    from transformers import AutoModelForCausalLM, LlamaForCausalLM
+    if base is None:
+        torch.manual_seed(0)
+        return LlamaForCausalLM(tiny_llama_config(len(tok)))
+    model = AutoModelForCausalLM.from_pretrained(base, dtype=torch.float32, use_safetensors=True)
+    if len(tok) > model.get_input_embeddings().weight.shape[0]:
+        model.resize_token_embeddings(len(tok))
+    if lora:
+        from peft import LoraConfig, get_peft_model
+        cfg = LoraConfig(r=16, lora_alpha=32, lora_dropout=0.05, task_type="CAUSAL_LM",
+                         target_modules=["q_proj", "k_proj", "v_proj", "o_proj"], modules_to_save=["embed_tokens", "lm_head"])
+        model = get_peft_model(model, cfg)
+    return model
+
+
+class Log:
+    """Appends rows to metrics.csv (stage, step, ...) and echoes progress."""
+
+    FIELDS = ["stage", "step", "loss", "lr", "reward_mean", "kl", "dev_exact_match", "elapsed_s"]
+
+    def __init__(self, path: Path, stage: str, total: int):
+        self.path, self.stage, self.total = path, stage, total
+        if not path.exists():
+            with open(path, "w", newline="") as fh:
+                csv.writer(fh).writerow(self.FIELDS)
+
+    def __call__(self, row: dict) -> None:
+        with open(self.path, "a", newline="") as fh:
+            csv.writer(fh).writerow([self.stage] + [row.get(k, "") for k in self.FIELDS[1:]])
+        if row["step"] % 10 == 0 or "dev_exact_match" in row:
+            extra = {k: v for k, v in row.items() if k not in ("step", "lr")}
+            print(f"[{self.stage}] {row['step']}/{self.total} {extra}", flush=True)
+
+
+def _save(model, tok, folder: Path, cot: bool) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    model.save_pretrained(str(folder), safe_serialization=True)
+    tok.save_pretrained(str(folder))
+    marker = folder / "NO_COT"
+    if not cot:
+        marker.write_text("trained without reasoning traces\n")
+    elif marker.exists():
+        marker.unlink()
+
+
+def _load(folder: Path):
+    from transformers import AutoModelForCausalLM, AutoTokenizer
+    tok = AutoTokenizer.from_pretrained(str(folder))
+    return AutoModelForCausalLM.from_pretrained(str(folder), dtype=torch.float32, use_safetensors=True).eval(), tok
+
+
+def run_sft(out: Path, data: dict, stage: str, args) -> None:
+    final = out / stage / "final"
+    if (final / "config.json").exists():
+        return
+    tok = _tokenizer(out, data, args.model)
+    vocab = Vocab(tok)
+    model = _new_model(tok, args.model, lora=args.model is not None)
+    cot = stage == "cot"
+    cfg = SFTConfig(steps=args.sft_steps if cot else args.nocot_steps, cot=cot, eval_every=args.eval_every,
+                    ckpt_every=args.eval_every, lr=args.lr if args.model is None else 2e-4, batch=args.batch)
+    dev = data["dev"][: args.dev_n]
+    sft_train(model, vocab, data["train"], cfg, out / stage / "ckpt",
+              evaluate=lambda m: round(score(m, vocab, dev, cot=cot)["exact_match"], 4),
+              log=Log(out / "metrics.csv", "SFT w/o CoT" if stage == "nocot" else "cold start (CoT)", cfg.steps))
+    if args.model is not None:
+        model = model.merge_and_unload()
+    _save(model, tok, final, cot)
+
+
+def run_grpo(out: Path, data: dict, args) -> None:
+    final = out / "grpo" / "final"
+    if (final / "config.json").exists():
+        return
+    model, tok = _load(out / "cot" / "final")
+    vocab = Vocab(tok)
+    dev = data["dev"][: args.dev_n]
+    cfg = GRPOConfig(steps=args.grpo_steps, eval_every=args.grpo_eval_every)
+    grpo_train(model, vocab, data["train"], cfg, evaluate=lambda m: round(score(m, vocab, dev)["exact_match"], 4),
+               log=Log(out / "metrics.csv", "GRPO", cfg.steps))
+    _save(model, tok, final, True)
+
+
+def run_ship(out: Path, data: dict, args) -> None:
+    from .data import load_dataset, splits, write_jsonl
+    from .report import write_report
+    write_jsonl(splits(load_dataset())["test"], Path(__file__).parent / "data" / "heldout_test.jsonl")
+    results = {}
+    for stage, cot in (("nocot", False), ("cot", True), ("grpo", True)):
+        folder = out / stage / "final"
+        if not (folder / "config.json").exists():
+            continue
+        model, tok = _load(folder)
+        results[stage] = score(model, Vocab(tok), data["test"], cot=cot)
+        results[stage]["params"] = sum(p.numel() for p in model.parameters())
+        print(stage, json.dumps({k: v for k, v in results[stage].items() if k != "per_family"}), flush=True)
+    best = "grpo" if "grpo" in results and results["grpo"]["exact_match"] >= results.get("cot", {}).get("exact_match", 0) else "cot"
+    dest = Path(args.ship_to)
+    if dest.exists():
+        for p in dest.iterdir():
+            if p.is_file():
+                p.unlink()
+    shutil.copytree(out / best / "final", dest, dirs_exist_ok=True)
+    write_report(out, dest, results, best, data, args)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m translator.train", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--stage", choices=STAGES + ("all",), default="all")
+    ap.add_argument("--out", default="build/translator", help="checkpoints, metrics.csv (resumable)")
+    ap.add_argument("--ship-to", default=str(SHIPPED))
+    ap.add_argument("--model", help="a local pretrained causal LM to fine-tune with LoRA (default: train a tiny Llama from scratch)")
+    ap.add_argument("--sft-steps", type=int, default=1400)
+    ap.add_argument("--nocot-steps", type=int, default=1400)
+    ap.add_argument("--grpo-steps", type=int, default=40)
+    ap.add_argument("--grpo-eval-every", type=int, default=10)
+    ap.add_argument("--eval-every", type=int, default=200)
+    ap.add_argument("--dev-n", type=int, default=100)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=2e-3)
+    ap.add_argument("--n-template", type=int, default=4000)
+    ap.add_argument("--n-extended", type=int, default=5000)
+    args = ap.parse_args(argv)
+    os.environ.setdefault("TRANSLATOR_THREADS", "1")
+    set_threads()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    data = corpus.build(args.n_template, args.n_extended)
+    stages = STAGES if args.stage == "all" else (args.stage,)
+    for s in stages:
+        if s in ("nocot", "cot"):
+            run_sft(out, data, s, args)
+        elif s == "grpo":
+            run_grpo(out, data, args)
+        else:
+            run_ship(out, data, args)
+        print(f"stage {s} done at {time.time() - t0:.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

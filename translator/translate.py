@@ -1,0 +1,110 @@
+"""``translate(text, world=None) -> Translation``: the station's entry point."""
+from __future__ import annotations
+
+import re
+import threading
+import time
+from dataclasses import dataclass, field
+
+from missions import stl
+from missions.errors import InputError
+from missions.spec import Spec, bind
+from missions.world import World
+
+from . import guard, units
+from .decoding import decode
+from .grounding import contradictions, ground
+from .model import Loaded, load
+
+_CACHE: dict[tuple, Loaded] = {}
+_LOCK = threading.Lock()
+
+
+def get_model(path: str | None = None, adapter: str | None = None) -> Loaded:
+    """Load once per process (the shipped model by default)."""
+    key = (str(path) if path else None, str(adapter) if adapter else None)
+    with _LOCK:
+        if key not in _CACHE:
+            _CACHE[key] = load(path, adapter)
+        return _CACHE[key]
+
+
+@dataclass(frozen=True)
+class AtomSource:
+    name: str                      # the atom as written in the instruction
+    start: int | None              # character span in the instruction (None if rewritten)
+    end: int | None
+    regions: tuple[str, ...] = ()  # the world regions it grounds to (several for a group phrase)
+    kind: str | None = None
+
+
+@dataclass(frozen=True)
+class Translation:
+    formula: stl.Formula
+    think: str
+    atoms: tuple[AtomSource, ...]
+    added_safety: tuple[str, ...]
+    timings_ms: dict[str, float]
+    instruction: str
+    spec: Spec | None = None
+    raw: stl.Formula | None = None    # before grounding (atoms = mentions)
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def stl(self) -> str:
+        return stl.to_dataset(self.formula)
+
+    @property
+    def paper(self) -> str:
+        return stl.to_paper(self.formula)
+
+    @property
+    def canonical(self) -> str:
+        return stl.to_dataset(stl.canonical(self.formula))
+
+    def to_dict(self) -> dict:
+        return {"stl": self.stl, "paper": self.paper, "canonical": self.canonical, "think": self.think,
+                "atoms": [{"name": a.name, "span": [a.start, a.end] if a.start is not None else None,
+                           "regions": list(a.regions), "kind": a.kind} for a in self.atoms],
+                "added_safety": list(self.added_safety), "notes": list(self.notes),
+                "latency_ms": round(self.timings_ms["total"], 1),
+                "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()}}
+
+
+def _span(text: str, name: str) -> tuple[int | None, int | None]:
+    m = re.search(r"(?<![\w-])" + re.escape(name) + r"(?![\w-])", text) or \
+        re.search(re.escape(name), text, re.I)
+    return (m.start(), m.end()) if m else (None, None)
+
+
+def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
+    t0 = time.perf_counter()
+    instruction = guard.check(text)
+    steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
+    loaded = get_model(model, adapter)
+    t1 = time.perf_counter()
+    d = decode(loaded.model, loaded.vocab, steps_text, cot=loaded.cot)
+    t2 = time.perf_counter()
+    raw = d.formula
+    problems = contradictions(raw)
+    if problems:
+        raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
+                         expected="requirements that can hold together")
+    formula, added, spec, groundings = raw, [], None, {}
+    if world is not None:
+        formula, groundings, added = ground(raw, world)
+        problems = contradictions(formula)
+        if problems:
+            raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
+                             expected="requirements that can hold together")
+        spec = bind(formula, world, source="translation")
+    t3 = time.perf_counter()
+    atoms = []
+    for a in stl.atoms(raw):
+        s, e = _span(instruction, a)
+        g = groundings.get(a)
+        atoms.append(AtomSource(a, s, e, g.regions if g else (), g.kind if g else None))
+    think = " ; ".join(notes + ([d.think] if d.think else []))
+    timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
+               "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
+    return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes))

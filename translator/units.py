@@ -1,0 +1,41 @@
+"""Durations in the operator's words -> integer steps of the world's dt, before the model
+sees the sentence, so that the model reasons over steps only. Each conversion is recorded
+for the reasoning trace."""
+from __future__ import annotations
+
+import re
+
+from missions.errors import InputError
+
+_WORDS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
+          "eight": 8, "nine": 9, "ten": 10, "fifteen": 15, "twenty": 20, "thirty": 30, "forty": 40,
+          "fifty": 50, "sixty": 60, "ninety": 90, "half a": 0.5, "half an": 0.5}
+_SCALE = {"s": 1, "sec": 1, "secs": 1, "second": 1, "seconds": 1,
+          "min": 60, "mins": 60, "minute": 60, "minutes": 60, "h": 3600, "hr": 3600, "hour": 3600, "hours": 3600}
+_QTY = r"(?P<q>\d+(?:\.\d+)?|" + "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + ")"
+_UNIT = r"(?P<u>" + "|".join(sorted(_SCALE, key=len, reverse=True)) + ")"
+_RE = re.compile(r"(?<![\w.])" + _QTY + r"[\s-]?" + _UNIT + r"(?![\w/])", re.IGNORECASE)
+_STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
+
+
+def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
+    """Rewrite '2 minutes' as '120 steps' (dt = 1 s); returns the text and the notes."""
+    notes: list[str] = []
+
+    def sub(m: re.Match) -> str:
+        q = m.group("q").lower()
+        qty = _WORDS[q] if q in _WORDS else float(q)
+        seconds = qty * _SCALE[m.group("u").lower()]
+        k = seconds / dt
+        if abs(k - round(k)) > 1e-9:
+            raise InputError(f"{m.group(0)!r} is not a whole number of steps of dt = {dt:g} s",
+                             where=f"instruction:1:{m.start() + 1}", expected=f"a multiple of {dt:g} s")
+        k = int(round(k))
+        notes.append(f"{m.group(0)} = {seconds:g} s = {k} steps")
+        return f"{k} steps"
+
+    return _RE.sub(sub, text), notes
+
+
+def has_duration(text: str) -> bool:
+    return bool(_RE.search(text) or _STEPS.search(text))
