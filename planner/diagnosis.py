@@ -91,7 +91,7 @@ class Diagnosis:
 
     def to_dict(self) -> dict:
         return {"method": self.method, "seconds": self.seconds, "timings": self.timings,
-                "groups": list(self.groups),
+                "groups": list(self.groups), "conflicts": [c.to_dict() for c in self.conflicts],
                 "earliest_steps": self.earliest, "blocked": self.blocked,
                 "safety_only": self.safety_only, "explanation": self.explanation}
 

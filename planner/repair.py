@@ -21,7 +21,6 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from missions import stl
 from missions.errors import InputError, SkyspecError
@@ -90,7 +89,8 @@ class RepairResult:
             "status": self.status,
             "original_stl": self.original.dataset,
             "conflicts": [c.to_dict() for c in self.diagnosis.conflicts] if self.diagnosis else [],
-            "diagnosis": self.diagnosis.to_dict() if self.diagnosis else None,
+            "diagnosis": ({k: v for k, v in self.diagnosis.to_dict().items() if k != "conflicts"}
+                          if self.diagnosis else None),
             "choices": [c.to_dict() for c in self.choices],
             "repaired_stl": self.repaired.dataset if self.repaired else None,
             "changes": [c.to_dict() for c in self.changes],

@@ -6,6 +6,7 @@ Plans a trajectory for an STL specification (problem P1, SCIP). Exit codes: 0 pl
 3 proven infeasible (try `skyspec repair`), 1 time limit without any trajectory."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -68,12 +69,14 @@ def run(args) -> int:
                 f"{len(result.trajectory)} samples of {world.dt:g} s")
         code = 0
     else:
-        # Hook for the diagnosis room: planner.diagnose(spec, options) may fill result.diagnosis
-        # here; today `skyspec repair` runs the diagnosis.
+        if result.status == "infeasible":   # the diagnosis room's conflict tuples and explanation
+            from planner import diagnose
+            result = dataclasses.replace(result, diagnosis=diagnose(spec, options, time_limit=args.time_limit))
         payload = result.to_dict()
         if result.status == "infeasible":
             payload["hint"] = "run `skyspec repair` with the same --world/--mission/--spec to diagnose and repair it"
             text = (f"infeasible: {result.reason} ({result.solve_time_s:.2f} s).\n"
+                    f"diagnosis: {result.diagnosis.explanation}\n"
                     f"hint: {payload['hint']}")
             code = 3
         else:
