@@ -170,19 +170,32 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
                 link.arm()
                 link.start_mission()
                 duration = float(what.predicted.t[-1])
-                outcome = link.wait_mission(max_vehicle_s or duration * 2 + 120.0)
-                t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-                if outcome.startswith("left") and t_start is not None:
-                    # A failsafe took over: keep recording what the vehicle does until the
-                    # plan's horizon is covered, so the STL is judged on the whole flight.
-                    if on_event:
-                        on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
-                    link.wait_mission(duration + 10.0, until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
+                limit = max_vehicle_s or duration * 2 + 120.0
+                if vehicle is not None:
+                    # A SITL flight ends once the STL's horizon is recorded: the landing after
+                    # it adds nothing to check. Failsafes are recorded like any other flight.
+                    link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
+                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+                else:
+                    outcome = link.wait_mission(limit)
+                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+                    if outcome.startswith("left") and t_start is not None:
+                        # A failsafe took over: keep recording what the vehicle does until the
+                        # plan's horizon is covered, so the STL is judged on the whole flight.
+                        if on_event:
+                            on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
+                        link.wait_mission(duration + 10.0,
+                                          until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
                 flight = replace(link.rec.freeze(), t_start=t_start)
             return flight
     finally:
         if vehicle is not None:
             vehicle.stop()
+
+
+def _covered(flight: Flight, takeoff_alt: float, duration: float) -> bool:
+    t0 = takeoff_time(flight, takeoff_alt)
+    return t0 is not None and float(flight.t[-1]) >= t0 + duration + 0.5
 
 
 def takeoff_time(flight: Flight, takeoff_alt: float) -> float | None:

@@ -72,24 +72,10 @@ def run(args) -> int:
     say = (lambda stage, text: None) if args.json else _progress
     res = run_pipeline(req, say)
     if args.png and res.verification is not None and res.plan is not None:
-        write_png(args.png, res)
+        from gcs.plot import result_png
+        result_png(args.png, res)
     emit(args, res.to_dict(), f"\n{res.summary}")
     return res.exit_code
-
-
-def write_png(path: str, res) -> Path:
-    import numpy as np
-
-    from gcs.plot import planned_vs_flown
-    from missions import mission_items as mi
-    from missions.compile import to_local
-    m = res.compiled.mission
-    wps = np.array([to_local(res.spec.world, m.home, it.lat, it.lon, it.alt) for it in m.items
-                    if it.command == mi.Cmd.NAV_WAYPOINT])
-    return planned_vs_flown(path, res.spec.world, res.plan.trajectory,
-                            [r.flown for r in res.verification.runs if r.flown is not None], wps,
-                            title=f"{res.spec.world.name}: {res.verification.verdict}, "
-                            f"margin {res.verification.worst.robustness:+.2f} m")
 
 
 def _progress(stage: str, text: str) -> None:
