@@ -68,3 +68,24 @@ def test_verify_a_qgroundcontrol_plan_file(tmp_path):
     assert code == 0, err[-2000:]
     d = json.loads(out)
     assert d["verdict"] == "PASS" and d["mode"] == "mission" and d["runs"] == 1
+
+
+def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
+    """--connect: the 'real' vehicle here is a separate `skyspec sitl` process."""
+    from gcs.verify import free_udp_port
+    port = free_udp_port()
+    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", "missions/examples/task3.mission.yaml",
+                                "--listen", f"udpout:127.0.0.1:{port}", "--speed", "20", "--duration", "600"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        code, out, err = skyspec("fly", "--world", "missions/examples/task3.mission.yaml",
+                                 "--stl", "G[0,30](~R_o) & F[0,30](R_g)", "--connect", f"udpin://127.0.0.1:{port}",
+                                 "--json")
+        assert code == 0, err[-2000:]
+        d = json.loads(out)
+        assert d["verification"]["verdict"] == "PASS"
+        real = d["real_flight"]
+        assert real["verdict"] == "PASS" and real["robustness"] > 0
+    finally:
+        vehicle.terminate()
+        vehicle.wait(timeout=10)
