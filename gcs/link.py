@@ -100,7 +100,6 @@ class VehicleLink:
         self._mavsdk = None
         self._system = None
         self._last_rx = 0.0          # wall time of the last position message
-        self._connected = False
         self._progress = (0, 0)
         self._armed = self._was_armed = False
         self._home_local = None      # home in the vehicle's local NED frame (HOME_POSITION x, y, z)
@@ -198,9 +197,6 @@ class VehicleLink:
             self._progress = (p.current, p.total)
             rec.add("progress", (now(), p.current, p.total))
 
-        def connected(ok, _ud=None):
-            self._connected = bool(ok)
-
         def armed(a, _ud=None):
             self._armed = bool(a)
             self._was_armed |= self._armed
@@ -213,7 +209,6 @@ class VehicleLink:
         self.telemetry.subscribe_status_text(status)
         self.mission_raw.subscribe_mission_progress(progress)
         self.telemetry.subscribe_armed(armed)
-        self._system.subscribe_is_connected(connected)
 
     def wait_healthy(self) -> GeoPoint:
         """Until the vehicle reports a global position, a home and that it is armable; returns
@@ -350,11 +345,10 @@ class VehicleLink:
     # ------------------------------------------------------------------ teardown
 
     def close(self) -> None:
-        system, self._system = self._system, None
+        self._system = None
         if self._mavsdk is not None:
-            self._mavsdk.destroy()
+            self._mavsdk.destroy()           # releases the system and its plugins first
             self._mavsdk = None
-        del system
 
     def __enter__(self):
         return self.connect()

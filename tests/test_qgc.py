@@ -1,8 +1,11 @@
 """QGroundControl .plan and .waypoints import/export (missions.qgc)."""
+import dataclasses
 import json
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from missions import mission_items as mi
 from missions import qgc
@@ -197,3 +200,22 @@ def test_unreadable_plan_is_an_input_error(tmp_path):
     bad.write_text("{ not json")
     with pytest.raises(InputError, match="bad.plan:1"):
         qgc.read_plan(bad)
+
+_finite = st.floats(-1e4, 1e4, allow_nan=False, width=64)
+_item = st.builds(
+    mi.MissionItem,
+    command=st.sampled_from([16, 17, 19, 20, 21, 22, 93, 178]),
+    params=st.tuples(_finite, _finite, _finite, st.one_of(_finite, st.just(math.nan))),
+    lat=st.floats(-89.9, 89.9), lon=st.floats(-179.9, 179.9), alt=st.floats(-100, 5000),
+    frame=st.sampled_from([0, 2, 3]), autocontinue=st.booleans())
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(_item, min_size=1, max_size=12))
+def test_any_items_round_trip_through_both_formats(items):
+    items = [it if it.positional else dataclasses.replace(it, lat=0.0, lon=0.0, alt=0.0) for it in items]
+    m = mi.WaypointMission(tuple(items), mi.GeoPoint(47.0, 8.0, 400.0))
+    via_plan = qgc.from_plan(json.loads(json.dumps(qgc.to_plan(m))))
+    via_wpl = qgc.from_wpl(qgc.to_wpl(m))
+    for back in (via_plan, via_wpl):
+        assert len(back.items) == len(items) and all(map(same_item, items, back.items))
