@@ -1,4 +1,5 @@
 """Pre-flight verification in the JSBSim SITL through MAVSDK (a UDP port per flight)."""
+import json
 import time
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 from gcs.link import LinkError, LinkLost, Timeouts, VehicleLink
 from gcs.verify import Disturbance, free_udp_port, monte_carlo, start_sitl, verify
 from missions import mission_items as mi
+from missions import qgc
 from missions.compile import compile_plan, offboard_stream
 from missions.spec import bind
 from missions.world import load_mission
@@ -80,6 +82,12 @@ def test_upload_download_and_fence_through_the_link():
             back = link.download()
             assert [it.command for it in back] == [it.command for it in c.mission.items]
             assert all(abs(a.lat - b.lat) < 1e-7 and abs(a.alt - b.alt) < 1e-3 for a, b in zip(back, c.mission.items))
+            # MAVSDK's own QGroundControl importer reads what we write, fence included.
+            doc = qgc.to_plan(c.mission)
+            data = link.mission_raw.import_qgroundcontrol_mission_from_string(json.dumps(doc))
+            assert len(data.mission_items) == len(c.mission.items)
+            assert len(data.geofence_items) == len(c.mission.geofence.items())
+            assert [m.command for m in data.mission_items] == [it.command for it in c.mission.items]
     finally:
         vehicle.stop()
 
