@@ -67,7 +67,9 @@ class Built:
     slacks: dict = field(default_factory=dict)      # atom node_id -> slack variable (metres)
     polarity: dict = field(default_factory=dict)    # atom node_id -> +1 | -1 (under an odd number of negations)
     stats: dict = field(default_factory=dict)
-    choices: list = field(default_factory=list)     # (binaries, alternatives): one choice per disjunction row
+    choices: list = field(default_factory=list)     # (binaries, alternatives, activation), parents first
+    bins: list = field(default_factory=list)        # every binary, in creation order
+    incumbent: dict | None = None                   # binary name -> value of the solution found by solve()
 
 
 def build(world, spec, options=None) -> Built:
@@ -95,6 +97,7 @@ class _Encoder:
         self.env = Envelope.of(world, opts.limits, opts.facets)
         self.taus, self.tau_sign, self.slacks, self.polarity = {}, {}, {}, {}
         self.choices: list[tuple[list, list]] = []
+        self.bins: list = []
         self._safety = {nid: any(spec.region(a).role == "safety" for a in stl.atoms(node))
                         for nid, node in stl.walk(spec.formula)}
         self._relax_atoms = self._relaxed_atoms()
@@ -118,7 +121,9 @@ class _Encoder:
 
     def binary(self, label: str, obj: float = 0.0):
         self.nbin += 1
-        return self.m.addVar(f"{label}#{self.nbin}", vtype="B", obj=obj)
+        z = self.m.addVar(f"{label}#{self.nbin}", vtype="B", obj=obj)
+        self.bins.append(z)
+        return z
 
     # ------------------------------------------------------------------ relaxations
     def _relaxed_atoms(self) -> dict[str, None]:
@@ -388,7 +393,7 @@ class _Encoder:
         if len(alts) == 1 and not alts[0][5]:
             return self.encode_alt(alts[0], act)
         zs = [self.binary(f"z[{a[2]}@{a[4]}]") for a in alts]
-        self.choices.append((zs, alts))
+        self.choices.append((zs, alts, act))
         self.cons(quicksum(zs) >= act, "or", nid, k)
         for z, a in zip(zs, alts):
             for g in a[5]:
@@ -422,7 +427,7 @@ class _Encoder:
             w = {js[0]: act}
         else:
             w = {j: self.binary(f"w[{nid}@{k}+{j}]") for j in js}
-            self.choices.append((list(w.values()), [("until", node, nid, False, k, j) for j in js]))
+            self.choices.append((list(w.values()), [("until", node, nid, False, k, j) for j in js], act))
             self.cons(quicksum(w.values()) == act, "until", nid, k)
             for j in js:
                 if j > node.b:
@@ -441,8 +446,6 @@ class _Encoder:
              if self.possible(node.left, lid, True, k + i)}
         q = {j: self.binary(f"q[{nid}@{k}+{j}]") for j in range(node.a, node.b + 1)
              if self.possible(node.right, rid, True, k + j)}
-        self.choices += [([z], [("node", node.left, lid, True, k + i, ())]) for i, z in e.items()]
-        self.choices += [([z], [("node", node.right, rid, True, k + j, ())]) for j, z in q.items()]
         for j in range(node.a, node.b + 1):
             terms = ([q[j]] if j in q else []) + [e[i] for i in e if i <= j]
             if not terms:
@@ -537,7 +540,7 @@ class _Encoder:
             m.setParam(key, val)
         return Built(m, self.records, self.spec, o, self.steps, self.p, self.v, self.u, self.gamma, self.nbin,
                      self.taus, self.tau_sign, self.slacks, self.polarity,
-                     {"gamma_max": self.ghi, "rows": len(self.records)}, self.choices)
+                     {"gamma_max": self.ghi, "rows": len(self.records)}, self.choices, self.bins)
 
 
 def _is_one(act) -> bool:

@@ -290,12 +290,35 @@ def _match(case: Case, got: dict, bf: dict) -> bool:
     return sum(got.values()) == sum(bf.values())   # minimal total; ties may split differently
 
 
+def table(rows: list[dict]) -> str:
+    """The markdown table of docs/benchmarks.md from the benchmark's rows."""
+    out = ["| case | family | diagnosis filter / IIS (s) | auto | repair loop (s) | re-plan (s) | repaired | "
+           "repair | brute force | match | minimal | safety kept |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        def f(v):
+            return f"{v:.2f}" if isinstance(v, float) else ("fail" if isinstance(v, str) else str(v))
+        amounts = ", ".join(f"{k}: {v:g}" for k, v in r.get("repair", {}).items()) or "-"
+        brute = ", ".join(f"{k}: {'-' if v is None else format(v, 'g')}" for k, v in r.get("brute", {}).items()) or "-"
+        out.append(f"| {r['case']} | {r['family']} | {f(r['diag_filter_s'])} / {f(r['diag_iis_s'])} | "
+                   f"{r.get('diagnosis_auto') or '-'} | {r['repair_s']:.2f} | {f(r['timings'].get('replan_s', '-'))} | "
+                   f"`{r['repaired_stl'] or r['status']}` | {amounts} | {brute} | "
+                   f"{'yes' if r.get('match') else ('-' if 'match' not in r else 'NO')} | "
+                   f"{'yes' if r['minimal_checked'] else 'NO'} | {'yes' if r['safety_untouched'] else 'NO'} |")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", help="comma-separated names (default: all)")
     ap.add_argument("--no-brute", action="store_true")
     ap.add_argument("--out", help="write the rows as JSON lines here")
+    ap.add_argument("--table", help="print the markdown table of these JSON lines and stop")
     a = ap.parse_args(argv)
+    if a.table:
+        with open(a.table) as fh:
+            print(table([json.loads(line) for line in fh if line.strip()]))
+        return 0
     pick = set(a.cases.split(",")) if a.cases else None
     rows = []
     for case in cases() + unrepairable_cases():

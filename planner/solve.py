@@ -1,6 +1,7 @@
 """planner.plan: bind, validate, build (P1), solve with SCIP, check independently."""
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -32,8 +33,30 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     t0 = time.perf_counter()
     built = build(world, spec, options)
     build_s = time.perf_counter() - t0
-    warm = warm_start(built, plan) if built.options.warm_start else {}
-    return solve(built, build_s, warm)
+    o = built.options
+    if not o.warm_start:
+        return solve(built, build_s)
+    if o.objective == "gamma":
+        return solve(built, build_s, warm_start(built, plan))
+    # Robustness first: the MILP with -gamma alone is far easier for SCIP than (P1) with its
+    # effort term (and proves infeasibility faster); its choices then seed (P1).
+    first = build(world, built.spec, dataclasses.replace(o, objective="gamma"))
+    pre = solve(first, time.perf_counter() - t0 - build_s, warm_start(first, plan))
+    if isinstance(pre, Infeasible):
+        return pre
+    sol = built.model.createPartialSol()
+    for z in built.bins:
+        built.model.setSolVal(sol, z, first.incumbent[z.name])
+    built.model.addSol(sol)
+    warm = {"warm_start": "gamma first (" + pre.extra.get("warm_start", "") + ")",
+            "warm_start_s": pre.solve_time_s + pre.extra.get("build_s", 0.0), "warm_start_gamma": pre.gamma,
+            "first_feasible_s": pre.first_feasible_s}
+    result = solve(built, build_s, warm)
+    if isinstance(result, Infeasible):
+        # (P1) found nothing better in the time left: the robustness phase's plan stands.
+        extra = {**pre.extra, "warm_start": "gamma only: the time limit ended the robustness phase"}
+        return dataclasses.replace(pre, status="timeout", solve_time_s=result.solve_time_s, objective=None, extra=extra)
+    return result
 
 
 class _FirstSolution(Eventhdlr):
@@ -75,6 +98,7 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
             return Infeasible(text, "timeout", secs, f"no trajectory found within the time limit of {o.time_limit} s")
         raise SkyspecError(f"SCIP stopped with status {status!r} and no solution")
     sol = m.getBestSol()
+    built.incumbent = {z.name: round(m.getSolVal(sol, z)) for z in built.bins}
     traj = _trajectory(built, sol)
     gamma = float(m.getSolVal(sol, built.gamma))
     relaxation = _relaxation(built, sol)
@@ -84,11 +108,14 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
                              f"but the solver claims a margin gamma = {gamma:.6g}")
     gap = float(m.getGap())
     kind = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}.get(status, "feasible")
-    extra = {"build_s": build_s, "steps": built.steps, "scip_status": status, **(warm or {})}
+    extra = {"build_s": build_s, "steps": built.steps, "scip_status": status,
+             **{k: v for k, v in (warm or {}).items() if k != "first_feasible_s"}}
     if relaxation:
         extra["relaxation"] = {nid: ({"tau": r["tau"], "bound": r["bound"]} if "tau" in r else {"slack": r["slack"]})
                                for nid, r in relaxation.items()}
     first_s = None if first.time is None else pre + first.time
+    if (warm or {}).get("first_feasible_s") is not None:   # the seeding solve's trajectory is feasible for (P1)
+        first_s = warm["first_feasible_s"]
     return Plan(traj, text, gamma, rho, kind, secs, first_s, int(m.getNNodes()), gap if math.isfinite(gap) else None,
                 built.binaries, len(built.records), o.encoding, float(m.getSolObjVal(sol)), extra)
 

@@ -81,13 +81,15 @@ def refine(tr: Trajectory, factor: int, steps: int, dt: float, dynamics: str) ->
 
 
 def choose(built, traj: Trajectory):
-    """(binary, value) pairs: in each disjunction the alternative with the largest robustness
-    when it holds on the refined trajectory; a choice nothing satisfies (a disjunction that is
-    not needed, or a corner cut between coarse samples) is left to SCIP's completion."""
+    """(binary, value) pairs, top down: a disjunction whose activation is 0 in the assignment
+    so far gets all zeros (choosing an alternative there would force its rows and cap gamma);
+    an active one takes the alternative with the largest robustness on the refined trajectory,
+    or is left to SCIP's completion when none holds (a corner cut between coarse samples)."""
     spec: Spec = built.spec
     leaf = trajectory_leaves(spec, traj)
     n, d = len(traj), spec.world.dims
     cache: dict[str, np.ndarray] = {}
+    values: dict[str, float] = {}
 
     def rho(node, nid: str, neg: bool, k: int) -> float:
         if nid not in cache:
@@ -107,10 +109,34 @@ def choose(built, traj: Trajectory):
             return min(rho(obj.right, nid + ".1", False, k + j), hold)
         return rho(obj, nid, neg, k)
 
-    for zs, alts in built.choices:
-        scores = [score(a) for a in alts]
-        best = int(np.argmax(scores))
-        if scores[best] < 0:
-            continue
+    for zs, alts, act in built.choices:
+        a = activation(act, values)
+        if a is not None and a < 0.5:
+            chosen = None
+        else:
+            scores = [score(x) for x in alts]
+            best = int(np.argmax(scores))
+            if scores[best] < 0:
+                continue
+            chosen = best
         for i, z in enumerate(zs):
-            yield z, 1.0 if i == best else 0.0
+            values[z.name] = 1.0 if i == chosen else 0.0
+            yield z, values[z.name]
+
+
+def activation(act, values: dict) -> float | None:
+    """Value of an activation (1, a binary, or a linear expression of binaries); None when a
+    binary in it has no value yet."""
+    if isinstance(act, (int, float)):
+        return float(act)
+    if hasattr(act, "terms"):
+        total = 0.0
+        for term, coef in act.terms.items():
+            prod = 1.0
+            for var in term.vartuple:
+                if var.name not in values:
+                    return None
+                prod *= values[var.name]
+            total += coef * prod
+        return total
+    return values.get(act.name)
