@@ -27,6 +27,7 @@ from .link import LinkError, Timeouts, VehicleLink
 # SITL real-time factor for verification: the SITL streams telemetry at up to 50 Hz of wall
 # time, so 20x keeps 2.5 samples per second of vehicle time (a 60 s mission flies in ~3 s).
 SITL_SPEED = 20.0
+REFINE_STEPS = 2             # plan steps either side of a cut corner that a refinement keeps
 START_ALT_TOL = 0.5          # m: takeoff is complete this close to the first point's altitude (PX4 and SITL)
 
 
@@ -87,10 +88,11 @@ class Diagnosis:
     text: str
     lag_s: float = 0.0        # best time shift of the flown path against the plan (+: late)
     off_path_m: float = 0.0   # distance from the planned path at the critical step
+    step: int | None = None   # the critical step (plan time / dt) of the failing subformula
 
     def to_dict(self) -> dict:
         return {"cause": self.cause, "text": self.text, "lag_s": round(self.lag_s, 2),
-                "off_path_m": round(self.off_path_m, 2)}
+                "off_path_m": round(self.off_path_m, 2), "step": self.step}
 
 
 @dataclass(frozen=True)
@@ -276,9 +278,9 @@ def explain(spec: Spec, planned: Trajectory, run: Run) -> Diagnosis:
     if off_path <= max(1.0, 0.5 * off_time):
         return Diagnosis("timing", f"{node} failed at t = {t:.0f} s: the vehicle flew the planned path but "
                          f"{abs(lag):.1f} s {'late' if lag >= 0 else 'early'} (it was {off_time:.1f} m from where "
-                         f"the plan was at that time, on the path itself){said}", lag, off_path)
+                         f"the plan was at that time, on the path itself){said}", lag, off_path, k)
     return Diagnosis("corner cutting", f"{node} failed at t = {t:.0f} s: the vehicle left the planned path by "
-                     f"{off_path:.1f} m there (cutting a corner between waypoints){said}", lag, off_path)
+                     f"{off_path:.1f} m there (cutting a corner between waypoints){said}", lag, off_path, k)
 
 
 def _best_lag(planned: Trajectory, flown: Trajectory) -> float:
@@ -295,10 +297,14 @@ def remedy(spec: Spec, plan: Plan | None, compiled: Compiled | None, diag: Diagn
     if diag is None or diag.cause == "link":
         return None, "check the link and fly the verification again"
     if diag.cause == "corner cutting" and plan is not None and compiled is not None:
-        tighter = CompileOptions(tolerance=0.25, keep_margin=0.95, acceptance_radius=0.5)
+        # Every plan step around the corner becomes a waypoint, and the rest follows the plan closer.
+        near = range(max(diag.step - REFINE_STEPS, 0), diag.step + REFINE_STEPS + 1)
+        tighter = CompileOptions(tolerance=min(0.25, compiled.deviation / 2), keep_margin=0.95,
+                                 acceptance_radius=0.5, keep=tuple(sorted(set(compiled.keyframes) | set(near))))
         refined = compile_plan(plan, spec, tighter)
-        return refined, (f"a refined mission with {len(refined.keyframes)} waypoints (was {len(compiled.keyframes)}) "
-                         "that stays within 0.25 m of the plan; or re-plan with a larger gamma")
+        return refined, (f"a refined mission with {len(refined.keyframes)} waypoints (was {len(compiled.keyframes)}), "
+                         f"every plan step around t = {diag.step * spec.world.dt:.0f} s among them; "
+                         "or re-plan with a larger gamma")
     return None, (f"fly the plan as an offboard setpoint stream (skyspec fly --offboard), which holds the plan's "
                   f"clock; or re-plan with a larger gamma (the vehicle ran {diag.lag_s:+.1f} s off the plan's timing)")
 

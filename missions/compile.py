@@ -32,6 +32,7 @@ class CompileOptions:
     acceptance_radius: float = 1.0
     hold_radius: float = 0.5      # m: a leg shorter than this is a wait (NAV_DELAY), not a move
     end: str = "land"             # "land" at the last point, "rtl", or "none" (hover there)
+    keep: tuple[int, ...] = ()    # plan steps that must be waypoints (a refinement adds them)
 
     def __post_init__(self):
         if self.end not in ("land", "rtl", "none"):
@@ -83,7 +84,7 @@ def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOption
     fence = geofence(world, traj)
     rho_plan = robustness(spec, traj)
     required = options.keep_margin * rho_plan if rho_plan > 0 else rho_plan
-    keep = {0, len(traj) - 1}
+    keep = {0, len(traj) - 1} | {k for k in options.keep if 0 <= k < len(traj)}
     while True:
         mission = _mission(traj, sorted(keep), world, home, fence, options)
         pred = predict(mission, world, traj.t)

@@ -1,8 +1,9 @@
-"""skyspec verify (--mission FILE | --world FILE --stl TEXT) [--qgc FILE] [--offboard]
+"""skyspec verify (--mission FILE | --world FILE --stl TEXT) [--qgc FILE] [--offboard] [--repair]
                [--runs N] [--wind E,N | --wind-speed S] [--turbulence K] [--gps-noise M] [--seed S]
                [--log run.mcap] [--png FILE] [--json]
 
-Pre-flight verification: plans the STL (or takes a QGroundControl .plan/.waypoints file with
+Pre-flight verification: plans the STL (repairs it first with --repair when it is infeasible,
+and verifies against the repaired STL; or takes a QGroundControl .plan/.waypoints file with
 --qgc), compiles it, flies it in the SITL through MAVSDK and evaluates the flown trajectory's
 robustness per subformula. Exit codes: 0 PASS, 4 FAIL, 3 infeasible, 2 bad input."""
 from __future__ import annotations
@@ -16,7 +17,7 @@ from missions.compile import Compiled, compile_plan, offboard_stream, predict
 from missions.errors import InputError
 from missions.robustness import robustness
 from missions.spec import bind
-from missions.trajectory import Plan
+from missions.trajectory import Infeasible, Plan
 from missions.world import load_mission, load_world
 
 from . import emit
@@ -29,6 +30,8 @@ def register(sub) -> None:
     p.add_argument("--stl", help="STL to verify against (overrides the mission's)")
     p.add_argument("--qgc", help="verify this .plan / .waypoints mission instead of planning one")
     p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
+    p.add_argument("--repair", action="store_true",
+                   help="when the STL is infeasible, repair it (never a safety constraint) and verify the repaired STL")
     p.add_argument("--time-limit", type=float, default=30.0, help="planner time limit, s (default 30)")
     add_disturbance_args(p)
     p.add_argument("--log", help="write an MCAP log of the verification")
@@ -106,14 +109,24 @@ def run(args) -> int:
     from gcs.verify import verify
     mission, world, spec = mission_inputs(args)
     dist = disturbances(args)
-    plan = None
+    plan, repaired = None, None
     if args.qgc:
         compiled = compiled_from_file(args.qgc, spec)
     else:
-        plan = planner.plan(world, spec, planner.PlanOptions(time_limit=args.time_limit))
+        options = planner.PlanOptions(time_limit=args.time_limit)
+        plan = planner.plan(world, spec, options)
+        if not isinstance(plan, Plan) and args.repair:
+            rep = planner.repair(spec, mission.instruction if mission else None, options=options,
+                                 time_limit=args.time_limit)
+            if rep.status == "repaired":
+                if not args.json:
+                    print(f"repaired: {rep.message} -> {rep.repaired.dataset}", flush=True)
+                spec, plan, repaired = rep.repaired, rep.plan, rep.repaired.dataset
+            else:
+                plan = Infeasible(spec.dataset, rep.status, 0.0, rep.message, rep.diagnosis)
         if not isinstance(plan, Plan):
             emit(args, {"verdict": None, "plan": plan.to_dict()},
-                 f"infeasible ({plan.status}): {plan.reason}; try `skyspec repair`")
+                 f"infeasible ({plan.status}): {plan.reason}" + ("" if args.repair else "; try --repair"))
             return 3
         compiled = compile_plan(plan, spec)
     stream = offboard_stream(plan, world) if args.offboard and plan is not None else None
@@ -137,7 +150,7 @@ def run(args) -> int:
         ref = plan.trajectory if plan is not None else compiled.predicted
         planned_vs_flown(args.png, world, ref, [r.flown for r in v.runs if r.flown is not None],
                          title=f"{world.name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
-    emit(args, v.to_dict(), text(v))
+    emit(args, {**v.to_dict(), "repaired_stl": repaired}, text(v))
     return 0 if v.verdict == "PASS" else 4
 
 
