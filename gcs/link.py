@@ -33,6 +33,7 @@ from missions.geodesy import GeoPoint
 
 from .flight import Recorder
 
+PROGRESS = "mission item"   # prefix of progress events (a display may overwrite these in place)
 POSITION_HZ = 50.0          # GLOBAL_POSITION_INT rate asked of the vehicle (wall clock)
 SCHEMES = ("udp", "udpin", "udpout", "tcp", "tcpin", "tcpout", "serial")
 
@@ -194,6 +195,8 @@ class VehicleLink:
             self._on_event(f"vehicle: {s.text}")
 
         def progress(p, _ud=None):
+            if (p.current, p.total) != self._progress:
+                self._on_event(f"{PROGRESS} {p.current}/{p.total}")
             self._progress = (p.current, p.total)
             rec.add("progress", (now(), p.current, p.total))
 

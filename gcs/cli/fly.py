@@ -79,4 +79,10 @@ def run(args) -> int:
 
 
 def _progress(stage: str, text: str) -> None:
-    print(f"[{stage:>9}] {text}", file=sys.stderr, flush=True)
+    """One line per stage on stderr; mission progress overwrites itself on a terminal."""
+    from gcs.link import PROGRESS
+    if text.startswith(PROGRESS):
+        if sys.stderr.isatty():
+            print(f"\r[{stage:>9}] {text}  ", end="", file=sys.stderr, flush=True)
+        return
+    print(f"\r[{stage:>9}] {text}", file=sys.stderr, flush=True)
