@@ -57,11 +57,19 @@ class Commander:
         return not self.landed and (self.mode == "LAND" or self._phase == "landing")
 
     # ------------------------------------------------------------------ commands (return None or a reason)
-    def arm(self, state) -> str | None:
+    def arm(self, state, gps_ok: bool = True, battery: float = 1.0) -> str | None:
+        """PX4's pre-arm checks that apply here: on the ground, a position fix, battery above low,
+        inside the geofence."""
         if self.armed:
             return None
         if not state.on_ground:
             return "not on the ground"
+        if not gps_ok:
+            return "no position fix"
+        if battery < self.params["BAT_LOW_THR"]:
+            return "battery low"
+        if not self.fence.empty and self.fence.breached(state.p[0], state.p[1]):
+            return "outside the geofence"
         self.armed, self.landed = True, True
         self._idle_since = self.t_link
         self.text(6, "Armed")
@@ -83,6 +91,8 @@ class Commander:
             return "no recent offboard setpoint"      # PX4: the stream must be running before the switch
         if mode == "MISSION" and not self.mission:
             return "no mission"
+        if mode == "MISSION" and self.mission_done and self.landed:
+            self.set_current(0)              # a finished mission flown again from the ground restarts
         if mode == "TAKEOFF" and not self.armed:
             return "not armed"
         self._enter(mode, state)

@@ -211,7 +211,7 @@ class Vehicle:
     # ------------------------------------------------------------------ commands (Python API)
     def arm(self) -> str | None:
         with self.lock:
-            return self.commander.arm(self.state)
+            return self.commander.arm(self.state, self.estimator.gps_ok, self.battery.remaining)
 
     def disarm(self) -> str | None:
         with self.lock:

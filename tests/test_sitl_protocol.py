@@ -157,3 +157,23 @@ def test_listen_strings_are_checked():
     for bad in ("tcp:1.2.3.4:5", "udpout:127.0.0.1", "udpout:127.0.0.1:99999", "udpout:host:port"):
         with pytest.raises(InputError):
             parse_listen(bad)
+
+
+def test_an_injected_link_drop_silences_both_directions():
+    from sitl import Environment
+    peer = Peer()
+    v = Vehicle(listen=f"udpout:127.0.0.1:{peer.port}", speed=10.0, seed=2,
+                env=Environment(link_drops=[(3.0, 1e9)])).start()
+    try:
+        peer.recv("HEARTBEAT")
+        while v.time < 3.2:
+            time.sleep(0.02)
+        with pytest.raises(AssertionError):
+            peer.recv("HEARTBEAT", timeout=1.5)          # nothing comes out ...
+        before = v.endpoint.received
+        peer.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        time.sleep(0.3)
+        assert v.endpoint.received == before            # ... and nothing gets in
+    finally:
+        v.stop()
+        peer.sock.close()

@@ -215,3 +215,17 @@ def test_tracks_a_sampled_plan_with_feed_forward():
         want = ref.at(v.time - t0).p
         err.append(math.hypot(v.truth.p[0] - want[0], v.truth.p[1] - want[1]))
     assert math.sqrt(np.mean(np.square(err))) < 0.3
+
+
+def test_pre_arm_checks_refuse_with_a_reason():
+    v = Vehicle(seed=1, env=Environment(gps_dropouts=[(0.0, 2.0)]))
+    v.run_for(0.5)
+    assert v.arm() == "no position fix"
+    v.run_for(2.0)
+    v.commander.fence = Geofence([FencePolygon(((100, 100), (120, 100), (120, 120), (100, 120)), True)])
+    assert v.arm() == "outside the geofence"
+    v.commander.fence = Geofence()
+    v.battery.energy_wh = 0.1 * v.battery.capacity_wh
+    assert v.arm() == "battery low"
+    v.battery.energy_wh = v.battery.capacity_wh
+    assert v.arm() is None and v.armed
