@@ -115,6 +115,10 @@ class Commander:
         self._legs.append(Leg(start, target, speed or self._cruise(), **self._limits(), v_start=self._legs_speed()))
         self._hold_sp = self._legs[0].hold()
 
+    def set_speed(self, speed: float) -> None:
+        """DO_CHANGE_SPEED: the cruise speed for the legs that follow."""
+        self._speed = speed
+
     def set_offboard(self, sp: Setpoint, link_time: float) -> None:
         self.offboard_sp, self.offboard_time = sp, link_time
 
@@ -405,7 +409,7 @@ class Commander:
             it = self.mission[self.current]
             if it.command == DO_CHANGE_SPEED:
                 if it.params[1] > 0:
-                    self._speed = it.params[1]
+                    self.set_speed(it.params[1])
                 self._advance()
                 continue
             break

@@ -64,9 +64,6 @@ class Controller:
         self.vel_int = [0.0, 0.0, 0.0]
         self.yaw_hold = None
 
-    def idle(self) -> list[float]:
-        return [0.0] * len(self.af.rotors)
-
     def update(self, s, sp: Setpoint, dt: float, landed: bool) -> list[float]:
         g, af = self.g, self.af
         # ---- position -> velocity

@@ -416,7 +416,7 @@ class Endpoint:
                 return denied
             if p[1] > 0:
                 with v.lock:
-                    c._speed = p[1]
+                    c.set_speed(p[1])
             return ok
         if cmd == M.MAV_CMD_DO_REPOSITION:
             return self._reposition(p, frame)

@@ -20,8 +20,6 @@ FENCE_CIRCLE_EXCLUSION = 5004
 
 FLOWN = {NAV_WAYPOINT, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH, NAV_LAND, NAV_TAKEOFF, NAV_DELAY, DO_CHANGE_SPEED}
 WITH_POSITION = {NAV_WAYPOINT, NAV_LOITER_TIME, NAV_LAND, NAV_TAKEOFF}
-NAMES = {NAV_WAYPOINT: "NAV_WAYPOINT", NAV_LOITER_TIME: "NAV_LOITER_TIME", NAV_RETURN_TO_LAUNCH: "NAV_RETURN_TO_LAUNCH",
-         NAV_LAND: "NAV_LAND", NAV_TAKEOFF: "NAV_TAKEOFF", NAV_DELAY: "NAV_DELAY", DO_CHANGE_SPEED: "DO_CHANGE_SPEED"}
 
 
 @dataclass(frozen=True)
@@ -37,10 +35,6 @@ class Item:
     z: float | None = None
     autocontinue: bool = True
 
-    @property
-    def is_nav(self) -> bool:
-        return self.command in WITH_POSITION
-
     def hold_time(self) -> float:
         p = self.params[0]
         return p if self.command in (NAV_WAYPOINT, NAV_LOITER_TIME, NAV_DELAY) and math.isfinite(p) and p > 0 else 0.0
@@ -55,8 +49,7 @@ def check(item: Item) -> str | None:
     if item.command not in FLOWN:
         return "unsupported command"
     p1, p2 = item.params[0], item.params[1]
-    if item.command in (NAV_WAYPOINT, NAV_LOITER_TIME, NAV_DELAY) and math.isfinite(p1) and p1 < 0 \
-            and item.command != NAV_DELAY:
+    if item.command in (NAV_WAYPOINT, NAV_LOITER_TIME) and math.isfinite(p1) and p1 < 0:
         return "param1"
     if item.command == NAV_DELAY and not (math.isfinite(p1) and p1 >= 0):
         return "param1"                # time-of-day delays are not supported

@@ -6,10 +6,6 @@ SLUG = 14.59390294          # kg per slug
 SLUG_FT2 = SLUG * FT * FT   # kg m^2 per slug ft^2
 
 
-def m_from_ft(x: float) -> float:
-    return x * FT
-
-
 def ft_from_m(x: float) -> float:
     return x / FT
 
