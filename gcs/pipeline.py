@@ -120,6 +120,8 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         spec = bind(text, world)
         res.stl = spec.dataset
         say("stl", spec.paper)
+        if log:
+            log.stl(res.stl, None, spec.paper)
         # -- plan, and repair when infeasible
         options = planner.PlanOptions(time_limit=req.time_limit)
         plan = planner.plan(world, spec, options)
@@ -134,7 +136,8 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         res.plan, res.spec = plan, spec
         say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
         if log:
-            log.stl(res.stl, res.repaired_stl, spec.paper)
+            if res.repaired_stl:
+                log.stl(res.stl, res.repaired_stl, spec.paper)
             log.plan(plan.to_dict(), world)
         # -- compile and check
         compiled = compile_plan(plan, spec, CompileOptions())
@@ -145,9 +148,6 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         lap("compile")
         say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
             f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m; {res.plan_file}")
-        if log:
-            log.mission(compiled.mission, res.plan_file)
-            log.scene(world, compiled.mission)
         # -- fly in the SITL (the verification), then the real vehicle if asked
         stream = offboard_stream(plan, world) if req.offboard else None
         n = len(req.disturbances)
@@ -165,9 +165,14 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         res.verification = v
         lap("fly_verify")
         if log:
-            for r in v.runs[:1]:
-                if r.flight is not None:
-                    log.telemetry(r.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - r.wall_s)
+            # The mission that was verified last (refined, or the one the offboard flight replaced).
+            log.mission(compiled.mission, res.plan_file)
+            log.scene(world, compiled.mission)
+            shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
+            if shown is not None:
+                log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
+            if res.first_verification is not None:
+                log.verification({"first_attempt": res.first_verification.to_dict()})
             log.verification(v.to_dict())
         if v.verdict != "PASS":
             res.exit_code = EXIT_VERIFY_FAILED
@@ -247,7 +252,11 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
 def summarize(res: Result) -> str:
     """A plain-language paragraph for the operator."""
     if res.plan is None:
-        msg = (res.repair or {}).get("message") or ((res.repair or {}).get("diagnosis") or {}).get("explanation")
+        rep = res.repair or {}
+        if rep.get("status") == "repaired":
+            return (f"Not flown: the mission {res.stl} is infeasible, and the operator declined the proposed repair "
+                    f"({rep.get('message')}: {rep.get('repaired_stl')}).")
+        msg = rep.get("message") or (rep.get("diagnosis") or {}).get("explanation")
         return f"Not flown: the mission {res.stl or ''} is infeasible. {msg or ''}".strip()
     parts = []
     if res.repaired_stl:

@@ -89,3 +89,18 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
     finally:
         vehicle.terminate()
         vehicle.wait(timeout=10)
+
+
+def test_repair_ask_declined_flies_nothing(tmp_path):
+    from gcs.pipeline import Request, run
+    from missions.world import load_mission
+    m = load_mission("missions/examples/task3.mission.yaml")
+    asked = []
+    res = run(Request(m.world, m.instruction, m.stl, repair="ask", log=tmp_path / "ask.mcap",
+                      confirm=lambda q: asked.append(q) or False))
+    assert res.exit_code == 3 and res.verification is None and res.compiled is None
+    assert asked and "23 s" in asked[0]                     # the operator saw the proposed repair
+    assert res.repair["status"] == "repaired" and res.repaired_stl is None
+    assert "Not flown" in res.summary and "declined" in res.summary
+    counts = validate(tmp_path / "ask.mcap")["messages"]
+    assert counts["/repair"] == 1 and counts["/diagnosis"] == 1 and counts["/stl"] == 1
