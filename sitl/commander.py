@@ -93,14 +93,16 @@ class Commander:
             return "no mission"
         if mode == "MISSION" and self.mission_done and self.landed:
             self.set_current(0)              # a finished mission flown again from the ground restarts
-        if mode == "TAKEOFF" and not self.armed:
-            return "not armed"
+        if mode == "TAKEOFF":
+            return self.takeoff(state)
         self._enter(mode, state)
         return None
 
     def takeoff(self, state, altitude: float | None = None) -> str | None:
         if not self.armed:
             return "not armed"
+        if not self.landed:
+            return "already flying"
         if altitude is not None:
             self._takeoff_alt = altitude
         else:

@@ -6,6 +6,7 @@ import math
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -78,7 +79,7 @@ def serve(vehicle: Vehicle, duration: float | None = None) -> dict:
 
     def on_term(*_):
         stop["now"] = True
-    if sys.platform != "win32":
+    if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, on_term)
     wall0 = time.perf_counter()
     vehicle.start()
