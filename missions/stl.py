@@ -214,15 +214,13 @@ def flatten(f: Formula) -> Formula:
 
 def canonical(f: Formula) -> Formula:
     """Flatten nested &/|, sort their children: the basis of exact-match comparison."""
-    kids = [canonical(c) for c in children(f)]
+    return _sorted(flatten(f))
+
+
+def _sorted(f: Formula) -> Formula:
+    kids = [_sorted(c) for c in children(f)]
     if isinstance(f, (And, Or)):
-        merged: list[Formula] = []
-        for k in kids:
-            if type(k) is type(f):
-                merged.extend(k.children)
-            else:
-                merged.append(k)
-        return type(f)(tuple(sorted(merged, key=to_dataset)))
+        return type(f)(tuple(sorted(kids, key=to_dataset)))
     return _rebuild(f, kids)
 
 

@@ -4,6 +4,8 @@ import rtamt
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from strategies import formulas
+
 from missions import stl
 from missions.errors import HorizonError
 from missions.robustness import boolean, evaluate, robustness, signal
@@ -13,19 +15,6 @@ from missions.world import load_world
 
 from conftest import EXAMPLES
 
-bounds = st.tuples(st.integers(0, 4), st.integers(0, 4)).map(lambda t: (min(t), max(t)))
-
-
-def formulas():
-    leaf = st.sampled_from(["a", "b", "c"]).map(stl.Atom)
-    return st.recursive(leaf, lambda kids: st.one_of(
-        kids.map(stl.Not),
-        st.lists(kids, min_size=2, max_size=3).map(lambda c: stl.And(tuple(c))),
-        st.lists(kids, min_size=2, max_size=3).map(lambda c: stl.Or(tuple(c))),
-        st.tuples(bounds, kids).map(lambda t: stl.Always(t[0][0], t[0][1], t[1])),
-        st.tuples(bounds, kids).map(lambda t: stl.Eventually(t[0][0], t[0][1], t[1])),
-        st.tuples(bounds, kids, kids).map(lambda t: stl.Until(t[0][0], t[0][1], t[1], t[2])),
-    ), max_leaves=6)
 
 
 def to_rtamt(f) -> str:

@@ -3,7 +3,8 @@ import time
 
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
+
+from strategies import formulas
 
 from missions import stl
 from missions.errors import STLSyntaxError
@@ -117,24 +118,8 @@ def test_huge_inputs_end_in_bounded_time():
     assert time.perf_counter() - t0 < 60  # a hang guard, not a speed claim
 
 
-names = st.sampled_from(["a", "b", "red box", "R_s1"])
-bounds = st.tuples(st.integers(0, 4), st.integers(0, 4)).map(lambda t: (min(t), max(t)))
-
-
-def formulas(depth=3):
-    leaf = names.map(stl.Atom)
-    return st.recursive(leaf, lambda kids: st.one_of(
-        kids.map(stl.Not),
-        st.lists(kids, min_size=2, max_size=3).map(lambda c: stl.And(tuple(c))),
-        st.lists(kids, min_size=2, max_size=3).map(lambda c: stl.Or(tuple(c))),
-        st.tuples(bounds, kids).map(lambda t: stl.Always(t[0][0], t[0][1], t[1])),
-        st.tuples(bounds, kids).map(lambda t: stl.Eventually(t[0][0], t[0][1], t[1])),
-        st.tuples(bounds, kids, kids).map(lambda t: stl.Until(t[0][0], t[0][1], t[1], t[2])),
-    ), max_leaves=8)
-
-
 @settings(max_examples=300, deadline=None)
-@given(formulas())
+@given(formulas(("a", "b", "red box", "R_s1"), max_leaves=8))
 def test_printers_and_parser_round_trip(f):
     for text in (stl.to_dataset(f), stl.to_paper(f), stl.to_paper(f, unicode=False)):
         assert stl.canonical(stl.parse(text)) == stl.canonical(f), text
