@@ -1,4 +1,6 @@
 """Plan -> waypoint mission, offboard stream and geofence (missions.compile)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,7 @@ from missions.spec import bind
 from missions.trajectory import Plan, Trajectory
 from missions.world import load_mission
 
-EXAMPLES = "missions/examples"
+EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
 
 
 def polyline(points, speed, horizon, dt=1.0, waits=None):

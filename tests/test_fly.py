@@ -9,19 +9,20 @@ from gcs.logbook import validate
 from missions import qgc
 from missions.compile import compile_plan
 
-from test_compile import sar
+from test_compile import EXAMPLES, sar
 
 pytestmark = pytest.mark.sitl
 
 
 def skyspec(*args, timeout=300):
-    p = subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, timeout=timeout,
+                       cwd=EXAMPLES.parent.parent)
     return p.returncode, p.stdout, p.stderr
 
 
 def test_fly_task3_repairs_flies_verifies_and_logs(tmp_path):
     log, png = tmp_path / "task3.mcap", tmp_path / "task3.png"
-    code, out, err = skyspec("fly", "--mission", "missions/examples/task3.mission.yaml", "--log", str(log),
+    code, out, err = skyspec("fly", "--mission", f"{EXAMPLES}/task3.mission.yaml", "--log", str(log),
                              "--png", str(png), "--json")
     assert code == 0, err[-2000:]
     d = json.loads(out)
@@ -40,7 +41,7 @@ def test_fly_task3_repairs_flies_verifies_and_logs(tmp_path):
 
 
 def test_fly_never_repair_exits_3_with_the_diagnosis():
-    code, out, err = skyspec("fly", "--mission", "missions/examples/task3.mission.yaml", "--repair", "never", "--json")
+    code, out, err = skyspec("fly", "--mission", f"{EXAMPLES}/task3.mission.yaml", "--repair", "never", "--json")
     assert code == 3, err[-2000:]
     d = json.loads(out)
     assert d["verification"] is None and d["repair"]["status"] == "infeasible"
@@ -49,10 +50,10 @@ def test_fly_never_repair_exits_3_with_the_diagnosis():
 
 @pytest.mark.parametrize("args, where", [
     (["fly", "search area 1"], "fly"),
-    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--connect", "http://vehicle"], "--connect"),
-    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--stl", "F[0:10](atlantis)"], "stl"),
-    (["fly", "--mission", "missions/examples/sar.mission.yaml", "--wind", "fast"], "--wind"),
-    (["verify", "--world", "missions/examples/sar.world.yaml"], "verify"),
+    (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--connect", "http://vehicle"], "--connect"),
+    (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--stl", "F[0:10](atlantis)"], "stl"),
+    (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--wind", "fast"], "--wind"),
+    (["verify", "--world", f"{EXAMPLES}/sar.world.yaml"], "verify"),
 ])
 def test_bad_input_is_exit_2_without_traceback(args, where):
     code, out, err = skyspec(*args, "--json", timeout=60)
@@ -64,7 +65,7 @@ def test_bad_input_is_exit_2_without_traceback(args, where):
 def test_verify_a_qgroundcontrol_plan_file(tmp_path):
     spec, plan = sar()
     f = qgc.write_plan(compile_plan(plan, spec).mission, tmp_path / "sar.plan")
-    code, out, err = skyspec("verify", "--mission", "missions/examples/sar.mission.yaml", "--qgc", str(f), "--json")
+    code, out, err = skyspec("verify", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--qgc", str(f), "--json")
     assert code == 0, err[-2000:]
     d = json.loads(out)
     assert d["verdict"] == "PASS" and d["mode"] == "mission" and d["runs"] == 1
@@ -74,11 +75,11 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
     """--connect: the 'real' vehicle here is a separate `skyspec sitl` process."""
     from gcs.verify import free_udp_port
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", "missions/examples/task3.mission.yaml",
+    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", f"{EXAMPLES}/task3.mission.yaml",
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "20", "--duration", "600"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
     try:
-        code, out, err = skyspec("fly", "--world", "missions/examples/task3.mission.yaml",
+        code, out, err = skyspec("fly", "--world", f"{EXAMPLES}/task3.mission.yaml",
                                  "--stl", "G[0,30](~R_o) & F[0,30](R_g)", "--connect", f"udpin://127.0.0.1:{port}",
                                  "--json")
         assert code == 0, err[-2000:]
@@ -94,7 +95,7 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
 def test_repair_ask_declined_flies_nothing(tmp_path):
     from gcs.pipeline import Request, run
     from missions.world import load_mission
-    m = load_mission("missions/examples/task3.mission.yaml")
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     asked = []
     res = run(Request(m.world, m.instruction, m.stl, repair="ask", log=tmp_path / "ask.mcap",
                       confirm=lambda q: asked.append(q) or False))

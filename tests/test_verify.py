@@ -13,7 +13,7 @@ from missions.compile import compile_plan, offboard_stream
 from missions.spec import bind
 from missions.world import load_mission
 
-from test_compile import sar
+from test_compile import EXAMPLES, sar
 
 pytestmark = pytest.mark.sitl
 
@@ -43,7 +43,7 @@ def test_sar_mission_flown_in_sitl_passes_with_its_margin():
 
 def test_a_late_waypoint_mission_is_diagnosed_as_timing_and_offboard_holds_the_clock():
     import planner
-    m = load_mission("missions/examples/task3.mission.yaml")
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     spec = bind("G[0,40](~R_o) & F[0,24](R_g)", m.world)       # 24 s: one step above the minimum
     plan = planner.plan(m.world, spec, planner.PlanOptions(time_limit=30))
     c = compile_plan(plan, spec)

@@ -9,11 +9,11 @@ from missions.spec import bind
 from missions.trajectory import Trajectory
 from missions.world import load_mission
 
-from test_compile import as_plan, polyline
+from test_compile import EXAMPLES, as_plan, polyline
 
 
 def task3_plan(stl):
-    m = load_mission("missions/examples/task3.mission.yaml")
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     spec = bind(stl, m.world)
     z = m.world.planar_altitude
     traj = polyline([(5, 50, z), (34, 78, z), (66, 78, z), (90, 50, z)], 4.0, 40)
