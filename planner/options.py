@@ -58,7 +58,7 @@ class PlanOptions:
     lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
     lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
     tau_max: int = 10
-    warm_start: bool = True
+    warm_start: bool | str = True  # True: coarse-to-fine and robustness-first seeding; 'coarse': only the former
     scip_params: dict = field(default_factory=dict)
     verbose: bool = False
 
@@ -91,6 +91,8 @@ class PlanOptions:
         for nid, mode in self.relax.items():
             if mode not in ("temporal", "predicate"):
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
+        if self.warm_start not in (True, False, "coarse"):
+            bad("warm_start", self.warm_start, "True, False or 'coarse'")
         if self.relax and self.encoding != "compact":
             bad("encoding", self.encoding, "'compact' when relaxations are requested")
         return self

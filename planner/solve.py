@@ -20,6 +20,7 @@ from .warmstart import warm_start
 
 CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the independent check
 FEASTOL = 1e-7
+SEED_MIN_BINARIES = 50    # smaller models solve (P1) directly faster than with a robustness-first solve
 
 
 class PlanCheckError(SkyspecError):
@@ -36,7 +37,7 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     o = built.options
     if not o.warm_start:
         return solve(built, build_s)
-    if o.objective == "gamma":
+    if o.objective == "gamma" or o.warm_start == "coarse" or built.binaries < SEED_MIN_BINARIES:
         return solve(built, build_s, warm_start(built, plan))
     # Robustness first: the MILP with -gamma alone is far easier for SCIP than (P1) with its
     # effort term (and proves infeasibility faster); its choices then seed (P1).

@@ -1,0 +1,206 @@
+"""Planner benchmarks: `python -m planner.bench --out docs/benchmarks.md` (what `make bench` runs).
+
+Every instance of shared/benchmarks/planning.md (parts A and B), the example missions and the
+scaling families, each solved in the same run by the baseline (standard encoding: a binary per
+predicate per step, both big-M directions, SCIP defaults, no presolve of ours, no warm start)
+and by the best configuration (compact encoding, reachability presolve, coarse-to-fine and
+robustness-first warm starts). Each solve runs in a fresh process so that its peak memory is
+its own. SCIP's clock is set to CPU time: the development machine is shared, and CPU seconds of
+one core are what a solve costs; the wall time of the whole call is recorded as well.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import platform
+import re
+import resource
+import time
+from pathlib import Path
+
+BASELINE = {"encoding": "standard", "prune": False, "warm_start": False}
+BEST = {"encoding": "compact", "prune": True, "warm_start": True}
+# One idea added at a time (objective P1), on the instances where they matter.
+ABLATION = [("baseline", BASELINE), ("compact", {"encoding": "compact", "prune": False, "warm_start": False}),
+            ("+ reach presolve", {"encoding": "compact", "prune": True, "warm_start": False}),
+            ("+ coarse warm start", {"encoding": "compact", "prune": True, "warm_start": "coarse"}),
+            ("+ robustness first (best)", BEST)]
+ABLATION_SET = [("A", "sar3"), ("A", "reach_avoid_disj"), ("A", "until_auth"), ("examples", "task2"),
+                ("B", "NarrowPassage"), ("B", "DoorPuzzle")]
+
+
+def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: float) -> None:
+    from missions.trajectory import Plan
+    from planner import PlanOptions, plan
+    inst = _instance(group, name)
+    kw = {**inst.options, **config, "objective": objective, "time_limit": time_limit,
+          "scip_params": {"timing/clocktype": 1}}
+    c0, w0 = time.process_time(), time.perf_counter()
+    r = plan(inst.world, inst.stl, PlanOptions(**kw))
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    out = {"status": r.status, "cpu_s": cpu, "wall_s": wall, "solve_s": r.solve_time_s,
+           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+    if isinstance(r, Plan):
+        out.update(gamma=r.gamma, robustness=r.robustness, first_s=r.first_feasible_s, gap=r.gap,
+                   binaries=r.binaries, rows=r.rows, steps=r.extra.get("steps"), warm=r.extra.get("warm_start"))
+    conn.send(out)
+
+
+def _instance(group: str, name: str):
+    from planner import instances as I
+    return {i.name: i for i in _all(I)[group]}[name]
+
+
+def _all(I) -> dict:
+    return {"A": I.part_a(), "B": I.part_b(), "examples": I.example_missions(), "scaling": I.scaling()}
+
+
+def measure(group: str, name: str, config: dict, objective: str, time_limit: float) -> dict:
+    ctx = mp.get_context("spawn")
+    a, b = ctx.Pipe(duplex=False)
+    p = ctx.Process(target=_run, args=(b, group, name, config, objective, time_limit))
+    p.start()
+    b.close()
+    try:
+        res = a.recv()
+    except EOFError:
+        res = {"status": "error"}
+    p.join()
+    return res
+
+
+def _t(r: dict, key: str, limit: float) -> str:
+    v = r.get(key)
+    if key == "opt":
+        return f"{r['cpu_s']:.2f}" if r["status"] in ("optimal", "infeasible") else f">{limit:g}"
+    return "-" if v is None else f"{v:.2f}"
+
+
+def _ratio(base: dict, best: dict, limit: float) -> str:
+    solved = ("optimal", "infeasible")
+    if best["status"] not in solved:
+        return "-"
+    if base["status"] in solved:
+        return f"{base['cpu_s'] / best['cpu_s']:.1f}x"
+    return f">{limit / best['cpu_s']:.0f}x"
+
+
+def _row(name: str, base: dict, best: dict, limit: float) -> str:
+    def cell(r):
+        g = f"{r['gamma']:.3f}" if "gamma" in r else "-"
+        return (f"{r['status']} | {_t(r, 'first_s', limit)} | {_t(r, 'opt', limit)} | {g} | "
+                f"{r.get('binaries', '-')} | {r['peak_mb']:.0f}")
+    return f"| {name} | {cell(base)} | {cell(best)} | {_ratio(base, best, limit)} |"
+
+
+HEADER = ("| instance | baseline status | first feasible s | optimal s | gamma | binaries | peak MB "
+          "| best status | first feasible s | optimal s | gamma | binaries | peak MB | speed-up |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def run(groups: list[str], objectives: list[str], limit: float, only: str | None, log) -> dict:
+    from planner import instances as I
+    table: dict = {}
+    for group in groups:
+        for inst in _all(I)[group]:
+            if only and not re.search(only, inst.name):
+                continue
+            for obj in objectives:
+                if group == "scaling" and obj != "quadratic":
+                    continue
+                base = measure(group, inst.name, BASELINE, obj, limit)
+                best = measure(group, inst.name, BEST, obj, limit)
+                table[(group, inst.name, obj)] = (base, best)
+                log.write(json.dumps({"group": group, "instance": inst.name, "objective": obj,
+                                      "baseline": base, "best": best}) + "\n")
+                log.flush()
+                print(_row(f"{inst.name} [{obj}]", base, best, limit), flush=True)
+    return table
+
+
+def ablation(limit: float, only: str | None, log) -> dict:
+    out: dict = {}
+    for group, name in ABLATION_SET:
+        if only and not re.search(only, name):
+            continue
+        for label, config in ABLATION:
+            r = measure(group, name, config, "quadratic", limit)
+            out[(name, label)] = r
+            log.write(json.dumps({"ablation": label, "instance": name, "result": r}) + "\n")
+            log.flush()
+            print(f"ablation {name} {label}: {r['status']} first {_t(r, 'first_s', limit)} optimal {_t(r, 'opt', limit)}",
+                  flush=True)
+    return out
+
+
+def ablation_report(res: dict, limit: float) -> list[str]:
+    if not res:
+        return []
+    names = list(dict.fromkeys(n for n, _ in res))
+    head = "| configuration | " + " | ".join(names) + " |"
+    lines = ["### Each idea on its own (objective P1; CPU s to first feasible / to optimal)", "", head,
+             "|---|" + "---|" * len(names)]
+    for label, _ in ABLATION:
+        cells = [f"{_t(res[(n, label)], 'first_s', limit)} / {_t(res[(n, label)], 'opt', limit)}"
+                 if (n, label) in res else "-" for n in names]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def report(table: dict, limit: float, command: str, abl: dict | None = None) -> str:
+    lines = [f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, {platform.machine()}, "
+             f"{mp.cpu_count()} cores shared with other jobs; times are CPU seconds of one core for the whole "
+             f"`planner.plan` call, SCIP's clock set to CPU time, limit {limit:g} s per solve).",
+             "",
+             "Baseline: standard encoding (a binary per predicate per step, both big-M directions of the paper's "
+             "eq. bigm_predicate, tight per-predicate big-M from the workspace), SCIP defaults. Best: compact "
+             "encoding (binaries only for disjunctions, flattened), reachability presolve (per-step bounds, "
+             "unreachable disjuncts dropped), coarse-to-fine warm start (2*dt grid), robustness-first seeding "
+             "of (P1). 'optimal' = certified gap <= 1 %; infeasible = proven. Speed-up = baseline / best time "
+             "to optimal (or to the proof of infeasibility); '>' when the baseline hit the limit.", ""]
+    titles = {"gamma": "robustness-optimal (objective -gamma)",
+              "quadratic": "(P1): -gamma + 1e-3 sum |u|^2 (the planner's default)"}
+    for group, title in (("A", "Part A: UAV instances"), ("B", "Part B: stlpy scenarios"),
+                         ("examples", "Example missions"), ("scaling", "Scaling (P1 objective)")):
+        for obj in ("gamma", "quadratic"):
+            rows = [_row(n, *v, limit) for (g, n, o), v in table.items() if g == group and o == obj]
+            if rows:
+                lines += [f"### {title}, {titles[obj]}", "", HEADER, *rows, ""]
+    lines += ablation_report(abl or {}, limit)
+    return "\n".join(lines)
+
+
+def write_section(path: Path, body: str) -> None:
+    text = path.read_text()
+    m = re.search(r"^## Planner\n(.*?)(?=^## |\Z)", text, re.S | re.M)
+    new = f"## Planner\n\n{body}\n\n"
+    path.write_text(text[:m.start()] + new + text[m.end():] if m else text + "\n" + new)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", help="markdown file whose '## Planner' section is replaced with the results")
+    ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--groups", default="A,B,examples,scaling,ablation")
+    ap.add_argument("--objectives", default="gamma,quadratic")
+    ap.add_argument("--only", help="regular expression on instance names")
+    ap.add_argument("--log", default="build/planner-bench.jsonl", help="raw results, one JSON object per line")
+    a = ap.parse_args(argv)
+    Path(a.log).parent.mkdir(parents=True, exist_ok=True)
+    groups = a.groups.split(",")
+    with open(a.log, "w") as log:
+        table = run([g for g in groups if g != "ablation"], a.objectives.split(","), a.time_limit, a.only, log)
+        abl = ablation(a.time_limit, a.only, log) if "ablation" in groups else {}
+    cmd = "make bench" if argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation" \
+        else "python -m planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(a).items() if v)
+    body = report(table, a.time_limit, cmd, abl)
+    if a.out:
+        write_section(Path(a.out), body)
+    else:
+        print(body)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
