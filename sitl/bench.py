@@ -109,7 +109,7 @@ async def _mavsdk_mission(speed: float | None) -> dict:
             await mission.start_mission()
             while not await mission.is_mission_finished():
                 await asyncio.sleep(0.02)
-            return {"upload_s": t_up, "wall_s": time.perf_counter() - t0, "sim_s": v.time - sim0}
+            return {"upload_s": t_up, "wall_s": time.perf_counter() - t0, "sim_s": v.commander.mission_done_at - sim0}
     finally:
         v.stop()
 
@@ -153,11 +153,12 @@ def report() -> str:
             lines.append(f"| {label} | {name} | {np.mean([a for a, _ in res]):.3f} m | {max(b for _, b in res):.3f} m |")
     lines += ["", "Target: RMS <= 0.3 m horizontal in calm air.", ""]
     api = api_mission()
-    lines += ["**A ~60 s mission through MAVSDK** (the same square, fly-through waypoints, 5 m/s: upload with "
-              "MAVSDK's mission plugin over UDP loopback, arm, start, wait for `is_mission_finished`):", "",
-              "| run | simulated flight | upload | wall total |", "|---|---|---|---|"]
-    for speed in (10.0, 20.0, None):
-        m = asyncio.run(_mavsdk_mission(speed))
+    runs = [(speed, asyncio.run(_mavsdk_mission(speed))) for speed in (10.0, 20.0, None)]
+    lines += [f"**A {api['sim_s']:.0f} s mission through MAVSDK** (the same square, fly-through waypoints, 5 m/s, "
+              "the mission climbing from the ground first: upload with MAVSDK's mission plugin over UDP loopback, "
+              "arm, start, wait for `is_mission_finished`; simulated flight = arm to the last MISSION_ITEM_REACHED):",
+              "", "| run | simulated flight | upload | wall total |", "|---|---|---|---|"]
+    for speed, m in runs:
         lines.append(f"| MAVSDK, speed {'max' if speed is None else f'{speed:g}x'} | {m['sim_s']:.1f} s | "
                      f"{m['upload_s']:.2f} s | **{m['wall_s']:.2f} s** |")
     lines += [f"| baseline: Python API, no MAVLink, as fast as possible | {api['sim_s']:.1f} s | - | {api['wall_s']:.2f} s |",

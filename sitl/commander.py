@@ -30,6 +30,7 @@ class Commander:
         self.mission: list[Item] = []
         self.current = 0                 # mission item being flown
         self.mission_done = False
+        self.mission_done_at: float | None = None    # simulated time the last item completed
         self.fence = Geofence()
         self.rally: list[tuple[float, float, float]] = []
         self.events: deque = deque()
@@ -187,7 +188,7 @@ class Commander:
         if self.mode == "MISSION" and self.current < len(self.mission):
             self._reached(self.current)
             self.current = len(self.mission)
-            self.mission_done = True
+            self.mission_done, self.mission_done_at = True, self.t
         self._idle_since = self.t_link
         if self.params["COM_DISARM_LAND"] >= 0:
             self._disarm_at = self.t + self.params["COM_DISARM_LAND"]
@@ -380,7 +381,7 @@ class Commander:
         self.current += 1
         self._phase = ""
         if self.current >= len(self.mission):
-            self.mission_done = True
+            self.mission_done, self.mission_done_at = True, self.t
             self.text(6, "Mission finished")
         else:
             self.events.append(("current", self.current))
