@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from missions.trajectory import Trajectory
 from missions.world import World, load_world
 
 from .battery import Battery
@@ -233,6 +234,15 @@ class Vehicle:
     def set_offboard(self, sp: Setpoint) -> None:
         with self.lock:
             self.commander.set_offboard(sp, self.link_clock())
+
+    def trajectory(self, t0: float = 0.0, t1: float = math.inf) -> Trajectory:
+        """The flown ground truth between t0 and t1 (simulated s, 10 Hz) as a missions Trajectory,
+        times relative to t0: what missions.robustness checks a plan's STL against."""
+        rows = [(t, p, v) for t, p, v, _ in list(self.track) if t0 - 1e-9 <= t <= t1 + 1e-9]
+        if not rows:
+            raise ValueError(f"no flight recorded between {t0} s and {t1} s")
+        return Trajectory(np.array([r[0] - t0 for r in rows]), np.array([r[1] for r in rows]),
+                          np.array([r[2] for r in rows]))
 
     @property
     def mode(self) -> str:

@@ -229,3 +229,22 @@ def test_pre_arm_checks_refuse_with_a_reason():
     assert v.arm() == "battery low"
     v.battery.energy_wh = v.battery.capacity_wh
     assert v.arm() is None and v.armed
+
+
+def test_the_flown_truth_comes_back_as_a_missions_trajectory():
+    from missions.robustness import robustness
+    from missions.spec import bind
+    from missions.world import load_world
+    world = load_world("missions/examples/sar3.world.yaml")
+    v = Vehicle(world, seed=1)
+    airborne(v, z=world.planar_altitude)
+    t0 = v.time
+    v.run_for(5)
+    tr = v.trajectory(t0, t0 + 5)
+    assert tr.t[0] == pytest.approx(0.0, abs=0.011) and tr.t[-1] == pytest.approx(5.0, abs=0.011)
+    assert np.allclose(tr.p[-1], v.truth.p, atol=0.01)
+    obstacle = world.of_kind("no_fly")[0].name
+    rho = robustness(bind(f"G[0:4](~({obstacle}))", world), tr.sample(np.arange(0.0, 5.0, 1.0)))
+    assert rho > 0           # hovering at home stays clear of the obstacle
+    with pytest.raises(ValueError):
+        v.trajectory(1e6)
