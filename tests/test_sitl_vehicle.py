@@ -248,3 +248,15 @@ def test_the_flown_truth_comes_back_as_a_missions_trajectory():
     assert rho > 0           # hovering at home stays clear of the obstacle
     with pytest.raises(ValueError):
         v.trajectory(1e6)
+
+
+def test_rtl_goes_to_the_closest_rally_point_and_lands_there():
+    v = airborne(Vehicle(seed=1), z=8.0)
+    h = v.home
+    v.commander.rally = [(h[0] + 25.0, h[1], 0.0), (h[0] - 80.0, h[1], 0.0)]
+    v.commander.reposition(v.state, (h[0] + 20.0, h[1] + 5.0, 8.0))
+    v.run_for(12)
+    assert v.set_mode("RTL") is None
+    assert v.run_until(lambda v: not v.armed, 90)
+    assert math.dist(v.truth.p[:2], (h[0] + 25.0, h[1])) < 0.5
+    assert max(p[2] for _, p, _, m in v.track if m == "RTL") == pytest.approx(v.params["RTL_RETURN_ALT"], abs=0.5)
