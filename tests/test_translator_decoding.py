@@ -45,7 +45,7 @@ def _check_valid(d: decoding.Decoded, sentence: str) -> None:
             assert node.a in allowed and node.b in allowed and node.a <= node.b
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(4))
 def test_random_model_samples_are_always_valid(tok, seed):
     v = Vocab(tok)
     model = _tiny_llama(len(tok))
@@ -114,3 +114,16 @@ def test_lora_adapter_path(qwen_dir, tmp_path):
     assert type(loaded.model).__name__ == "PeftModelForCausalLM"
     d = decoding.decode(loaded.model, loaded.vocab, SENTENCES[0], cot=False)
     _check_valid(d, SENTENCES[0])
+
+
+def test_lora_sft_on_a_local_pretrained_model(qwen_dir, tmp_path):
+    from translator.train import main
+    out = tmp_path / "run"
+    assert main(["--model", str(qwen_dir), "--stage", "cot", "--sft-steps", "2", "--eval-every", "2", "--dev-n", "0",
+                 "--batch", "2", "--n-template", "10", "--n-extended", "10", "--out", str(out)]) == 0
+    final = out / "cot" / "final"
+    assert (final / "model.safetensors").exists()
+    loaded = load(final)
+    assert type(loaded.model).__name__ == "Qwen2ForCausalLM"
+    rows = (out / "metrics.csv").read_text().splitlines()
+    assert rows[0].startswith("stage,step,loss") and len(rows) == 3

@@ -36,8 +36,10 @@ def test_group_phrases_expand_to_every_region_of_the_kind(sar, campus):
     assert resolve("the corridor", campus).regions == ("east corridor",)   # the only one of its kind
 
 
-def test_plural_of_a_region_name(campus):
+def test_plural_of_a_region_name_and_kind_prefix(campus):
     assert resolve("water tanks", campus).regions == ("water tank",)
+    assert resolve("no-fly zone NFZ2", campus).regions == ("NFZ2",)
+    assert resolve("the target water tank", campus).regions == ("water tank",)
 
 
 def test_unknown_region_lists_close_matches(sar):

@@ -39,7 +39,7 @@ MENTIONS = {
             "avoid": [("R_nf1", "R_nf1"), ("no-fly zone 4", "R_nf4"), ("R_nf5", "R_nf5")],
             "group": [("all no-fly zones", ["R_nf1", "R_nf2", "R_nf3", "R_nf4", "R_nf5"]),
                       ("every no-fly zone", ["R_nf1", "R_nf2", "R_nf3", "R_nf4", "R_nf5"])]},
-    "sar3": {"targets": [("T1", "T1"), ("T2", "T2"), ("T3", "T3"), ("target 2", "T2")],
+    "sar3": {"targets": [("T1", "T1"), ("T2", "T2"), ("T3", "T3"), ("target T2", "T2")],
              "avoid": [("NFZ3", "NFZ3"), ("NFZ1", "NFZ1")],
              "group": [("all no-fly zones", ["NFZ1", "NFZ2", "NFZ3", "NFZ4", "NFZ5"])]},
 }

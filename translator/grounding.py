@@ -90,6 +90,15 @@ def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
             return Grounded(mention, (r.name,), r.kind, False)
         except UnknownRegionError:
             pass
+    for words in KIND_WORDS.values():     # "target T2", "no-fly zone NFZ3": a kind word before the name
+        for w in words:
+            if _key(bare).startswith(_key(w) + " "):
+                rest = " ".join(bare.split()[len(w.split()):])
+                try:
+                    r = world.region(rest)
+                    return Grounded(mention, (r.name,), r.kind, False)
+                except UnknownRegionError:
+                    pass
     world.region(bare, where=where)  # raises UnknownRegionError with close matches
     raise AssertionError("unreachable")
 

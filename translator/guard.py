@@ -33,11 +33,13 @@ def check(text) -> str:
             (len(words) >= 3 and not any(w in ENGLISH for w in words)):
         raise InputError("the instruction does not look like English", where="instruction",
                          expected="an English mission instruction")
-    if not any(w in VERBS or w.rstrip("s") in VERBS or w.removesuffix("ing") in VERBS for w in words):
+    has_task = any(w in VERBS or w.rstrip("s") in VERBS or w.removesuffix("ing") in VERBS for w in words)
+    has_time = re.search(r"\d|\b(a|an|one|two|three|four|five|ten|twenty|thirty|sixty|half a)\s+(minute|second|hour)",
+                         text, re.I)
+    if not has_time and not has_task:
         raise InputError("this does not look like a mission: no task for the vehicle (reach, visit, avoid, "
-                         "loiter, return ...)", where="instruction", expected="a mission instruction")
-    if not re.search(r"\d|\b(a|an|one|two|three|four|five|ten|twenty|thirty|sixty|half a)\s+(minute|second|hour)",
-                     text, re.I):
+                         "loiter, return ...) and no time limit", where="instruction", expected="a mission instruction")
+    if not has_time:
         raise InputError("the mission has no time limit", where="instruction",
                          expected="a deadline such as 'within 60 s' or 'in 2 minutes'")
     return text

@@ -107,7 +107,7 @@ def run_sft(out: Path, data: dict, stage: str, args) -> None:
                     ckpt_every=args.eval_every, lr=args.lr if args.model is None else 2e-4, batch=args.batch)
     dev = data["dev"][: args.dev_n]
     sft_train(model, vocab, data["train"], cfg, out / stage / "ckpt",
-              evaluate=lambda m: round(score(m, vocab, dev, cot=cot)["exact_match"], 4),
+              evaluate=(lambda m: round(score(m, vocab, dev, cot=cot)["exact_match"], 4)) if dev else None,
               log=Log(out / "metrics.csv", "SFT w/o CoT" if stage == "nocot" else "cold start (CoT)", cfg.steps))
     if args.model is not None:
         model = model.merge_and_unload()

@@ -1,0 +1,62 @@
+"""`python -m translator.bench`: latency and validity of grammar-constrained decoding against
+plain greedy `generate` (the baseline) with the same model on the same instructions, one run."""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+import torch
+
+from missions import stl
+from missions.errors import STLSyntaxError
+
+from .data import load_dataset, splits
+from .decoding import decode
+from .rewards import answer_of
+from .translate import get_model, translate
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m translator.bench")
+    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--model")
+    args = ap.parse_args(argv)
+    loaded = get_model(args.model)
+    v = loaded.vocab
+    rows = splits(load_dataset())["test"][: args.n]
+    translate(rows[0].sentence, model=args.model)   # warm-up
+    ours, base, ok_ours, ok_base, em_ours, em_base = [], [], 0, 0, 0, 0
+    for p in rows:
+        t0 = time.perf_counter()
+        t = translate(p.sentence, model=args.model)
+        ours.append((time.perf_counter() - t0) * 1000)
+        ok_ours += 1
+        em_ours += stl.canonical(t.formula) == stl.canonical(p.formula)
+        prompt, _, _ = v.prompt(p.sentence)
+        t0 = time.perf_counter()
+        with torch.inference_mode():
+            out = loaded.model.generate(torch.tensor([prompt]), max_new_tokens=200, do_sample=False,
+                                        eos_token_id=v.eos, pad_token_id=v.tok.pad_token_id)
+        base.append((time.perf_counter() - t0) * 1000)
+        text = answer_of(v.render(out[0, len(prompt):].tolist())) or ""
+        try:
+            f = stl.parse(text)
+            ok_base += 1
+            em_base += stl.canonical(f) == stl.canonical(p.formula)
+        except STLSyntaxError:
+            pass
+    n = len(rows)
+    res = {"n": n, "threads": torch.get_num_threads(),
+           "constrained": {"p50_ms": float(np.percentile(ours, 50)), "p95_ms": float(np.percentile(ours, 95)),
+                           "syntax_valid": ok_ours / n, "exact_match": em_ours / n},
+           "greedy_generate": {"p50_ms": float(np.percentile(base, 50)), "p95_ms": float(np.percentile(base, 95)),
+                               "syntax_valid": ok_base / n, "exact_match": em_base / n}}
+    res["ratio_p50"] = res["constrained"]["p50_ms"] / res["greedy_generate"]["p50_ms"]
+    print(json.dumps(res, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
