@@ -170,7 +170,7 @@ class Logbook:
             stamp = ns(t)
             self.proto("/telemetry/location", LocationFix(timestamp=_ts(stamp), frame_id=FRAME, latitude=flight.lat[i],
                                                           longitude=flight.lon[i], altitude=alt[i]), stamp)
-            q = att[nearest[i], 1:] if len(att) else (1.0, 0.0, 0.0, 0.0)
+            q = _enu_flu(att[nearest[i], 1:]) if len(att) else (1.0, 0.0, 0.0, 0.0)
             self.proto("/telemetry/pose", PoseInFrame(timestamp=_ts(stamp), frame_id=FRAME, pose=Pose(
                 position=Vector3(x=p[i, 0], y=p[i, 1], z=p[i, 2]),
                 orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))), stamp)
@@ -203,6 +203,32 @@ class Logbook:
 
     def __exit__(self, *exc):
         self.close()
+
+
+_NED_TO_ENU = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+_FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])
+
+
+def _enu_flu(q_ned_frd) -> tuple[float, float, float, float]:
+    """MAVLink attitude (body FRD in NED, w x y z) -> body FLU in ENU, the frame of the scene."""
+    w, x, y, z = q_ned_frd
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    m = _NED_TO_ENU @ r @ _FLU_TO_FRD
+    qw = 0.5 * np.sqrt(max(1.0 + np.trace(m), 1e-12))
+    # Shepperd's method, the branch with the largest diagonal term, for numerical safety.
+    i = int(np.argmax([np.trace(m), m[0, 0], m[1, 1], m[2, 2]]))
+    if i == 0:
+        return (qw, (m[2, 1] - m[1, 2]) / (4 * qw), (m[0, 2] - m[2, 0]) / (4 * qw), (m[1, 0] - m[0, 1]) / (4 * qw))
+    j, k = (i % 3) + 1, ((i + 1) % 3) + 1
+    a, b, c = i - 1, j - 1, k - 1
+    t = 0.5 * np.sqrt(max(1.0 + m[a, a] - m[b, b] - m[c, c], 1e-12))
+    v = [0.0, 0.0, 0.0]
+    v[a] = t
+    v[b] = (m[b, a] + m[a, b]) / (4 * t)
+    v[c] = (m[c, a] + m[a, c]) / (4 * t)
+    return ((m[c, b] - m[b, c]) / (4 * t), *v)
 
 
 def _feature(world: World, vertices, props: dict) -> dict:

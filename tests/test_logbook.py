@@ -141,3 +141,23 @@ def validate_truncated(path, tmp_path):
             w.add_message(chans[ch.id], msg.log_time, msg.data, msg.publish_time)   # a repeated time
         w.finish()
     return validate(out)
+
+
+def _matrix(q):
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def test_attitude_goes_from_ned_frd_to_enu_flu():
+    from gcs.logbook import _enu_flu
+    ned_to_enu = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1.0]])
+    flu_to_frd = np.diag([1.0, -1.0, -1.0])
+    rng = np.random.default_rng(0)
+    for q in [*rng.normal(size=(50, 4)), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1), (0, 0.7071, 0.7071, 0)]:
+        q = np.asarray(q, float) / np.linalg.norm(q)
+        out = np.asarray(_enu_flu(q))
+        assert abs(np.linalg.norm(out) - 1) < 1e-9
+        assert np.allclose(_matrix(out), ned_to_enu @ _matrix(q) @ flu_to_frd, atol=1e-9)
+    assert np.allclose(_enu_flu((1, 0, 0, 0)), (np.sqrt(0.5), 0, 0, np.sqrt(0.5)))   # facing north = ENU yaw 90
