@@ -1,4 +1,5 @@
 """Pre-flight verification in the JSBSim SITL through MAVSDK (a UDP port per flight)."""
+import contextlib
 import json
 import time
 
@@ -69,49 +70,49 @@ def test_monte_carlo_with_wind_reports_worst_margin_and_pass_fraction():
     assert {tuple(r["disturbance"]["wind"]) for r in d["run_results"]} == {tuple(r.wind) for r in runs}
 
 
+@contextlib.contextmanager
+def sitl_link(world, timeouts=Timeouts()):
+    """A SITL vehicle on its own port and a link to it, both closed afterwards."""
+    port = free_udp_port()
+    vehicle = start_sitl(world, port, Disturbance(), speed=20.0)
+    try:
+        with VehicleLink(f"udpin://127.0.0.1:{port}", timeouts) as link:
+            yield vehicle, link
+    finally:
+        vehicle.stop()
+
+
 def test_upload_download_and_fence_through_the_link():
     spec, plan = sar()
     c = compile_plan(plan, spec)
-    port = free_udp_port()
-    vehicle = start_sitl(spec.world, port, Disturbance(), speed=20.0)
-    try:
-        with VehicleLink(f"udpin://127.0.0.1:{port}") as link:
-            home = link.wait_healthy()
-            assert abs(home.lat - c.mission.home.lat) < 1e-6 and abs(home.lon - c.mission.home.lon) < 1e-6
-            link.upload(c.mission)
-            back = link.download()
-            assert [it.command for it in back] == [it.command for it in c.mission.items]
-            assert all(abs(a.lat - b.lat) < 1e-7 and abs(a.alt - b.alt) < 1e-3 for a, b in zip(back, c.mission.items))
-            # MAVSDK's own QGroundControl importer reads what we write, fence included.
-            doc = qgc.to_plan(c.mission)
-            data = link.mission_raw.import_qgroundcontrol_mission_from_string(json.dumps(doc))
-            assert len(data.mission_items) == len(c.mission.items)
-            assert len(data.geofence_items) == len(c.mission.geofence.items())
-            assert [m.command for m in data.mission_items] == [it.command for it in c.mission.items]
-    finally:
-        vehicle.stop()
+    with sitl_link(spec.world) as (_, link):
+        home = link.wait_healthy()
+        assert abs(home.lat - c.mission.home.lat) < 1e-6 and abs(home.lon - c.mission.home.lon) < 1e-6
+        link.upload(c.mission)
+        back = link.download()
+        assert [it.command for it in back] == [it.command for it in c.mission.items]
+        assert all(abs(a.lat - b.lat) < 1e-7 and abs(a.alt - b.alt) < 1e-3 for a, b in zip(back, c.mission.items))
+        # MAVSDK's own QGroundControl importer reads what we write, fence included.
+        data = link.mission_raw.import_qgroundcontrol_mission_from_string(json.dumps(qgc.to_plan(c.mission)))
+        assert [m.command for m in data.mission_items] == [it.command for it in c.mission.items]
+        assert len(data.geofence_items) == len(c.mission.geofence.items())
 
 
 def test_a_lost_link_is_reported_not_a_hang():
     spec, plan = sar()
     c = compile_plan(plan, spec)
-    port = free_udp_port()
-    vehicle = start_sitl(spec.world, port, Disturbance(), speed=20.0)
-    try:
-        with VehicleLink(f"udpin://127.0.0.1:{port}", Timeouts(silence=1.5, step=3.0, retries=1)) as link:
-            link.wait_healthy()
-            link.upload(c.mission)
-            link.arm()
-            link.start_mission()
-            vehicle.set_link(False)
-            t0 = time.monotonic()
-            with pytest.raises(LinkLost, match="link lost during the mission"):
-                link.wait_mission(600.0)
-            assert time.monotonic() - t0 < 5.0
-            with pytest.raises(LinkError):
-                link.hold()
-    finally:
-        vehicle.stop()
+    with sitl_link(spec.world, Timeouts(silence=1.5, step=3.0, retries=1)) as (vehicle, link):
+        link.wait_healthy()
+        link.upload(c.mission)
+        link.arm()
+        link.start_mission()
+        vehicle.set_link(False)
+        t0 = time.monotonic()
+        with pytest.raises(LinkLost, match="link lost during the mission"):
+            link.wait_mission(600.0)
+        assert time.monotonic() - t0 < 5.0
+        with pytest.raises(LinkError):
+            link.hold()
 
 
 def test_no_vehicle_is_a_link_error_within_the_timeout():
