@@ -227,7 +227,7 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
     if (compiled is None) == (stream is None):
         raise ValueError("verify a compiled mission or an offboard stream, one of them")
     mode = "mission" if compiled is not None else "offboard"
-    alt = _first_altitude(spec.world, compiled, stream)
+    alt = _first_altitude(compiled, stream)
     runs = []
     for i, d in enumerate(disturbances or [Disturbance()]):
         t0 = time.perf_counter()
@@ -250,7 +250,7 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
     return v
 
 
-def _first_altitude(world: World, compiled: Compiled | None, stream: SetpointStream | None) -> float:
+def _first_altitude(compiled: Compiled | None, stream: SetpointStream | None) -> float:
     if compiled is not None:
         return float(compiled.mission.items[0].alt)
     return float(-stream.p_ned[0, 2])
