@@ -147,7 +147,8 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         res.plan_file = qgc.write_plan(compiled.mission, plan_file)
         lap("compile")
         say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
-            f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m; {res.plan_file}")
+            f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
+            f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
         # -- fly in the SITL (the verification), then the real vehicle if asked
         stream = offboard_stream(plan, world) if req.offboard else None
         n = len(req.disturbances)

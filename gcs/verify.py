@@ -244,7 +244,8 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
     v = Verification(spec.dataset, mode, tuple(runs))
     if v.verdict == "FAIL":
         reference = plan.trajectory if plan is not None else (compiled.predicted if compiled else None)
-        diag = explain(spec, reference, v.worst) if reference is not None else None
+        slack = compiled.slack_s if compiled is not None else None
+        diag = explain(spec, reference, v.worst, slack) if reference is not None else None
         refined, suggestion = remedy(spec, plan, compiled, diag)
         v = replace(v, diagnosis=diag, refined=refined, suggestion=suggestion)
     return v
@@ -256,7 +257,7 @@ def _first_altitude(compiled: Compiled | None, stream: SetpointStream | None) ->
     return float(-stream.p_ned[0, 2])
 
 
-def explain(spec: Spec, planned: Trajectory, run: Run) -> Diagnosis:
+def explain(spec: Spec, planned: Trajectory, run: Run, slack_s: float | None = None) -> Diagnosis:
     """Why the flown trajectory failed where the plan passed. Timing: the flown path stays near
     the planned *path* but not near the planned *position at that time* (the best time shift
     says how late); corner cutting: at the failing step it is off the planned path itself."""
@@ -278,7 +279,9 @@ def explain(spec: Spec, planned: Trajectory, run: Run) -> Diagnosis:
     if off_path <= max(1.0, 0.5 * off_time):
         return Diagnosis("timing", f"{node} failed at t = {t:.0f} s: the vehicle flew the planned path but "
                          f"{abs(lag):.1f} s {'late' if lag >= 0 else 'early'} (it was {off_time:.1f} m from where "
-                         f"the plan was at that time, on the path itself){said}", lag, off_path, k)
+                         f"the plan was at that time, on the path itself"
+                         + (f"; the mission tolerated {slack_s:.1f} s of delay" if slack_s is not None else "")
+                         + f"){said}", lag, off_path, k)
     return Diagnosis("corner cutting", f"{node} failed at t = {t:.0f} s: the vehicle left the planned path by "
                      f"{off_path:.1f} m there (cutting a corner between waypoints){said}", lag, off_path, k)
 

@@ -48,6 +48,7 @@ class Compiled:
     plan_robustness: float
     required: float               # the robustness the reduction had to keep
     deviation: float              # max |predicted - plan| over the steps, metres
+    slack_s: float | None = None  # the longest delay of the mission path that still satisfies the STL
 
     @property
     def holds_margin(self) -> bool:
@@ -56,7 +57,8 @@ class Compiled:
     def to_dict(self) -> dict:
         return {"items": len(self.mission.items), "keyframes": list(self.keyframes),
                 "robustness": self.robustness, "plan_robustness": self.plan_robustness,
-                "required": self.required, "deviation_m": self.deviation, **self.mission.summary()}
+                "required": self.required, "deviation_m": self.deviation, "timing_slack_s": self.slack_s,
+                **self.mission.summary()}
 
 
 def home_of(world: World) -> GeoPoint:
@@ -91,11 +93,27 @@ def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOption
         dev = np.linalg.norm(pred.p - traj.p, axis=1)
         rho = robustness(spec, pred)
         if (rho >= required and dev.max() <= options.tolerance) or len(keep) == len(traj):
-            return Compiled(mission, tuple(sorted(keep)), pred, rho, rho_plan, required, float(dev.max()))
+            return Compiled(mission, tuple(sorted(keep)), pred, rho, rho_plan, required, float(dev.max()),
+                            timing_slack(spec, pred))
         k = _where_it_fails(spec, traj, pred, keep) if rho < required else None
         if k is None:
             k = int(np.argmax(np.where(np.isin(np.arange(len(traj)), list(keep)), -1.0, dev)))
         keep.add(k)
+
+
+def timing_slack(spec: Spec, traj: Trajectory, longest: float = 10.0, step: float = 0.25) -> float:
+    """How late (s) the vehicle may run along ``traj`` and still satisfy the STL: the longest
+    delay d <= ``longest`` such that p(t - d) (held at the start) keeps robustness >= 0 for every
+    delay up to d. A waypoint vehicle runs behind the plan's clock; this is its budget."""
+    if robustness(spec, traj) < 0:
+        return 0.0
+    ok = 0.0
+    for d in np.arange(step, longest + 1e-9, step):
+        late = traj.sample(np.clip(traj.t - d, traj.t[0], traj.t[-1]))
+        if robustness(spec, Trajectory(traj.t, late.p, late.v)) < 0:
+            break
+        ok = float(d)
+    return ok
 
 
 def _where_it_fails(spec: Spec, plan: Trajectory, pred: Trajectory, keep: set[int]) -> int | None:

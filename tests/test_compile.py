@@ -163,3 +163,16 @@ def test_geofence_leaves_out_an_obstacle_the_plan_flies_over():
     fence = geofence(w3, plan.trajectory)
     assert "low_block" not in {p.name for p in fence.polygons}
     assert any("low_block" in n for n in fence.notes)
+
+
+def test_timing_slack_is_how_late_the_mission_may_run():
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    z = m.world.planar_altitude
+    traj = polyline([(5, 50, z), (34, 78, z), (66, 78, z), (90, 50, z)], 4.0, 40)
+    goal = m.world.region("R_g").shape
+    t_in = float(traj.t[np.argmax(goal.depth(traj.p, 2) >= 0)])
+    from missions.compile import timing_slack
+    spec = bind("G[0,40](~R_o) & F[0,27](R_g)", m.world)
+    assert 27 - t_in - 1.0 <= timing_slack(spec, traj) <= 27 - t_in + 0.25
+    assert timing_slack(bind("F[0,40](R_g)", m.world), traj, longest=3.0) == 3.0
+    assert compile_plan(as_plan(spec, traj), spec).slack_s == pytest.approx(timing_slack(spec, traj), abs=0.5)
