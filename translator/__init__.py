@@ -8,16 +8,16 @@ from __future__ import annotations
 
 
 def translate(text, world=None, model=None, adapter=None):
-    from .translate import translate as _t
+    from .station import translate as _t
     return _t(text, world, model, adapter)
 
 
 def generate(prompt: str, max_new_tokens: int = 64, model=None, adapter=None, temperature: float = 0.0) -> str:
     from .model import generate as _g
-    from .translate import get_model
+    from .station import get_model
     return _g(get_model(model, adapter), prompt, max_new_tokens, temperature)
 
 
 def get_model(path=None, adapter=None):
-    from .translate import get_model as _m
+    from .station import get_model as _m
     return _m(path, adapter)

@@ -15,7 +15,7 @@ from missions.errors import STLSyntaxError
 from .data import load_dataset, splits
 from .decoding import decode
 from .rewards import answer_of
-from .translate import get_model, translate
+from .station import get_model, translate
 
 
 def main(argv: list[str] | None = None) -> int:

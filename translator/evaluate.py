@@ -39,3 +39,75 @@ def score(model, vocab, examples, cot: bool = True) -> dict:
     return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "refused": refused,
             "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},
             "latency_ms_p50": float(np.percentile(lat, 50)), "latency_ms_p95": float(np.percentile(lat, 95))}
+
+
+def read_jsonl(path) -> list[dict]:
+    """{"sentence", "stl"[, "world", "family"]} lines, with located errors."""
+    import json
+    from pathlib import Path
+
+    from missions.errors import InputError
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
+    rows = []
+    for i, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError as e:
+            raise InputError(f"not JSON: {e.msg}", where=f"{path}:{i}:{e.colno}",
+                             expected='{"sentence": ..., "stl": ...}') from None
+        if not isinstance(row, dict) or not isinstance(row.get("sentence"), str) or not isinstance(row.get("stl"), str):
+            raise InputError("a line needs text fields 'sentence' and 'stl'", where=f"{path}:{i}",
+                             expected='{"sentence": ..., "stl": ...}')
+        row["_ref"] = stl.canonical(stl.parse(row["stl"], source=f"{path}:{i}"))
+        rows.append(row)
+    if not rows:
+        raise InputError("no lines to score", where=str(path))
+    return rows
+
+
+def station_eval(path, model=None, adapter=None, limit: int | None = None) -> dict:
+    """Score a JSONL file through ``translate`` (guard, units, model, grounding, safety)."""
+    from pathlib import Path
+
+    from missions.errors import SkyspecError
+    from missions.world import load_world
+
+    from .data import family_of
+    from .station import translate
+    path = Path(path)
+    rows = read_jsonl(path)[:limit] if limit else read_jsonl(path)
+    worlds: dict[str, object] = {}
+    fam: dict[str, list[int]] = defaultdict(lambda: [0, 0])
+    hits = valid = errors = 0
+    lat = []
+    for row in rows:
+        world = None
+        if row.get("world"):
+            wp = str((path.parent / row["world"]).resolve())
+            if wp not in worlds:
+                worlds[wp] = load_world(wp)
+            world = worlds[wp]
+        family = row.get("family") or family_of(row["_ref"])
+        t0 = time.perf_counter()
+        try:
+            t = translate(row["sentence"], world=world, model=model, adapter=adapter)
+            got = stl.canonical(stl.parse(t.stl))
+            valid += 1
+            ok = got == row["_ref"]
+        except SkyspecError:
+            errors += 1
+            ok = False
+        lat.append((time.perf_counter() - t0) * 1000)
+        hits += ok
+        fam[family][0] += ok
+        fam[family][1] += 1
+    n = len(rows)
+    return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "errors": errors,
+            "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},
+            "latency_ms_p50": float(np.percentile(lat, 50)), "latency_ms_p95": float(np.percentile(lat, 95))}

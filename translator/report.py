@@ -42,10 +42,11 @@ def plot(metrics: Path, png: Path) -> None:
     fig.savefig(png, dpi=120)
 
 
-def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args) -> None:
+def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args, freeform: dict) -> None:
     shutil.copy(out / "metrics.csv", dest / "metrics.csv")
     plot(out / "metrics.csv", dest / "accuracy.png")
-    (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best}, indent=1))
+    (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best, "freeform": freeform}, indent=1))
+    ff = "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in freeform["per_family"].items())
     r = results[best]
     fams = "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in r["per_family"].items())
     card = f"""---
@@ -82,6 +83,15 @@ Curves: `metrics.csv`, `accuracy.png`.
 | family | n | exact match |
 | --- | --- | --- |
 {fams}
+
+## Free-form missions beyond the dataset (`translator/data/freeform_test.jsonl`, {freeform['n']} rows, with worlds)
+Through the station path (`skyspec translate eval`: guard, units with the world's dt, model, grounding, enforced
+safety): exact match {100 * freeform['exact_match']:.1f}%, syntax valid {100 * freeform['syntax_valid']:.1f}%,
+{freeform['errors']} explicit errors, latency p50 {freeform['latency_ms_p50']:.0f} ms / p95 {freeform['latency_ms_p95']:.0f} ms.
+
+| family | n | exact match |
+| --- | --- | --- |
+{ff}
 
 Latency is one instruction at a time on one CPU thread of the shared 2-core development machine, reasoning included.
 

@@ -147,7 +147,10 @@ def run_ship(out: Path, data: dict, args) -> None:
             if p.is_file():
                 p.unlink()
     shutil.copytree(out / best / "final", dest, dirs_exist_ok=True)
-    write_report(out, dest, results, best, data, args)
+    from .evaluate import station_eval
+    freeform = station_eval(Path(__file__).parent / "data" / "freeform_test.jsonl", model=str(dest))
+    print("freeform", json.dumps({k: v for k, v in freeform.items() if k != "per_family"}), flush=True)
+    write_report(out, dest, results, best, data, args, freeform)
 
 
 def main(argv: list[str] | None = None) -> int:

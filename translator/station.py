@@ -78,10 +78,10 @@ def _span(text: str, name: str) -> tuple[int | None, int | None]:
 
 
 def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
+    instruction = guard.check(text)      # refuse bad input before loading anything
+    loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
-    instruction = guard.check(text)
     steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
-    loaded = get_model(model, adapter)
     t1 = time.perf_counter()
     d = decode(loaded.model, loaded.vocab, steps_text, cot=loaded.cot)
     t2 = time.perf_counter()
