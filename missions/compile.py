@@ -172,7 +172,7 @@ def _mission(traj: Trajectory, keys: list[int], world: World, home: GeoPoint, fe
 
 def predict(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Trajectory:
     """The path the mission describes, sampled at ``times`` (plan time, 0 = takeoff complete):
-    straight legs at the last commanded speed, waits for NAV_DELAY and waypoint hold times.
+    straight legs at the last commanded speed, waits for NAV_DELAY, waypoint hold and loiter times.
     Acceleration and corner rounding are the vehicle's business; verification measures them."""
     home = mission.home
     knots_t, knots_p = [], []
@@ -186,12 +186,12 @@ def predict(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tra
         elif it.command == mi.Cmd.NAV_DELAY and pos is not None:
             t += it.params[0]
             knots_t.append(t), knots_p.append(pos)
-        elif it.command == mi.Cmd.NAV_WAYPOINT and pos is not None:
+        elif it.command in (mi.Cmd.NAV_WAYPOINT, mi.Cmd.NAV_LOITER_TIME) and pos is not None:
             q = to_local(world, home, it.lat, it.lon, it.alt)
             t += float(np.linalg.norm(q - pos)) / speed
             knots_t.append(t), knots_p.append(q)
             pos = q
-            if it.params[0] > 0:
+            if it.params[0] > 0:                  # hold time (waypoint) or loiter time
                 t += it.params[0]
                 knots_t.append(t), knots_p.append(q)
     if not knots_p:

@@ -12,9 +12,11 @@ import math
 
 import numpy as np
 
+from missions import mission_items as mi
 from missions import qgc
 from missions.compile import Compiled, compile_plan, offboard_stream, predict
 from missions.errors import InputError
+from missions.feasibility import Limits, require
 from missions.robustness import robustness
 from missions.spec import bind
 from missions.trajectory import Infeasible, Plan
@@ -97,6 +99,9 @@ def compiled_from_file(path: str, spec) -> Compiled:
     m = qgc.read_mission_file(path)
     if m.home is None:
         raise InputError("the mission file has no home position", where=path, expected="plannedHomePosition")
+    if not m.items or m.items[0].command != mi.Cmd.NAV_TAKEOFF:
+        raise InputError(f"the mission starts with {m.items[0].name if m.items else 'nothing'}", where=f"{path}: item 0",
+                         expected="NAV_TAKEOFF (plan time 0 is the end of the takeoff)")
     times = spec.world.dt * np.arange(spec.horizon + 1)
     pred = predict(m, spec.world, times)
     rho = robustness(spec, pred)
@@ -129,6 +134,7 @@ def run(args) -> int:
                  f"infeasible ({plan.status}): {plan.reason}" + ("" if args.repair else "; try --repair"))
             return 3
         compiled = compile_plan(plan, spec)
+    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))      # PX4's pre-upload checks
     stream = offboard_stream(plan, world) if args.offboard and plan is not None else None
     v = verify(spec, None if stream else compiled, stream, dist, speed_of(args), plan=plan,
                on_run=(None if args.json else
