@@ -105,3 +105,13 @@ def test_repair_ask_declined_flies_nothing(tmp_path):
     assert "Not flown" in res.summary and "declined" in res.summary
     counts = validate(tmp_path / "ask.mcap")["messages"]
     assert counts["/repair"] == 1 and counts["/diagnosis"] == 1 and counts["/stl"] == 1
+
+
+def test_verify_refuses_a_plan_file_without_takeoff_naming_the_item(tmp_path):
+    spec, plan = sar()
+    m = compile_plan(plan, spec).mission
+    f = qgc.write_plan(m.with_items(m.items[1:]), tmp_path / "no_takeoff.plan")
+    code, out, err = skyspec("verify", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--qgc", str(f), "--json",
+                             timeout=60)
+    assert code == 2 and "Traceback" not in err
+    assert json.loads(out)["where"].endswith("item 0")
