@@ -127,7 +127,8 @@ def region_rows(spec: Spec, name: str, grow: float) -> stl.Formula:
                         stl.Linear(((v, 1.0),), ">=", _clean(-rhs)))
         else:
             rows.append(stl.Linear(tuple(nz), "<=", _clean(rhs)))
-    return stl.And(tuple(rows))
+    # x before y before z, lower bound first: '77.7 <= x <= 102.3' reads as two neighbours
+    return stl.And(tuple(sorted(rows, key=lambda r: (r.terms[0][0], len(r.terms), r.op != ">="))))
 
 
 def _clean(x: float) -> float:
@@ -223,9 +224,10 @@ def _amounts(plan: Plan) -> _Amounts:
 
 def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> tuple[_Amounts, list[Minimality]]:
     """Each relaxed node one notch tighter (others fixed) must be infeasible; when it is not,
-    the amount is lowered until it is (temporal: step by step; predicate: bisection)."""
+    the amount is lowered until it is (bisection, in steps or to SLACK_PROBE / 2 metres)."""
     taus, slacks = dict(amounts.taus), dict(amounts.slacks)
     out = []
+
     def feasible_tau(nid, t):
         return is_feasible(reconstruct(spec, _Amounts({**taus, nid: t}, slacks))[0], options, time_limit) is True
 

@@ -297,7 +297,7 @@ def table(rows: list[dict]) -> str:
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         def f(v):
-            return f"{v:.2f}" if isinstance(v, float) else ("fail" if isinstance(v, str) else str(v))
+            return f"{v:.2f}" if isinstance(v, float) else ("fail" if isinstance(v, str) and v != "-" else str(v))
         amounts = ", ".join(f"{k}: {v:g}" for k, v in r.get("repair", {}).items()) or "-"
         brute = ", ".join(f"{k}: {'-' if v is None else format(v, 'g')}" for k, v in r.get("brute", {}).items()) or "-"
         out.append(f"| {r['case']} | {r['family']} | {f(r['diag_filter_s'])} / {f(r['diag_iis_s'])} | "
