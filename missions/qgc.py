@@ -85,6 +85,8 @@ def read_plan(path: str | Path) -> mi.WaypointMission:
         doc = json.loads(path.read_text())
     except OSError as e:
         raise MissionFileError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
+    except UnicodeDecodeError:
+        raise MissionFileError("not a text file", where=str(path), expected="a QGroundControl .plan file") from None
     except json.JSONDecodeError as e:
         raise MissionFileError(f"not JSON: {e.msg}", where=f"{path}:{e.lineno}:{e.colno}",
                                expected="a QGroundControl .plan file") from None
@@ -104,8 +106,13 @@ def from_plan(doc: dict, source: str = "<plan>") -> mi.WaypointMission:
     if home is not None and not (isinstance(home, list) and len(home) == 3 and all(_is_num(x) for x in home)):
         raise fail("mission.plannedHomePosition", f"got {home!r}", expected="[lat, lon, alt]")
     items = [_from_simple(it, f"mission.items[{i}]", fail) for i, it in enumerate(m["items"])]
+    for block in ("geoFence", "rallyPoints"):
+        if not isinstance(doc.get(block, {}), dict):
+            raise fail(block, f"got {doc[block]!r}", expected="an object")
     fence = _fence(doc.get("geoFence", {}), fail)
     rally = doc.get("rallyPoints", {}).get("points", [])
+    if not isinstance(rally, list):
+        raise fail("rallyPoints.points", f"got {rally!r}", expected="a list of [lat, lon, alt]")
     for i, r in enumerate(rally):
         if not (isinstance(r, list) and len(r) == 3 and all(_is_num(x) for x in r)):
             raise fail(f"rallyPoints.points[{i}]", f"got {r!r}", expected="[lat, lon, alt]")
@@ -137,6 +144,9 @@ def _from_simple(d: dict, field: str, fail) -> mi.MissionItem:
 
 def _fence(g: dict, fail) -> mi.Geofence:
     polys, circles = [], []
+    for key in ("polygons", "circles"):
+        if not isinstance(g.get(key, []), list):
+            raise fail(f"geoFence.{key}", f"got {g[key]!r}", expected="a list")
     for i, p in enumerate(g.get("polygons", [])):
         verts = p.get("polygon") if isinstance(p, dict) else None
         if not (isinstance(verts, list) and len(verts) >= 3
@@ -214,11 +224,15 @@ def read_wpl(path: str | Path) -> mi.WaypointMission:
         return from_wpl(path.read_text(), str(path))
     except OSError as e:
         raise MissionFileError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
+    except UnicodeDecodeError:
+        raise MissionFileError("not a text file", where=str(path), expected=WPL_HEADER) from None
 
 
 def read_mission_file(path: str | Path) -> mi.WaypointMission:
     """A .plan or a .waypoints file, by its content."""
-    text = Path(path).read_text() if Path(path).exists() else None
-    if text is None:
-        raise MissionFileError(f"no such file {path}", where=str(path))
-    return from_wpl(text, str(path)) if text.lstrip().startswith("QGC WPL") else read_plan(path)
+    path = Path(path)
+    if not path.is_file():
+        raise MissionFileError(f"no such file {path}", where=str(path), expected="a .plan or .waypoints file")
+    with open(path, "rb") as f:
+        head = f.read(16)
+    return read_wpl(path) if head.lstrip().startswith(b"QGC WPL") else read_plan(path)

@@ -177,6 +177,9 @@ def test_waypoints_file_format():
     (lambda d: d["mission"]["items"][2].update(params=[0, 0, 0]), "mission.items[2].params"),
     (lambda d: d.update(fileType="Mission"), "fileType"),
     (lambda d: d["geoFence"]["polygons"][0].update(polygon=[[1, 2]]), "geoFence.polygons[0]"),
+    (lambda d: d.update(geoFence=[]), "geoFence"),
+    (lambda d: d["rallyPoints"].update(points={}), "rallyPoints.points"),
+    (lambda d: d["geoFence"].update(circles=3), "geoFence.circles"),
 ])
 def test_bad_plans_name_the_field(mutate, where):
     doc = json.loads(QGC_PLAN)
@@ -200,6 +203,12 @@ def test_unreadable_plan_is_an_input_error(tmp_path):
     bad.write_text("{ not json")
     with pytest.raises(InputError, match="bad.plan:1"):
         qgc.read_plan(bad)
+    binary = tmp_path / "binary.plan"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(InputError, match="not a text file"):
+        qgc.read_mission_file(binary)
+    with pytest.raises(InputError, match="no such file"):
+        qgc.read_mission_file(tmp_path / "missing.plan")
 
 _finite = st.floats(-1e4, 1e4, allow_nan=False, width=64)
 _item = st.builds(
