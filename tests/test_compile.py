@@ -176,3 +176,20 @@ def test_timing_slack_is_how_late_the_mission_may_run():
     assert 27 - t_in - 1.0 <= timing_slack(spec, traj) <= 27 - t_in + 0.25
     assert timing_slack(bind("F[0,40](R_g)", m.world), traj, longest=3.0) == 3.0
     assert compile_plan(as_plan(spec, traj), spec).slack_s == pytest.approx(timing_slack(spec, traj), abs=0.5)
+
+
+def test_three_dimensional_plan_keeps_its_altitudes():
+    import dataclasses
+    spec2, _ = sar()
+    w3 = dataclasses.replace(spec2.world, planar_altitude=None)
+    spec = bind("F[0,40](R_s3) & G[0,40](~R_nf4)", w3)
+    traj = polyline([(5, 5, 10), (5, 60, 25), (20, 88, 25), (53, 88, 12)], 4.0, 40)
+    plan = as_plan(spec, traj)
+    c = compile_plan(plan, spec)
+    assert c.robustness >= c.required > 0
+    alts = [it.alt for it in c.mission.items if it.command == mi.Cmd.NAV_WAYPOINT]
+    assert max(alts) == pytest.approx(25.0, abs=0.05)
+    assert alts[-1] == pytest.approx(12.0, abs=0.5)           # within the hold radius of the end
+    assert np.abs(c.predicted.p[:, 2] - traj.p[:, 2]).max() <= 1.0
+    from missions.feasibility import check
+    assert check(c.mission) == []
