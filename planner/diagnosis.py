@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing
 import multiprocessing.connection
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -21,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from missions import stl
+from missions.errors import SkyspecError
 from missions.spec import Spec
 from missions.trajectory import Plan
 from missions.world import VehicleProfile
@@ -280,7 +282,7 @@ def iis_rows(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list, 
     m.setParam("iis/silent", True)
     iis = m.generateIIS()
     if not iis.isSubscipInfeasible():
-        raise RuntimeError("SCIP's IIS finder ended without an infeasible subsystem")
+        raise SkyspecError("SCIP's IIS finder ended without an infeasible subsystem")
     names = [c.name for c in iis.getSubscip().getConss()]
     return [built.records[n] for n in names if n in built.records], bool(iis.isSubscipIrreducible())
 
@@ -365,7 +367,22 @@ def _child(conn, method, spec, options, time_limit):
 
 def race(spec: Spec, options=None, time_limit: float = 20.0, methods=("iis", "filter")):
     """Run the methods in parallel processes; the first usable answer wins and the others are
-    stopped. Returns (method, conflicts, groups, seconds, timings)."""
+    stopped. Returns (method, conflicts, groups, seconds, timings). Forking a process that
+    runs other threads (a GUI's worker pool) can deadlock the child, so there the methods run
+    one after the other in this process, the filter first."""
+    if len(methods) > 1 and threading.active_count() > 1:
+        timings: dict = {"race": "not raced: this process runs other threads"}
+        for m in sorted(methods, key=lambda m: m != "filter"):
+            t0 = time.perf_counter()
+            try:
+                conflicts, groups, note = _run_method(m, spec, options, time_limit)
+            except Exception as e:  # the next method answers instead
+                timings[m] = f"failed: {type(e).__name__}: {e}"
+                continue
+            dt = time.perf_counter() - t0
+            timings.update({m: round(dt, 4), m + "_note": note})
+            return m, conflicts, groups, dt, timings
+        raise SkyspecError("no diagnosis method answered: " + "; ".join(f"{k}: {v}" for k, v in timings.items()))
     if len(methods) == 1:
         t0 = time.perf_counter()
         conflicts, groups, note = _run_method(methods[0], spec, options, time_limit)
@@ -409,7 +426,7 @@ def race(spec: Spec, options=None, time_limit: float = 20.0, methods=("iis", "fi
     for c in conns.values():
         c.close()
     if winner is None:
-        raise RuntimeError("no diagnosis method answered: " + "; ".join(f"{k}: {v}" for k, v in timings.items()))
+        raise SkyspecError("no diagnosis method answered: " + "; ".join(f"{k}: {v}" for k, v in timings.items()))
     _, method, conflicts, groups, dt, _ = winner
     return method, conflicts, groups, dt, timings
 

@@ -104,3 +104,15 @@ def test_geometric_diagnosis_names_the_safety_regions():
     assert d is not None and set(d.blocked["0.4.0"]) == {"Ow", "Oe", "Os", "On"}
     m = load_mission(TASK3)
     assert geometric_diagnosis(bind(m.stl, m.world)) is None
+
+
+def test_diagnosis_from_a_worker_thread_does_not_fork():
+    import threading
+    spec = bind("F[0:6](x >= 30)", world("tiny", [], start=(0.0, 50.0)))
+    out = {}
+    t = threading.Thread(target=lambda: out.setdefault("d", diagnose(spec, method="auto")))
+    t.start()
+    t.join(120)
+    d = out["d"]
+    assert d.timings["race"].startswith("not raced") and d.method == "filter"
+    assert {c.node_id for c in d.conflicts} >= {"0.0", "vehicle"}
