@@ -54,6 +54,8 @@ def test_fly_never_repair_exits_3_with_the_diagnosis():
     (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--stl", "F[0:10](atlantis)"], "stl"),
     (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--wind", "fast"], "--wind"),
     (["verify", "--world", f"{EXAMPLES}/sar.world.yaml"], "verify"),
+    (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--log", "/nonexistent/dir/run.mcap"], "--log"),
+    (["fly", "--mission", f"{EXAMPLES}/sar.mission.yaml", "--runs", "0"], "--runs"),
 ])
 def test_bad_input_is_exit_2_without_traceback(args, where):
     code, out, err = skyspec(*args, "--json", timeout=60)

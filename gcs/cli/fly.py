@@ -14,7 +14,7 @@ from missions.errors import InputError
 from missions.world import load_mission, load_world
 
 from . import emit
-from .verify import add_disturbance_args, disturbances, speed_of
+from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 
 
 def register(sub) -> None:
@@ -53,6 +53,7 @@ def request(args):
                                                                  "--stl TEXT or --mission FILE")
     if args.connect:
         check_url(args.connect)
+    check_outputs(args, "log", "png", "plan-file")
     plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
     return Request(world, instruction, stl, args.repair, args.connect, args.offboard, disturbances(args),
                    Path(args.log) if args.log else None, Path(plan_file) if plan_file else None,

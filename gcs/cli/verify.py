@@ -9,6 +9,7 @@ robustness per subformula. Exit codes: 0 PASS, 4 FAIL, 3 infeasible, 2 bad input
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -78,6 +79,15 @@ def disturbances(args) -> list:
     return [Disturbance(wind, turb, gps, args.seed + i) for i in range(args.runs)]
 
 
+def check_outputs(args, *flags: str) -> None:
+    """Output files must go to an existing folder: refused before anything flies."""
+    for flag in flags:
+        value = getattr(args, flag.replace("-", "_"), None)
+        if value and not Path(value).resolve().parent.is_dir():
+            raise InputError(f"folder {Path(value).parent} does not exist", where=f"--{flag}",
+                             expected="a file in an existing folder")
+
+
 def speed_of(args):
     from gcs.verify import SITL_SPEED
     return args.speed if args.speed is not None else SITL_SPEED
@@ -113,6 +123,7 @@ def run(args) -> int:
     from gcs.logbook import Logbook
     from gcs.verify import verify
     mission, world, spec = mission_inputs(args)
+    check_outputs(args, "log", "png")
     dist = disturbances(args)
     plan, repaired = None, None
     if args.qgc:
