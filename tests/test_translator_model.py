@@ -118,3 +118,9 @@ def test_cli_eval(capsys, tmp_path, translate):
     bad.write_text('{"sentence": "x"}\n')
     code, obj = _cli(capsys, "translate", "eval", str(bad), "--json")
     assert code == 2 and "bad.jsonl:1" in obj["where"]
+
+
+def test_hold_arithmetic_is_computed_in_the_trace(translate):
+    t = translate("Avoid the pond, reach the gate within 90 timesteps and stay at the tower or the shed for 10 timesteps.")
+    assert "90 - 10 = 80" in t.think
+    assert "F[0:80](G[0:10](" in t.stl

@@ -14,6 +14,7 @@ grammar allows at that point, so the answer is a well-formed formula by construc
 from __future__ import annotations
 
 import inspect
+import re
 from dataclasses import dataclass, field
 
 import torch
@@ -26,6 +27,7 @@ from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
 MAX_DEPTH = 4       # nesting of temporal operators / groups the grammar allows
 MAX_ANSWER = 400    # tokens; a longer answer is refused rather than cut
+_SUM = re.compile(r"(\d+) ([-+]) (\d+) =$")
 
 
 class TranslationError(InputError):
@@ -101,12 +103,12 @@ class Stepper:
 
 
 class _Answer:
-    def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str):
+    def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str, think_numbers: tuple[int, ...] = ()):
         self.st, self.v, self.sent = st, v, sent
         I = v.id
         self.I = I
         self.pending: int | None = None
-        nums = set(numbers_in(text))
+        nums = set(numbers_in(text)) | set(think_numbers)
         self.bounds = {0} | nums | {a - b for a in nums for b in nums if a > b}
         self.consts = nums | {-n for n in nums}
         n = len(sent)
@@ -239,14 +241,26 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
             mask[vocab.tok.eos_token_id] = False
         mask[len(vocab):] = False
         start = len(st.out)
+        text = ""
         while len(st.out) - start < max_think:
-            if st.choose_masked(mask) == vocab.id[END_THINK]:
+            i = st.choose_masked(mask)
+            if i == vocab.id[END_THINK]:
                 break
+            text += vocab.piece(i)
+            m = _SUM.search(text)
+            if m:   # the trace's arithmetic is done by a calculator, not by the model
+                a, op, b = int(m.group(1)), m.group(2), int(m.group(3))
+                result = f" {a - b if op == '-' else a + b}"
+                for j in vocab.tok.encode(result, add_special_tokens=False):
+                    st.feed(j)
+                text += result
         else:
             st.feed(vocab.id[END_THINK])
         think = vocab.tok.decode(st.out[start:-1]).strip()
     st.feed(vocab.id[ANSWER])
-    ans = _Answer(st, vocab, sent, text)
+    # numbers the (calculator-checked) trace derived, e.g. a hold's start deadline, are bounds too
+    derived = tuple(int(m.group(1)) for m in re.finditer(r"= (\d+)", think))
+    ans = _Answer(st, vocab, sent, text, derived)
     f = ans.expr({vocab.id[END_ANSWER]}, 0)
     if vocab.tok.eos_token_id is not None:
         st.feed(vocab.tok.eos_token_id)
