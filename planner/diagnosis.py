@@ -280,6 +280,9 @@ def iis_rows(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list, 
     m.hideOutput()
     m.setParam("iis/time", float(time_limit))
     m.setParam("iis/silent", True)
+    # larger first batches for the greedy deletion: task3 becomes irreducible (71 rows) where the
+    # default of 16 stays above 1600 rows at the same time limit
+    m.setParam("iis/greedy/initbatchsize", 64)
     iis = m.generateIIS()
     if not iis.isSubscipInfeasible():
         raise SkyspecError("SCIP's IIS finder ended without an infeasible subsystem")
