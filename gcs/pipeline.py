@@ -22,7 +22,8 @@ from missions.trajectory import Plan
 from missions.world import World
 
 from .logbook import Logbook
-from .verify import SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, fly, verify
+from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, fly, margin_steps,
+                     tighten_deadlines, verify)
 
 EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
 
@@ -55,6 +56,7 @@ class Result:
     compiled: Compiled | None = None
     verification: Verification | None = None
     first_verification: Verification | None = None   # the waypoint mission's, when a refinement flew instead
+    refinement: str | None = None                     # which refinement was verified last
     real_flight: Run | None = None
     log: Path | None = None
     plan_file: Path | None = None
@@ -69,6 +71,7 @@ class Result:
             "mission_items": len(self.compiled.mission.items) if self.compiled else 0,
             "verification": v.to_dict() if v else None,
             "first_verification": self.first_verification.to_dict() if self.first_verification else None,
+            "refinement": self.refinement,
             "real_flight": self.real_flight.to_dict() if self.real_flight else None,
             "translation": self.translation, "repair": self.repair,
             "compiled": self.compiled.to_dict() if self.compiled else None,
@@ -159,8 +162,10 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
                                            f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
         if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
             res.first_verification = v
-            v, compiled, stream = _refine(req, spec, plan, compiled, v, say)
-            res.compiled = compiled
+            v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say)
+            res.compiled, res.plan = compiled, plan
+            if log:
+                log.plan(plan.to_dict(), world)
             if not stream:
                 res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
         res.verification = v
@@ -191,22 +196,31 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
 
 
 def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
-    """The waypoint mission failed where the plan passed: fly the refined mission (more points,
-    for corner cutting) and then the plan as an offboard stream, until one passes."""
+    """The waypoint mission failed where the plan passed. Try, until one passes verification
+    against the same STL: the refined mission (more points, for a cut corner); for timing, a
+    re-plan whose deadlines are earlier by the lag (a strengthening: it implies the STL); and
+    the plan as an offboard stream. Returns (verification, compiled, stream, plan, which)."""
+    import planner
     say("refine", f"{failed.diagnosis.text}; trying: {failed.suggestion}")
     tries = []
     if failed.refined is not None:
-        tries.append((failed.refined, None))
-    tries.append((compiled, offboard_stream(plan, spec.world)))
+        tries.append(("refined mission", failed.refined, None, plan))
+    if failed.diagnosis.cause == "timing":
+        strict = tighten_deadlines(spec, margin_steps(spec, failed.diagnosis))
+        early = planner.plan(spec.world, strict, planner.PlanOptions(time_limit=req.time_limit)) if strict else None
+        if isinstance(early, Plan):
+            tries.append((f"re-plan for {strict.dataset}", compile_plan(early, strict), None, early))
+        elif strict is not None:
+            say("refine", f"no plan for the earlier deadlines {strict.dataset} ({early.status})")
+    tries.append(("offboard stream", compiled, offboard_stream(plan, spec.world), plan))
     v = failed
-    for compiled, stream in tries:
+    for name, compiled, stream, plan in tries:
         v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
                    on_event=lambda e: say("vehicle", e))
-        say("verify", f"{'offboard stream' if stream else 'refined mission'}: {v.verdict}, "
-            f"worst margin {v.worst.robustness:+.2f} m")
+        say("verify", f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
         if v.verdict == "PASS":
-            return v, compiled, stream
-    return v, compiled, stream
+            break
+    return v, compiled, stream, plan, name
 
 
 def _repair(req: Request, spec: Spec, options, res: Result, log, say):
@@ -270,8 +284,7 @@ def summarize(res: Result) -> str:
     first = res.first_verification
     if first is not None and first.diagnosis is not None:
         parts.append(f"The waypoint mission failed verification ({first.diagnosis.cause}: {first.diagnosis.text}); "
-                     f"the {'offboard setpoint stream' if v.mode == 'offboard' else 'refined mission'} was "
-                     "verified instead.")
+                     f"the {res.refinement} was verified instead.")
     if v is not None:
         if len(v.runs) == 1:
             parts.append(f"Flown in the SITL, the vehicle kept the STL with a margin of {v.worst.robustness:.2f} m: "

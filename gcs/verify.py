@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from missions import stl
 from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
 from missions.robustness import Report, evaluate
 from missions.spec import Spec
@@ -295,8 +296,8 @@ def _best_lag(planned: Trajectory, flown: Trajectory) -> float:
 
 
 def remedy(spec: Spec, plan: Plan | None, compiled: Compiled | None, diag: Diagnosis | None) -> tuple[Compiled | None, str]:
-    """More waypoints for corner cutting; for timing, fly the plan as an offboard stream (the
-    waypoint mission cannot hold its clock) or re-plan with a larger margin gamma."""
+    """More waypoints for corner cutting; for timing, a re-plan with earlier deadlines (see
+    ``tighten_deadlines``) or the plan as an offboard stream (which holds the plan's clock)."""
     if diag is None or diag.cause == "link":
         return None, "check the link and fly the verification again"
     if diag.cause == "corner cutting" and plan is not None and compiled is not None:
@@ -308,8 +309,37 @@ def remedy(spec: Spec, plan: Plan | None, compiled: Compiled | None, diag: Diagn
         return refined, (f"a refined mission with {len(refined.keyframes)} waypoints (was {len(compiled.keyframes)}), "
                          f"every plan step around t = {diag.step * spec.world.dt:.0f} s among them; "
                          "or re-plan with a larger gamma")
-    return None, (f"fly the plan as an offboard setpoint stream (skyspec fly --offboard), which holds the plan's "
-                  f"clock; or re-plan with a larger gamma (the vehicle ran {diag.lag_s:+.1f} s off the plan's timing)")
+    return None, (f"re-plan with every deadline {margin_steps(spec, diag) * spec.world.dt:.0f} s earlier (the vehicle "
+                  f"ran {diag.lag_s:+.1f} s off the plan's clock), or fly the plan as an offboard setpoint stream "
+                  "(skyspec fly --offboard), which holds its clock")
+
+
+def margin_steps(spec: Spec, diag: Diagnosis) -> int:
+    """Deadline steps a re-plan should leave for the lag that was seen (one step to spare)."""
+    return int(np.ceil(max(diag.lag_s, 0.0) / spec.world.dt)) + 1
+
+
+def tighten_deadlines(spec: Spec, steps: int) -> Spec | None:
+    """The STL with every deadline ``steps`` earlier: the upper bound of each eventually / until
+    of positive polarity (and of each always under a negation). The result implies the original
+    (nothing is weakened, safety included), so a plan for it leaves a late vehicle ``steps`` of
+    slack on the original deadlines. None when no deadline can move."""
+    moved = False
+
+    def rec(f: stl.Formula, positive: bool) -> stl.Formula:
+        nonlocal moved
+        if isinstance(f, stl.Not):
+            return stl.Not(rec(f.child, not positive))
+        kids = [rec(c, positive) for c in stl.children(f)]
+        f = stl._rebuild(f, kids) if kids else f
+        tightens = isinstance(f, (stl.Eventually, stl.Until)) if positive else isinstance(f, stl.Always)
+        if tightens and f.b > f.a:
+            moved = True
+            return replace(f, b=max(f.a, f.b - steps))
+        return f
+
+    formula = rec(spec.formula, True)
+    return Spec(formula, spec.world, stl.to_dataset(formula), spec.horizon) if moved else None
 
 
 def per_subformula_lines(report: Report, limit: int = 12) -> list[str]:

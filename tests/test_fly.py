@@ -117,3 +117,15 @@ def test_verify_refuses_a_plan_file_without_takeoff_naming_the_item(tmp_path):
                              timeout=60)
     assert code == 2 and "Traceback" not in err
     assert json.loads(out)["where"].endswith("item 0")
+
+
+def test_a_late_waypoint_mission_is_replanned_with_earlier_deadlines():
+    from gcs.pipeline import Request, run
+    from missions.world import load_mission
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    res = run(Request(m.world, stl="G[0,30](~R_o) & F[0,30](R_g)"))
+    assert res.exit_code == 0 and res.verification.verdict == "PASS"
+    assert res.verification.spec_text == "G[0:30](~R_o)&F[0:30](R_g)"      # verified against the STL as given
+    if res.first_verification is not None:                                  # the usual case: 1-3 s late
+        assert res.first_verification.diagnosis.cause == "timing"
+        assert res.refinement.startswith("re-plan for") or res.refinement == "offboard stream"

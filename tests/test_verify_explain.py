@@ -59,3 +59,25 @@ def test_no_recording_is_a_link_problem():
     spec, plan = task3_plan("G[0,40](~R_o) & F[0,40](R_g)")
     d = explain(spec, plan.trajectory, Run(Disturbance(), None, None, None, "link lost during the mission"))
     assert d.cause == "link" and "link lost" in d.text
+
+
+def test_tightened_deadlines_imply_the_original_and_leave_safety_alone():
+    from gcs.verify import tighten_deadlines
+    from missions import stl
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    spec = bind("G[0,40](~R_o) & F[0,30](R_g) & ~F[0,10](R_g) & ~G[5,20](R_o) & G[0,30](F[0,6](R_g) | ~R_g)",
+                m.world)
+    strict = tighten_deadlines(spec, 4)
+    assert stl.canonical(strict.formula) == stl.canonical(stl.parse(
+        "G[0,40](~R_o) & F[0,26](R_g) & ~F[0,10](R_g) & ~G[5,16](R_o) & G[0,30](F[0,2](R_g) | ~R_g)"))
+    assert strict.horizon == spec.horizon
+    assert tighten_deadlines(bind("G[0,40](~R_o)", m.world), 3) is None
+    # Implication, checked on trajectories: whatever satisfies the strict STL satisfies the original.
+    z = m.world.planar_altitude
+    strict_ok = 0
+    for speed in (2.0, 3.0, 4.0, 6.0):
+        traj = polyline([(5, 50, z), (34, 78, z), (66, 78, z), (90, 50, z)], speed, 40)
+        if evaluate(strict, traj).satisfied:
+            strict_ok += 1
+            assert evaluate(spec, traj).satisfied
+    assert strict_ok >= 1
