@@ -330,8 +330,12 @@ def tighten_deadlines(spec: Spec, steps: int) -> Spec | None:
         nonlocal moved
         if isinstance(f, stl.Not):
             return stl.Not(rec(f.child, not positive))
-        kids = [rec(c, positive) for c in stl.children(f)]
-        f = stl._rebuild(f, kids) if kids else f
+        if isinstance(f, (stl.And, stl.Or)):
+            f = replace(f, children=tuple(rec(c, positive) for c in f.children))
+        elif isinstance(f, (stl.Always, stl.Eventually)):
+            f = replace(f, child=rec(f.child, positive))
+        elif isinstance(f, stl.Until):
+            f = replace(f, left=rec(f.left, positive), right=rec(f.right, positive))
         tightens = isinstance(f, (stl.Eventually, stl.Until)) if positive else isinstance(f, stl.Always)
         if tightens and f.b > f.a:
             moved = True
