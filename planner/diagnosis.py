@@ -243,8 +243,9 @@ def spec_without(spec: Spec, drop: set[str]) -> Spec:
 
 # --------------------------------------------------------------------------- the two methods
 
-def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list[str], int]:
-    """Minimal infeasible set of groups (conjunct ids and VEHICLE) and the number of solves.
+def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list[str], int, bool]:
+    """Minimal infeasible set of groups (conjunct ids and VEHICLE), the number of solves, and
+    whether every group was tested (False: the time limit left some in, not minimal).
 
     Task conjuncts are tried first: if a conflict among safety groups alone exists, it is the
     one found, and then no repair of the task can help."""
@@ -255,22 +256,26 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple
     order = task + [t for t in tops if t not in task] + [VEHICLE]
     kept = list(order)
     solves = 0
+    complete = True
     for g in order:
         left = deadline - time.monotonic()
         if left <= 0:
-            break  # out of time: the rest stays in (a conflict, maybe not minimal)
+            complete = False   # out of time: the rest stays in (a conflict, maybe not minimal)
+            break
         trial = set(order) - set(kept) | {g}
         solves += 1
-        if is_feasible(spec_without(spec, trial), options, left) is False:
+        answer = is_feasible(spec_without(spec, trial), options, left)
+        if answer is False:
             kept.remove(g)
-    return kept, solves
+        elif answer is None:
+            complete = False   # a time-out keeps the group in
+    return kept, solves, complete
 
 
 def iis_rows(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list, bool]:
     """The traceability records of the rows in SCIP's IIS, and whether SCIP made it
     irreducible within the time limit (else it is an infeasible, not minimal, subsystem)."""
     from .encoding import build
-    from .options import PlanOptions
     # with the reachability presolve (prune) SCIP's greedy deletion gets much further in the
     # same time; the per-step reachable boxes it adds are variable bounds derived from the
     # vehicle limits and the start, reported as those
@@ -353,8 +358,9 @@ def _run_method(method: str, spec: Spec, options, time_limit: float) -> tuple[li
         conflicts, groups = _conflicts_from_records(spec, records)
         return conflicts, groups, f"{len(records)} rows, " + ("irreducible" if irreducible else
                                                               "not irreducible within the time limit")
-    groups, solves = deletion_filter(spec, options, time_limit)
-    return _conflicts_from_groups(spec, groups), groups, f"{solves} solves"
+    groups, solves, complete = deletion_filter(spec, options, time_limit)
+    return (_conflicts_from_groups(spec, groups), groups,
+            f"{solves} solves" + ("" if complete else ", time limit: not minimal"))
 
 
 def _child(conn, method, spec, options, time_limit):
