@@ -95,7 +95,7 @@ def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOption
         if (rho >= required and dev.max() <= options.tolerance) or len(keep) == len(traj):
             return Compiled(mission, tuple(sorted(keep)), pred, rho, rho_plan, required, float(dev.max()),
                             timing_slack(spec, pred))
-        k = _where_it_fails(spec, traj, pred, keep) if rho < required else None
+        k = _where_it_fails(spec, traj, pred, keep, required) if rho < required else None
         if k is None:
             k = int(np.argmax(np.where(np.isin(np.arange(len(traj)), list(keep)), -1.0, dev)))
         keep.add(k)
@@ -116,13 +116,14 @@ def timing_slack(spec: Spec, traj: Trajectory, longest: float = 10.0, step: floa
     return ok
 
 
-def _where_it_fails(spec: Spec, plan: Trajectory, pred: Trajectory, keep: set[int]) -> int | None:
-    """The step to add for the weakest temporal subformula evaluated at t = 0: for G, where the
-    mission path comes closest to violating it; for F, where the plan satisfies it best."""
-    anchored = _anchored_nodes(spec.formula)
+def _where_it_fails(spec: Spec, plan: Trajectory, pred: Trajectory, keep: set[int], required: float) -> int | None:
+    """The step to add for the weakest temporal subformula evaluated at t = 0 that misses the
+    required margin: for G, where the mission path comes closest to violating it; for F, where
+    the plan satisfies it best."""
     on_pred = {n.node_id: n for n in evaluate(spec, pred).nodes}
     on_plan = {n.node_id: n for n in evaluate(spec, plan).nodes}
-    for nid in sorted(anchored, key=lambda i: on_pred[i].robustness):
+    weak = [i for i in _anchored_nodes(spec.formula) if on_pred[i].robustness < required]
+    for nid in sorted(weak, key=lambda i: on_pred[i].robustness):
         node = stl.node_at(spec.formula, nid)
         src = on_pred if isinstance(node, stl.Always) else on_plan
         k = src[nid].critical_step
