@@ -130,6 +130,8 @@ class Logbook:
     def scene(self, world: World, mission: mi.WaypointMission | None = None) -> None:
         """Regions (and the fence) as a SceneUpdate in the local frame and as GeoJSON on the map."""
         entities = [self._region_entity(r) for r in world.regions]
+        if mission is not None:
+            entities += [self._fence_entity(world, i, p) for i, p in enumerate(mission.geofence.polygons)]
         self.proto("/world/regions", SceneUpdate(entities=entities))
         features = [_feature(world, r.shape.vertices, {"name": r.name, "kind": r.kind}) for r in world.regions]
         if mission is not None:
@@ -154,6 +156,17 @@ class Logbook:
                 e.lines.append(LinePrimitive(type=LinePrimitive.LINE_LOOP, thickness=0.3, color=c,
                                              pose=Pose(orientation=Quaternion(w=1.0)),
                                              points=[Point3(x=x, y=y, z=z) for x, y in r.shape.vertices]))
+        return e
+
+    def _fence_entity(self, world: World, i: int, poly: mi.FencePolygon) -> SceneEntity:
+        """A fence polygon as a line loop on the ground (PX4 fences have no altitude band)."""
+        lat, lon = np.array(poly.vertices).T
+        enu = world.frame.to_enu(lat, lon, world.origin.alt)
+        color = Color(r=0.1, g=0.8, b=0.1, a=1.0) if poly.inclusion else Color(r=0.9, g=0.0, b=0.0, a=1.0)
+        e = SceneEntity(timestamp=_ts(self.start_ns), frame_id=FRAME, id=f"fence/{i}/{poly.name or 'polygon'}")
+        e.lines.append(LinePrimitive(type=LinePrimitive.LINE_LOOP, thickness=0.4, color=color,
+                                     pose=Pose(orientation=Quaternion(w=1.0)),
+                                     points=[Point3(x=x, y=y, z=0.0) for x, y, _ in enu]))
         return e
 
     def telemetry(self, flight: Flight, world: World, t_offset: float = 0.0) -> None:

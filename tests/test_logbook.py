@@ -38,6 +38,7 @@ def logfile(tmp_path):
     with Logbook(path) as log:
         log.instruction("Search the three rescue areas within 60 seconds.")
         log.stl(spec.dataset, None, spec.paper)
+        log.scene(spec.world)
         log.plan(plan.to_dict(), spec.world)
         log.mission(c.mission, plan_file)
         log.scene(spec.world, c.mission)
@@ -74,7 +75,12 @@ def test_logbook_reads_back_with_foxglove_schemas(logfile):
     assert [poses[7].position.x, poses[7].position.y] == pytest.approx(records_plan_p(records, 7)[:2])
     regions = {e.id for e in decoded["/world/regions"][0].entities}
     assert regions == {r.name for r in spec.world.regions}
-    geo = json.loads(decoded["/world/geojson"][0].geojson)
+    with_fence = decoded["/world/regions"][-1].entities
+    fence = [e for e in with_fence if e.id.startswith("fence/")]
+    assert len(fence) == len(c.mission.geofence.polygons)
+    workspace = next(e for e in fence if e.id.endswith("workspace")).lines[0].points
+    assert {(round(p.x, 2), round(p.y, 2)) for p in workspace} == {(0, 0), (100, 0), (100, 100), (0, 100)}
+    geo = json.loads(decoded["/world/geojson"][-1].geojson)
     assert {ft["properties"]["name"] for ft in geo["features"]} >= regions | {"workspace"}
     fixes = decoded["/telemetry/location"]
     assert len(fixes) == 350 and abs(fixes[0].latitude - c.mission.home.lat) < 1e-4
