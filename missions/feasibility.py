@@ -14,6 +14,7 @@ from .geodesy import LocalFrame
 SUPPORTED = frozenset({mi.Cmd.NAV_WAYPOINT, mi.Cmd.NAV_TAKEOFF, mi.Cmd.NAV_LAND, mi.Cmd.NAV_RETURN_TO_LAUNCH,
                        mi.Cmd.NAV_DELAY, mi.Cmd.NAV_LOITER_TIME, mi.Cmd.NAV_LOITER_UNLIM, mi.Cmd.DO_CHANGE_SPEED})
 ALTITUDE_FRAMES = frozenset({mi.Frame.GLOBAL, mi.Frame.GLOBAL_RELATIVE_ALT})
+BOUNDARY_TOL = 0.01     # m: a waypoint this close to a fence edge is on it (inside an inclusion, outside an exclusion)
 
 
 @dataclass(frozen=True)
@@ -96,10 +97,10 @@ def _fence_problems(i: int, it: mi.MissionItem, fence: mi.Geofence, frame: Local
     q = frame.to_enu(it.lat, it.lon, alt)[:2]
     out = []
     inclusions = [p for p in fence.polygons if p.inclusion]
-    if inclusions and not any(_inside(q, p, frame, alt) for p in inclusions):
+    if inclusions and not any(_inside(q, p, frame, alt) >= 0 for p in inclusions):
         out.append(Problem(i, "outside_fence", f"{it.name} lies outside the geofence"))
     for p in fence.polygons:
-        if not p.inclusion and _inside(q, p, frame, alt):
+        if not p.inclusion and _inside(q, p, frame, alt) > 0:
             out.append(Problem(i, "in_exclusion", f"{it.name} lies inside the exclusion zone {p.name or 'polygon'}"))
     for c in fence.circles:
         d = float(np.linalg.norm(q - frame.to_enu(c.center[0], c.center[1], alt)[:2]))
@@ -110,14 +111,23 @@ def _fence_problems(i: int, it: mi.MissionItem, fence: mi.Geofence, frame: Local
     return out
 
 
-def _inside(q: np.ndarray, poly: mi.FencePolygon, frame: LocalFrame, alt: float) -> bool:
-    """Point in polygon (even-odd rule, local metres): fence polygons need not be convex."""
+def _inside(q: np.ndarray, poly: mi.FencePolygon, frame: LocalFrame, alt: float) -> int:
+    """Point in polygon (even-odd rule, local metres; fence polygons need not be convex):
+    1 inside, -1 outside, 0 on the boundary (within BOUNDARY_TOL: a plan may ride a fence)."""
     v = frame.to_enu(np.array([a for a, _ in poly.vertices]), np.array([b for _, b in poly.vertices]), alt)[:, :2]
+    if min(_seg_distance(q, a, b) for a, b in zip(v, np.roll(v, -1, axis=0))) <= BOUNDARY_TOL:
+        return 0
     inside = False
     for (x1, y1), (x2, y2) in zip(v, np.roll(v, -1, axis=0)):
         if (y1 > q[1]) != (y2 > q[1]) and q[0] < x1 + (q[1] - y1) * (x2 - x1) / (y2 - y1):
             inside = not inside
-    return inside
+    return 1 if inside else -1
+
+
+def _seg_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = float(np.clip((q - a) @ ab / max(ab @ ab, 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(q - (a + t * ab)))
 
 
 def require(mission: mi.WaypointMission, limits: Limits = Limits()) -> None:

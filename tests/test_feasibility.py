@@ -91,3 +91,13 @@ def test_exclusion_polygons_need_not_be_convex():
 def _ll(f, home, x, y):
     la, lo, al = f.from_enu(np.array([x, y, 10.0]))
     return float(la), float(lo), float(al) - home.alt
+
+
+def test_waypoints_on_the_fence_edges_pass(compiled):
+    world, m = compiled
+    on_edge = [mi.waypoint(*to_global(world, m.home, xy + (10.0,))) for xy in [(100.0, 50.0), (0.0, 30.0), (20.0, 25.0)]]
+    # (100, 50) and (0, 30) lie on the workspace fence, (20, 25) on the edge of the no-fly zone R_nf1.
+    probs = check(m.with_items(list(m.items[:1]) + on_edge + list(m.items[-1:])))
+    assert probs == []
+    inside = check(m.with_items(list(m.items[:1]) + [mi.waypoint(*to_global(world, m.home, (20.5, 25.0, 10.0)))]))
+    assert [p.code for p in inside] == ["in_exclusion"]
