@@ -13,6 +13,7 @@ grammar allows at that point, so the answer is a well-formed formula by construc
 """
 from __future__ import annotations
 
+import copy
 import inspect
 import re
 from dataclasses import dataclass, field
@@ -103,8 +104,11 @@ class Stepper:
 
 
 class _Answer:
-    def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str, think_numbers: tuple[int, ...] = ()):
+    def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str, think_numbers: tuple[int, ...] = (),
+                 forbid: dict[int, set[str]] | None = None):
         self.st, self.v, self.sent = st, v, sent
+        self.forbid = forbid or {}
+        self.order: list[str] = []     # atoms in the order they were decoded
         I = v.id
         self.I = I
         self.pending: int | None = None
@@ -190,14 +194,22 @@ class _Answer:
     def atom(self, first: int, cont: set[int]) -> stl.Formula:
         cands = [p for p in self.starts if self.sent[p] == first]
         toks = [first]
+        barred = self.forbid.get(len(self.order), set())
         while True:
             k = len(toks)
             ends = [p for p in cands if self.v.piece(toks[-1]) != " " and self.boundary(p + k)]
             nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])}
+            name = " ".join(self.v.tok.decode(toks).split())
+            if barred:   # never complete a barred name; never run past one either (an end or another word remains)
+                keep = {t for t in nexts if " ".join(self.v.tok.decode(toks + [t]).split()) not in barred}
+                if ends and name in barred and keep:
+                    ends = []
+                if keep and (ends or keep):
+                    nexts = keep
             t = self.st.choose(sorted(nexts | (cont if ends else set())))
             if t in cont and ends:
                 self.pending = t
-                name = " ".join(self.v.tok.decode(toks).split())
+                self.order.append(name)
                 self.spans.setdefault(name, (ends[0], ends[0] + k))
                 return stl.Atom(name)
             cands = [p for p in cands if p + k < len(self.sent) and self.sent[p + k] == t]
@@ -225,8 +237,49 @@ class _Answer:
             prefix += "-" if t == self.I["@-"] else next(ch for ch in d if d[ch] == t)
 
 
+def redundancy(f: stl.Formula, order: list[str]) -> tuple[int, str] | None:
+    """(ordinal, name) of the first atom that makes the answer redundant or self-defeating: a
+    repeated sibling of an and/or, 'not a until a', or reaching and avoiding one region."""
+    ordinal = iter(range(len(order)))
+    numbered = _number(f, ordinal)
+    for nid, node in stl.walk(f):
+        twin = stl.node_at(numbered, nid)
+        if isinstance(node, (stl.And, stl.Or)):
+            seen = []
+            for c, tc in zip(node.children, twin.children):
+                key = stl.canonical(c)
+                if key in seen:
+                    return _last_atom(tc, order)
+                seen.append(key)
+        if isinstance(node, stl.Until) and isinstance(node.left, stl.Not) and node.left.child in _leaves(node.right):
+            return _last_atom(twin.right, order)
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    tkids = numbered.children if isinstance(numbered, stl.And) else (numbered,)
+    avoided = {k.child.child for k in kids if isinstance(k, stl.Always) and isinstance(k.child, stl.Not)}
+    reached = {k.child for k in kids if isinstance(k, stl.Eventually)}
+    clash = [_last_atom(tk, order) for k, tk in zip(kids, tkids)
+             if isinstance(k, (stl.Always, stl.Eventually)) and (avoided & reached) & _leaves(k)]
+    return max(clash) if clash else None
+
+
+def _number(f: stl.Formula, ordinal) -> stl.Formula:
+    """The same tree with atoms renamed to their decode ordinals (pre-order = decode order)."""
+    if isinstance(f, stl.Atom):
+        return stl.Atom(str(next(ordinal)))
+    return stl._rebuild(f, [_number(c, ordinal) for c in stl.children(f)])
+
+
+def _leaves(f: stl.Formula) -> set:
+    return {n for _, n in stl.walk(f) if isinstance(n, stl.Atom)}
+
+
+def _last_atom(numbered: stl.Formula, order: list[str]) -> tuple[int, str]:
+    k = max(int(n.name) for n in _leaves(numbered))
+    return k, order[k]
+
+
 def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96,
-           temperature: float = 0.0, generator: torch.Generator | None = None) -> Decoded:
+           temperature: float = 0.0, generator: torch.Generator | None = None, retries: int = 2) -> Decoded:
     """Translate normalised instruction text into a formula with the model."""
     prompt, sent, _ = vocab.prompt(text)
     st = Stepper(model, prompt, temperature, generator)
@@ -241,27 +294,38 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
             mask[vocab.tok.eos_token_id] = False
         mask[len(vocab):] = False
         start = len(st.out)
-        text = ""
+        trace = ""
         while len(st.out) - start < max_think:
             i = st.choose_masked(mask)
             if i == vocab.id[END_THINK]:
                 break
-            text += vocab.piece(i)
-            m = _SUM.search(text)
+            trace += vocab.piece(i)
+            m = _SUM.search(trace)
             if m:   # the trace's arithmetic is done by a calculator, not by the model
                 a, op, b = int(m.group(1)), m.group(2), int(m.group(3))
                 result = f" {a - b if op == '-' else a + b}"
                 for j in vocab.tok.encode(result, add_special_tokens=False):
                     st.feed(j)
-                text += result
+                trace += result
         else:
             st.feed(vocab.id[END_THINK])
         think = vocab.tok.decode(st.out[start:-1]).strip()
     st.feed(vocab.id[ANSWER])
     # numbers the (calculator-checked) trace derived, e.g. a hold's start deadline, are bounds too
     derived = tuple(int(m.group(1)) for m in re.finditer(r"= (\d+)", think))
-    ans = _Answer(st, vocab, sent, text, derived)
-    f = ans.expr({vocab.id[END_ANSWER]}, 0)
+    st._advance()
+    snapshot = (copy.deepcopy(st.cache), st.logits, list(st.out))
+    forbid: dict[int, set[str]] = {}
+    for attempt in range(retries + 1):
+        ans = _Answer(st, vocab, sent, text, derived, forbid)
+        f = ans.expr({vocab.id[END_ANSWER]}, 0)
+        bad = redundancy(f, ans.order)
+        if bad is None or attempt == retries:
+            break
+        # A repeated or self-contradicting atom is a pointing slip: decode the answer again
+        # with that atom barred at that place (the reasoning trace is kept).
+        forbid.setdefault(bad[0], set()).add(bad[1])
+        st.cache, st.logits, st.out = copy.deepcopy(snapshot[0]), snapshot[1], list(snapshot[2])
     if vocab.tok.eos_token_id is not None:
         st.feed(vocab.tok.eos_token_id)
     return Decoded(f, think, prompt, list(st.out), ans.spans, st.calls)
