@@ -5,6 +5,8 @@ Diagnoses an infeasible mission and repairs it without touching a safety constra
 codes: 0 feasible or repaired, 2 bad input, 3 unrepairable."""
 from __future__ import annotations
 
+import inspect
+
 from missions import stl
 from missions.errors import InputError
 from missions.spec import bind
@@ -66,7 +68,11 @@ def translator_generate():
     else:
         why = "translator exposes no chat/generate"
     if callable(gen):
-        return gen
+        try:   # room for one JSON object per event (the translator's default is 64 tokens)
+            takes_budget = "max_new_tokens" in inspect.signature(gen).parameters
+        except (TypeError, ValueError):
+            takes_budget = False
+        return (lambda prompt: gen(prompt, max_new_tokens=256)) if takes_budget else gen
 
     def unavailable(prompt: str) -> str:
         raise RuntimeError(f"language model unavailable: {why}")
