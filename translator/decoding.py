@@ -248,10 +248,11 @@ def redundancy(f: stl.Formula, order: list[str]) -> tuple[int, str] | None:
             seen = []
             for c, tc in zip(node.children, twin.children):
                 key = stl.canonical(c)
-                if key in seen:
+                if key in seen and _leaves(tc):
                     return _last_atom(tc, order)
                 seen.append(key)
-        if isinstance(node, stl.Until) and isinstance(node.left, stl.Not) and node.left.child in _leaves(node.right):
+        if isinstance(node, stl.Until) and isinstance(node.left, stl.Not) and node.left.child in _leaves(node.right) \
+                and _leaves(twin.right):
             return _last_atom(twin.right, order)
     kids = f.children if isinstance(f, stl.And) else (f,)
     tkids = numbered.children if isinstance(numbered, stl.And) else (numbered,)
