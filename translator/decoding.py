@@ -105,8 +105,9 @@ class Stepper:
 
 class _Answer:
     def __init__(self, st: Stepper, v: Vocab, sent: list[int], text: str, think_numbers: tuple[int, ...] = (),
-                 forbid: dict[int, set[str]] | None = None):
+                 forbid: dict[int, set[str]] | None = None, names: set[str] | None = None):
         self.st, self.v, self.sent = st, v, sent
+        self.names = names             # when set (a world's groundable mentions), atoms must be one of them
         self.forbid = forbid or {}
         self.order: list[str] = []     # atoms in the order they were decoded
         I = v.id
@@ -119,8 +120,15 @@ class _Answer:
         self.starts = [p for p in range(n) if v.copyable(sent[p]) and (v.word_start(sent[p]) or p == 0 or (
             v.piece(sent[p]) == " " and p + 1 < n and v.piece(sent[p + 1])[:1].isalnum()))]  # ' ' 'qu' 'ide
         self.start_ids = sorted({sent[p] for p in self.starts})
+        if names is not None:
+            keep = [t for t in self.start_ids if self._prefix([t])]
+            self.start_ids = keep or self.start_ids
         self.spans: dict[str, tuple[int, int]] = {}
         self.vars = [I["@" + x] for x in stl.STATE_VARS]
+
+    def _prefix(self, toks: list[int]) -> bool:
+        name = " ".join(self.v.tok.decode(toks).split())
+        return any(n.startswith(name) for n in self.names)
 
     def boundary(self, q: int) -> bool:
         n = len(self.sent)
@@ -206,6 +214,11 @@ class _Answer:
                     ends = []
                 if keep and (ends or keep):
                     nexts = keep
+            if self.names is not None:
+                keep = {t for t in nexts if self._prefix(toks + [t])}
+                ok_end = bool(ends) and name in self.names
+                if keep or ok_end:
+                    nexts, ends = keep, (ends if ok_end else [])
             t = self.st.choose(sorted(nexts | (cont if ends else set())))
             if t in cont and ends:
                 self.pending = t
@@ -280,7 +293,8 @@ def _last_atom(numbered: stl.Formula, order: list[str]) -> tuple[int, str]:
 
 
 def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96,
-           temperature: float = 0.0, generator: torch.Generator | None = None, retries: int = 2) -> Decoded:
+           temperature: float = 0.0, generator: torch.Generator | None = None, retries: int = 2,
+           names: set[str] | None = None) -> Decoded:
     """Translate normalised instruction text into a formula with the model."""
     prompt, sent, _ = vocab.prompt(text)
     st = Stepper(model, prompt, temperature, generator)
@@ -318,7 +332,7 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
     snapshot = (copy.deepcopy(st.cache), st.logits, list(st.out))
     forbid: dict[int, set[str]] = {}
     for attempt in range(retries + 1):
-        ans = _Answer(st, vocab, sent, text, derived, forbid)
+        ans = _Answer(st, vocab, sent, text, derived, forbid, names)
         f = ans.expr({vocab.id[END_ANSWER]}, 0)
         bad = redundancy(f, ans.order)
         if bad is None or attempt == retries:

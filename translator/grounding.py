@@ -166,3 +166,21 @@ def contradictions(f: stl.Formula) -> list[str]:
         if var in hi and lo[var] > hi[var]:
             out.append(f"{var} must be at least {lo[var]:g} and at most {hi[var]:g}")
     return out
+
+
+_WORDS = re.compile(r"[\w][\w\-'./#]*")
+
+
+def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int, int]]:
+    """Every run of words of ``text`` that grounds in ``world`` -> its character span."""
+    words = [(m.group().rstrip("./"), m.start()) for m in _WORDS.finditer(text)]
+    out: dict[str, tuple[int, int]] = {}
+    for i in range(len(words)):
+        for j in range(i + 1, min(len(words), i + max_words) + 1):
+            name = " ".join(w for w, _ in words[i:j])
+            try:
+                resolve(name, world)
+            except InputError:
+                continue
+            out.setdefault(name, (words[i][1], words[j - 1][1] + len(words[j - 1][0])))
+    return out

@@ -13,7 +13,7 @@ from missions.world import World
 
 from . import guard, units
 from .decoding import decode
-from .grounding import contradictions, ground
+from .grounding import contradictions, ground, mentions, resolve
 from .model import Loaded, load
 
 _CACHE: dict[tuple, Loaded] = {}
@@ -92,7 +92,21 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                          expected="requirements that can hold together")
     formula, added, spec, groundings = raw, [], None, {}
     if world is not None:
-        formula, groundings, added = ground(raw, world)
+        try:
+            formula, groundings, added = ground(raw, world)
+        except InputError as e:
+            # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
+            # world has: decode again with atoms restricted to the world's mentions in the text.
+            # A mention that overlaps none (a region the world lacks) stays an error.
+            known = mentions(steps_text, world)
+            bad = [a for a in stl.atoms(raw) if not _grounds(a, world)]
+            spans = [_span(steps_text, a) for a in bad]
+            if not known or not all(s is not None and any(s < e2 and s2 < e for s2, e2 in known.values())
+                                    for s, e in spans):
+                raise e
+            d = decode(loaded.model, loaded.vocab, steps_text, cot=loaded.cot, names=set(known))
+            raw = d.formula
+            formula, groundings, added = ground(raw, world)
         problems = contradictions(formula)
         if problems:
             raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
@@ -108,3 +122,11 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
     return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes))
+
+
+def _grounds(mention: str, world: World) -> bool:
+    try:
+        resolve(mention, world)
+        return True
+    except InputError:
+        return False
