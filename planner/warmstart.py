@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 
@@ -18,8 +19,10 @@ from missions.robustness import signal, trajectory_leaves
 from missions.spec import Spec
 from missions.trajectory import Plan, Trajectory
 
+from .tour import stitched
+
 FACTOR = 2
-MIN_BINARIES = 250        # below this SCIP finds an incumbent faster than the coarse solve
+MIN_BINARIES = 60         # below this SCIP finds an incumbent faster than the coarse solve
 
 
 def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
@@ -38,10 +41,17 @@ def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
 
 
 def warm_start(built, plan_fn) -> dict:
-    """Add a partial solution to ``built.model`` from a coarse solve; returns what happened."""
+    """Add a partial solution to ``built.model`` from a tour (for tour missions) or a coarse
+    solve; returns what happened."""
     o, spec = built.options, built.spec
     if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
         return {"warm_start": "skipped"}
+    t0 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
+    traj = stitched(spec, built.steps, plan_fn, o)
+    if traj is not None:
+        _seed(built, traj)
+        t1 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
+        return {"warm_start": "tour", "warm_start_s": t1 - t0}
     f = coarse_formula(spec.formula, FACTOR)
     if f is None:
         return {"warm_start": "skipped (a window shorter than the coarse step)"}
@@ -50,15 +60,18 @@ def warm_start(built, plan_fn) -> dict:
     coarse = Spec(f, world, stl.to_dataset(f), horizon)
     budget = None if o.time_limit is None else max(0.2, o.time_limit / 4)
     res = plan_fn(world, coarse, dataclasses.replace(o, objective="gamma", time_limit=budget, horizon=None))
+    t1 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
     if not isinstance(res, Plan):
-        return {"warm_start": f"coarse {res.status}", "warm_start_s": res.solve_time_s}
-    traj = refine(res.trajectory, FACTOR, built.steps, spec.world.dt, o.dynamics)
+        return {"warm_start": f"coarse {res.status}", "warm_start_s": t1 - t0}
+    _seed(built, refine(res.trajectory, FACTOR, built.steps, spec.world.dt, o.dynamics))
+    return {"warm_start": "coarse", "warm_start_s": t1 - t0, "warm_start_gamma": res.gamma}
+
+
+def _seed(built, traj: Trajectory) -> None:
     sol = built.model.createPartialSol()
     for var, val in choose(built, traj):
         built.model.setSolVal(sol, var, val)
     built.model.addSol(sol)
-    return {"warm_start": "coarse", "warm_start_s": res.solve_time_s + res.extra.get("build_s", 0.0),
-            "warm_start_gamma": res.gamma}
 
 
 def refine(tr: Trajectory, factor: int, steps: int, dt: float, dynamics: str) -> Trajectory:
