@@ -124,3 +124,10 @@ def test_hold_arithmetic_is_computed_in_the_trace(translate):
     t = translate("Avoid the pond, reach the gate within 90 timesteps and stay at the tower or the shed for 10 timesteps.")
     assert "90 - 10 = 80" in t.think
     assert "F[0:80](G[0:10](" in t.stl
+
+
+def test_the_papers_search_and_rescue_mission(translate):
+    from missions.world import load_mission
+    m = load_mission(ROOT / "missions/examples/sar.mission.yaml")
+    t = translate(m.instruction, world=m.world)
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse(m.stl))

@@ -172,7 +172,10 @@ class _Answer:
         self.check_budget()
         I = self.I
         deep = depth >= MAX_DEPTH
-        opts = [I["@~"]] + ([] if deep else [I["@F["], I["@G["], I["@("]]) + self.start_ids + self.vars
+        if depth == 0:   # every top-level requirement has a time window: no bare 'at t = 0' atoms
+            opts = [I["@F["], I["@G["], I["@("]]
+        else:
+            opts = [I["@~"]] + ([] if deep else [I["@F["], I["@G["], I["@("]]) + self.start_ids + self.vars
         t = self.st.choose(opts)
         if t == I["@~"]:
             opts = ([] if deep else [I["@("]]) + self.start_ids + self.vars
@@ -251,8 +254,9 @@ class _Answer:
 
 
 def redundancy(f: stl.Formula, order: list[str]) -> tuple[int, str] | None:
-    """(ordinal, name) of the first atom that makes the answer redundant or self-defeating: a
-    repeated sibling of an and/or, 'not a until a', or reaching and avoiding one region."""
+    """(ordinal, name) of the first atom that makes the answer redundant: a repeated sibling of
+    an and/or, or 'not a until a'. (Reaching and avoiding one region is left for the
+    contradiction check: the operator may really have said so.)"""
     ordinal = iter(range(len(order)))
     numbered = _number(f, ordinal)
     for nid, node in stl.walk(f):
@@ -267,13 +271,7 @@ def redundancy(f: stl.Formula, order: list[str]) -> tuple[int, str] | None:
         if isinstance(node, stl.Until) and isinstance(node.left, stl.Not) and node.left.child in _leaves(node.right) \
                 and _leaves(twin.right):
             return _last_atom(twin.right, order)
-    kids = f.children if isinstance(f, stl.And) else (f,)
-    tkids = numbered.children if isinstance(numbered, stl.And) else (numbered,)
-    avoided = {k.child.child for k in kids if isinstance(k, stl.Always) and isinstance(k.child, stl.Not)}
-    reached = {k.child for k in kids if isinstance(k, stl.Eventually)}
-    clash = [_last_atom(tk, order) for k, tk in zip(kids, tkids)
-             if isinstance(k, (stl.Always, stl.Eventually)) and (avoided & reached) & _leaves(k)]
-    return max(clash) if clash else None
+    return None
 
 
 def _number(f: stl.Formula, ordinal) -> stl.Formula:

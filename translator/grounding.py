@@ -113,7 +113,7 @@ def ground(f: stl.Formula, world: World) -> tuple[stl.Formula, dict[str, Grounde
         for a in stl.atoms(k):
             g = found[a]
             expanded = [_rename(e, a, r) for e in expanded for r in g.regions]
-        out.extend(expanded)
+        out.extend(e for e in expanded if e not in out)   # 'R_s1 and all rescue areas': A & A is A
     grounded = out[0] if len(out) == 1 else stl.And(tuple(out))
     h = max(stl.horizon(grounded), 1)
     added = []

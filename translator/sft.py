@@ -91,7 +91,7 @@ def train(model, vocab: Vocab, examples: list[Example], cfg: SFTConfig, ckpt: Pa
         torch.nn.utils.clip_grad_norm_(params, 1.0)
         opt.step()
         step += 1
-        row = {"step": step, "loss": round(float(loss), 4), "lr": lr_at(step - 1, cfg), "elapsed_s": round(time.time() - t0, 1)}
+        row = {"step": step, "loss": round(float(loss.detach()), 4), "lr": lr_at(step - 1, cfg), "elapsed_s": round(time.time() - t0, 1)}
         if evaluate is not None and (step % cfg.eval_every == 0 or step == cfg.steps):
             model.eval()
             row["dev_exact_match"] = evaluate(model)
