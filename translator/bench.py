@@ -10,7 +10,7 @@ import numpy as np
 import torch
 
 from missions import stl
-from missions.errors import STLSyntaxError
+from missions.errors import SkyspecError, STLSyntaxError
 
 from .data import load_dataset, splits
 from .decoding import decode
@@ -27,13 +27,16 @@ def main(argv: list[str] | None = None) -> int:
     v = loaded.vocab
     rows = splits(load_dataset())["test"][: args.n]
     translate(rows[0].sentence, model=args.model)   # warm-up
-    ours, base, ok_ours, ok_base, em_ours, em_base = [], [], 0, 0, 0, 0
+    ours, base, ok_ours, ok_base, em_ours, em_base, errors = [], [], 0, 0, 0, 0, 0
     for p in rows:
         t0 = time.perf_counter()
-        t = translate(p.sentence, model=args.model)
+        try:
+            t = translate(p.sentence, model=args.model)
+            ok_ours += 1
+            em_ours += stl.canonical(t.formula) == stl.canonical(p.formula)
+        except SkyspecError:
+            errors += 1   # an explicit refusal (e.g. a contradiction), never an invalid formula
         ours.append((time.perf_counter() - t0) * 1000)
-        ok_ours += 1
-        em_ours += stl.canonical(t.formula) == stl.canonical(p.formula)
         prompt, _, _ = v.prompt(p.sentence)
         t0 = time.perf_counter()
         with torch.inference_mode():
@@ -50,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     n = len(rows)
     res = {"n": n, "threads": torch.get_num_threads(),
            "constrained": {"p50_ms": float(np.percentile(ours, 50)), "p95_ms": float(np.percentile(ours, 95)),
-                           "syntax_valid": ok_ours / n, "exact_match": em_ours / n},
+                           "syntax_valid": ok_ours / n, "exact_match": em_ours / n, "errors": errors},
            "greedy_generate": {"p50_ms": float(np.percentile(base, 50)), "p95_ms": float(np.percentile(base, 95)),
                                "syntax_valid": ok_base / n, "exact_match": em_base / n}}
     res["ratio_p50"] = res["constrained"]["p50_ms"] / res["greedy_generate"]["p50_ms"]
