@@ -95,6 +95,19 @@ safety): exact match {100 * freeform['exact_match']:.1f}%, syntax valid {100 * f
 
 Latency is one instruction at a time on one CPU thread of the shared 2-core development machine, reasoning included.
 
+## Conventions the model was trained on
+Ordered visits A, B, C within T: `(~B)U[0:T](A) & (~C)U[0:T](B) & F[0:T](C)`; coverage: `F[0:T](A) & F[0:T](B)`;
+loiter h within T: `F[0:T-h](G[0:h](A))`; return home by T2 after tasks due by T1: `F[T1:T2](home)`;
+altitude/speed: `G[0:H](z >= a)`, `G[0:H](vx <= v) & G[0:H](vx >= -v) & ...`; corridor: `G[0:H](C)`;
+authorization before entry: `(~A)U[0:T](B) & F[0:T](A)`; a group phrase ("all no-fly zones") is one atom that
+grounding expands to every region of the kind. H is the mission's latest deadline. Durations are converted to
+steps with the world's dt before the model sees them.
+
+## Limitations
+Trained on 1,400 steps per stage on a shared CPU: below the 99.5% target on the held-out families, and poor on
+operator phrasings unlike the generator's (see the free-form score). Atom choice among similar names
+("white villa" / "white pavilion") is the main error; the grammar keeps every output valid.
+
 ## Credit
 Trained on data derived from UAV-NL2STL (SANIS-HITSZ), licensed CC BY 4.0. This model is released under CC BY 4.0.
 """
