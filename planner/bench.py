@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import multiprocessing as mp
 import platform
 import re
@@ -24,7 +25,7 @@ BEST = {"encoding": "compact", "prune": True, "warm_start": True}
 # One idea added at a time (objective P1), on the instances where they matter.
 ABLATION = [("baseline", BASELINE), ("compact", {"encoding": "compact", "prune": False, "warm_start": False}),
             ("+ reach presolve", {"encoding": "compact", "prune": True, "warm_start": False}),
-            ("+ coarse warm start", {"encoding": "compact", "prune": True, "warm_start": "coarse"}),
+            ("+ warm start (tour or coarse grid)", {"encoding": "compact", "prune": True, "warm_start": "coarse"}),
             ("+ robustness first (best)", BEST)]
 ABLATION_SET = [("A", "sar3"), ("A", "reach_avoid_disj"), ("A", "until_auth"), ("examples", "task2"),
                 ("B", "NarrowPassage"), ("B", "DoorPuzzle")]
@@ -64,10 +65,11 @@ def measure(group: str, name: str, config: dict, objective: str, time_limit: flo
     b.close()
     try:
         res = a.recv()
-    except EOFError:
-        res = {"status": "error"}
+    except EOFError:   # the solver process died (SCIP aborted): recorded, not hidden
+        res = None
     p.join()
-    return res
+    return res if res is not None else {"status": f"crashed (exit {p.exitcode})", "cpu_s": math.nan,
+                                        "wall_s": math.nan, "peak_mb": math.nan}
 
 
 def _t(r: dict, key: str, limit: float) -> str:

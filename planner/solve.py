@@ -4,6 +4,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
@@ -20,6 +21,7 @@ from .warmstart import warm_start
 
 CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the independent check
 FEASTOL = 1e-7
+IPOPT_OPTIONS = Path(__file__).with_name("ipopt.opt")
 SEED_MIN_BINARIES = 50    # smaller models solve (P1) directly faster than with a robustness-first solve
 
 
@@ -80,6 +82,8 @@ class _FirstSolution(Eventhdlr):
 def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan | Infeasible:
     m, o, spec = built.model, built.options, built.spec
     m.setParam("numerics/feastol", FEASTOL)
+    if o.objective == "quadratic":
+        m.setParam("nlpi/ipopt/optfile", str(IPOPT_OPTIONS))
     m.setParam("limits/gap", o.mip_gap)
     if o.time_limit is not None:   # what the warm start used comes off the budget
         m.setParam("limits/time", max(0.1, float(o.time_limit) - float((warm or {}).get("warm_start_s", 0.0))))
