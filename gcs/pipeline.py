@@ -7,11 +7,14 @@ the SITL first and sent to the real vehicle only after that verification passed.
 """
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
+
+import numpy as np
 
 from missions import qgc
 from missions.compile import CompileOptions, Compiled, compile_plan, offboard_stream
@@ -81,6 +84,20 @@ class Result:
         }
 
 
+FENCE_MARGIN_M = 2.0   # plans keep this far inside the workspace, which is the inclusion fence, so that
+                       # tracking error never breaches it (a PX4 fence breach ends the mission in HOLD)
+
+
+def inside_fence(world: World, margin: float) -> World:
+    """The world with its horizontal workspace shrunk by ``margin`` (never past the start):
+    a strengthening, the regions and the fence stay as they are."""
+    lo, hi, p = np.array(world.lo), np.array(world.hi), np.array(world.start.p)
+    for i in range(2):
+        lo[i] = min(lo[i] + margin, p[i])
+        hi[i] = max(hi[i] - margin, p[i])
+    return dataclasses.replace(world, lo=tuple(lo.tolist()), hi=tuple(hi.tolist()))
+
+
 def translate(instruction: str, world: World) -> dict:
     try:
         from translator import translate as _translate
@@ -93,9 +110,12 @@ def translate(instruction: str, world: World) -> dict:
     return d
 
 
-def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None) -> Result:
+def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None,
+        translation: dict | None = None) -> Result:
+    """``translation``: the translator's answer when the caller already translated; its STL is
+    flown unless ``req.stl`` says otherwise."""
     import planner
-    res = Result()
+    res = Result(translation=translation)
     clock = time.perf_counter()
 
     def lap(name: str) -> None:
@@ -112,7 +132,7 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
             log.instruction(req.instruction)
             log.scene(world)
         # -- translate
-        text = req.stl
+        text = req.stl or (translation or {}).get("stl")
         if text is None:
             if not req.instruction:
                 raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
@@ -125,13 +145,15 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         say("stl", spec.paper)
         if log:
             log.stl(res.stl, None, spec.paper)
-        # -- plan, and repair when infeasible
+        # -- plan inside the fence margin, and repair when infeasible
         options = planner.PlanOptions(time_limit=req.time_limit)
-        plan = planner.plan(world, spec, options)
+        fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
+        plan = planner.plan(fenced.world, fenced, options)
         lap("plan")
         if not isinstance(plan, Plan):
             say("plan", f"infeasible ({plan.status}): {plan.reason}")
-            spec, plan = _repair(req, spec, options, res, log, say)
+            repaired, plan = _repair(req, fenced, options, res, log, say)
+            spec = bind(repaired.formula, world, repaired.horizon)
             lap("repair")
             if plan is None:
                 res.exit_code = EXIT_INFEASIBLE

@@ -3,11 +3,15 @@
 Flies, in the SITL, the paper's search-and-rescue mission and its Task 3 (infeasible as
 given, repaired by relaxing only its deadline), each from the operator's instruction through
 the embedded translator, and writes per mission an MCAP log, the QGroundControl .plan and a
-PNG of planned vs flown. No network, no downloaded weights, no real vehicle."""
+PNG of planned vs flown. When the translator refuses an instruction, the demo says so and
+flies the mission file's reviewed STL instead, as an operator would. No network, no
+downloaded weights, no real vehicle."""
 from __future__ import annotations
 
 from pathlib import Path
 
+from missions import stl
+from missions.errors import SkyspecError
 from missions.world import load_mission
 
 from . import emit
@@ -25,7 +29,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from gcs.pipeline import Request, run as run_pipeline
+    from gcs.pipeline import Request, run as run_pipeline, translate
     from gcs.plot import result_png
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -34,14 +38,19 @@ def run(args) -> int:
         m = load_mission(EXAMPLES / f"{name}.mission.yaml")
         say = (lambda stage, text: None) if args.json else _progress
         say("demo", f"{name}: {m.instruction}")
-        req = Request(m.world, instruction=m.instruction, repair="auto", log=out / f"{name}.mcap",
+        try:
+            translation, stl_text, source = translate(m.instruction, m.world), None, "translator"
+        except SkyspecError as e:
+            translation, stl_text, source = None, m.stl, "mission file"
+            say("demo", f"the translator refused the instruction ({e}); flying the mission file's STL")
+        req = Request(m.world, instruction=m.instruction, stl=stl_text, repair="auto", log=out / f"{name}.mcap",
                       plan_file=out / f"{name}.plan")
-        res = run_pipeline(req, say)
+        res = run_pipeline(req, say, translation=translation)
         png = result_png(out / f"{name}.png", res) if res.verification is not None else None
         d = res.to_dict()
         d["png"] = str(png) if png else None
+        d["stl_source"] = source
         if res.translation and m.stl:
-            from missions import stl
             d["translation_matches_mission"] = stl.equivalent_text(res.translation["stl"], m.stl)
         results[name] = d
         worst = max(worst, res.exit_code)

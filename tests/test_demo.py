@@ -1,0 +1,37 @@
+"""`skyspec demo` (what `make demo` runs) end to end, and the fence margin it plans with."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from gcs.logbook import validate
+from gcs.pipeline import inside_fence
+from missions.world import load_world
+
+from conftest import EXAMPLES, ROOT
+
+
+def test_fence_margin_shrinks_the_workspace_but_never_past_the_start():
+    w = load_world(EXAMPLES / "sar.world.yaml")          # start (5, 5)
+    f = inside_fence(w, 2.0)
+    assert f.lo[:2] == (2.0, 2.0) and f.hi[:2] == (98.0, 98.0) and f.regions == w.regions
+    f = inside_fence(w, 8.0)
+    assert f.lo[:2] == (5.0, 5.0) and f.hi[:2] == (92.0, 92.0)
+
+
+@pytest.mark.sitl
+def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "gcs", "demo", "--out", str(tmp_path), "--json"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    d = json.loads(r.stdout)["missions"]
+    assert d["sar"]["verification"]["verdict"] == "PASS" and d["sar"]["repaired_stl"] is None
+    t3 = d["task3"]
+    assert t3["verification"]["verdict"] == "PASS"
+    assert "F[0:23](R_g)" in t3["repaired_stl"] and "G[0:40](~R_o)" in t3["repaired_stl"]
+    for name in ("sar", "task3"):
+        assert d[name]["stl_source"] in ("translator", "mission file")
+        validate(tmp_path / f"{name}.mcap")
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+        assert (tmp_path / f"{name}.plan").exists()
