@@ -211,17 +211,20 @@ class _Answer:
             ends = [p for p in cands if self.v.piece(toks[-1]) != " " and self.boundary(p + k)]
             nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])}
             name = " ".join(self.v.tok.decode(toks).split())
+            nexts0, ends0 = nexts, ends
             if barred:   # never complete a barred name; never run past one either (an end or another word remains)
                 keep = {t for t in nexts if " ".join(self.v.tok.decode(toks + [t]).split()) not in barred}
                 if ends and name in barred and keep:
                     ends = []
                 if keep and (ends or keep):
                     nexts = keep
-            if self.names is not None:
-                keep = {t for t in nexts if self._prefix(toks + [t])}
-                ok_end = bool(ends) and name in self.names
-                if keep or ok_end:
-                    nexts, ends = keep, (ends if ok_end else [])
+            if self.names is not None:   # the world's mentions are a hard limit, a barred name only a soft one
+                for nx, en in ((nexts, ends), (nexts0, ends0)):
+                    keep = {t for t in nx if self._prefix(toks + [t])}
+                    ok_end = bool(en) and name in self.names
+                    if keep or ok_end:
+                        nexts, ends = keep, (en if ok_end else [])
+                        break
             t = self.st.choose(sorted(nexts | (cont if ends else set())))
             if t in cont and ends:
                 self.pending = t

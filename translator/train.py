@@ -160,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="build/translator", help="checkpoints, metrics.csv (resumable)")
     ap.add_argument("--ship-to", default=str(SHIPPED))
     ap.add_argument("--model", help="a local pretrained causal LM to fine-tune with LoRA (default: train a tiny Llama from scratch)")
-    ap.add_argument("--sft-steps", type=int, default=1400)
+    ap.add_argument("--sft-steps", type=int, default=2400)
     ap.add_argument("--nocot-steps", type=int, default=1400)
     ap.add_argument("--grpo-steps", type=int, default=40)
     ap.add_argument("--grpo-eval-every", type=int, default=10)
