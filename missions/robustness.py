@@ -163,17 +163,11 @@ def evaluate(spec: Spec, traj: Trajectory) -> Report:
         if isinstance(node, (stl.Always, stl.Eventually)):
             child = cache[nid + ".0"][node.a:node.b + 1]
             crit = node.a + int(np.argmin(child) if isinstance(node, stl.Always) else np.argmax(child))
-        role = "safety" if _under_safety(spec, node) else "task"
+        role = "safety" if spec.all_safety(node) else "task"
         nodes.append(NodeMargin(nid, stl.to_dataset(node), type(node).__name__.lower(), role,
                                 float(r[0]) if len(r) else float("nan"), crit))
     rho = float(top[0])
     return Report(rho, rho >= 0, tuple(nodes))
-
-
-def _under_safety(spec: Spec, node: stl.Formula) -> bool:
-    """A subformula is safety when every atom in it is a safety region (e.g. G ~nfz)."""
-    names = stl.atoms(node)
-    return bool(names) and all(spec.region(a).role == "safety" for a in names)
 
 
 def robustness(spec: Spec, traj: Trajectory) -> float:

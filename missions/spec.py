@@ -9,6 +9,9 @@ from .regions import Region
 from .world import World
 
 
+ENVELOPE_VARS = frozenset({"z", "vx", "vy", "vz"})
+
+
 @dataclass(frozen=True)
 class Spec:
     """An STL formula whose atoms name regions of ``world`` (by their canonical names)."""
@@ -21,11 +24,24 @@ class Spec:
     def region(self, atom: str) -> Region:
         return self.world.region(atom)
 
-    def role(self, node: stl.Formula) -> str:
-        """'safety' for atoms of obstacle / no-fly / geofence regions, else 'task'."""
-        if isinstance(node, stl.Atom):
-            return self.region(node.name).role
+    def role(self, leaf: stl.Formula) -> str:
+        """Role of a leaf. Region atoms: their region's (obstacle / no-fly / geofence: 'safety').
+        Linear predicates on altitude or velocity are the flight envelope (an altitude ceiling,
+        a speed limit): 'safety'. Those on x and y alone are places to reach: 'task'."""
+        if isinstance(leaf, stl.Atom):
+            return self.region(leaf.name).role
+        if isinstance(leaf, stl.Linear):
+            return "safety" if any(v in ENVELOPE_VARS for v, _ in leaf.terms) else "task"
         return "task"
+
+    def has_safety(self, node: stl.Formula) -> bool:
+        """Whether a safety leaf lies under ``node`` (such a node is never relaxed)."""
+        return any(self.role(n) == "safety" for n in _leaves(node))
+
+    def all_safety(self, node: stl.Formula) -> bool:
+        """Whether ``node`` is a safety requirement: it has leaves and all of them are safety."""
+        leaves = _leaves(node)
+        return bool(leaves) and all(self.role(n) == "safety" for n in leaves)
 
     @property
     def dataset(self) -> str:
@@ -34,6 +50,10 @@ class Spec:
     @property
     def paper(self) -> str:
         return stl.to_paper(self.formula)
+
+
+def _leaves(node: stl.Formula) -> list[stl.Formula]:
+    return [n for _, n in stl.walk(node) if isinstance(n, (stl.Atom, stl.Linear))]
 
 
 def bind(formula: stl.Formula | str, world: World, horizon: int | None = None, source: str = "stl") -> Spec:

@@ -123,7 +123,7 @@ def events(spec: Spec) -> dict[str, Conflict]:
     tops = conjuncts(spec.formula)
     world = spec.world
     # temporal operators with a safety atom below are never relaxed (the encoder refuses them)
-    task_op = {nid: all(spec.region(a).role != "safety" for a in stl.atoms(node))
+    task_op = {nid: not spec.has_safety(node)
                for nid, node in stl.walk(spec.formula) if isinstance(node, stl.Temporal)}
 
     def rec(node, nid, lo, hi, encl, neg):
@@ -139,7 +139,7 @@ def events(spec: Spec) -> dict[str, Conflict]:
                                     ops=tuple(t for _, t in encl))
             else:
                 text = stl.linear_text(node)
-                out[nid] = Conflict(nid, text, text, (lo, hi), op, op_id, "task", "linear", neg, top,
+                out[nid] = Conflict(nid, text, text, (lo, hi), op, op_id, spec.role(node), "linear", neg, top,
                                     relaxable, (text,), ops=tuple(t for _, t in encl))
             return
         if isinstance(node, stl.Not):
@@ -468,9 +468,8 @@ def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.
         return formula, moved
     for nid in conjuncts(formula):
         node = stl.node_at(formula, nid)
-        names = stl.atoms(node)
-        if (isinstance(node, stl.Always) and node.b + stl.horizon(node.child) >= spec.horizon and names
-                and all(spec.region(a).role == "safety" for a in names)):
+        if (isinstance(node, stl.Always) and node.b + stl.horizon(node.child) >= spec.horizon
+                and spec.all_safety(node)):
             formula = stl.replace_at(formula, nid, stl.Always(node.a, horizon - stl.horizon(node.child), node.child))
             moved.append(nid)
     return formula, moved

@@ -98,7 +98,7 @@ class _Encoder:
         self.taus, self.tau_sign, self.slacks, self.polarity = {}, {}, {}, {}
         self.choices: list[tuple[list, list]] = []
         self.bins: list = []
-        self._safety = {nid: any(spec.region(a).role == "safety" for a in stl.atoms(node))
+        self._safety = {nid: spec.has_safety(node)
                         for nid, node in stl.walk(spec.formula)}
         self._relax_atoms = self._relaxed_atoms()
         self.steps = max(spec.horizon, opts.horizon or 0, self._extended_horizon())

@@ -366,8 +366,7 @@ def _safety_robustness(spec: Spec, plan: Plan) -> dict:
     out = {}
     for nid in conjuncts(spec.formula):
         node = stl.node_at(spec.formula, nid)
-        names = stl.atoms(node)
-        if names and all(spec.region(a).role == "safety" for a in names):
+        if spec.all_safety(node):
             out[nid] = robustness(Spec(node, spec.world, spec.text, spec.horizon), plan.trajectory)
     return out
 

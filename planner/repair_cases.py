@@ -269,8 +269,7 @@ def _safety_untouched(spec: Spec, r) -> bool:
         return True
     for nid in conjuncts(spec.formula):
         node = stl.node_at(spec.formula, nid)
-        names = stl.atoms(node)
-        if not names or not all(spec.region(a).role == "safety" for a in names):
+        if not spec.all_safety(node):
             continue
         new = stl.node_at(r.repaired.formula, nid)
         same = new == node or (isinstance(node, stl.Always) and isinstance(new, stl.Always) and new.child == node.child

@@ -166,3 +166,14 @@ def test_cli_stl_robustness_without_world_reads_atom_signals(tmp_path):
     assert d["robustness"] == -4.0
     r = run_cli("stl", "robustness", "F[0:2](c)", "--trace", str(trace))
     assert r.returncode == 2 and "missing columns ['c']" in r.stderr
+
+
+def test_roles_of_leaves_regions_and_the_flight_envelope(tmp_path):
+    w = load_world(write(tmp_path, GOOD))
+    spec = bind("G[0:9](z <= 30 & vx <= 3) & F[0:9](A & x >= 12) & G[0:9](~B)", w)
+    leaves = {stl.to_dataset(n): spec.role(n) for _, n in stl.walk(spec.formula)
+              if isinstance(n, (stl.Atom, stl.Linear))}
+    assert leaves == {"z <= 30": "safety", "vx <= 3": "safety", "A": "task", "x >= 12": "task", "B": "safety"}
+    g_env, f_task, g_nfz = spec.formula.children
+    assert spec.all_safety(g_env) and spec.all_safety(g_nfz) and not spec.has_safety(f_task)
+    assert spec.has_safety(spec.formula) and not spec.all_safety(spec.formula)
