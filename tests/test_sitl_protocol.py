@@ -1,5 +1,4 @@
 """The MAVLink endpoint against a raw pymavlink peer: result codes for bad input, never a crash."""
-import math
 import socket
 import struct
 import time

@@ -13,7 +13,6 @@ from missions import stl
 from missions.errors import SkyspecError, STLSyntaxError
 
 from .data import load_dataset, splits
-from .decoding import decode
 from .rewards import answer_of
 from .station import get_model, translate
 

@@ -12,7 +12,7 @@ import re
 
 from missions import stl
 
-from .vocab import ANSWER, END_ANSWER, END_THINK, OPS, THINK, VARS, Vocab
+from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
 _NUM = re.compile(r"\d+")
 

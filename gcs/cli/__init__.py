@@ -8,7 +8,7 @@ import importlib
 import json
 import sys
 
-from missions.errors import SkyspecError
+from missions.errors import InputError, SkyspecError
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
 VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl", "ui", "demo"]
@@ -35,6 +35,22 @@ def emit(args, payload: dict, text: str) -> None:
         print(json.dumps(payload, default=_jsonable))
     else:
         print(text)
+
+
+def spec_inputs(args, verb: str, flag: str = "spec"):
+    """(mission | None, world, Spec) from ``--mission FILE`` and/or ``--world FILE`` with
+    ``--<flag> TEXT`` (which overrides the mission's STL); refused before any work when incomplete."""
+    from missions.spec import bind
+    from missions.world import load_mission, load_world
+    given = getattr(args, flag)
+    if not args.mission and not (args.world and given):
+        raise InputError(f"nothing to {verb}", where=verb, expected=f"--mission FILE, or --world FILE with --{flag} TEXT")
+    mission = load_mission(args.mission) if args.mission else None
+    world = load_world(args.world) if args.world else mission.world
+    text = given or (mission.stl if mission else None)
+    if not text:
+        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected=f"--{flag} TEXT")
+    return mission, world, bind(text, world, source=f"--{flag}" if given else f"{args.mission}:stl")
 
 
 def _jsonable(o):

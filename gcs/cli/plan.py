@@ -11,11 +11,9 @@ import json
 import math
 
 from missions.errors import InputError
-from missions.spec import bind
 from missions.trajectory import Plan
-from missions.world import load_mission, load_world
 
-from . import emit
+from . import emit, spec_inputs
 
 
 def register(sub) -> None:
@@ -36,24 +34,11 @@ def register(sub) -> None:
     p.set_defaults(handler=run)
 
 
-def inputs(args):
-    """(world, Spec) from --world / --mission / --spec, refused before any solve when incomplete."""
-    if not args.mission and not (args.world and args.spec):
-        raise InputError("nothing to plan", where="plan", expected="--mission FILE, or --world FILE with --spec TEXT")
-    mission = load_mission(args.mission) if args.mission else None
-    world = load_world(args.world) if args.world else mission.world
-    text = args.spec or mission.stl
-    if not text:
-        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected="--spec TEXT")
-    source = "--spec" if args.spec else f"{args.mission}:stl"
-    return world, bind(text, world, source=source)
-
-
 def run(args) -> int:
     from planner import PlanOptions, plan
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
         raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
-    world, spec = inputs(args)
+    _, world, spec = spec_inputs(args, "plan")
     options = PlanOptions(encoding=args.encoding, objective=args.objective, limits=args.limits,
                           time_limit=args.time_limit, seed=args.seed)
     result = plan(world, spec, options)

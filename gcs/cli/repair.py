@@ -9,10 +9,8 @@ import inspect
 
 from missions import stl
 from missions.errors import InputError
-from missions.spec import bind
-from missions.world import load_mission, load_world
 
-from . import emit
+from . import emit, spec_inputs
 
 
 def register(sub) -> None:
@@ -29,18 +27,6 @@ def register(sub) -> None:
     p.add_argument("--time-limit", type=float, default=60.0, help="seconds per solve")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run)
-
-
-def _inputs(args):
-    if not args.mission and not (args.world and args.spec):
-        raise InputError("nothing to repair", where="repair", expected="--mission FILE, or --world FILE with --spec TEXT")
-    mission = load_mission(args.mission) if args.mission else None
-    world = load_world(args.world) if args.world else mission.world
-    text = args.spec or (mission.stl if mission else None)
-    if not text:
-        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected="--spec TEXT")
-    instruction = args.instruction or (mission.instruction if mission else None)
-    return world, bind(text, world, source="--spec" if args.spec else f"{args.mission}:stl"), instruction
 
 
 def make_advisor(value: str, spec=None, generate=None):
@@ -82,7 +68,8 @@ def translator_generate():
 def run(args) -> int:
     from planner.options import PlanOptions
     from planner.repair import repair
-    world, spec, instruction = _inputs(args)
+    mission, world, spec = spec_inputs(args, "repair")
+    instruction = args.instruction or (mission.instruction if mission else None)
     advisor = make_advisor(args.advisor, spec)
     if args.time_limit <= 0:
         raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")

@@ -19,11 +19,9 @@ from missions.compile import Compiled, compile_plan, offboard_stream, predict
 from missions.errors import InputError
 from missions.feasibility import Limits, require
 from missions.robustness import robustness
-from missions.spec import bind
 from missions.trajectory import Infeasible, Plan
-from missions.world import load_mission, load_world
 
-from . import emit
+from . import emit, spec_inputs
 
 
 def register(sub) -> None:
@@ -93,17 +91,6 @@ def speed_of(args):
     return args.speed if args.speed is not None else SITL_SPEED
 
 
-def mission_inputs(args):
-    if not args.mission and not (args.world and args.stl):
-        raise InputError("nothing to verify", where="verify", expected="--mission FILE, or --world FILE with --stl TEXT")
-    mission = load_mission(args.mission) if args.mission else None
-    world = load_world(args.world) if args.world else mission.world
-    text = args.stl or (mission.stl if mission else None)
-    if not text:
-        raise InputError(f"mission {args.mission} has no stl field", where=args.mission, expected="--stl TEXT")
-    return mission, world, bind(text, world, source="--stl" if args.stl else f"{args.mission}:stl")
-
-
 def compiled_from_file(path: str, spec) -> Compiled:
     """A mission someone else wrote, with its described path on the STL's time grid."""
     m = qgc.read_mission_file(path)
@@ -122,7 +109,7 @@ def run(args) -> int:
     import planner
     from gcs.logbook import Logbook
     from gcs.verify import verify
-    mission, world, spec = mission_inputs(args)
+    mission, world, spec = spec_inputs(args, "verify", flag="stl")
     check_outputs(args, "log", "png")
     dist = disturbances(args)
     plan, repaired = None, None
