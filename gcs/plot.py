@@ -9,22 +9,16 @@ import numpy as np
 from missions.trajectory import Trajectory
 from missions.world import World
 
-_FILL = {"obstacle": "#d62728", "no_fly": "#ff7f0e", "geofence": "#1f77b4", "home": "#2ca02c"}
-
 
 def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown: list[Trajectory],
                      waypoints: np.ndarray | None = None, title: str = "") -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Polygon
+    from planner.plot import draw_world
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})
-    for r in world.regions:
-        color = _FILL.get(r.kind, "#9467bd")
-        ax.add_patch(Polygon(r.shape.vertices, closed=True, facecolor=color, alpha=0.3, edgecolor=color))
-        cx, cy = np.mean(r.shape.vertices, axis=0)
-        ax.annotate(r.name, (cx, cy), ha="center", va="center", fontsize=8)
+    draw_world(ax, world)
     ax.plot(planned.p[:, 0], planned.p[:, 1], "-", color="k", lw=1.8, label="planned")
     for k in range(0, len(planned), max(1, len(planned) // 12)):
         ax.annotate(f"{planned.t[k]:.0f}s", planned.p[k, :2], fontsize=6, color="k",
@@ -36,11 +30,6 @@ def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown:
                 color="#1f77b4", label="flown (SITL)" if i == 0 else None)
         err = np.linalg.norm(f.p - planned.sample(f.t).p, axis=1)
         ax2.plot(f.t, err, color="#1f77b4", alpha=0.8 if len(flown) == 1 else 0.4)
-    ax.set_xlim(world.lo[0], world.hi[0])
-    ax.set_ylim(world.lo[1], world.hi[1])
-    ax.set_aspect("equal")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
     ax.legend(loc="lower right", fontsize=8)
     ax.set_title(title or world.name, fontsize=10)
     ax2.set_xlabel("plan time (s)")
