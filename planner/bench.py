@@ -158,8 +158,8 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None) -> 
              "Baseline: standard encoding (a binary per predicate per step, both big-M directions of the paper's "
              "eq. bigm_predicate, tight per-predicate big-M from the workspace), SCIP defaults. Best: compact "
              "encoding (binaries only for disjunctions, flattened), reachability presolve (per-step bounds, "
-             "unreachable disjuncts dropped), coarse-to-fine warm start (2*dt grid), robustness-first seeding "
-             "of (P1). 'optimal' = certified gap <= 1 %; infeasible = proven. Speed-up = baseline / best time "
+             "unreachable disjuncts dropped), warm start from a visit-order tour (tour missions) or a 2*dt "
+             "grid solve, robustness-first seeding of (P1). 'optimal' = certified gap <= 1 %; infeasible = proven. Speed-up = baseline / best time "
              "to optimal (or to the proof of infeasibility); '>' when the baseline hit the limit.", ""]
     titles = {"gamma": "robustness-optimal (objective -gamma)",
               "quadratic": "(P1): -gamma + 1e-3 sum |u|^2 (the planner's default)"}

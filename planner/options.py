@@ -34,6 +34,9 @@ class PlanOptions:
                'temporal' on F/U extends the upper bound by tau in [0, tau_max], on G it shortens
                the window by tau; 'predicate' adds one slack per atom (the atoms under a temporal
                node), Plan.extra['relaxation'] is keyed by those atom ids. Never on safety nodes.
+    warm_start True: a visit-order tour (F-target conjunctions) or a solve on a 2*dt grid seeds
+               SCIP's choices, and (P1) with an effort term is seeded by the -gamma solve first;
+               'coarse': the tour / grid seed only; False: SCIP alone.
     time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap.
     mip_gap    relative gap at which a solution counts as optimal.
     """
@@ -58,7 +61,7 @@ class PlanOptions:
     lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
     lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
     tau_max: int = 10
-    warm_start: bool | str = True  # True: coarse-to-fine and robustness-first seeding; 'coarse': only the former
+    warm_start: bool | str = True
     scip_params: dict = field(default_factory=dict)
     verbose: bool = False
 
