@@ -8,12 +8,11 @@ from strategies import formulas
 
 from missions import stl
 from missions.errors import STLSyntaxError
-
-from conftest import VALIDATION
+from translator.data import dataset_path
 
 
 def test_validation_split_round_trips_in_dataset_notation():
-    rows = [json.loads(line) for line in VALIDATION.read_text().splitlines()]
+    rows = [json.loads(line) for line in dataset_path().read_text().splitlines()]
     assert len(rows) == 2171
     for r in rows:
         f = stl.parse(r["stl"])

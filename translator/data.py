@@ -4,14 +4,20 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from missions import stl
 
-DATASET = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "uav-nl2stl" / "validation.jsonl"
-DATASET_CANDIDATES = (Path("/work/shared/data/uav-nl2stl/validation.jsonl"), DATASET)
+# The project's shared folder: $SKYSPEC_SHARED, else beside the checkout, else the workplace's.
+_SPLIT = Path("data") / "uav-nl2stl" / "validation.jsonl"
+DATASET_CANDIDATES = tuple(p / _SPLIT for p in (
+    *([Path(os.environ["SKYSPEC_SHARED"])] if os.environ.get("SKYSPEC_SHARED") else []),
+    Path(__file__).resolve().parents[2] / "shared",
+    Path("/work/shared"),
+))
 
 FAMILIES = ("either_or", "hold", "ordered", "avoid_two", "avoid_one")
 
@@ -28,7 +34,8 @@ def dataset_path() -> Path:
     for p in DATASET_CANDIDATES:
         if p.exists():
             return p.resolve()
-    raise FileNotFoundError("UAV-NL2STL validation split not found under ../shared/data/uav-nl2stl/")
+    raise FileNotFoundError("UAV-NL2STL validation split not found at any of "
+                            + ", ".join(str(p) for p in DATASET_CANDIDATES) + " (set SKYSPEC_SHARED)")
 
 
 def load_dataset(path: Path | None = None) -> list[Pair]:
