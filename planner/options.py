@@ -36,7 +36,7 @@ class PlanOptions:
                node), Plan.extra['relaxation'] is keyed by those atom ids. Never on safety nodes.
     warm_start True: a visit-order tour (F-target conjunctions) or a solve on a 2*dt grid seeds
                SCIP's choices, and (P1) with an effort term is seeded by the -gamma solve first;
-               'coarse': the tour / grid seed only; False: SCIP alone.
+               'coarse' (the default): the tour / grid seed only; False: SCIP alone.
     time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap.
     mip_gap    relative gap at which a solution counts as optimal.
     """
@@ -61,7 +61,7 @@ class PlanOptions:
     lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
     lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
     tau_max: int = 10
-    warm_start: bool | str = True
+    warm_start: bool | str = "coarse"   # faster to the (P1) optimum on the station's missions (docs/benchmarks.md)
     scip_params: dict = field(default_factory=dict)
     verbose: bool = False
 
