@@ -349,6 +349,10 @@ class Commander:
             if not self._legs:               # already above home and low: land here
                 self._land_legs(ref)
                 self._phase = "landing"
+        return self._return_then_land(dt)
+
+    def _return_then_land(self, dt):
+        """Follow the return legs; once they are flown, descend and land where they end."""
         if self._phase == "return" and self._legs[-1].done:
             end = self._legs[-1].end
             self._legs.clear()
@@ -443,12 +447,7 @@ class Commander:
                 self._advance()
             return self._hold_sp
         if self._phase in ("return", "landing"):
-            if self._phase == "return" and self._legs[-1].done:
-                end = self._legs[-1].end
-                self._legs.clear()
-                self._land_legs(end)
-                self._phase = "landing"
-            return self._follow(dt)
+            return self._return_then_land(dt)
         return self._hold_sp
 
     def _start_item(self, it: Item, s) -> None:
