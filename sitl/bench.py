@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import math
 import platform
 import re
 import socket
@@ -22,11 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller import Setpoint
 from .environment import Environment
 from .mission import NAV_TAKEOFF, NAV_WAYPOINT, Item
 from .physics import Physics
-from .reference import SampledReference, demo_plan
+from .reference import demo_plan, fly_offboard
 from .vehicle import Vehicle
 
 NAN = float("nan")
@@ -66,18 +64,7 @@ def tracking(wind: tuple[float, float], feed_forward: bool, seed: int, turbulenc
     v.run_until(lambda v: v.mode == "HOLD" and not v.commander.landed, 30)
     v.run_for(5)
     plan = demo_plan((v.truth.p[0], v.truth.p[1], 10.0), seconds=60, seed=seed)
-    ref = SampledReference(plan)
-    t0 = v.time
-    v.set_offboard(ref.at(0.0))
-    v.set_mode("OFFBOARD")
-    err = []
-    while v.time - t0 < ref.duration:
-        sp = ref.at(v.time - t0 + v.dt)
-        v.set_offboard(sp if feed_forward else Setpoint(p=sp.p))
-        v.step()
-        want = ref.at(v.time - t0).p
-        err.append(math.hypot(v.truth.p[0] - want[0], v.truth.p[1] - want[1]))
-    e = np.asarray(err)
+    e = fly_offboard(v, plan, feed_forward)
     return float(np.sqrt(np.mean(e * e))), float(e.max())
 
 

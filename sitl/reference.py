@@ -76,3 +76,21 @@ def demo_plan(start, seconds: int = 40, v_max: float = 5.0, a_max: float = 1.0, 
         us.append(u.copy())
     t = np.arange(seconds + 1, dtype=float)
     return Trajectory(t, np.array(ps), np.array(vs), np.array(us))
+
+
+def fly_offboard(vehicle, plan: Trajectory, feed_forward: bool = True) -> np.ndarray:
+    """Stream ``plan`` to an airborne vehicle as offboard setpoints, one per simulation step
+    (p + v + a feed-forward, or position only), and return the horizontal error of the true
+    position against the continuous reference at every step."""
+    ref = SampledReference(plan)
+    t0 = vehicle.time
+    vehicle.set_offboard(ref.at(0.0))
+    vehicle.set_mode("OFFBOARD")
+    err = []
+    while vehicle.time - t0 < ref.duration:
+        sp = ref.at(vehicle.time - t0 + vehicle.dt)
+        vehicle.set_offboard(sp if feed_forward else Setpoint(p=sp.p))
+        vehicle.step()
+        want = ref.at(vehicle.time - t0).p
+        err.append(np.hypot(vehicle.truth.p[0] - want[0], vehicle.truth.p[1] - want[1]))
+    return np.asarray(err)

@@ -12,7 +12,7 @@ from sitl.geofence import FenceCircle, FencePolygon, Geofence
 from sitl.mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_TAKEOFF, NAV_WAYPOINT, Item,
                           check)
 from sitl.params import Params
-from sitl.reference import SampledReference, demo_plan
+from sitl.reference import demo_plan, fly_offboard
 
 NAN = float("nan")
 
@@ -204,16 +204,7 @@ def test_tracks_a_sampled_plan_with_feed_forward():
     v = airborne(Vehicle(seed=1), z=10.0)
     plan = demo_plan((v.truth.p[0], v.truth.p[1], 10.0), seconds=30, seed=5)
     assert np.linalg.norm(plan.v, axis=1).max() <= 5.0 + 1e-9 and np.linalg.norm(plan.u, axis=1).max() <= 1.0 + 1e-9
-    ref = SampledReference(plan)
-    t0 = v.time
-    v.set_offboard(ref.at(0.0))
-    v.set_mode("OFFBOARD")
-    err = []
-    while v.time - t0 < ref.duration:
-        v.set_offboard(ref.at(v.time - t0 + v.dt))
-        v.step()
-        want = ref.at(v.time - t0).p
-        err.append(math.hypot(v.truth.p[0] - want[0], v.truth.p[1] - want[1]))
+    err = fly_offboard(v, plan)
     assert math.sqrt(np.mean(np.square(err))) < 0.3
 
 
