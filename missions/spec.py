@@ -69,7 +69,7 @@ def bind(formula: stl.Formula | str, world: World, horizon: int | None = None, s
             mapping[name] = world.region(name, where=where).name
         except UnknownRegionError:
             raise
-    f = _rename(f, mapping)
+    f = stl.rename_atoms(f, mapping)
     need = stl.horizon(f)
     if horizon is None:
         horizon = need
@@ -77,10 +77,3 @@ def bind(formula: stl.Formula | str, world: World, horizon: int | None = None, s
         raise HorizonError(f"the formula needs {need} steps but the horizon is {horizon}", where=source,
                            expected=f"bounds within [0, {horizon}]")
     return Spec(f, world, text, horizon)
-
-
-def _rename(f: stl.Formula, mapping: dict[str, str]) -> stl.Formula:
-    if isinstance(f, stl.Atom):
-        return stl.Atom(mapping[f.name])
-    kids = [_rename(c, mapping) for c in stl.children(f)]
-    return stl._rebuild(f, kids)

@@ -122,12 +122,13 @@ def replace_at(f: Formula, node_id: str, new: Formula) -> Formula:
         i, rest = path[0], path[1:]
         kids = list(children(node))
         kids[i] = rec(kids[i], rest)
-        return _rebuild(node, kids)
+        return rebuild(node, kids)
 
     return rec(f, parts)
 
 
-def _rebuild(node: Formula, kids: list[Formula]) -> Formula:
+def rebuild(node: Formula, kids: list[Formula]) -> Formula:
+    """``node`` with its children replaced by ``kids`` (same operator and bounds)."""
     if isinstance(node, And):
         return And(tuple(kids))
     if isinstance(node, Or):
@@ -141,6 +142,13 @@ def _rebuild(node: Formula, kids: list[Formula]) -> Formula:
     if isinstance(node, Until):
         return Until(node.a, node.b, kids[0], kids[1])
     return node
+
+
+def rename_atoms(f: Formula, mapping: dict[str, str]) -> Formula:
+    """A copy of ``f`` with atom names replaced through ``mapping`` (names not in it stay)."""
+    if isinstance(f, Atom):
+        return Atom(mapping.get(f.name, f.name))
+    return rebuild(f, [rename_atoms(c, mapping) for c in children(f)])
 
 
 def horizon(f: Formula) -> int:
@@ -209,7 +217,7 @@ def flatten(f: Formula) -> Formula:
             else:
                 merged.append(k)
         return type(f)(tuple(merged))
-    return _rebuild(f, kids)
+    return rebuild(f, kids)
 
 
 def canonical(f: Formula) -> Formula:
@@ -221,7 +229,7 @@ def _sorted(f: Formula) -> Formula:
     kids = [_sorted(c) for c in children(f)]
     if isinstance(f, (And, Or)):
         return type(f)(tuple(sorted(kids, key=to_dataset)))
-    return _rebuild(f, kids)
+    return rebuild(f, kids)
 
 
 def equivalent_text(a: str, b: str) -> bool:

@@ -81,15 +81,15 @@ class World:
 
     def region(self, name: str, where: str | None = None) -> Region:
         """Resolve a name or alias: case, surrounding space and '_'/'-'/' ' do not matter."""
-        key = _key(name)
+        key = name_key(name)
         for r in self.regions:
-            if key == _key(r.name) or any(key == _key(a) for a in r.aliases):
+            if key == name_key(r.name) or any(key == name_key(a) for a in r.aliases):
                 return r
         names = [r.name for r in self.regions] + [a for r in self.regions for a in r.aliases]
         close = difflib.get_close_matches(name, names, n=4, cutoff=0.5)
         if not close:
-            close = difflib.get_close_matches(key, [_key(n) for n in names], n=4, cutoff=0.5)
-            close = [n for n in names if _key(n) in close]
+            close = difflib.get_close_matches(key, [name_key(n) for n in names], n=4, cutoff=0.5)
+            close = [n for n in names if name_key(n) in close]
         raise UnknownRegionError(name, close, where=where)
 
     def summary(self) -> dict[str, Any]:
@@ -108,7 +108,8 @@ class World:
         }
 
 
-def _key(name: str) -> str:
+def name_key(name: str) -> str:
+    """How names compare: case, surrounding space and '_' / '-' / ' ' do not matter."""
     return " ".join(name.lower().replace("_", " ").replace("-", " ").split())
 
 
@@ -289,7 +290,7 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
         if not isinstance(aliases, list) or not all(isinstance(a, str) and a.strip() for a in aliases):
             raise r.fail(path + ("aliases",), "expected a list of names")
         for j, n in enumerate([name] + aliases):
-            k = _key(n)
+            k = name_key(n)
             fpath = path + (("name",) if j == 0 else ("aliases", j - 1))
             if k in seen:
                 raise r.fail(fpath, f"name {n!r} is already used by region {field_name(seen[k])}",

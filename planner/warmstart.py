@@ -37,7 +37,7 @@ def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
         if isinstance(f, stl.Until):
             return stl.Until(a, b, kids[0], kids[1])
         return type(f)(a, b, kids[0])
-    return stl._rebuild(f, kids)
+    return stl.rebuild(f, kids)
 
 
 def warm_start(built, plan_fn) -> dict:

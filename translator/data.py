@@ -124,7 +124,7 @@ def make_template(p: Pair) -> Template | None:
                 if v not in exprs:
                     return None
                 bounds[v] = exprs[v]
-    return Template(text, rename(p.formula, slot), bounds, tuple(nums), p.family)
+    return Template(text, stl.rename_atoms(p.formula, slot), bounds, tuple(nums), p.family)
 
 
 def fill(t: Template, names: list[str], numbers: list[int]) -> Pair | None:
@@ -148,7 +148,7 @@ def fill(t: Template, names: list[str], numbers: list[int]) -> Pair | None:
             return stl.Eventually(value(f.a), value(f.b), kids[0])
         if isinstance(f, stl.Until):
             return stl.Until(value(f.a), value(f.b), kids[0], kids[1])
-        return stl._rebuild(f, kids)
+        return stl.rebuild(f, kids)
 
     try:
         f = rec(t.formula)
@@ -162,10 +162,6 @@ def fill(t: Template, names: list[str], numbers: list[int]) -> Pair | None:
     return Pair(text, f, t.family, "template")
 
 
-def rename(f: stl.Formula, mapping: dict[str, str]) -> stl.Formula:
-    if isinstance(f, stl.Atom):
-        return stl.Atom(mapping.get(f.name, f.name))
-    return stl._rebuild(f, [rename(c, mapping) for c in stl.children(f)])
 
 
 def write_jsonl(pairs: list[Pair], path: Path) -> None:

@@ -281,7 +281,7 @@ def _number(f: stl.Formula, ordinal) -> stl.Formula:
     """The same tree with atoms renamed to their decode ordinals (pre-order = decode order)."""
     if isinstance(f, stl.Atom):
         return stl.Atom(str(next(ordinal)))
-    return stl._rebuild(f, [_number(c, ordinal) for c in stl.children(f)])
+    return stl.rebuild(f, [_number(c, ordinal) for c in stl.children(f)])
 
 
 def _leaves(f: stl.Formula) -> set:

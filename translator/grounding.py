@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from missions import stl
 from missions.errors import InputError, UnknownRegionError
-from missions.world import World
+from missions.world import World, name_key
 
 # Phrases (singular) that name a kind of region.
 KIND_WORDS = {
@@ -30,10 +30,6 @@ SAFETY_ENFORCED = ("obstacle", "no_fly")
 _LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
 
 
-def _key(s: str) -> str:
-    return " ".join(s.lower().replace("_", " ").replace("-", " ").split())
-
-
 def _singular(s: str) -> str | None:
     if s.endswith("ies"):
         return s[:-3] + "y"
@@ -45,9 +41,9 @@ def _singular(s: str) -> str | None:
 
 
 def _kind_of(phrase: str) -> str | None:
-    k = _key(phrase)
+    k = name_key(phrase)
     for kind, words in KIND_WORDS.items():
-        if k in {_key(w) for w in words}:
+        if k in {name_key(w) for w in words}:
             return kind
     return None
 
@@ -92,7 +88,7 @@ def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
             pass
     for words in KIND_WORDS.values():     # "target T2", "no-fly zone NFZ3": a kind word before the name
         for w in words:
-            if _key(bare).startswith(_key(w) + " "):
+            if name_key(bare).startswith(name_key(w) + " "):
                 rest = " ".join(bare.split()[len(w.split()):])
                 try:
                     r = world.region(rest)
@@ -112,7 +108,7 @@ def ground(f: stl.Formula, world: World) -> tuple[stl.Formula, dict[str, Grounde
         expanded = [k]
         for a in stl.atoms(k):
             g = found[a]
-            expanded = [_rename(e, a, r) for e in expanded for r in g.regions]
+            expanded = [stl.rename_atoms(e, {a: r}) for e in expanded for r in g.regions]
         out.extend(e for e in expanded if e not in out)   # 'R_s1 and all rescue areas': A & A is A
     grounded = out[0] if len(out) == 1 else stl.And(tuple(out))
     h = max(stl.horizon(grounded), 1)
@@ -129,12 +125,6 @@ def ground(f: stl.Formula, world: World) -> tuple[stl.Formula, dict[str, Grounde
 def _avoids(k: stl.Formula, name: str, h: int) -> bool:
     return (isinstance(k, stl.Always) and k.a == 0 and k.b >= h and isinstance(k.child, stl.Not)
             and k.child.child == stl.Atom(name))
-
-
-def _rename(f: stl.Formula, old: str, new: str) -> stl.Formula:
-    if isinstance(f, stl.Atom):
-        return stl.Atom(new) if f.name == old else f
-    return stl._rebuild(f, [_rename(c, old, new) for c in stl.children(f)])
 
 
 def contradictions(f: stl.Formula) -> list[str]:
