@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from missions.geodesy import GeoPoint
+from missions.geodesy import GeoPoint, ned_to_enu
 from missions.trajectory import Trajectory
 from missions.world import World
 
@@ -38,7 +38,7 @@ class Flight:
     def local(self, world: World) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, 3) in the world's ENU frame and velocities (N, 3) ENU."""
         p = world.frame.to_enu(self.lat, self.lon, self.rel_alt + self.home.alt)
-        v = np.stack([self.vel_ned[:, 1], self.vel_ned[:, 0], -self.vel_ned[:, 2]], axis=1)
+        v = ned_to_enu(self.vel_ned)
         return np.atleast_2d(p), v
 
     def covered(self) -> float:
@@ -53,13 +53,8 @@ class Flight:
             raise ValueError("the flight never reached the plan's start")
         times = self.t_start + world.dt * np.arange(horizon_steps + 1)
         p, v = self.local(world)
-        return Trajectory(times - self.t_start, *_resample(self.t, p, v, times))
-
-
-def _resample(t, p, v, times):
-    ps = np.stack([np.interp(times, t, p[:, i]) for i in range(3)], axis=1)
-    vs = np.stack([np.interp(times, t, v[:, i]) for i in range(3)], axis=1)
-    return ps, vs
+        flown = Trajectory(np.asarray(self.t, dtype=float), p, v).sample(times)
+        return Trajectory(times - self.t_start, flown.p, flown.v)
 
 
 @dataclass

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import mission_items as mi
 from . import stl
-from .geodesy import GeoPoint, LocalFrame
+from .geodesy import GeoPoint, LocalFrame, enu_to_ned
 from .robustness import evaluate, robustness
 from .spec import Spec
 from .trajectory import Plan, Trajectory
@@ -254,7 +254,7 @@ def offboard_stream(plan: Plan, world: World, rate_hz: float = 4.0) -> SetpointS
     lat, lon, alt = world.frame.from_enu(p)
     p_ned = LocalFrame(home).to_ned(lat, lon, alt)
     # Velocity: the same rotation (ENU axes of the world vs home differ by < 1e-5 rad over km).
-    v_ned = np.stack([v[:, 1], v[:, 0], -v[:, 2]], axis=1)
+    v_ned = enu_to_ned(v)
     return SetpointStream(ts, p_ned, v_ned, home)
 
 
