@@ -5,6 +5,7 @@ and are converted by ``units.to_steps`` before the model sees them (the label is
 from __future__ import annotations
 
 import random
+import re
 from dataclasses import dataclass
 
 from missions import stl
@@ -73,142 +74,388 @@ def _slots(f: stl.Formula) -> set[str]:
 
 
 # --------------------------------------------------------------------------- extended families
+#
+# Operators write the same clause in many registers (imperative, radio shorthand, questions,
+# passive, deadline first); the model is trained from scratch and only knows what it has seen,
+# so every clause is drawn from many phrasings.  Every phrasing keeps the label conventions of
+# translator/model/README.md, and atoms stay verbatim (an article may precede a name).
+
+_NUMWORD = {3: "three", 5: "five", 8: "eight", 10: "ten", 15: "fifteen", 20: "twenty", 30: "thirty",
+            40: "forty", 50: "fifty", 60: "sixty", 90: "ninety"}
+
 
 def _dur(rng: random.Random, steps: int) -> str:
-    """A duration in steps written the way operators write it (dt = 1 s)."""
-    r = rng.random()
-    if steps % 60 == 0 and r < 0.3:
+    """A duration in steps written the way operators write it (dt = 1 s); every form is one
+    ``units.to_steps`` converts back to exactly ``steps``."""
+    forms = [f"{steps} seconds", f"{steps} secs", f"{steps} sec", f"{steps} s", f"{steps}s",
+             f"{steps} steps", f"{steps} timesteps", f"{steps} time steps"]
+    if steps in _NUMWORD:
+        forms += [f"{_NUMWORD[steps]} seconds", f"{_NUMWORD[steps]} secs"]
+    if steps == 30:
+        forms += ["half a minute"] * 3
+    if steps % 60 == 0:
         m = steps // 60
-        return rng.choice([f"{m} minutes" if m > 1 else "1 minute", f"{m} min"])
-    if r < 0.55:
-        return rng.choice([f"{steps} seconds", f"{steps} s", f"{steps}s", f"{steps} sec"])
-    return rng.choice([f"{steps} timesteps", f"{steps} steps", f"{steps} time steps"])
+        unit = ["minutes", "mins", "min"] if m > 1 else ["minute", "min"]
+        forms += [f"{m} {u}" for u in unit] * 2
+        if m == 1:
+            forms += ["a minute", "one minute"] * 2
+        elif m in _NUMWORD:
+            forms += [f"{_NUMWORD[m]} minutes"] * 2
+    elif steps % 30 == 0 and steps > 60:
+        forms += [f"{steps / 60:g} minutes", f"{steps / 60:g} min"]
+    return rng.choice(forms)
 
 
-def _list(rng: random.Random, names: list[str]) -> str:
-    art = rng.random() < 0.3
-    ns = [("the " + n if art else n) for n in names]
-    last = rng.choice([" and ", ", and ", " & "])
-    return ", ".join(ns[:-1]) + last + ns[-1]
+# A deadline after the task ("reach A within 90 s"); the terse postfix forms would be ambiguous
+# after a hold duration ("hover 10 s, 60 s max"), so `clear` leaves them out.
+_WITHIN = ["within {d}", "within {d}", "in {d}", "in under {d}", "in less than {d}", "under {d}", "no later than {d}",
+           "by {d}", "before {d}", "inside {d}", "inside of {d}", "in no more than {d}", "within the first {d}",
+           "within {d} of launch", "within {d} from takeoff", "with a {d} deadline", "with a time limit of {d}",
+           "within a {d} window", "in the next {d}", "NLT {d}"]
+_WITHIN_TERSE = ["{d} max", "{d} tops", "- {d} max", "({d} max)", ", {d} max", "at most {d}", "max {d}",
+                 ", deadline {d}", ", time limit {d}", "{d} or less", ", you have {d}"]
+# A deadline before the task ("In 90 s, reach A"); the clause then no longer starts with a verb.
+_LEAD = ["in {d}, ", "within {d}, ", "you have {d}: ", "you have {d} to ", "time limit {d}: ", "deadline {d}. ",
+         "{d} max: ", "{d} window: ", "under {d}: ", "inside {d}, ", "no later than {d}, ", "over the next {d}, ",
+         "in the next {d}, ", "max {d} - ", "clock is {d}. ", "T+{d} latest: "]
+# A deadline as its own sentence after the task.
+_AFTER = [". Deadline {d}", ". Time limit {d}", ". You have {d}", ", and do it within {d}",
+          ". Must be done within {d}", ". Complete within {d}", ". Window is {d}", "; clock is {d}",
+          ", all inside {d}", ". Be done in {d}"]
+_AFTER_TERSE = [". {d} max", " - {d} tops"]
+
+
+def _within(rng: random.Random, T: int, clear: bool = False) -> str:
+    pool = _WITHIN if clear else _WITHIN + _WITHIN_TERSE
+    return rng.choice(pool).format(d=_dur(rng, T))
 
 
 @dataclass
 class Clause:
     text: str
     formula: list[stl.Formula]
+    verb: bool = True     # starts with an imperative verb, so "Please " or "I need you to " may precede it
+
+
+def _task(rng: random.Random, verbal: list[str], free: list[str], T: int, clear: bool = False, **slots) -> tuple[str, bool]:
+    """A task phrase: either a verb-first body given its deadline after, before or as a separate
+    sentence, or a free form (question, passive, fragment) that carries its own deadline {W}/{d}."""
+    if free and rng.random() < len(free) / (len(free) + len(verbal)):
+        t = rng.choice(free)
+        return t.format(W=_within(rng, T, clear), d=_dur(rng, T), **slots), False
+    body = rng.choice(verbal).format(**slots)
+    r = rng.random()
+    if r < 0.6:
+        w = _within(rng, T, clear)
+        return (body.rstrip(",") if w.startswith(",") else body + " ") + w, True
+    body = body.rstrip(",")     # "check A, any order," reads whole only before a trailing deadline
+    if r < 0.8:
+        return rng.choice(_LEAD).format(d=_dur(rng, T)) + body, False
+    return body + rng.choice(_AFTER + ([] if clear else _AFTER_TERSE)).format(d=_dur(rng, T)), True
 
 
 def _the(rng: random.Random, n: str) -> str:
     return ("the " + n) if rng.random() < 0.4 else n
 
 
+def _list(rng: random.Random, names: list[str]) -> str:
+    art = rng.random() < 0.3
+    ns = [("the " + n if art else n) for n in names]
+    if len(ns) == 2 and rng.random() < 0.3:
+        return rng.choice(["both {} and {}", "{} along with {}", "{} plus {}", "{} + {}"]).format(*ns)
+    if rng.random() < 0.15:
+        return rng.choice([" / ", " & ", " + "]).join(ns)
+    return ", ".join(ns[:-1]) + rng.choice([" and ", ", and ", " & ", ", "]) + ns[-1]
+
+
+_REACH_V = ["reach {a}", "fly to {a}", "get to {a}", "go to {a}", "head to {a}", "head over to {a}", "proceed to {a}",
+            "make your way to {a}", "navigate to {a}", "move to {a}", "travel to {a}", "arrive at {a}",
+            "get over {a}", "be over {a}", "be at {a}", "overfly {a}", "fly over {a}", "push to {a}",
+            "transit to {a}", "reposition to {a}", "get eyes on {a}", "recce {a}", "tag {a}", "hit {a}",
+            "visit {a}", "check {a}", "inspect {a}", "get above {a}", "fly out to {a}", "route to {a}",
+            "get the drone to {a}", "put the UAV over {a}"]
+_REACH_F = ["can you get to {a} {W}?", "could you fly to {a} {W}?", "can you be over {a} {W}?",
+            "{a} must be reached {W}", "{a} needs to be visited {W}", "{a} has to be reached {W}",
+            "eyes on {a} {W}", "need eyes on {a} {W}", "I need you at {a} {W}", "I want the drone over {a} {W}",
+            "target is {a}; be there {W}", "objective {a}, {d} max", "destination: {a}, {W}",
+            "{a}, {d} max", "{a} {W}", "we need the UAV at {a} {W}"]
+
+
 def reach(rng, a, T):
-    t = rng.choice(["reach {a} within {T}", "fly to {a} within {T}", "get to {a} in under {T}",
-                    "go to {a} within {T}", "head to {a} no later than {T}", "arrive at {a} within {T}",
-                    "make it to {a} in {T}", "navigate to {a} within {T}", "visit {a} within {T}"])
-    return Clause(t.format(a=_the(rng, a), T=_dur(rng, T)), [E(0, T, A(a))])
+    text, verb = _task(rng, _REACH_V, _REACH_F, T, a=_the(rng, a))
+    return Clause(text, [E(0, T, A(a))], verb)
+
+
+_COVER_V = ["search {l}", "visit {l} in any order", "cover {l}", "inspect each of {l}", "survey {l}",
+            "check {l}, any order,", "fly over {l}", "sweep {l}", "scan {l}", "recce {l}", "overfly {l}",
+            "tag {l}", "hit {l}", "visit all of {l}", "visit every one of {l}", "search each of {l}",
+            "clear {l}", "get eyes on {l}", "check out {l}", "have a look at {l}", "do a pass over {l}",
+            "photograph {l}", "map {l}", "image {l}", "visit {l} in whatever order you like",
+            "cover {l}, order doesn't matter,", "search {l} in any sequence", "hit {l}, any order,",
+            "fly a sweep over {l}", "sweep through {l}", "search all of {l}"]
+_COVER_F = ["can you search {l} {W}?", "could you sweep {l} {W}?", "{l} must each be visited {W}",
+            "{l} all need to be searched {W}", "{l} need to be covered {W}", "I need {l} searched {W}",
+            "eyes on {l} {W}", "search areas: {l}, {W}", "targets {l}, any order, {W}",
+            "{l}: sweep all, {d} max", "I want {l} checked {W}"]
 
 
 def coverage(rng, names, T):
-    t = rng.choice(["search {l} within {T}", "visit {l} in any order within {T}", "cover {l} within {T}",
-                    "inspect each of {l} within {T}", "survey {l} within {T}", "check {l}, any order, within {T}",
-                    "within {T}, visit {l}", "fly over {l} within {T}"])
-    return Clause(t.format(l=_list(rng, names), T=_dur(rng, T)), [E(0, T, A(n)) for n in names])
+    text, verb = _task(rng, _COVER_V, _COVER_F, T, l=_list(rng, names))
+    return Clause(text, [E(0, T, A(n)) for n in names], verb)
+
+
+def _seq(rng: random.Random, ns: list[str]) -> str:
+    """An ordered list of 2-3 names in one of the ways operators state an order."""
+    if len(ns) == 2:
+        a, b = ns
+        forms = ["first {a}, then {b}", "{a} first and {b} after", "{a} first, then {b}", "{a}, then {b}",
+                 "{a} and then {b}", "{a} -> {b}", "{a} before {b}", "{a}, followed by {b}", "1) {a} 2) {b}",
+                 "{a}, after that {b}", "start at {a}, finish at {b}", "{a} then {b}",
+                 "leg 1 {a}, leg 2 {b}"]
+        return rng.choice(forms).format(a=a, b=b)
+    a, b, c = ns
+    forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
+             "start at {a}, then {b}, finish at {c}", "{a} first, then {b}, and {c} last", "1) {a} 2) {b} 3) {c}",
+             "{a}, then {b}, then {c}", "{a} then {b} then {c}", "{a}, followed by {b}, followed by {c}",
+             "{a}, next {b}, and finally {c}", "{a} before {b} before {c}",
+             "1. {a}, 2. {b}, 3. {c}", "leg 1 {a}, leg 2 {b}, leg 3 {c}", "{a}, after that {b}, and lastly {c}"]
+    return rng.choice(forms).format(a=a, b=b, c=c)
+
+
+_ORDER_V = ["visit {s}", "go to {s}", "fly to {s}", "hit {s}", "overfly {s}", "route {s}", "fly {s}", "do {s}",
+            "proceed {s}", "search {s}", "inspect {s}", "sweep {s}", "visit {l} in that order", "visit {l} in this order",
+            "fly to {l} in sequence", "visit {l} in order", "visit in order: {l},", "overfly {l} in sequence",
+            "hit {l} in exactly that order", "search {l}, strictly in that order,", "tag {l} in order",
+            "go through {l} in that sequence", "visit {s}, in that order,", "fly the route {s}"]
+_ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "strict order: {s}, {W}",
+            "waypoints in sequence {l}, {W}", "can you fly {s} {W}?", "{s}, all {W}", "{s}; {d} max",
+            "{l} must be visited in that order {W}", "{l} in sequence, {W}"]
 
 
 def ordered(rng, names, T):
-    if rng.random() < 0.5:
-        seq = rng.choice([", then ", ", after that ", " and then ", ", next "]).join(_the(rng, n) for n in names[:-1])
-        t = rng.choice(["first visit {s}, and finally {z} within {T}", "go to {s}, then {z}, all within {T}",
-                        "fly first to {s} and then to {z} within {T}"])
-        text = t.format(s=seq, z=_the(rng, names[-1]), T=_dur(rng, T))
+    ns = [_the(rng, n) for n in names]
+    if len(names) == 2 and rng.random() < 0.15:
+        a, b = ns     # the later target named first: "B only after A"
+        text = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
+                           "reach {b}, but not before {a}", "hit {b} after you have hit {a}"]).format(a=a, b=b)
+        text += " " + _within(rng, T)
+        verb = not text.startswith(b)
     else:
-        t = rng.choice(["visit {l} in that order within {T}", "visit {l} in this order within {T}",
-                        "fly to {l} in sequence within {T}", "within {T}, visit {l} in order"])
-        text = t.format(l=_list(rng, names), T=_dur(rng, T))
+        text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq(rng, ns), l=_list(rng, ns))
     parts: list[stl.Formula] = [U(0, T, N(A(names[i + 1])), A(names[i])) for i in range(len(names) - 1)]
-    return Clause(text, parts + [E(0, T, A(names[-1]))])
+    return Clause(text, parts + [E(0, T, A(names[-1]))], verb)
+
+
+_HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at {a} for {h}", "stay at {a} for {h}",
+           "orbit {a} for {h}", "remain over {a} for {h}", "hold over {a} for {h}", "hover above {a} for {h}",
+           "circle {a} for {h}", "keep station over {a} for {h}", "maintain position at {a} for {h}",
+           "spend {h} over {a}", "stay on station at {a} for {h}", "loiter {h} at {a}", "park over {a} for {h}",
+           "keep eyes on {a} for {h}", "dwell at {a} for {h}", "hold {h} over {a}", "watch {a} for {h} continuously",
+           "remain above {a} for {h}", "provide overwatch of {a} for {h}", "get to {a} and hover there for {h}",
+           "reach {a} and stay there for {h}", "fly to {a}, then hold for {h}", "sit over {a} for {h}",
+           "be over {a} continuously for {h}", "loiter at {a} for a full {h}", "circle over {a} for {h} straight",
+           "orbit over {a} for {h} without leaving", "hover over {a} for {h} uninterrupted",
+           "do a {h} loiter over {a}", "hold at {a} for {h}"]
+_HOLD_F = ["{a}: hold {h}, done {W}", "{a} - orbit {h}, finished {W}", "a {h} hover at {a}, completed {W}",
+           "can you loiter over {a} for {h} {W}?", "{a} needs {h} of continuous coverage {W}",
+           "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}"]
 
 
 def hold(rng, a, h, T):
-    t = rng.choice(["loiter over {a} for {h} within {T}", "hover at {a} for {h}, done within {T}",
-                    "hold position at {a} for {h} within {T}", "stay at {a} for {h} within {T}",
-                    "within {T}, loiter at {a} for {h}", "orbit {a} for {h} within {T}",
-                    "remain over {a} for {h} within {T}"])
-    return Clause(t.format(a=_the(rng, a), h=_dur(rng, h), T=_dur(rng, T)), [E(0, T - h, G(0, h, A(a)))])
+    text, verb = _task(rng, _HOLD_V, _HOLD_F, T, clear=True, a=_the(rng, a), h=_dur(rng, h))
+    return Clause(text, [E(0, T - h, G(0, h, A(a)))], verb)
+
+
+_EITHER_V = ["visit {a} or {b}", "reach either {a} or {b}", "go to {a} or {b}", "get to {a} or {b}",
+             "fly to one of {a} and {b}", "go to {a} or alternatively {b}", "reach at least one of {a} and {b}",
+             "visit {a} or {b}, whichever is closer,", "pick {a} or {b} and get there", "hit {a} or {b}, your call,",
+             "check either {a} or {b}", "inspect {a} or else {b}", "make it to {a} or to {b}",
+             "go to whichever of {a} and {b} you can reach"]
+_EITHER_F = ["either {a} or {b} will do, {W}", "{a} or {b}, {W}", "{a} or {b}, your choice, {d} max",
+             "can you reach {a} or {b} {W}?", "one of {a} / {b} {W}"]
 
 
 def either(rng, a, b, T):
-    t = rng.choice(["visit {a} or {b} within {T}", "reach either {a} or {b} within {T}",
-                    "go to {a} or {b} within {T}"])
-    return Clause(t.format(a=_the(rng, a), b=_the(rng, b), T=_dur(rng, T)), [stl.Or((E(0, T, A(a)), E(0, T, A(b))))])
+    text, verb = _task(rng, _EITHER_V, _EITHER_F, T, a=_the(rng, a), b=_the(rng, b))
+    return Clause(text, [stl.Or((E(0, T, A(a)), E(0, T, A(b))))], verb)
+
+
+_AVOID_V = ["avoid {a}", "dodge {a}", "skirt {a}", "steer around {a}", "steer clear of {a}", "keep away from {a}",
+            "give {a} a wide berth", "stay out of {a}", "don't go near {a}", "do not go near {a}", "keep clear of {a}",
+            "never enter {a}", "never fly over {a}", "do not overfly {a}", "don't overfly {a}", "stay away from {a}",
+            "keep out of {a}", "do not enter {a}", "don't enter {a}", "keep well clear of {a}",
+            "avoid {a} at all times", "at no time enter {a}", "under no circumstances enter {a}", "stay off {a}",
+            "route around {a}", "go around {a}", "bypass {a}", "never cross {a}", "do not cross into {a}",
+            "stay clear of {a} the whole time", "keep your distance from {a}", "avoid {a} for the whole mission",
+            "do not fly over {a}", "keep out of {a} throughout"]
+_AVOID_F = ["no overflight of {a}", "{a} is off limits", "{a} is a no-go", "{a} is no-go", "no entry into {a}",
+            "{a}: keep out", "{a} must be avoided", "{a} must never be entered", "no flying over {a}",
+            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}"]
 
 
 def avoid(rng, a, H):
-    t = rng.choice(["avoid {a}", "stay away from {a}", "never enter {a}", "keep out of {a}", "steer clear of {a}",
-                    "do not fly over {a}", "keep clear of {a}"])
-    return Clause(t.format(a=_the(rng, a)), [G(0, H, N(A(a)))])
+    t = rng.choice(_AVOID_V + _AVOID_F)
+    return Clause(t.format(a=_the(rng, a)), [G(0, H, N(A(a)))], t in _AVOID_V)
+
+
+_GROUP = ["avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}", "never enter any of the {g}",
+          "avoid the {g}", "stay out of all {g}", "keep away from the {g}", "steer clear of all {g}",
+          "dodge the {g}", "do not enter any {g}", "give the {g} a wide berth", "stay out of the {g}",
+          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}"]
+_GROUP_F = ["all {g} are off limits", "no entry into any {g}", "{g} are off limits", "the {g} are a no-go",
+            "no overflight of the {g}"]
 
 
 def avoid_group(rng, phrase, H):
-    t = rng.choice(["avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}",
-                    "never enter any of the {g}", "avoid the {g}", "stay out of all {g}"])
-    return Clause(t.format(g=phrase), [G(0, H, N(A(phrase)))])
+    t = rng.choice(_GROUP + _GROUP_F)
+    return Clause(t.format(g=phrase), [G(0, H, N(A(phrase)))], t in _GROUP)
+
+
+# The return comes after its tasks: "then ..." joins with a space, a bare form after any join.
+_BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "then head back to {h}",
+         "then RTB to {h}", "then go back to {h}", "and be back at {h}", "finally land at {h}", "then recover to {h}",
+         "then return and land at {h}", "afterwards get back to {h}", "then make your way back to {h}",
+         "then bring it back to {h}", "once done, return to {h}", "after that, fly back to {h}", "then back to {h}",
+         "and finish at {h}", "then recover at {h}", "then land back at {h}", "and then return to {h}",
+         "return to {h}", "RTB to {h}", "come back to {h}", "be back over {h}", "end the mission at {h}",
+         "head home to {h}", "recover to {h}", "fly back to {h}"]
+_BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
+            "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total"]
+_BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
+              "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}"]
 
 
 def back_home(rng, home, T1, T2):
-    t = rng.choice(["then return to {h} by {T}", "and come back to {h} within {T}", "then fly back to {h} by {T}",
-                    "and return to {h} no later than {T}", "finally land back at {h} by {T}"])
-    return Clause(t.format(h=_the(rng, home), T=_dur(rng, T2)), [E(T1, T2, A(home))])
+    h, d = _the(rng, home), _dur(rng, T2)
+    if rng.random() < 0.15:
+        t = rng.choice(_BACK_LEAD).format(h=h, d=d)
+        verb = False
+    else:
+        t = rng.choice(_BACK).format(h=h) + " " + rng.choice(_BACK_BY).format(d=d)
+        verb = not t.startswith(("then", "and", "finally", "after", "once"))
+    return Clause(t, [E(T1, T2, A(home))], verb)
+
+
+_M = ["m", "m", "meters", "metres", "m AGL"]
+_ALT_LO = ["stay above {v} {m}", "keep altitude above {v} {m}", "fly no lower than {v} {m}", "stay at least {v} {m} high",
+           "hold altitude above {v} {m}", "don't go below {v} {m}", "never drop below {v} {m}", "keep {v} {m} or higher",
+           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}"]
+_ALT_LO_F = ["floor {v} {m}", "altitude floor {v} {m}", "minimum altitude {v} {m}", "min alt {v} {m}",
+             "hard deck {v} {m}", "{v} {m} minimum"]
+_ALT_HI = ["stay below {v} {m}", "do not exceed {v} {m} altitude", "fly no higher than {v} {m}", "keep under {v} {m}",
+           "cap altitude at {v} {m}", "don't climb above {v} {m}", "never go above {v} {m}", "stay at or below {v} {m}",
+           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}"]
+_ALT_HI_F = ["ceiling {v} {m}", "altitude ceiling {v} {m}", "max altitude {v} {m}", "max alt {v} {m}",
+             "{v} {m} ceiling", "no higher than {v} {m}"]
+_ALT_BAND = ["keep the altitude between {a} and {b} {m}", "fly between {a} {m} and {b} {m}", "stay in the {a}-{b} m band",
+             "keep within {a}-{b} {m}", "stay between {a} and {b} {m}", "hold altitude between {a} and {b} {m}",
+             "fly no lower than {a} {m} and no higher than {b} {m}"]
+_ALT_BAND_F = ["altitude band {a}-{b} m", "between {a} and {b} {m}", "altitude {a} to {b} {m}",
+               "floor {a} {m}, ceiling {b} {m}", "min alt {a} {m}, max alt {b} {m}", "alt block {a}-{b} m"]
 
 
 def altitude(rng, H):
-    lo, hi = rng.choice([5, 10, 15, 20, 25, 30]), rng.choice([30, 40, 50, 60, 80, 100, 120])
+    lo, hi = rng.choice([5, 10, 15, 20, 25, 30]), rng.choice([30, 40, 50, 60, 80, 90, 100, 120])
     z = lambda op, v: G(0, H, stl.Linear((("z", 1.0),), op, float(v)))
+    m = rng.choice(_M)
     r = rng.random()
     if r < 0.35:
-        return Clause(rng.choice(["stay above {v} m", "keep altitude above {v} meters", "fly no lower than {v} m",
-                                  "stay at least {v} m high"]).format(v=lo), [z(">=", lo)])
-    if r < 0.7:
-        return Clause(rng.choice(["stay below {v} m", "do not exceed {v} m altitude", "fly no higher than {v} m",
-                                  "keep under {v} meters"]).format(v=hi), [z("<=", hi)])
-    return Clause(rng.choice(["keep the altitude between {a} and {b} m", "fly between {a} m and {b} m",
-                              "stay between {a} and {b} meters high"]).format(a=lo, b=hi), [z(">=", lo), z("<=", hi)])
+        t, f = rng.choice(_ALT_LO + _ALT_LO_F), [z(">=", lo)]
+        verb = t in _ALT_LO
+    elif r < 0.7:
+        t, f = rng.choice(_ALT_HI + _ALT_HI_F), [z("<=", hi)]
+        verb = t in _ALT_HI
+    else:
+        t, f = rng.choice(_ALT_BAND + _ALT_BAND_F), [z(">=", lo), z("<=", hi)]
+        verb = t in _ALT_BAND
+    return Clause(t.format(v=lo if r < 0.35 else hi, a=lo, b=hi, m=m), f, verb)
+
+
+_MS = ["m/s", "m/s", "metres per second", "meters per second", "mps"]
+_SPEED = ["keep the speed under {v} {u}", "do not fly faster than {v} {u}", "limit speed to {v} {u}",
+          "never exceed {v} {u}", "cap speed at {v} {u}", "keep it slow, under {v} {u}", "hold speed below {v} {u}",
+          "stay under {v} {u} horizontally", "fly no faster than {v} {u}", "keep ground speed at or below {v} {u}",
+          "don't go faster than {v} {u}"]
+_SPEED_F = ["max {v} {u}", "no faster than {v} {u}", "speed limit {v} {u}", "max ground speed {v} {u}",
+            "{v} {u} max", "top speed {v} {u}", "not more than {v} {u}"]
+_CLIMB = ["climb no faster than {v} {u}", "keep the climb rate under {v} {u}", "ascend no faster than {v} {u}",
+          "cap climb rate at {v} {u}", "limit ascent to {v} {u}", "don't climb faster than {v} {u}"]
+_CLIMB_F = ["max climb {v} {u}", "climb rate limit {v} {u}", "vertical speed up to {v} {u}", "max climb rate {v} {u}"]
 
 
 def speed(rng, H):
-    v = rng.choice([2, 3, 4, 5, 6, 8, 10])
+    v, u = rng.choice([2, 3, 4, 5, 6, 8, 10]), rng.choice(_MS)
     if rng.random() < 0.25:
-        return Clause(rng.choice(["climb no faster than {v} m/s", "keep the climb rate under {v} m/s"]).format(v=v),
-                      [G(0, H, stl.Linear((("vz", 1.0),), "<=", float(v)))])
+        t = rng.choice(_CLIMB + _CLIMB_F)
+        return Clause(t.format(v=v, u=u), [G(0, H, stl.Linear((("vz", 1.0),), "<=", float(v)))], t in _CLIMB)
     lin = lambda var, op, c: G(0, H, stl.Linear(((var, 1.0),), op, float(c)))
-    return Clause(rng.choice(["keep the speed under {v} m/s", "do not fly faster than {v} m/s",
-                              "limit speed to {v} m/s", "never exceed {v} m/s"]).format(v=v),
-                  [lin("vx", "<=", v), lin("vx", ">=", -v), lin("vy", "<=", v), lin("vy", ">=", -v)])
+    t = rng.choice(_SPEED + _SPEED_F)
+    return Clause(t.format(v=v, u=u), [lin("vx", "<=", v), lin("vx", ">=", -v), lin("vy", "<=", v), lin("vy", ">=", -v)],
+                  t in _SPEED)
+
+
+_CORRIDOR = ["stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
+             "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}",
+             "remain in {c}", "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}",
+             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout"]
+_CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times"]
 
 
 def corridor(rng, c, H):
-    t = rng.choice(["stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}"])
-    return Clause(t.format(c=_the(rng, c)), [G(0, H, A(c))])
+    t = rng.choice(_CORRIDOR + _CORRIDOR_F)
+    return Clause(t.format(c=_the(rng, c)), [G(0, H, A(c))], t in _CORRIDOR)
+
+
+_AUTH_V = ["do not enter {a} until cleared at {b}, and reach {a}", "get authorization at {b} before entering {a}, reaching {a}",
+           "stay out of {a} until you have checked in at {b}; get to {a}", "wait for clearance at {b} before going into {a}",
+           "check in at {b} first, then enter {a}", "clear through {b} before entering {a}, and get to {a}",
+           "pass {b} before entering {a}, then reach it", "go through {b} first, only then enter {a},",
+           "hit {b} for authorization, then get into {a}", "get cleared at {b}, then proceed to {a}",
+           "report at {b} before you go into {a}, and get there", "don't go into {a} before visiting {b}; reach {a}",
+           "enter {a} only after checking in at {b}, and do reach it", "visit {b} for permission, then reach {a}",
+           "hold off on {a} until you have cleared {b}, then go in", "obtain clearance at {b}, then fly into {a}",
+           "touch {b} before entering {a} and get to {a}", "check in with {b} and then proceed into {a}",
+           "keep out of {a} until {b} clears you, then get to {a}", "route via {b} for clearance and on to {a}"]
+_AUTH_F = ["{a} is off limits until you pass {b}; reach {a} {W}", "no entry to {a} before {b}; get to {a} {W}",
+           "you need clearance at {b} to enter {a}; be in {a} {W}", "{b} first for clearance, then {a}, {W}",
+           "gate {b} before {a}, reach {a} {W}", "can you clear {b} and then get into {a} {W}?",
+           "{a} only after {b} clearance, {W}", "authorization at {b} is required before entering {a}; reach {a} {W}"]
 
 
 def authorization(rng, area, gate, T):
-    t = rng.choice(["do not enter {a} until cleared at {b}, and reach {a} within {T}",
-                    "get authorization at {b} before entering {a}, reaching {a} within {T}",
-                    "stay out of {a} until you have checked in at {b}; get to {a} within {T}",
-                    "wait for clearance at {b} before going into {a} within {T}"])
-    return Clause(t.format(a=_the(rng, area), b=_the(rng, gate), T=_dur(rng, T)),
-                  [U(0, T, N(A(area)), A(gate)), E(0, T, A(area))])
+    text, verb = _task(rng, _AUTH_V, _AUTH_F, T, a=_the(rng, area), b=_the(rng, gate))
+    return Clause(text, [U(0, T, N(A(area)), A(gate)), E(0, T, A(area))], verb)
 
 
-_PREFIX = ["", "", "The UAV must ", "The drone should ", "Please ", "I need you to ", "Mission: ", "UAV, ",
-           "You must ", "Task: "]
-_JOIN = [", ", " and ", "; ", ". ", ", while you ", " and also "]
+_PREFIX = ["", "", "", "", "Mission: ", "Tasking: ", "Priority: ", "Priority tasking: ", "UAV, ", "Drone 1, ",
+           "Alpha, ", "Ops: ", "New task: ", "Request: ", "Orders: ", "Next job: ", "SAR tasking: ", "Okay, ",
+           "Alright, ", "Task: ", "Heads up: ", "Eagle 1, "]
+_VPREFIX = ["The UAV must ", "The drone should ", "Please ", "I need you to ", "You must ", "We need you to ",
+            "Go ahead and ", "Kindly ", "UAV, please "]
+_SUFFIX = ["", "", ".", ".", ".", "!", ". Over.", ", over.", ". Copy?", " - copy?", ". Thanks.", ", thanks!",
+           ". Out.", ". Acknowledge.", ". Report when done.", " Confirm."]
+# No bare "as": units.to_steps reads "a s" / "as" as one second.
+_FILLER = [" asap", " please", ", when ready", " for the survey team", ", thanks", " for the SAR team", " per the brief",
+           " for me", ", if you would", " right away"]
+_JOIN = [", ", " and ", "; ", ". ", " - ", ", also ", ", plus "]
+_VJOIN = [", while you ", " and also ", ", and please ", ". Also ", ". Make sure you "]
+
+
+# A negated clause ("do not enter A") cannot follow "I need you to " or ", while you ".
+_NEG = ("do not", "don't", "never", "at no time", "under no")
+
+
+def _cap(text: str, atoms: list[str]) -> str:
+    """Upper-case the first letter unless the text starts with an atom (atoms stay verbatim)."""
+    if not text or any(text.startswith(a) for a in atoms):
+        return text
+    return text[0].upper() + text[1:]
 
 
 def extended(rng: random.Random, pool: list[str]) -> Pair:
-    """One mission of 1-3 task clauses plus optional safety / envelope clauses."""
-    T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 60, 90, 120])
+    """One mission of 1-3 task clauses plus optional safety / envelope clauses, in varied order,
+    joins, prefixes and filler."""
+    T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 30, 60, 90, 120, 180])
     names = distinct_names(rng, pool, 7)
     kind = rng.choice(["coverage", "ordered", "hold", "reach", "authorization", "either", "return", "corridor"])
     tasks: list[Clause] = []
@@ -229,13 +476,13 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
         tasks.append(either(rng, names[0], names[1], T))
     elif kind == "corridor":
         tasks.append(reach(rng, names[0], T))
-        tasks.append(corridor(rng, rng.choice(["the corridor", "corridor " + rng.choice("ABC12"), names[1]]), T))
+        tasks.append(corridor(rng, rng.choice(["corridor", "corridor " + rng.choice("ABC12"), names[1]]), T))
     H = T
     if kind == "return":
         T2 = T + rng.choice([10, 20, 30, 40, 60])
-        home = rng.choice(["home", "the home base", "the launch point", "H", names[1], "base"])
+        home = rng.choice(["home", "home base", "launch point", "H", names[1], "base"])
         tasks.append(reach(rng, names[0], T) if rng.random() < 0.5 else coverage(rng, names[2:4], T))
-        tasks.append(back_home(rng, home.removeprefix("the "), T, T2))
+        tasks.append(back_home(rng, home, T, T2))
         H = T2
     extra: list[Clause] = []
     if rng.random() < 0.5:
@@ -246,16 +493,35 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
         extra.append(altitude(rng, H))
     if rng.random() < 0.15:
         extra.append(speed(rng, H))
-    clauses = tasks + extra
-    if rng.random() < 0.3 and extra:
-        clauses = extra + tasks
+    rng.shuffle(extra)
+    # Safety clauses go before and after the tasks, or between a task and its return.
+    cut = rng.randint(0, len(extra))
+    if kind == "return" and rng.random() < 0.3:
+        clauses = extra[:cut] + tasks[:1] + extra[cut:] + tasks[1:]
+    else:
+        clauses = extra[:cut] + tasks + extra[cut:]
+    atoms = sorted({a for c in clauses for f in c.formula for a in stl.atoms(f)}, key=len, reverse=True)
+    if rng.random() < 0.25:     # filler the model must learn to ignore
+        i = rng.randrange(len(clauses))
+        c = clauses[i]
+        clauses[i] = Clause(c.text + rng.choice(_FILLER), c.formula, c.verb)
     text = clauses[0].text
     for c in clauses[1:]:
-        j = rng.choice(_JOIN) if not c.text.startswith(("then", "and ")) else " "
-        text += j + c.text
-    text = rng.choice(_PREFIX) + text
-    text = text[0].upper() + text[1:] if rng.random() < 0.8 else text
-    text += rng.choice([".", ".", "", "!"])
+        if c.text.startswith(("then", "and ")):
+            j = rng.choice([" ", ", "])
+        else:
+            j = rng.choice(_JOIN + (_VJOIN if c.verb and not c.text.startswith(_NEG) else []))
+        nxt = _cap(c.text, atoms) if j.rstrip().endswith(".") else c.text
+        text += j + nxt
+    if clauses[0].verb and not clauses[0].text.startswith(_NEG) and rng.random() < 0.3:
+        text = rng.choice(_VPREFIX) + text
+    else:
+        pre = rng.choice(_PREFIX)
+        text = pre + (_cap(text, atoms) if pre.endswith(": ") and rng.random() < 0.5 else text)
+    text = _cap(text, atoms) if rng.random() < 0.8 else text
+    text += rng.choice(_SUFFIX)
+    # Tidy the seams of free forms ("be there , 60 s max", "...?." ).
+    text = re.sub(r"\?[.;,]", "?", text.replace(" ,", ",").replace(",,", ","))
     parts = [f for c in clauses for f in c.formula]
     f = stl.And(tuple(parts)) if len(parts) > 1 else parts[0]
     return Pair(text, f, fam, "generator")
