@@ -433,7 +433,7 @@ _PREFIX = ["", "", "", "", "Mission: ", "Tasking: ", "Priority: ", "Priority tas
 _VPREFIX = ["The UAV must ", "The drone should ", "Please ", "I need you to ", "You must ", "We need you to ",
             "Go ahead and ", "Kindly ", "UAV, please "]
 _SUFFIX = ["", "", ".", ".", ".", "!", ". Over.", ", over.", ". Copy?", " - copy?", ". Thanks.", ", thanks!",
-           ". Out.", ". Acknowledge.", ". Report when done.", " Confirm."]
+           ". Out.", ". Acknowledge.", ". Report when done.", ". Confirm."]
 # No bare "as": units.to_steps reads "a s" / "as" as one second.
 _FILLER = [" asap", " please", ", when ready", " for the survey team", ", thanks", " for the SAR team", " per the brief",
            " for me", ", if you would", " right away"]
