@@ -66,6 +66,7 @@ def test_labels_enforce_all_safety(rows, worlds):
         f = stl.parse(r.stl)
         h = stl.horizon(f)
         kids = f.children if isinstance(f, stl.And) else (f,)
+        assert len(set(kids)) == len(kids), r.sentence
         for region in worlds[r.world].of_kind(*SAFETY_ENFORCED):
             assert stl.Always(0, h, stl.Not(stl.Atom(region.name))) in kids, (r.sentence, region.name)
 

@@ -263,11 +263,19 @@ def _fill(b: _Builder, key: str, fill: dict[str, str]) -> str:
 
 def _extras(b: _Builder, used: set[str], H: int) -> tuple[list[str], list[stl.Formula]]:
     """Zero to two extra constraints over [0, H]: avoid a region or a group, altitude, speed."""
-    rng, G = b.rng, lambda p: stl.Always(0, H, p)
-    lin = lambda var, op, v: stl.Linear(((var, 1.0),), op, float(v))  # noqa: E731
-    options = ["avoid", "avoid_group", "speed"] + (["floor", "ceiling", "band"] if not b.world.planar else [])
+    rng = b.rng
+
+    def G(p: stl.Formula) -> stl.Formula:
+        return stl.Always(0, H, p)
+
+    def lin(var: str, op: str, v: float) -> stl.Formula:
+        return stl.Linear(((var, 1.0),), op, float(v))
+
+    # One altitude constraint at most (a floor, a ceiling or a band), and none in planar worlds.
+    options = ["avoid", "avoid_group", "speed"] + ([] if b.world.planar else ["altitude"])
     texts, parts = [], []
     for kind in rng.sample(options, rng.choice([0, 0, 1, 1, 2])):
+        kind = rng.choice(["floor", "ceiling", "band"]) if kind == "altitude" else kind
         phrase = rng.choice(EXTRAS[kind])
         if kind == "avoid":
             x = rng.choice([r for r in b.of_kind(*AVOIDABLE_KINDS) if r not in used])
@@ -296,7 +304,7 @@ def _row(rng: random.Random, world: World, path: str, family: str) -> Row:
     text, task, used = _task(b, family)
     H = stl.horizon(stl.And(tuple(task)) if len(task) > 1 else task[0])
     extra_text, extra = _extras(b, used, H)
-    parts = task + [e for e in extra if e not in task]
+    parts = list(dict.fromkeys(task + extra))   # 'avoid NFZ5' and 'avoid all NFZs': one conjunct each
     avoided = {p.child.child.name for p in parts if isinstance(p, stl.Always) and isinstance(p.child, stl.Not)}
     # The station always enforces the world's obstacles and no-fly zones over the horizon.
     parts += [stl.Always(0, H, stl.Not(stl.Atom(r))) for r in b.of_kind("obstacle", "no_fly") if r not in avoided]
