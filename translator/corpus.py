@@ -2,11 +2,13 @@
 (generated pairs whose canonical formula falls in dev/test are dropped, so no formula leaks)."""
 from __future__ import annotations
 
+import random
 from dataclasses import dataclass
 
 from missions import stl
 
 from . import data, generator
+from .lifting import lift_pair
 from .units import to_steps
 
 
@@ -22,10 +24,27 @@ def _ex(p: data.Pair) -> Example:
     return Example(to_steps(p.sentence)[0], p.formula, p.family, p.source)
 
 
+# Shares of training pairs that also appear lifted (atoms as kind placeholders, as the station
+# feeds the model when it has a world): most generated missions, some dataset-style sentences.
+LIFT_SHARE = {"generator": 0.7, "template": 0.3, "dataset": 0.3}
+
+
+def _lifted(examples: list[Example], seed: int) -> list[Example]:
+    rng = random.Random(seed)
+    out = []
+    for e in examples:
+        if rng.random() < LIFT_SHARE.get(e.source, 0.0):
+            got = lift_pair(e.text, e.formula, e.family, rng)
+            if got is not None:
+                out.append(Example(got[0], got[1], e.family, e.source + "+lifted"))
+    return out
+
+
 def build(n_template: int = 4000, n_extended: int = 5000, seed: int = 0) -> dict[str, list[Example]]:
     sp = data.splits(data.load_dataset())
     pool = sorted({a for p in sp["train"] for a in stl.atoms(p.formula)})
     gen = generator.generate(generator.templates_of(sp["train"]), pool, n_template, n_extended, seed)
     gen = [p for p in gen if data.split_of(p.formula) == "train"]
-    return {"train": [_ex(p) for p in sp["train"] + gen], "dev": [_ex(p) for p in sp["dev"]],
+    train = [_ex(p) for p in sp["train"] + gen]
+    return {"train": train + _lifted(train, seed), "dev": [_ex(p) for p in sp["dev"]],
             "test": [_ex(p) for p in sp["test"]]}

@@ -27,7 +27,7 @@ KIND_WORDS = {
     "geofence": ["geofence"],
 }
 SAFETY_ENFORCED = ("obstacle", "no_fly")
-_LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
+LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
 
 
 def _singular(s: str) -> str | None:
@@ -38,6 +38,12 @@ def _singular(s: str) -> str | None:
     if s.endswith("s") and not s.endswith("ss"):
         return s[:-1]
     return None
+
+
+def group_kind(mention: str) -> str | None:
+    """The kind a plural kind phrase names ("all no-fly zones" -> no_fly), else None."""
+    sing = _singular(LEAD.sub("", mention))
+    return _kind_of(sing) if sing else None
 
 
 def _kind_of(phrase: str) -> str | None:
@@ -58,7 +64,7 @@ class Grounded:
 
 def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
     """One mention -> its region(s): names and aliases (case, '_'/'-'/' '), plurals, group phrases."""
-    tries = [mention, _LEAD.sub("", mention)]
+    tries = [mention, LEAD.sub("", mention)]
     for m in tries:
         try:
             r = world.region(m)
@@ -99,9 +105,12 @@ def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
     raise AssertionError("unreachable")
 
 
-def ground(f: stl.Formula, world: World) -> tuple[stl.Formula, dict[str, Grounded], list[str]]:
-    """(grounded formula, mention -> grounding, added safety conjuncts in dataset notation)."""
-    found = {a: resolve(a, world, where=f"instruction: {a!r}") for a in stl.atoms(f)}
+def ground(f: stl.Formula, world: World, known: dict[str, Grounded] | None = None
+           ) -> tuple[stl.Formula, dict[str, Grounded], list[str]]:
+    """(grounded formula, mention -> grounding, added safety conjuncts in dataset notation);
+    ``known`` holds atoms already grounded (the placeholders of a lifted instruction)."""
+    known = known or {}
+    found = {a: known[a] if a in known else resolve(a, world, where=f"instruction: {a!r}") for a in stl.atoms(f)}
     kids = list(f.children) if isinstance(f, stl.And) else [f]
     out: list[stl.Formula] = []
     for k in kids:

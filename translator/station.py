@@ -14,6 +14,7 @@ from missions.world import World
 from . import guard, units
 from .decoding import decode
 from .grounding import contradictions, ground, mentions, resolve
+from .lifting import Lifted, lift
 from .model import Loaded, load
 
 _CACHE: dict[tuple, Loaded] = {}
@@ -82,36 +83,41 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
     steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
+    lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {})
+    model_text = lifted.text
     t1 = time.perf_counter()
-    d = decode(loaded.model, loaded.vocab, steps_text, cot=loaded.cot)
+    d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot)
     t2 = time.perf_counter()
     raw = d.formula
-    problems = contradictions(raw)
+    problems = contradictions(raw) if world is None else []   # with a world, checked once grounded
     if problems:
         raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
                          expected="requirements that can hold together")
     formula, added, spec, groundings = raw, [], None, {}
     if world is not None:
         try:
-            formula, groundings, added = ground(raw, world)
+            formula, groundings, added = ground(raw, world, lifted.regions)
         except InputError as e:
             # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
             # world has: decode again with atoms restricted to the world's mentions in the text.
             # A mention that overlaps none (a region the world lacks) stays an error.
-            known = mentions(steps_text, world)
-            bad = [a for a in stl.atoms(raw) if not _grounds(a, world)]
-            spans = [_span(steps_text, a) for a in bad]
+            known = mentions(model_text, world)
+            bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
+            spans = [_span(model_text, a) for a in bad]
             if not known or not all(s is not None and any(s < e2 and s2 < e for s2, e2 in known.values())
                                     for s, e in spans):
                 raise e
-            d = decode(loaded.model, loaded.vocab, steps_text, cot=loaded.cot, names=set(known))
+            d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, names=set(known) | set(lifted.regions))
             raw = d.formula
-            formula, groundings, added = ground(raw, world)
+            formula, groundings, added = ground(raw, world, lifted.regions)
         problems = contradictions(formula)
         if problems:
             raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
                              expected="requirements that can hold together")
         spec = bind(formula, world, source="translation")
+        # report the atoms as the operator wrote them, not as placeholders
+        raw = stl.rename_atoms(raw, {ph: g.mention for ph, g in lifted.regions.items()})
+        groundings = {lifted.regions[a].mention if a in lifted.regions else a: g for a, g in groundings.items()}
     t3 = time.perf_counter()
     atoms = []
     for a in stl.atoms(raw):
@@ -119,6 +125,8 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         g = groundings.get(a)
         atoms.append(AtomSource(a, s, e, g.regions if g else (), g.kind if g else None))
     think = " ; ".join(notes + ([d.think] if d.think else []))
+    for ph, g in lifted.regions.items():
+        think = re.sub(rf"\b{ph}\b", g.mention, think)
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
     return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes))

@@ -15,6 +15,8 @@ import csv
 import json
 import os
 import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -160,13 +162,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="build/translator", help="checkpoints, metrics.csv (resumable)")
     ap.add_argument("--ship-to", default=str(SHIPPED))
     ap.add_argument("--model", help="a local pretrained causal LM to fine-tune with LoRA (default: train a tiny Llama from scratch)")
-    ap.add_argument("--sft-steps", type=int, default=2400)
-    ap.add_argument("--nocot-steps", type=int, default=1400)
+    ap.add_argument("--sft-steps", type=int, default=3000)
+    ap.add_argument("--nocot-steps", type=int, default=1500)
     ap.add_argument("--grpo-steps", type=int, default=40)
     ap.add_argument("--grpo-eval-every", type=int, default=10)
     ap.add_argument("--eval-every", type=int, default=200)
     ap.add_argument("--dev-n", type=int, default=100)
     ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                    help="with 'all', train the no-CoT ablation in a second process (one thread each)")
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--n-template", type=int, default=4000)
     ap.add_argument("--n-extended", type=int, default=5000)
@@ -178,7 +182,16 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.time()
     data = corpus.build(args.n_template, args.n_extended)
     stages = STAGES if args.stage == "all" else (args.stage,)
+    side = None
+    if args.stage == "all" and args.jobs > 1 and not (out / "nocot" / "final" / "config.json").exists():
+        # The ablation's no-CoT model is independent of the others: train it on the second core.
+        _tokenizer(out, data, args.model)     # one tokenizer for both, written before they start
+        argv = [a for a in (argv if argv is not None else sys.argv[1:])]
+        side = subprocess.Popen([sys.executable, "-m", "translator.train", *argv, "--stage", "nocot"])
+        stages = tuple(s for s in stages if s != "nocot")
     for s in stages:
+        if s == "grpo" and side is not None and side.wait() != 0:
+            raise SystemExit("the no-CoT stage failed")
         if s in ("nocot", "cot"):
             run_sft(out, data, s, args)
         elif s == "grpo":

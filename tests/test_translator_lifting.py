@@ -1,0 +1,68 @@
+"""Lifting region mentions to kind placeholders (station side) and atoms to placeholders (training side)."""
+import random
+from pathlib import Path
+
+import pytest
+
+from missions import stl
+from missions.world import load_world
+from translator.lifting import is_placeholder, lift, lift_pair, roles
+
+CAMPUS = Path(__file__).resolve().parents[1] / "translator" / "data" / "worlds" / "campus.world.yaml"
+
+
+@pytest.fixture(scope="module")
+def campus():
+    return load_world(CAMPUS)
+
+
+def test_mentions_become_kind_placeholders_and_keep_their_article(campus):
+    got = lift("Sweep the sports field, landing pad 2 and lot B within 600 steps", campus)
+    assert got.text == "Sweep the search_1, landing_2 and search_3 within 600 steps"
+    assert {ph: g.regions for ph, g in got.regions.items()} == {
+        "search_1": ("sports field",), "landing_2": ("landing pad 2",), "search_3": ("parking lot B",)}
+    assert got.regions["search_3"].mention == "lot B"
+
+
+def test_longest_mention_wins_and_one_region_keeps_one_placeholder(campus):
+    got = lift("Fly to parking lot B, leave lot B and go to the library roof, then the library.", campus)
+    assert got.text == "Fly to search_1, leave search_1 and go to the target_2, then the target_2."
+    assert got.regions["search_1"].mention == "parking lot B"
+
+
+def test_group_phrases_and_unknown_regions_stay_as_written(campus):
+    got = lift("Avoid all no-fly zones and reach the hospital and gate alpha in 60 steps", campus)
+    assert got.text == "Avoid all no-fly zones and reach the hospital and checkpoint_1 in 60 steps"
+    assert set(got.regions) == {"checkpoint_1"}
+
+
+def test_placeholder_names():
+    assert is_placeholder("nofly_3") and is_placeholder("target_12")
+    assert not is_placeholder("target 1") and not is_placeholder("R_s1") and not is_placeholder("nofly_")
+
+
+def test_roles_follow_the_mission_shape():
+    f = stl.parse("(~lab)U[0:90](gate)&F[0:90](lab)&G[0:120](~nfz)&G[0:120](lane)&F[90:120](home)")
+    assert roles(f, "authorization") == {"lab": "restricted", "gate": "gate", "nfz": "avoid", "lane": "corridor",
+                                         "home": "home"}
+    chain = stl.parse("(~b)U[0:90](a)&F[0:90](b)")   # an ordered visit has the authorization's shape
+    assert roles(chain, "ordered") == {"a": "visit", "b": "visit"}
+
+
+def test_lift_pair_renames_sentence_and_formula_together():
+    f = stl.parse("F[0:60](red tower)&F[0:60](tower 2)&G[0:60](~no-fly zones)&G[0:60](~crane)")
+    text, g = lift_pair("Avoid the crane and all no-fly zones; visit red tower and tower 2 within 60 steps",
+                        f, "coverage", random.Random(0), shuffle=0.0)
+    assert text.startswith("Avoid the ")
+    names = sorted(stl.atoms(g))
+    assert "no-fly zones" in names and len(names) == 4
+    lifted = [n for n in names if n != "no-fly zones"]
+    assert all(is_placeholder(n) and n in text for n in lifted)
+    crane = next(n for n in lifted if text.index(n) < text.index("all"))
+    assert crane.split("_")[0] in ("nofly", "obstacle", "restricted")    # its role is avoid
+    assert stl.canonical(stl.rename_atoms(g, {n: "x" for n in lifted})) == \
+        stl.canonical(stl.rename_atoms(f, {"red tower": "x", "tower 2": "x", "crane": "x"}))
+
+
+def test_lift_pair_refuses_atoms_not_in_the_sentence():
+    assert lift_pair("reach it in 5 steps", stl.parse("F[0:5](goal)"), "reach", random.Random(0)) is None

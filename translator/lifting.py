@@ -1,0 +1,126 @@
+"""Lifted translation: with a world, every region mention in the instruction is replaced by a
+placeholder that names the region's kind ("the library" -> "the target_1") before the model
+sees it, and the placeholders in the answer are mapped back to the regions afterwards.
+
+A tiny model trained from scratch cannot know a world's names, and their boundaries ("the
+north tower", "lot B") were its commonest error. Lifted, the model only has to learn the
+mission's structure, and the kind is a hint a name never gives ("give nofly_2 a wide berth").
+Mentions that match no region stay as written, so grounding still refuses them by name, and
+group phrases ("all no-fly zones") stay too: grounding expands them to every region of the kind.
+
+Training lifts a share of its pairs the same way (``lift_pair``), the kind of each atom taken
+from its role in the formula, sometimes at random so that the words still matter.
+"""
+from __future__ import annotations
+
+import random
+import re
+from dataclasses import dataclass
+
+from missions import stl
+from missions.errors import InputError
+from missions.world import World
+
+from .grounding import LEAD, Grounded, group_kind, resolve
+
+TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
+       "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",
+       "authorization": "checkpoint", "restricted": "restricted", "geofence": "geofence"}
+_PLACEHOLDER = re.compile(r"^(" + "|".join(sorted(set(TAG.values()), key=len, reverse=True)) + r")_(\d+)$")
+_WORD = re.compile(r"[\w][\w\-'#]*")
+
+
+def is_placeholder(name: str) -> bool:
+    return bool(_PLACEHOLDER.match(name))
+
+
+@dataclass(frozen=True)
+class Lifted:
+    text: str
+    regions: dict[str, Grounded]     # placeholder -> the mention it replaced and its region
+
+
+def lift(text: str, world: World, max_words: int = 5) -> Lifted:
+    """Replace each single-region mention (longest first, never overlapping) by its kind's placeholder."""
+    words = [(m.group().rstrip("."), m.start()) for m in _WORD.finditer(text)]
+    found: list[tuple[int, int, Grounded]] = []
+    for i in range(len(words)):
+        if LEAD.match(words[i][0] + " "):
+            continue                  # "the library": the article stays in the text
+        for j in range(min(len(words), i + max_words), i, -1):
+            name = " ".join(w for w, _ in words[i:j])
+            try:
+                g = resolve(name, world)
+            except InputError:
+                continue
+            if not g.group:
+                s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
+                found.append((s, e, Grounded(text[s:e], g.regions, g.kind, False)))
+            break
+    chosen: list[tuple[int, int, Grounded]] = []
+    for s, e, g in sorted(found, key=lambda t: (t[0] - t[1], t[0])):
+        if all(e <= s2 or e2 <= s for s2, e2, _ in chosen):
+            chosen.append((s, e, g))
+    chosen.sort()
+    by_region: dict[str, str] = {}
+    regions: dict[str, Grounded] = {}
+    out, last = [], 0
+    for s, e, g in chosen:
+        region = g.regions[0]
+        if region not in by_region:
+            ph = f"{TAG.get(g.kind, 'region')}_{len(by_region) + 1}"
+            by_region[region] = ph
+            regions[ph] = g
+        out += [text[last:s], by_region[region]]
+        last = e
+    out.append(text[last:])
+    return Lifted("".join(out), regions)
+
+
+# --------------------------------------------------------------------------- training
+
+_ROLE_KINDS = {"avoid": ("no_fly", "no_fly", "obstacle", "restricted"), "home": ("home",),
+               "gate": ("authorization",), "restricted": ("restricted",), "corridor": ("corridor",),
+               "visit": ("target", "target", "search", "search", "landing", "waypoint", "goal")}
+
+
+def roles(f: stl.Formula, family: str) -> dict[str, str]:
+    """Each atom's role in a mission: avoid, home, gate, restricted (entered after the gate), corridor, visit."""
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    out: dict[str, str] = {}
+    for k in kids:
+        if isinstance(k, stl.Always) and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom):
+            out.setdefault(k.child.child.name, "avoid")
+        elif isinstance(k, stl.Always) and isinstance(k.child, stl.Atom):
+            out.setdefault(k.child.name, "corridor")
+        elif isinstance(k, stl.Eventually) and k.a > 0 and isinstance(k.child, stl.Atom):
+            out.setdefault(k.child.name, "home")
+        elif family == "authorization" and isinstance(k, stl.Until) and isinstance(k.left, stl.Not) \
+                and isinstance(k.left.child, stl.Atom) and isinstance(k.right, stl.Atom):
+            out.setdefault(k.left.child.name, "restricted")   # an ordered chain has the same shape: family tells
+            out.setdefault(k.right.name, "gate")
+    for a in stl.atoms(f):
+        out.setdefault(a, "visit")
+    return out
+
+
+def lift_pair(sentence: str, f: stl.Formula, family: str, rng: random.Random,
+              shuffle: float = 0.2) -> tuple[str, stl.Formula] | None:
+    """The pair with its atoms replaced by placeholders (None if an atom is not in the sentence)."""
+    rl = roles(f, family)
+    names = [a for a in stl.atoms(f) if group_kind(a) is None]
+    pats = {a: re.compile(r"(?<![\w-])" + re.escape(a) + r"(?![\w-])") for a in names}
+    first = {}
+    for a, p in pats.items():
+        m = p.search(sentence)
+        if m is None:
+            return None
+        first[a] = m.start()
+    mapping: dict[str, str] = {}
+    for k, a in enumerate(sorted(names, key=first.get), start=1):
+        kinds = _ROLE_KINDS[rl[a]] if rng.random() >= shuffle else tuple(TAG)
+        mapping[a] = f"{TAG[rng.choice(kinds)]}_{k}"
+    text = sentence
+    for a in sorted(names, key=len, reverse=True):
+        text = pats[a].sub(mapping[a], text)
+    return text, stl.rename_atoms(f, mapping)
