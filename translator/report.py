@@ -42,13 +42,42 @@ def plot(metrics: Path, png: Path) -> None:
     fig.savefig(png, dpi=120)
 
 
-def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args, freeform: dict) -> None:
+def _families(r: dict) -> str:
+    return "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in r["per_family"].items())
+
+
+def _station(title: str, r: dict) -> str:
+    return f"""## {title}
+Through the station path (`skyspec translate eval`: guard, units with the world's dt, lifting, model, grounding,
+enforced safety): exact match {100 * r['exact_match']:.1f}%, syntax valid {100 * r['syntax_valid']:.1f}%,
+{r['errors']} explicit errors, latency p50 {r['latency_ms_p50']:.0f} ms / p95 {r['latency_ms_p95']:.0f} ms.
+
+| family | n | exact match |
+| --- | --- | --- |
+{_families(r)}
+"""
+
+
+def _shortfalls(r: dict, freeform: dict) -> str:
+    out = []
+    if r["exact_match"] < 0.995:
+        out.append(f"{100 * r['exact_match']:.1f}% exact on the held-out families, below the 99.5% target")
+    if freeform["exact_match"] < 0.95:
+        out.append(f"{100 * freeform['exact_match']:.1f}% exact on the free-form test, below the 95% target")
+    if r["latency_ms_p50"] > 250 or r["latency_ms_p95"] > 1000:
+        out.append("latency above the p50 250 ms / p95 1 s target")
+    return ("Short of target: " + "; ".join(out) + ".") if out else "Every target met on the sets above."
+
+
+def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args, freeform: dict,
+                 freeform_dev: dict | None = None) -> None:
     shutil.copy(out / "metrics.csv", dest / "metrics.csv")
     plot(out / "metrics.csv", dest / "accuracy.png")
-    (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best, "freeform": freeform}, indent=1))
-    ff = "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in freeform["per_family"].items())
+    (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best, "freeform": freeform,
+                                                "freeform_dev": freeform_dev}, indent=1))
     r = results[best]
-    fams = "\n".join(f"| {k} | {v['n']} | {100 * v['exact_match']:.1f}% |" for k, v in r["per_family"].items())
+    dev = _station(f"Free-form dev set (`translator/data/freeform_dev.jsonl`, {freeform_dev['n']} rows, with worlds)",
+                   freeform_dev) if freeform_dev else ""
     card = f"""---
 license: cc-by-4.0
 library_name: transformers
@@ -82,17 +111,10 @@ Curves: `metrics.csv`, `accuracy.png`.
 
 | family | n | exact match |
 | --- | --- | --- |
-{fams}
+{_families(r)}
 
-## Free-form missions beyond the dataset (`translator/data/freeform_test.jsonl`, {freeform['n']} rows, with worlds)
-Through the station path (`skyspec translate eval`: guard, units with the world's dt, model, grounding, enforced
-safety): exact match {100 * freeform['exact_match']:.1f}%, syntax valid {100 * freeform['syntax_valid']:.1f}%,
-{freeform['errors']} explicit errors, latency p50 {freeform['latency_ms_p50']:.0f} ms / p95 {freeform['latency_ms_p95']:.0f} ms.
-
-| family | n | exact match |
-| --- | --- | --- |
-{ff}
-
+{_station(f"Free-form test set, missions beyond the dataset (`translator/data/freeform_test.jsonl`, {freeform['n']} rows, with worlds)", freeform)}
+{dev}
 Latency is one instruction at a time on one CPU thread of the shared 2-core development machine, reasoning included.
 
 ## Conventions the model was trained on
@@ -103,10 +125,14 @@ authorization before entry: `(~A)U[0:T](B) & F[0:T](A)`; a group phrase ("all no
 grounding expands to every region of the kind. H is the mission's latest deadline. Durations are converted to
 steps with the world's dt before the model sees them.
 
+With a world the model reads a *lifted* instruction: each region mention becomes a placeholder naming the region's
+kind ("give NFZ1 a wide berth" -> "give nofly_1 a wide berth", `translator/lifting.py`), and the placeholders of
+its answer are mapped back to the regions. Mentions the world lacks stay as written and are refused by grounding.
+Part of the training pairs are lifted the same way, the kind taken from the atom's role (sometimes at random).
+
 ## Limitations
-Trained on 1,400 steps per stage on a shared CPU: below the 99.5% target on the held-out families, and poor on
-operator phrasings unlike the generator's (see the free-form score). Atom choice among similar names
-("white villa" / "white pavilion") is the main error; the grammar keeps every output valid.
+{_shortfalls(r, freeform)} Without a world the model must find region names in the text itself; atom choice among
+similar names is then its main error. The grammar keeps every output valid.
 
 ## Credit
 Trained on data derived from UAV-NL2STL (SANIS-HITSZ), licensed CC BY 4.0. This model is released under CC BY 4.0.

@@ -150,9 +150,12 @@ def run_ship(out: Path, data: dict, args) -> None:
                 p.unlink()
     shutil.copytree(out / best / "final", dest, dirs_exist_ok=True)
     from .evaluate import station_eval
-    freeform = station_eval(Path(__file__).parent / "data" / "freeform_test.jsonl", model=str(dest))
-    print("freeform", json.dumps({k: v for k, v in freeform.items() if k != "per_family"}), flush=True)
-    write_report(out, dest, results, best, data, args, freeform)
+    here = Path(__file__).parent / "data"
+    freeform = station_eval(here / "freeform_test.jsonl", model=str(dest))
+    dev = station_eval(here / "freeform_dev.jsonl", model=str(dest))
+    for name, r in (("freeform test", freeform), ("freeform dev", dev)):
+        print(name, json.dumps({k: v for k, v in r.items() if k != "per_family"}), flush=True)
+    write_report(out, dest, results, best, data, args, freeform, dev)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -12,9 +12,12 @@ _WORDS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5,
           "fifty": 50, "sixty": 60, "ninety": 90, "half a": 0.5, "half an": 0.5}
 _SCALE = {"s": 1, "sec": 1, "secs": 1, "second": 1, "seconds": 1,
           "min": 60, "mins": 60, "minute": 60, "minutes": 60, "h": 3600, "hr": 3600, "hour": 3600, "hours": 3600}
-_QTY = r"(?P<q>\d+(?:\.\d+)?|" + "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + ")"
 _UNIT = r"(?P<u>" + "|".join(sorted(_SCALE, key=len, reverse=True)) + ")"
-_RE = re.compile(r"(?<![\w.])" + _QTY + r"[\s-]?" + _UNIT + r"(?![\w/])", re.IGNORECASE)
+# A number word needs a space and a unit word: "as" and "an h" are not durations, "a minute" is.
+_WORD_UNIT = r"(?P<wu>" + "|".join(sorted((u for u in _SCALE if len(u) > 1), key=len, reverse=True)) + ")"
+_QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
+        "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+" + _WORD_UNIT + ")")
+_RE = re.compile(r"(?<![\w.])" + _QTY + r"(?![\w/])", re.IGNORECASE)
 _STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
 
 
@@ -23,9 +26,8 @@ def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
     notes: list[str] = []
 
     def sub(m: re.Match) -> str:
-        q = m.group("q").lower()
-        qty = _WORDS[q] if q in _WORDS else float(q)
-        seconds = qty * _SCALE[m.group("u").lower()]
+        qty = float(m.group("q")) if m.group("q") else _WORDS[m.group("w").lower()]
+        seconds = qty * _SCALE[(m.group("u") or m.group("wu")).lower()]
         k = seconds / dt
         if abs(k - round(k)) > 1e-9:
             raise InputError(f"{m.group(0)!r} is not a whole number of steps of dt = {dt:g} s",
