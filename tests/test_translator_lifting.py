@@ -36,6 +36,14 @@ def test_group_phrases_and_unknown_regions_stay_as_written(campus):
     assert set(got.regions) == {"checkpoint_1"}
 
 
+def test_a_kind_word_and_a_name_of_one_region_are_one_mention():
+    from missions.world import load_mission
+    task3 = load_mission(Path(__file__).resolve().parents[1] / "missions" / "examples" / "task3.mission.yaml")
+    got = lift(task3.instruction, task3.world)
+    assert got.text == "The UAV must always avoid the obstacle_1 and reach the goal_2 within 20 s."
+    assert got.regions["obstacle_1"].mention == "obstacle region R_o"
+
+
 def test_placeholder_names():
     assert is_placeholder("nofly_3") and is_placeholder("target_12")
     assert not is_placeholder("target 1") and not is_placeholder("R_s1") and not is_placeholder("nofly_")

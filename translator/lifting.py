@@ -62,10 +62,16 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         if all(e <= s2 or e2 <= s for s2, e2, _ in chosen):
             chosen.append((s, e, g))
     chosen.sort()
+    merged: list[tuple[int, int, Grounded]] = []
+    for s, e, g in chosen:     # "the obstacle region R_o": two mentions of one region, one placeholder
+        if merged and merged[-1][2].regions == g.regions and not text[merged[-1][1]:s].strip():
+            s0, _, g0 = merged.pop()
+            s, g = s0, Grounded(text[s0:e], g0.regions, g0.kind, False)
+        merged.append((s, e, g))
     by_region: dict[str, str] = {}
     regions: dict[str, Grounded] = {}
     out, last = [], 0
-    for s, e, g in chosen:
+    for s, e, g in merged:
         region = g.regions[0]
         if region not in by_region:
             ph = f"{TAG.get(g.kind, 'region')}_{len(by_region) + 1}"
