@@ -62,8 +62,12 @@ def test_ground_expands_groups_and_adds_forgotten_safety(sar):
 
 
 def test_a_weaker_avoidance_does_not_count_as_enforced(sar):
-    _, _, added = ground(stl.parse("F[0:90](R_s1)&G[0:30](~R_nf1)"), sar)
-    assert "G[0:90](~R_nf1)" in added
+    g, _, added = ground(stl.parse("F[0:90](R_s1)&G[0:30](~R_nf1)&G[10:90](~R_nf2)"), sar)
+    assert "G[0:90](~R_nf1)" in added and "G[0:90](~R_nf2)" in added
+    kids = {stl.to_dataset(k) for k in g.children}
+    # the weaker avoidances are implied by the enforced ones, which replace them
+    assert "G[0:30](~R_nf1)" not in kids and "G[10:90](~R_nf2)" not in kids and "G[0:90](~R_nf1)" in kids
+    assert len(kids) == 6
 
 
 def test_contradictions():

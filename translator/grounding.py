@@ -125,10 +125,16 @@ def ground(f: stl.Formula, world: World, known: dict[str, Grounded] | None = Non
     for r in world.of_kind(*SAFETY_ENFORCED):
         if not any(_avoids(k, r.name, h) for k in out):
             g = stl.Always(0, h, stl.Not(stl.Atom(r.name)))
-            out.append(g)
+            # an avoidance over part of [0, H] is implied by the enforced one: keep only the stronger
+            out = [k for k in out if not _avoids_within(k, r.name, h)] + [g]
             added.append(stl.to_dataset(g))
     grounded = out[0] if len(out) == 1 else stl.And(tuple(out))
     return grounded, found, added
+
+
+def _avoids_within(k: stl.Formula, name: str, h: int) -> bool:
+    return (isinstance(k, stl.Always) and 0 <= k.a and k.b <= h and isinstance(k.child, stl.Not)
+            and k.child.child == stl.Atom(name))
 
 
 def _avoids(k: stl.Formula, name: str, h: int) -> bool:
