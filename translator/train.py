@@ -62,7 +62,8 @@ def _new_model(tok, base: str | None, lora: bool):
 
 
 class Log:
-    """Appends rows to metrics.csv (stage, step, ...) and echoes progress."""
+    """Appends rows to metrics.csv (stage, step, ...) and shows progress: a progress bar on a
+    terminal, a line every 10 steps in a background log."""
 
     FIELDS = ["stage", "step", "loss", "lr", "reward_mean", "kl", "dev_exact_match", "elapsed_s"]
 
@@ -71,13 +72,22 @@ class Log:
         if not path.exists():
             with open(path, "w", newline="") as fh:
                 csv.writer(fh).writerow(self.FIELDS)
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, desc=stage, unit="step", dynamic_ncols=True)
 
     def __call__(self, row: dict) -> None:
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh).writerow([self.stage] + [row.get(k, "") for k in self.FIELDS[1:]])
-        if row["step"] % 10 == 0 or "dev_exact_match" in row:
-            extra = {k: v for k, v in row.items() if k not in ("step", "lr")}
-            print(f"[{self.stage}] {row['step']}/{self.total} {extra}", flush=True)
+        extra = {k: v for k, v in row.items() if k not in ("step", "lr", "elapsed_s")}
+        if self.bar is not None:
+            self.bar.n = row["step"]
+            self.bar.set_postfix(extra, refresh=True)
+            if "dev_exact_match" in row:
+                self.bar.write(f"[{self.stage}] {row['step']}/{self.total} {extra}")
+        elif row["step"] % 10 == 0 or "dev_exact_match" in row:
+            print(f"[{self.stage}] {row['step']}/{self.total} {extra} {row.get('elapsed_s', '')} s", flush=True)
 
 
 def _save(model, tok, folder: Path, cot: bool) -> None:
