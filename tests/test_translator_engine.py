@@ -108,3 +108,31 @@ def test_generator_labels_are_consistent():
                 assert node.b in nums or any(node.b == a - b for a in nums for b in nums), (p.sentence, node)
         for a in stl.atoms(p.formula):
             assert a in p.sentence
+
+
+class _Longest(Stepper):
+    """Copies as far as the grammar lets it: always continues a name when it may."""
+
+    def __init__(self, cont):
+        super().__init__(None, [])
+        self.cont = cont
+
+    def choose(self, allowed):
+        allowed = list(allowed)
+        go_on = [t for t in allowed if t not in self.cont]
+        t = go_on[0] if go_on else allowed[0]
+        self.feed(t)
+        return t
+
+
+def test_a_full_stop_ends_a_copied_name(vocab_and_pairs):
+    v, _ = vocab_and_pairs
+    # the longest copy stops before a full stop that ends a word, and goes through one inside a word
+    for text, name, longest in (("Steer clear of nofly_1. Then reach R_s2 in 30 steps.", "nofly_1", "nofly_1"),
+                                ("Go to St.John within 5 steps", "St.John", "St.John within 5 steps")):
+        _, sent, _ = v.prompt(text)
+        cont = {v.id[END_ANSWER], v.id["@&"]}
+        ans = _Answer(_Longest(cont), v, sent, text)
+        start = next(p for p in ans.starts if v.tok.decode(sent[p:]).strip().startswith(name))
+        ans.starts = [start]
+        assert ans.atom(sent[start], cont) == stl.Atom(longest)

@@ -209,7 +209,9 @@ class _Answer:
         while True:
             k = len(toks)
             ends = [p for p in cands if self.v.piece(toks[-1]) != " " and self.boundary(p + k)]
-            nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])}
+            # a full stop ends a name ("reach nofly_1." copies nofly_1) unless a word goes on ("St.John")
+            nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])
+                     and not (self.v.piece(self.sent[p + k]).endswith(".") and self.boundary(p + k + 1))}
             name = " ".join(self.v.tok.decode(toks).split())
             nexts0, ends0 = nexts, ends
             if barred:   # never complete a barred name; never run past one either (an end or another word remains)
