@@ -89,3 +89,4 @@ def test_guard_refuses_bad_input(text, msg):
 
 def test_guard_accepts_missions():
     assert guard.check("  Reach the tower\nwithin 2 minutes ") == "Reach the tower within 2 minutes"
+    assert guard.check("Within ninety seconds, get into the terminal")   # a duration in words is a time limit

@@ -24,6 +24,7 @@ from missions import stl
 from missions.errors import InputError
 
 from .engine import numbers_in
+from .lifting import is_placeholder
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
 MAX_DEPTH = 4       # nesting of temporal operators / groups the grammar allows
@@ -213,6 +214,8 @@ class _Answer:
             nexts = {self.sent[p + k] for p in cands if p + k < len(self.sent) and self.v.copyable(self.sent[p + k])
                      and not (self.v.piece(self.sent[p + k]).endswith(".") and self.boundary(p + k + 1))}
             name = " ".join(self.v.tok.decode(toks).split())
+            if ends and is_placeholder(name):
+                nexts = set()        # a lifted region is one whole atom: 'target_2 and' is not a name
             nexts0, ends0 = nexts, ends
             if barred:   # never complete a barred name; never run past one either (an end or another word remains)
                 keep = {t for t in nexts if " ".join(self.v.tok.decode(toks + [t]).split()) not in barred}
