@@ -30,10 +30,11 @@ def test_longest_mention_wins_and_one_region_keeps_one_placeholder(campus):
     assert got.regions["search_1"].mention == "parking lot B"
 
 
-def test_group_phrases_and_unknown_regions_stay_as_written(campus):
-    got = lift("Avoid all no-fly zones and reach the hospital and gate alpha in 60 steps", campus)
-    assert got.text == "Avoid all no-fly zones and reach the hospital and checkpoint_1 in 60 steps"
+def test_unknown_regions_stay_as_written_and_group_phrases_are_normalised(campus):
+    got = lift("Avoid all NFZs and the obstructions; reach the hospital and gate alpha in 60 steps", campus)
+    assert got.text == "Avoid all no-fly zones and the obstacles; reach the hospital and checkpoint_1 in 60 steps"
     assert set(got.regions) == {"checkpoint_1"}
+    assert got.phrases == {"no-fly zones": "NFZs", "obstacles": "obstructions"}
 
 
 def test_a_kind_word_and_a_name_of_one_region_are_one_mention():

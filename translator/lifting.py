@@ -5,8 +5,9 @@ sees it, and the placeholders in the answer are mapped back to the regions after
 A tiny model trained from scratch cannot know a world's names, and their boundaries ("the
 north tower", "lot B") were its commonest error. Lifted, the model only has to learn the
 mission's structure, and the kind is a hint a name never gives ("give nofly_2 a wide berth").
-Mentions that match no region stay as written, so grounding still refuses them by name, and
-group phrases ("all no-fly zones") stay too: grounding expands them to every region of the kind.
+Mentions that match no region stay as written, so grounding still refuses them by name. Group
+phrases stay phrases (grounding expands them to every region of the kind), written the one way
+training writes them ("all NFZs" -> "all no-fly zones").
 
 Training lifts a share of its pairs the same way (``lift_pair``), the kind of each atom taken
 from its role in the formula, sometimes at random so that the words still matter.
@@ -34,10 +35,15 @@ def is_placeholder(name: str) -> bool:
     return bool(_PLACEHOLDER.match(name))
 
 
+# Group phrases are written the one way training writes them ("all NFZs" -> "all no-fly zones").
+GROUP_PHRASE = {"no_fly": "no-fly zones", "obstacle": "obstacles"}
+
+
 @dataclass(frozen=True)
 class Lifted:
     text: str
     regions: dict[str, Grounded]     # placeholder -> the mention it replaced and its region
+    phrases: dict[str, str]          # group phrase as the model reads it -> as the operator wrote it
 
 
 def lift(text: str, world: World, max_words: int = 5) -> Lifted:
@@ -53,9 +59,9 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 g = resolve(name, world)
             except InputError:
                 continue
-            if not g.group:
-                s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
-                found.append((s, e, Grounded(text[s:e], g.regions, g.kind, False)))
+            s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
+            if not g.group or g.kind in GROUP_PHRASE:
+                found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group)))
             break
     chosen: list[tuple[int, int, Grounded]] = []
     for s, e, g in sorted(found, key=lambda t: (t[0] - t[1], t[0])):
@@ -71,7 +77,14 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     by_region: dict[str, str] = {}
     regions: dict[str, Grounded] = {}
     out, last = [], 0
+    phrases: dict[str, str] = {}
     for s, e, g in merged:
+        if g.group:
+            phrase = GROUP_PHRASE[g.kind]
+            phrases.setdefault(phrase, g.mention)
+            out += [text[last:s], phrase]
+            last = e
+            continue
         region = g.regions[0]
         if region not in by_region:
             ph = f"{TAG.get(g.kind, 'region')}_{len(by_region) + 1}"
@@ -80,7 +93,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         out += [text[last:s], by_region[region]]
         last = e
     out.append(text[last:])
-    return Lifted("".join(out), regions)
+    return Lifted("".join(out), regions, phrases)
 
 
 # --------------------------------------------------------------------------- training

@@ -83,7 +83,7 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
     steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
-    lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {})
+    lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
     t1 = time.perf_counter()
     d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot)
@@ -116,8 +116,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                              expected="requirements that can hold together")
         spec = bind(formula, world, source="translation")
         # report the atoms as the operator wrote them, not as placeholders
-        raw = stl.rename_atoms(raw, {ph: g.mention for ph, g in lifted.regions.items()})
-        groundings = {lifted.regions[a].mention if a in lifted.regions else a: g for a, g in groundings.items()}
+        back = {ph: g.mention for ph, g in lifted.regions.items()} | lifted.phrases
+        raw = stl.rename_atoms(raw, back)
+        groundings = {back.get(a, a): g for a, g in groundings.items()}
     t3 = time.perf_counter()
     atoms = []
     for a in stl.atoms(raw):
@@ -127,6 +128,8 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     think = " ; ".join(notes + ([d.think] if d.think else []))
     for ph, g in lifted.regions.items():
         think = re.sub(rf"\b{ph}\b", g.mention, think)
+    for phrase, mention in lifted.phrases.items():
+        think = think.replace(phrase, mention)
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
     return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes))
