@@ -75,3 +75,11 @@ def test_lift_pair_renames_sentence_and_formula_together():
 
 def test_lift_pair_refuses_atoms_not_in_the_sentence():
     assert lift_pair("reach it in 5 steps", stl.parse("F[0:5](goal)"), "reach", random.Random(0)) is None
+
+
+def test_a_group_phrase_that_lists_its_regions_reads_as_the_list():
+    from missions.world import load_mission
+    sar = load_mission(Path(__file__).resolve().parents[1] / "missions" / "examples" / "sar.mission.yaml")
+    got = lift(sar.instruction, sar.world)
+    assert got.text == "Search search_1, search_2, and search_3 within 60 seconds, while avoiding all no-fly zones."
+    assert lift("Search all rescue areas within 60 s", sar.world).text == "Search all rescue areas within 60 s"

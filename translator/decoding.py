@@ -307,13 +307,12 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
     think = ""
     if cot:
         st.feed(vocab.id[THINK])
-        mask = torch.ones(model.get_output_embeddings().weight.shape[0], dtype=torch.bool)
-        for i in vocab.structural_ids:
-            mask[i] = False
+        # the trace is written in the trace's own words and the sentence's tokens, nothing else
+        mask = torch.zeros(model.get_output_embeddings().weight.shape[0], dtype=torch.bool)
+        allowed = set(sent) | vocab.trace_ids
+        allowed -= vocab.structural_ids
+        mask[sorted(i for i in allowed if i < len(mask))] = True
         mask[vocab.id[END_THINK]] = True
-        if vocab.tok.eos_token_id is not None:
-            mask[vocab.tok.eos_token_id] = False
-        mask[len(vocab):] = False
         start = len(st.out)
         trace = ""
         while len(st.out) - start < max_think:

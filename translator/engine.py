@@ -12,13 +12,11 @@ import re
 
 from missions import stl
 
+from .units import NUMBER
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
-_NUM = re.compile(r"\d+")
-
-
 def numbers_in(text: str) -> list[int]:
-    return [int(m.group()) for m in _NUM.finditer(text)]
+    return [int(m.group()) for m in NUMBER.finditer(text)]
 
 
 def think_text(sentence: str, f: stl.Formula) -> str:

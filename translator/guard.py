@@ -6,7 +6,7 @@ import re
 
 from missions.errors import InputError
 
-from .units import has_duration
+from .units import NUMBER, has_duration
 
 MAX_CHARS = 1000
 VERBS = ("reach", "visit", "go", "fly", "avoid", "stay", "head", "get", "arrive", "navigate", "search", "survey",
@@ -36,7 +36,7 @@ def check(text) -> str:
         raise InputError("the instruction does not look like English", where="instruction",
                          expected="an English mission instruction")
     has_task = any(w in VERBS or w.rstrip("s") in VERBS or w.removesuffix("ing") in VERBS for w in words)
-    has_time = re.search(r"\d", text) or has_duration(text)
+    has_time = NUMBER.search(text) or has_duration(text)
     if not has_time and not has_task:
         raise InputError("this does not look like a mission: no task for the vehicle (reach, visit, avoid, "
                          "loiter, return ...) and no time limit", where="instruction", expected="a mission instruction")

@@ -60,8 +60,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             except InputError:
                 continue
             s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
-            if not g.group or g.kind in GROUP_PHRASE:
-                found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group)))
+            found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group)))
             break
     chosen: list[tuple[int, int, Grounded]] = []
     for s, e, g in sorted(found, key=lambda t: (t[0] - t[1], t[0])):
@@ -78,7 +77,15 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     regions: dict[str, Grounded] = {}
     out, last = [], 0
     phrases: dict[str, str] = {}
-    for s, e, g in merged:
+    for k, (s, e, g) in enumerate(merged):
+        if g.group and _apposition(text, merged, k):
+            # "the three rescue areas R_s1, R_s2 and R_s3" names them twice: the list says it
+            s = _DETERMINERS.search(text[:s]).start()
+            out.append(text[last:s])
+            last = len(text) - len(text[e:].lstrip(" ,:"))
+            continue
+        if g.group and g.kind not in GROUP_PHRASE:
+            continue          # stays as written: grounding expands it
         if g.group:
             phrase = GROUP_PHRASE[g.kind]
             phrases.setdefault(phrase, g.mention)
@@ -94,6 +101,18 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         last = e
     out.append(text[last:])
     return Lifted("".join(out), regions, phrases)
+
+
+_DETERMINERS = re.compile(r"(?:\b(?:the|all|both|these|those|each|every|two|three|four|five|six|\d+)\s+)*$", re.I)
+
+
+def _apposition(text: str, merged: list[tuple[int, int, Grounded]], k: int) -> bool:
+    """A group phrase followed at once by a region of its kind, as in 'the rescue areas R_s1, R_s2'."""
+    if k + 1 >= len(merged):
+        return False
+    _, e, g = merged[k]
+    s2, _, nxt = merged[k + 1]
+    return not nxt.group and nxt.kind == g.kind and not text[e:s2].strip(" ,:")
 
 
 # --------------------------------------------------------------------------- training

@@ -18,6 +18,8 @@ _WORD_UNIT = r"(?P<wu>" + "|".join(sorted((u for u in _SCALE if len(u) > 1), key
 _QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
         "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+" + _WORD_UNIT + ")")
 _RE = re.compile(r"(?<![\w.])" + _QTY + r"(?![\w/])", re.IGNORECASE)
+# A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
+NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
 
 

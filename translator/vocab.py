@@ -36,6 +36,12 @@ def build_tokenizer(corpus: list[str], vocab_size: int = 1400):
                                    additional_special_tokens=STRUCTURAL)
 
 
+# The words a trace is made of besides the sentence's own (names, numbers): what the decoder lets
+# the model write in its reasoning, so that a trace cannot name a region the sentence never did.
+TRACE_WORDS = ("hold for : start by from to reach avoid keep stay in before either or not and = - + ; ( ) "
+               "z vx vy vz >= <= 0 1 2 3 4 5 6 7 8 9").split()
+
+
 @dataclass
 class Vocab:
     """Ids the decoder needs, for whichever tokenizer the model came with."""
@@ -55,6 +61,8 @@ class Vocab:
         self.bos = t.bos_token_id
         self.eos = t.eos_token_id if t.eos_token_id is not None else self.id[END_ANSWER]
         self.structural_ids = set(self.id.values())
+        self.trace_ids = {i for w in TRACE_WORDS for text in (" " + w, w)
+                          for i in self.tok.encode(text, add_special_tokens=False)}
         self._piece: dict[int, str] = {}
 
     def __len__(self) -> int:
