@@ -7,6 +7,7 @@ import pytest
 
 from gcs.logbook import validate
 from gcs.pipeline import inside_fence
+from missions import stl
 from missions.world import load_world
 
 from conftest import EXAMPLES, ROOT
@@ -29,7 +30,12 @@ def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
     assert d["sar"]["verification"]["verdict"] == "PASS" and d["sar"]["repaired_stl"] is None
     t3 = d["task3"]
     assert t3["verification"]["verdict"] == "PASS"
-    assert "F[0:23](R_g)" in t3["repaired_stl"] and "G[0:40](~R_o)" in t3["repaired_stl"]
+    # only the deadline moves; R_o stays avoided over at least the whole repaired mission (the
+    # translated "always" ends at the deadline and moves with it, the mission file's runs to 40)
+    repaired = stl.parse(t3["repaired_stl"])
+    assert stl.Eventually(0, 23, stl.Atom("R_g")) in repaired.children
+    assert any(isinstance(k, stl.Always) and k.a == 0 and k.b >= 23 and k.child == stl.Not(stl.Atom("R_o"))
+               for k in repaired.children)
     for name in ("sar", "task3"):
         assert d[name]["stl_source"] in ("translator", "mission file")
         validate(tmp_path / f"{name}.mcap")

@@ -126,9 +126,9 @@ def test_cli_eval(capsys, tmp_path, translate):
 
 
 def test_hold_arithmetic_is_computed_in_the_trace(translate):
-    t = translate("Avoid the pond, reach the gate within 90 timesteps and stay at the tower or the shed for 10 timesteps.")
+    t = translate("Avoid the pond and loiter over the tower for 10 timesteps within 90 timesteps.")
     assert "90 - 10 = 80" in t.think
-    assert "F[0:80](G[0:10](" in t.stl
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse("G[0:90](~pond)&F[0:80](G[0:10](tower))"))
 
 
 def test_the_papers_search_and_rescue_mission(translate):
