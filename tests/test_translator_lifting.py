@@ -46,6 +46,9 @@ def test_a_kind_word_and_a_name_of_one_region_are_one_mention():
 
 
 def test_placeholder_names():
+    from missions.regions import KINDS
+    from translator.lifting import TAG
+    assert set(TAG) == set(KINDS)          # every region kind has its placeholder
     assert is_placeholder("nofly_3") and is_placeholder("target_12")
     assert not is_placeholder("target 1") and not is_placeholder("R_s1") and not is_placeholder("nofly_")
 

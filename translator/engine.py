@@ -15,6 +15,7 @@ from missions import stl
 from .units import NUMBER
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
+
 def numbers_in(text: str) -> list[int]:
     return [int(m.group()) for m in NUMBER.finditer(text)]
 

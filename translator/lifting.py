@@ -94,7 +94,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             continue
         region = g.regions[0]
         if region not in by_region:
-            ph = f"{TAG.get(g.kind, 'region')}_{len(by_region) + 1}"
+            ph = f"{TAG[g.kind]}_{len(by_region) + 1}"
             by_region[region] = ph
             regions[ph] = g
         out += [text[last:s], by_region[region]]
