@@ -70,14 +70,14 @@ def _shortfalls(r: dict, freeform: dict) -> str:
 
 
 def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args, freeform: dict,
-                 freeform_dev: dict | None = None) -> None:
+                 freeform_dev: dict) -> None:
     shutil.copy(out / "metrics.csv", dest / "metrics.csv")
     plot(out / "metrics.csv", dest / "accuracy.png")
     (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best, "freeform": freeform,
                                                 "freeform_dev": freeform_dev}, indent=1))
     r = results[best]
     dev = _station(f"Free-form dev set (`translator/data/freeform_dev.jsonl`, {freeform_dev['n']} rows, with worlds)",
-                   freeform_dev) if freeform_dev else ""
+                   freeform_dev)
     card = f"""---
 license: cc-by-4.0
 library_name: transformers

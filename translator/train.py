@@ -199,8 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.stage == "all" and args.jobs > 1 and not (out / "nocot" / "final" / "config.json").exists():
         # The ablation's no-CoT model is independent of the others: train it on the second core.
         _tokenizer(out, data, args.model)     # one tokenizer for both, written before they start
-        argv = [a for a in (argv if argv is not None else sys.argv[1:])]
-        side = subprocess.Popen([sys.executable, "-m", "translator.train", *argv, "--stage", "nocot"])
+        given = sys.argv[1:] if argv is None else argv
+        side = subprocess.Popen([sys.executable, "-m", "translator.train", *given, "--stage", "nocot"])
         stages = tuple(s for s in stages if s != "nocot")
     for s in stages:
         if s == "grpo" and side is not None and side.wait() != 0:
