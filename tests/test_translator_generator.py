@@ -124,8 +124,10 @@ def test_ordered_examples():
         assert t.index("T2") < t.index("blue sofa") < t.index("R_s3"), t     # stated in visiting order
     for c in _one(g.ordered, ["T2", "R_s3"], 60):
         assert stl.to_dataset(stl.And(tuple(c.formula))) == "(~R_s3)U[0:60](T2)&F[0:60](R_s3)"
-        if "only after" in c.text or "not before" in c.text or "after you have" in c.text:
-            assert c.text.index("R_s3") < c.text.index("T2")
+        if re.search(r"only after (?!that)|not before|after you have", c.text):   # "B only after A"
+            assert c.text.index("R_s3") < c.text.index("T2"), c.text
+        else:
+            assert c.text.index("T2") < c.text.index("R_s3"), c.text
 
 
 def test_hold_examples():
@@ -164,3 +166,107 @@ def test_safety_and_envelope_examples():
             assert got == [f"G[0:80](z >= {nums[0]})", f"G[0:80](z <= {nums[1]})"], c.text
         else:
             assert got[0].endswith(f" {nums[0]})"), c.text
+
+
+def _texts(builder, *args, n=3000):
+    return [c.text for c in _one(builder, *args, n=n)]
+
+
+def test_seq_states_every_name_in_visiting_order():
+    rng = random.Random(3)
+    for _ in range(2000):
+        ns = ["T2", "blue sofa", "R_s3"][: rng.randint(2, 3)]
+        t = g._seq(rng, ns)
+        assert [t.index(n) for n in ns] == sorted(t.index(n) for n in ns), t
+
+
+@pytest.mark.parametrize("names", [["T2", "blue sofa", "R_s3"], ["T2", "R_s3"]])
+def test_ordered_new_forms_are_drawn_with_the_chain_label(names):
+    """Order markers over a plain list, verbless sequences after a deadline sentence, 'A to B to C'
+    routes, 'A and only after that B' and ordinals: all labelled as the same Until chain."""
+    want = "&".join([f"(~{names[i + 1]})U[0:240]({names[i]})" for i in range(len(names) - 1)] + [f"F[0:240]({names[-1]})"])
+    texts = []
+    for c in _one(g.ordered, names, 240, n=3000):
+        assert stl.to_dataset(stl.And(tuple(c.formula))) == want, c.text
+        assert said(c.text) == [240], c.text
+        texts.append(c.text)
+    low = [t.lower() for t in texts]
+    for marker in ["in order: ", "sequence is ", "for the whole run. ", " to ".join(names), "only after that",
+                   "second", "start with "]:
+        assert any(marker.lower() in t for t in low), marker
+    # a standalone statement never takes "Please " / "I need you to " in front
+    for c in _one(g.ordered, names, 240, n=3000):
+        if c.verb:
+            assert re.match(r"[a-z]", c.text) and not re.match(r"(?:the )?(?:T2|blue sofa|R_s3|\d)", c.text), c.text
+
+
+def test_ordered_statements_lift_with_their_chain():
+    from translator.lifting import lift_pair
+    rng = random.Random(5)
+    n = 0
+    for c in _one(g.ordered, ["T2", "blue sofa", "R_s3"], 90, n=500):
+        text = to_steps(c.text)[0]
+        got = lift_pair(text, stl.And(tuple(c.formula)), "ordered", rng)
+        assert got is not None, text
+        lt, lf = got
+        assert not re.search(r"\b(?:T2|blue sofa|R_s3)\b", lt), lt
+        kids = lf.children
+        assert [type(k).__name__ for k in kids] == ["Until", "Until", "Eventually"], stl.to_dataset(lf)
+        # the chain follows the placeholders' order of mention, which is the visiting order
+        order = [kids[0].right.name, kids[1].right.name, kids[2].child.name]
+        assert [lt.index(p) for p in order] == sorted(lt.index(p) for p in order), (lt, stl.to_dataset(lf))
+        n += 1
+    assert n == 500
+
+
+def test_back_home_new_forms():
+    seen = set()
+    for c in _one(g.back_home, "launch point", 120, 300, n=2000):
+        assert stl.to_dataset(c.formula[0]) == "F[120:300](launch point)", c.text
+        assert said(c.text) == [300], c.text
+        assert "launch point" in c.text
+        if re.match(r"(?:then|and) (?:RTB|RTL|RTH|come back|head back|return)\W", c.text) and \
+                "launch point" not in c.text.split(".")[0].split(";")[0].split(" - ")[0]:
+            seen.add("split")             # "then RTB. Need you at H by T2": the place in a second sentence
+            assert not c.verb
+        if c.text.lower().startswith("by "):
+            seen.add("by-lead")
+        if re.search(r"\bRT[LH]\b", c.text):
+            seen.add("rtl")
+        if ", done by" in c.text:
+            seen.add("done-by")
+    assert seen == {"split", "by-lead", "rtl", "done-by"}, seen
+
+
+def test_long_missions_and_late_returns_are_drawn():
+    """A world with dt = 0.5 s doubles every step count: deadlines past 300 steps and returns
+    long after the task must be in the data, with their durations converting exactly."""
+    long_task = late_return = 0
+    for p in pairs(40):
+        f = p.formula
+        H = task_deadline(f)
+        long_task += H > 400
+        if p.family == "return":
+            kids = f.children
+            home = [k for k in kids if isinstance(k, stl.Eventually) and k.a > 0][0]
+            late_return += home.b - home.a >= 120
+    assert long_task > 50 and late_return > 20, (long_task, late_return)
+
+
+def test_unordered_sequence_words_and_long_holds_keep_their_labels():
+    """'any sequence' / 'whichever first' stay coverage, 'whichever is quicker' stays a choice, and
+    holds of 45-120 steps state exactly their hold and deadline."""
+    seq = 0
+    for c in _one(g.coverage, ["T2", "R_s3"], 60, n=2000):
+        assert stl.to_dataset(stl.And(tuple(c.formula))) == "F[0:60](T2)&F[0:60](R_s3)", c.text
+        seq += bool(re.search(r"sequence|whichever first", c.text))
+    assert seq > 20
+    quick = 0
+    for c in _one(g.either, "T2", "R_s3", 60, n=2000):
+        assert stl.to_dataset(c.formula[0]) == "F[0:60](T2)|F[0:60](R_s3)", c.text
+        quick += "whichever is quicker" in c.text
+    assert quick > 5
+    for h, T in [(45, 90), (60, 240), (120, 300)]:
+        for c in _one(g.hold, "T2", h, T, n=200):
+            assert stl.to_dataset(c.formula[0]) == f"F[0:{T - h}](G[0:{h}](T2))", c.text
+            assert sorted(said(c.text)) == sorted([h, T]), c.text

@@ -117,7 +117,9 @@ _WITHIN_TERSE = ["{d} max", "{d} tops", "- {d} max", "({d} max)", ", {d} max", "
 # A deadline before the task ("In 90 s, reach A"); the clause then no longer starts with a verb.
 _LEAD = ["in {d}, ", "within {d}, ", "you have {d}: ", "you have {d} to ", "time limit {d}: ", "deadline {d}. ",
          "{d} max: ", "{d} window: ", "under {d}: ", "inside {d}, ", "no later than {d}, ", "over the next {d}, ",
-         "in the next {d}, ", "max {d} - ", "clock is {d}. ", "T+{d} latest: "]
+         "in the next {d}, ", "max {d} - ", "clock is {d}. ", "T+{d} latest: ", "by {d}, ", "by {d} ",
+         "{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "{d} end to end. ",
+         "you have {d} in all. ", "overall limit {d}. ", "{d} for the lot: "]
 # A deadline as its own sentence after the task.
 _AFTER = [". Deadline {d}", ". Time limit {d}", ". You have {d}", ", and do it within {d}",
           ". Must be done within {d}", ". Complete within {d}", ". Window is {d}", "; clock is {d}",
@@ -192,11 +194,15 @@ _COVER_V = ["search {l}", "visit {l} in any order", "cover {l}", "inspect each o
             "clear {l}", "get eyes on {l}", "check out {l}", "have a look at {l}", "do a pass over {l}",
             "photograph {l}", "map {l}", "image {l}", "visit {l} in whatever order you like",
             "cover {l}, order doesn't matter,", "search {l} in any sequence", "hit {l}, any order,",
-            "fly a sweep over {l}", "sweep through {l}", "search all of {l}"]
+            "fly a sweep over {l}", "sweep through {l}", "search all of {l}",
+            # "sequence" / "first" without an order: still coverage, not an ordered chain
+            "check {l}, any sequence,", "visit {l}, sequence at your discretion,", "survey {l}, whichever first,",
+            "cover {l} in whatever sequence suits", "search {l}, sequence up to you,", "inspect {l}, no set sequence,"]
 _COVER_F = ["can you search {l} {W}?", "could you sweep {l} {W}?", "{l} must each be visited {W}",
             "{l} all need to be searched {W}", "{l} need to be covered {W}", "I need {l} searched {W}",
             "eyes on {l} {W}", "search areas: {l}, {W}", "targets {l}, any order, {W}",
-            "{l}: sweep all, {d} max", "I want {l} checked {W}"]
+            "{l}: sweep all, {d} max", "I want {l} checked {W}", "{l}, any sequence, {W}",
+            "{l} in any sequence, {W}", "{l}, whichever first, {W}"]
 
 
 def coverage(rng, names, T):
@@ -211,14 +217,26 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
         forms = ["first {a}, then {b}", "{a} first and {b} after", "{a} first, then {b}", "{a}, then {b}",
                  "{a} and then {b}", "{a} -> {b}", "{a} before {b}", "{a}, followed by {b}", "1) {a} 2) {b}",
                  "{a}, after that {b}", "start at {a}, finish at {b}", "{a} then {b}",
-                 "leg 1 {a}, leg 2 {b}"]
+                 "leg 1 {a}, leg 2 {b}",
+                 # the order given by a connective after the first name, or by ordinals (never
+                 # "{b} second": "site 7 second" would read as a duration)
+                 "{a} and only after that {b}", "{a}, and only then {b}", "{a} and only then {b}",
+                 "{a}, only after that {b}", "{a} and after that {b}", "{a}, and afterwards {b}",
+                 "{a} and subsequently {b}", "{a}, then on to {b}", "{a}, {b} next", "{a}, {b} after that",
+                 "first {a}, second {b}", "{a} first, {b} next", "first {a}, after that {b}",
+                 "start with {a}, end with {b}", "begin at {a}, end at {b}", "{a} to {b}, in that order"]
         return rng.choice(forms).format(a=a, b=b)
     a, b, c = ns
     forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
              "start at {a}, then {b}, finish at {c}", "{a} first, then {b}, and {c} last", "1) {a} 2) {b} 3) {c}",
              "{a}, then {b}, then {c}", "{a} then {b} then {c}", "{a}, followed by {b}, followed by {c}",
              "{a}, next {b}, and finally {c}", "{a} before {b} before {c}",
-             "1. {a}, 2. {b}, 3. {c}", "leg 1 {a}, leg 2 {b}, leg 3 {c}", "{a}, after that {b}, and lastly {c}"]
+             "1. {a}, 2. {b}, 3. {c}", "leg 1 {a}, leg 2 {b}, leg 3 {c}", "{a}, after that {b}, and lastly {c}",
+             "first {a}, second {b}, third {c}", "{a} first, {b} next, {c} last", "{a} first, then {b}, {c} third",
+             "{a}, and only after that {b}, and then {c}", "{a}, then {b}, and only then {c}",
+             "start with {a}, then {b}, end with {c}", "begin at {a}, continue to {b}, end at {c}",
+             "start at {a}, then {b}, and finish at {c}", "{a}, next {b}, last {c}", "{a}, subsequently {b}, finally {c}",
+             "{a}, then on to {b}, then {c}", "{a} to {b} to {c}, in that order", "from {a} to {b} to {c}, in order"]
     return rng.choice(forms).format(a=a, b=b, c=c)
 
 
@@ -232,8 +250,58 @@ _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "
             "{l} must be visited in that order {W}", "{l} in sequence, {W}"]
 
 
+# An order stated on its own, as a list under an order marker ("In order: A, B, C") or as a
+# sequence without a verb ("Start at A, then B, finish at C"), or as a route "A to B to C".
+_ORDER_MARK = ["in order: {o}", "in this order: {o}", "in that order: {o}", "sequence is {o}", "the sequence is {o}",
+               "order: {o}", "in sequence: {o}", "visit order: {o}", "route order is {o}", "order of visits: {o}",
+               "in order please: {o}", "strictly in order: {o}", "sequence {o}", "ordered route: {o}",
+               "{o}, in that order", "{o}, in this order", "{o}, strictly in sequence", "{o} (in order)"]
+_ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from {r}", "route from {r}",
+            "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}"]
+_ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order"]
+# The deadline of a standalone statement: after it, or as a sentence before it.
+_STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all within {d}", ". Finish inside {d}",
+               "; {d} max", ", done within {d}", ". Deadline {d}", ". Time limit {d}", ". You have {d}",
+               ". Must be done within {d}", ", wrap up in {d}", ". Be done in {d}", " - {d} for all of it"]
+_STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "you have {d}. ",
+              "time limit {d}. ", "within {d}: ", "deadline {d}. ", "{d} end to end. ", "in {d}: ",
+              "by {d}: ", "overall limit {d}. ", "clock is {d}. "]
+
+
+def _olist(rng: random.Random, ns: list[str]) -> str:
+    """Names listed in visiting order (the order itself is stated by the caller)."""
+    sep = rng.choice([", ", ", ", ", ", "; ", " - "])
+    last = rng.choice([sep, sep, " and ", ", then ", " then ", ", and finally "])
+    return sep.join(ns[:-1]) + last + ns[-1]
+
+
+def _statement(rng: random.Random, body: str, T: int, names: list[str]) -> str:
+    d = _dur(rng, T)
+    r = rng.random()
+    if r < 0.45:
+        return body + rng.choice(_STMT_AFTER).format(d=d)
+    if r < 0.7:
+        return body + rng.choice([", ", " ", ", ", " - "]) + _within(rng, T)
+    return rng.choice(_STMT_LEAD).format(d=d) + _cap(body, names)
+
+
 def ordered(rng, names, T):
     ns = [_the(rng, n) for n in names]
+    r = rng.random()
+    parts: list[stl.Formula] = [U(0, T, N(A(names[i + 1])), A(names[i])) for i in range(len(names) - 1)]
+    label = parts + [E(0, T, A(names[-1]))]
+    if r < 0.3:
+        if r < 0.12:
+            body = rng.choice(_ORDER_MARK).format(o=_olist(rng, ns))
+            verb = False
+        elif r < 0.2:
+            body = _seq(rng, ns)
+            verb = False
+        else:
+            body = rng.choice(_ROUTE_V).format(r=" to ".join(ns)) + rng.choice(_ROUTE_END)
+            verb = True
+        text = _statement(rng, body, T, names)
+        return Clause(text, label, verb and text.startswith(body))
     if len(names) == 2 and rng.random() < 0.15:
         a, b = ns     # the later target named first: "B only after A"
         text = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
@@ -241,9 +309,8 @@ def ordered(rng, names, T):
         text += " " + _within(rng, T)
         verb = not text.startswith(b)
     else:
-        text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq(rng, ns), l=_list(rng, ns))
-    parts: list[stl.Formula] = [U(0, T, N(A(names[i + 1])), A(names[i])) for i in range(len(names) - 1)]
-    return Clause(text, parts + [E(0, T, A(names[-1]))], verb)
+        text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq(rng, ns), l=_list(rng, names))
+    return Clause(text, label, verb)
 
 
 _HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at {a} for {h}", "stay at {a} for {h}",
@@ -268,10 +335,12 @@ def hold(rng, a, h, T):
 
 _EITHER_V = ["visit {a} or {b}", "reach either {a} or {b}", "go to {a} or {b}", "get to {a} or {b}",
              "fly to one of {a} and {b}", "go to {a} or alternatively {b}", "reach at least one of {a} and {b}",
-             "visit {a} or {b}, whichever is closer,", "pick {a} or {b} and get there", "hit {a} or {b}, your call,",
+             "visit {a} or {b}, whichever is closer,", "go to {a} or {b}, whichever is quicker,",
+             "reach {a} or {b}, whichever is nearer,", "get to {a} or {b}, whichever is faster,", "pick {a} or {b} and get there", "hit {a} or {b}, your call,",
              "check either {a} or {b}", "inspect {a} or else {b}", "make it to {a} or to {b}",
              "go to whichever of {a} and {b} you can reach"]
-_EITHER_F = ["either {a} or {b} will do, {W}", "{a} or {b}, {W}", "{a} or {b}, your choice, {d} max",
+_EITHER_F = ["either {a} or {b} will do, {W}", "{a} or {b}, whichever is quicker, {W}",
+             "one of the two, {a} or {b}, {W}", "{a} or {b}, whichever is closer, {W}", "{a} or {b}, {W}", "{a} or {b}, your choice, {d} max",
              "can you reach {a} or {b} {W}?", "one of {a} / {b} {W}"]
 
 
@@ -318,16 +387,34 @@ _BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "
          "then bring it back to {h}", "once done, return to {h}", "after that, fly back to {h}", "then back to {h}",
          "and finish at {h}", "then recover at {h}", "then land back at {h}", "and then return to {h}",
          "return to {h}", "RTB to {h}", "come back to {h}", "be back over {h}", "end the mission at {h}",
-         "head home to {h}", "recover to {h}", "fly back to {h}"]
+         "head home to {h}", "recover to {h}", "fly back to {h}",
+         "then RTL to {h}", "then RTH to {h}", "and RTB to {h}", "RTL to {h}", "RTL at {h}", "then RTB at {h}",
+         "after that head back to {h}", "after that, return to {h}", "and then get back to {h}", "land at {h}", "return and land at {h}", "be back at {h}", "get back to {h}",
+         "go back to {h}", "head back to {h}", "make your way back to {h}", "then bring the drone back to {h}",
+         "then land back on {h}", "then recover back to {h}", "and land back at {h}", "once finished, RTB to {h}", "afterwards head back to {h}"]
 _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
-            "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total"]
+            "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total",
+            ", done by {d}", ", back by {d}", "by T+{d}", ", wheels down by {d}", ", landed by {d}",
+            "no later than the {d} mark", "by {d} total", ", all done by {d}"]
 _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
-              "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}"]
+              "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}",
+              "by {d} return to {h}", "by {d}, RTB to {h}", "by {d} be back at {h}", "by {d}, land at {h}",
+              "by {d} RTL to {h}", "{d} latest, be back at {h}", "be at {h} by {d}", "need you at {h} by {d}",
+              "I want it back at {h} by {d}", "back at {h} no later than {d}",
+              "recovery point {h}, be there by {d}", "RTB point is {h}; be there by {d}", "land at {h} by {d}"]
+# A return announced without its place, which a second sentence names with the deadline.
+_BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}", "then RTL. Be back at {h} by {d}",
+               "then come back. I need you at {h} by {d}", "then head back - be over {h} by {d}",
+               "then RTB; wheels down at {h} by {d}", "then return. Be back at {h} by {d}",
+               "then RTH. Want you at {h} no later than {d}", "and RTB after. Land at {h} by {d}", "then RTB. Recovery at {h}, {d} latest"]
 
 
 def back_home(rng, home, T1, T2):
     h, d = _the(rng, home), _dur(rng, T2)
-    if rng.random() < 0.15:
+    r = rng.random()
+    if r < 0.1:
+        return Clause(rng.choice(_BACK_SPLIT).format(h=h, d=d), [E(T1, T2, A(home))], False)
+    if r < 0.3:
         t = rng.choice(_BACK_LEAD).format(h=h, d=d)
         verb = False
     else:
@@ -455,9 +542,12 @@ def _cap(text: str, atoms: list[str]) -> str:
 def extended(rng: random.Random, pool: list[str]) -> Pair:
     """One mission of 1-3 task clauses plus optional safety / envelope clauses, in varied order,
     joins, prefixes and filler."""
-    T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 30, 60, 90, 120, 180])
+    T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 30, 60, 90, 120, 180,
+                    rng.randrange(200, 610, 10), rng.choice([240, 300, 360, 420, 480, 600])])
     names = distinct_names(rng, pool, 7)
-    kind = rng.choice(["coverage", "ordered", "hold", "reach", "authorization", "either", "return", "corridor"])
+    # ordered and return (the nested and two-deadline shapes) are drawn twice as often
+    kind = rng.choice(["coverage", "ordered", "ordered", "hold", "reach", "authorization", "either", "return",
+                       "return", "corridor"])
     tasks: list[Clause] = []
     fam = kind
     if kind == "coverage":
@@ -465,7 +555,7 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
     elif kind == "ordered":
         tasks.append(ordered(rng, names[: rng.randint(2, 3)], T))
     elif kind == "hold":
-        h = rng.choice([3, 5, 10, 15, 20, 30])
+        h = rng.choice([3, 5, 10, 15, 20, 30, 40, 45, 60, 90, 120])
         T = max(T, h + 5)
         tasks.append(hold(rng, names[0], h, T))
     elif kind == "reach":
@@ -479,7 +569,7 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
         tasks.append(corridor(rng, rng.choice(["corridor", "corridor " + rng.choice("ABC12"), names[1]]), T))
     H = T
     if kind == "return":
-        T2 = T + rng.choice([10, 20, 30, 40, 60])
+        T2 = T + rng.choice([10, 20, 30, 40, 60, 60, 90, 120, 180, 240])
         home = rng.choice(["home", "home base", "launch point", "H", names[1], "base"])
         tasks.append(reach(rng, names[0], T) if rng.random() < 0.5 else coverage(rng, names[2:4], T))
         tasks.append(back_home(rng, home, T, T2))
