@@ -13,8 +13,6 @@ grammar allows at that point, so the answer is a well-formed formula by construc
 """
 from __future__ import annotations
 
-import copy
-import inspect
 import re
 from dataclasses import dataclass, field
 
@@ -24,6 +22,7 @@ from missions import stl
 from missions.errors import InputError
 
 from .engine import numbers_in
+from .incremental import open_lm
 from .lifting import is_placeholder
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
@@ -46,18 +45,12 @@ class Decoded:
     forward_calls: int = 0
 
 
-def _cache_kw(model) -> str:
-    """transformers 5 renamed the forward argument ``past_key_values`` to ``cache``."""
-    base = getattr(model, "get_base_model", lambda: model)()
-    return "cache" if "cache" in inspect.signature(base.forward).parameters else "past_key_values"
-
-
 class Stepper:
     """Feeds tokens through the model with a KV cache and picks among allowed ids."""
 
-    def __init__(self, model, prompt: list[int], temperature: float = 0.0, generator: torch.Generator | None = None):
-        self.model = model
-        self.cache = None
+    def __init__(self, model, prompt: list[int], temperature: float = 0.0, generator: torch.Generator | None = None,
+                 fast: bool = True):
+        self.lm = open_lm(model, fast) if model is not None else None
         self.pending = list(prompt)
         self.out: list[int] = []
         self.temperature = temperature
@@ -67,10 +60,7 @@ class Stepper:
 
     def _advance(self) -> torch.Tensor:
         if self.pending:
-            with torch.inference_mode():
-                res = self.model(input_ids=torch.tensor([self.pending]), use_cache=True, **{_cache_kw(self.model): self.cache})
-            self.cache = res.past_key_values
-            self.logits = res.logits[0, -1].float()
+            self.logits = self.lm.feed(self.pending)
             self.pending = []
             self.calls += 1
         return self.logits
@@ -78,6 +68,15 @@ class Stepper:
     def feed(self, i: int) -> None:
         self.pending.append(i)
         self.out.append(i)
+
+    def snapshot(self) -> tuple:
+        """Where decoding stands, with nothing pending (the model has read every token fed)."""
+        self._advance()
+        return self.lm.length, self.logits, list(self.out)
+
+    def restore(self, snap: tuple) -> None:
+        self.lm.truncate(snap[0])
+        self.logits, self.out, self.pending = snap[1], list(snap[2]), []
 
     def choose(self, allowed) -> int:
         allowed = list(allowed)
@@ -300,10 +299,11 @@ def _last_atom(numbered: stl.Formula, order: list[str]) -> tuple[int, str]:
 
 def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96,
            temperature: float = 0.0, generator: torch.Generator | None = None, retries: int = 2,
-           names: set[str] | None = None) -> Decoded:
-    """Translate normalised instruction text into a formula with the model."""
+           names: set[str] | None = None, fast: bool = True) -> Decoded:
+    """Translate normalised instruction text into a formula with the model (``fast``: through
+    ``incremental.FastLM`` where the architecture allows, else the model's own forward)."""
     prompt, sent, _ = vocab.prompt(text)
-    st = Stepper(model, prompt, temperature, generator)
+    st = Stepper(model, prompt, temperature, generator, fast)
     think = ""
     if cot:
         st.feed(vocab.id[THINK])
@@ -333,8 +333,7 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
     st.feed(vocab.id[ANSWER])
     # numbers the (calculator-checked) trace derived, e.g. a hold's start deadline, are bounds too
     derived = tuple(int(m.group(1)) for m in re.finditer(r"= (\d+)", think))
-    st._advance()
-    snapshot = (copy.deepcopy(st.cache), st.logits, list(st.out))
+    snapshot = st.snapshot()
     forbid: dict[int, set[str]] = {}
     for attempt in range(retries + 1):
         ans = _Answer(st, vocab, sent, text, derived, forbid, names)
@@ -345,7 +344,7 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
         # A repeated or self-contradicting atom is a pointing slip: decode the answer again
         # with that atom barred at that place (the reasoning trace is kept).
         forbid.setdefault(bad[0], set()).add(bad[1])
-        st.cache, st.logits, st.out = copy.deepcopy(snapshot[0]), snapshot[1], list(snapshot[2])
+        st.restore(snapshot)
     if vocab.tok.eos_token_id is not None:
         st.feed(vocab.tok.eos_token_id)
     return Decoded(f, think, prompt, list(st.out), ans.spans, st.calls)
