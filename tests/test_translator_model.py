@@ -72,6 +72,11 @@ def test_unknown_region_is_an_error_with_close_matches(translate, sar):
     assert e.value.exit_code == 2 and e.value.candidates
 
 
+def test_a_region_the_world_lacks_is_an_error_whatever_the_model_does_with_it(translate, sar):
+    with pytest.raises(UnknownRegionError):
+        translate("Reach rescue area 1 within 60 seconds, then return to the bakery by 90 seconds.", world=sar)
+
+
 def test_minutes_and_dt(translate):
     campus = load_world(CAMPUS)   # dt = 0.5 s
     t = translate("Reach the water tank within 1 minute.", world=campus)

@@ -626,3 +626,25 @@ def generate(templates: list[Template], pool: list[str], n_template: int, n_exte
 
 def templates_of(pairs: list[Pair]) -> list[Template]:
     return [t for t in (make_template(p) for p in pairs) if t is not None]
+
+
+def phrasing_words() -> frozenset[str]:
+    """The words the phrasings put around region names (verbs, time words, fillers, units),
+    without the words names are made of: a copied 'region' made only of these is the model
+    pointing at the wrong words ('whichever is quicker' -> 'quicker'), not a region the operator named."""
+    def words(s: str) -> set[str]:
+        return set(re.findall(r"[a-z]+", re.sub(r"\{\w*\}", " ", s.lower())))
+    lists = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
+    said = set().union(*(words(s) for v in lists for s in v if isinstance(s, str)))
+    named = set().union(*(words(s) for s in COLOURS + SIDES + THINGS + CODES + SYLL + [g for g, _ in GROUPS]))
+    return frozenset(said - named)
+
+
+def slot_leaders() -> frozenset[str]:
+    """Words that come right before a region in some phrasing ('fly to {a}', 'avoid {a}')."""
+    lists = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
+    found = set()
+    for s in (s for v in lists for s in v if isinstance(s, str) and not re.search(r"\{[vmu]\}", s)):
+        for m in re.finditer(r"([A-Za-z]+)\s+(?:the\s+)?\{[abchlsorg]\}", s):
+            found.add(m.group(1).lower())
+    return frozenset(found)

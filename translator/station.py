@@ -13,11 +13,13 @@ from missions.world import World
 
 from . import guard, units
 from .decoding import decode
+from .coverage import left_over, slip
 from .grounding import contradictions, ground, mentions, resolve
 from .lifting import Lifted, lift
 from .model import Loaded, load
 
 _CACHE: dict[tuple, Loaded] = {}
+
 _LOCK = threading.Lock()
 
 
@@ -50,6 +52,7 @@ class Translation:
     spec: Spec | None = None
     raw: stl.Formula | None = None    # before grounding (atoms = mentions)
     notes: tuple[str, ...] = field(default=())
+    unused: tuple[str, ...] = field(default=())   # words of the instruction the translation does not account for
 
     @property
     def stl(self) -> str:
@@ -67,7 +70,7 @@ class Translation:
         return {"stl": self.stl, "paper": self.paper, "canonical": self.canonical, "think": self.think,
                 "atoms": [{"name": a.name, "span": [a.start, a.end] if a.start is not None else None,
                            "regions": list(a.regions), "kind": a.kind} for a in self.atoms],
-                "added_safety": list(self.added_safety), "notes": list(self.notes),
+                "added_safety": list(self.added_safety), "notes": list(self.notes), "unused_words": list(self.unused),
                 "latency_ms": round(self.timings_ms["total"], 1),
                 "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()}}
 
@@ -101,11 +104,14 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
             # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
             # world has: decode again with atoms restricted to the world's mentions in the text.
             # A mention that overlaps none (a region the world lacks) stays an error.
+            # So does a 'region' made only of the words phrasings put around names ('whichever is
+            # quicker' -> 'quicker', 'Time limit 30'). A mention that is neither (a region the world
+            # lacks) stays an error.
             known = mentions(model_text, world)
             bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
             spans = [_span(model_text, a) for a in bad]
-            if not known or not all(s is not None and any(s < e2 and s2 < e for s2, e2 in known.values())
-                                    for s, e in spans):
+            overlaps = [s is not None and any(s < e2 and s2 < e for s2, e2 in known.values()) for s, e in spans]
+            if not (known or lifted.regions) or not all(o or slip(a) for o, a in zip(overlaps, bad)):
                 raise e
             d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, names=set(known) | set(lifted.regions))
             raw = d.formula
@@ -114,6 +120,7 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         if problems:
             raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
                              expected="requirements that can hold together")
+        _check_nothing_dropped(formula, raw, lifted, world)
         spec = bind(formula, world, source="translation")
         # report the atoms as the operator wrote them, not as placeholders
         back = {ph: g.mention for ph, g in lifted.regions.items()} | lifted.phrases
@@ -130,9 +137,29 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         think = re.sub(rf"\b{ph}\b", g.mention, think)
     for phrase, mention in lifted.phrases.items():
         think = think.replace(phrase, mention)
+    unused = tuple(w for w, _ in left_over(model_text, list(stl.atoms(d.formula))) if w not in lifted.regions)
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
-    return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes))
+    return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes),
+                       unused)
+
+
+def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, lifted: Lifted, world: World) -> None:
+    """Every region the operator named is in the formula, and no word stands where a region
+    would that the world lacks (grounding refuses such a word when the model copies it; this
+    refuses it when the model passes over it)."""
+    used = set(stl.atoms(formula))
+    for g in lifted.regions.values():
+        if not set(g.regions) & used:
+            raise InputError(f"the translation leaves out {g.mention!r}", where="instruction",
+                             expected="an instruction the translator reads whole; try rephrasing the part "
+                                      f"about {g.mention!r}")
+    for word, placed in left_over(lifted.text, list(stl.atoms(raw))):
+        if placed:
+            g = resolve(word, world, where="instruction")   # a region the world lacks: an error with close matches
+            if not set(g.regions) & used:
+                raise InputError(f"the translation leaves out {word!r}", where="instruction",
+                                 expected=f"an instruction the translator reads whole; try rephrasing the part about {word!r}")
 
 
 def _grounds(mention: str, world: World) -> bool:

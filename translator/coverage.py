@@ -1,0 +1,72 @@
+"""What the translation left out of the instruction. The model may pass over words it does not
+understand: "then return to the bakery" in a world without a bakery can come back as a return
+to some other region, and the operator's bakery would be gone without a word.
+
+Every word of the (lifted) instruction must be accounted for: inside an atom the model copied,
+a lifted region, a number, or one of the words the training phrasings put around names
+(verbs, time words, fillers, units, kinds). A word left over where a phrasing puts a region
+("to the bakery", "avoid bakery") is a region the world lacks: an error, as grounding gives
+for a copied one. Any other left-over word is reported as a note.
+"""
+from __future__ import annotations
+
+import re
+
+from .generator import phrasing_words, slot_leaders
+from .grounding import KIND_WORDS
+from .lifting import is_placeholder
+
+_WORD = re.compile(r"[A-Za-z][\w\-']*|\d+")
+_KIND = {w for ws in KIND_WORDS.values() for p in ws for w in re.findall(r"[a-z]+", p)}
+# Phrasing words that can still name a place on their own ('return to base', 'the deck').
+_PLACE = _KIND | {"deck", "destination", "objective", "recovery", "launch", "block", "position", "ground",
+                  "targets", "waypoints"}
+_PHRASING = phrasing_words()
+_KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "sec", "secs", "seconds", "second",
+                              "minutes", "minute", "mins", "min", "meters", "metres", "m", "zones", "areas",
+                              "regions", "no", "fly", "hours", "hour", "hr", "h", "half",
+                              "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven",
+                              "twelve", "fifteen", "twenty", "thirty", "forty", "fifty", "sixty", "ninety", "hundred",
+                              "both", "each", "every", "these", "those", "them", "it", "its", "their"}
+# Of the words right before a region in some phrasing, those that only lead to a place.
+_LEADERS = slot_leaders() - {
+    "a", "the", "and", "or", "then", "is", "for", "in", "of", "on", "with", "within", "all", "any", "either", "else",
+    "after", "before", "need", "needs", "want", "use", "do", "full", "band", "block", "held", "hold", "leg",
+    "sequence", "point", "targets", "objective", "gate", "image", "map", "tag", "watch", "until", "cleared", "off",
+    "out", "clear", "give", "alternatively", "spend", "check", "above"}
+_ARTICLES = {"the", "a", "an"}
+
+
+def _known(word: str) -> bool:
+    parts = [p for p in word.lower().split("-") if p]
+    return is_placeholder(word) or all(p.isdigit() or p in _KNOWN or p.rstrip("s") in _KNOWN for p in parts)
+
+
+def _same_clause(text: str, a: re.Match, b: re.Match) -> bool:
+    return not re.search(r"[.,;:!?()]", text[a.end():b.start()])
+
+
+def slip(atom: str) -> bool:
+    """A copied 'region' made only of phrasing words and numbers that cannot name a place: the
+    model pointing at the wrong words ('whichever is quicker' -> 'quicker', 'Time limit 30')."""
+    words = re.findall(r"[A-Za-z]+|\d+", atom)
+    return bool(words) and all(w.isdigit() or (w.lower() in _PHRASING and w.lower() not in _PLACE) for w in words)
+
+
+def left_over(text: str, atoms: list[str]) -> list[tuple[str, bool]]:
+    """(word, in a region's place) for each word of ``text`` that no atom covers and no phrasing explains."""
+    covered = []
+    for a in atoms:
+        for m in re.finditer(r"(?<![\w-])" + re.escape(a) + r"(?![\w-])", text):
+            covered.append((m.start(), m.end()))
+    words = list(_WORD.finditer(text))
+    out = []
+    for i, m in enumerate(words):
+        if any(s <= m.start() < e for s, e in covered) or _known(m.group()):
+            continue
+        k = i - 1
+        if k >= 0 and words[k].group().lower() in _ARTICLES and _same_clause(text, words[k], m):
+            k -= 1
+        placed = k >= 0 and words[k].group().lower() in _LEADERS and _same_clause(text, words[k], words[k + 1])
+        out.append((m.group(), placed))
+    return out
