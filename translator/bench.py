@@ -1,5 +1,7 @@
-"""`python -m translator.bench`: latency and validity of grammar-constrained decoding against
-plain greedy `generate` (the baseline) with the same model on the same instructions, one run."""
+"""`python -m translator.bench`: latency and validity of the station's translation against two
+baselines with the same model on the same instructions, one run: the same grammar-constrained
+decoding through the Hugging Face forward (instead of ``incremental.FastLM``), and plain greedy
+`generate` without the grammar."""
 from __future__ import annotations
 
 import argparse
@@ -12,7 +14,9 @@ import torch
 from missions import stl
 from missions.errors import SkyspecError, STLSyntaxError
 
+from . import guard, units
 from .data import load_dataset, splits
+from .decoding import decode
 from .rewards import answer_of
 from .station import get_model, translate
 
@@ -27,7 +31,16 @@ def main(argv: list[str] | None = None) -> int:
     rows = splits(load_dataset())["test"][: args.n]
     translate(rows[0].sentence, model=args.model)   # warm-up
     ours, base, ok_ours, ok_base, em_ours, em_base, errors = [], [], 0, 0, 0, 0, 0
+    fast, slow, same = [], [], 0
     for p in rows:
+        text = units.to_steps(guard.check(p.sentence))[0]
+        t0 = time.perf_counter()
+        a = decode(loaded.model, v, text, cot=loaded.cot, fast=True)
+        fast.append((time.perf_counter() - t0) * 1000)
+        t0 = time.perf_counter()
+        b = decode(loaded.model, v, text, cot=loaded.cot, fast=False)
+        slow.append((time.perf_counter() - t0) * 1000)
+        same += a.completion_ids == b.completion_ids
         t0 = time.perf_counter()
         try:
             t = translate(p.sentence, model=args.model)
@@ -56,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
            "greedy_generate": {"p50_ms": float(np.percentile(base, 50)), "p95_ms": float(np.percentile(base, 95)),
                                "syntax_valid": ok_base / n, "exact_match": em_base / n}}
     res["ratio_p50"] = res["constrained"]["p50_ms"] / res["greedy_generate"]["p50_ms"]
+    res["decode"] = {"fast_forward_p50_ms": float(np.percentile(fast, 50)), "hf_forward_p50_ms": float(np.percentile(slow, 50)),
+                     "hf_over_fast_p50": float(np.percentile(slow, 50) / np.percentile(fast, 50)),
+                     "same_output": same / n}
     print(json.dumps(res, indent=1))
     return 0
 

@@ -24,6 +24,7 @@ from missions.errors import InputError
 from .engine import numbers_in
 from .incremental import open_lm
 from .lifting import is_placeholder
+from .units import NUMBER
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
 MAX_DEPTH = 4       # nesting of temporal operators / groups the grammar allows
@@ -297,6 +298,44 @@ def _last_atom(numbered: stl.Formula, order: list[str]) -> tuple[int, str]:
     return k, order[k]
 
 
+class _TraceNumbers:
+    """The trace's numbers are the sentence's numbers, their differences and the calculator's
+    results, as the answer's bounds are: the model picks among them digit by digit ("hold 45"
+    cannot come out as "hold 4"). Digits inside names ('R_s1', 'nofly_2') are not numbers."""
+
+    def __init__(self, vocab: Vocab, ids: list[int], text: str):
+        nums = set(numbers_in(text))
+        self.values: set[str] = set()
+        self.prefixes: set[str] = set()
+        for v in {0} | nums | {a - b for a in nums for b in nums if a > b}:
+            self.add(v)
+        self.pieces = {i: vocab.piece(i) for i in ids if any(c.isdigit() for c in vocab.piece(i))}
+
+    def add(self, value: int) -> None:
+        v = str(value)
+        self.values.add(v)
+        self.prefixes |= {v[:k] for k in range(1, len(v) + 1)}
+
+    def _fits(self, text: str, since: int) -> bool:
+        for m in NUMBER.finditer(text):
+            if m.end() > since and m.group() not in (self.prefixes if m.end() == len(text) else self.values):
+                return False
+        return True
+
+    def mask(self, base: torch.Tensor, trace: str) -> torch.Tensor:
+        if not self.pieces:
+            return base
+        tail = re.search(r"(?<![A-Za-z_])\d+$", trace)
+        since = tail.start() if tail else len(trace)
+        m = base.clone()
+        if tail and tail.group() not in self.values:
+            m[:] = False                   # inside a number that is not finished: only its digits may follow
+        for i, piece in self.pieces.items():
+            if i < len(m) and base[i]:
+                m[i] = self._fits(trace + piece, since)
+        return m if m.any() else base
+
+
 def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96,
            temperature: float = 0.0, generator: torch.Generator | None = None, retries: int = 2,
            names: set[str] | None = None, fast: bool = True) -> Decoded:
@@ -315,18 +354,20 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
         mask[vocab.id[END_THINK]] = True
         start = len(st.out)
         trace = ""
+        numbers = _TraceNumbers(vocab, sorted(allowed), text)
         while len(st.out) - start < max_think:
-            i = st.choose_masked(mask)
+            i = st.choose_masked(numbers.mask(mask, trace))
             if i == vocab.id[END_THINK]:
                 break
             trace += vocab.piece(i)
             m = _SUM.search(trace)
             if m:   # the trace's arithmetic is done by a calculator, not by the model
                 a, op, b = int(m.group(1)), m.group(2), int(m.group(3))
-                result = f" {a - b if op == '-' else a + b}"
-                for j in vocab.tok.encode(result, add_special_tokens=False):
+                value = a - b if op == '-' else a + b
+                numbers.add(value)
+                for j in vocab.tok.encode(f" {value}", add_special_tokens=False):
                     st.feed(j)
-                trace += result
+                trace += f" {value}"
         else:
             st.feed(vocab.id[END_THINK])
         think = vocab.tok.decode(st.out[start:-1]).strip()
