@@ -8,7 +8,7 @@ import torch
 from missions import stl
 from translator import data, decoding, engine
 from translator.model import generate, load
-from translator.vocab import STRUCTURAL, Vocab, build_tokenizer
+from translator.vocab import END_THINK, STRUCTURAL, Vocab, build_tokenizer
 
 SENTENCES = [
     "The UAV must avoid the zorblax pylon and reach the quide mast within 45 timesteps.",
@@ -134,3 +134,25 @@ def test_lora_sft_on_a_local_pretrained_model(qwen_dir, tmp_path):
     assert type(loaded.model).__name__ == "Qwen2ForCausalLM"
     rows = (out / "metrics.csv").read_text().splitlines()
     assert rows[0].startswith("stage,step,loss") and len(rows) == 3
+
+
+def test_trace_numbers_come_from_the_sentence():
+    loaded = load()
+    v = loaded.vocab
+    text = "Loiter over target_1 for 45 steps within 300 steps."
+    ids = sorted(set(v.prompt(text)[1]) | v.trace_ids)
+    nums = decoding._TraceNumbers(v, ids, text)
+    base = torch.zeros(loaded.model.get_output_embeddings().weight.shape[0], dtype=torch.bool)
+    base[ids + [v.id[END_THINK]]] = True
+    digit = {ch: i for ch, i in v.digit.items()}
+
+    def allowed(trace):
+        m = nums.mask(base, trace)
+        return {ch for ch, i in digit.items() if m[i]}, bool(m[v.id[END_THINK]])
+
+    assert allowed("hold target_1 for 4") == ({"5"}, False)        # 45 must be finished, nothing else
+    assert "7" not in allowed("hold target_1 for ")[0]               # 7 is no number of this sentence
+    assert allowed("hold target_1 for 45")[1]                        # complete: the trace may go on or end
+    assert allowed("start 300 - 45 = 255 ; reach target_")[0] == set(digit)   # digits of a name are free
+    nums.add(1234)
+    assert "2" in allowed("then 1")[0]
