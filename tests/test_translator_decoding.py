@@ -144,15 +144,14 @@ def test_trace_numbers_come_from_the_sentence():
     nums = decoding._TraceNumbers(v, ids, text)
     base = torch.zeros(loaded.model.get_output_embeddings().weight.shape[0], dtype=torch.bool)
     base[ids + [v.id[END_THINK]]] = True
-    digit = {ch: i for ch, i in v.digit.items()}
 
     def allowed(trace):
         m = nums.mask(base, trace)
-        return {ch for ch, i in digit.items() if m[i]}, bool(m[v.id[END_THINK]])
+        return {ch for ch, i in v.digit.items() if m[i]}, bool(m[v.id[END_THINK]])
 
     assert allowed("hold target_1 for 4") == ({"5"}, False)        # 45 must be finished, nothing else
     assert "7" not in allowed("hold target_1 for ")[0]               # 7 is no number of this sentence
     assert allowed("hold target_1 for 45")[1]                        # complete: the trace may go on or end
-    assert allowed("start 300 - 45 = 255 ; reach target_")[0] == set(digit)   # digits of a name are free
+    assert allowed("start 300 - 45 = 255 ; reach target_")[0] == set(v.digit)   # digits of a name are free
     nums.add(1234)
     assert "2" in allowed("then 1")[0]
