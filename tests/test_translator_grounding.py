@@ -74,6 +74,8 @@ def test_contradictions():
     assert contradictions(stl.parse("F[0:50](a)&G[0:50](~a)"))
     assert contradictions(stl.parse("F[0:50](a)&G[0:50](z >= 30)&G[0:50](z <= 10)"))
     assert not contradictions(stl.parse("F[0:50](a)&G[0:50](~b)&G[0:50](z >= 10)&G[0:50](z <= 30)"))
+    assert contradictions(stl.parse("F[0:50](a)&G[0:50](c)&G[40:90](~c)"))        # stay in and avoid c at 40-50
+    assert not contradictions(stl.parse("F[0:50](a)&G[0:20](c)&G[30:90](~c)"))    # one after the other
 
 
 @pytest.mark.parametrize("text,msg", [("", "empty"), ("   \n", "empty"), ("reach A within 10 s " * 600, "longer than"),

@@ -144,15 +144,19 @@ def _avoids(k: stl.Formula, name: str, h: int) -> bool:
 
 def contradictions(f: stl.Formula) -> list[str]:
     """Top-level requirements that cannot hold together: reach and avoid the same region over
-    the same window, altitude/speed bounds with an empty range."""
+    the same window, stay in and avoid one region at a common time, altitude/speed bounds with
+    an empty range."""
     kids = f.children if isinstance(f, stl.And) else (f,)
     reach: dict[str, list[tuple[int, int]]] = {}
+    stay: dict[str, list[tuple[int, int]]] = {}
     avoid: dict[str, list[tuple[int, int]]] = {}
     lo: dict[str, float] = {}
     hi: dict[str, float] = {}
     for k in kids:
         if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom):
             reach.setdefault(k.child.name, []).append((k.a, k.b))
+        if isinstance(k, stl.Always) and isinstance(k.child, stl.Atom):
+            stay.setdefault(k.child.name, []).append((k.a, k.b))
         if isinstance(k, stl.Always) and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom):
             avoid.setdefault(k.child.child.name, []).append((k.a, k.b))
         if isinstance(k, stl.Always) and isinstance(k.child, stl.Linear) and len(k.child.terms) == 1:
@@ -167,6 +171,9 @@ def contradictions(f: stl.Formula) -> list[str]:
         for a, b in windows:
             if any(a2 <= a and b <= b2 for a2, b2 in avoid.get(name, [])):
                 out.append(f"{name!r} must be reached and avoided over the same time")
+    for name, windows in stay.items():
+        if any(a <= b2 and a2 <= b for a, b in windows for a2, b2 in avoid.get(name, [])):
+            out.append(f"{name!r} must be stayed in and avoided at the same time")
     for var in lo:
         if var in hi and lo[var] > hi[var]:
             out.append(f"{var} must be at least {lo[var]:g} and at most {hi[var]:g}")
