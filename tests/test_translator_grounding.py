@@ -76,6 +76,10 @@ def test_contradictions():
     assert not contradictions(stl.parse("F[0:50](a)&G[0:50](~b)&G[0:50](z >= 10)&G[0:50](z <= 30)"))
     assert contradictions(stl.parse("F[0:50](a)&G[0:50](c)&G[40:90](~c)"))        # stay in and avoid c at 40-50
     assert not contradictions(stl.parse("F[0:50](a)&G[0:20](c)&G[30:90](~c)"))    # one after the other
+    assert contradictions(stl.parse("F[0:100](G[0:20](a))&G[0:120](~a)"))           # a hold over an avoided region
+    assert contradictions(stl.parse("(~b)U[0:60](a)&F[0:60](b)&G[0:60](~b)"))      # the second stop of a sequence
+    assert not contradictions(stl.parse("F[0:100](G[0:20](a))&G[0:50](~a)"))       # the hold may come later
+    assert not contradictions(stl.parse("(~b)U[0:60](a)&F[0:60](b)"))               # not b until a is no avoidance
 
 
 @pytest.mark.parametrize("text,msg", [("", "empty"), ("   \n", "empty"), ("reach A within 10 s " * 600, "longer than"),

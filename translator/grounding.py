@@ -142,19 +142,30 @@ def _avoids(k: stl.Formula, name: str, h: int) -> bool:
             and k.child.child == stl.Atom(name))
 
 
+def _required(f: stl.Formula) -> list[tuple[str, int, int]]:
+    """(region, earliest, latest): regions ``f`` needs the vehicle in at some time in that window."""
+    if isinstance(f, stl.Atom):
+        return [(f.name, 0, 0)]
+    if isinstance(f, stl.And):
+        return [r for c in f.children for r in _required(c)]
+    if isinstance(f, (stl.Eventually, stl.Until)):
+        child = f.child if isinstance(f, stl.Eventually) else f.right
+        return [(n, lo + f.a, hi + f.b) for n, lo, hi in _required(child)]
+    if isinstance(f, stl.Always):
+        return [(n, lo + f.a, hi + f.a) for n, lo, hi in _required(f.child)]
+    return []
+
+
 def contradictions(f: stl.Formula) -> list[str]:
-    """Top-level requirements that cannot hold together: reach and avoid the same region over
-    the same window, stay in and avoid one region at a common time, altitude/speed bounds with
-    an empty range."""
+    """Top-level requirements that cannot hold together: a region to be reached (or held, or
+    visited in a sequence) only at times a top-level avoidance of it covers, stay in and avoid
+    one region at a common time, altitude/speed bounds with an empty range."""
     kids = f.children if isinstance(f, stl.And) else (f,)
-    reach: dict[str, list[tuple[int, int]]] = {}
     stay: dict[str, list[tuple[int, int]]] = {}
     avoid: dict[str, list[tuple[int, int]]] = {}
     lo: dict[str, float] = {}
     hi: dict[str, float] = {}
     for k in kids:
-        if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom):
-            reach.setdefault(k.child.name, []).append((k.a, k.b))
         if isinstance(k, stl.Always) and isinstance(k.child, stl.Atom):
             stay.setdefault(k.child.name, []).append((k.a, k.b))
         if isinstance(k, stl.Always) and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom):
@@ -167,10 +178,10 @@ def contradictions(f: stl.Formula) -> list[str]:
             else:
                 hi[var] = min(hi.get(var, 1e18), bound)
     out = []
-    for name, windows in reach.items():
-        for a, b in windows:
-            if any(a2 <= a and b <= b2 for a2, b2 in avoid.get(name, [])):
-                out.append(f"{name!r} must be reached and avoided over the same time")
+    reached = [r for k in kids if not isinstance(k, stl.Always) for r in _required(k)]
+    for name in dict.fromkeys(n for n, _, _ in reached):
+        if any(a2 <= a and b <= b2 for n, a, b in reached if n == name for a2, b2 in avoid.get(name, [])):
+            out.append(f"{name!r} must be reached and avoided over the same time")
     for name, windows in stay.items():
         if any(a <= b2 and a2 <= b for a, b in windows for a2, b2 in avoid.get(name, [])):
             out.append(f"{name!r} must be stayed in and avoided at the same time")
