@@ -39,14 +39,14 @@ def test_a_region_left_out_is_an_error(sar):
     lifted = lift("Reach R_s1 within 60 steps, then R_s2 by 90 steps.", sar)
     safety = [stl.Always(0, 90, stl.Not(stl.Atom(f"R_nf{i}"))) for i in range(1, 6)]
     both = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), stl.Eventually(60, 90, stl.Atom("R_s2")), *safety))
-    _check_nothing_dropped(both, stl.parse("F[0:60](search_1)&F[60:90](search_2)"), lifted, sar)
+    _check_nothing_dropped(both, [], lifted, sar)
     one = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), *safety))
     with pytest.raises(InputError, match="leaves out 'R_s2'"):
-        _check_nothing_dropped(one, stl.parse("F[0:60](search_1)"), lifted, sar)
+        _check_nothing_dropped(one, [], lifted, sar)
 
 
 def test_a_region_the_world_lacks_is_an_error_even_when_not_copied(sar):
     lifted = lift("Reach R_s1 within 60 steps, then return to the bakery by 90 steps.", sar)
     f = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), stl.Eventually(60, 90, stl.Atom("R_s1"))))
     with pytest.raises(UnknownRegionError, match="bakery"):
-        _check_nothing_dropped(f, stl.parse("F[0:60](search_1)&F[60:90](search_1)"), lifted, sar)
+        _check_nothing_dropped(f, left_over(lifted.text, ["search_1"]), lifted, sar)

@@ -131,9 +131,23 @@ def test_cli_eval(capsys, tmp_path, translate):
 
 
 def test_hold_arithmetic_is_computed_in_the_trace(translate):
-    t = translate("Avoid the pond and loiter over the tower for 10 timesteps within 90 timesteps.")
+    t = translate("Loiter over the tower for 10 timesteps within 90 timesteps.")
     assert "90 - 10 = 80" in t.think
-    assert stl.canonical(t.formula) == stl.canonical(stl.parse("G[0:90](~pond)&F[0:80](G[0:10](tower))"))
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse("F[0:80](G[0:10](tower))"))
+
+
+@pytest.mark.parametrize("text", ["Avoid the pond and loiter over the tower for 10 timesteps within 90 timesteps.",
+                                  "Avoid the rock and reach the gate within 20 timesteps.",
+                                  "Reach the gate within 20 timesteps and then fly to the shed by 40 timesteps."])
+def test_a_region_is_never_passed_over_in_silence(translate, text):
+    # (the shipped model drops the pond and the rock from the first two: the station must say so)
+    try:
+        t = translate(text)
+    except InputError as e:
+        assert "leaves out" in str(e) or "contradictory" in str(e)
+        return
+    for region in ("pond", "tower", "rock", "gate", "shed"):
+        assert region not in text or region in stl.atoms(t.formula), region
 
 
 def test_the_papers_search_and_rescue_mission(translate):

@@ -28,12 +28,11 @@ _KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "se
                               "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven",
                               "twelve", "fifteen", "twenty", "thirty", "forty", "fifty", "sixty", "ninety", "hundred",
                               "both", "each", "every", "these", "those", "them", "it", "its", "their"}
-# Of the words right before a region in some phrasing, those that only lead to a place.
-_LEADERS = slot_leaders() - {
-    "a", "the", "and", "or", "then", "is", "for", "in", "of", "on", "with", "within", "all", "any", "either", "else",
-    "after", "before", "need", "needs", "want", "use", "do", "full", "band", "block", "held", "hold", "leg",
-    "sequence", "point", "targets", "objective", "gate", "image", "map", "tag", "watch", "until", "cleared", "off",
-    "out", "clear", "give", "alternatively", "spend", "check", "above"}
+# What comes right before a region in some phrasing ('avoid', 'fly to'), less the single words that
+# also lead to other things ('route requires', 'to stop by', 'the search').
+_LEADERS = {w for w in slot_leaders() if " " in w} | {
+    "avoid", "bypass", "circle", "cross", "dodge", "enter", "entering", "fly", "go", "hit", "inspect", "loiter",
+    "orbit", "overfly", "photograph", "proceed", "reach", "reaching", "recce", "skirt", "touch", "visit", "visiting"}
 _ARTICLES = {"the", "a", "an"}
 
 
@@ -67,6 +66,7 @@ def left_over(text: str, atoms: list[str]) -> list[tuple[str, bool]]:
         k = i - 1
         if k >= 0 and words[k].group().lower() in _ARTICLES and _same_clause(text, words[k], m):
             k -= 1
-        placed = k >= 0 and words[k].group().lower() in _LEADERS and _same_clause(text, words[k], words[k + 1])
+        lead = [w.group().lower() for w in words[max(0, k - 1):k + 1] if _same_clause(text, w, m)]
+        placed = bool(lead) and (lead[-1] in _LEADERS or " ".join(lead[-2:]) in _LEADERS)
         out.append((m.group(), placed))
     return out

@@ -641,10 +641,17 @@ def phrasing_words() -> frozenset[str]:
 
 
 def slot_leaders() -> frozenset[str]:
-    """Words that come right before a region in some phrasing ('fly to {a}', 'avoid {a}')."""
+    """What comes right before a region in some phrasing: a verb ('avoid {a}') or a verb and its
+    preposition ('fly to {a}' -> 'fly to'), lower case."""
     lists = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
     found = set()
     for s in (s for v in lists for s in v if isinstance(s, str) and not re.search(r"\{[vmu]\}", s)):
-        for m in re.finditer(r"([A-Za-z]+)\s+(?:the\s+)?\{[abchlsorg]\}", s):
-            found.add(m.group(1).lower())
+        for m in re.finditer(r"(?:([A-Za-z]+)\s+)?([A-Za-z]+)\s+(?:the\s+)?\{[abchlsorg]\}", s):
+            prev, word = (m.group(1) or "").lower(), m.group(2).lower()
+            found.add(f"{prev} {word}" if word in _PREPOSITIONS and prev else word)
     return frozenset(found)
+
+
+_PREPOSITIONS = {"to", "at", "over", "into", "through", "from", "via", "near", "around", "inside", "outside", "of",
+                 "on", "in", "for", "with", "by", "before", "after", "until", "and", "or", "then", "is", "a", "all",
+                 "any", "either", "else", "than", "within", "out", "off", "up"}

@@ -12,14 +12,13 @@ from missions.spec import Spec, bind
 from missions.world import World
 
 from . import guard, units
-from .decoding import decode
 from .coverage import left_over, slip
+from .decoding import decode
 from .grounding import contradictions, ground, mentions, resolve
 from .lifting import Lifted, lift
 from .model import Loaded, load
 
 _CACHE: dict[tuple, Loaded] = {}
-
 _LOCK = threading.Lock()
 
 
@@ -97,16 +96,19 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
                          expected="requirements that can hold together")
     formula, added, spec, groundings = raw, [], None, {}
+    left = left_over(model_text, list(stl.atoms(raw)))
+    if world is None and any(placed for _, placed in left):   # with a world, checked once grounded
+        word = next(w for w, placed in left if placed)
+        raise InputError(f"the translation leaves out {word!r}", where="instruction",
+                         expected=f"an instruction the translator reads whole; try rephrasing the part about {word!r}")
     if world is not None:
         try:
             formula, groundings, added = ground(raw, world, lifted.regions)
         except InputError as e:
             # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
-            # world has: decode again with atoms restricted to the world's mentions in the text.
-            # A mention that overlaps none (a region the world lacks) stays an error.
-            # So does a 'region' made only of the words phrasings put around names ('whichever is
-            # quicker' -> 'quicker', 'Time limit 30'). A mention that is neither (a region the world
-            # lacks) stays an error.
+            # world has, or a 'region' is made only of the words phrasings put around names
+            # ('whichever is quicker' -> 'quicker'): decode again with atoms restricted to the
+            # world's mentions in the text. Any other mention (a region the world lacks) stays an error.
             known = mentions(model_text, world)
             bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
             spans = [_span(model_text, a) for a in bad]
@@ -116,11 +118,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
             d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, names=set(known) | set(lifted.regions))
             raw = d.formula
             formula, groundings, added = ground(raw, world, lifted.regions)
+            left = left_over(model_text, list(stl.atoms(raw)))
         problems = contradictions(formula)
         if problems:
             raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
                              expected="requirements that can hold together")
-        _check_nothing_dropped(formula, raw, lifted, world)
+        _check_nothing_dropped(formula, left, lifted, world)
         spec = bind(formula, world, source="translation")
         # report the atoms as the operator wrote them, not as placeholders
         back = {ph: g.mention for ph, g in lifted.regions.items()} | lifted.phrases
@@ -137,29 +140,24 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         think = re.sub(rf"\b{ph}\b", g.mention, think)
     for phrase, mention in lifted.phrases.items():
         think = think.replace(phrase, mention)
-    unused = tuple(w for w, _ in left_over(model_text, list(stl.atoms(d.formula))) if w not in lifted.regions)
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
     return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes),
-                       unused)
+                       tuple(w for w, _ in left))
 
 
-def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, lifted: Lifted, world: World) -> None:
-    """Every region the operator named is in the formula, and no word stands where a region
-    would that the world lacks (grounding refuses such a word when the model copies it; this
-    refuses it when the model passes over it)."""
+def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], lifted: Lifted, world: World) -> None:
+    """Every region the operator named is in the formula, and no left-over word stands where a
+    region would that the world lacks (grounding refuses such a word when the model copies it;
+    this refuses it when the model passes over it)."""
     used = set(stl.atoms(formula))
-    for g in lifted.regions.values():
+    named = [(g.mention, g) for g in lifted.regions.values()]
+    # a left-over word in a region's place: a region the world lacks is an error with close matches
+    named += [(word, resolve(word, world, where="instruction")) for word, placed in left if placed]
+    for mention, g in named:
         if not set(g.regions) & used:
-            raise InputError(f"the translation leaves out {g.mention!r}", where="instruction",
-                             expected="an instruction the translator reads whole; try rephrasing the part "
-                                      f"about {g.mention!r}")
-    for word, placed in left_over(lifted.text, list(stl.atoms(raw))):
-        if placed:
-            g = resolve(word, world, where="instruction")   # a region the world lacks: an error with close matches
-            if not set(g.regions) & used:
-                raise InputError(f"the translation leaves out {word!r}", where="instruction",
-                                 expected=f"an instruction the translator reads whole; try rephrasing the part about {word!r}")
+            raise InputError(f"the translation leaves out {mention!r}", where="instruction",
+                             expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
 
 
 def _grounds(mention: str, world: World) -> bool:
