@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -79,12 +80,24 @@ class World:
     def of_kind(self, *kinds: str) -> list[Region]:
         return [r for r in self.regions if r.kind in kinds]
 
+    @cached_property
+    def _by_key(self) -> dict[str, Region]:
+        out: dict[str, Region] = {}
+        for r in self.regions:
+            for n in (r.name, *r.aliases):
+                out.setdefault(name_key(n), r)
+        return out
+
+    def find(self, name: str) -> Region | None:
+        """The region a name or alias names, else None (no close matches are looked for)."""
+        return self._by_key.get(name_key(name))
+
     def region(self, name: str, where: str | None = None) -> Region:
         """Resolve a name or alias: case, surrounding space and '_'/'-'/' ' do not matter."""
+        r = self.find(name)
+        if r is not None:
+            return r
         key = name_key(name)
-        for r in self.regions:
-            if key == name_key(r.name) or any(key == name_key(a) for a in r.aliases):
-                return r
         names = [r.name for r in self.regions] + [a for r in self.regions for a in r.aliases]
         close = difflib.get_close_matches(name, names, n=4, cutoff=0.5)
         if not close:

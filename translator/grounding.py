@@ -62,15 +62,14 @@ class Grounded:
     group: bool
 
 
-def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
-    """One mention -> its region(s): names and aliases (case, '_'/'-'/' '), plurals, group phrases."""
+def resolve(mention: str, world: World, where: str | None = None, suggest: bool = True) -> Grounded:
+    """One mention -> its region(s): names and aliases (case, '_'/'-'/' '), plurals, group phrases.
+    ``suggest``: an unknown mention's error lists close matches (slow; lifting tries every word run)."""
     tries = [mention, LEAD.sub("", mention)]
     for m in tries:
-        try:
-            r = world.region(m)
+        r = world.find(m)
+        if r is not None:
             return Grounded(mention, (r.name,), r.kind, False)
-        except UnknownRegionError:
-            pass
     bare = tries[-1]
     sing = _singular(bare)
     for phrase, plural in ((sing, True), (bare, False)):
@@ -86,21 +85,17 @@ def resolve(mention: str, world: World, where: str | None = None) -> Grounded:
                 raise InputError(f"{mention!r} is ambiguous in world {world.name!r}: {', '.join(members)}",
                                  where=where, expected="one region name")
             return Grounded(mention, tuple(members), kind, plural)
-    if sing is not None:
-        try:
-            r = world.region(sing)
-            return Grounded(mention, (r.name,), r.kind, False)
-        except UnknownRegionError:
-            pass
+    r = world.find(sing) if sing is not None else None
+    if r is not None:
+        return Grounded(mention, (r.name,), r.kind, False)
     for words in KIND_WORDS.values():     # "target T2", "no-fly zone NFZ3": a kind word before the name
         for w in words:
             if name_key(bare).startswith(name_key(w) + " "):
-                rest = " ".join(bare.split()[len(w.split()):])
-                try:
-                    r = world.region(rest)
+                r = world.find(" ".join(bare.split()[len(w.split()):]))
+                if r is not None:
                     return Grounded(mention, (r.name,), r.kind, False)
-                except UnknownRegionError:
-                    pass
+    if not suggest:
+        raise UnknownRegionError(mention, [], where=where)
     world.region(bare, where=where)  # raises UnknownRegionError with close matches
     raise AssertionError("unreachable")
 
@@ -202,7 +197,7 @@ def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int
         for j in range(i + 1, min(len(words), i + max_words) + 1):
             name = " ".join(w for w, _ in words[i:j])
             try:
-                resolve(name, world)
+                resolve(name, world, suggest=False)
             except InputError:
                 continue
             out.setdefault(name, (words[i][1], words[j - 1][1] + len(words[j - 1][0])))

@@ -56,7 +56,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         for j in range(min(len(words), i + max_words), i, -1):
             name = " ".join(w for w, _ in words[i:j])
             try:
-                g = resolve(name, world)
+                g = resolve(name, world, suggest=False)
             except InputError:
                 continue
             s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])

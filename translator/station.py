@@ -162,7 +162,7 @@ def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], l
 
 def _grounds(mention: str, world: World) -> bool:
     try:
-        resolve(mention, world)
+        resolve(mention, world, suggest=False)
         return True
     except InputError:
         return False
