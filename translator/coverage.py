@@ -5,8 +5,9 @@ to some other region, and the operator's bakery would be gone without a word.
 Every word of the (lifted) instruction must be accounted for: inside an atom the model copied,
 a lifted region, a number, or one of the words the training phrasings put around names
 (verbs, time words, fillers, units, kinds). A word left over where a phrasing puts a region
-("to the bakery", "avoid bakery") is a region the world lacks: an error, as grounding gives
-for a copied one. Any other left-over word is reported as a note.
+("return to the bakery", "avoid bakery") is a region the translation passed over: an error
+(with a world, the unknown-region error grounding gives for a copied one). Any other
+left-over word is reported (``Translation.unused``).
 """
 from __future__ import annotations
 

@@ -4,8 +4,8 @@ Decoding calls the model once per chosen token with one or a few new tokens. For
 embedded 1M-parameter model the arithmetic of such a call is a few microseconds; the
 Hugging Face module stack around it costs milliseconds (hooks, output classes, cache
 objects, rotary tables recomputed per call). ``open_lm`` therefore runs Llama-style decoders
-(Llama, Qwen2: pre-norm, rotary, SwiGLU, optional q/k/v biases, grouped KV heads) on their
-own weights with plain tensor operations, and any other model through its Hugging Face
+(Llama, Qwen2: pre-norm, rotary, SwiGLU, optional q/k/v biases, grouped KV heads) in NumPy
+on their own weights, and any other model (or a LoRA-wrapped one) through its Hugging Face
 forward. Both keep the same interface: feed tokens, get the last position's logits, and cut
 the cache back to an earlier length (to decode an answer again after the trace).
 """
