@@ -20,7 +20,8 @@ def app():
     return QApplication.instance() or QApplication([])
 
 
-def click_and_wait(win, button, timeout_s=120):
+def click_and_wait(win, button, timeout_s=600):
+    # only a guard against a hung worker: a forced slack repair of Task 3 took 100-170 s on a loaded 2-core machine
     QTest.mouseClick(button, Qt.LeftButton)
     deadline = time.monotonic() + timeout_s
     while win.busy and time.monotonic() < deadline:
