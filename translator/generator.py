@@ -648,10 +648,11 @@ def slot_leaders() -> frozenset[str]:
     for s in (s for v in lists for s in v if isinstance(s, str) and not re.search(r"\{[vmu]\}", s)):
         for m in re.finditer(r"(?:([A-Za-z]+)\s+)?([A-Za-z]+)\s+(?:the\s+)?\{[abchlsorg]\}", s):
             prev, word = (m.group(1) or "").lower(), m.group(2).lower()
-            found.add(f"{prev} {word}" if word in _PREPOSITIONS and prev else word)
+            found.add(f"{prev} {word}" if word in _LINKS and prev else word)
     return frozenset(found)
 
 
-_PREPOSITIONS = {"to", "at", "over", "into", "through", "from", "via", "near", "around", "inside", "outside", "of",
+# words that only link a verb to its region ('fly to {a}'): the leader is the pair, not the word
+_LINKS = {"to", "at", "over", "into", "through", "from", "via", "near", "around", "inside", "outside", "of",
                  "on", "in", "for", "with", "by", "before", "after", "until", "and", "or", "then", "is", "a", "all",
                  "any", "either", "else", "than", "within", "out", "off", "up"}

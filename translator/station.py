@@ -98,9 +98,7 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     formula, added, spec, groundings = raw, [], None, {}
     left = left_over(model_text, list(stl.atoms(raw)))
     if world is None and any(placed for _, placed in left):   # with a world, checked once grounded
-        word = next(w for w, placed in left if placed)
-        raise InputError(f"the translation leaves out {word!r}", where="instruction",
-                         expected=f"an instruction the translator reads whole; try rephrasing the part about {word!r}")
+        raise _left_out(next(w for w, placed in left if placed))
     if world is not None:
         try:
             formula, groundings, added = ground(raw, world, lifted.regions)
@@ -146,6 +144,11 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                        tuple(w for w, _ in left))
 
 
+def _left_out(mention: str) -> InputError:
+    return InputError(f"the translation leaves out {mention!r}", where="instruction",
+                      expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+
+
 def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], lifted: Lifted, world: World) -> None:
     """Every region the operator named is in the formula, and no left-over word stands where a
     region would that the world lacks (grounding refuses such a word when the model copies it;
@@ -156,8 +159,7 @@ def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], l
     named += [(word, resolve(word, world, where="instruction")) for word, placed in left if placed]
     for mention, g in named:
         if not set(g.regions) & used:
-            raise InputError(f"the translation leaves out {mention!r}", where="instruction",
-                             expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+            raise _left_out(mention)
 
 
 def _grounds(mention: str, world: World) -> bool:
