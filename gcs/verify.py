@@ -28,6 +28,10 @@ from .link import LinkError, Timeouts, VehicleLink
 # SITL real-time factor for verification: the SITL streams telemetry at up to 50 Hz of wall
 # time, so 20x keeps 2.5 samples per second of vehicle time (a 60 s mission flies in ~3 s).
 SITL_SPEED = 20.0
+# An offboard stream is timed by the station, which sends each setpoint on its own clock: at 20x
+# every 10 ms the station is held up under load is 0.2 s of vehicle time, enough to fail a tight
+# deadline that a real (1x) flight keeps. So a stream flies at most this fast.
+OFFBOARD_SITL_SPEED = 5.0
 REFINE_STEPS = 2             # plan steps either side of a cut corner that a refinement keeps
 START_ALT_TOL = 0.5          # m: takeoff is complete this close to the first point's altitude (PX4 and SITL)
 
@@ -229,6 +233,10 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
         raise ValueError("verify a compiled mission or an offboard stream, one of them")
     mode = "mission" if compiled is not None else "offboard"
     alt = _first_altitude(compiled, stream)
+    if stream is not None and (speed is None or speed > OFFBOARD_SITL_SPEED):
+        speed = OFFBOARD_SITL_SPEED
+        if on_event:
+            on_event(f"the offboard stream flies at {speed:g}x: the station times its setpoints on its own clock")
     runs = []
     for i, d in enumerate(disturbances or [Disturbance()]):
         t0 = time.perf_counter()

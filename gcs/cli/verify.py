@@ -49,7 +49,7 @@ def add_disturbance_args(p) -> None:
     p.add_argument("--turbulence", type=int, default=None, help="MIL-F-8785C severity 0..7")
     p.add_argument("--gps-noise", type=float, default=None, help="1-sigma horizontal GPS noise, m")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--speed", type=float, default=None, help="SITL real-time factor (default 20)")
+    p.add_argument("--speed", type=float, default=None, help="SITL real-time factor (default 20; an offboard stream flies at most 5x)")
 
 
 def disturbances(args) -> list:
