@@ -224,7 +224,24 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
                  "{a}, only after that {b}", "{a} and after that {b}", "{a}, and afterwards {b}",
                  "{a} and subsequently {b}", "{a}, then on to {b}", "{a}, {b} next", "{a}, {b} after that",
                  "first {a}, second {b}", "{a} first, {b} next", "first {a}, after that {b}",
-                 "start with {a}, end with {b}", "begin at {a}, end at {b}", "{a} to {b}, in that order"]
+                 "start with {a}, end with {b}", "begin at {a}, end at {b}", "{a} to {b}, in that order",
+                 "{a} first, {b} afterwards", "{a}, and once that's done, {b}", "{a}; when finished there, {b}",
+                 "begin with {a}, then move on to {b}", "{a} and then on to {b}", "{a} followed by {b}",
+                 "{a} then onward to {b}", "initially {a}, then {b}", "{a} to start, {b} to finish",
+                 "stop 1: {a}, stop 2: {b}", "{a} => {b}", "{a} --> {b}", "{a}, and next {b}",
+                 "{a} first, and when you're done there, {b}", "{a}, then proceed to {b}",
+                 "{a}, then continue on to {b}", "{a}, then straight on to {b}", "{a} ahead of {b}",
+                 "{a} prior to {b}", "{a} first and {b} later", "{a} and {b}, in that order",
+                 "{a} and {b} in that sequence", "{a}, {b} - in that order", "{a} and afterwards {b}",
+                 "{a}, and when that's complete, {b}", "{a} and, after that, {b}", "{a}, thereafter {b}",
+                 "{a}, with {b} after it", "{a}, later {b}", "{a} then over to {b}", "{a}, then across to {b}",
+                 "{a} first - {b} last", "{a} to begin with, then {b}", "{a} up front, {b} at the end",
+                 "{a} at the start and {b} at the end", "opening with {a}, closing with {b}",
+                 "{a} before moving on to {b}", "{a} before heading to {b}", "{a} before going on to {b}",
+                 "{a} and, once done, {b}", "{a}, and {b} right after", "{a} and then finally {b}",
+                 "{a} first then {b}", "1st {a}, 2nd {b}", "{a}, then {b}, in that order",
+                 "{a} and from there to {b}", "{a}, from there on to {b}", "{a}, then carry on to {b}",
+                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order"]
         return rng.choice(forms).format(a=a, b=b)
     a, b, c = ns
     forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
@@ -236,7 +253,27 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
              "{a}, and only after that {b}, and then {c}", "{a}, then {b}, and only then {c}",
              "start with {a}, then {b}, end with {c}", "begin at {a}, continue to {b}, end at {c}",
              "start at {a}, then {b}, and finish at {c}", "{a}, next {b}, last {c}", "{a}, subsequently {b}, finally {c}",
-             "{a}, then on to {b}, then {c}", "{a} to {b} to {c}, in that order", "from {a} to {b} to {c}, in order"]
+             "{a}, then on to {b}, then {c}", "{a} to {b} to {c}, in that order", "from {a} to {b} to {c}, in order",
+             "{a}, then {b}, and finally {c}", "first {a}, next {b}, last {c}",
+             "{a} first, {b} after that, {c} at the end", "{a} => {b} => {c}", "{a} --> {b} --> {c}",
+             "stop 1: {a}, stop 2: {b}, stop 3: {c}", "begin with {a}, move on to {b}, wrap up at {c}",
+             "{a} and then {b} and then {c}", "{a}, then on to {b}, and lastly {c}", "{a}, {b}, {c}, in that order",
+             "{a}, {b} and {c} in that sequence", "{a} to start, {b} in the middle, {c} to finish",
+             "{a} first, {b} in between, {c} last", "{a} followed by {b} and then {c}", "{a}, next {b}, then {c}",
+             "{a}; after it {b}; finally {c}", "{a}, then {b}, ending at {c}",
+             "from {a}, on to {b}, and finally {c}", "opening at {a}, then {b}, closing at {c}",
+             "{a}, then {b}, then finish with {c}", "{a} first then {b} then {c}", "1st {a}, 2nd {b}, 3rd {c}",
+             "{a} -> {b}, then {c}", "{a}, and after that {b}, and after that {c}",
+             "{a}, followed by {b}, with {c} last", "{a}, thereafter {b}, and finally {c}",
+             "{a}, then {b}, {c} to close", "kick off at {a}, then {b}, finish up at {c}",
+             "{a} and {b} and {c}, in exactly that order", "{a}, then {b}, and {c} at the very end",
+             "{a} up first, then {b}, {c} last", "leg one {a}, leg two {b}, leg three {c}",
+             "{a} then {b}, {c} after that", "{a} first, and then {b}, and then {c}",
+             "{a}, proceeding to {b}, then {c}", "{a}, moving on to {b} and then {c}",
+             "{a}, then {b}, then wrap up at {c}", "{a} > {b} > {c}", "{a}, {b}, and then {c}",
+             "{a} before {b}, then {c}", "{a} to begin, {b} next, {c} to end",
+             "{a}, then over to {b}, then across to {c}", "{a}, {b}, {c} - that order", "{a} / {b} / {c}, in order",
+             "{a}, from there {b}, and from there {c}"]
     return rng.choice(forms).format(a=a, b=b, c=c)
 
 
@@ -244,10 +281,39 @@ _ORDER_V = ["visit {s}", "go to {s}", "fly to {s}", "hit {s}", "overfly {s}", "r
             "proceed {s}", "search {s}", "inspect {s}", "sweep {s}", "visit {l} in that order", "visit {l} in this order",
             "fly to {l} in sequence", "visit {l} in order", "visit in order: {l},", "overfly {l} in sequence",
             "hit {l} in exactly that order", "search {l}, strictly in that order,", "tag {l} in order",
-            "go through {l} in that sequence", "visit {s}, in that order,", "fly the route {s}"]
+            "go through {l} in that sequence", "visit {s}, in that order,", "fly the route {s}",
+            "check {s}", "survey {s}", "photograph {s}", "scan {s}", "patrol {s}", "tour {s}", "fly over {s}",
+            "work through {s}", "make a pass over {s}", "image {s}", "check out {s}", "recon {s}", "look at {s}",
+            "run {s}", "swing by {s}", "deliver to {l} in that order",
+            "inspect {l} one after another in the order listed", "visit {l}, in the order given,",
+            "fly to {l}, keeping to that order,", "check {l} in the listed order", "survey {l} in the order I gave",
+            "go to {l} sequentially", "overfly {l} one by one, in that order,", "hit {l} in the order stated",
+            "work through {l} in order", "inspect {l} in exactly this order", "search {l} in the order listed",
+            "route through {s}", "navigate {s}", "proceed through {s}", "fly past {s}", "pass over {s}",
+            "transit {s}", "recce {s}", "map {s}", "film {s}", "spray {s}", "sample {s}", "fly this sequence: {s}",
+            "take pictures of {s}", "get eyes on {s}", "check in at {s}", "call at {l}, in that order,",
+            "pay a visit to {l} in order", "visit {l}, order matters,", "inspect {l}, keeping that order,",
+            "go through {s}"]
 _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "strict order: {s}, {W}",
             "waypoints in sequence {l}, {W}", "can you fly {s} {W}?", "{s}, all {W}", "{s}; {d} max",
-            "{l} must be visited in that order {W}", "{l} in sequence, {W}"]
+            "{l} must be visited in that order {W}", "{l} in sequence, {W}",
+            "could you visit {s} {W}?", "can you hit {l} in that order {W}?", "would you be able to fly {s} {W}?",
+            "is it possible to do {s} {W}?", "I need {s}, {W}", "we need {l} visited in that exact order {W}",
+            "{l} are to be visited in the order listed, {W}", "{l}, to be inspected in that order {W}",
+            "inspection of {l} in the order given, {W}", "ordered visit: {s}, {W}", "sequenced route {s}, {W}",
+            "the route is {s}, {W}", "your route: {s}, {W}", "flight plan: {s}, {W}", "tasking is {s} {W}",
+            "{s} - order is important - {W}", "{s}, keep the order, {W}", "{s}, don't change the order, {W}",
+            "{l} in exactly that order please, {W}", "{l}, in the order listed, {W}", "{l}, sequentially, {W}",
+            "order: {s}; time: {d}", "visits: {l}, in sequence, {W}", "the drone should go {s} {W}",
+            "the UAV is to visit {s} {W}", "UAV to proceed {s}, {W}",
+            "the aircraft must visit {l} in that order {W}", "deliveries: {s}, {W}",
+            "drop-offs in this order: {l}, {W}", "{s}. Keep to that sequence and be done {W}", "{s}; all legs {W}",
+            "{s}, entire route {W}", "{s}, whole thing {W}", "{s}, the lot {W}",
+            "how fast can you do {s}? Need it {W}", "please do {s} {W}", "I would like {s}, {W}", "let's do {s}, {W}",
+            "{l} - in that order - {W}", "sequence {s}, to be completed {W}",
+            "visits to {l} must follow that order, {W}", "the order of visits is {s}, {W}",
+            "{s}, with everything done {W}", "hit {s} and be done {W}", "{d} to fly {s}", "{d} for {s}",
+            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}"]
 
 
 # An order stated on its own, as a list under an order marker ("In order: A, B, C") or as a
@@ -255,17 +321,54 @@ _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "
 _ORDER_MARK = ["in order: {o}", "in this order: {o}", "in that order: {o}", "sequence is {o}", "the sequence is {o}",
                "order: {o}", "in sequence: {o}", "visit order: {o}", "route order is {o}", "order of visits: {o}",
                "in order please: {o}", "strictly in order: {o}", "sequence {o}", "ordered route: {o}",
-               "{o}, in that order", "{o}, in this order", "{o}, strictly in sequence", "{o} (in order)"]
+               "{o}, in that order", "{o}, in this order", "{o}, strictly in sequence", "{o} (in order)",
+               "order of flight: {o}", "fly in this order: {o}", "in the following order: {o}", "the order is {o}",
+               "order is {o}", "following sequence: {o}", "sequence of visits: {o}", "visits in order: {o}",
+               "visit sequence: {o}", "visiting order: {o}", "order of inspection: {o}", "inspection order: {o}",
+               "route sequence: {o}", "route: {o} (in order)", "ordered visits: {o}", "ordered list: {o}",
+               "sequenced: {o}", "waypoint order: {o}", "leg order: {o}", "run order: {o}", "order (strict): {o}",
+               "strict sequence: {o}", "exact order: {o}", "in exactly this order: {o}", "one after the other: {o}",
+               "sequentially: {o}", "in order, please: {o}", "keep this order: {o}", "follow this order: {o}",
+               "{o} - in that order", "{o}, that exact order", "{o}, in exactly that order", "{o} (strict order)",
+               "{o} [in order]", "{o}, in the order given", "{o}, in the order listed", "{o}, sequentially",
+               "{o}, one after the other", "{o}, order matters", "{o} - order is fixed",
+               "{o}, no change to the order", "sequence to fly: {o}", "order of the legs: {o}", "route order: {o}",
+               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}"]
 _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from {r}", "route from {r}",
-            "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}"]
-_ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order"]
+            "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}",
+            "fly a route from {r}", "plot a route from {r}", "take the route {r}", "follow the route {r}",
+            "run {r}", "transit {r}", "move from {r}", "travel from {r}", "head from {r}",
+            "make the run from {r}", "proceed from {r}",
+            "go straight from {r}", "navigate from {r}", "run the leg {r}",
+            "fly the sortie from {r}", "hop from {r}", "carry out the route {r}", "do the run {r}", "do {r}",
+            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}"]
+_ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order",
+              ", in the order given", ", in that sequence", " in exactly that order", " (in order)",
+              ", one after the other", ", sequentially", ", keeping that order", ", no reordering",
+              " - order matters", ", that order"]
 # The deadline of a standalone statement: after it, or as a sentence before it.
 _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all within {d}", ". Finish inside {d}",
                "; {d} max", ", done within {d}", ". Deadline {d}", ". Time limit {d}", ". You have {d}",
-               ". Must be done within {d}", ", wrap up in {d}", ". Be done in {d}", " - {d} for all of it"]
+               ". Must be done within {d}", ", wrap up in {d}", ". Be done in {d}", " - {d} for all of it",
+               ". Whole thing within {d}", ", everything inside {d}", " - all of it in {d}", ". Total time {d}",
+               ". You've got {d} for this", ", and be finished within {d}", ". Needs doing within {d}",
+               ". Timebox {d}", " (total {d})", " ({d} for the lot)", ". Hard deadline {d}", ", {d} on the clock",
+               ". Allow no more than {d}", ". All complete within {d}", ". The entire sequence within {d}",
+               ", finishing no later than {d}", ". Wrap it up within {d}", ". Get it done in {d}",
+               ". Done by {d}, please", ", complete in {d} or less", ". Overall limit {d}",
+               ". Clock is {d} for everything", "; total time allowed {d}", ". Max {d} end to end",
+               ", with {d} for the whole run", ". Budget {d} in total", ". {d} is the limit",
+               " - must be done by {d}", ". Whole route inside {d}"]
 _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "you have {d}. ",
               "time limit {d}. ", "within {d}: ", "deadline {d}. ", "{d} end to end. ", "in {d}: ",
-              "by {d}: ", "overall limit {d}. ", "clock is {d}. "]
+              "by {d}: ", "overall limit {d}. ", "clock is {d}. ",
+              "you've got {d}. ", "total time {d}. ", "window: {d}. ", "time available: {d}. ", "{d} on the clock. ",
+              "mission time {d}. ", "hard deadline {d}. ", "max mission time {d}. ", "{d} allotted. ",
+              "allotted time {d}. ", "timebox {d}: ", "{d} is all you get. ", "everything inside {d}: ",
+              "all of this within {d}: ", "from takeoff you have {d}. ", "no more than {d} for this: ",
+              "inside {d}: ", "under {d}: ", "in under {d}: ", "give it {d} total. ", "{d} to do the lot. ",
+              "time limit for the whole route: {d}. ", "budget: {d}. ", "within {d} of launch: ",
+              "complete the following within {d}: ", "next {d}: "]
 
 
 def _olist(rng: random.Random, ns: list[str]) -> str:
@@ -391,22 +494,69 @@ _BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "
          "then RTL to {h}", "then RTH to {h}", "and RTB to {h}", "RTL to {h}", "RTL at {h}", "then RTB at {h}",
          "after that head back to {h}", "after that, return to {h}", "and then get back to {h}", "land at {h}", "return and land at {h}", "be back at {h}", "get back to {h}",
          "go back to {h}", "head back to {h}", "make your way back to {h}", "then bring the drone back to {h}",
-         "then land back on {h}", "then recover back to {h}", "and land back at {h}", "once finished, RTB to {h}", "afterwards head back to {h}"]
+         "then land back on {h}", "then recover back to {h}", "and land back at {h}", "once finished, RTB to {h}", "afterwards head back to {h}",
+         "then recover the aircraft at {h}", "then bring the aircraft back to {h}", "then RTB, landing at {h}",
+         "then return straight to {h}", "then fly directly back to {h}", "then head straight back to {h}",
+         "then return for landing at {h}", "then come back and land at {h}", "then come back and set down at {h}",
+         "then touch down at {h}", "then set down at {h}", "then land on {h}", "then route back to {h}",
+         "then finish up at {h}", "then end up back at {h}", "then end at {h}", "then close out at {h}",
+         "then return to {h} and land", "then get yourself back to {h}", "then fly back over to {h}",
+         "and return to {h}", "and then come back to {h}", "and head back to {h} afterwards",
+         "and get back to {h} after", "and afterwards land at {h}", "and finally return to {h}",
+         "and finish the mission at {h}", "and finally set down at {h}", "finally come back to {h}",
+         "finally return to {h}", "finally recover at {h}", "finally, head back to {h}", "after that, RTB to {h}",
+         "after that come back to {h}", "afterwards, return to {h}", "after you're done, come back to {h}",
+         "after finishing, fly back to {h}", "after the job, head back to {h}", "once complete, return to {h}",
+         "once that's done, head back to {h}", "once you're finished, land at {h}", "once done, RTL to {h}",
+         "once clear, RTB to {h}", "return directly to {h}", "fly straight back to {h}", "recover at {h}",
+         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}"]
 _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
             "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total",
             ", done by {d}", ", back by {d}", "by T+{d}", ", wheels down by {d}", ", landed by {d}",
-            "no later than the {d} mark", "by {d} total", ", all done by {d}"]
+            "no later than the {d} mark", "by {d} total", ", all done by {d}",
+            "inside {d}", "by no later than {d}", "before {d} is up", "before {d} elapses", "by {d} into the flight",
+            "by {d} after takeoff", "within {d} of takeoff", ", on the ground by {d}", ", touchdown by {d}",
+            ", wheels on the ground by {d}", ", recovered by {d}", ", mission complete by {d}", ", finished by {d}",
+            "- by {d}", "(by {d})", "({d} latest)", ", {d} latest", ", latest {d}", "by {d} overall",
+            "by {d} mission time", "by {d} flight time", "at {d} latest", "no later than {d} overall",
+            "within {d} overall", ", before {d} runs out", ", with everything wrapped up by {d}",
+            "by {d} at the very latest", "on or before {d}", "by {d} from launch"]
 _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
               "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}",
               "by {d} return to {h}", "by {d}, RTB to {h}", "by {d} be back at {h}", "by {d}, land at {h}",
               "by {d} RTL to {h}", "{d} latest, be back at {h}", "be at {h} by {d}", "need you at {h} by {d}",
               "I want it back at {h} by {d}", "back at {h} no later than {d}",
-              "recovery point {h}, be there by {d}", "RTB point is {h}; be there by {d}", "land at {h} by {d}"]
+              "recovery point {h}, be there by {d}", "RTB point is {h}; be there by {d}", "land at {h} by {d}",
+              "by {d}, I want it at {h}", "by {d} the drone must be at {h}",
+              "by {d} the aircraft should be back at {h}", "no later than {d}, land at {h}",
+              "no later than {d} be back over {h}", "before {d}, come back to {h}",
+              "before {d} is up, return to {h}", "by {d}, fly back to {h}", "by {d}, head back to {h} and land",
+              "by {d} it should be on the ground at {h}", "by {d}, wheels down at {h}", "{d} latest, back at {h}",
+              "{d} latest: RTB to {h}", "{h} no later than {d}", "{h} by {d} latest", "back at {h} by {d}",
+              "back over {h} by {d}", "then be at {h} by {d}", "then be back over {h} no later than {d}",
+              "then by {d} be back at {h}", "then, no later than {d}, return to {h}", "and by {d} be back at {h}",
+              "and no later than {d}, land at {h}", "and be on the ground at {h} by {d}",
+              "and have it back at {h} by {d}", "after that, be at {h} by {d}", "after which, return to {h} by {d}",
+              "afterwards, {h} by {d}", "once done, be back at {h} by {d}", "once finished, back to {h} by {d}",
+              "RTB {h} NLT {d}", "RTB to {h}, {d} max", "end the flight at {h} by {d}", "landing at {h} by {d}",
+              "expect recovery at {h} by {d}", "plan to be back at {h} by {d}", "you should be back at {h} by {d}",
+              "I want the drone back at {h} no later than {d}", "landing site is {h}; be there by {d}",
+              "return point: {h}, by {d}", "have it on {h} by {d}", "the drone must be back at {h} by {d}",
+              "{h} for landing, by {d}", "make it back to {h} by {d}", "at the latest by {d}, be back at {h}",
+              "and, by {d}, be back over {h}"]
 # A return announced without its place, which a second sentence names with the deadline.
 _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}", "then RTL. Be back at {h} by {d}",
                "then come back. I need you at {h} by {d}", "then head back - be over {h} by {d}",
                "then RTB; wheels down at {h} by {d}", "then return. Be back at {h} by {d}",
-               "then RTH. Want you at {h} no later than {d}", "and RTB after. Land at {h} by {d}", "then RTB. Recovery at {h}, {d} latest"]
+               "then RTH. Want you at {h} no later than {d}", "and RTB after. Land at {h} by {d}", "then RTB. Recovery at {h}, {d} latest",
+               "then RTB. Be on the ground at {h} by {d}", "then come back. {h} by {d} at the latest",
+               "then head back; land at {h} no later than {d}", "then return. Landing at {h}, no later than {d}",
+               "then RTL - {h} by {d}", "then RTB. Recovery point {h}, NLT {d}",
+               "then head back. Wheels down on {h} by {d}", "then return. I want it at {h} by {d}",
+               "then come back; {h} by {d}", "and then RTB. Land on {h} by {d}",
+               "and return. Should be at {h} by {d}", "then RTB please. {h} by {d}",
+               "then come back - we need it at {h} by {d}", "then RTH. {h} is the landing site, be there by {d}",
+               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}"]
 
 
 def back_home(rng, home, T1, T2):
