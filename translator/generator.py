@@ -322,10 +322,50 @@ _HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at 
            "reach {a} and stay there for {h}", "fly to {a}, then hold for {h}", "sit over {a} for {h}",
            "be over {a} continuously for {h}", "loiter at {a} for a full {h}", "circle over {a} for {h} straight",
            "orbit over {a} for {h} without leaving", "hover over {a} for {h} uninterrupted",
-           "do a {h} loiter over {a}", "hold at {a} for {h}"]
+           "do a {h} loiter over {a}", "hold at {a} for {h}",
+           "hover over {a} for a good {h}", "go to {a} and loiter there {h}", "fly out to {a} and orbit there for {h}",
+           "remain overhead {a} for {h}", "loiter overhead {a} for {h}", "station-keep over {a} for {h}",
+           "hang over {a} for {h}", "stay put over {a} for {h}", "sit above {a} for {h}",
+           "keep overwatch on {a} for {h}", "maintain overwatch of {a} for {h} straight",
+           "hold a steady hover at {a} for {h}", "give me {h} of hover time over {a}",
+           "give me {h} on station over {a}", "spend a continuous {h} above {a}",
+           "monitor {a} for {h} from overhead", "film {a} for {h} from a steady hover",
+           "keep hovering at {a} for {h} nonstop", "hover stationary above {a} for {h}", "pause over {a} for {h}",
+           "stay directly above {a} for {h}", "camp over {a} for {h}", "linger over {a} for {h}",
+           "linger at {a} for {h}", "hold a tight orbit over {a} for {h}",
+           "watch over {a} for {h} from above without interruption", "hover on {a} during {h}",
+           "make hover over {a} during {h}", "stay {h} over {a}", "remain {h} above {a}",
+           "hold station above {a} for {h}", "keep the aircraft over {a} for {h}", "keep the bird over {a} for {h}",
+           "circle overhead {a} for {h} continuously", "orbit {a} continuously for {h}",
+           "fly to {a} and hold there {h}", "get over {a} and stay there a full {h}", "go hover over {a} for {h}",
+           "dwell {h} over {a}", "be on station over {a} for {h}", "stay overhead at {a} for {h}",
+           "keep watch over {a} for {h}", "do {h} of loitering over {a}", "do one unbroken {h} hover over {a}",
+           "give {a} {h} of continuous overhead cover", "make your way to {a} and hover there for {h}",
+           "head to {a}, then circle there for {h}", "arrive over {a} and hold for {h} without drifting off",
+           "position over {a} and stay there {h} straight", "hold over {a} for {h} with no break",
+           "loiter above {a} for {h} solid"]
 _HOLD_F = ["{a}: hold {h}, done {W}", "{a} - orbit {h}, finished {W}", "a {h} hover at {a}, completed {W}",
            "can you loiter over {a} for {h} {W}?", "{a} needs {h} of continuous coverage {W}",
-           "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}"]
+           "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}",
+           "hold over {a} for {h} and be finished {W}", "{h} hover over {a}, complete {W}",
+           "{h} loiter at {a}, wrapped up {W}", "I need {h} of continuous hover over {a} {W}",
+           "requesting {h} of orbit over {a}, to be complete {W}", "could you hold over {a} for {h}, finishing {W}?",
+           "can you give me {h} over {a} {W}?", "would you be able to hover at {a} for {h}, all done {W}?",
+           "is it possible to loiter at {a} for {h} and be done {W}?", "{a}, {h} hover, done {W}",
+           "{a} / hold {h} / complete {W}", "{a}: {h} overhead, finished {W}",
+           "loiter at {a}: {h} continuous, complete {W}", "hover task: {a}, duration {h}, finish {W}",
+           "task: hold over {a}, hold time {h}, complete {W}", "{a} hold, {h} long, completed {W}",
+           "an orbit over {a} lasting {h}, to finish {W}",
+           "continuous presence over {a} for {h} is needed, finished {W}",
+           "the drone is to hold over {a} for {h} and be finished {W}", "UAV to loiter {h} over {a}, completion {W}",
+           "within {d}, complete {h} of hovering over {a}", "in the next {d}, spend {h} over {a}",
+           "before {d} is up, hold over {a} for {h}", "you've got {d} to get {h} of hover in over {a}",
+           "{d} total to do a {h} hold over {a}", "by the {d} mark, {h} of hover over {a} must be done",
+           "total time {d}: hold {h} over {a}", "over {a}: hover {h}, everything wrapped up {W}",
+           "overwatch on {a} for {h}, finished {W}", "{h} of overwatch on {a}, complete {W}",
+           "dwell time over {a}: {h}; finish {W}", "{a} needs {h} of orbit, completed {W}",
+           "have the UAV hover at {a} for {h}, done {W}", "I would like {h} of hovering above {a} {W}",
+           "{a} needs eyes from directly overhead, {h} straight, job done {W}"]
 
 
 def hold(rng, a, h, T):
@@ -356,10 +396,35 @@ _AVOID_V = ["avoid {a}", "dodge {a}", "skirt {a}", "steer around {a}", "steer cl
             "avoid {a} at all times", "at no time enter {a}", "under no circumstances enter {a}", "stay off {a}",
             "route around {a}", "go around {a}", "bypass {a}", "never cross {a}", "do not cross into {a}",
             "stay clear of {a} the whole time", "keep your distance from {a}", "avoid {a} for the whole mission",
-            "do not fly over {a}", "keep out of {a} throughout"]
+            "do not fly over {a}", "keep out of {a} throughout",
+            "stay well away from {a}", "keep off {a}", "keep clear of {a} at all times", "never go into {a}",
+            "never fly into {a}", "do not fly into {a}", "don't fly into {a}", "don't go into {a}",
+            "avoid entering {a}", "avoid overflying {a}", "avoid flying over {a}",
+            "keep out of {a} for the entire flight", "stay outside {a}", "remain outside {a} at all times",
+            "remain clear of {a}", "circumvent {a}", "fly around {a}, never through it", "route clear of {a}",
+            "plan around {a}", "give {a} a big margin", "consider {a} a no-go area", "consider {a} off limits",
+            "regard {a} to be a no-fly zone", "stay out of {a} no matter what", "never penetrate {a}",
+            "do not penetrate {a}", "do not intrude into {a}", "never violate {a}", "keep {a} off your route",
+            "leave {a} alone", "stay off {a} the whole flight", "never overfly {a}", "don't pass over {a}",
+            "don't cross over {a}", "avoid passing through {a}", "do not transit {a}", "don't transit through {a}",
+            "never route through {a}", "steer wide of {a}", "keep a safe distance from {a}",
+            "don't even think about entering {a}", "do not breach {a}", "avoid {a} throughout the flight",
+            "never enter {a} at any point", "stay clear of {a} from start to finish",
+            "keep away from {a} for the entire mission"]
 _AVOID_F = ["no overflight of {a}", "{a} is off limits", "{a} is a no-go", "{a} is no-go", "no entry into {a}",
             "{a}: keep out", "{a} must be avoided", "{a} must never be entered", "no flying over {a}",
-            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}"]
+            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}",
+            "{a} is a no-fly zone", "{a} is restricted", "{a} is restricted airspace", "{a} is out of bounds",
+            "{a} is strictly off limits", "{a}: avoid it", "{a} counts as a no-go area", "{a}: no entry",
+            "no entry to {a} at any time", "{a} is a keep-out area", "{a} is not ours to enter", "{a} is closed",
+            "{a} is hot, stay out", "{a} is a hazard, stay out", "{a} is not to be entered",
+            "{a} is not to be overflown", "{a} must be avoided at all times", "absolutely no entry into {a}",
+            "under no circumstances is {a} to be entered", "no overflying {a}", "nothing goes over {a}",
+            "entry into {a} is prohibited", "{a} is prohibited airspace", "{a} = no go", "{a}: no-go area",
+            "{a} is designated a keep-out zone", "{a} is a stay-out area for this flight",
+            "{a} has been closed off, stay out of it", "{a} is an exclusion zone",
+            "flight over {a} prohibited", "{a} off limits for the whole flight", "no incursion into {a}",
+            "zero entries into {a}", "{a} must not be entered", "{a} to be avoided throughout", "{a} is do-not-enter"]
 
 
 def avoid(rng, a, H):
@@ -370,9 +435,24 @@ def avoid(rng, a, H):
 _GROUP = ["avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}", "never enter any of the {g}",
           "avoid the {g}", "stay out of all {g}", "keep away from the {g}", "steer clear of all {g}",
           "dodge the {g}", "do not enter any {g}", "give the {g} a wide berth", "stay out of the {g}",
-          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}"]
+          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}",
+          "avoid every one of the {g}", "stay away from all {g}", "keep clear of the {g}", "stay clear of any {g}",
+          "never enter the {g}", "do not fly into any of the {g}", "don't enter any of the {g}",
+          "keep out of every one of the {g}", "stay outside all {g}", "remain outside all {g}",
+          "avoid any and all {g}", "respect the {g}", "steer around all {g}", "route around all {g}",
+          "stay well away from the {g}", "keep your distance from all {g}", "never fly through any of the {g}",
+          "do not cross into any {g}", "avoid all of the {g}", "give all {g} a wide berth", "keep off all {g}",
+          "stay out of any {g}", "avoid the {g} at all times", "never go into any {g}",
+          "don't fly over any of the {g}", "keep away from all {g} the whole time",
+          "avoid all the {g} for the whole mission", "bypass all {g}", "fly around all {g}",
+          "stay clear of all the {g} throughout"]
 _GROUP_F = ["all {g} are off limits", "no entry into any {g}", "{g} are off limits", "the {g} are a no-go",
-            "no overflight of the {g}"]
+            "no overflight of the {g}",
+            "no entry into the {g}", "{g}: keep out", "{g} are a no-go", "all {g} must be avoided",
+            "every one of the {g} is off limits", "none of the {g} may be entered", "all {g} are stay-out areas",
+            "{g} are strictly off limits", "all {g} are keep-out", "no flying into any of the {g}",
+            "all {g} closed to us", "the {g} must not be entered", "nothing inside the {g}",
+            "zero incursions into the {g}", "{g} to be avoided throughout", "all {g} are to be respected"]
 
 
 def avoid_group(rng, phrase, H):
@@ -426,19 +506,47 @@ def back_home(rng, home, T1, T2):
 _M = ["m", "m", "meters", "metres", "m AGL"]
 _ALT_LO = ["stay above {v} {m}", "keep altitude above {v} {m}", "fly no lower than {v} {m}", "stay at least {v} {m} high",
            "hold altitude above {v} {m}", "don't go below {v} {m}", "never drop below {v} {m}", "keep {v} {m} or higher",
-           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}"]
+           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}",
+           "keep at least {v} {m} of altitude", "stay higher than {v} {m}", "fly above {v} {m}",
+           "don't descend below {v} {m}", "do not go lower than {v} {m}", "never fly lower than {v} {m}",
+           "hold a minimum of {v} {m}", "keep the altitude at {v} {m} or more", "stay no lower than {v} {m}",
+           "maintain {v} {m} or above", "keep it above {v} {m}", "remain above {v} {m}", "stay up above {v} {m}",
+           "never sink below {v} {m}", "keep a floor of {v} {m}"]
 _ALT_LO_F = ["floor {v} {m}", "altitude floor {v} {m}", "minimum altitude {v} {m}", "min alt {v} {m}",
-             "hard deck {v} {m}", "{v} {m} minimum"]
+             "hard deck {v} {m}", "{v} {m} minimum",
+             "not below {v} {m}", "no lower than {v} {m}", "{v} {m} floor", "minimum height {v} {m}",
+             "height at least {v} {m}", "altitude {v} {m} or more", "above {v} {m} at all times",
+             "at least {v} {m} up", "lowest allowed altitude {v} {m}", "alt floor {v} {m}", "never under {v} {m}",
+             "{v} {m} or higher"]
 _ALT_HI = ["stay below {v} {m}", "do not exceed {v} {m} altitude", "fly no higher than {v} {m}", "keep under {v} {m}",
            "cap altitude at {v} {m}", "don't climb above {v} {m}", "never go above {v} {m}", "stay at or below {v} {m}",
-           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}"]
+           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}",
+           "stay lower than {v} {m}", "keep below {v} {m}", "never climb above {v} {m}", "do not go above {v} {m}",
+           "don't exceed {v} {m}", "keep the altitude at or under {v} {m}", "remain below {v} {m}",
+           "hold altitude under {v} {m}", "stay beneath {v} {m}", "cap the height at {v} {m}",
+           "limit altitude to {v} {m}", "keep it at {v} {m} or lower", "never fly higher than {v} {m}",
+           "do not climb higher than {v} {m}", "keep height under {v} {m}", "keep it low, below {v} {m}"]
 _ALT_HI_F = ["ceiling {v} {m}", "altitude ceiling {v} {m}", "max altitude {v} {m}", "max alt {v} {m}",
-             "{v} {m} ceiling", "no higher than {v} {m}"]
+             "{v} {m} ceiling", "no higher than {v} {m}",
+             "altitude limit {v} {m}", "max height {v} {m}", "height limit {v} {m}", "ceiling of {v} {m}",
+             "{v} {m} max altitude", "below {v} {m} at all times", "no more than {v} {m} up", "not above {v} {m}",
+             "alt cap {v} {m}", "upper altitude limit {v} {m}", "{v} {m} or lower", "never over {v} {m}",
+             "height capped at {v} {m}", "altitude at most {v} {m}"]
 _ALT_BAND = ["keep the altitude between {a} and {b} {m}", "fly between {a} {m} and {b} {m}", "stay in the {a}-{b} m band",
              "keep within {a}-{b} {m}", "stay between {a} and {b} {m}", "hold altitude between {a} and {b} {m}",
-             "fly no lower than {a} {m} and no higher than {b} {m}"]
+             "fly no lower than {a} {m} and no higher than {b} {m}",
+             "stay between {a} {m} and {b} {m}", "keep altitude in the {a} to {b} {m} band", "fly at {a}-{b} {m}",
+             "keep the height between {a} and {b} {m}", "operate between {a} and {b} {m}",
+             "stay within the {a}-{b} {m} block", "remain between {a} and {b} {m}",
+             "keep above {a} {m} and below {b} {m}", "stay above {a} {m} but under {b} {m}",
+             "never go below {a} {m} or above {b} {m}", "hold between {a} and {b} {m}",
+             "keep it between {a} and {b} {m}", "fly no lower than {a} and no higher than {b} {m}"]
 _ALT_BAND_F = ["altitude band {a}-{b} m", "between {a} and {b} {m}", "altitude {a} to {b} {m}",
-               "floor {a} {m}, ceiling {b} {m}", "min alt {a} {m}, max alt {b} {m}", "alt block {a}-{b} m"]
+               "floor {a} {m}, ceiling {b} {m}", "min alt {a} {m}, max alt {b} {m}", "alt block {a}-{b} m",
+               "altitude window {a}-{b} {m}", "{a} to {b} {m} altitude", "height {a}-{b} {m}", "alt {a}-{b} {m}",
+               "min {a} {m}, max {b} {m}", "not below {a} {m} and not above {b} {m}",
+               "between {a} {m} and {b} {m} altitude", "altitude block {a} to {b} {m}",
+               "{a} {m} floor, {b} {m} ceiling", "hard deck {a} {m}, ceiling {b} {m}", "from {a} up to {b} {m}"]
 
 
 def altitude(rng, H):
@@ -462,12 +570,28 @@ _MS = ["m/s", "m/s", "metres per second", "meters per second", "mps"]
 _SPEED = ["keep the speed under {v} {u}", "do not fly faster than {v} {u}", "limit speed to {v} {u}",
           "never exceed {v} {u}", "cap speed at {v} {u}", "keep it slow, under {v} {u}", "hold speed below {v} {u}",
           "stay under {v} {u} horizontally", "fly no faster than {v} {u}", "keep ground speed at or below {v} {u}",
-          "don't go faster than {v} {u}"]
+          "don't go faster than {v} {u}",
+          "keep below {v} {u}", "stay under {v} {u}", "do not exceed {v} {u}", "don't exceed {v} {u} ground speed",
+          "fly at {v} {u} or slower", "keep ground speed under {v} {u}", "hold the speed to {v} {u} or less",
+          "keep your speed at or below {v} {u}", "stay slower than {v} {u}", "restrict speed to {v} {u}",
+          "go no faster than {v} {u}", "cruise at no more than {v} {u}", "keep horizontal speed under {v} {u}",
+          "never go faster than {v} {u}", "take it slow, max {v} {u}"]
 _SPEED_F = ["max {v} {u}", "no faster than {v} {u}", "speed limit {v} {u}", "max ground speed {v} {u}",
-            "{v} {u} max", "top speed {v} {u}", "not more than {v} {u}"]
+            "{v} {u} max", "top speed {v} {u}", "not more than {v} {u}",
+            "speed cap {v} {u}", "max speed {v} {u}", "{v} {u} speed limit", "ground speed at most {v} {u}",
+            "no more than {v} {u}", "not faster than {v} {u}", "speed no higher than {v} {u}",
+            "horizontal speed max {v} {u}", "below {v} {u} at all times", "cruise speed max {v} {u}",
+            "speed under {v} {u}", "{v} {u} or slower", "slow flight, {v} {u} max", "vmax {v} {u}"]
 _CLIMB = ["climb no faster than {v} {u}", "keep the climb rate under {v} {u}", "ascend no faster than {v} {u}",
-          "cap climb rate at {v} {u}", "limit ascent to {v} {u}", "don't climb faster than {v} {u}"]
-_CLIMB_F = ["max climb {v} {u}", "climb rate limit {v} {u}", "vertical speed up to {v} {u}", "max climb rate {v} {u}"]
+          "cap climb rate at {v} {u}", "limit ascent to {v} {u}", "don't climb faster than {v} {u}",
+          "climb at no more than {v} {u}", "limit the climb rate to {v} {u}", "never climb faster than {v} {u}",
+          "keep ascent rate at or below {v} {u}", "hold the climb to {v} {u} or less",
+          "restrict ascent rate to {v} {u}", "go up no faster than {v} {u}", "rise no faster than {v} {u}",
+          "keep the rate of climb under {v} {u}", "don't ascend faster than {v} {u}"]
+_CLIMB_F = ["max climb {v} {u}", "climb rate limit {v} {u}", "vertical speed up to {v} {u}", "max climb rate {v} {u}",
+            "climb rate max {v} {u}", "max ascent rate {v} {u}", "ascent limit {v} {u}",
+            "rate of climb at most {v} {u}", "climb capped at {v} {u}", "ascent no faster than {v} {u}",
+            "{v} {u} max climb"]
 
 
 def speed(rng, H):
@@ -484,8 +608,31 @@ def speed(rng, H):
 _CORRIDOR = ["stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
              "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}",
              "remain in {c}", "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}",
-             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout"]
-_CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times"]
+             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout",
+             "keep within {c}", "stay within {c} at all times", "fly inside {c} the entire time",
+             "never stray out of {c}", "stay in {c} for the whole flight", "keep the aircraft within {c}",
+             "don't leave {c} at any point", "do not exit {c}", "never exit {c}",
+             "remain inside {c} throughout the mission", "keep to the confines of {c}",
+             "stay inside the boundaries of {c}", "fly strictly within {c}", "operate only within {c}",
+             "restrict the flight to {c}", "limit yourself to {c}", "keep all flying inside {c}",
+             "stay in {c} from start to finish", "remain in {c} the entire flight", "keep inside {c} the whole way",
+             "fly the whole mission inside {c}", "stay within {c} no matter what", "only fly inside {c}",
+             "keep strictly inside {c}", "keep the UAV within {c} throughout", "do not fly outside {c}",
+             "don't fly outside {c}", "never go outside {c}", "stay on the inside of {c}",
+             "stay within the limits of {c}", "keep it inside {c}", "remain within {c} at all times",
+             "keep the flight path inside {c}", "keep every leg inside {c}",
+             "stay inside {c} for the entire mission", "fly only within the bounds of {c}", "stick inside {c}",
+             "stay inside {c} every moment of the flight", "confine yourself to {c}", "restrict all movement to {c}",
+             "operate inside {c} only", "do not depart {c}", "stay in {c} throughout the flight",
+             "route only through {c}", "never wander outside {c}"]
+_CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times",
+               "{c} at all times, no exceptions", "inside {c} only", "within {c} only", "no excursions outside {c}",
+               "no flying outside {c}", "no exits from {c}", "{c}: stay inside",
+               "{c} is the only permitted airspace", "confined to {c}", "flight restricted to {c}",
+               "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
+               "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
+               "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
+               "whole mission inside {c}", "the UAV must remain inside {c}"]
 
 
 def corridor(rng, c, H):
@@ -502,11 +649,68 @@ _AUTH_V = ["do not enter {a} until cleared at {b}, and reach {a}", "get authoriz
            "enter {a} only after checking in at {b}, and do reach it", "visit {b} for permission, then reach {a}",
            "hold off on {a} until you have cleared {b}, then go in", "obtain clearance at {b}, then fly into {a}",
            "touch {b} before entering {a} and get to {a}", "check in with {b} and then proceed into {a}",
-           "keep out of {a} until {b} clears you, then get to {a}", "route via {b} for clearance and on to {a}"]
+           "keep out of {a} until {b} clears you, then get to {a}", "route via {b} for clearance and on to {a}",
+           "get permission at {b} first and only then fly into {a}",
+           "stop at {b} for clearance before going into {a}, then enter {a}",
+           "don't cross into {a} until you've checked in over {b}; then proceed into {a}",
+           "do not penetrate {a} before you have been cleared at {b}, then push into {a}",
+           "wait at {b} for the green light, then enter {a}", "go via {b} to get clearance and only then into {a}",
+           "sign in at {b}, after which you may enter {a}; do get to {a}",
+           "pick up clearance at {b}, then fly on into {a}",
+           "make {b} your first stop for clearance, then continue into {a}",
+           "report in over {b}, wait for the go-ahead, then enter {a}",
+           "overfly {b} to get cleared, then proceed into {a}",
+           "get your clearance at {b} and then make entry into {a}",
+           "get the all-clear at {b} before heading into {a}, and reach {a}",
+           "hold short of {a} until you have passed {b}, then go into {a}",
+           "remain outside {a} until cleared at {b}, then enter {a}",
+           "keep clear of {a} until you have been to {b}, then get into {a}",
+           "stay outside {a} until you've visited {b}, and then reach {a}",
+           "only enter {a} once you've been through {b}, and make sure you get there",
+           "approach {a} only after clearing {b}, and reach it",
+           "log in at {b} prior to entering {a}, and then get into {a}",
+           "call in at {b} and, once cleared, enter {a}", "fly to {b}, get cleared, then fly into {a}",
+           "go to {b} first for the OK, then on into {a}",
+           "swing by {b} for authorization before you go into {a}, then go in",
+           "do not enter {a} without first passing {b}; reach {a}", "never enter {a} before {b}, and get to {a}",
+           "don't go inside {a} until you've touched {b}, then get to {a}",
+           "obtain entry clearance over {b} and then proceed into {a}", "secure clearance at {b}, then enter {a}",
+           "get the go-ahead at {b} and only then enter {a}", "clear {b} first, then continue into {a}",
+           "orbit {b} until cleared, then push into {a}", "enter {a} only via {b}, and do reach {a}",
+           "enter {a}, but not until you have been to {b},", "get into {a}, but only after checking in at {b},",
+           "reach {a}, but stay out of it until {b} has cleared you,",
+           "make it into {a}, though only once you've passed {b},",
+           "go into {a} after, and only after, clearing {b},", "proceed into {a} only once cleared at {b}",
+           "penetrate {a} only after authorisation at {b}",
+           "get authorisation from {b} before you set off into {a}, then get to {a}",
+           "check in over {b}, then and only then fly into {a}"]
 _AUTH_F = ["{a} is off limits until you pass {b}; reach {a} {W}", "no entry to {a} before {b}; get to {a} {W}",
            "you need clearance at {b} to enter {a}; be in {a} {W}", "{b} first for clearance, then {a}, {W}",
            "gate {b} before {a}, reach {a} {W}", "can you clear {b} and then get into {a} {W}?",
-           "{a} only after {b} clearance, {W}", "authorization at {b} is required before entering {a}; reach {a} {W}"]
+           "{a} only after {b} clearance, {W}", "authorization at {b} is required before entering {a}; reach {a} {W}",
+           "{a} requires clearance at {b} first; be inside {a} {W}",
+           "entry to {a} is gated by {b}: clear {b}, then enter {a} {W}",
+           "clearance point {b}, then {a}; get into {a} {W}", "no going into {a} until {b}; {a} reached {W}",
+           "{b} then {a} - no entering {a} before {b}, {W}", "{a}: closed until you check in at {b}; reach it {W}",
+           "could you check in at {b} and then enter {a} {W}?",
+           "can you get cleared at {b} before heading into {a}, all {W}?",
+           "is it possible to clear {b} first and then reach {a} {W}?",
+           "would you stop at {b} for clearance and then get into {a} {W}?",
+           "first {b} for authorization, then into {a}, {W}", "clear @ {b}, then enter {a}, {W}",
+           "{b} before {a}, and end up in {a} {W}", "authorisation at {b} needed before {a}; reach {a} {W}",
+           "entry into {a} only once cleared by {b}; {a} to be reached {W}",
+           "the UAV is to obtain clearance at {b} before entering {a}, and is to reach {a} {W}",
+           "{a} may only be entered after {b} has been visited; {a} must be reached {W}",
+           "after passing {b} - and not before - enter {a}, {W}", "within {d}: check in at {b}, then enter {a}",
+           "you have {d} to clear {b} and then get into {a}", "{d} to get authorized at {b} and then into {a}",
+           "in {d}, clear through {b} and then enter {a}", "{a} is locked until you pass {b}; reach {a} {W}",
+           "{a} opens to you only after {b}; get into {a} {W}",
+           "hold outside {a} until cleared at {b}, then enter it {W}",
+           "{b} is the gate: no entry to {a} before it, and reach {a} {W}",
+           "you must check in at {b} before going into {a}; be in {a} {W}",
+           "go into {a} {W}, but only after clearing {b}", "reach {a} {W} - but check in at {b} before you enter",
+           "get into {a} {W}; {b} has to clear you first", "permission from {b} first, then on into {a}, {W}",
+           "{a} after {b} clears you, not before; in there {W}"]
 
 
 def authorization(rng, area, gate, T):
@@ -516,14 +720,32 @@ def authorization(rng, area, gate, T):
 
 _PREFIX = ["", "", "", "", "Mission: ", "Tasking: ", "Priority: ", "Priority tasking: ", "UAV, ", "Drone 1, ",
            "Alpha, ", "Ops: ", "New task: ", "Request: ", "Orders: ", "Next job: ", "SAR tasking: ", "Okay, ",
-           "Alright, ", "Task: ", "Heads up: ", "Eagle 1, "]
+           "Alright, ", "Task: ", "Heads up: ", "Eagle 1, ",
+           "", "", "", "", "", "", "Tasking order: ", "Control to UAV: ", "Hey, ", "Hi there, ",
+           "Hello, ", "So, ", "Right, ", "OK so ", "Listen up: ", "Next up: ", "Job: ", "Assignment: ",
+           "Flight plan: ", "Instructions: ", "Work order: ", "Note: ", "Operator request: ", "Command: ",
+           "Directive: ", "Brief: ", "From ops: ", "Incident command: ", "Dispatch: ", "Good morning, ",
+           "Quick one: ", "Roger, ", "Copy that, ", "Mission brief: ", "Skyeye, ", "Control: ", "Pilot, "]
 _VPREFIX = ["The UAV must ", "The drone should ", "Please ", "I need you to ", "You must ", "We need you to ",
-            "Go ahead and ", "Kindly ", "UAV, please "]
+            "Go ahead and ", "Kindly ", "UAV, please ",
+            "Could you please ", "Can you ", "Would you ", "Request you ", "Your job is to ", "Your task is to ",
+            "I want you to ", "I would like you to ", "We would like you to ", "The aircraft is to ", "The UAV is to ",
+            "The drone needs to ", "Be sure to ", "Make sure to ", "Remember to ", "You need to ", "You should ",
+            "You are to ", "Pls ", "Please do ", "We want the drone to ", "Just "]
 _SUFFIX = ["", "", ".", ".", ".", "!", ". Over.", ", over.", ". Copy?", " - copy?", ". Thanks.", ", thanks!",
-           ". Out.", ". Acknowledge.", ". Report when done.", ". Confirm."]
+           ". Out.", ". Acknowledge.", ". Report when done.", ". Confirm.",
+           "", "", "", "", ".", ".", ".", ".", ".", " - over", ". Over and out.", ". How copy?", ". Read back.",
+           ". Cheers.", ". Thank you.", ". Much appreciated.", ". Good luck.", ". Let me know when it's done.",
+           ". Report back.", ". Standing by.", ". Copy.", ". Wilco?", ". Acknowledge receipt.", ". Ack?", ". Thx",
+           " pls", ". Ty", "!!", ". Ready when you are.", ". Execute.", ". Proceed when ready.", ". End of tasking.",
+           ". End of message.", ". Call when complete."]
 # No bare "as": units.to_steps reads "a s" / "as" as one second.
 _FILLER = [" asap", " please", ", when ready", " for the survey team", ", thanks", " for the SAR team", " per the brief",
-           " for me", ", if you would", " right away"]
+           " for me", ", if you would", " right away",
+           " for the fire crew", " for the inspection team", " for the client", " for ops", " for command",
+           " please and thank you", ", cheers", ", thank you", " per the tasking order", " per SOP",
+           " for the film crew", " for incident command", " for the utility crew", " kindly", ", appreciate it",
+           " for us", ", roger", " for the crop survey", " per the flight plan", " for the search party"]
 _JOIN = [", ", " and ", "; ", ". ", " - ", ", also ", ", plus "]
 _VJOIN = [", while you ", " and also ", ", and please ", ". Also ", ". Make sure you "]
 
