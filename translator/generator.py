@@ -111,20 +111,62 @@ def _dur(rng: random.Random, steps: int) -> str:
 _WITHIN = ["within {d}", "within {d}", "in {d}", "in under {d}", "in less than {d}", "under {d}", "no later than {d}",
            "by {d}", "before {d}", "inside {d}", "inside of {d}", "in no more than {d}", "within the first {d}",
            "within {d} of launch", "within {d} from takeoff", "with a {d} deadline", "with a time limit of {d}",
-           "within a {d} window", "in the next {d}", "NLT {d}"]
+           "within a {d} window", "in the next {d}", "NLT {d}",
+           "within {d} of takeoff", "within {d} after launch",
+           "within {d} of the mission kicking off", "within {d} of wheels up", "inside a {d} window", "within a {d} time limit",
+           "within a time budget of {d}", "on a {d} clock", "before the {d} mark", "by the {d} mark",
+           "before the clock hits {d}", "before the timer reaches {d}", "by T+{d}", "no later than T+{d}",
+           "no later than {d} into the flight", "no later than {d} after takeoff",
+           "at the latest {d} after launch", "by {d} at the latest", "at the latest by {d}", "in {d} or less",
+           "in at most {d}", "in no longer than {d}", "taking no more than {d}", "taking no longer than {d}",
+           "using no more than {d}", "in the first {d} of flight", "within the first {d} of the mission",
+           "sometime in the next {d}", "at some point in the next {d}", "any time within {d}",
+           "at any point before the {d} mark", "within {d} total", "within {d} of flight time",
+           "within the allotted {d}", "within {d} from launch", "within {d} from now", "with a {d} cutoff",
+           "with a hard limit of {d}", "against a {d} deadline", "under a {d} limit", "NLT T+{d}",
+           "by no later than {d}", "before {d} is up", "in less than {d} total"]
 _WITHIN_TERSE = ["{d} max", "{d} tops", "- {d} max", "({d} max)", ", {d} max", "at most {d}", "max {d}",
-                 ", deadline {d}", ", time limit {d}", "{d} or less", ", you have {d}"]
+                 ", deadline {d}", ", time limit {d}", "{d} or less", ", you have {d}",
+                 "{d} or under", "{d} or sooner", ", {d} limit", "({d} limit)", "[{d} max]", "- {d} tops",
+                 ", {d} tops", ", {d} on the clock", ", clock {d}", ", window {d}", ", {d} window", ", {d} budget",
+                 ", NTE {d}", "/ {d} max", ", no more than {d}", ", {d} cap", ", {d} allowed", ", {d} at the latest",
+                 ", {d} latest", ", latest {d}", "(deadline {d})", "- deadline {d}", ", {d} hard limit",
+                 ", limit {d}", "{d} at most", ", max of {d}", "- no more than {d}", ", hard stop at {d}",
+                 ", cutoff {d}", "(within {d})", ", done in {d} or less"]
 # A deadline before the task ("In 90 s, reach A"); the clause then no longer starts with a verb.
 _LEAD = ["in {d}, ", "within {d}, ", "you have {d}: ", "you have {d} to ", "time limit {d}: ", "deadline {d}. ",
          "{d} max: ", "{d} window: ", "under {d}: ", "inside {d}, ", "no later than {d}, ", "over the next {d}, ",
          "in the next {d}, ", "max {d} - ", "clock is {d}. ", "T+{d} latest: ", "by {d}, ", "by {d} ",
          "{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "{d} end to end. ",
-         "you have {d} in all. ", "overall limit {d}. ", "{d} for the lot: "]
+         "you have {d} in all. ", "overall limit {d}. ", "{d} for the lot: ",
+         "you've got {d} to ", "you get {d} to ", "take no more than {d} to ", "within the next {d}, ",
+         "{d} on the clock: ", "{d} on the clock - ", "with a {d} limit, ", "with a {d} deadline, ",
+         "on a {d} clock, ", "time budget {d}: ", "max time {d}. ", "within {d} of launch, ", "by T+{d}, ",
+         "no later than T+{d}, ", "NLT {d}, ", "NLT T+{d}: ", "your window is {d}: ", "window {d}. ", "limit: {d}. ",
+         "deadline: {d}. ", "you have up to {d} to ", "in no more than {d}, ", "in less than {d}, ", "in under {d}, ",
+         "within a {d} window, ", "{d} is all you get: ", "{d} is the limit: ", "we have {d}: ", "we've got {d} - ",
+         "we need this done in {d}: ", "{d} to complete: ", "{d} deadline: ", "{d} limit - ", "hard deadline {d}: ",
+         "hard limit of {d}: ", "tight window, {d}: ", "total time {d}: ", "time allowed: {d}. ",
+         "allotted time {d}. ", "sometime in the next {d}, ", "at some point in the next {d}, ",
+         "before the {d} mark, ", "before {d} is up, ", "within {d} from takeoff, ", "you have no more than {d} to ",
+         "no more than {d}: "]
 # A deadline as its own sentence after the task.
 _AFTER = [". Deadline {d}", ". Time limit {d}", ". You have {d}", ", and do it within {d}",
           ". Must be done within {d}", ". Complete within {d}", ". Window is {d}", "; clock is {d}",
-          ", all inside {d}", ". Be done in {d}"]
-_AFTER_TERSE = [". {d} max", " - {d} tops"]
+          ", all inside {d}", ". Be done in {d}",
+          ". Needs doing within {d}", ". Get it done in {d}", ". Have it done by {d}", ". Done by T+{d}",
+          ". Need it within {d}", "; deadline is {d}", "; time limit is {d}", " - deadline {d}", " - you've got {d}",
+          ". Time allowed: {d}", ". Time budget {d}", ". Hard deadline {d}", ". Don't take longer than {d}",
+          ". Take no more than {d}", ". That needs to happen within {d}", ". We need that within {d}",
+          ". Finish no later than {d}", ". Wrap it up within {d}", ", and be done by {d}",
+          ", finishing no later than {d}", ", completing within {d}", " and finish inside {d}", ". The window is {d}",
+          ". Limit is {d}", ". Clock runs from launch, {d} total", "; NLT {d}", ". NLT T+{d}", " (deadline {d})",
+          " (within {d})", ". All of it inside {d}", ". Should be done inside {d}",
+          ". You've got {d} for this", ", all before the {d} mark"]
+_AFTER_TERSE = [". {d} max", " - {d} tops",
+                ". {d} limit", " ({d} max)", " - {d} or less", ". Max {d}", "; {d} tops", ". {d} or under",
+                " [{d} max]", ". No more than {d}", ". {d} at most", " / {d} max", ". {d} latest",
+                " - {d} is the limit", "; max {d}", " - NTE {d}"]
 
 
 def _within(rng: random.Random, T: int, clear: bool = False) -> str:
@@ -175,12 +217,44 @@ _REACH_V = ["reach {a}", "fly to {a}", "get to {a}", "go to {a}", "head to {a}",
             "get over {a}", "be over {a}", "be at {a}", "overfly {a}", "fly over {a}", "push to {a}",
             "transit to {a}", "reposition to {a}", "get eyes on {a}", "recce {a}", "tag {a}", "hit {a}",
             "visit {a}", "check {a}", "inspect {a}", "get above {a}", "fly out to {a}", "route to {a}",
-            "get the drone to {a}", "put the UAV over {a}"]
+            "get the drone to {a}", "put the UAV over {a}",
+            "pop over to {a}", "nip over to {a}", "swing by {a}", "stop by {a}", "drop by {a}", "pass over {a}",
+            "make a pass over {a}", "do a flyover of {a}", "do a flyby over {a}", "get over to {a}", "get out to {a}",
+            "run out to {a}", "hop over to {a}", "take off and head to {a}", "launch and fly to {a}",
+            "depart for {a}", "set course for {a}", "steer for {a}", "vector to {a}", "divert to {a}",
+            "redirect to {a}", "relocate to {a}", "advance to {a}", "press on to {a}", "push out to {a}",
+            "make for {a}", "head for {a}", "go check on {a}", "go take a look at {a}", "take a look at {a}",
+            "check on {a}", "check out {a}", "scout {a}", "scout out {a}", "investigate {a}", "examine {a}",
+            "do a recon of {a}", "conduct a recon of {a}", "carry out an overflight of {a}", "get a visual on {a}",
+            "get a look at {a}", "get imagery of {a}", "arrive over {a}", "show up at {a}", "fly directly to {a}",
+            "proceed direct to {a}", "go direct to {a}", "respond to {a}", "deploy to {a}", "attend {a}",
+            "get overhead {a}", "be overhead {a}", "get on top of {a}", "get on station over {a}",
+            "go and have a look at {a}", "fly out and check {a}", "get a shot of {a}", "deliver the package to {a}",
+            "make a delivery to {a}", "fly up to {a}", "come over to {a}", "go {a}"]
 _REACH_F = ["can you get to {a} {W}?", "could you fly to {a} {W}?", "can you be over {a} {W}?",
             "{a} must be reached {W}", "{a} needs to be visited {W}", "{a} has to be reached {W}",
             "eyes on {a} {W}", "need eyes on {a} {W}", "I need you at {a} {W}", "I want the drone over {a} {W}",
             "target is {a}; be there {W}", "objective {a}, {d} max", "destination: {a}, {W}",
-            "{a}, {d} max", "{a} {W}", "we need the UAV at {a} {W}"]
+            "{a}, {d} max", "{a} {W}", "we need the UAV at {a} {W}",
+            "would you head to {a} {W}?", "any chance you can get to {a} {W}?", "are you able to reach {a} {W}?",
+            "can the drone make it to {a} {W}?", "could you please get eyes on {a} {W}?",
+            "can we get the UAV over {a} {W}?", "{a} is to be reached {W}", "{a} should be overflown {W}",
+            "{a} to be visited {W}", "a visit to {a} is required {W}", "an overflight of {a} is needed {W}",
+            "inspection of {a} {W}", "overflight of {a}, {W}", "recon of {a}, {W}", "flyover of {a} required {W}",
+            "quick look at {a} {W}, please", "{a} is the target, {W}", "{a} is your destination; get there {W}",
+            "the job is to get to {a} {W}", "all I need is the drone at {a} {W}", "just need a look at {a} {W}",
+            "want you overhead {a} {W}", "{a}: get there {W}", "{a} - be overhead {W}", "next stop {a}, {W}",
+            "straight to {a}, {W}", "direct to {a}, {W}", "{a} needs a visit {W}", "UAV to {a}, {W}",
+            "send the drone to {a} {W}", "take the drone over to {a} {W}", "make sure you reach {a} {W}",
+            "make sure the drone gets to {a} {W}", "be sure to hit {a} {W}", "ensure {a} is reached {W}",
+            "the aircraft shall reach {a} {W}", "the UAV is to proceed to {a} {W}",
+            "the drone needs to arrive at {a} {W}", "arrival at {a} required {W}", "get me a visual of {a} {W}",
+            "I would like the drone to get to {a} {W}", "if you could get over {a} {W}, that would be great",
+            "you've got {d} to get to {a}", "{d} to reach {a}", "get to {a}; {d} is the limit", "{a} in {d} or less",
+            "{a} by T+{d}", "over {a} no later than {d}", "pls get to {a} {W}", "drone must go to {a} {W}",
+            "we need a look at {a} {W}", "the drone has to be at {a} {W}", "how fast can you get to {a}? {d} max",
+            "show me {a} {W}", "{a}, {d} is all you have", "{a} please, {W}", "we would like eyes over {a} {W}",
+            "your destination is {a}, {W}", "head to {a} and report on arrival, {W}"]
 
 
 def reach(rng, a, T):
@@ -197,12 +271,49 @@ _COVER_V = ["search {l}", "visit {l} in any order", "cover {l}", "inspect each o
             "fly a sweep over {l}", "sweep through {l}", "search all of {l}",
             # "sequence" / "first" without an order: still coverage, not an ordered chain
             "check {l}, any sequence,", "visit {l}, sequence at your discretion,", "survey {l}, whichever first,",
-            "cover {l} in whatever sequence suits", "search {l}, sequence up to you,", "inspect {l}, no set sequence,"]
+            "cover {l} in whatever sequence suits", "search {l}, sequence up to you,", "inspect {l}, no set sequence,",
+            "check all of {l}", "look at each of {l}", "inspect all of {l}", "go to all of {l}", "fly to each of {l}",
+            "get to all of {l}", "get over each of {l}", "visit each of {l}", "survey all of {l}",
+            "image each of {l}", "photograph all of {l}", "search through {l}", "run a search over {l}",
+            "do a sweep of {l}", "conduct a search of {l}", "perform a survey of {l}", "carry out inspections of {l}",
+            "comb {l}", "work through {l} in any order", "knock out {l} in any order", "tick off {l}, any order,",
+            "cover {l} in no particular order", "visit {l} in no particular order", "visit {l}, order is up to you,",
+            "make the rounds of {l}", "hit all of {l}", "tag each of {l}", "look over {l}",
+            "take a look at each of {l}", "get eyes on each of {l}", "overfly each of {l}",
+            "fly over every one of {l}", "search {l}, in whatever order is quickest,",
+            "visit {l} in the most efficient order", "survey {l}, order is your call,",
+            "inspect {l} in any order you like", "sweep {l}, no particular order,",
+            "cover {l}, sequence doesn't matter,", "recon {l}", "scout {l}", "check on {l}", "pass over {l}",
+            "do flyovers of {l}", "get imagery of {l}", "collect imagery over {l}", "map out {l}",
+            "do a mapping run over {l}", "thermal-scan {l}", "look for survivors at {l}",
+            "search {l} for the missing hiker", "check {l} for hot spots", "inspect {l} for damage",
+            "check the crops at {l}", "inspect the turbines at {l}", "check the power lines at {l}",
+            "grab shots of {l}", "get round all of {l}", "cover every one of {l}",
+            "hit {l}, doesn't matter which order,", "go to {l}, no matter the order,"]
 _COVER_F = ["can you search {l} {W}?", "could you sweep {l} {W}?", "{l} must each be visited {W}",
             "{l} all need to be searched {W}", "{l} need to be covered {W}", "I need {l} searched {W}",
             "eyes on {l} {W}", "search areas: {l}, {W}", "targets {l}, any order, {W}",
             "{l}: sweep all, {d} max", "I want {l} checked {W}", "{l}, any sequence, {W}",
-            "{l} in any sequence, {W}", "{l}, whichever first, {W}"]
+            "{l} in any sequence, {W}", "{l}, whichever first, {W}",
+            "{l}, in any order, {W}", "all of {l} {W}", "each of {l} needs a visit {W}",
+            "every one of {l} must be checked {W}", "search of {l} required {W}", "inspection of {l} {W}",
+            "can you get to all of {l} {W}?", "could you check {l} for me {W}?", "is it possible to cover {l} {W}?",
+            "any chance of a look at {l} {W}?", "I need eyes on all of {l} {W}", "want all of {l} covered {W}",
+            "{l} are to be searched {W}", "{l} are all to be visited {W}", "{l} should each be checked {W}",
+            "{l} - search each, any order, {W}", "targets: {l}. Any order, {W}", "areas to check: {l} ({d} max)",
+            "sites: {l}; any order; {W}", "visit list: {l}, {W}", "I want photos of {l} {W}",
+            "need imagery of {l} {W}", "get me eyes on {l} {W}", "{l}: check them all {W}",
+            "{l} - all need a look {W}", "{l} each need a pass {W}", "coverage of {l} required {W}",
+            "full coverage of {l} {W}", "a sweep of {l}, any order, {W}", "a look at each of {l} {W}",
+            "every one of {l} visited {W}", "{l}, all of them, {d} tops",
+            "{l} - whatever order, just get them all {W}", "do {l} in whatever order, {W}",
+            "search tasking: {l}, order at your discretion, {W}", "the drone must visit each of {l} {W}",
+            "the UAV shall survey {l} {W}, in any order", "send the drone over {l} {W}",
+            "make sure {l} all get checked {W}", "ensure each of {l} is visited {W}",
+            "you've got {d} to get round {l}", "{d} to cover {l}, any order", "{l} in {d} or less, any order",
+            "{l}: all of them {W}, order not important", "how about a quick sweep of {l} {W}?",
+            "could the drone check on {l} {W}?", "pls check {l} {W}", "{l} need looking at {W}",
+            "{l} all want checking {W}", "we need {l} surveyed {W}"]
 
 
 def coverage(rng, names, T):
@@ -224,7 +335,24 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
                  "{a}, only after that {b}", "{a} and after that {b}", "{a}, and afterwards {b}",
                  "{a} and subsequently {b}", "{a}, then on to {b}", "{a}, {b} next", "{a}, {b} after that",
                  "first {a}, second {b}", "{a} first, {b} next", "first {a}, after that {b}",
-                 "start with {a}, end with {b}", "begin at {a}, end at {b}", "{a} to {b}, in that order"]
+                 "start with {a}, end with {b}", "begin at {a}, end at {b}", "{a} to {b}, in that order",
+                 "{a} first, {b} afterwards", "{a}, and once that's done, {b}", "{a}; when finished there, {b}",
+                 "begin with {a}, then move on to {b}", "{a} and then on to {b}", "{a} followed by {b}",
+                 "{a} then onward to {b}", "initially {a}, then {b}", "{a} to start, {b} to finish",
+                 "stop 1: {a}, stop 2: {b}", "{a} => {b}", "{a} --> {b}", "{a}, and next {b}",
+                 "{a} first, and when you're done there, {b}", "{a}, then proceed to {b}",
+                 "{a}, then continue on to {b}", "{a}, then straight on to {b}", "{a} ahead of {b}",
+                 "{a} prior to {b}", "{a} first and {b} later", "{a} and {b}, in that order",
+                 "{a} and {b} in that sequence", "{a}, {b} - in that order", "{a} and afterwards {b}",
+                 "{a}, and when that's complete, {b}", "{a} and, after that, {b}", "{a}, thereafter {b}",
+                 "{a}, with {b} after it", "{a}, later {b}", "{a} then over to {b}", "{a}, then across to {b}",
+                 "{a} first - {b} last", "{a} to begin with, then {b}", "{a} up front, {b} at the end",
+                 "{a} at the start and {b} at the end", "opening with {a}, closing with {b}",
+                 "{a} before moving on to {b}", "{a} before heading to {b}", "{a} before going on to {b}",
+                 "{a} and, once done, {b}", "{a}, and {b} right after", "{a} and then finally {b}",
+                 "{a} first then {b}", "1st {a}, 2nd {b}", "{a}, then {b}, in that order",
+                 "{a} and from there to {b}", "{a}, from there on to {b}", "{a}, then carry on to {b}",
+                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order"]
         return rng.choice(forms).format(a=a, b=b)
     a, b, c = ns
     forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
@@ -236,7 +364,27 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
              "{a}, and only after that {b}, and then {c}", "{a}, then {b}, and only then {c}",
              "start with {a}, then {b}, end with {c}", "begin at {a}, continue to {b}, end at {c}",
              "start at {a}, then {b}, and finish at {c}", "{a}, next {b}, last {c}", "{a}, subsequently {b}, finally {c}",
-             "{a}, then on to {b}, then {c}", "{a} to {b} to {c}, in that order", "from {a} to {b} to {c}, in order"]
+             "{a}, then on to {b}, then {c}", "{a} to {b} to {c}, in that order", "from {a} to {b} to {c}, in order",
+             "{a}, then {b}, and finally {c}", "first {a}, next {b}, last {c}",
+             "{a} first, {b} after that, {c} at the end", "{a} => {b} => {c}", "{a} --> {b} --> {c}",
+             "stop 1: {a}, stop 2: {b}, stop 3: {c}", "begin with {a}, move on to {b}, wrap up at {c}",
+             "{a} and then {b} and then {c}", "{a}, then on to {b}, and lastly {c}", "{a}, {b}, {c}, in that order",
+             "{a}, {b} and {c} in that sequence", "{a} to start, {b} in the middle, {c} to finish",
+             "{a} first, {b} in between, {c} last", "{a} followed by {b} and then {c}", "{a}, next {b}, then {c}",
+             "{a}; after it {b}; finally {c}", "{a}, then {b}, ending at {c}",
+             "from {a}, on to {b}, and finally {c}", "opening at {a}, then {b}, closing at {c}",
+             "{a}, then {b}, then finish with {c}", "{a} first then {b} then {c}", "1st {a}, 2nd {b}, 3rd {c}",
+             "{a} -> {b}, then {c}", "{a}, and after that {b}, and after that {c}",
+             "{a}, followed by {b}, with {c} last", "{a}, thereafter {b}, and finally {c}",
+             "{a}, then {b}, {c} to close", "kick off at {a}, then {b}, finish up at {c}",
+             "{a} and {b} and {c}, in exactly that order", "{a}, then {b}, and {c} at the very end",
+             "{a} up first, then {b}, {c} last", "leg one {a}, leg two {b}, leg three {c}",
+             "{a} then {b}, {c} after that", "{a} first, and then {b}, and then {c}",
+             "{a}, proceeding to {b}, then {c}", "{a}, moving on to {b} and then {c}",
+             "{a}, then {b}, then wrap up at {c}", "{a} > {b} > {c}", "{a}, {b}, and then {c}",
+             "{a} before {b}, then {c}", "{a} to begin, {b} next, {c} to end",
+             "{a}, then over to {b}, then across to {c}", "{a}, {b}, {c} - that order", "{a} / {b} / {c}, in order",
+             "{a}, from there {b}, and from there {c}"]
     return rng.choice(forms).format(a=a, b=b, c=c)
 
 
@@ -244,10 +392,39 @@ _ORDER_V = ["visit {s}", "go to {s}", "fly to {s}", "hit {s}", "overfly {s}", "r
             "proceed {s}", "search {s}", "inspect {s}", "sweep {s}", "visit {l} in that order", "visit {l} in this order",
             "fly to {l} in sequence", "visit {l} in order", "visit in order: {l},", "overfly {l} in sequence",
             "hit {l} in exactly that order", "search {l}, strictly in that order,", "tag {l} in order",
-            "go through {l} in that sequence", "visit {s}, in that order,", "fly the route {s}"]
+            "go through {l} in that sequence", "visit {s}, in that order,", "fly the route {s}",
+            "check {s}", "survey {s}", "photograph {s}", "scan {s}", "patrol {s}", "tour {s}", "fly over {s}",
+            "work through {s}", "make a pass over {s}", "image {s}", "check out {s}", "recon {s}", "look at {s}",
+            "run {s}", "swing by {s}", "deliver to {l} in that order",
+            "inspect {l} one after another in the order listed", "visit {l}, in the order given,",
+            "fly to {l}, keeping to that order,", "check {l} in the listed order", "survey {l} in the order I gave",
+            "go to {l} sequentially", "overfly {l} one by one, in that order,", "hit {l} in the order stated",
+            "work through {l} in order", "inspect {l} in exactly this order", "search {l} in the order listed",
+            "route through {s}", "navigate {s}", "proceed through {s}", "fly past {s}", "pass over {s}",
+            "transit {s}", "recce {s}", "map {s}", "film {s}", "spray {s}", "sample {s}", "fly this sequence: {s}",
+            "take pictures of {s}", "get eyes on {s}", "check in at {s}", "call at {l}, in that order,",
+            "pay a visit to {l} in order", "visit {l}, order matters,", "inspect {l}, keeping that order,",
+            "go through {s}"]
 _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "strict order: {s}, {W}",
             "waypoints in sequence {l}, {W}", "can you fly {s} {W}?", "{s}, all {W}", "{s}; {d} max",
-            "{l} must be visited in that order {W}", "{l} in sequence, {W}"]
+            "{l} must be visited in that order {W}", "{l} in sequence, {W}",
+            "could you visit {s} {W}?", "can you hit {l} in that order {W}?", "would you be able to fly {s} {W}?",
+            "is it possible to do {s} {W}?", "I need {s}, {W}", "we need {l} visited in that exact order {W}",
+            "{l} are to be visited in the order listed, {W}", "{l}, to be inspected in that order {W}",
+            "inspection of {l} in the order given, {W}", "ordered visit: {s}, {W}", "sequenced route {s}, {W}",
+            "the route is {s}, {W}", "your route: {s}, {W}", "flight plan: {s}, {W}", "tasking is {s} {W}",
+            "{s} - order is important - {W}", "{s}, keep the order, {W}", "{s}, don't change the order, {W}",
+            "{l} in exactly that order please, {W}", "{l}, in the order listed, {W}", "{l}, sequentially, {W}",
+            "order: {s}; time: {d}", "visits: {l}, in sequence, {W}", "the drone should go {s} {W}",
+            "the UAV is to visit {s} {W}", "UAV to proceed {s}, {W}",
+            "the aircraft must visit {l} in that order {W}", "deliveries: {s}, {W}",
+            "drop-offs in this order: {l}, {W}", "{s}. Keep to that sequence and be done {W}", "{s}; all legs {W}",
+            "{s}, entire route {W}", "{s}, whole thing {W}", "{s}, the lot {W}",
+            "how fast can you do {s}? Need it {W}", "please do {s} {W}", "I would like {s}, {W}", "let's do {s}, {W}",
+            "{l} - in that order - {W}", "sequence {s}, to be completed {W}",
+            "visits to {l} must follow that order, {W}", "the order of visits is {s}, {W}",
+            "{s}, with everything done {W}", "hit {s} and be done {W}", "{d} to fly {s}", "{d} for {s}",
+            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}"]
 
 
 # An order stated on its own, as a list under an order marker ("In order: A, B, C") or as a
@@ -255,17 +432,54 @@ _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "
 _ORDER_MARK = ["in order: {o}", "in this order: {o}", "in that order: {o}", "sequence is {o}", "the sequence is {o}",
                "order: {o}", "in sequence: {o}", "visit order: {o}", "route order is {o}", "order of visits: {o}",
                "in order please: {o}", "strictly in order: {o}", "sequence {o}", "ordered route: {o}",
-               "{o}, in that order", "{o}, in this order", "{o}, strictly in sequence", "{o} (in order)"]
+               "{o}, in that order", "{o}, in this order", "{o}, strictly in sequence", "{o} (in order)",
+               "order of flight: {o}", "fly in this order: {o}", "in the following order: {o}", "the order is {o}",
+               "order is {o}", "following sequence: {o}", "sequence of visits: {o}", "visits in order: {o}",
+               "visit sequence: {o}", "visiting order: {o}", "order of inspection: {o}", "inspection order: {o}",
+               "route sequence: {o}", "route: {o} (in order)", "ordered visits: {o}", "ordered list: {o}",
+               "sequenced: {o}", "waypoint order: {o}", "leg order: {o}", "run order: {o}", "order (strict): {o}",
+               "strict sequence: {o}", "exact order: {o}", "in exactly this order: {o}", "one after the other: {o}",
+               "sequentially: {o}", "in order, please: {o}", "keep this order: {o}", "follow this order: {o}",
+               "{o} - in that order", "{o}, that exact order", "{o}, in exactly that order", "{o} (strict order)",
+               "{o} [in order]", "{o}, in the order given", "{o}, in the order listed", "{o}, sequentially",
+               "{o}, one after the other", "{o}, order matters", "{o} - order is fixed",
+               "{o}, no change to the order", "sequence to fly: {o}", "order of the legs: {o}", "route order: {o}",
+               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}"]
 _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from {r}", "route from {r}",
-            "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}"]
-_ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order"]
+            "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}",
+            "fly a route from {r}", "plot a route from {r}", "take the route {r}", "follow the route {r}",
+            "run {r}", "transit {r}", "move from {r}", "travel from {r}", "head from {r}",
+            "make the run from {r}", "proceed from {r}",
+            "go straight from {r}", "navigate from {r}", "run the leg {r}",
+            "fly the sortie from {r}", "hop from {r}", "carry out the route {r}", "do the run {r}", "do {r}",
+            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}"]
+_ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order",
+              ", in the order given", ", in that sequence", " in exactly that order", " (in order)",
+              ", one after the other", ", sequentially", ", keeping that order", ", no reordering",
+              " - order matters", ", that order"]
 # The deadline of a standalone statement: after it, or as a sentence before it.
 _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all within {d}", ". Finish inside {d}",
                "; {d} max", ", done within {d}", ". Deadline {d}", ". Time limit {d}", ". You have {d}",
-               ". Must be done within {d}", ", wrap up in {d}", ". Be done in {d}", " - {d} for all of it"]
+               ". Must be done within {d}", ", wrap up in {d}", ". Be done in {d}", " - {d} for all of it",
+               ". Whole thing within {d}", ", everything inside {d}", " - all of it in {d}", ". Total time {d}",
+               ". You've got {d} for this", ", and be finished within {d}", ". Needs doing within {d}",
+               ". Timebox {d}", " (total {d})", " ({d} for the lot)", ". Hard deadline {d}", ", {d} on the clock",
+               ". Allow no more than {d}", ". All complete within {d}", ". The entire sequence within {d}",
+               ", finishing no later than {d}", ". Wrap it up within {d}", ". Get it done in {d}",
+               ". Done by {d}, please", ", complete in {d} or less", ". Overall limit {d}",
+               ". Clock is {d} for everything", "; total time allowed {d}", ". Max {d} end to end",
+               ", with {d} for the whole run", ". Budget {d} in total", ". {d} is the limit",
+               " - must be done by {d}", ". Whole route inside {d}"]
 _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "you have {d}. ",
               "time limit {d}. ", "within {d}: ", "deadline {d}. ", "{d} end to end. ", "in {d}: ",
-              "by {d}: ", "overall limit {d}. ", "clock is {d}. "]
+              "by {d}: ", "overall limit {d}. ", "clock is {d}. ",
+              "you've got {d}. ", "total time {d}. ", "window: {d}. ", "time available: {d}. ", "{d} on the clock. ",
+              "mission time {d}. ", "hard deadline {d}. ", "max mission time {d}. ", "{d} allotted. ",
+              "allotted time {d}. ", "timebox {d}: ", "{d} is all you get. ", "everything inside {d}: ",
+              "all of this within {d}: ", "from takeoff you have {d}. ", "no more than {d} for this: ",
+              "inside {d}: ", "under {d}: ", "in under {d}: ", "give it {d} total. ", "{d} to do the lot. ",
+              "time limit for the whole route: {d}. ", "budget: {d}. ", "within {d} of launch: ",
+              "complete the following within {d}: ", "next {d}: "]
 
 
 def _olist(rng: random.Random, ns: list[str]) -> str:
@@ -322,10 +536,50 @@ _HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at 
            "reach {a} and stay there for {h}", "fly to {a}, then hold for {h}", "sit over {a} for {h}",
            "be over {a} continuously for {h}", "loiter at {a} for a full {h}", "circle over {a} for {h} straight",
            "orbit over {a} for {h} without leaving", "hover over {a} for {h} uninterrupted",
-           "do a {h} loiter over {a}", "hold at {a} for {h}"]
+           "do a {h} loiter over {a}", "hold at {a} for {h}",
+           "hover over {a} for a good {h}", "go to {a} and loiter there {h}", "fly out to {a} and orbit there for {h}",
+           "remain overhead {a} for {h}", "loiter overhead {a} for {h}", "station-keep over {a} for {h}",
+           "hang over {a} for {h}", "stay put over {a} for {h}", "sit above {a} for {h}",
+           "keep overwatch on {a} for {h}", "maintain overwatch of {a} for {h} straight",
+           "hold a steady hover at {a} for {h}", "give me {h} of hover time over {a}",
+           "give me {h} on station over {a}", "spend a continuous {h} above {a}",
+           "monitor {a} for {h} from overhead", "film {a} for {h} from a steady hover",
+           "keep hovering at {a} for {h} nonstop", "hover stationary above {a} for {h}", "pause over {a} for {h}",
+           "stay directly above {a} for {h}", "camp over {a} for {h}", "linger over {a} for {h}",
+           "linger at {a} for {h}", "hold a tight orbit over {a} for {h}",
+           "watch over {a} for {h} from above without interruption", "hover on {a} during {h}",
+           "make hover over {a} during {h}", "stay {h} over {a}", "remain {h} above {a}",
+           "hold station above {a} for {h}", "keep the aircraft over {a} for {h}", "keep the bird over {a} for {h}",
+           "circle overhead {a} for {h} continuously", "orbit {a} continuously for {h}",
+           "fly to {a} and hold there {h}", "get over {a} and stay there a full {h}", "go hover over {a} for {h}",
+           "dwell {h} over {a}", "be on station over {a} for {h}", "stay overhead at {a} for {h}",
+           "keep watch over {a} for {h}", "do {h} of loitering over {a}", "do one unbroken {h} hover over {a}",
+           "give {a} {h} of continuous overhead cover", "make your way to {a} and hover there for {h}",
+           "head to {a}, then circle there for {h}", "arrive over {a} and hold for {h} without drifting off",
+           "position over {a} and stay there {h} straight", "hold over {a} for {h} with no break",
+           "loiter above {a} for {h} solid"]
 _HOLD_F = ["{a}: hold {h}, done {W}", "{a} - orbit {h}, finished {W}", "a {h} hover at {a}, completed {W}",
            "can you loiter over {a} for {h} {W}?", "{a} needs {h} of continuous coverage {W}",
-           "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}"]
+           "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}",
+           "hold over {a} for {h} and be finished {W}", "{h} hover over {a}, complete {W}",
+           "{h} loiter at {a}, wrapped up {W}", "I need {h} of continuous hover over {a} {W}",
+           "requesting {h} of orbit over {a}, to be complete {W}", "could you hold over {a} for {h}, finishing {W}?",
+           "can you give me {h} over {a} {W}?", "would you be able to hover at {a} for {h}, all done {W}?",
+           "is it possible to loiter at {a} for {h} and be done {W}?", "{a}, {h} hover, done {W}",
+           "{a} / hold {h} / complete {W}", "{a}: {h} overhead, finished {W}",
+           "loiter at {a}: {h} continuous, complete {W}", "hover task: {a}, duration {h}, finish {W}",
+           "task: hold over {a}, hold time {h}, complete {W}", "{a} hold, {h} long, completed {W}",
+           "an orbit over {a} lasting {h}, to finish {W}",
+           "continuous presence over {a} for {h} is needed, finished {W}",
+           "the drone is to hold over {a} for {h} and be finished {W}", "UAV to loiter {h} over {a}, completion {W}",
+           "within {d}, complete {h} of hovering over {a}", "in the next {d}, spend {h} over {a}",
+           "before {d} is up, hold over {a} for {h}", "you've got {d} to get {h} of hover in over {a}",
+           "{d} total to do a {h} hold over {a}", "by the {d} mark, {h} of hover over {a} must be done",
+           "total time {d}: hold {h} over {a}", "over {a}: hover {h}, everything wrapped up {W}",
+           "overwatch on {a} for {h}, finished {W}", "{h} of overwatch on {a}, complete {W}",
+           "dwell time over {a}: {h}; finish {W}", "{a} needs {h} of orbit, completed {W}",
+           "have the UAV hover at {a} for {h}, done {W}", "I would like {h} of hovering above {a} {W}",
+           "{a} needs eyes from directly overhead, {h} straight, job done {W}"]
 
 
 def hold(rng, a, h, T):
@@ -338,10 +592,43 @@ _EITHER_V = ["visit {a} or {b}", "reach either {a} or {b}", "go to {a} or {b}", 
              "visit {a} or {b}, whichever is closer,", "go to {a} or {b}, whichever is quicker,",
              "reach {a} or {b}, whichever is nearer,", "get to {a} or {b}, whichever is faster,", "pick {a} or {b} and get there", "hit {a} or {b}, your call,",
              "check either {a} or {b}", "inspect {a} or else {b}", "make it to {a} or to {b}",
-             "go to whichever of {a} and {b} you can reach"]
+             "go to whichever of {a} and {b} you can reach",
+             "go to {a} or else {b}", "fly to either {a} or {b}", "head to {a} or {b}", "check out {a} or {b}",
+             "inspect either {a} or {b}", "reach one of {a} or {b}", "visit just one of {a} and {b}",
+             "get to {a}, or failing that {b},", "go to {a}, or {b} if that's easier,",
+             "fly to {a} or, if you prefer, {b}", "visit {a} or {b}, not necessarily both,",
+             "get over {a} or {b}, either is fine,", "survey {a} or {b}, one is enough,",
+             "search {a} or {b}, whichever you get to first,", "head for {a} or {b}", "make for either {a} or {b}",
+             "pick one of {a} and {b} and fly there", "choose between {a} and {b} and go there",
+             "select {a} or {b} and reach it", "go to {a} or {b} at your discretion", "get eyes on {a} or {b}",
+             "overfly {a} or {b}", "recce either {a} or {b}", "visit at least one of {a} and {b}",
+             "hit one of {a} or {b}", "get to either one of {a} and {b}", "check {a} or {b}, doesn't matter which,",
+             "respond to {a} or {b}", "divert to {a} or {b}", "reach {a} or alternatively {b}",
+             "go to {a} and/or {b}", "visit {a} or {b} or both", "inspect whichever of {a} and {b} is closer",
+             "go to whichever is nearer, {a} or {b},", "take your pick of {a} or {b} and get there",
+             "scout {a} or {b}", "cover {a} or {b}, one or the other,", "fly over either {a} or {b}",
+             "survey one of {a} and {b}", "photograph {a} or {b}", "get a look at {a} or {b}",
+             "visit either of {a} and {b}", "make it to either {a} or {b}", "reach any one of {a} and {b}"]
 _EITHER_F = ["either {a} or {b} will do, {W}", "{a} or {b}, whichever is quicker, {W}",
              "one of the two, {a} or {b}, {W}", "{a} or {b}, whichever is closer, {W}", "{a} or {b}, {W}", "{a} or {b}, your choice, {d} max",
-             "can you reach {a} or {b} {W}?", "one of {a} / {b} {W}"]
+             "can you reach {a} or {b} {W}?", "one of {a} / {b} {W}",
+             "either {a} or {b}, {W}", "one of {a} or {b} is enough, {W}", "only one of {a} and {b} needed, {W}",
+             "{a}, or {b} if closer, {W}", "{a} or {b}, doesn't matter which, {W}",
+             "{a} or {b}, whichever you can, {W}", "I need you at {a} or {b} {W}",
+             "could you get to either {a} or {b} {W}?", "can you make {a} or {b} {W}?",
+             "would {a} or {b} be doable {W}?", "{a}/{b}, either one, {W}", "{a} or {b} - either is fine - {d} max",
+             "{a} or {b}, pick one, {W}", "{a} or {b}: reach one of them {W}",
+             "need the drone over either {a} or {b} {W}", "I will take {a} or {b}, {W}",
+             "{a} if you can, otherwise {b}, {W}", "{a}, failing that {b}, {W}", "a visit to {a} or {b} {W}",
+             "{a} or {b} is fine, just get there {W}", "one of {a} and {b} must be reached {W}",
+             "at least one of {a} and {b} has to be visited {W}", "{a} or {b} should be reached {W}",
+             "either {a} or {b} needs a visit {W}", "your call, {a} or {b}, {W}",
+             "{a} or {b} - you choose - {d} tops", "get me to {a} or {b} {W}", "{a} or {b} asap, {d} max",
+             "you've got {d} to reach {a} or {b}", "{d} to get to {a} or {b}, either one",
+             "{a} or {b} in {d} or less", "is it possible to reach {a} or {b} {W}?", "pls hit {a} or {b} {W}",
+             "any one of {a} and {b} {W}", "the UAV shall reach {a} or {b} {W}", "eyes on {a} or {b} {W}",
+             "whichever of {a} and {b} is closer, {W}", "{a} or {b}, no need for both, {W}",
+             "overflight of {a} or {b} {W}"]
 
 
 def either(rng, a, b, T):
@@ -356,10 +643,35 @@ _AVOID_V = ["avoid {a}", "dodge {a}", "skirt {a}", "steer around {a}", "steer cl
             "avoid {a} at all times", "at no time enter {a}", "under no circumstances enter {a}", "stay off {a}",
             "route around {a}", "go around {a}", "bypass {a}", "never cross {a}", "do not cross into {a}",
             "stay clear of {a} the whole time", "keep your distance from {a}", "avoid {a} for the whole mission",
-            "do not fly over {a}", "keep out of {a} throughout"]
+            "do not fly over {a}", "keep out of {a} throughout",
+            "stay well away from {a}", "keep off {a}", "keep clear of {a} at all times", "never go into {a}",
+            "never fly into {a}", "do not fly into {a}", "don't fly into {a}", "don't go into {a}",
+            "avoid entering {a}", "avoid overflying {a}", "avoid flying over {a}",
+            "keep out of {a} for the entire flight", "stay outside {a}", "remain outside {a} at all times",
+            "remain clear of {a}", "circumvent {a}", "fly around {a}, never through it", "route clear of {a}",
+            "plan around {a}", "give {a} a big margin", "consider {a} a no-go area", "consider {a} off limits",
+            "regard {a} to be a no-fly zone", "stay out of {a} no matter what", "never penetrate {a}",
+            "do not penetrate {a}", "do not intrude into {a}", "never violate {a}", "keep {a} off your route",
+            "leave {a} alone", "stay off {a} the whole flight", "never overfly {a}", "don't pass over {a}",
+            "don't cross over {a}", "avoid passing through {a}", "do not transit {a}", "don't transit through {a}",
+            "never route through {a}", "steer wide of {a}", "keep a safe distance from {a}",
+            "don't even think about entering {a}", "do not breach {a}", "avoid {a} throughout the flight",
+            "never enter {a} at any point", "stay clear of {a} from start to finish",
+            "keep away from {a} for the entire mission"]
 _AVOID_F = ["no overflight of {a}", "{a} is off limits", "{a} is a no-go", "{a} is no-go", "no entry into {a}",
             "{a}: keep out", "{a} must be avoided", "{a} must never be entered", "no flying over {a}",
-            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}"]
+            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}",
+            "{a} is a no-fly zone", "{a} is restricted", "{a} is restricted airspace", "{a} is out of bounds",
+            "{a} is strictly off limits", "{a}: avoid it", "{a} counts as a no-go area", "{a}: no entry",
+            "no entry to {a} at any time", "{a} is a keep-out area", "{a} is not ours to enter", "{a} is closed",
+            "{a} is hot, stay out", "{a} is a hazard, stay out", "{a} is not to be entered",
+            "{a} is not to be overflown", "{a} must be avoided at all times", "absolutely no entry into {a}",
+            "under no circumstances is {a} to be entered", "no overflying {a}", "nothing goes over {a}",
+            "entry into {a} is prohibited", "{a} is prohibited airspace", "{a} = no go", "{a}: no-go area",
+            "{a} is designated a keep-out zone", "{a} is a stay-out area for this flight",
+            "{a} has been closed off, stay out of it", "{a} is an exclusion zone",
+            "flight over {a} prohibited", "{a} off limits for the whole flight", "no incursion into {a}",
+            "zero entries into {a}", "{a} must not be entered", "{a} to be avoided throughout", "{a} is do-not-enter"]
 
 
 def avoid(rng, a, H):
@@ -370,9 +682,24 @@ def avoid(rng, a, H):
 _GROUP = ["avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}", "never enter any of the {g}",
           "avoid the {g}", "stay out of all {g}", "keep away from the {g}", "steer clear of all {g}",
           "dodge the {g}", "do not enter any {g}", "give the {g} a wide berth", "stay out of the {g}",
-          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}"]
+          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}",
+          "avoid every one of the {g}", "stay away from all {g}", "keep clear of the {g}", "stay clear of any {g}",
+          "never enter the {g}", "do not fly into any of the {g}", "don't enter any of the {g}",
+          "keep out of every one of the {g}", "stay outside all {g}", "remain outside all {g}",
+          "avoid any and all {g}", "respect the {g}", "steer around all {g}", "route around all {g}",
+          "stay well away from the {g}", "keep your distance from all {g}", "never fly through any of the {g}",
+          "do not cross into any {g}", "avoid all of the {g}", "give all {g} a wide berth", "keep off all {g}",
+          "stay out of any {g}", "avoid the {g} at all times", "never go into any {g}",
+          "don't fly over any of the {g}", "keep away from all {g} the whole time",
+          "avoid all the {g} for the whole mission", "bypass all {g}", "fly around all {g}",
+          "stay clear of all the {g} throughout"]
 _GROUP_F = ["all {g} are off limits", "no entry into any {g}", "{g} are off limits", "the {g} are a no-go",
-            "no overflight of the {g}"]
+            "no overflight of the {g}",
+            "no entry into the {g}", "{g}: keep out", "{g} are a no-go", "all {g} must be avoided",
+            "every one of the {g} is off limits", "none of the {g} may be entered", "all {g} are stay-out areas",
+            "{g} are strictly off limits", "all {g} are keep-out", "no flying into any of the {g}",
+            "all {g} closed to us", "the {g} must not be entered", "nothing inside the {g}",
+            "zero incursions into the {g}", "{g} to be avoided throughout", "all {g} are to be respected"]
 
 
 def avoid_group(rng, phrase, H):
@@ -391,22 +718,69 @@ _BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "
          "then RTL to {h}", "then RTH to {h}", "and RTB to {h}", "RTL to {h}", "RTL at {h}", "then RTB at {h}",
          "after that head back to {h}", "after that, return to {h}", "and then get back to {h}", "land at {h}", "return and land at {h}", "be back at {h}", "get back to {h}",
          "go back to {h}", "head back to {h}", "make your way back to {h}", "then bring the drone back to {h}",
-         "then land back on {h}", "then recover back to {h}", "and land back at {h}", "once finished, RTB to {h}", "afterwards head back to {h}"]
+         "then land back on {h}", "then recover back to {h}", "and land back at {h}", "once finished, RTB to {h}", "afterwards head back to {h}",
+         "then recover the aircraft at {h}", "then bring the aircraft back to {h}", "then RTB, landing at {h}",
+         "then return straight to {h}", "then fly directly back to {h}", "then head straight back to {h}",
+         "then return for landing at {h}", "then come back and land at {h}", "then come back and set down at {h}",
+         "then touch down at {h}", "then set down at {h}", "then land on {h}", "then route back to {h}",
+         "then finish up at {h}", "then end up back at {h}", "then end at {h}", "then close out at {h}",
+         "then return to {h} and land", "then get yourself back to {h}", "then fly back over to {h}",
+         "and return to {h}", "and then come back to {h}", "and head back to {h} afterwards",
+         "and get back to {h} after", "and afterwards land at {h}", "and finally return to {h}",
+         "and finish the mission at {h}", "and finally set down at {h}", "finally come back to {h}",
+         "finally return to {h}", "finally recover at {h}", "finally, head back to {h}", "after that, RTB to {h}",
+         "after that come back to {h}", "afterwards, return to {h}", "after you're done, come back to {h}",
+         "after finishing, fly back to {h}", "after the job, head back to {h}", "once complete, return to {h}",
+         "once that's done, head back to {h}", "once you're finished, land at {h}", "once done, RTL to {h}",
+         "once clear, RTB to {h}", "return directly to {h}", "fly straight back to {h}", "recover at {h}",
+         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}"]
 _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
             "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total",
             ", done by {d}", ", back by {d}", "by T+{d}", ", wheels down by {d}", ", landed by {d}",
-            "no later than the {d} mark", "by {d} total", ", all done by {d}"]
+            "no later than the {d} mark", "by {d} total", ", all done by {d}",
+            "inside {d}", "by no later than {d}", "before {d} is up", "before {d} elapses", "by {d} into the flight",
+            "by {d} after takeoff", "within {d} of takeoff", ", on the ground by {d}", ", touchdown by {d}",
+            ", wheels on the ground by {d}", ", recovered by {d}", ", mission complete by {d}", ", finished by {d}",
+            "- by {d}", "(by {d})", "({d} latest)", ", {d} latest", ", latest {d}", "by {d} overall",
+            "by {d} mission time", "by {d} flight time", "at {d} latest", "no later than {d} overall",
+            "within {d} overall", ", before {d} runs out", ", with everything wrapped up by {d}",
+            "by {d} at the very latest", "on or before {d}", "by {d} from launch"]
 _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
               "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}",
               "by {d} return to {h}", "by {d}, RTB to {h}", "by {d} be back at {h}", "by {d}, land at {h}",
               "by {d} RTL to {h}", "{d} latest, be back at {h}", "be at {h} by {d}", "need you at {h} by {d}",
               "I want it back at {h} by {d}", "back at {h} no later than {d}",
-              "recovery point {h}, be there by {d}", "RTB point is {h}; be there by {d}", "land at {h} by {d}"]
+              "recovery point {h}, be there by {d}", "RTB point is {h}; be there by {d}", "land at {h} by {d}",
+              "by {d}, I want it at {h}", "by {d} the drone must be at {h}",
+              "by {d} the aircraft should be back at {h}", "no later than {d}, land at {h}",
+              "no later than {d} be back over {h}", "before {d}, come back to {h}",
+              "before {d} is up, return to {h}", "by {d}, fly back to {h}", "by {d}, head back to {h} and land",
+              "by {d} it should be on the ground at {h}", "by {d}, wheels down at {h}", "{d} latest, back at {h}",
+              "{d} latest: RTB to {h}", "{h} no later than {d}", "{h} by {d} latest", "back at {h} by {d}",
+              "back over {h} by {d}", "then be at {h} by {d}", "then be back over {h} no later than {d}",
+              "then by {d} be back at {h}", "then, no later than {d}, return to {h}", "and by {d} be back at {h}",
+              "and no later than {d}, land at {h}", "and be on the ground at {h} by {d}",
+              "and have it back at {h} by {d}", "after that, be at {h} by {d}", "after which, return to {h} by {d}",
+              "afterwards, {h} by {d}", "once done, be back at {h} by {d}", "once finished, back to {h} by {d}",
+              "RTB {h} NLT {d}", "RTB to {h}, {d} max", "end the flight at {h} by {d}", "landing at {h} by {d}",
+              "expect recovery at {h} by {d}", "plan to be back at {h} by {d}", "you should be back at {h} by {d}",
+              "I want the drone back at {h} no later than {d}", "landing site is {h}; be there by {d}",
+              "return point: {h}, by {d}", "have it on {h} by {d}", "the drone must be back at {h} by {d}",
+              "{h} for landing, by {d}", "make it back to {h} by {d}", "at the latest by {d}, be back at {h}",
+              "and, by {d}, be back over {h}"]
 # A return announced without its place, which a second sentence names with the deadline.
 _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}", "then RTL. Be back at {h} by {d}",
                "then come back. I need you at {h} by {d}", "then head back - be over {h} by {d}",
                "then RTB; wheels down at {h} by {d}", "then return. Be back at {h} by {d}",
-               "then RTH. Want you at {h} no later than {d}", "and RTB after. Land at {h} by {d}", "then RTB. Recovery at {h}, {d} latest"]
+               "then RTH. Want you at {h} no later than {d}", "and RTB after. Land at {h} by {d}", "then RTB. Recovery at {h}, {d} latest",
+               "then RTB. Be on the ground at {h} by {d}", "then come back. {h} by {d} at the latest",
+               "then head back; land at {h} no later than {d}", "then return. Landing at {h}, no later than {d}",
+               "then RTL - {h} by {d}", "then RTB. Recovery point {h}, NLT {d}",
+               "then head back. Wheels down on {h} by {d}", "then return. I want it at {h} by {d}",
+               "then come back; {h} by {d}", "and then RTB. Land on {h} by {d}",
+               "and return. Should be at {h} by {d}", "then RTB please. {h} by {d}",
+               "then come back - we need it at {h} by {d}", "then RTH. {h} is the landing site, be there by {d}",
+               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}"]
 
 
 def back_home(rng, home, T1, T2):
@@ -426,19 +800,47 @@ def back_home(rng, home, T1, T2):
 _M = ["m", "m", "meters", "metres", "m AGL"]
 _ALT_LO = ["stay above {v} {m}", "keep altitude above {v} {m}", "fly no lower than {v} {m}", "stay at least {v} {m} high",
            "hold altitude above {v} {m}", "don't go below {v} {m}", "never drop below {v} {m}", "keep {v} {m} or higher",
-           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}"]
+           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}",
+           "keep at least {v} {m} of altitude", "stay higher than {v} {m}", "fly above {v} {m}",
+           "don't descend below {v} {m}", "do not go lower than {v} {m}", "never fly lower than {v} {m}",
+           "hold a minimum of {v} {m}", "keep the altitude at {v} {m} or more", "stay no lower than {v} {m}",
+           "maintain {v} {m} or above", "keep it above {v} {m}", "remain above {v} {m}", "stay up above {v} {m}",
+           "never sink below {v} {m}", "keep a floor of {v} {m}"]
 _ALT_LO_F = ["floor {v} {m}", "altitude floor {v} {m}", "minimum altitude {v} {m}", "min alt {v} {m}",
-             "hard deck {v} {m}", "{v} {m} minimum"]
+             "hard deck {v} {m}", "{v} {m} minimum",
+             "not below {v} {m}", "no lower than {v} {m}", "{v} {m} floor", "minimum height {v} {m}",
+             "height at least {v} {m}", "altitude {v} {m} or more", "above {v} {m} at all times",
+             "at least {v} {m} up", "lowest allowed altitude {v} {m}", "alt floor {v} {m}", "never under {v} {m}",
+             "{v} {m} or higher"]
 _ALT_HI = ["stay below {v} {m}", "do not exceed {v} {m} altitude", "fly no higher than {v} {m}", "keep under {v} {m}",
            "cap altitude at {v} {m}", "don't climb above {v} {m}", "never go above {v} {m}", "stay at or below {v} {m}",
-           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}"]
+           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}",
+           "stay lower than {v} {m}", "keep below {v} {m}", "never climb above {v} {m}", "do not go above {v} {m}",
+           "don't exceed {v} {m}", "keep the altitude at or under {v} {m}", "remain below {v} {m}",
+           "hold altitude under {v} {m}", "stay beneath {v} {m}", "cap the height at {v} {m}",
+           "limit altitude to {v} {m}", "keep it at {v} {m} or lower", "never fly higher than {v} {m}",
+           "do not climb higher than {v} {m}", "keep height under {v} {m}", "keep it low, below {v} {m}"]
 _ALT_HI_F = ["ceiling {v} {m}", "altitude ceiling {v} {m}", "max altitude {v} {m}", "max alt {v} {m}",
-             "{v} {m} ceiling", "no higher than {v} {m}"]
+             "{v} {m} ceiling", "no higher than {v} {m}",
+             "altitude limit {v} {m}", "max height {v} {m}", "height limit {v} {m}", "ceiling of {v} {m}",
+             "{v} {m} max altitude", "below {v} {m} at all times", "no more than {v} {m} up", "not above {v} {m}",
+             "alt cap {v} {m}", "upper altitude limit {v} {m}", "{v} {m} or lower", "never over {v} {m}",
+             "height capped at {v} {m}", "altitude at most {v} {m}"]
 _ALT_BAND = ["keep the altitude between {a} and {b} {m}", "fly between {a} {m} and {b} {m}", "stay in the {a}-{b} m band",
              "keep within {a}-{b} {m}", "stay between {a} and {b} {m}", "hold altitude between {a} and {b} {m}",
-             "fly no lower than {a} {m} and no higher than {b} {m}"]
+             "fly no lower than {a} {m} and no higher than {b} {m}",
+             "stay between {a} {m} and {b} {m}", "keep altitude in the {a} to {b} {m} band", "fly at {a}-{b} {m}",
+             "keep the height between {a} and {b} {m}", "operate between {a} and {b} {m}",
+             "stay within the {a}-{b} {m} block", "remain between {a} and {b} {m}",
+             "keep above {a} {m} and below {b} {m}", "stay above {a} {m} but under {b} {m}",
+             "never go below {a} {m} or above {b} {m}", "hold between {a} and {b} {m}",
+             "keep it between {a} and {b} {m}", "fly no lower than {a} and no higher than {b} {m}"]
 _ALT_BAND_F = ["altitude band {a}-{b} m", "between {a} and {b} {m}", "altitude {a} to {b} {m}",
-               "floor {a} {m}, ceiling {b} {m}", "min alt {a} {m}, max alt {b} {m}", "alt block {a}-{b} m"]
+               "floor {a} {m}, ceiling {b} {m}", "min alt {a} {m}, max alt {b} {m}", "alt block {a}-{b} m",
+               "altitude window {a}-{b} {m}", "{a} to {b} {m} altitude", "height {a}-{b} {m}", "alt {a}-{b} {m}",
+               "min {a} {m}, max {b} {m}", "not below {a} {m} and not above {b} {m}",
+               "between {a} {m} and {b} {m} altitude", "altitude block {a} to {b} {m}",
+               "{a} {m} floor, {b} {m} ceiling", "hard deck {a} {m}, ceiling {b} {m}", "from {a} up to {b} {m}"]
 
 
 def altitude(rng, H):
@@ -462,12 +864,28 @@ _MS = ["m/s", "m/s", "metres per second", "meters per second", "mps"]
 _SPEED = ["keep the speed under {v} {u}", "do not fly faster than {v} {u}", "limit speed to {v} {u}",
           "never exceed {v} {u}", "cap speed at {v} {u}", "keep it slow, under {v} {u}", "hold speed below {v} {u}",
           "stay under {v} {u} horizontally", "fly no faster than {v} {u}", "keep ground speed at or below {v} {u}",
-          "don't go faster than {v} {u}"]
+          "don't go faster than {v} {u}",
+          "keep below {v} {u}", "stay under {v} {u}", "do not exceed {v} {u}", "don't exceed {v} {u} ground speed",
+          "fly at {v} {u} or slower", "keep ground speed under {v} {u}", "hold the speed to {v} {u} or less",
+          "keep your speed at or below {v} {u}", "stay slower than {v} {u}", "restrict speed to {v} {u}",
+          "go no faster than {v} {u}", "cruise at no more than {v} {u}", "keep horizontal speed under {v} {u}",
+          "never go faster than {v} {u}", "take it slow, max {v} {u}"]
 _SPEED_F = ["max {v} {u}", "no faster than {v} {u}", "speed limit {v} {u}", "max ground speed {v} {u}",
-            "{v} {u} max", "top speed {v} {u}", "not more than {v} {u}"]
+            "{v} {u} max", "top speed {v} {u}", "not more than {v} {u}",
+            "speed cap {v} {u}", "max speed {v} {u}", "{v} {u} speed limit", "ground speed at most {v} {u}",
+            "no more than {v} {u}", "not faster than {v} {u}", "speed no higher than {v} {u}",
+            "horizontal speed max {v} {u}", "below {v} {u} at all times", "cruise speed max {v} {u}",
+            "speed under {v} {u}", "{v} {u} or slower", "slow flight, {v} {u} max", "vmax {v} {u}"]
 _CLIMB = ["climb no faster than {v} {u}", "keep the climb rate under {v} {u}", "ascend no faster than {v} {u}",
-          "cap climb rate at {v} {u}", "limit ascent to {v} {u}", "don't climb faster than {v} {u}"]
-_CLIMB_F = ["max climb {v} {u}", "climb rate limit {v} {u}", "vertical speed up to {v} {u}", "max climb rate {v} {u}"]
+          "cap climb rate at {v} {u}", "limit ascent to {v} {u}", "don't climb faster than {v} {u}",
+          "climb at no more than {v} {u}", "limit the climb rate to {v} {u}", "never climb faster than {v} {u}",
+          "keep ascent rate at or below {v} {u}", "hold the climb to {v} {u} or less",
+          "restrict ascent rate to {v} {u}", "go up no faster than {v} {u}", "rise no faster than {v} {u}",
+          "keep the rate of climb under {v} {u}", "don't ascend faster than {v} {u}"]
+_CLIMB_F = ["max climb {v} {u}", "climb rate limit {v} {u}", "vertical speed up to {v} {u}", "max climb rate {v} {u}",
+            "climb rate max {v} {u}", "max ascent rate {v} {u}", "ascent limit {v} {u}",
+            "rate of climb at most {v} {u}", "climb capped at {v} {u}", "ascent no faster than {v} {u}",
+            "{v} {u} max climb"]
 
 
 def speed(rng, H):
@@ -484,8 +902,31 @@ def speed(rng, H):
 _CORRIDOR = ["stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
              "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}",
              "remain in {c}", "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}",
-             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout"]
-_CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times"]
+             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout",
+             "keep within {c}", "stay within {c} at all times", "fly inside {c} the entire time",
+             "never stray out of {c}", "stay in {c} for the whole flight", "keep the aircraft within {c}",
+             "don't leave {c} at any point", "do not exit {c}", "never exit {c}",
+             "remain inside {c} throughout the mission", "keep to the confines of {c}",
+             "stay inside the boundaries of {c}", "fly strictly within {c}", "operate only within {c}",
+             "restrict the flight to {c}", "limit yourself to {c}", "keep all flying inside {c}",
+             "stay in {c} from start to finish", "remain in {c} the entire flight", "keep inside {c} the whole way",
+             "fly the whole mission inside {c}", "stay within {c} no matter what", "only fly inside {c}",
+             "keep strictly inside {c}", "keep the UAV within {c} throughout", "do not fly outside {c}",
+             "don't fly outside {c}", "never go outside {c}", "stay on the inside of {c}",
+             "stay within the limits of {c}", "keep it inside {c}", "remain within {c} at all times",
+             "keep the flight path inside {c}", "keep every leg inside {c}",
+             "stay inside {c} for the entire mission", "fly only within the bounds of {c}", "stick inside {c}",
+             "stay inside {c} every moment of the flight", "confine yourself to {c}", "restrict all movement to {c}",
+             "operate inside {c} only", "do not depart {c}", "stay in {c} throughout the flight",
+             "route only through {c}", "never wander outside {c}"]
+_CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times",
+               "{c} at all times, no exceptions", "inside {c} only", "within {c} only", "no excursions outside {c}",
+               "no flying outside {c}", "no exits from {c}", "{c}: stay inside",
+               "{c} is the only permitted airspace", "confined to {c}", "flight restricted to {c}",
+               "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
+               "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
+               "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
+               "whole mission inside {c}", "the UAV must remain inside {c}"]
 
 
 def corridor(rng, c, H):
@@ -502,11 +943,68 @@ _AUTH_V = ["do not enter {a} until cleared at {b}, and reach {a}", "get authoriz
            "enter {a} only after checking in at {b}, and do reach it", "visit {b} for permission, then reach {a}",
            "hold off on {a} until you have cleared {b}, then go in", "obtain clearance at {b}, then fly into {a}",
            "touch {b} before entering {a} and get to {a}", "check in with {b} and then proceed into {a}",
-           "keep out of {a} until {b} clears you, then get to {a}", "route via {b} for clearance and on to {a}"]
+           "keep out of {a} until {b} clears you, then get to {a}", "route via {b} for clearance and on to {a}",
+           "get permission at {b} first and only then fly into {a}",
+           "stop at {b} for clearance before going into {a}, then enter {a}",
+           "don't cross into {a} until you've checked in over {b}; then proceed into {a}",
+           "do not penetrate {a} before you have been cleared at {b}, then push into {a}",
+           "wait at {b} for the green light, then enter {a}", "go via {b} to get clearance and only then into {a}",
+           "sign in at {b}, after which you may enter {a}; do get to {a}",
+           "pick up clearance at {b}, then fly on into {a}",
+           "make {b} your first stop for clearance, then continue into {a}",
+           "report in over {b}, wait for the go-ahead, then enter {a}",
+           "overfly {b} to get cleared, then proceed into {a}",
+           "get your clearance at {b} and then make entry into {a}",
+           "get the all-clear at {b} before heading into {a}, and reach {a}",
+           "hold short of {a} until you have passed {b}, then go into {a}",
+           "remain outside {a} until cleared at {b}, then enter {a}",
+           "keep clear of {a} until you have been to {b}, then get into {a}",
+           "stay outside {a} until you've visited {b}, and then reach {a}",
+           "only enter {a} once you've been through {b}, and make sure you get there",
+           "approach {a} only after clearing {b}, and reach it",
+           "log in at {b} prior to entering {a}, and then get into {a}",
+           "call in at {b} and, once cleared, enter {a}", "fly to {b}, get cleared, then fly into {a}",
+           "go to {b} first for the OK, then on into {a}",
+           "swing by {b} for authorization before you go into {a}, then go in",
+           "do not enter {a} without first passing {b}; reach {a}", "never enter {a} before {b}, and get to {a}",
+           "don't go inside {a} until you've touched {b}, then get to {a}",
+           "obtain entry clearance over {b} and then proceed into {a}", "secure clearance at {b}, then enter {a}",
+           "get the go-ahead at {b} and only then enter {a}", "clear {b} first, then continue into {a}",
+           "orbit {b} until cleared, then push into {a}", "enter {a} only via {b}, and do reach {a}",
+           "enter {a}, but not until you have been to {b},", "get into {a}, but only after checking in at {b},",
+           "reach {a}, but stay out of it until {b} has cleared you,",
+           "make it into {a}, though only once you've passed {b},",
+           "go into {a} after, and only after, clearing {b},", "proceed into {a} only once cleared at {b}",
+           "penetrate {a} only after authorisation at {b}",
+           "get authorisation from {b} before you set off into {a}, then get to {a}",
+           "check in over {b}, then and only then fly into {a}"]
 _AUTH_F = ["{a} is off limits until you pass {b}; reach {a} {W}", "no entry to {a} before {b}; get to {a} {W}",
            "you need clearance at {b} to enter {a}; be in {a} {W}", "{b} first for clearance, then {a}, {W}",
            "gate {b} before {a}, reach {a} {W}", "can you clear {b} and then get into {a} {W}?",
-           "{a} only after {b} clearance, {W}", "authorization at {b} is required before entering {a}; reach {a} {W}"]
+           "{a} only after {b} clearance, {W}", "authorization at {b} is required before entering {a}; reach {a} {W}",
+           "{a} requires clearance at {b} first; be inside {a} {W}",
+           "entry to {a} is gated by {b}: clear {b}, then enter {a} {W}",
+           "clearance point {b}, then {a}; get into {a} {W}", "no going into {a} until {b}; {a} reached {W}",
+           "{b} then {a} - no entering {a} before {b}, {W}", "{a}: closed until you check in at {b}; reach it {W}",
+           "could you check in at {b} and then enter {a} {W}?",
+           "can you get cleared at {b} before heading into {a}, all {W}?",
+           "is it possible to clear {b} first and then reach {a} {W}?",
+           "would you stop at {b} for clearance and then get into {a} {W}?",
+           "first {b} for authorization, then into {a}, {W}", "clear @ {b}, then enter {a}, {W}",
+           "{b} before {a}, and end up in {a} {W}", "authorisation at {b} needed before {a}; reach {a} {W}",
+           "entry into {a} only once cleared by {b}; {a} to be reached {W}",
+           "the UAV is to obtain clearance at {b} before entering {a}, and is to reach {a} {W}",
+           "{a} may only be entered after {b} has been visited; {a} must be reached {W}",
+           "after passing {b} - and not before - enter {a}, {W}", "within {d}: check in at {b}, then enter {a}",
+           "you have {d} to clear {b} and then get into {a}", "{d} to get authorized at {b} and then into {a}",
+           "in {d}, clear through {b} and then enter {a}", "{a} is locked until you pass {b}; reach {a} {W}",
+           "{a} opens to you only after {b}; get into {a} {W}",
+           "hold outside {a} until cleared at {b}, then enter it {W}",
+           "{b} is the gate: no entry to {a} before it, and reach {a} {W}",
+           "you must check in at {b} before going into {a}; be in {a} {W}",
+           "go into {a} {W}, but only after clearing {b}", "reach {a} {W} - but check in at {b} before you enter",
+           "get into {a} {W}; {b} has to clear you first", "permission from {b} first, then on into {a}, {W}",
+           "{a} after {b} clears you, not before; in there {W}"]
 
 
 def authorization(rng, area, gate, T):
@@ -516,14 +1014,32 @@ def authorization(rng, area, gate, T):
 
 _PREFIX = ["", "", "", "", "Mission: ", "Tasking: ", "Priority: ", "Priority tasking: ", "UAV, ", "Drone 1, ",
            "Alpha, ", "Ops: ", "New task: ", "Request: ", "Orders: ", "Next job: ", "SAR tasking: ", "Okay, ",
-           "Alright, ", "Task: ", "Heads up: ", "Eagle 1, "]
+           "Alright, ", "Task: ", "Heads up: ", "Eagle 1, ",
+           "", "", "", "", "", "", "Tasking order: ", "Control to UAV: ", "Hey, ", "Hi there, ",
+           "Hello, ", "So, ", "Right, ", "OK so ", "Listen up: ", "Next up: ", "Job: ", "Assignment: ",
+           "Flight plan: ", "Instructions: ", "Work order: ", "Note: ", "Operator request: ", "Command: ",
+           "Directive: ", "Brief: ", "From ops: ", "Incident command: ", "Dispatch: ", "Good morning, ",
+           "Quick one: ", "Roger, ", "Copy that, ", "Mission brief: ", "Skyeye, ", "Control: ", "Pilot, "]
 _VPREFIX = ["The UAV must ", "The drone should ", "Please ", "I need you to ", "You must ", "We need you to ",
-            "Go ahead and ", "Kindly ", "UAV, please "]
+            "Go ahead and ", "Kindly ", "UAV, please ",
+            "Could you please ", "Can you ", "Would you ", "Request you ", "Your job is to ", "Your task is to ",
+            "I want you to ", "I would like you to ", "We would like you to ", "The aircraft is to ", "The UAV is to ",
+            "The drone needs to ", "Be sure to ", "Make sure to ", "Remember to ", "You need to ", "You should ",
+            "You are to ", "Pls ", "Please do ", "We want the drone to ", "Just "]
 _SUFFIX = ["", "", ".", ".", ".", "!", ". Over.", ", over.", ". Copy?", " - copy?", ". Thanks.", ", thanks!",
-           ". Out.", ". Acknowledge.", ". Report when done.", ". Confirm."]
+           ". Out.", ". Acknowledge.", ". Report when done.", ". Confirm.",
+           "", "", "", "", ".", ".", ".", ".", ".", " - over", ". Over and out.", ". How copy?", ". Read back.",
+           ". Cheers.", ". Thank you.", ". Much appreciated.", ". Good luck.", ". Let me know when it's done.",
+           ". Report back.", ". Standing by.", ". Copy.", ". Wilco?", ". Acknowledge receipt.", ". Ack?", ". Thx",
+           " pls", ". Ty", "!!", ". Ready when you are.", ". Execute.", ". Proceed when ready.", ". End of tasking.",
+           ". End of message.", ". Call when complete."]
 # No bare "as": units.to_steps reads "a s" / "as" as one second.
 _FILLER = [" asap", " please", ", when ready", " for the survey team", ", thanks", " for the SAR team", " per the brief",
-           " for me", ", if you would", " right away"]
+           " for me", ", if you would", " right away",
+           " for the fire crew", " for the inspection team", " for the client", " for ops", " for command",
+           " please and thank you", ", cheers", ", thank you", " per the tasking order", " per SOP",
+           " for the film crew", " for incident command", " for the utility crew", " kindly", ", appreciate it",
+           " for us", ", roger", " for the crop survey", " per the flight plan", " for the search party"]
 _JOIN = [", ", " and ", "; ", ". ", " - ", ", also ", ", plus "]
 _VJOIN = [", while you ", " and also ", ", and please ", ". Also ", ". Make sure you "]
 
