@@ -40,7 +40,7 @@ def _lifted(examples: list[Example], seed: int) -> list[Example]:
     return out
 
 
-def build(n_template: int = 4000, n_extended: int = 5000, seed: int = 0) -> dict[str, list[Example]]:
+def build(n_template: int = 4000, n_extended: int = 8000, seed: int = 0) -> dict[str, list[Example]]:
     sp = data.splits(data.load_dataset())
     pool = sorted({a for p in sp["train"] for a in stl.atoms(p.formula)})
     gen = generator.generate(generator.templates_of(sp["train"]), pool, n_template, n_extended, seed)

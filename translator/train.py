@@ -186,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="with 'all', train the no-CoT ablation in a second process (one thread each)")
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--n-template", type=int, default=4000)
-    ap.add_argument("--n-extended", type=int, default=5000)
+    ap.add_argument("--n-extended", type=int, default=8000)
     args = ap.parse_args(argv)
     os.environ.setdefault("TRANSLATOR_THREADS", "1")
     set_threads()
