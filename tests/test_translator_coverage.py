@@ -9,7 +9,9 @@ from missions.errors import InputError, UnknownRegionError
 from missions.world import load_world
 from translator.coverage import left_over, slip
 from translator.lifting import lift
-from translator.station import _check_nothing_dropped
+from translator import station
+from translator.decoding import Decoded
+from translator.station import LeftOutError, _check_nothing_dropped
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,14 +41,45 @@ def test_a_region_left_out_is_an_error(sar):
     lifted = lift("Reach R_s1 within 60 steps, then R_s2 by 90 steps.", sar)
     safety = [stl.Always(0, 90, stl.Not(stl.Atom(f"R_nf{i}"))) for i in range(1, 6)]
     both = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), stl.Eventually(60, 90, stl.Atom("R_s2")), *safety))
-    _check_nothing_dropped(both, [], lifted, sar)
+    _check_nothing_dropped(both, both, [], lifted, sar)
     one = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), *safety))
     with pytest.raises(InputError, match="leaves out 'R_s2'"):
-        _check_nothing_dropped(one, [], lifted, sar)
+        _check_nothing_dropped(one, one, [], lifted, sar)
 
 
 def test_a_region_the_world_lacks_is_an_error_even_when_not_copied(sar):
     lifted = lift("Reach R_s1 within 60 steps, then return to the bakery by 90 steps.", sar)
     f = stl.And((stl.Eventually(0, 60, stl.Atom("R_s1")), stl.Eventually(60, 90, stl.Atom("R_s1"))))
     with pytest.raises(UnknownRegionError, match="bakery"):
-        _check_nothing_dropped(f, left_over(lifted.text, ["search_1"]), lifted, sar)
+        _check_nothing_dropped(f, f, left_over(lifted.text, ["search_1"]), lifted, sar)
+
+
+def _scripted(*readings):
+    """A decoder that gives these formulas in turn (sampled readings are what is under test here,
+    and no real model can be made to give chosen ones)."""
+    it = iter(readings)
+    return lambda **kw: Decoded(stl.parse(next(it)), "", [], [])
+
+
+TEXT = "Avoid R_o and reach R_g within 30 steps."
+
+
+def _resample(*readings):
+    greedy = stl.parse("G[0:30](~R_o)")
+    return station._resample(_scripted(*readings), TEXT, station.Lifted(TEXT, {}, {}),
+                             None, LeftOutError("R_g", greedy))
+
+
+def test_a_left_out_region_is_read_again_and_half_the_samples_must_agree():
+    good = "G[0:30](~R_o)&F[0:30](R_g)"
+    r, n, agree = _resample(good, "G[0:30](~R_o)", good, good, good)
+    assert r.formula == stl.parse(good) and (n, agree) == (5, 4)
+    # three of eight is not enough: the greedy reading's error stands
+    with pytest.raises(LeftOutError, match="R_g"):
+        _resample(good, good, good, *["G[0:30](~R_o)"] * 5)
+
+
+def test_a_resample_never_drops_an_avoidance_of_the_first_reading():
+    dropped = "F[0:30](R_g)&F[0:30](R_o)"      # accounts for both regions, but no longer avoids R_o
+    with pytest.raises(LeftOutError):
+        _resample(*[dropped] * 8)

@@ -4,7 +4,10 @@ from __future__ import annotations
 import re
 import threading
 import time
+from collections import Counter
 from dataclasses import dataclass, field
+
+import torch
 
 from missions import stl
 from missions.errors import InputError
@@ -13,7 +16,7 @@ from missions.world import World
 
 from . import guard, units
 from .coverage import left_over, slip
-from .decoding import decode
+from .decoding import Decoded, decode
 from .grounding import contradictions, ground, mentions, resolve
 from .lifting import Lifted, lift
 from .model import Loaded, load
@@ -80,6 +83,32 @@ def _span(text: str, name: str) -> tuple[int | None, int | None]:
     return (m.start(), m.end()) if m else (None, None)
 
 
+# When the greedy reading leaves out a region the operator named, the model's other readings are
+# tried: this many samples at this temperature. A reading at least half of them agree on is taken;
+# a reading fewer agree on is as likely a misreading (on our dev set, a corridor read as an avoidance).
+SAMPLES = 8
+SAMPLE_TEMPERATURE = 0.8
+
+
+class LeftOutError(InputError):
+    """The translation does not account for a region the operator named."""
+
+    def __init__(self, mention: str, reading: stl.Formula):
+        self.mention, self.reading = mention, reading
+        super().__init__(f"the translation leaves out {mention!r}", where="instruction",
+                         expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+
+
+@dataclass
+class _Reading:
+    decoded: Decoded
+    raw: stl.Formula                 # the model's formula (atoms = mentions / placeholders)
+    formula: stl.Formula             # grounded
+    left: list[tuple[str, bool]]
+    added: list[str] = field(default_factory=list)
+    groundings: dict = field(default_factory=dict)
+
+
 def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
     instruction = guard.check(text)      # refuse bad input before loading anything
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
@@ -88,68 +117,109 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
     t1 = time.perf_counter()
-    d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot)
+    dec = lambda **kw: decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw)
+    samples = 0
+    try:
+        r = _read(dec, model_text, lifted, world)
+    except LeftOutError as e:
+        r, samples, agree = _resample(dec, model_text, lifted, world, e)
+        notes = notes + [f"the first reading left out {e.mention!r}: {agree} of {samples} sampled readings agree on this one"]
     t2 = time.perf_counter()
-    raw = d.formula
-    problems = contradictions(raw) if world is None else []   # with a world, checked once grounded
-    if problems:
-        raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
-                         expected="requirements that can hold together")
-    formula, added, spec, groundings = raw, [], None, {}
-    left = left_over(model_text, list(stl.atoms(raw)))
-    if world is None and any(placed for _, placed in left):   # with a world, checked once grounded
-        raise _left_out(next(w for w, placed in left if placed))
+    raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
     if world is not None:
-        try:
-            formula, groundings, added = ground(raw, world, lifted.regions)
-        except InputError as e:
-            # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
-            # world has, or a 'region' is made only of the words phrasings put around names
-            # ('whichever is quicker' -> 'quicker'): decode again with atoms restricted to the
-            # world's mentions in the text. Any other mention (a region the world lacks) stays an error.
-            known = mentions(model_text, world)
-            bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
-            spans = [_span(model_text, a) for a in bad]
-            overlaps = [s is not None and any(s < e2 and s2 < e for s2, e2 in known.values()) for s, e in spans]
-            if not (known or lifted.regions) or not all(o or slip(a) for o, a in zip(overlaps, bad)):
-                raise e
-            d = decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, names=set(known) | set(lifted.regions))
-            raw = d.formula
-            formula, groundings, added = ground(raw, world, lifted.regions)
-            left = left_over(model_text, list(stl.atoms(raw)))
-        problems = contradictions(formula)
-        if problems:
-            raise InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
-                             expected="requirements that can hold together")
-        _check_nothing_dropped(formula, left, lifted, world)
         spec = bind(formula, world, source="translation")
         # report the atoms as the operator wrote them, not as placeholders
         back = {ph: g.mention for ph, g in lifted.regions.items()} | lifted.phrases
         raw = stl.rename_atoms(raw, back)
         groundings = {back.get(a, a): g for a, g in groundings.items()}
-    t3 = time.perf_counter()
     atoms = []
     for a in stl.atoms(raw):
         s, e = _span(instruction, a)
         g = groundings.get(a)
         atoms.append(AtomSource(a, s, e, g.regions if g else (), g.kind if g else None))
-    think = " ; ".join(notes + ([d.think] if d.think else []))
+    think = " ; ".join(notes + ([r.decoded.think] if r.decoded.think else []))
     for ph, g in lifted.regions.items():
         think = re.sub(rf"\b{ph}\b", g.mention, think)
     for phrase, mention in lifted.phrases.items():
         think = think.replace(phrase, mention)
+    t3 = time.perf_counter()
     timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
-               "total": (t3 - t0) * 1000, "forward_calls": float(d.forward_calls)}
-    return Translation(formula, think, tuple(atoms), tuple(added), timings, instruction, spec, raw, tuple(notes),
-                       tuple(w for w, _ in left))
+               "total": (t3 - t0) * 1000, "forward_calls": float(r.decoded.forward_calls), "samples": float(samples)}
+    return Translation(formula, think, tuple(atoms), tuple(r.added), timings, instruction, spec, raw, tuple(notes),
+                       tuple(w for w, _ in r.left))
 
 
-def _left_out(mention: str) -> InputError:
-    return InputError(f"the translation leaves out {mention!r}", where="instruction",
-                      expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _Reading:
+    """Decode and check one reading: grounded, free of contradictions, nothing the operator named
+    left out. Raises the InputError that explains what is wrong with it."""
+    d = dec(**kw)
+    raw = d.formula
+    if world is None:
+        problems = contradictions(raw)
+        if problems:
+            raise _contradictory(problems)
+        left = left_over(model_text, list(stl.atoms(raw)))
+        if any(placed for _, placed in left):
+            raise LeftOutError(next(w for w, placed in left if placed), raw)
+        return _Reading(d, raw, raw, left)
+    try:
+        formula, groundings, added = ground(raw, world, lifted.regions)
+    except InputError as e:
+        # A mention cut short or run long ('sports' for 'sports field') overlaps a region the
+        # world has, or a 'region' is made only of the words phrasings put around names
+        # ('whichever is quicker' -> 'quicker'): decode again with atoms restricted to the
+        # world's mentions in the text. Any other mention (a region the world lacks) stays an error.
+        known = mentions(model_text, world)
+        bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
+        spans = [_span(model_text, a) for a in bad]
+        overlaps = [s is not None and any(s < e2 and s2 < e for s2, e2 in known.values()) for s, e in spans]
+        if not (known or lifted.regions) or not all(o or slip(a) for o, a in zip(overlaps, bad)):
+            raise e
+        d = dec(**kw, names=set(known) | set(lifted.regions))
+        raw = d.formula
+        formula, groundings, added = ground(raw, world, lifted.regions)
+    problems = contradictions(formula)
+    if problems:
+        raise _contradictory(problems)
+    left = left_over(model_text, list(stl.atoms(raw)))
+    _check_nothing_dropped(formula, raw, left, lifted, world)
+    return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], lifted: Lifted, world: World) -> None:
+def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: LeftOutError):
+    """The reading that at least half of the sampled readings agree on, among those that pass every
+    check and keep every negation of the greedy reading (a resample may add an avoidance, never
+    drop one); else the greedy reading's error."""
+    must = _negated(error.reading)
+    votes: Counter = Counter()
+    for seed in range(SAMPLES):
+        try:
+            r = _read(dec, model_text, lifted, world, temperature=SAMPLE_TEMPERATURE,
+                      generator=torch.Generator().manual_seed(seed))
+            if must <= _negated(r.raw):
+                key = stl.to_dataset(stl.canonical(r.formula))
+                votes[key] += 1
+                if 2 * votes[key] >= SAMPLES:
+                    return r, seed + 1, votes[key]
+        except InputError:
+            pass
+        if 2 * (max(votes.values(), default=0) + SAMPLES - seed - 1) < SAMPLES:
+            break       # no reading can reach half any more
+    raise error
+
+
+def _negated(f: stl.Formula) -> set[str]:
+    """The atoms under a negation: what the formula keeps the vehicle out of."""
+    return {a for _, n in stl.walk(f) if isinstance(n, stl.Not) for a in stl.atoms(n.child)}
+
+
+def _contradictory(problems: list[str]) -> InputError:
+    return InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
+                      expected="requirements that can hold together")
+
+
+def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, left: list[tuple[str, bool]], lifted: Lifted,
+                           world: World) -> None:
     """Every region the operator named is in the formula, and no left-over word stands where a
     region would that the world lacks (grounding refuses such a word when the model copies it;
     this refuses it when the model passes over it)."""
@@ -159,7 +229,7 @@ def _check_nothing_dropped(formula: stl.Formula, left: list[tuple[str, bool]], l
     named += [(word, resolve(word, world, where="instruction")) for word, placed in left if placed]
     for mention, g in named:
         if not set(g.regions) & used:
-            raise _left_out(mention)
+            raise LeftOutError(mention, raw)
 
 
 def _grounds(mention: str, world: World) -> bool:
