@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gcs.link import LinkError, LinkLost, Timeouts, VehicleLink
-from gcs.verify import Disturbance, free_udp_port, monte_carlo, start_sitl, verify
+from gcs.verify import OFFBOARD_SITL_SPEED, Disturbance, free_udp_port, monte_carlo, start_sitl, verify
 from missions import mission_items as mi
 from missions import qgc
 from missions.compile import compile_plan, offboard_stream
@@ -54,8 +54,13 @@ def test_a_late_waypoint_mission_is_diagnosed_as_timing_and_offboard_holds_the_c
     assert "offboard" in v.suggestion
     failing = [n for n in v.worst.report.nodes if n.robustness < 0]
     assert any(n.text.startswith("F[0:24]") for n in failing)
-    v2 = verify(spec, stream=offboard_stream(plan, m.world), plan=plan)
+    said = []
+    v2 = verify(spec, stream=offboard_stream(plan, m.world), plan=plan, on_event=said.append)
     assert v2.verdict == "PASS" and v2.mode == "offboard", v2.to_dict()
+    # the stream is timed on the station's clock, so it flies slower than a waypoint mission
+    assert any("flies at 5x" in e for e in said)
+    run = v2.runs[0]
+    assert (run.flight.t[-1] - run.flight.t[0]) / run.wall_s <= OFFBOARD_SITL_SPEED
 
 
 def test_monte_carlo_with_wind_reports_worst_margin_and_pass_fraction():
