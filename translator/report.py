@@ -6,6 +6,8 @@ import json
 import shutil
 from pathlib import Path
 
+from .station import SAMPLE_TEMPERATURE, SAMPLES
+
 ROWS = (("nocot", "SFT w/o CoT"), ("cot", "cold start SFT w/ CoT"), ("grpo", "cold start + GRPO (CoT)"))
 
 
@@ -129,6 +131,11 @@ With a world the model reads a *lifted* instruction: each region mention becomes
 kind ("give NFZ1 a wide berth" -> "give nofly_1 a wide berth", `translator/lifting.py`), and the placeholders of
 its answer are mapped back to the regions. Mentions the world lacks stay as written and are refused by grounding.
 Part of the training pairs are lifted the same way, the kind taken from the atom's role (sometimes at random).
+
+The station checks every reading: grounded in the world, free of contradictions, and no region the operator
+named left out (`translator/station.py`). A greedy reading that leaves a region out is read again by sampling
+({SAMPLES} samples at temperature {SAMPLE_TEMPERATURE}); a reading that at least half of them agree on, and that
+keeps every avoidance of the first reading, is taken. Otherwise the instruction is refused with the reason.
 
 ## Limitations
 {_shortfalls(r, freeform)} Without a world the model must find region names in the text itself; atom choice among
