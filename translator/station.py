@@ -143,7 +143,8 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     for phrase, mention in lifted.phrases.items():
         think = think.replace(phrase, mention)
     t3 = time.perf_counter()
-    timings = {"prepare": (t1 - t0) * 1000, "decode": (t2 - t1) * 1000, "ground": (t3 - t2) * 1000,
+    # "read": decoding, grounding and the checks (with any sampled readings); "report": spans and trace
+    timings = {"prepare": (t1 - t0) * 1000, "read": (t2 - t1) * 1000, "report": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(r.decoded.forward_calls), "samples": float(samples)}
     return Translation(formula, think, tuple(atoms), tuple(r.added), timings, instruction, spec, raw, tuple(notes),
                        tuple(w for w, _ in r.left))
