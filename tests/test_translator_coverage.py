@@ -83,3 +83,24 @@ def test_a_resample_never_drops_an_avoidance_of_the_first_reading():
     dropped = "F[0:30](R_g)&F[0:30](R_o)"      # accounts for both regions, but no longer avoids R_o
     with pytest.raises(LeftOutError):
         _resample(*[dropped] * 8)
+
+
+def test_a_reading_that_points_at_no_region_and_then_contradicts_itself_is_read_again(sar):
+    text = lift("Get to R_s3 and orbit for 20 steps. Whole thing done in 120 steps.", sar)
+    hold = "F[0:100](G[0:20](search_1))"
+    # 'avoid to' names no region; restricted to the world's names it becomes 'avoid R_s3', which
+    # contradicts the hold: the model's misreading, not the operator's contradiction
+    first = _scripted(f"{hold}&G[0:120](~to)", f"{hold}&G[0:120](~search_1)")
+    with pytest.raises(station.Misreading, match="contradictory"):
+        station._read(first, text.text, text, sar)
+    r, _, agree = station._resample(_scripted(*[hold] * 4), text.text, text, sar,
+                                    station.Misreading("", stl.parse(f"{hold}&G[0:120](~to)"), ""))
+    assert stl.Eventually(0, 100, stl.Always(0, 20, stl.Atom("R_s3"))) in r.formula.children and agree == 4
+
+
+def test_an_instruction_that_contradicts_itself_is_not_read_again(sar):
+    text = lift("Reach R_s3 within 60 steps and never enter R_s3.", sar)
+    both = _scripted("F[0:60](search_1)&G[0:60](~search_1)")
+    with pytest.raises(InputError, match="contradictory") as e:
+        station._read(both, text.text, text, sar)
+    assert not isinstance(e.value, station.Misreading)

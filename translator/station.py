@@ -83,20 +83,27 @@ def _span(text: str, name: str) -> tuple[int | None, int | None]:
     return (m.start(), m.end()) if m else (None, None)
 
 
-# When the greedy reading leaves out a region the operator named, the model's other readings are
-# tried: this many samples at this temperature. A reading at least half of them agree on is taken;
-# a reading fewer agree on is as likely a misreading (on our dev set, a corridor read as an avoidance).
+# When the greedy reading is a misreading (below), the model's other readings are tried: this many
+# samples at this temperature. A reading at least half of them agree on is taken; a reading fewer
+# agree on is as likely a misreading too (on our dev set, a corridor read as an avoidance).
 SAMPLES = 8
 SAMPLE_TEMPERATURE = 0.8
 
 
-class LeftOutError(InputError):
-    """The translation does not account for a region the operator named."""
+class Misreading(InputError):
+    """The model's reading is at fault, not the instruction: it leaves out a region the operator
+    named, or it contradicts itself after pointing at words that name no region ('avoid to')."""
 
+    def __init__(self, message: str, reading: stl.Formula, expected: str):
+        self.reading = reading       # the first reading, as the model gave it
+        super().__init__(message, where="instruction", expected=expected)
+
+
+class LeftOutError(Misreading):
     def __init__(self, mention: str, reading: stl.Formula):
-        self.mention, self.reading = mention, reading
-        super().__init__(f"the translation leaves out {mention!r}", where="instruction",
-                         expected=f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+        self.mention = mention
+        super().__init__(f"the translation leaves out {mention!r}", reading,
+                         f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
 
 
 @dataclass
@@ -121,9 +128,10 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     samples = 0
     try:
         r = _read(dec, model_text, lifted, world)
-    except LeftOutError as e:
+    except Misreading as e:
         r, samples, agree = _resample(dec, model_text, lifted, world, e)
-        notes = notes + [f"the first reading left out {e.mention!r}: {agree} of {samples} sampled readings agree on this one"]
+        notes = notes + [f"the first reading was refused ({e.message}): {agree} of {samples} sampled readings "
+                         "agree on this one"]
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
     if world is not None:
@@ -163,6 +171,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _R
         if any(placed for _, placed in left):
             raise LeftOutError(next(w for w, placed in left if placed), raw)
         return _Reading(d, raw, raw, left)
+    misread = None       # the first reading, when it pointed at words that name no region
     try:
         formula, groundings, added = ground(raw, world, lifted.regions)
     except InputError as e:
@@ -176,22 +185,23 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _R
         overlaps = [s is not None and any(s < e2 and s2 < e for s2, e2 in known.values()) for s, e in spans]
         if not (known or lifted.regions) or not all(o or slip(a) for o, a in zip(overlaps, bad)):
             raise e
+        misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
         raw = d.formula
         formula, groundings, added = ground(raw, world, lifted.regions)
     problems = contradictions(formula)
     if problems:
-        raise _contradictory(problems)
+        raise _contradictory(problems, misread)
     left = left_over(model_text, list(stl.atoms(raw)))
     _check_nothing_dropped(formula, raw, left, lifted, world)
     return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: LeftOutError):
+def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading):
     """The reading that at least half of the sampled readings agree on, among those that pass every
-    check and keep every negation of the greedy reading (a resample may add an avoidance, never
-    drop one); else the greedy reading's error."""
-    must = _negated(error.reading)
+    check and keep every avoidance of the first reading (a resample may add an avoidance, never
+    drop one; an 'avoidance' of words that name no region is no avoidance); else the first error."""
+    must = {a for a in _negated(error.reading) if not slip(a)}
     votes: Counter = Counter()
     for seed in range(SAMPLES):
         try:
@@ -214,9 +224,13 @@ def _negated(f: stl.Formula) -> set[str]:
     return {a for _, n in stl.walk(f) if isinstance(n, stl.Not) for a in stl.atoms(n.child)}
 
 
-def _contradictory(problems: list[str]) -> InputError:
-    return InputError("contradictory instruction: " + "; ".join(problems), where="instruction",
-                      expected="requirements that can hold together")
+def _contradictory(problems: list[str], misread: stl.Formula | None = None) -> InputError:
+    """The contradiction error; a Misreading when the model's first reading ``misread`` pointed at
+    words that name no region."""
+    message, expected = "contradictory instruction: " + "; ".join(problems), "requirements that can hold together"
+    if misread is not None:
+        return Misreading(message, misread, expected)
+    return InputError(message, where="instruction", expected=expected)
 
 
 def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, left: list[tuple[str, bool]], lifted: Lifted,
