@@ -100,8 +100,9 @@ def _cli(capsys, *argv):
 def test_cli_translate_json(capsys, translate):
     code, obj = _cli(capsys, "translate", "Reach R_s3 within 40 s and avoid no-fly zone 2.", "--world", SAR, "--json")
     assert code == 0
-    assert {"stl", "paper", "canonical", "think", "atoms", "added_safety", "latency_ms"} <= set(obj)
+    assert {"stl", "paper", "canonical", "think", "atoms", "added_safety", "latency_ms", "unused_words", "reread"} <= set(obj)
     assert "R_s3" in obj["stl"] and len(obj["added_safety"]) == 4
+    assert obj["reread"] is None and obj["timings_ms"]["samples"] == 0     # the greedy reading passed every check
 
 
 @pytest.mark.parametrize("text", ["", "   ", "x" * 10_000, "what's the weather?", "Vuela a la zona dos en un minuto",

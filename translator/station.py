@@ -55,6 +55,7 @@ class Translation:
     raw: stl.Formula | None = None    # before grounding (atoms = mentions)
     notes: tuple[str, ...] = field(default=())
     unused: tuple[str, ...] = field(default=())   # words of the instruction the translation does not account for
+    reread: str | None = None     # why the first reading was refused, when a sampled reading was taken
 
     @property
     def stl(self) -> str:
@@ -73,6 +74,7 @@ class Translation:
                 "atoms": [{"name": a.name, "span": [a.start, a.end] if a.start is not None else None,
                            "regions": list(a.regions), "kind": a.kind} for a in self.atoms],
                 "added_safety": list(self.added_safety), "notes": list(self.notes), "unused_words": list(self.unused),
+                "reread": self.reread,
                 "latency_ms": round(self.timings_ms["total"], 1),
                 "timings_ms": {k: round(v, 2) for k, v in self.timings_ms.items()}}
 
@@ -125,13 +127,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     model_text = lifted.text
     t1 = time.perf_counter()
     dec = lambda **kw: decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw)
-    samples = 0
+    samples, reread = 0, None
     try:
         r = _read(dec, model_text, lifted, world)
     except Misreading as e:
         r, samples, agree = _resample(dec, model_text, lifted, world, e)
-        notes = notes + [f"the first reading was refused ({e.message}): {agree} of {samples} sampled readings "
-                         "agree on this one"]
+        reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
     if world is not None:
@@ -155,7 +156,7 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     timings = {"prepare": (t1 - t0) * 1000, "read": (t2 - t1) * 1000, "report": (t3 - t2) * 1000,
                "total": (t3 - t0) * 1000, "forward_calls": float(r.decoded.forward_calls), "samples": float(samples)}
     return Translation(formula, think, tuple(atoms), tuple(r.added), timings, instruction, spec, raw, tuple(notes),
-                       tuple(w for w, _ in r.left))
+                       tuple(w for w, _ in r.left), reread)
 
 
 def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _Reading:

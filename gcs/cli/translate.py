@@ -39,6 +39,8 @@ def handle(args) -> int:
         to = f" -> {', '.join(a.regions)} ({a.kind})" if a.regions else ""
         lines.append(f"atom:      {a.name!r}{where}{to}")
     lines += [f"added:     {s}  (world safety zone the instruction did not mention)" for s in t.added_safety]
+    if t.reread:
+        lines.append(f"reread:    {t.reread}  (check the STL)")
     if t.unused:
         lines.append(f"unused:    {', '.join(t.unused)}  (words the translation does not account for: check the STL)")
     lines.append(f"latency:   {t.timings_ms['total']:.0f} ms")
