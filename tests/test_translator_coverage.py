@@ -7,10 +7,10 @@ import pytest
 from missions import stl
 from missions.errors import InputError, UnknownRegionError
 from missions.world import load_world
-from translator.coverage import left_over, slip
-from translator.lifting import lift
 from translator import station
+from translator.coverage import left_over, slip
 from translator.decoding import Decoded
+from translator.lifting import lift
 from translator.station import LeftOutError, _check_nothing_dropped
 
 ROOT = Path(__file__).resolve().parents[1]
