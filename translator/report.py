@@ -133,7 +133,8 @@ its answer are mapped back to the regions. Mentions the world lacks stay as writ
 Part of the training pairs are lifted the same way, the kind taken from the atom's role (sometimes at random).
 
 The station checks every reading: grounded in the world, free of contradictions, and no region the operator
-named left out (`translator/station.py`). A greedy reading that leaves a region out is read again by sampling
+named left out (`translator/station.py`). A greedy reading that leaves a region out, or that points at words
+naming no region and then contradicts itself, is read again by sampling
 ({SAMPLES} samples at temperature {SAMPLE_TEMPERATURE}); a reading that at least half of them agree on, and that
 keeps every avoidance of the first reading, is taken. Otherwise the instruction is refused with the reason.
 
