@@ -527,6 +527,41 @@ def ordered(rng, names, T):
     return Clause(text, label, verb)
 
 
+# Four or more stops: a route card, numbered or joined by connectives, always in visiting order.
+_LONG_NEXT = [", then ", ", then ", " then ", ", next ", ", after that ", " -> ", " > ", ", followed by ", ", on to "]
+_LONG_LAST = [", then ", ", and finally ", ", finally ", ", and lastly ", " and then ", ", ending at ", " -> "]
+
+
+def _seq_long(rng: random.Random, ns: list[str]) -> str:
+    r = rng.random()
+    if r < 0.25:
+        style = rng.choice(["{i}) {n}", "{i}. {n}", "stop {i}: {n}", "leg {i} {n}", "WP{i} {n}", "waypoint {i}: {n}"])
+        return rng.choice([" ", ", ", "; "]).join(style.format(i=i + 1, n=n) for i, n in enumerate(ns))
+    if r < 0.45:
+        return rng.choice(["first ", "start at ", "begin with ", ""]) + ns[0] + "".join(
+            rng.choice([", then ", ", next ", ", after that "]) + n for n in ns[1:-1]) + rng.choice(
+            [", finally ", ", and finish at ", ", last ", ", and end at "]) + ns[-1]
+    nxt = rng.choice(_LONG_NEXT)
+    return ns[0] + "".join(nxt + n for n in ns[1:-1]) + rng.choice(_LONG_LAST) + ns[-1]
+
+
+def ordered_long(rng, names, T):
+    """An order of four stops; the chain label of `ordered`."""
+    ns = [_the(rng, n) for n in names]
+    parts: list[stl.Formula] = [U(0, T, N(A(names[i + 1])), A(names[i])) for i in range(len(names) - 1)]
+    label = parts + [E(0, T, A(names[-1]))]
+    r = rng.random()
+    if r < 0.35:
+        body = rng.choice(_ORDER_MARK).format(o=_olist(rng, ns)) if r < 0.15 else _seq_long(rng, ns)
+        return Clause(_statement(rng, body, T, names), label, False)
+    if r < 0.5:
+        body = rng.choice(_ROUTE_V).format(r=" to ".join(ns)) + rng.choice(_ROUTE_END)
+        text = _statement(rng, body, T, names)
+        return Clause(text, label, text.startswith(body))
+    text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq_long(rng, ns), l=_list(rng, names))
+    return Clause(text, label, verb)
+
+
 _HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at {a} for {h}", "stay at {a} for {h}",
            "orbit {a} for {h}", "remain over {a} for {h}", "hold over {a} for {h}", "hover above {a} for {h}",
            "circle {a} for {h}", "keep station over {a} for {h}", "maintain position at {a} for {h}",
@@ -1061,15 +1096,16 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
     T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 30, 60, 90, 120, 180,
                     rng.randrange(200, 610, 10), rng.choice([240, 300, 360, 420, 480, 600])])
     names = distinct_names(rng, pool, 7)
-    # ordered and return (the nested and two-deadline shapes) are drawn twice as often
-    kind = rng.choice(["coverage", "ordered", "ordered", "hold", "reach", "authorization", "either", "return",
-                       "return", "corridor"])
+    # ordered, return and authorization (the nested, two-deadline and until shapes) are drawn twice as often
+    kind = rng.choice(["coverage", "ordered", "ordered", "hold", "reach", "authorization", "authorization",
+                       "either", "return", "return", "corridor"])
     tasks: list[Clause] = []
     fam = kind
     if kind == "coverage":
         tasks.append(coverage(rng, names[: rng.randint(2, 4)], T))
     elif kind == "ordered":
-        tasks.append(ordered(rng, names[: rng.randint(2, 3)], T))
+        k = rng.choice([2, 3, 3, 4])
+        tasks.append(ordered(rng, names[:k], T) if k < 4 else ordered_long(rng, names[:k], T))
     elif kind == "hold":
         h = rng.choice([3, 5, 10, 15, 20, 30, 40, 45, 60, 90, 120])
         T = max(T, h + 5)
@@ -1087,7 +1123,19 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
     if kind == "return":
         T2 = T + rng.choice([10, 20, 30, 40, 60, 60, 90, 120, 180, 240])
         home = rng.choice(["home", "home base", "launch point", "H", names[1], "base"])
-        tasks.append(reach(rng, names[0], T) if rng.random() < 0.5 else coverage(rng, names[2:4], T))
+        # the return closes any kind of task: a visit, a search, a route or a loiter
+        first = rng.choice(["reach", "reach", "coverage", "coverage", "ordered", "hold"])
+        if first == "reach":
+            tasks.append(reach(rng, names[0], T))
+        elif first == "coverage":
+            tasks.append(coverage(rng, names[2:rng.choice([4, 4, 5])], T))
+        elif first == "ordered":
+            tasks.append(ordered(rng, [names[0], names[2], names[3]][: rng.randint(2, 3)], T))
+        else:
+            h = rng.choice([5, 10, 15, 20, 30, 60])
+            T = max(T, h + 5)
+            T2 = max(T2, T + 10)
+            tasks.append(hold(rng, names[0], h, T))
         tasks.append(back_home(rng, home, T, T2))
         H = T2
     extra: list[Clause] = []
