@@ -733,7 +733,30 @@ _BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "
          "after finishing, fly back to {h}", "after the job, head back to {h}", "once complete, return to {h}",
          "once that's done, head back to {h}", "once you're finished, land at {h}", "once done, RTL to {h}",
          "once clear, RTB to {h}", "return directly to {h}", "fly straight back to {h}", "recover at {h}",
-         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}"]
+         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}",
+         "then bring it home to {h}", "then come on home to {h}", "then fly home to {h}", "then head on back to {h}",
+         "and then bring it back in to {h}", "then recover the drone onto {h}", "then land it back at {h}",
+         "then park it at {h}", "then put it down at {h}", "then put it back down on {h}", "then return home to {h}",
+         "then pull back to {h}", "then egress to {h}", "then exfil to {h}", "then break off and return to {h}",
+         "then turn around and come back to {h}", "then double back to {h}", "then wrap up at {h}",
+         "then call it a day at {h}", "then bring her home to {h}", "then bring the bird back to {h}",
+         "then return the aircraft to {h}", "then return to {h} for recovery", "then return to {h} for a battery swap",
+         "then come back to {h} to land", "and finally bring it back to {h}", "lastly, return to {h}",
+         "last of all, fly back to {h}", "to finish, come back to {h}", "to wrap up, land at {h}",
+         "at the end, return to {h}", "at the end of it all, come back to {h}",
+         "when you're done, bring it back to {h}",
+         "when finished, RTB to {h}", "when complete, RTL to {h}", "when that's done, head home to {h}",
+         "with that done, fly back to {h}", "job done, come back to {h}", "that done, return to {h}",
+         "upon completion, return to {h}", "on completion, recover to {h}",
+         "on completion the aircraft is to return to {h}", "following that, return to {h}",
+         "subsequently return to {h}", "thereafter, return to {h}", "and afterwards bring it home to {h}",
+         "and after all that, come back to {h}", "and when it's all done, just come back to {h}",
+         "then please come back to {h}", "then I need it back at {h}", "then we need it back on {h}",
+         "then it comes back to {h}", "then the drone returns to {h}", "after finish, go back to {h}",
+         "then return back to {h}", "then go back home to {h}", "then hightail it back to {h}",
+         "then scoot back to {h}", "then get it on the ground at {h}", "then recover onto {h}",
+         "bring it home to {h}", "fly home to {h}", "egress to {h}", "exfil to {h}", "return home to {h}",
+         "put it down at {h}", "park it back on {h}", "wrap up at {h}", "bring the aircraft home to {h}"]
 _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
             "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total",
             ", done by {d}", ", back by {d}", "by T+{d}", ", wheels down by {d}", ", landed by {d}",
@@ -744,7 +767,18 @@ _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under
             "- by {d}", "(by {d})", "({d} latest)", ", {d} latest", ", latest {d}", "by {d} overall",
             "by {d} mission time", "by {d} flight time", "at {d} latest", "no later than {d} overall",
             "within {d} overall", ", before {d} runs out", ", with everything wrapped up by {d}",
-            "by {d} at the very latest", "on or before {d}", "by {d} from launch"]
+            "by {d} at the very latest", "on or before {d}", "by {d} from launch",
+            ", total flight time {d}", "with a total flight time under {d}", ", whole flight inside {d}",
+            "- the entire sortie capped at {d}", "before the {d} flight-time limit", "so the whole mission fits in {d}",
+            ", down by {d}", ", skids down by {d}", ", props stopped by {d}", ", motors off by {d}", ", parked by {d}",
+            "no later than {d} after launch", "by the time {d} has passed since takeoff",
+            "with the whole flight under {d}",
+            "- total mission time {d} max", "(total flight {d})", ", end of mission {d}", ", endurance limit {d}",
+            "- battery only gives us {d} in total", "before we hit {d} of flight time", "ahead of the {d} mark",
+            ", {d} on the mission clock at the latest", ", no later than {d} from wheels up",
+            ", recovery complete by {d}", ", landed and safe by {d}", "- need it down by {d}",
+            "at or before {d}", ", all within {d} of launch", "before the mission clock reads {d}",
+            "- launch to landing in {d} or less"]
 _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
               "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}",
               "by {d} return to {h}", "by {d}, RTB to {h}", "by {d} be back at {h}", "by {d}, land at {h}",
@@ -767,7 +801,35 @@ _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later tha
               "I want the drone back at {h} no later than {d}", "landing site is {h}; be there by {d}",
               "return point: {h}, by {d}", "have it on {h} by {d}", "the drone must be back at {h} by {d}",
               "{h} for landing, by {d}", "make it back to {h} by {d}", "at the latest by {d}, be back at {h}",
-              "and, by {d}, be back over {h}"]
+              "and, by {d}, be back over {h}",
+              "then, with everything done and no later than {d}, return to {h}",
+              "{d} from launch is the latest it can be back at {h}", "recovery at {h} NLT {d}",
+              "recovery: {h}, no later than T+{d}", "the aircraft is to be recovered at {h} by {d}",
+              "the drone will be recovered at {h} no later than {d}", "it must be back on {h} before {d}",
+              "then could you bring it back to {h} by {d}?", "and can it be back at {h} by {d}?",
+              "after that, is it possible to have it landed at {h} by {d}?", "return leg: {h}, complete by {d}",
+              "final leg to {h}, arrive by {d}", "last stop {h}, no later than {d}", "finish point {h}, deadline {d}",
+              "end point: {h} (by {d})", "then home to {h}, {d} max",
+              "then straight home to {h} - {d} on the clock, total",
+              "thn back to {h} by {d} pls", "then back @ {h} by {d}",
+              "after finish, please return back to {h} not later than {d}",
+              "when all is finish, the drone go back to {h} before {d}", "please to return at {h} inside {d}",
+              "by T+{d} I expect it on the ground at {h}", "with the work done, have it parked at {h} by {d}",
+              "once you've finished up there, I'd like it back at {h}, and it has to be there by {d}",
+              "and then when all that's done just bring it back to {h} for me, it needs to be landed before {d}",
+              "then recovery to {h}, with touchdown no later than {d}", "followed by recovery at {h} by {d}",
+              "followed by a return to {h} no later than {d}", "followed by RTB to {h}, NLT {d}",
+              "then, once the job's done, {h} is where it lands, by {d} at the latest",
+              "upon completion, the aircraft shall return to {h} not later than {d}",
+              "on completion of the tasking, recover to {h} NLT T+{d}", "when complete, report back at {h} by {d}",
+              "the mission ends at {h}: be there by {d}", "the flight must end at {h} no later than {d}",
+              "the return to {h} must be complete by {d}", "then bring it in to {h}; latest landing {d}",
+              "and have it sat on {h} by {d}", "after which it lands at {h}, {d} at the outside",
+              "and if all that's done, then bring it back to {h} by {d}", "then make {h} by {d}",
+              "then land it on {h}, and don't let the flight go past {d}", "return to base at {h} required by {d}",
+              "{h} recovery required NLT {d}", "it needs to finish the flight on {h} before {d}",
+              "we'll retrieve it at {h}, so have it there by {d}", "total flight time {d}, ending at {h}",
+              "within {d} of takeoff it should be back on {h}", "last thing: {h}, wheels down inside {d}"]
 # A return announced without its place, which a second sentence names with the deadline.
 _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}", "then RTL. Be back at {h} by {d}",
                "then come back. I need you at {h} by {d}", "then head back - be over {h} by {d}",
@@ -780,20 +842,87 @@ _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}",
                "then come back; {h} by {d}", "and then RTB. Land on {h} by {d}",
                "and return. Should be at {h} by {d}", "then RTB please. {h} by {d}",
                "then come back - we need it at {h} by {d}", "then RTH. {h} is the landing site, be there by {d}",
-               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}"]
+               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}",
+               "then bring it home. Recovery point for this flight is {h}; be there by {d}",
+               "then RTB. Landing zone is {h}, NLT {d}", "then RTB. Landing point {h}, wheels down {d} latest",
+               "then come on back. We'll be at {h}; have it there by {d}",
+               "then return. Recovery will be at {h}, no later than {d}",
+               "then head home. That's {h}, by {d} at the latest",
+               "then recover. Recovery point: {h}. Deadline: {d}", "then land. Landing zone {h}, touchdown by {d}",
+               "then egress. Exit point {h}, NLT T+{d}", "then exfil. Pickup at {h} by {d}",
+               "then RTB, copy? {h}, {d} max", "then come back in. Set it down on {h} before {d}",
+               "then fly it home. I'm at {h}, need it here by {d}",
+               "then bring it back. The crew is waiting at {h} and needs it there by {d}",
+               "and when you're done, come back. Land at {h} no later than {d}",
+               "then head back. Target landing {h}, at or before {d}",
+               "then RTL. Launch was from {h}; be down there by {d}", "then RTH. Home point: {h}, arrive by {d}",
+               "then back you come. {h}, {d} latest", "then straight back. Touch down at {h} before {d} is up",
+               "then return. Note: recovery at {h}, must be on the ground by {d}",
+               "then RTB. Repeat, RTB: {h} NLT {d}", "then come home please - {h}, by {d}",
+               "after that, return. I'll be recovering at {h}; land by {d}",
+               "once that's done, RTB. Recovery at {h} no later than T+{d}",
+               "once finished, come back. You'll find us at {h}; be there by {d}", "when done, RTB. {h}. NLT {d}",
+               "then return for recovery. Location {h}, {d} latest", "then turn for home. {h} by {d}, please",
+               "then break off and come back. We want it on {h} by {d}",
+               "and then get it back down. Landing point: {h}, deadline {d}",
+               "then recover the aircraft. Recovery is at {h}, and landing is due by {d}",
+               "then RTB. Land {h}, latest {d}", "then back to us. We're at {h}; wheels down by {d}",
+               "then home - that's {h} - by {d}", "then land. On {h}, please, and by {d}",
+               "then come back. Before {d}, at {h}", "then head back. By {d} I want it sitting on {h}",
+               "then RTB. No later than {d}, land at {h}",
+               "then come back. It has to be on the ground at {h} before {d}",
+               "then fly back. Use {h} for landing, by {d}", "then return to the recovery point. That's {h}; NLT {d}",
+               "then go back to where you launched. That's {h}, and by {d}"]
+
+
+# The deadline as its own sentence after the return ("then RTB to H. Total flight time 5 min"); the
+# time is counted from launch, like every return deadline.
+_BACK_AFTER = [". Total flight time {d}", ". Total flight time must stay under {d}",
+               ". The whole flight has to fit in {d}",
+               ". Be down by {d}", ". Wheels down NLT {d}", ". Whole sortie: {d} max", ". I want it landed by {d}",
+               ". Mission clock stops at {d}", ". Land by {d} from launch", "; we need it on the ground by {d}",
+               ". End of mission is {d}", ". Recovery no later than {d}", ". Everything, return included, inside {d}",
+               ". {d} total, including the trip back", ". From takeoff to touchdown: {d} max",
+               ". That's all inside {d} of flight time", ". We lose the airspace at {d}, so be down before then",
+               ". Airspace reservation ends at {d}; be on the ground by then", ". Total endurance budget {d}",
+               ". Touchdown by {d}", "; landing NLT T+{d}", ". Battery gives us {d} in total, so don't dawdle",
+               ". Needs to be landed by {d}", ". On the ground by {d}, please"]
+# The recovery point announced first, then a return that points back at it ("Recovery at H. Once
+# done, come back there by 5 min").
+_BACK_PRE = ["recovery at {h}", "recovery point is {h}", "recovery will be at {h}", "we're recovering at {h}",
+             "landing zone is {h}", "the landing point is {h}", "{h} is the recovery point", "{h} is where it lands",
+             "{h} is the landing site for this one", "the crew is set up at {h}", "I'm standing by at {h}",
+             "spare batteries are waiting at {h}", "recovery team at {h}", "RTB point {h}", "we'll catch it at {h}",
+             "recovery: {h}", "landing site: {h}", "note the recovery point, {h}"]
+_BACK_THERE = ["once done, come back there", "then come back there", "then head back there", "afterwards return there",
+               "after that, RTB there", "when finished, land there", "then bring it back there", "then set down there",
+               "then come home", "then RTB", "then RTH", "after that, come home", "when done, be back there",
+               "once done, get back to it", "once finished, land back there", "then fly back there",
+               "then return to it", "finally come back there", "last thing, come home", "after the job, RTB there"]
 
 
 def back_home(rng, home, T1, T2):
     h, d = _the(rng, home), _dur(rng, T2)
     r = rng.random()
-    if r < 0.1:
+    if r < 0.12:
         return Clause(rng.choice(_BACK_SPLIT).format(h=h, d=d), [E(T1, T2, A(home))], False)
-    if r < 0.3:
+    if r < 0.32:
         t = rng.choice(_BACK_LEAD).format(h=h, d=d)
         verb = False
+    elif r < 0.42:
+        sep = rng.choice([". ", ". ", "; ", " - "])
+        there = rng.choice(_BACK_THERE)
+        there = there[0].upper() + there[1:] if sep == ". " else there
+        end = rng.choice(_BACK_BY) if rng.random() < 0.8 else rng.choice(_BACK_AFTER)
+        t = rng.choice(_BACK_PRE).format(h=h) + sep + there + ("" if end.startswith((".",
+        ";")) else " ") + end.format(d=d)
+        verb = False
     else:
-        t = rng.choice(_BACK).format(h=h) + " " + rng.choice(_BACK_BY).format(d=d)
-        verb = not t.startswith(("then", "and", "finally", "after", "once"))
+        end = rng.choice(_BACK_BY) if rng.random() < 0.8 else rng.choice(_BACK_AFTER)
+        t = rng.choice(_BACK).format(h=h) + ("" if end.startswith((".", ";")) else " ") + end.format(d=d)
+        verb = not t.startswith(("then", "and", "finally", "after", "once", "when", "last", "to finish", "to wrap",
+                                 "at the end", "with that", "job done", "that done", "upon", "on completion",
+                                 "following", "subsequently", "thereafter"))
     return Clause(t, [E(T1, T2, A(home))], verb)
 
 
