@@ -352,7 +352,26 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
                  "{a} and, once done, {b}", "{a}, and {b} right after", "{a} and then finally {b}",
                  "{a} first then {b}", "1st {a}, 2nd {b}", "{a}, then {b}, in that order",
                  "{a} and from there to {b}", "{a}, from there on to {b}", "{a}, then carry on to {b}",
-                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order"]
+                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order",
+                 "{a} to kick off, {b} to wrap up", "{a} up first, {b} after", "{a} is first, {b} comes after",
+                 "{a} at the start, {b} afterwards", "{a} and, when you're through there, {b}",
+                 "{a} - then, and only then, {b}", "{a}; {b} once {a} is done", "{a} and then move on to {b}",
+                 "{a}, and after you're finished there, {b}", "{a} in the first leg and {b} in the next",
+                 "{a} on the outbound leg, then {b}", "{a} first up, {b} to follow",
+                 "{a} and then {b} once that's done", "{a}, with {b} coming afterwards", "{a}, {b} thereafter",
+                 "{a} & then {b}", "{a} > {b}", "{a} >> {b}", "{a}, then -> {b}",
+                 "{a} first; {b} only once {a} is finished", "{a}, and only once that's finished, {b}",
+                 "{a} and not {b} until {a} is done", "{a}, leaving {b} for last", "{a}, saving {b} for the end",
+                 "{a} first, keeping {b} for afterwards", "{a} and later on {b}", "{a}, and then onwards to {b}",
+                 "{a}, next stop {b}", "{a}, after which {b}", "{a}, upon completion {b}",
+                 "{a}, on completion proceed to {b}", "{a}, then push on to {b}", "{a}, then make your way to {b}",
+                 "{a} then {b} (that order)", "{a} followed by {b}, not the other way round",
+                 "{a} and {b}, {a} first", "{a} and {b}, in the order I said", "{a} then {b}, no swapping",
+                 "{a} before you go anywhere near {b}", "{a}, then once that's wrapped up, {b}",
+                 "{a} first, after that one {b}", "{a}, and {b} only once you're done there",
+                 "{a}, then reposition to {b}", "{a} -- then {b}", "{a} in first place, {b} after it",
+                 "{a}, and {b} directly after", "{a}, and at the end {b}", "{a}, and {b} to finish off",
+                 "{a} first, and {b} at the end of the run", "{a} then {b} in sequence", "{a}, followed on by {b}"]
         return rng.choice(forms).format(a=a, b=b)
     a, b, c = ns
     forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
@@ -384,7 +403,31 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
              "{a}, then {b}, then wrap up at {c}", "{a} > {b} > {c}", "{a}, {b}, and then {c}",
              "{a} before {b}, then {c}", "{a} to begin, {b} next, {c} to end",
              "{a}, then over to {b}, then across to {c}", "{a}, {b}, {c} - that order", "{a} / {b} / {c}, in order",
-             "{a}, from there {b}, and from there {c}"]
+             "{a}, from there {b}, and from there {c}",
+             "{a} to kick off, {b} next, {c} to wrap up", "{a}, {b} and {c}, one after the other in that order",
+             "{a} first up, {b} to follow, {c} at the end", "{a}, after which {b}, and then {c}",
+             "{a}, then push on to {b}, then {c}", "{a}, then make your way to {b}, and finally {c}",
+             "{a} >> {b} >> {c}", "{a} & then {b} & then {c}", "{a}, {b} thereafter, {c} last of all",
+             "{a}, then {b}, saving {c} for the end", "{a} then {b}, leaving {c} for last",
+             "{a} on the first leg, {b} on the next, {c} on the final leg",
+             "{a}; upon completion, {b}; upon completion, {c}", "first {a}, after it {b}, and at the end {c}",
+             "{a} and, once that's done, {b}, and once that's done, {c}",
+             "{a} first; {b} only once {a} is finished; {c} only once {b} is finished",
+             "{a}, then {b}, then {c} (that order, no swapping)", "{a}, then {b}, {c} to finish off",
+             "{a} then {b} then {c} in sequence", "start with {a}, {b} in the middle, end with {c}",
+             "{a}, and after that {b}, and to finish, {c}", "{a} at the outset, then {b}, then {c} at the end",
+             "{a}; next, {b}; last, {c}", "{a}; then {b}; then {c}", "{a} / then {b} / then {c}",
+             "{a}, then {b}, and {c} after both", "{a}, then {b}, and only once both are done, {c}",
+             "{a}, later {b}, and last {c}", "{a}, followed on by {b}, and {c} to round it off",
+             "{a}, then {b}, but {c} not until {b} is done", "{a}, then onwards to {b}, then onwards to {c}",
+             "{a} first and {b} after it, with {c} at the very end", "{a}, {b}, {c} (that order)",
+             "{a}, {b}, {c} - in the order I said", "{a}, then {b}, then {c}, not in any other order",
+             "{a} then {b} then finally {c}", "{a}, then over to {b}, finishing at {c}",
+             "{a}, {b} after that, and {c} once {b} is done", "{a}, followed by {b}, closing out at {c}",
+             "{a} on the way out, {b} after that, {c} to round things off", "{a} - {b} - {c}, sequentially",
+             "{a}, next up {b}, and {c} to close", "{a} in first place, {b} after it, {c} after that",
+             "first {a}, after that one {b}, and at last {c}", "{a} then {b} and {c} at the end",
+             "{a}, afterwards {b}, lastly {c}", "{a} first of all, then {b}, and {c} to finish"]
     return rng.choice(forms).format(a=a, b=b, c=c)
 
 
@@ -404,7 +447,27 @@ _ORDER_V = ["visit {s}", "go to {s}", "fly to {s}", "hit {s}", "overfly {s}", "r
             "transit {s}", "recce {s}", "map {s}", "film {s}", "spray {s}", "sample {s}", "fly this sequence: {s}",
             "take pictures of {s}", "get eyes on {s}", "check in at {s}", "call at {l}, in that order,",
             "pay a visit to {l} in order", "visit {l}, order matters,", "inspect {l}, keeping that order,",
-            "go through {s}"]
+            "go through {s}",
+            "run the sequence {s}", "work your way through {s}", "knock out {s}", "tick off {s}", "fly out to {s}",
+            "head to {s}", "make your way to {s}", "get over {s}", "do a pass over {s}", "take a look at {s}",
+            "thermal-scan {s}", "check the power lines at {l}, in that order,",
+            "inspect the turbines at {l}, strictly in the order listed,",
+            "search {l} for the missing hiker, in that order,", "drop off at {l} in that order", "deliver to {s}",
+            "ferry the kit to {s}", "film {l} in the order written", "get shots of {s}", "collect imagery over {s}",
+            "map out {s}", "recon {l} one at a time, in the order given,", "clear {l} in the order listed",
+            "sweep through {s}", "comb {l}, sticking to that order,", "do {l} in sequence",
+            "visit {l}, one after another in that order,", "hit {l} in the exact order I listed",
+            "go round {l} in that order", "progress through {s}", "make stops at {l}, in that order,",
+            "call in at {s}", "stop at {s}", "get imagery of {s}", "recce {l} in strict sequence",
+            "inspect {l}, taking them in the order listed,", "take {l} in that order", "fly the sequence {s}",
+            "run the waypoints {s}", "fly the waypoints {l} in order",
+            "overfly {l}, keeping strictly to that sequence,", "scout {s}", "check on {s}", "be over {s}",
+            "follow the sequence {s}", "photograph {l} in that order, one by one,",
+            "spray the fields at {l} in that order", "survey the pipeline at {l}, in the order listed,",
+            "check the blades at {l}, in that order,", "go look at {s}", "pop over to {s}",
+            "sweep {l} one after the other in the given order", "look for survivors at {s}",
+            "search {l} in turn, in the order I gave,", "visit {l} - order is important -",
+            "fly over {l} in the order shown"]
 _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "strict order: {s}, {W}",
             "waypoints in sequence {l}, {W}", "can you fly {s} {W}?", "{s}, all {W}", "{s}; {d} max",
             "{l} must be visited in that order {W}", "{l} in sequence, {W}",
@@ -424,7 +487,31 @@ _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "
             "{l} - in that order - {W}", "sequence {s}, to be completed {W}",
             "visits to {l} must follow that order, {W}", "the order of visits is {s}, {W}",
             "{s}, with everything done {W}", "hit {s} and be done {W}", "{d} to fly {s}", "{d} for {s}",
-            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}"]
+            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}",
+            "can you do {s} for me {W}?", "could the drone go {s} {W}?",
+            "any chance you can hit {l} in that order {W}?", "is {s} doable {W}?", "how about {s}, {W}?",
+            "{l} to be inspected in sequence, {W}", "{l} shall be overflown in the order listed {W}",
+            "{l} are to be searched one after another in that order, {W}",
+            "inspection of {l}, in that order, to be completed {W}", "objective: {s}. Time: {d}",
+            "task: {s}; deadline {d}", "mission: {s}, {W}", "tasking - {s} - {W}", "orders are {s}, {W}",
+            "plan is {s}, {W}", "the plan: {s}, all {W}", "{s}. Whole sequence {W}",
+            "{s}, and have it all wrapped up {W}", "{s}, start to finish {W}", "{s}, end to end {W}",
+            "{d} on the clock for {s}", "you've got {d} for {s}", "{d} total: {s}", "I've got {d} - can you do {s}?",
+            "within {d} I need {s}", "in {d}, {s}, please", "{l}, order fixed, {W}", "{l} - strict order - {W}",
+            "{s}, nothing out of order, {W}", "{s} - do not change the sequence - {W}",
+            "so basically I need {s}, and all of it {W} if you can",
+            "ok so the plan is {s}, and it all has to be done {W}",
+            "hi, could you please fly {s}? It needs to be finished {W}, thanks",
+            "we'd like the drone to do {s}, finishing within {d}", "the aircraft will proceed {s} {W}",
+            "UAV shall visit {l} in the stated order {W}",
+            "drone is requested to overfly {l} in the order given, {W}", "requirement: {l} visited in sequence, {W}",
+            "sequence required - {s} - {W}", "pls {s} {W}", "{s} asap, {d} max", "{s} pls, {d} tops",
+            "need {s} done {W}", "{s} - need it {W}", "{s}, and make it snappy: {d}", "for this run: {s}, {W}",
+            "route today is {s}, {W}", "{s} is the route, {W}", "{s} is what I need, {W}", "{s}, got to be done {W}",
+            "would it be possible to get {s} done {W}?", "can we run {s} {W}?", "order of work: {s}, {W}",
+            "{l}, you must keep that order, {W}", "you must go {s}, {W}", "your job is {s}, {W}",
+            "the UAV will visit {l} in that order, completing all visits within {d}",
+            "{l} get visited in that order, {W}", "{l} - one by one, in that order - {W}"]
 
 
 # An order stated on its own, as a list under an order marker ("In order: A, B, C") or as a
@@ -444,7 +531,22 @@ _ORDER_MARK = ["in order: {o}", "in this order: {o}", "in that order: {o}", "seq
                "{o} [in order]", "{o}, in the order given", "{o}, in the order listed", "{o}, sequentially",
                "{o}, one after the other", "{o}, order matters", "{o} - order is fixed",
                "{o}, no change to the order", "sequence to fly: {o}", "order of the legs: {o}", "route order: {o}",
-               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}"]
+               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}",
+               "go in this order: {o}", "fly them in this order: {o}", "take them in order: {o}",
+               "running order: {o}", "stops, in order: {o}", "stops in sequence: {o}", "itinerary, in order: {o}",
+               "drop order: {o}", "delivery order: {o}", "inspection sequence: {o}", "search order: {o}",
+               "the order I want is {o}", "here's the order: {o}", "this is the order: {o}", "order to follow: {o}",
+               "please keep to this order: {o}", "stick to this order: {o}", "do them in this order: {o}",
+               "sequence, strictly: {o}", "{o} - sequence is mandatory", "{o}; order is not negotiable",
+               "{o} (order fixed)", "{o} (order matters)", "{o}, that sequence exactly",
+               "{o}, in the order I wrote them", "{o}, one at a time in that order", "{o} - keep the order",
+               "{o}, same order as written", "{o}, exactly in that sequence", "{o}, in the sequence shown",
+               "{o} - no skipping ahead", "{o}, don't jump ahead", "sequence: {o} (do not reorder)",
+               "WAYPOINTS (IN ORDER): {o}", "ROUTE SEQ: {o}", "seq: {o}", "in order -> {o}", "the legs go {o}",
+               "legs in order: {o}", "the stops are, in order, {o}", "the targets, in order, are {o}",
+               "visit these in order: {o}", "order of tasks: {o}", "tasks in sequence: {o}", "first to last: {o}",
+               "from first to last: {o}", "start to finish: {o}", "in order of visit: {o}", "the visit order is {o}",
+               "{o} - that's the order"]
 _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from {r}", "route from {r}",
             "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}",
             "fly a route from {r}", "plot a route from {r}", "take the route {r}", "follow the route {r}",
@@ -452,11 +554,17 @@ _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from
             "make the run from {r}", "proceed from {r}",
             "go straight from {r}", "navigate from {r}", "run the leg {r}",
             "fly the sortie from {r}", "hop from {r}", "carry out the route {r}", "do the run {r}", "do {r}",
-            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}"]
+            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}",
+            "fly out {r}", "make the hop {r}", "work the route {r}", "route the drone {r}", "send the drone {r}",
+            "take the drone {r}", "fly the path {r}", "follow the path {r}", "cover the route {r}", "do the leg {r}",
+            "run the course {r}", "fly the course {r}", "navigate the route {r}", "push from {r}",
+            "move the UAV from {r}", "fly direct from {r}", "string together {r}"]
 _ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order",
               ", in the order given", ", in that sequence", " in exactly that order", " (in order)",
               ", one after the other", ", sequentially", ", keeping that order", ", no reordering",
-              " - order matters", ", that order"]
+              " - order matters", ", that order",
+              ", in the order written", " - no reordering", ", that sequence", ", keeping to the order",
+              ", sequence fixed", " (that order)", ", stop by stop", ", leg by leg"]
 # The deadline of a standalone statement: after it, or as a sentence before it.
 _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all within {d}", ". Finish inside {d}",
                "; {d} max", ", done within {d}", ". Deadline {d}", ". Time limit {d}", ". You have {d}",
@@ -469,7 +577,12 @@ _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all 
                ". Done by {d}, please", ", complete in {d} or less", ". Overall limit {d}",
                ". Clock is {d} for everything", "; total time allowed {d}", ". Max {d} end to end",
                ", with {d} for the whole run", ". Budget {d} in total", ". {d} is the limit",
-               " - must be done by {d}", ". Whole route inside {d}"]
+               " - must be done by {d}", ". Whole route inside {d}",
+               ". All of that within {d}", ". Start to finish, {d}", ". The whole sequence inside {d}",
+               ", all told {d}", " - {d}, start to finish", ". Allow {d} for the lot", ". You get {d}",
+               ". Clock stops at {d}", ". Needs to be wrapped up within {d}", ". Total budget is {d}",
+               "; the whole thing in {d} or less", ". Whole run no more than {d}", ". Should all be done within {d}",
+               ". Everything to be complete within {d}", " - {d} end to end", ". Over and done within {d}"]
 _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "you have {d}. ",
               "time limit {d}. ", "within {d}: ", "deadline {d}. ", "{d} end to end. ", "in {d}: ",
               "by {d}: ", "overall limit {d}. ", "clock is {d}. ",
@@ -479,7 +592,11 @@ _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} tot
               "all of this within {d}: ", "from takeoff you have {d}. ", "no more than {d} for this: ",
               "inside {d}: ", "under {d}: ", "in under {d}: ", "give it {d} total. ", "{d} to do the lot. ",
               "time limit for the whole route: {d}. ", "budget: {d}. ", "within {d} of launch: ",
-              "complete the following within {d}: ", "next {d}: "]
+              "complete the following within {d}: ", "next {d}: ",
+              "you get {d}. ", "{d} for this one. ", "we have {d} for this. ", "{d} from wheels up. ",
+              "time on task {d}. ", "{d} window. ", "{d}, start to finish. ", "the clock is {d}: ",
+              "overall time {d}. ", "time: {d}. ", "all within {d} - ", "you have {d} total for the following. ",
+              "deadline for all stops {d}. ", "{d} end to end: ", "mission clock {d}. "]
 
 
 def _olist(rng: random.Random, ns: list[str]) -> str:
@@ -499,6 +616,58 @@ def _statement(rng: random.Random, body: str, T: int, names: list[str]) -> str:
     return rng.choice(_STMT_LEAD).format(d=d) + _cap(body, names)
 
 
+# Each stop as its own sentence, numbered legs, a waypoint list or a tasking heading, names in
+# visiting order; a form without {d}/{W} gets its deadline as a sentence before or after it.
+_ORDER_LEGS2 = ["leg one: {a}. Leg two: {b}", "leg 1 - {a}. Leg 2 - {b}", "WP1 {a}, WP2 {b}",
+                "stop #1 {a}, stop #2 {b}", "{a} is your first stop, {b} the next one", "first stop is {a}. After that, {b}",
+                "go to {a}. Then {b}", "start at {a}. Once that's done, move on to {b}", "{a} first. {b} after that",
+                "objective one: {a}. Objective two: {b}", "task 1: {a}. Task 2: {b}, only once task 1 is complete",
+                "phase one, {a}. Phase two, {b}", "first, {a}. Next, {b}", "hit {a} first. When you're done there, head to {b}",
+                "{a} comes first. {b} is the follow-up", "{a}, that's the first one. Then {b}",
+                "order of business: {a}, and then {b}", "SERIAL 1: {a}. SERIAL 2: {b}", "{a} is stop one, {b} is stop two",
+                "the first target is {a}. The next target is {b}", "go {a} first. Only then {b}", "{a} - done? Then {b}",
+                "get {a} done first. {b} comes after", "you start with {a}. Afterwards you go to {b}",
+                "first you make {a}, after this you make {b}",
+                "so first we need {a} looked at, and then once that's done you can go over to {b}",
+                "once {a} is done, go on to {b}", "when you've finished at {a}, proceed to {b}", "after {a}, go to {b}",
+                "do {a} first; if that's done, then {b}", "{a}. Then {b}. In that order", "{a} first, please. {b} after",
+                "initial stop {a}; final stop {b}", "#1 {a} #2 {b}", "1/ {a} 2/ {b}",
+                "leg one: {a}. Leg two: {b}. Both legs {W}", "objective: {a}, then {b}. Time allowed: {d}",
+                "go to {a} first and, {W}, finish at {b}", "{a} first - you have {d} for everything - then {b}",
+                "TASKING: visit {a}, then {b}. TIME: {d}", "request: {a} -> {b}. NLT T+{d}",
+                "can you do {a} first and then {b}? Whole thing {W}", "{a}, then {b}. That's the order. {d} total"]
+_ORDER_LEGS3 = ["leg one: {a}. Leg two: {b}. Leg three: {c}", "leg 1 - {a}. Leg 2 - {b}. Leg 3 - {c}",
+                "WP1 {a}, WP2 {b}, WP3 {c}", "stop #1 {a}, stop #2 {b}, stop #3 {c}",
+                "{a} is your first stop, {b} the next one, and {c} the last", "first stop is {a}. After that, {b}. Then {c}",
+                "go to {a}. Then {b}. Then {c}", "start at {a}. Next, {b}. After that, {c}", "{a} first. {b} next. {c} last",
+                "objective one: {a}. Objective two: {b}. Objective three: {c}", "phase one, {a}. Phase two, {b}. Phase three, {c}",
+                "first, {a}. Next, {b}. Finally, {c}", "hit {a} first. When you're done there, head to {b}. Finish at {c}",
+                "SERIAL 1: {a}. SERIAL 2: {b}. SERIAL 3: {c}", "{a} is stop one, {b} is stop two, {c} is stop three",
+                "the first target is {a}, the next one {b}, and the last one {c}",
+                "you start with {a}. Afterwards you go to {b}, and at the end {c}",
+                "first you make {a}, after this you make {b}, and last {c}",
+                "so first we need {a} looked at, then {b}, and once both of those are done, {c}",
+                "once {a} is done, go on to {b}, and after {b}, {c}",
+                "when you've finished at {a}, proceed to {b}; when that's done, {c}", "after {a}, go to {b}, and after that to {c}",
+                "{a}. Then {b}. Then {c}. In that order", "initial stop {a}; then {b}; final stop {c}", "{a} - done? Then {b}. Then {c}",
+                "task 1: {a}. Task 2: {b}. Task 3: {c}. Each task only once the previous one is complete",
+                "point one {a}, point two {b}, point three {c}", "{a} is where you start; {b} follows; {c} is the end point",
+                "first {a}; {b} once {a} is covered; {c} once {b} is covered",
+                "get {a} done first. {b} comes after that, and {c} after {b}", "{a} to begin. Then on to {b}. Wrap up at {c}",
+                "1/ {a} 2/ {b} 3/ {c}", "#1 {a} #2 {b} #3 {c}",
+                "leg one: {a}. Leg two: {b}. Leg three: {c}. All legs {W}",
+                "objective: {a}, then {b}, then {c}. Time allowed: {d}",
+                "{a} first - you have {d} for everything - then {b}, then {c}", "go to {a}, then {b}, and, {W}, finish at {c}",
+                "TASKING: visit {a}, {b}, {c} in that order. TIME: {d}", "request: {a} -> {b} -> {c}. NLT T+{d}",
+                "can you do {a} first, then {b}, then {c}? Whole thing {W}"]
+# The later target named first, its predecessor after it ("B, but only after A"): forms that
+# do not start with a verb.
+_ORDER_LATE_F = ["{b}, but not before {a}", "{b} last, and only after {a}",
+                 "{b} is the final stop, but you only go there after you have cleared {a}",
+                 "your last stop is {b}, but only after {a}", "final destination {b}, not before {a}",
+                 "{b} comes last, only after {a}", "{b} is the goal - not before you have been over {a}"]
+
+
 def ordered(rng, names, T):
     ns = [_the(rng, n) for n in names]
     r = rng.random()
@@ -516,12 +685,31 @@ def ordered(rng, names, T):
             verb = True
         text = _statement(rng, body, T, names)
         return Clause(text, label, verb and text.startswith(body))
+    if r < 0.42 and len(ns) in (2, 3):     # stops as sentences, numbered legs, waypoint lists
+        legs = [t for t in (_ORDER_LEGS2 if len(ns) == 2 else _ORDER_LEGS3) if not any(n in t for n in names)]
+        t = rng.choice(legs)
+        d = _dur(rng, T)
+        body = t.format(**dict(zip("abc", ns)), d=d, W=_within(rng, T, clear=True)).replace(". the ", ". The ")
+        if "{d}" in t or "{W}" in t:
+            text = body
+        elif rng.random() < 0.5:
+            text = rng.choice(_STMT_LEAD).format(d=d) + _cap(body, names)
+        else:
+            text = body + rng.choice([x for x in _STMT_AFTER if x.startswith(". ")]).format(d=d)
+        return Clause(text, label, False)
     if len(names) == 2 and rng.random() < 0.15:
         a, b = ns     # the later target named first: "B only after A"
-        text = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
-                           "reach {b}, but not before {a}", "hit {b} after you have hit {a}"]).format(a=a, b=b)
-        text += " " + _within(rng, T)
-        verb = not text.startswith(b)
+        t = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
+                        "reach {b}, but not before {a}", "hit {b} after you have hit {a}",
+                        "fly to {b}, though not before {a}", "end at {b}, but only after {a}",
+                        "head for {b} only after {a} is done", "finish at {b}, after you have cleared {a}",
+                        "save {b} for after you have checked {a}", "leave {b} until after you have been to {a}",
+                        "hold off on {b} until after you have hit {a}", "wrap up at {b}, but not before {a}",
+                        "get to {b}, but only after you have visited {a}",
+                        "end the run at {b} - but before that hit {a}; only after {a} do you go to {b}"]
+                       + _ORDER_LATE_F)
+        text = t.format(a=a, b=b) + " " + _within(rng, T)
+        verb = not text.startswith(b) and t not in _ORDER_LATE_F
     else:
         text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq(rng, ns), l=_list(rng, names))
     return Clause(text, label, verb)
