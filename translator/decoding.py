@@ -8,7 +8,9 @@ grammar allows at that point, so the answer is a well-formed formula by construc
   are therefore copied as easily as seen ones.
 * Numbers are digit sequences restricted to the bounds the sentence can justify: its numbers,
   their differences (deadline - hold) and 0; predicate constants are the sentence's numbers
-  or their negatives.
+  or their negatives. A number's unit types it: a height or a speed bounds no time, a step
+  count bounds no height or speed, and a speed constant is never a number said as a height
+  (nor a height constant one said as a speed).
 * The reasoning trace is free text up to ``max_think`` tokens, then ``</think>`` is forced.
 """
 from __future__ import annotations
@@ -24,7 +26,7 @@ from missions.errors import InputError
 from .engine import numbers_in
 from .incremental import open_lm
 from .lifting import is_placeholder
-from .units import NUMBER
+from .units import NUMBER, measures
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab
 
 MAX_DEPTH = 4       # nesting of temporal operators / groups the grammar allows
@@ -114,9 +116,13 @@ class _Answer:
         I = v.id
         self.I = I
         self.pending: int | None = None
-        nums = set(numbers_in(text)) | set(think_numbers)
+        said = measures(text)
+        # a number said only as a speed or a height bounds no time; a step count bounds no speed or height
+        nums = {n for n, kind in said if kind not in ("speed", "length")} | set(think_numbers)
         self.bounds = {0} | nums | {a - b for a in nums for b in nums if a > b}
-        self.consts = nums | {-n for n in nums}
+        by_kind = {k: {n for n, kind in said if kind in (k, None)} or {n for n, _ in said} for k in ("speed", "length")}
+        self.consts = {v: by_kind["speed" if v.startswith("v") else "length"] for v in stl.STATE_VARS}
+        self.consts = {v: c | {-n for n in c} for v, c in self.consts.items()}
         n = len(sent)
         self.starts = [p for p in range(n) if v.copyable(sent[p]) and (v.word_start(sent[p]) or p == 0 or (
             v.piece(sent[p]) == " " and p + 1 < n and v.piece(sent[p + 1])[:1].isalnum()))]  # ' ' 'qu' 'ide
@@ -199,9 +205,21 @@ class _Answer:
         if t in self.vars:
             var = stl.STATE_VARS[self.vars.index(t)]
             op = self.st.choose([I["@>="], I["@<="]])
-            rhs = self.number(self.consts, cont)
+            rhs = self.number(self._signed(var, op == I["@<="]), cont)
             return stl.Linear(((var, 1.0),), ">=" if op == I["@>="] else "<=", float(rhs))
         return self.atom(t, cont)
+
+    def _signed(self, var: str, upper: bool) -> set[int]:
+        """A height is never negative; a speed limit is symmetric (vx <= v and vx >= -v), so its
+        upper bound is never negative and its lower bound never positive."""
+        c = self.consts[var]
+        if var == "z":
+            keep = {n for n in c if n >= 0}
+        elif var.startswith("v"):
+            keep = {n for n in c if (n >= 0 if upper else n <= 0)}
+        else:
+            keep = c
+        return keep or c
 
     def atom(self, first: int, cont: set[int]) -> stl.Formula:
         cands = [p for p in self.starts if self.sent[p] == first]

@@ -23,6 +23,18 @@ NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
 
 
+# The unit after a number says what it measures: a speed or a height never bounds time, and a
+# step count never bounds a speed or a height.
+_MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>m/s|mps|m/sec|(?:meters?|metres?) per second)"
+                      r"|(?P<length>m|meters?|metres?)\b|(?P<steps>(?:time[\s-]?)?steps?)\b)?", re.IGNORECASE)
+
+
+def measures(text: str) -> list[tuple[int, str | None]]:
+    """Each number the operator wrote, with what its unit measures: 'speed', 'length', 'steps' or None."""
+    return [(int(m.group("n")), next((k for k in ("speed", "length", "steps") if m.group(k)), None))
+            for m in _MEASURE.finditer(text)]
+
+
 def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
     """Rewrite '2 minutes' as '120 steps' (dt = 1 s); returns the text and the notes."""
     notes: list[str] = []
