@@ -61,6 +61,32 @@ def test_random_model_samples_are_always_valid(tok, seed):
     assert valid >= 1
 
 
+def test_a_numbers_unit_types_what_it_may_bound(tok):
+    """Sampled hot from an untrained model, a speed limit only takes the speed, a ceiling only the
+    height, and no deadline is a height or a speed; the speed limit keeps its sign."""
+    s = "Stay below 50 m and keep the speed under 4 m/s; visit R_s1 within 60 steps and R_s2 within 90 steps."
+    v = Vocab(tok)
+    model = _tiny_llama(len(tok))
+    g = torch.Generator().manual_seed(7)
+    seen = set()
+    for _ in range(30):
+        try:
+            d = decoding.decode(model, v, s, cot=False, temperature=1.5, generator=g)
+        except decoding.TranslationError:
+            continue
+        for _, node in stl.walk(d.formula):
+            if isinstance(node, stl.Linear):
+                (var, _), = node.terms
+                seen.add(var)
+                if var == "z":
+                    assert node.rhs == 50, stl.to_dataset(node)
+                elif var.startswith("v"):
+                    assert node.rhs == (4 if node.op == "<=" else -4), stl.to_dataset(node)
+            if isinstance(node, stl.Temporal):
+                assert {node.a, node.b} <= {0, 60, 90, 30}, stl.to_dataset(node)
+    assert "z" in seen and seen & {"vx", "vy", "vz"}
+
+
 def _foreign_tokenizer(tmp_path):
     """A byte-level BPE that knows nothing of skyspec's grammar tokens (like any pretrained tokenizer)."""
     from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
