@@ -7,7 +7,7 @@ import pytest
 from missions import stl
 from missions.errors import InputError, UnknownRegionError
 from missions.world import load_world
-from translator import station
+from translator import station, units
 from translator.coverage import left_over, slip
 from translator.decoding import Decoded
 from translator.lifting import lift
@@ -104,3 +104,23 @@ def test_an_instruction_that_contradicts_itself_is_not_read_again(sar):
     with pytest.raises(InputError, match="contradictory") as e:
         station._read(both, text.text, text, sar)
     assert not isinstance(e.value, station.Misreading)
+
+
+def test_a_height_or_speed_left_out_is_read_again_and_then_an_error():
+    text = "Reach R_g within 30 steps, stay below 121 m and under 5 m/s."
+    lifted = station.Lifted(text, {}, {})
+    speed = "&".join(f"G[0:30]({v} {op} {s}5)" for v in ("vx", "vy") for op, s in (("<=", ""), (">=", "-")))
+    whole = f"F[0:30](R_g)&G[0:30](z <= 121)&{speed}"
+    assert station._read(_scripted(whole), text, lifted, None).formula == stl.parse(whole)
+    for dropped, words in [(f"F[0:30](R_g)&{speed}", "121 m"), ("F[0:30](R_g)&G[0:30](z <= 121)", "5 m/s")]:
+        with pytest.raises(LeftOutError, match=words):
+            station._read(_scripted(dropped), text, lifted, None)
+
+
+def test_feet_and_knots_become_whole_metres_and_m_s_never_looser():
+    m = units.to_metric("Stay below 400 ft, above 40 ft, at most 10 knots or 20 km/h, floor 12.5 m, 50 m, 3 m/s.")
+    assert m.text == "Stay below 121 m, above 12 m, at most 5 m/s or 5 m/s, floor 12 m, 50 m, 3 m/s."
+    assert m.said["121 m"] == "400 ft" and m.floors == {121: pytest.approx(121.92), 12: pytest.approx(12.5)}
+    # a ceiling keeps the rounded-down value; a floor is rounded up
+    f = stl.parse("G[0:9](z <= 121)&G[0:9](z >= 12)&G[0:9](vx >= -5)")
+    assert stl.to_dataset(units.conservative(f, m.floors)) == "G[0:9](z <= 121)&G[0:9](z >= 13)&G[0:9](vx >= -5)"

@@ -118,9 +118,9 @@ class _Answer:
         self.pending: int | None = None
         said = measures(text)
         # a number said only as a speed or a height bounds no time; a step count bounds no speed or height
-        nums = {n for n, kind in said if kind not in ("speed", "length")} | set(think_numbers)
+        nums = {n for n, kind, _ in said if kind not in ("speed", "length")} | set(think_numbers)
         self.bounds = {0} | nums | {a - b for a in nums for b in nums if a > b}
-        by_kind = {k: {n for n, kind in said if kind in (k, None)} or {n for n, _ in said} for k in ("speed", "length")}
+        by_kind = {k: {n for n, kind, _ in said if kind in (k, None)} or {n for n, _, _ in said} for k in ("speed", "length")}
         self.consts = {v: by_kind["speed" if v.startswith("v") else "length"] for v in stl.STATE_VARS}
         self.consts = {v: c | {-n for n in c} for v, c in self.consts.items()}
         n = len(sent)

@@ -125,15 +125,17 @@ loiter h within T: `F[0:T-h](G[0:h](A))`; return home by T2 after tasks due by T
 altitude/speed: `G[0:H](z >= a)`, `G[0:H](vx <= v) & G[0:H](vx >= -v) & ...`; corridor: `G[0:H](C)`;
 authorization before entry: `(~A)U[0:T](B) & F[0:T](A)`; a group phrase ("all no-fly zones") is one atom that
 grounding expands to every region of the kind. H is the mission's latest deadline. Durations are converted to
-steps with the world's dt before the model sees them.
+steps with the world's dt before the model sees them, and heights and speeds in feet, knots, km/h or mph, or with
+decimals, to whole metres and m/s (rounded down; a height floor is rounded up again once read). A number's unit
+types it in decoding: a height or a speed bounds no time, a step count no height or speed.
 
 With a world the model reads a *lifted* instruction: each region mention becomes a placeholder naming the region's
 kind ("give NFZ1 a wide berth" -> "give nofly_1 a wide berth", `translator/lifting.py`), and the placeholders of
 its answer are mapped back to the regions. Mentions the world lacks stay as written and are refused by grounding.
 Part of the training pairs are lifted the same way, the kind taken from the atom's role (sometimes at random).
 
-The station checks every reading: grounded in the world, free of contradictions, and no region the operator
-named left out (`translator/station.py`). A greedy reading that leaves a region out, or that points at words
+The station checks every reading: grounded in the world, free of contradictions, and no region, height or speed
+the operator named left out (`translator/station.py`). A greedy reading that leaves one out, or that points at words
 naming no region and then contradicts itself, is read again by sampling
 ({SAMPLES} samples at temperature {SAMPLE_TEMPERATURE}); a reading that at least half of them agree on, and that
 keeps every avoidance of the first reading, is taken. Otherwise the instruction is refused with the reason.

@@ -1,11 +1,12 @@
 """``translate(text, world=None) -> Translation``: the station's entry point."""
 from __future__ import annotations
 
+import math
 import re
 import threading
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import torch
 
@@ -123,15 +124,20 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
     steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
+    metric = units.to_metric(steps_text)
+    steps_text, exact = metric.text, metric.floors
+    notes += metric.notes
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
     t1 = time.perf_counter()
-    dec = lambda **kw: decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw)
+    dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), exact)
     samples, reread = 0, None
     try:
-        r = _read(dec, model_text, lifted, world)
+        r = _read(dec, model_text, lifted, world, exact)
     except Misreading as e:
-        r, samples, agree = _resample(dec, model_text, lifted, world, e)
+        if isinstance(e, LeftOutError) and e.mention in metric.said:    # name it in the operator's words
+            e = LeftOutError(metric.said[e.mention], e.reading)
+        r, samples, agree = _resample(dec, model_text, lifted, world, e, exact)
         reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
@@ -159,11 +165,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                        tuple(w for w, _ in r.left), reread)
 
 
-def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _Reading:
+def _read(dec, model_text: str, lifted: Lifted, world: World | None, exact: dict | None = None, **kw) -> _Reading:
     """Decode and check one reading: grounded, free of contradictions, nothing the operator named
-    left out. Raises the InputError that explains what is wrong with it."""
+    (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
     d = dec(**kw)
     raw = d.formula
+    _check_limits_kept(raw, model_text, exact or {})
     if world is None:
         problems = contradictions(raw)
         if problems:
@@ -198,7 +205,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, **kw) -> _R
     return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading):
+def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, exact: dict | None = None):
     """The reading that at least half of the sampled readings agree on, among those that pass every
     check and keep every avoidance of the first reading (a resample may add an avoidance, never
     drop one; an 'avoidance' of words that name no region is no avoidance); else the first error."""
@@ -206,7 +213,7 @@ def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: 
     votes: Counter = Counter()
     for seed in range(SAMPLES):
         try:
-            r = _read(dec, model_text, lifted, world, temperature=SAMPLE_TEMPERATURE,
+            r = _read(dec, model_text, lifted, world, exact, temperature=SAMPLE_TEMPERATURE,
                       generator=torch.Generator().manual_seed(seed))
             if must <= _negated(r.raw):
                 key = stl.to_dataset(stl.canonical(r.formula))
@@ -218,6 +225,22 @@ def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: 
         if 2 * (max(votes.values(), default=0) + SAMPLES - seed - 1) < SAMPLES:
             break       # no reading can reach half any more
     raise error
+
+
+def _conservative(d: Decoded, exact: dict[int, float]) -> Decoded:
+    return replace(d, formula=units.conservative(d.formula, exact)) if exact else d
+
+
+def _check_limits_kept(raw: stl.Formula, text: str, exact: dict[int, float]) -> None:
+    """Every height and speed the operator gave bounds the vehicle: the model cannot drop an
+    envelope limit any more than a region."""
+    used: dict[str, set[float]] = {"length": set(), "speed": set()}
+    for _, n in stl.walk(raw):
+        if isinstance(n, stl.Linear) and len(n.terms) == 1:
+            used["speed" if n.terms[0][0].startswith("v") else "length"].add(abs(n.rhs))
+    for value, kind, words in units.measures(text):
+        if kind in used and not {value, math.ceil(exact.get(value, value))} & used[kind]:
+            raise LeftOutError(words, raw)
 
 
 def _negated(f: stl.Formula) -> set[str]:

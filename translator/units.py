@@ -3,7 +3,9 @@ sees the sentence, so that the model reasons over steps only. Each conversion is
 for the reasoning trace."""
 from __future__ import annotations
 
+import math
 import re
+from dataclasses import dataclass
 
 from missions.errors import InputError
 
@@ -29,10 +31,64 @@ _MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>m/s|mps|m/sec|(?
                       r"|(?P<length>m|meters?|metres?)\b|(?P<steps>(?:time[\s-]?)?steps?)\b)?", re.IGNORECASE)
 
 
-def measures(text: str) -> list[tuple[int, str | None]]:
-    """Each number the operator wrote, with what its unit measures: 'speed', 'length', 'steps' or None."""
-    return [(int(m.group("n")), next((k for k in ("speed", "length", "steps") if m.group(k)), None))
+def measures(text: str) -> list[tuple[int, str | None, str]]:
+    """Each number the operator wrote, with what its unit measures ('speed', 'length', 'steps' or
+    None) and the words that say it."""
+    return [(int(m.group("n")), next((k for k in ("speed", "length", "steps") if m.group(k)), None), m.group().strip())
             for m in _MEASURE.finditer(text)]
+
+
+# Heights and speeds in other units, or with decimals, are written as whole metres and m/s, the only
+# constants the grammar has. Rounded down: a ceiling or a speed limit only tightens; a floor is
+# rounded up again once the reading shows it is a floor (`conservative`).
+_TO_SI = {"ft": 0.3048, "feet": 0.3048, "foot": 0.3048, "m": 1.0, "meters": 1.0, "metres": 1.0, "meter": 1.0,
+          "metre": 1.0}
+_TO_MS = {"km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "knots": 1852 / 3600, "knot": 1852 / 3600,
+          "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "m/s": 1.0, "mps": 1.0}
+_SI_RE = re.compile(r"(?<![\w.])(?P<q>\d+(?:\.\d+)?)[\s-]?(?P<u>" + "|".join(
+    sorted(map(re.escape, [*_TO_SI, *_TO_MS]), key=len, reverse=True)) + r")(?![\w/])", re.IGNORECASE)
+
+
+@dataclass
+class Metric:
+    text: str
+    notes: list[str]
+    floors: dict[int, float]      # a height rounded down -> its exact value
+    said: dict[str, str]          # rewritten words -> the operator's ("121 m" -> "400 ft")
+
+
+def to_metric(text: str) -> Metric:
+    """Rewrite '400 ft' as '121 m' and '10 knots' as '5 m/s'."""
+    out = Metric(text, [], {}, {})
+
+    def sub(m: re.Match) -> str:
+        u = m.group("u").lower()
+        per, si = (_TO_MS[u], "m/s") if u in _TO_MS else (_TO_SI[u], "m")
+        if per == 1.0 and "." not in m.group("q"):
+            return m.group()
+        v = float(m.group("q")) * per
+        k = math.floor(v + 1e-9)
+        floor = si == "m" and abs(v - k) > 1e-9
+        if floor:
+            out.floors[k] = max(v, out.floors.get(k, v))
+        out.notes.append(f"{m.group()} = {v:.4g} {si}, read as {k} {si}" + (f" ({k + 1} m as a floor)" if floor else ""))
+        out.said[f"{k} {si}"] = m.group()
+        return f"{k} {si}"
+
+    out.text = _SI_RE.sub(sub, text)
+    return out
+
+
+def conservative(f, exact: dict[int, float]):
+    """A height floor whose value was rounded down by `to_metric` rounded up instead."""
+    from missions import stl
+    if isinstance(f, stl.Linear):
+        (var, coef), = f.terms if len(f.terms) == 1 else (("", 0.0),)
+        if var == "z" and coef == 1.0 and f.op == ">=" and int(f.rhs) in exact:
+            return stl.Linear(f.terms, f.op, float(math.ceil(exact[int(f.rhs)])))
+        return f
+    kids = stl.children(f)
+    return stl.rebuild(f, [conservative(c, exact) for c in kids]) if kids else f
 
 
 def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
