@@ -151,6 +151,18 @@ def test_a_region_is_never_passed_over_in_silence(translate, text):
         assert region not in text or region in stl.atoms(t.formula), region
 
 
+@pytest.mark.parametrize("text, limit", [("Reach the gate within 20 seconds and stay below 400 ft.", "G[0:20](z <= 121)"),
+                                         ("Reach the gate within 20 seconds, at most 10 knots.", "G[0:20](vx <= 5)"),
+                                         ("Reach the gate within 20 seconds and stay above 12.5 m.", "G[0:20](z >= 13)")])
+def test_a_height_or_speed_is_never_passed_over_in_silence_nor_loosened(translate, text, limit):
+    try:
+        t = translate(text)
+    except InputError as e:
+        assert "leaves out" in str(e)
+        return
+    assert limit in t.stl and "400" not in t.stl, t.stl
+
+
 def test_the_papers_search_and_rescue_mission(translate):
     from missions.world import load_mission
     m = load_mission(ROOT / "missions/examples/sar.mission.yaml")
