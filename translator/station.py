@@ -125,19 +125,19 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     t0 = time.perf_counter()
     steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
     metric = units.to_metric(steps_text)
-    steps_text, exact = metric.text, metric.floors
+    steps_text, floors = metric.text, metric.floors
     notes += metric.notes
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
     t1 = time.perf_counter()
-    dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), exact)
+    dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), floors)
     samples, reread = 0, None
     try:
-        r = _read(dec, model_text, lifted, world, exact)
+        r = _read(dec, model_text, lifted, world, floors)
     except Misreading as e:
         if isinstance(e, LeftOutError) and e.mention in metric.said:    # name it in the operator's words
             e = LeftOutError(metric.said[e.mention], e.reading)
-        r, samples, agree = _resample(dec, model_text, lifted, world, e, exact)
+        r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
         reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
@@ -165,12 +165,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                        tuple(w for w, _ in r.left), reread)
 
 
-def _read(dec, model_text: str, lifted: Lifted, world: World | None, exact: dict | None = None, **kw) -> _Reading:
+def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dict | None = None, **kw) -> _Reading:
     """Decode and check one reading: grounded, free of contradictions, nothing the operator named
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
     d = dec(**kw)
     raw = d.formula
-    _check_limits_kept(raw, model_text, exact or {})
+    _check_limits_kept(raw, model_text, floors or {})
     if world is None:
         problems = contradictions(raw)
         if problems:
@@ -205,7 +205,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, exact: dict
     return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, exact: dict | None = None):
+def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, floors: dict | None = None):
     """The reading that at least half of the sampled readings agree on, among those that pass every
     check and keep every avoidance of the first reading (a resample may add an avoidance, never
     drop one; an 'avoidance' of words that name no region is no avoidance); else the first error."""
@@ -213,7 +213,7 @@ def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: 
     votes: Counter = Counter()
     for seed in range(SAMPLES):
         try:
-            r = _read(dec, model_text, lifted, world, exact, temperature=SAMPLE_TEMPERATURE,
+            r = _read(dec, model_text, lifted, world, floors, temperature=SAMPLE_TEMPERATURE,
                       generator=torch.Generator().manual_seed(seed))
             if must <= _negated(r.raw):
                 key = stl.to_dataset(stl.canonical(r.formula))
@@ -227,11 +227,11 @@ def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: 
     raise error
 
 
-def _conservative(d: Decoded, exact: dict[int, float]) -> Decoded:
-    return replace(d, formula=units.conservative(d.formula, exact)) if exact else d
+def _conservative(d: Decoded, floors: dict[int, float]) -> Decoded:
+    return replace(d, formula=units.conservative(d.formula, floors)) if floors else d
 
 
-def _check_limits_kept(raw: stl.Formula, text: str, exact: dict[int, float]) -> None:
+def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
     """Every height and speed the operator gave bounds the vehicle: the model cannot drop an
     envelope limit any more than a region."""
     used: dict[str, set[float]] = {"length": set(), "speed": set()}
@@ -239,7 +239,7 @@ def _check_limits_kept(raw: stl.Formula, text: str, exact: dict[int, float]) -> 
         if isinstance(n, stl.Linear) and len(n.terms) == 1:
             used["speed" if n.terms[0][0].startswith("v") else "length"].add(abs(n.rhs))
     for value, kind, words in units.measures(text):
-        if kind in used and not {value, math.ceil(exact.get(value, value))} & used[kind]:
+        if kind in used and not {value, math.ceil(floors.get(value, value))} & used[kind]:
             raise LeftOutError(words, raw)
 
 

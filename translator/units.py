@@ -7,6 +7,7 @@ import math
 import re
 from dataclasses import dataclass
 
+from missions import stl
 from missions.errors import InputError
 
 _WORDS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
@@ -79,16 +80,14 @@ def to_metric(text: str) -> Metric:
     return out
 
 
-def conservative(f, exact: dict[int, float]):
-    """A height floor whose value was rounded down by `to_metric` rounded up instead."""
-    from missions import stl
+def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
+    """A height floor whose value `to_metric` rounded down, rounded up instead."""
     if isinstance(f, stl.Linear):
-        (var, coef), = f.terms if len(f.terms) == 1 else (("", 0.0),)
-        if var == "z" and coef == 1.0 and f.op == ">=" and int(f.rhs) in exact:
-            return stl.Linear(f.terms, f.op, float(math.ceil(exact[int(f.rhs)])))
+        if f.terms == (("z", 1.0),) and f.op == ">=" and int(f.rhs) in floors:
+            return stl.Linear(f.terms, f.op, float(math.ceil(floors[int(f.rhs)])))
         return f
     kids = stl.children(f)
-    return stl.rebuild(f, [conservative(c, exact) for c in kids]) if kids else f
+    return stl.rebuild(f, [conservative(c, floors) for c in kids]) if kids else f
 
 
 def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
