@@ -22,7 +22,10 @@ _KIND = {w for ws in KIND_WORDS.values() for p in ws for w in re.findall(r"[a-z]
 # Phrasing words that can still name a place on their own ('return to base', 'the deck').
 _PLACE = _KIND | {"deck", "destination", "objective", "recovery", "launch", "block", "position", "ground",
                   "targets", "waypoints"}
-_PHRASING = phrasing_words()
+# Pronouns and the tails of contractions ("you've", "mustn't") name no place either.
+_FUNCTION = {"i", "you", "we", "they", "he", "she", "it", "me", "us", "them", "my", "your", "our", "ve", "re", "ll",
+             "d", "m", "s", "t", "don", "doesn", "didn", "mustn", "isn", "aren", "won", "can", "let"}
+_PHRASING = phrasing_words() | _FUNCTION
 _KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "sec", "secs", "seconds", "second",
                               "minutes", "minute", "mins", "min", "meters", "metres", "m", "zones", "areas",
                               "regions", "no", "fly", "hours", "hour", "hr", "h", "half",
