@@ -29,6 +29,7 @@ def test_left_over_words_and_their_place():
     assert left_over("Reach target_1 in 60 steps, over. Mind all no-fly zones.", ["target_1", "all no-fly zones"]) == \
         [("Mind", False)]
     assert left_over("Search the three rescue areas within 60 steps.", ["three rescue areas"]) == []
+    assert left_over("Stay out of R_s3 until you've passed R_s2.", ["R_s3", "R_s2"]) == []
 
 
 def test_slips_are_phrasing_words_that_cannot_name_a_place():

@@ -41,7 +41,7 @@ _ARTICLES = {"the", "a", "an"}
 
 
 def _known(word: str) -> bool:
-    parts = [p for p in word.lower().split("-") if p]
+    parts = [p for p in re.split(r"[-']", word.lower()) if p]
     return is_placeholder(word) or all(p.isdigit() or p in _KNOWN or p.rstrip("s") in _KNOWN for p in parts)
 
 
