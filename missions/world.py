@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -122,8 +123,10 @@ class World:
 
 
 def name_key(name: str) -> str:
-    """How names compare: case, surrounding space and '_' / '-' / ' ' do not matter."""
-    return " ".join(name.lower().replace("_", " ").replace("-", " ").split())
+    """How names compare: case, surrounding space, '_' / '-' / ' ' and a space between a word and
+    its number ('area1' is 'area 1') do not matter."""
+    key = re.sub(r"(?<=[a-z])(?=\d)|(?<=\d)(?=[a-z])", " ", name.lower())
+    return " ".join(key.replace("_", " ").replace("-", " ").split())
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@ import json
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -85,6 +86,12 @@ def test_unknown_region_lists_close_matches(tmp_path):
     with pytest.raises(UnknownRegionError) as e:
         bind("F[0:10](alpah)", w)
     assert "alpha" in e.value.candidates and e.value.where == "stl:1:9"
+
+
+def test_a_name_without_the_space_before_its_number_is_the_same_name():
+    w = load_world(Path(__file__).parent.parent / "missions" / "examples" / "sar.world.yaml")
+    assert w.region("area1").name == w.region("Rescue Area 1").name == w.region("r_s1").name == "R_s1"
+    assert w.find("area12") is None
 
 
 def test_bounds_checked_against_horizon(tmp_path):
