@@ -180,27 +180,6 @@ def test_seq_states_every_name_in_visiting_order():
         assert [t.index(n) for n in ns] == sorted(t.index(n) for n in ns), t
 
 
-def test_four_stop_orders_keep_the_visiting_order_and_the_chain_label():
-    names = ["T2", "blue sofa", "R_s3", "red mailbox"]
-    want = "&".join([f"(~{names[i + 1]})U[0:90]({names[i]})" for i in range(3)] + ["F[0:90](red mailbox)"])
-    for c in _one(g.ordered_long, names, 90, n=2000):
-        assert stl.to_dataset(stl.And(tuple(c.formula))) == want, c.text
-        assert said(c.text) == [90], c.text
-        assert [c.text.index(n) for n in names] == sorted(c.text.index(n) for n in names), c.text
-
-
-def test_a_return_closes_every_kind_of_task():
-    rng = random.Random(11)
-    tasks = set()
-    for _ in range(4000):
-        p = g.extended(rng, POOL)
-        if p.family == "return":
-            kids = p.formula.children if isinstance(p.formula, stl.And) else (p.formula,)
-            tasks |= {"route" if isinstance(k, stl.Until) else "loiter" if isinstance(getattr(k, "child", None), stl.Always)
-                      else "visit" for k in kids if not isinstance(k, stl.Always) and not (isinstance(k, stl.Eventually) and k.a > 0)}
-    assert tasks == {"route", "loiter", "visit"}
-
-
 @pytest.mark.parametrize("names", [["T2", "blue sofa", "R_s3"], ["T2", "R_s3"]])
 def test_ordered_new_forms_are_drawn_with_the_chain_label(names):
     """Order markers over a plain list, verbless sequences after a deadline sentence, 'A to B to C'

@@ -289,30 +289,7 @@ _COVER_V = ["search {l}", "visit {l} in any order", "cover {l}", "inspect each o
             "search {l} for the missing hiker", "check {l} for hot spots", "inspect {l} for damage",
             "check the crops at {l}", "inspect the turbines at {l}", "check the power lines at {l}",
             "grab shots of {l}", "get round all of {l}", "cover every one of {l}",
-            "hit {l}, doesn't matter which order,", "go to {l}, no matter the order,",
-            "run through {l} in whatever order works", "go round {l}, order is your choice,",
-            "do a circuit of {l} in any order", "give each of {l} a once-over", "clear every one of {l}",
-            "grid-search {l}", "fly a lawnmower pattern over each of {l}", "get footage of each of {l}",
-            "shoot video of all of {l}", "visit {l} in any sequence you want",
-            "hit {l} in whatever order saves battery", "survey {l} in an order of your choosing",
-            "inspect {l}, picking the order yourself,", "cover all of {l}, you pick the order,",
-            "sweep each of {l} once", "drop in on each of {l}", "do a quick pass over every one of {l}",
-            "look in on each of {l}", "run a thermal pass over all of {l}", "check each of {l} for heat signatures",
-            "look for the missing climber at each of {l}", "count cattle at each of {l}",
-            "check soil moisture at each of {l}", "scan every one of {l} for smoke",
-            "read the meters at each of {l}", "inspect the blades at each of {l}",
-            "check for leaks at each of {l}", "film each of {l}", "get a shot of every one of {l}",
-            "collect survey data over all of {l}", "photo-survey {l}", "tour {l}, order doesn't matter,",
-            "pay a visit to each of {l}", "make sure to visit all of {l}", "ensure every one of {l} gets a pass",
-            "check that each of {l} is clear", "hit every one of {l}, don't care about the order,",
-            "work your way around {l} in any order", "sweep {l}, starting wherever you like,",
-            "visit {l} in an order that makes sense to you", "cover {l} in the order you find best",
-            "check all of {l}, whatever route you like,", "do all of {l}, any order,",
-            "inspect {l}, every single one,", "survey the lot: {l}", "run the search pattern over each of {l}",
-            "do a recon of all of {l}", "get a visual on each of {l}", "grab aerials of {l}",
-            "hover briefly over each of {l}", "make visit to all of {l}, order no matter,",
-            "make the search on each of {l}", "go and look at all of {l}, the order is free,",
-            "fly past each of {l}, any order will do,", "search {l} in whichever order you prefer"]
+            "hit {l}, doesn't matter which order,", "go to {l}, no matter the order,"]
 _COVER_F = ["can you search {l} {W}?", "could you sweep {l} {W}?", "{l} must each be visited {W}",
             "{l} all need to be searched {W}", "{l} need to be covered {W}", "I need {l} searched {W}",
             "eyes on {l} {W}", "search areas: {l}, {W}", "targets {l}, any order, {W}",
@@ -336,58 +313,11 @@ _COVER_F = ["can you search {l} {W}?", "could you sweep {l} {W}?", "{l} must eac
             "you've got {d} to get round {l}", "{d} to cover {l}, any order", "{l} in {d} or less, any order",
             "{l}: all of them {W}, order not important", "how about a quick sweep of {l} {W}?",
             "could the drone check on {l} {W}?", "pls check {l} {W}", "{l} need looking at {W}",
-            "{l} all want checking {W}", "we need {l} surveyed {W}",
-            "areas to search: {l}. Order is up to you. Complete {W}", "search list ({d}): {l} - any order",
-            "checklist: {l}. All of them, any order, {W}", "objective: coverage of {l}, sequence free, {W}",
-            "{W}, get round all of {l} - order doesn't matter", "{W}, every one of {l} needs a look, any order",
-            "{d} to sweep {l}; take them in whatever order", "you've got {d}. Search {l}. Any order",
-            "once airborne, hit {l} in any order, all done {W}",
-            "when you launch, work through {l} in any order; finish {W}",
-            "{l} are to be surveyed {W}; order is left to the pilot",
-            "all of {l} have to be photographed {W}, no set order", "each of {l} is to be inspected {W}",
-            "can you cover {l} {W}? Order doesn't matter", "is there time to check all of {l} {W}? If so, do it",
-            "would you be able to sweep {l} {W}, any order?", "could you get round {l}, whichever order suits, {W}?",
-            "pls do {l} any order {W} thx", "{l} all pls, {W}, order whatever",
-            "task: search {l}, any order, {W}, over",
-            "hey so there's a few spots I need checked, {l}, doesn't matter which you do first, just have them all done {W}",
-            "the UAV shall visit each of {l}, in an order at the pilot's discretion, {W}",
-            "tasking: area search of {l}. Sequence: pilot's discretion. Completion: {W}",
-            "please to visit all of {l}, order is not important, finish {W}",
-            "need go to every one of {l} {W}, any order ok",
-            "{l} - I need every one of them looked at {W}, you pick the order", "all of {l}, {W}. No order required",
-            "{l}: {W}, in any order, all of them", "check {l} {W} - order is your call",
-            "get imagery of every one of {l} {W}, any order is fine", "sites: {l}. Visit them all {W}. Order free",
-            "search areas are {l}; cover all of them {W} in any sequence",
-            "{d} window for {l}, every one of them, order open", "coverage task over {l}, no fixed order, {d} total",
-            "{l} need a look-over {W}, order not fixed", "{l} - all of these need eyes {W}",
-            "I'd like every one of {l} photographed {W}; sequence up to you",
-            "please make sure {l} each get a fly-over {W}", "inspection targets: {l}. All required. Any order. {W}",
-            "the following need checking {W}: {l}. Take them in any order",
-            "we have {d} and need all of {l} searched, sequence doesn't matter",
-            "no set route, just get to all of {l} {W}", "sweep of {l} requested, every one of them, complete {W}",
-            "{l}, all to be covered {W} in whatever order",
-            "don't worry about the order, just make sure {l} all get visited {W}",
-            "order is up to you, but all of {l} must be searched {W}", "all of {l}, any sequence, {d} total, go",
-            "{l}: full coverage {W}, route of your choosing",
-            "I need the drone to get round {l} {W}, any order works"]
-
-
-# A checklist: the names set out one by one ("Areas to search: A; B; C"), not joined in a sentence.
-_COVER_CHECK = ["areas to search: {k}. Any order, all done {W}", "search list - {k}; order is up to you; {W}",
-                "checklist ({d}): {k} - order free", "to visit, in any order: {k}. Finish {W}",
-                "sites: {k} -- all of them, {W}, whichever order", "targets [{k}] all required {W}, sequence open",
-                "SEARCH: {k}. ORDER: any. TIME: {d}", "list for this sortie: {k}. Get every one {W}, any order",
-                "cover these, order doesn't matter, {W}: {k}", "{d} for the full list: {k}, any sequence",
-                "need all of these checked {W}: {k}. Your choice of order", "inspection list: {k} (all, any order) {W}"]
+            "{l} all want checking {W}", "we need {l} surveyed {W}"]
 
 
 def coverage(rng, names, T):
-    if rng.random() < 0.12:
-        art = rng.random() < 0.2
-        k = rng.choice(["; ", " | ", " // ", ", "]).join(("the " + n if art else n) for n in names)
-        text, verb = rng.choice(_COVER_CHECK).format(k=k, W=_within(rng, T), d=_dur(rng, T)), False
-    else:
-        text, verb = _task(rng, _COVER_V, _COVER_F, T, l=_list(rng, names))
+    text, verb = _task(rng, _COVER_V, _COVER_F, T, l=_list(rng, names))
     return Clause(text, [E(0, T, A(n)) for n in names], verb)
 
 
@@ -422,26 +352,7 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
                  "{a} and, once done, {b}", "{a}, and {b} right after", "{a} and then finally {b}",
                  "{a} first then {b}", "1st {a}, 2nd {b}", "{a}, then {b}, in that order",
                  "{a} and from there to {b}", "{a}, from there on to {b}", "{a}, then carry on to {b}",
-                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order",
-                 "{a} to kick off, {b} to wrap up", "{a} up first, {b} after", "{a} is first, {b} comes after",
-                 "{a} at the start, {b} afterwards", "{a} and, when you're through there, {b}",
-                 "{a} - then, and only then, {b}", "{a}; {b} once {a} is done", "{a} and then move on to {b}",
-                 "{a}, and after you're finished there, {b}", "{a} in the first leg and {b} in the next",
-                 "{a} on the outbound leg, then {b}", "{a} first up, {b} to follow",
-                 "{a} and then {b} once that's done", "{a}, with {b} coming afterwards", "{a}, {b} thereafter",
-                 "{a} & then {b}", "{a} > {b}", "{a} >> {b}", "{a}, then -> {b}",
-                 "{a} first; {b} only once {a} is finished", "{a}, and only once that's finished, {b}",
-                 "{a} and not {b} until {a} is done", "{a}, leaving {b} for last", "{a}, saving {b} for the end",
-                 "{a} first, keeping {b} for afterwards", "{a} and later on {b}", "{a}, and then onwards to {b}",
-                 "{a}, next stop {b}", "{a}, after which {b}", "{a}, upon completion {b}",
-                 "{a}, on completion proceed to {b}", "{a}, then push on to {b}", "{a}, then make your way to {b}",
-                 "{a} then {b} (that order)", "{a} followed by {b}, not the other way round",
-                 "{a} and {b}, {a} first", "{a} and {b}, in the order I said", "{a} then {b}, no swapping",
-                 "{a} before you go anywhere near {b}", "{a}, then once that's wrapped up, {b}",
-                 "{a} first, after that one {b}", "{a}, and {b} only once you're done there",
-                 "{a}, then reposition to {b}", "{a} -- then {b}", "{a} in first place, {b} after it",
-                 "{a}, and {b} directly after", "{a}, and at the end {b}", "{a}, and {b} to finish off",
-                 "{a} first, and {b} at the end of the run", "{a} then {b} in sequence", "{a}, followed on by {b}"]
+                 "{a} followed later by {b}", "{a}, next up {b}", "{a} then {b}, that order"]
         return rng.choice(forms).format(a=a, b=b)
     a, b, c = ns
     forms = ["first {a}, then {b}, finally {c}", "{a} -> {b} -> {c}", "{a}, {b}, then {c}",
@@ -473,31 +384,7 @@ def _seq(rng: random.Random, ns: list[str]) -> str:
              "{a}, then {b}, then wrap up at {c}", "{a} > {b} > {c}", "{a}, {b}, and then {c}",
              "{a} before {b}, then {c}", "{a} to begin, {b} next, {c} to end",
              "{a}, then over to {b}, then across to {c}", "{a}, {b}, {c} - that order", "{a} / {b} / {c}, in order",
-             "{a}, from there {b}, and from there {c}",
-             "{a} to kick off, {b} next, {c} to wrap up", "{a}, {b} and {c}, one after the other in that order",
-             "{a} first up, {b} to follow, {c} at the end", "{a}, after which {b}, and then {c}",
-             "{a}, then push on to {b}, then {c}", "{a}, then make your way to {b}, and finally {c}",
-             "{a} >> {b} >> {c}", "{a} & then {b} & then {c}", "{a}, {b} thereafter, {c} last of all",
-             "{a}, then {b}, saving {c} for the end", "{a} then {b}, leaving {c} for last",
-             "{a} on the first leg, {b} on the next, {c} on the final leg",
-             "{a}; upon completion, {b}; upon completion, {c}", "first {a}, after it {b}, and at the end {c}",
-             "{a} and, once that's done, {b}, and once that's done, {c}",
-             "{a} first; {b} only once {a} is finished; {c} only once {b} is finished",
-             "{a}, then {b}, then {c} (that order, no swapping)", "{a}, then {b}, {c} to finish off",
-             "{a} then {b} then {c} in sequence", "start with {a}, {b} in the middle, end with {c}",
-             "{a}, and after that {b}, and to finish, {c}", "{a} at the outset, then {b}, then {c} at the end",
-             "{a}; next, {b}; last, {c}", "{a}; then {b}; then {c}", "{a} / then {b} / then {c}",
-             "{a}, then {b}, and {c} after both", "{a}, then {b}, and only once both are done, {c}",
-             "{a}, later {b}, and last {c}", "{a}, followed on by {b}, and {c} to round it off",
-             "{a}, then {b}, but {c} not until {b} is done", "{a}, then onwards to {b}, then onwards to {c}",
-             "{a} first and {b} after it, with {c} at the very end", "{a}, {b}, {c} (that order)",
-             "{a}, {b}, {c} - in the order I said", "{a}, then {b}, then {c}, not in any other order",
-             "{a} then {b} then finally {c}", "{a}, then over to {b}, finishing at {c}",
-             "{a}, {b} after that, and {c} once {b} is done", "{a}, followed by {b}, closing out at {c}",
-             "{a} on the way out, {b} after that, {c} to round things off", "{a} - {b} - {c}, sequentially",
-             "{a}, next up {b}, and {c} to close", "{a} in first place, {b} after it, {c} after that",
-             "first {a}, after that one {b}, and at last {c}", "{a} then {b} and {c} at the end",
-             "{a}, afterwards {b}, lastly {c}", "{a} first of all, then {b}, and {c} to finish"]
+             "{a}, from there {b}, and from there {c}"]
     return rng.choice(forms).format(a=a, b=b, c=c)
 
 
@@ -517,27 +404,7 @@ _ORDER_V = ["visit {s}", "go to {s}", "fly to {s}", "hit {s}", "overfly {s}", "r
             "transit {s}", "recce {s}", "map {s}", "film {s}", "spray {s}", "sample {s}", "fly this sequence: {s}",
             "take pictures of {s}", "get eyes on {s}", "check in at {s}", "call at {l}, in that order,",
             "pay a visit to {l} in order", "visit {l}, order matters,", "inspect {l}, keeping that order,",
-            "go through {s}",
-            "run the sequence {s}", "work your way through {s}", "knock out {s}", "tick off {s}", "fly out to {s}",
-            "head to {s}", "make your way to {s}", "get over {s}", "do a pass over {s}", "take a look at {s}",
-            "thermal-scan {s}", "check the power lines at {l}, in that order,",
-            "inspect the turbines at {l}, strictly in the order listed,",
-            "search {l} for the missing hiker, in that order,", "drop off at {l} in that order", "deliver to {s}",
-            "ferry the kit to {s}", "film {l} in the order written", "get shots of {s}", "collect imagery over {s}",
-            "map out {s}", "recon {l} one at a time, in the order given,", "clear {l} in the order listed",
-            "sweep through {s}", "comb {l}, sticking to that order,", "do {l} in sequence",
-            "visit {l}, one after another in that order,", "hit {l} in the exact order I listed",
-            "go round {l} in that order", "progress through {s}", "make stops at {l}, in that order,",
-            "call in at {s}", "stop at {s}", "get imagery of {s}", "recce {l} in strict sequence",
-            "inspect {l}, taking them in the order listed,", "take {l} in that order", "fly the sequence {s}",
-            "run the waypoints {s}", "fly the waypoints {l} in order",
-            "overfly {l}, keeping strictly to that sequence,", "scout {s}", "check on {s}", "be over {s}",
-            "follow the sequence {s}", "photograph {l} in that order, one by one,",
-            "spray the fields at {l} in that order", "survey the pipeline at {l}, in the order listed,",
-            "check the blades at {l}, in that order,", "go look at {s}", "pop over to {s}",
-            "sweep {l} one after the other in the given order", "look for survivors at {s}",
-            "search {l} in turn, in the order I gave,", "visit {l} - order is important -",
-            "fly over {l} in the order shown"]
+            "go through {s}"]
 _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "strict order: {s}, {W}",
             "waypoints in sequence {l}, {W}", "can you fly {s} {W}?", "{s}, all {W}", "{s}; {d} max",
             "{l} must be visited in that order {W}", "{l} in sequence, {W}",
@@ -557,31 +424,7 @@ _ORDER_F = ["sequence: {s}, {W}", "route {s}, {W}", "order matters: {s}, {W}", "
             "{l} - in that order - {W}", "sequence {s}, to be completed {W}",
             "visits to {l} must follow that order, {W}", "the order of visits is {s}, {W}",
             "{s}, with everything done {W}", "hit {s} and be done {W}", "{d} to fly {s}", "{d} for {s}",
-            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}",
-            "can you do {s} for me {W}?", "could the drone go {s} {W}?",
-            "any chance you can hit {l} in that order {W}?", "is {s} doable {W}?", "how about {s}, {W}?",
-            "{l} to be inspected in sequence, {W}", "{l} shall be overflown in the order listed {W}",
-            "{l} are to be searched one after another in that order, {W}",
-            "inspection of {l}, in that order, to be completed {W}", "objective: {s}. Time: {d}",
-            "task: {s}; deadline {d}", "mission: {s}, {W}", "tasking - {s} - {W}", "orders are {s}, {W}",
-            "plan is {s}, {W}", "the plan: {s}, all {W}", "{s}. Whole sequence {W}",
-            "{s}, and have it all wrapped up {W}", "{s}, start to finish {W}", "{s}, end to end {W}",
-            "{d} on the clock for {s}", "you've got {d} for {s}", "{d} total: {s}", "I've got {d} - can you do {s}?",
-            "within {d} I need {s}", "in {d}, {s}, please", "{l}, order fixed, {W}", "{l} - strict order - {W}",
-            "{s}, nothing out of order, {W}", "{s} - do not change the sequence - {W}",
-            "so basically I need {s}, and all of it {W} if you can",
-            "ok so the plan is {s}, and it all has to be done {W}",
-            "hi, could you please fly {s}? It needs to be finished {W}, thanks",
-            "we'd like the drone to do {s}, finishing within {d}", "the aircraft will proceed {s} {W}",
-            "UAV shall visit {l} in the stated order {W}",
-            "drone is requested to overfly {l} in the order given, {W}", "requirement: {l} visited in sequence, {W}",
-            "sequence required - {s} - {W}", "pls {s} {W}", "{s} asap, {d} max", "{s} pls, {d} tops",
-            "need {s} done {W}", "{s} - need it {W}", "{s}, and make it snappy: {d}", "for this run: {s}, {W}",
-            "route today is {s}, {W}", "{s} is the route, {W}", "{s} is what I need, {W}", "{s}, got to be done {W}",
-            "would it be possible to get {s} done {W}?", "can we run {s} {W}?", "order of work: {s}, {W}",
-            "{l}, you must keep that order, {W}", "you must go {s}, {W}", "your job is {s}, {W}",
-            "the UAV will visit {l} in that order, completing all visits within {d}",
-            "{l} get visited in that order, {W}", "{l} - one by one, in that order - {W}"]
+            "{s}: {d} for the whole route", "{s}, total time {d}", "{s} - total {d}"]
 
 
 # An order stated on its own, as a list under an order marker ("In order: A, B, C") or as a
@@ -601,22 +444,7 @@ _ORDER_MARK = ["in order: {o}", "in this order: {o}", "in that order: {o}", "seq
                "{o} [in order]", "{o}, in the order given", "{o}, in the order listed", "{o}, sequentially",
                "{o}, one after the other", "{o}, order matters", "{o} - order is fixed",
                "{o}, no change to the order", "sequence to fly: {o}", "order of the legs: {o}", "route order: {o}",
-               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}",
-               "go in this order: {o}", "fly them in this order: {o}", "take them in order: {o}",
-               "running order: {o}", "stops, in order: {o}", "stops in sequence: {o}", "itinerary, in order: {o}",
-               "drop order: {o}", "delivery order: {o}", "inspection sequence: {o}", "search order: {o}",
-               "the order I want is {o}", "here's the order: {o}", "this is the order: {o}", "order to follow: {o}",
-               "please keep to this order: {o}", "stick to this order: {o}", "do them in this order: {o}",
-               "sequence, strictly: {o}", "{o} - sequence is mandatory", "{o}; order is not negotiable",
-               "{o} (order fixed)", "{o} (order matters)", "{o}, that sequence exactly",
-               "{o}, in the order I wrote them", "{o}, one at a time in that order", "{o} - keep the order",
-               "{o}, same order as written", "{o}, exactly in that sequence", "{o}, in the sequence shown",
-               "{o} - no skipping ahead", "{o}, don't jump ahead", "sequence: {o} (do not reorder)",
-               "WAYPOINTS (IN ORDER): {o}", "ROUTE SEQ: {o}", "seq: {o}", "in order -> {o}", "the legs go {o}",
-               "legs in order: {o}", "the stops are, in order, {o}", "the targets, in order, are {o}",
-               "visit these in order: {o}", "order of tasks: {o}", "tasks in sequence: {o}", "first to last: {o}",
-               "from first to last: {o}", "start to finish: {o}", "in order of visit: {o}", "the visit order is {o}",
-               "{o} - that's the order"]
+               "the order will be {o}", "the order should be {o}", "planned order: {o}", "flight order {o}"]
 _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from {r}", "route from {r}",
             "run the route {r}", "fly the leg {r}", "hop {r}", "go {r}",
             "fly a route from {r}", "plot a route from {r}", "take the route {r}", "follow the route {r}",
@@ -624,17 +452,11 @@ _ROUTE_V = ["route {r}", "fly {r}", "go from {r}", "fly from {r}", "transit from
             "make the run from {r}", "proceed from {r}",
             "go straight from {r}", "navigate from {r}", "run the leg {r}",
             "fly the sortie from {r}", "hop from {r}", "carry out the route {r}", "do the run {r}", "do {r}",
-            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}",
-            "fly out {r}", "make the hop {r}", "work the route {r}", "route the drone {r}", "send the drone {r}",
-            "take the drone {r}", "fly the path {r}", "follow the path {r}", "cover the route {r}", "do the leg {r}",
-            "run the course {r}", "fly the course {r}", "navigate the route {r}", "push from {r}",
-            "move the UAV from {r}", "fly direct from {r}", "string together {r}"]
+            "deliver from {r}", "ferry from {r}", "reposition from {r}", "survey from {r}", "trace the route {r}"]
 _ROUTE_END = ["", "", ", in that order", ", in this order", ", in order", ", strictly in that order",
               ", in the order given", ", in that sequence", " in exactly that order", " (in order)",
               ", one after the other", ", sequentially", ", keeping that order", ", no reordering",
-              " - order matters", ", that order",
-              ", in the order written", " - no reordering", ", that sequence", ", keeping to the order",
-              ", sequence fixed", " (that order)", ", stop by stop", ", leg by leg"]
+              " - order matters", ", that order"]
 # The deadline of a standalone statement: after it, or as a sentence before it.
 _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all within {d}", ". Finish inside {d}",
                "; {d} max", ", done within {d}", ". Deadline {d}", ". Time limit {d}", ". You have {d}",
@@ -647,12 +469,7 @@ _STMT_AFTER = ["; you have {d}", ". Complete within {d}", ", {d} total", ", all 
                ". Done by {d}, please", ", complete in {d} or less", ". Overall limit {d}",
                ". Clock is {d} for everything", "; total time allowed {d}", ". Max {d} end to end",
                ", with {d} for the whole run", ". Budget {d} in total", ". {d} is the limit",
-               " - must be done by {d}", ". Whole route inside {d}",
-               ". All of that within {d}", ". Start to finish, {d}", ". The whole sequence inside {d}",
-               ", all told {d}", " - {d}, start to finish", ". Allow {d} for the lot", ". You get {d}",
-               ". Clock stops at {d}", ". Needs to be wrapped up within {d}", ". Total budget is {d}",
-               "; the whole thing in {d} or less", ". Whole run no more than {d}", ". Should all be done within {d}",
-               ". Everything to be complete within {d}", " - {d} end to end", ". Over and done within {d}"]
+               " - must be done by {d}", ". Whole route inside {d}"]
 _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} total. ", "you have {d}. ",
               "time limit {d}. ", "within {d}: ", "deadline {d}. ", "{d} end to end. ", "in {d}: ",
               "by {d}: ", "overall limit {d}. ", "clock is {d}. ",
@@ -662,11 +479,7 @@ _STMT_LEAD = ["{d} for the whole run. ", "{d} for the whole mission. ", "{d} tot
               "all of this within {d}: ", "from takeoff you have {d}. ", "no more than {d} for this: ",
               "inside {d}: ", "under {d}: ", "in under {d}: ", "give it {d} total. ", "{d} to do the lot. ",
               "time limit for the whole route: {d}. ", "budget: {d}. ", "within {d} of launch: ",
-              "complete the following within {d}: ", "next {d}: ",
-              "you get {d}. ", "{d} for this one. ", "we have {d} for this. ", "{d} from wheels up. ",
-              "time on task {d}. ", "{d} window. ", "{d}, start to finish. ", "the clock is {d}: ",
-              "overall time {d}. ", "time: {d}. ", "all within {d} - ", "you have {d} total for the following. ",
-              "deadline for all stops {d}. ", "{d} end to end: ", "mission clock {d}. "]
+              "complete the following within {d}: ", "next {d}: "]
 
 
 def _olist(rng: random.Random, ns: list[str]) -> str:
@@ -686,58 +499,6 @@ def _statement(rng: random.Random, body: str, T: int, names: list[str]) -> str:
     return rng.choice(_STMT_LEAD).format(d=d) + _cap(body, names)
 
 
-# Each stop as its own sentence, numbered legs, a waypoint list or a tasking heading, names in
-# visiting order; a form without {d}/{W} gets its deadline as a sentence before or after it.
-_ORDER_LEGS2 = ["leg one: {a}. Leg two: {b}", "leg 1 - {a}. Leg 2 - {b}", "WP1 {a}, WP2 {b}",
-                "stop #1 {a}, stop #2 {b}", "{a} is your first stop, {b} the next one", "first stop is {a}. After that, {b}",
-                "go to {a}. Then {b}", "start at {a}. Once that's done, move on to {b}", "{a} first. {b} after that",
-                "objective one: {a}. Objective two: {b}", "task 1: {a}. Task 2: {b}, only once task 1 is complete",
-                "phase one, {a}. Phase two, {b}", "first, {a}. Next, {b}", "hit {a} first. When you're done there, head to {b}",
-                "{a} comes first. {b} is the follow-up", "{a}, that's the first one. Then {b}",
-                "order of business: {a}, and then {b}", "SERIAL 1: {a}. SERIAL 2: {b}", "{a} is stop one, {b} is stop two",
-                "the first target is {a}. The next target is {b}", "go {a} first. Only then {b}", "{a} - done? Then {b}",
-                "get {a} done first. {b} comes after", "you start with {a}. Afterwards you go to {b}",
-                "first you make {a}, after this you make {b}",
-                "so first we need {a} looked at, and then once that's done you can go over to {b}",
-                "once {a} is done, go on to {b}", "when you've finished at {a}, proceed to {b}", "after {a}, go to {b}",
-                "do {a} first; if that's done, then {b}", "{a}. Then {b}. In that order", "{a} first, please. {b} after",
-                "initial stop {a}; final stop {b}", "#1 {a} #2 {b}", "1/ {a} 2/ {b}",
-                "leg one: {a}. Leg two: {b}. Both legs {W}", "objective: {a}, then {b}. Time allowed: {d}",
-                "go to {a} first and, {W}, finish at {b}", "{a} first - you have {d} for everything - then {b}",
-                "TASKING: visit {a}, then {b}. TIME: {d}", "request: {a} -> {b}. NLT T+{d}",
-                "can you do {a} first and then {b}? Whole thing {W}", "{a}, then {b}. That's the order. {d} total"]
-_ORDER_LEGS3 = ["leg one: {a}. Leg two: {b}. Leg three: {c}", "leg 1 - {a}. Leg 2 - {b}. Leg 3 - {c}",
-                "WP1 {a}, WP2 {b}, WP3 {c}", "stop #1 {a}, stop #2 {b}, stop #3 {c}",
-                "{a} is your first stop, {b} the next one, and {c} the last", "first stop is {a}. After that, {b}. Then {c}",
-                "go to {a}. Then {b}. Then {c}", "start at {a}. Next, {b}. After that, {c}", "{a} first. {b} next. {c} last",
-                "objective one: {a}. Objective two: {b}. Objective three: {c}", "phase one, {a}. Phase two, {b}. Phase three, {c}",
-                "first, {a}. Next, {b}. Finally, {c}", "hit {a} first. When you're done there, head to {b}. Finish at {c}",
-                "SERIAL 1: {a}. SERIAL 2: {b}. SERIAL 3: {c}", "{a} is stop one, {b} is stop two, {c} is stop three",
-                "the first target is {a}, the next one {b}, and the last one {c}",
-                "you start with {a}. Afterwards you go to {b}, and at the end {c}",
-                "first you make {a}, after this you make {b}, and last {c}",
-                "so first we need {a} looked at, then {b}, and once both of those are done, {c}",
-                "once {a} is done, go on to {b}, and after {b}, {c}",
-                "when you've finished at {a}, proceed to {b}; when that's done, {c}", "after {a}, go to {b}, and after that to {c}",
-                "{a}. Then {b}. Then {c}. In that order", "initial stop {a}; then {b}; final stop {c}", "{a} - done? Then {b}. Then {c}",
-                "task 1: {a}. Task 2: {b}. Task 3: {c}. Each task only once the previous one is complete",
-                "point one {a}, point two {b}, point three {c}", "{a} is where you start; {b} follows; {c} is the end point",
-                "first {a}; {b} once {a} is covered; {c} once {b} is covered",
-                "get {a} done first. {b} comes after that, and {c} after {b}", "{a} to begin. Then on to {b}. Wrap up at {c}",
-                "1/ {a} 2/ {b} 3/ {c}", "#1 {a} #2 {b} #3 {c}",
-                "leg one: {a}. Leg two: {b}. Leg three: {c}. All legs {W}",
-                "objective: {a}, then {b}, then {c}. Time allowed: {d}",
-                "{a} first - you have {d} for everything - then {b}, then {c}", "go to {a}, then {b}, and, {W}, finish at {c}",
-                "TASKING: visit {a}, {b}, {c} in that order. TIME: {d}", "request: {a} -> {b} -> {c}. NLT T+{d}",
-                "can you do {a} first, then {b}, then {c}? Whole thing {W}"]
-# The later target named first, its predecessor after it ("B, but only after A"): forms that
-# do not start with a verb.
-_ORDER_LATE_F = ["{b}, but not before {a}", "{b} last, and only after {a}",
-                 "{b} is the final stop, but you only go there after you have cleared {a}",
-                 "your last stop is {b}, but only after {a}", "final destination {b}, not before {a}",
-                 "{b} comes last, only after {a}", "{b} is the goal - not before you have been over {a}"]
-
-
 def ordered(rng, names, T):
     ns = [_the(rng, n) for n in names]
     r = rng.random()
@@ -755,68 +516,14 @@ def ordered(rng, names, T):
             verb = True
         text = _statement(rng, body, T, names)
         return Clause(text, label, verb and text.startswith(body))
-    if r < 0.42 and len(ns) in (2, 3):     # stops as sentences, numbered legs, waypoint lists
-        legs = [t for t in (_ORDER_LEGS2 if len(ns) == 2 else _ORDER_LEGS3) if not any(n in t for n in names)]
-        t = rng.choice(legs)
-        d = _dur(rng, T)
-        body = t.format(**dict(zip("abc", ns)), d=d, W=_within(rng, T, clear=True)).replace(". the ", ". The ")
-        if "{d}" in t or "{W}" in t:
-            text = body
-        elif rng.random() < 0.5:
-            text = rng.choice(_STMT_LEAD).format(d=d) + _cap(body, names)
-        else:
-            text = body + rng.choice([x for x in _STMT_AFTER if x.startswith(". ")]).format(d=d)
-        return Clause(text, label, False)
     if len(names) == 2 and rng.random() < 0.15:
         a, b = ns     # the later target named first: "B only after A"
-        t = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
-                        "reach {b}, but not before {a}", "hit {b} after you have hit {a}",
-                        "fly to {b}, though not before {a}", "end at {b}, but only after {a}",
-                        "head for {b} only after {a} is done", "finish at {b}, after you have cleared {a}",
-                        "save {b} for after you have checked {a}", "leave {b} until after you have been to {a}",
-                        "hold off on {b} until after you have hit {a}", "wrap up at {b}, but not before {a}",
-                        "get to {b}, but only after you have visited {a}",
-                        "end the run at {b} - but before that hit {a}; only after {a} do you go to {b}"]
-                       + _ORDER_LATE_F)
-        text = t.format(a=a, b=b) + " " + _within(rng, T)
-        verb = not text.startswith(b) and t not in _ORDER_LATE_F
+        text = rng.choice(["visit {b}, but only after {a}", "go to {b} only after {a}", "{b} only after {a}",
+                           "reach {b}, but not before {a}", "hit {b} after you have hit {a}"]).format(a=a, b=b)
+        text += " " + _within(rng, T)
+        verb = not text.startswith(b)
     else:
         text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq(rng, ns), l=_list(rng, names))
-    return Clause(text, label, verb)
-
-
-# Four or more stops: a route card, numbered or joined by connectives, always in visiting order.
-_LONG_NEXT = [", then ", ", then ", " then ", ", next ", ", after that ", " -> ", " > ", ", followed by ", ", on to "]
-_LONG_LAST = [", then ", ", and finally ", ", finally ", ", and lastly ", " and then ", ", ending at ", " -> "]
-
-
-def _seq_long(rng: random.Random, ns: list[str]) -> str:
-    r = rng.random()
-    if r < 0.25:
-        style = rng.choice(["{i}) {n}", "{i}. {n}", "stop {i}: {n}", "leg {i} {n}", "WP{i} {n}", "waypoint {i}: {n}"])
-        return rng.choice([" ", ", ", "; "]).join(style.format(i=i + 1, n=n) for i, n in enumerate(ns))
-    if r < 0.45:
-        return rng.choice(["first ", "start at ", "begin with ", ""]) + ns[0] + "".join(
-            rng.choice([", then ", ", next ", ", after that "]) + n for n in ns[1:-1]) + rng.choice(
-            [", finally ", ", and finish at ", ", last ", ", and end at "]) + ns[-1]
-    nxt = rng.choice(_LONG_NEXT)
-    return ns[0] + "".join(nxt + n for n in ns[1:-1]) + rng.choice(_LONG_LAST) + ns[-1]
-
-
-def ordered_long(rng, names, T):
-    """An order of four stops; the chain label of `ordered`."""
-    ns = [_the(rng, n) for n in names]
-    parts: list[stl.Formula] = [U(0, T, N(A(names[i + 1])), A(names[i])) for i in range(len(names) - 1)]
-    label = parts + [E(0, T, A(names[-1]))]
-    r = rng.random()
-    if r < 0.35:
-        body = rng.choice(_ORDER_MARK).format(o=_olist(rng, ns)) if r < 0.15 else _seq_long(rng, ns)
-        return Clause(_statement(rng, body, T, names), label, False)
-    if r < 0.5:
-        body = rng.choice(_ROUTE_V).format(r=" to ".join(ns)) + rng.choice(_ROUTE_END)
-        text = _statement(rng, body, T, names)
-        return Clause(text, label, text.startswith(body))
-    text, verb = _task(rng, _ORDER_V, _ORDER_F, T, s=_seq_long(rng, ns), l=_list(rng, names))
     return Clause(text, label, verb)
 
 
@@ -850,35 +557,7 @@ _HOLD_V = ["loiter over {a} for {h}", "hover at {a} for {h}", "hold position at 
            "give {a} {h} of continuous overhead cover", "make your way to {a} and hover there for {h}",
            "head to {a}, then circle there for {h}", "arrive over {a} and hold for {h} without drifting off",
            "position over {a} and stay there {h} straight", "hold over {a} for {h} with no break",
-           "loiter above {a} for {h} solid",
-           "hang in a steady hover over {a} for {h}", "put the drone in a hover over {a} and leave it there for {h}",
-           "keep the camera on {a} from a fixed hover for {h}", "fly an oval holding orbit over {a} for {h}",
-           "establish an orbit over {a} and keep it going a full {h}", "set up a hover over {a} lasting {h}",
-           "go into a hold over {a} for {h}", "enter a holding pattern over {a} for {h}",
-           "take up station over {a} for {h}", "loiter on top of {a} for {h}", "hover on top of {a} for a solid {h}",
-           "freeze over {a} for {h}", "stay parked above {a} for {h}",
-           "hold steady over {a} for {h}, no drifting off,", "keep the drone hovering over {a} for {h}",
-           "maintain a continuous hover above {a} for {h}", "fly tight circles over {a} for {h}",
-           "keep {a} under watch from overhead for {h}", "keep {a} in view from directly above for {h}",
-           "stand by over {a} for {h}", "wait over {a} for {h}", "wait above {a} for {h}, then move on,",
-           "hover motionless at {a} for {h}", "track {a} from a stationary hover for {h}",
-           "get established over {a} and remain there for {h}", "arrive at {a}, then hold position there {h}",
-           "climb out to {a} and station-keep there for {h}", "transit to {a} and loiter for {h} on arrival",
-           "fly to {a} and give it {h} of hover", "hover over {a} for at least {h}",
-           "orbit {a} for {h} or longer", "hold over {a} for a minimum of {h}",
-           "do a hover check over {a} lasting {h}", "do a {h} stop over {a}", "pause in the air above {a} for {h}",
-           "spend a full {h} hovering over {a}", "clock up {h} of loiter time over {a}", "log {h} of hover over {a}",
-           "keep your position above {a} for {h} without moving off",
-           "hover stable at {a} for {h} so the camera can settle", "hold over {a} for {h} to get a clean photo set",
-           "loiter over {a} for {h} so the ground team can see you", "circle {a} in a tight loop for {h}",
-           "idle over {a} for {h}", "hover for {h} right above {a}", "orbit for {h} over {a}",
-           "keep station for {h} above {a}", "stay put for {h} on top of {a}",
-           "hold for {h} at {a}", "be in a hover over {a} for {h} without a break",
-           "go on station over {a} and remain there {h}", "maintain overhead coverage of {a} for an unbroken {h}",
-           "perch in a hover above {a} for {h}", "keep stay over {a} for {h}", "do the loiter on {a} for {h} long",
-           "make orbit over {a} during {h} long", "hover the drone above {a}, holding it there {h}",
-           "run a continuous {h} orbit over {a}", "cap {a} for {h}", "provide top cover over {a} for {h}",
-           "hold eyes over {a} for {h} without looking away"]
+           "loiter above {a} for {h} solid"]
 _HOLD_F = ["{a}: hold {h}, done {W}", "{a} - orbit {h}, finished {W}", "a {h} hover at {a}, completed {W}",
            "can you loiter over {a} for {h} {W}?", "{a} needs {h} of continuous coverage {W}",
            "by {d} you must have held {h} over {a}", "loiter {a}, {h} on station, done {W}",
@@ -900,46 +579,7 @@ _HOLD_F = ["{a}: hold {h}, done {W}", "{a} - orbit {h}, finished {W}", "a {h} ho
            "overwatch on {a} for {h}, finished {W}", "{h} of overwatch on {a}, complete {W}",
            "dwell time over {a}: {h}; finish {W}", "{a} needs {h} of orbit, completed {W}",
            "have the UAV hover at {a} for {h}, done {W}", "I would like {h} of hovering above {a} {W}",
-           "{a} needs eyes from directly overhead, {h} straight, job done {W}",
-           "a {h} hold on {a}, finished {W}", "need {h} of loiter over {a}, all done {W}",
-           "Objective: {h} hover over {a}. Complete {W}", "hold point: {a}. Hold time: {h}. Done {W}",
-           "task - loiter. Where: {a}. Duration: {h}. Complete {W}", "{W}, I need {h} of hover over {a}",
-           "you have {d}; in that time, hold over {a} for {h}",
-           "total mission {d}, including {h} of loiter over {a}",
-           "{d} on the clock, of which {h} should be spent hovering over {a}",
-           "out of {d} total, spend {h} over {a}", "once you're over {a}, hold there {h}; wrap it all up {W}",
-           "when you get to {a}, hover for {h} - be finished {W}",
-           "{a} is to be held for {h}, with the hold complete {W}",
-           "a hover of {h} is required over {a}, finished {W}", "{h} of loiter over {a} must be completed {W}",
-           "could you do a {h} hold over {a} and have it done {W}?",
-           "how about {h} of orbit over {a}, finished {W}?",
-           "can the drone hang over {a} for {h}? Needs to be done {W}", "pls hover {a} {h}, done {W} thx",
-           "hover @ {a} {h} pls, finish {W}", "{a}, hold {h}, complete {W}, over",
-           "so basically I want the drone to just sit above {a} for {h} and be finished with that {W}",
-           "the UAV shall maintain station over {a} for a continuous {h}; the task is to be complete {W}",
-           "task order: establish a hold over {a}. Hold duration {h}. Completion {W}",
-           "please the drone make hover over {a} for {h} and finish all {W}",
-           "for {h}, hover over {a}; have that done {W}", "{h} hover, over {a}. Finish {W}",
-           "{h} on station over {a}, complete {W}", "{a}: {W}, complete one {h} hold",
-           "keep station over {a} for {h}, ending no later than {d}",
-           "hold over {a} for {h}; the hold must end by {d}",
-           "hover {h} at {a}, starting early enough to finish {W}", "the {h} loiter over {a} should wrap up {W}",
-           "{a} needs watching from overhead for {h}; finish {W}", "{h} of hover over {a} needed, done {W}",
-           "{h} hold at {a}, to be finished {W}", "loiter request: {a}, {h}, done {W}",
-           "first get to {a}. Then hold there for {h}. All of it {W}",
-           "go to {a}. Hover {h}. Everything finished {W}",
-           "overwatch required: {a}, {h} continuous, wrapped up {W}",
-           "we need the bird parked over {a} for {h}, and that needs to be over {W}",
-           "mission clock {d}. Loiter {a}, {h} on station",
-           "I'd like a steady {h} hover above {a}; the whole thing should be done {W}",
-           "is an orbit of {h} over {a} doable {W}?",
-           "would it be possible to keep station over {a} for {h}, all finished {W}?",
-           "hold over {a}: {h}. Deadline for the hold: {d}",
-           "{a} hold: start it early enough that the {h} is done {W}",
-           "a continuous {h} presence above {a} is requested, to end {W}",
-           "if you get to {a} early, still hover a full {h} there, done {W}",
-           "loiter tasking for {a}, station time {h}, task complete {W}", "UAV hover {a}, {h} dwell, mission end {W}",
-           "{h} of steady footage from above {a}, wrapped {W}"]
+           "{a} needs eyes from directly overhead, {h} straight, job done {W}"]
 
 
 def hold(rng, a, h, T):
@@ -1093,30 +733,7 @@ _BACK = ["then return to {h}", "and come back to {h}", "then fly back to {h}", "
          "after finishing, fly back to {h}", "after the job, head back to {h}", "once complete, return to {h}",
          "once that's done, head back to {h}", "once you're finished, land at {h}", "once done, RTL to {h}",
          "once clear, RTB to {h}", "return directly to {h}", "fly straight back to {h}", "recover at {h}",
-         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}",
-         "then bring it home to {h}", "then come on home to {h}", "then fly home to {h}", "then head on back to {h}",
-         "and then bring it back in to {h}", "then recover the drone onto {h}", "then land it back at {h}",
-         "then park it at {h}", "then put it down at {h}", "then put it back down on {h}", "then return home to {h}",
-         "then pull back to {h}", "then egress to {h}", "then exfil to {h}", "then break off and return to {h}",
-         "then turn around and come back to {h}", "then double back to {h}", "then wrap up at {h}",
-         "then call it a day at {h}", "then bring her home to {h}", "then bring the bird back to {h}",
-         "then return the aircraft to {h}", "then return to {h} for recovery", "then return to {h} for a battery swap",
-         "then come back to {h} to land", "and finally bring it back to {h}", "lastly, return to {h}",
-         "last of all, fly back to {h}", "to finish, come back to {h}", "to wrap up, land at {h}",
-         "at the end, return to {h}", "at the end of it all, come back to {h}",
-         "when you're done, bring it back to {h}",
-         "when finished, RTB to {h}", "when complete, RTL to {h}", "when that's done, head home to {h}",
-         "with that done, fly back to {h}", "job done, come back to {h}", "that done, return to {h}",
-         "upon completion, return to {h}", "on completion, recover to {h}",
-         "on completion the aircraft is to return to {h}", "following that, return to {h}",
-         "subsequently return to {h}", "thereafter, return to {h}", "and afterwards bring it home to {h}",
-         "and after all that, come back to {h}", "and when it's all done, just come back to {h}",
-         "then please come back to {h}", "then I need it back at {h}", "then we need it back on {h}",
-         "then it comes back to {h}", "then the drone returns to {h}", "after finish, go back to {h}",
-         "then return back to {h}", "then go back home to {h}", "then hightail it back to {h}",
-         "then scoot back to {h}", "then get it on the ground at {h}", "then recover onto {h}",
-         "bring it home to {h}", "fly home to {h}", "egress to {h}", "exfil to {h}", "return home to {h}",
-         "put it down at {h}", "park it back on {h}", "wrap up at {h}", "bring the aircraft home to {h}"]
+         "set down at {h}", "touch down at {h}", "RTH to {h}", "return for landing at {h}"]
 _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under {d}", "by the {d} mark",
             "at the latest by {d}", "NLT {d}", "by {d} at the latest", "within {d} total",
             ", done by {d}", ", back by {d}", "by T+{d}", ", wheels down by {d}", ", landed by {d}",
@@ -1127,18 +744,7 @@ _BACK_BY = ["by {d}", "no later than {d}", "within {d}", "before {d}", "in under
             "- by {d}", "(by {d})", "({d} latest)", ", {d} latest", ", latest {d}", "by {d} overall",
             "by {d} mission time", "by {d} flight time", "at {d} latest", "no later than {d} overall",
             "within {d} overall", ", before {d} runs out", ", with everything wrapped up by {d}",
-            "by {d} at the very latest", "on or before {d}", "by {d} from launch",
-            ", total flight time {d}", "with a total flight time under {d}", ", whole flight inside {d}",
-            "- the entire sortie capped at {d}", "before the {d} flight-time limit", "so the whole mission fits in {d}",
-            ", down by {d}", ", skids down by {d}", ", props stopped by {d}", ", motors off by {d}", ", parked by {d}",
-            "no later than {d} after launch", "by the time {d} has passed since takeoff",
-            "with the whole flight under {d}",
-            "- total mission time {d} max", "(total flight {d})", ", end of mission {d}", ", endurance limit {d}",
-            "- battery only gives us {d} in total", "before we hit {d} of flight time", "ahead of the {d} mark",
-            ", {d} on the mission clock at the latest", ", no later than {d} from wheels up",
-            ", recovery complete by {d}", ", landed and safe by {d}", "- need it down by {d}",
-            "at or before {d}", ", all within {d} of launch", "before the mission clock reads {d}",
-            "- launch to landing in {d} or less"]
+            "by {d} at the very latest", "on or before {d}", "by {d} from launch"]
 _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later than {d}, return to {h}",
               "at {d} latest, RTB to {h}", "{h} by {d}", "wheels down at {h} by {d}",
               "by {d} return to {h}", "by {d}, RTB to {h}", "by {d} be back at {h}", "by {d}, land at {h}",
@@ -1161,35 +767,7 @@ _BACK_LEAD = ["by {d}, be back at {h}", "by {d} be back over {h}", "no later tha
               "I want the drone back at {h} no later than {d}", "landing site is {h}; be there by {d}",
               "return point: {h}, by {d}", "have it on {h} by {d}", "the drone must be back at {h} by {d}",
               "{h} for landing, by {d}", "make it back to {h} by {d}", "at the latest by {d}, be back at {h}",
-              "and, by {d}, be back over {h}",
-              "then, with everything done and no later than {d}, return to {h}",
-              "{d} from launch is the latest it can be back at {h}", "recovery at {h} NLT {d}",
-              "recovery: {h}, no later than T+{d}", "the aircraft is to be recovered at {h} by {d}",
-              "the drone will be recovered at {h} no later than {d}", "it must be back on {h} before {d}",
-              "then could you bring it back to {h} by {d}?", "and can it be back at {h} by {d}?",
-              "after that, is it possible to have it landed at {h} by {d}?", "return leg: {h}, complete by {d}",
-              "final leg to {h}, arrive by {d}", "last stop {h}, no later than {d}", "finish point {h}, deadline {d}",
-              "end point: {h} (by {d})", "then home to {h}, {d} max",
-              "then straight home to {h} - {d} on the clock, total",
-              "thn back to {h} by {d} pls", "then back @ {h} by {d}",
-              "after finish, please return back to {h} not later than {d}",
-              "when all is finish, the drone go back to {h} before {d}", "please to return at {h} inside {d}",
-              "by T+{d} I expect it on the ground at {h}", "with the work done, have it parked at {h} by {d}",
-              "once you've finished up there, I'd like it back at {h}, and it has to be there by {d}",
-              "and then when all that's done just bring it back to {h} for me, it needs to be landed before {d}",
-              "then recovery to {h}, with touchdown no later than {d}", "followed by recovery at {h} by {d}",
-              "followed by a return to {h} no later than {d}", "followed by RTB to {h}, NLT {d}",
-              "then, once the job's done, {h} is where it lands, by {d} at the latest",
-              "upon completion, the aircraft shall return to {h} not later than {d}",
-              "on completion of the tasking, recover to {h} NLT T+{d}", "when complete, report back at {h} by {d}",
-              "the mission ends at {h}: be there by {d}", "the flight must end at {h} no later than {d}",
-              "the return to {h} must be complete by {d}", "then bring it in to {h}; latest landing {d}",
-              "and have it sat on {h} by {d}", "after which it lands at {h}, {d} at the outside",
-              "and if all that's done, then bring it back to {h} by {d}", "then make {h} by {d}",
-              "then land it on {h}, and don't let the flight go past {d}", "return to base at {h} required by {d}",
-              "{h} recovery required NLT {d}", "it needs to finish the flight on {h} before {d}",
-              "we'll retrieve it at {h}, so have it there by {d}", "total flight time {d}, ending at {h}",
-              "within {d} of takeoff it should be back on {h}", "last thing: {h}, wheels down inside {d}"]
+              "and, by {d}, be back over {h}"]
 # A return announced without its place, which a second sentence names with the deadline.
 _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}", "then RTL. Be back at {h} by {d}",
                "then come back. I need you at {h} by {d}", "then head back - be over {h} by {d}",
@@ -1202,87 +780,20 @@ _BACK_SPLIT = ["then RTB. Need you at {h} by {d}", "then RTB; be at {h} by {d}",
                "then come back; {h} by {d}", "and then RTB. Land on {h} by {d}",
                "and return. Should be at {h} by {d}", "then RTB please. {h} by {d}",
                "then come back - we need it at {h} by {d}", "then RTH. {h} is the landing site, be there by {d}",
-               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}",
-               "then bring it home. Recovery point for this flight is {h}; be there by {d}",
-               "then RTB. Landing zone is {h}, NLT {d}", "then RTB. Landing point {h}, wheels down {d} latest",
-               "then come on back. We'll be at {h}; have it there by {d}",
-               "then return. Recovery will be at {h}, no later than {d}",
-               "then head home. That's {h}, by {d} at the latest",
-               "then recover. Recovery point: {h}. Deadline: {d}", "then land. Landing zone {h}, touchdown by {d}",
-               "then egress. Exit point {h}, NLT T+{d}", "then exfil. Pickup at {h} by {d}",
-               "then RTB, copy? {h}, {d} max", "then come back in. Set it down on {h} before {d}",
-               "then fly it home. I'm at {h}, need it here by {d}",
-               "then bring it back. The crew is waiting at {h} and needs it there by {d}",
-               "and when you're done, come back. Land at {h} no later than {d}",
-               "then head back. Target landing {h}, at or before {d}",
-               "then RTL. Launch was from {h}; be down there by {d}", "then RTH. Home point: {h}, arrive by {d}",
-               "then back you come. {h}, {d} latest", "then straight back. Touch down at {h} before {d} is up",
-               "then return. Note: recovery at {h}, must be on the ground by {d}",
-               "then RTB. Repeat, RTB: {h} NLT {d}", "then come home please - {h}, by {d}",
-               "after that, return. I'll be recovering at {h}; land by {d}",
-               "once that's done, RTB. Recovery at {h} no later than T+{d}",
-               "once finished, come back. You'll find us at {h}; be there by {d}", "when done, RTB. {h}. NLT {d}",
-               "then return for recovery. Location {h}, {d} latest", "then turn for home. {h} by {d}, please",
-               "then break off and come back. We want it on {h} by {d}",
-               "and then get it back down. Landing point: {h}, deadline {d}",
-               "then recover the aircraft. Recovery is at {h}, and landing is due by {d}",
-               "then RTB. Land {h}, latest {d}", "then back to us. We're at {h}; wheels down by {d}",
-               "then home - that's {h} - by {d}", "then land. On {h}, please, and by {d}",
-               "then come back. Before {d}, at {h}", "then head back. By {d} I want it sitting on {h}",
-               "then RTB. No later than {d}, land at {h}",
-               "then come back. It has to be on the ground at {h} before {d}",
-               "then fly back. Use {h} for landing, by {d}", "then return to the recovery point. That's {h}; NLT {d}",
-               "then go back to where you launched. That's {h}, and by {d}"]
-
-
-# The deadline as its own sentence after the return ("then RTB to H. Total flight time 5 min"); the
-# time is counted from launch, like every return deadline.
-_BACK_AFTER = [". Total flight time {d}", ". Total flight time must stay under {d}",
-               ". The whole flight has to fit in {d}",
-               ". Be down by {d}", ". Wheels down NLT {d}", ". Whole sortie: {d} max", ". I want it landed by {d}",
-               ". Mission clock stops at {d}", ". Land by {d} from launch", "; we need it on the ground by {d}",
-               ". End of mission is {d}", ". Recovery no later than {d}", ". Everything, return included, inside {d}",
-               ". {d} total, including the trip back", ". From takeoff to touchdown: {d} max",
-               ". That's all inside {d} of flight time", ". We lose the airspace at {d}, so be down before then",
-               ". Airspace reservation ends at {d}; be on the ground by then", ". Total endurance budget {d}",
-               ". Touchdown by {d}", "; landing NLT T+{d}", ". Battery gives us {d} in total, so don't dawdle",
-               ". Needs to be landed by {d}", ". On the ground by {d}, please"]
-# The recovery point announced first, then a return that points back at it ("Recovery at H. Once
-# done, come back there by 5 min").
-_BACK_PRE = ["recovery at {h}", "recovery point is {h}", "recovery will be at {h}", "we're recovering at {h}",
-             "landing zone is {h}", "the landing point is {h}", "{h} is the recovery point", "{h} is where it lands",
-             "{h} is the landing site for this one", "the crew is set up at {h}", "I'm standing by at {h}",
-             "spare batteries are waiting at {h}", "recovery team at {h}", "RTB point {h}", "we'll catch it at {h}",
-             "recovery: {h}", "landing site: {h}", "note the recovery point, {h}"]
-_BACK_THERE = ["once done, come back there", "then come back there", "then head back there", "afterwards return there",
-               "after that, RTB there", "when finished, land there", "then bring it back there", "then set down there",
-               "then come home", "then RTB", "then RTH", "after that, come home", "when done, be back there",
-               "once done, get back to it", "once finished, land back there", "then fly back there",
-               "then return to it", "finally come back there", "last thing, come home", "after the job, RTB there"]
+               "then RTL. Set down at {h} by {d}", "then head back. Be over {h} by {d}"]
 
 
 def back_home(rng, home, T1, T2):
     h, d = _the(rng, home), _dur(rng, T2)
     r = rng.random()
-    if r < 0.12:
+    if r < 0.1:
         return Clause(rng.choice(_BACK_SPLIT).format(h=h, d=d), [E(T1, T2, A(home))], False)
-    if r < 0.32:
+    if r < 0.3:
         t = rng.choice(_BACK_LEAD).format(h=h, d=d)
         verb = False
-    elif r < 0.42:
-        sep = rng.choice([". ", ". ", "; ", " - "])
-        there = rng.choice(_BACK_THERE)
-        there = there[0].upper() + there[1:] if sep == ". " else there
-        end = rng.choice(_BACK_BY) if rng.random() < 0.8 else rng.choice(_BACK_AFTER)
-        t = rng.choice(_BACK_PRE).format(h=h) + sep + there + ("" if end.startswith((".",
-        ";")) else " ") + end.format(d=d)
-        verb = False
     else:
-        end = rng.choice(_BACK_BY) if rng.random() < 0.8 else rng.choice(_BACK_AFTER)
-        t = rng.choice(_BACK).format(h=h) + ("" if end.startswith((".", ";")) else " ") + end.format(d=d)
-        verb = not t.startswith(("then", "and", "finally", "after", "once", "when", "last", "to finish", "to wrap",
-                                 "at the end", "with that", "job done", "that done", "upon", "on completion",
-                                 "following", "subsequently", "thereafter"))
+        t = rng.choice(_BACK).format(h=h) + " " + rng.choice(_BACK_BY).format(d=d)
+        verb = not t.startswith(("then", "and", "finally", "after", "once"))
     return Clause(t, [E(T1, T2, A(home))], verb)
 
 
@@ -1407,22 +918,7 @@ _CORRIDOR = ["stay inside {c}", "remain within {c}", "keep to {c}", "fly only in
              "stay inside {c} for the entire mission", "fly only within the bounds of {c}", "stick inside {c}",
              "stay inside {c} every moment of the flight", "confine yourself to {c}", "restrict all movement to {c}",
              "operate inside {c} only", "do not depart {c}", "stay in {c} throughout the flight",
-             "route only through {c}", "never wander outside {c}",
-             "keep within the lines of {c}", "stay between the edges of {c}", "keep the drone boxed inside {c}",
-             "transit only by way of {c}", "use {c} the whole way", "use {c} for every leg of the trip",
-             "follow {c} the whole way and don't leave it", "stay within {c} end to end",
-             "stay on {c} the whole flight", "keep inside the geofence of {c}",
-             "respect the boundary of {c} at all times", "treat {c} as a hard keep-in",
-             "treat the edges of {c} as hard limits", "keep the whole flight contained in {c}",
-             "contain the flight within {c}", "restrict yourself to the airspace of {c}", "fly {c} and nothing else",
-             "never poke outside {c}", "stick with {c} from takeoff to landing",
-             "stay in {c} from wheels up to touchdown", "keep every part of the flight within {c}",
-             "make sure you stay in {c} the whole time", "make sure the drone never leaves {c}",
-             "ensure the aircraft stays inside {c} throughout", "remain confined to {c}",
-             "keep yourself within {c} for all of it", "adhere to {c} for the whole mission",
-             "observe {c} as your flight boundary", "stay in bounds: {c}", "stay in {c} the entire time, period",
-             "keep the aircraft in {c} the whole time", "stay all time inside {c}", "keep always inside {c}",
-             "follow {c} without leaving it", "keep your flight path within the sides of {c}"]
+             "route only through {c}", "never wander outside {c}"]
 _CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times",
                "{c} at all times, no exceptions", "inside {c} only", "within {c} only", "no excursions outside {c}",
                "no flying outside {c}", "no exits from {c}", "{c}: stay inside",
@@ -1430,26 +926,7 @@ _CORRIDOR_F = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all
                "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
                "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
                "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
-               "whole mission inside {c}", "the UAV must remain inside {c}",
-               "route restriction: {c} only", "routing: via {c}, no deviations", "you are restricted to {c}",
-               "the only approved airspace is {c}", "keep-in zone: {c}", "geofence: {c}, stay inside",
-               "{c} is a keep-in area, stay within it", "all legs to be flown inside {c}",
-               "the whole route must stay inside {c}", "the flight is to remain within {c} at all times",
-               "at no point leave {c}", "under no circumstances go outside {c}",
-               "at no time should the drone leave {c}", "nowhere outside {c}",
-               "can you keep it inside {c} the whole way?", "could you stay within {c} throughout?",
-               "be sure you stay in {c}", "heads up: {c} is the only airspace we have", "note: transit is via {c} only",
-               "restriction - {c} only, entire flight", "keep in {c}, no straying", "must stay in {c}",
-               "{c} the whole way, no shortcuts", "flight confined to {c} from launch to landing",
-               "stay-in area: {c}", "remember, {c} only, the whole flight",
-               "any excursion out of {c} is not allowed", "leaving {c} is not permitted", "no deviation from {c}",
-               "{c} must contain the entire flight", "the drone may not leave {c}",
-               "we are limited to {c} for the whole sortie", "airspace is {c} only",
-               "permitted area: {c}; stay inside it", "stay in {c} pls", "please not go out from {c}", "drone is permitted only inside {c}, not go out",
-               "operations shall be confined to {c} for the duration of the flight",
-               "route restriction in effect: the aircraft is to remain within {c}",
-               "whatever you do, stay inside {c}", "wherever you go, stay in {c}", "one rule: do not leave {c}",
-               "flying outside {c} is not an option"]
+               "whole mission inside {c}", "the UAV must remain inside {c}"]
 
 
 def corridor(rng, c, H):
@@ -1500,72 +977,7 @@ _AUTH_V = ["do not enter {a} until cleared at {b}, and reach {a}", "get authoriz
            "go into {a} after, and only after, clearing {b},", "proceed into {a} only once cleared at {b}",
            "penetrate {a} only after authorisation at {b}",
            "get authorisation from {b} before you set off into {a}, then get to {a}",
-           "check in over {b}, then and only then fly into {a}",
-           "report to {b} and wait to be waved through before you go into {a}, then get into {a}",
-           "make contact at {b} and stay outside {a} until you get the nod, then move into {a}",
-           "get your entry permit at {b} - no going into {a} without it - and then reach {a}",
-           "badge in at {b} before crossing into {a}, then carry on into {a}",
-           "complete the handover at {b} before you cross into {a}, and after that get into {a}",
-           "muster at {b}, wait for the release, and only then fly into {a}",
-           "hold at {b} until released, then proceed inbound to {a}",
-           "present yourself at {b} for the security check before you are allowed into {a}, then go on into {a}",
-           "consider {b} the gate to {a}: pass it before you go in, then reach {a}",
-           "collect the access code at {b} and then, and only then, enter {a}",
-           "fly through {b} on the way in - {a} may not be entered any other way - and get to {a}",
-           "route inbound via {b} and don't break into {a} before reaching it, then get to {a}",
-           "wait for the landowner's OK at {b} before flying over {a}, then overfly {a}",
-           "check in with the site lead at {b} before you fly into {a}, then get over {a}",
-           "make the radio call at {b} and wait for the reply before entering {a}; then get into {a}",
-           "stop at {b} to get signed in, and only once signed in go into {a}",
-           "sign the drone in at {b} - it is not allowed in {a} before that - then take it into {a}",
-           "get the nod from the safety officer at {b} before crossing into {a}, then get to {a}",
-           "request entry over {b}, remain clear of {a} until approved, and then enter {a}",
-           "establish contact at {b} prior to any entry into {a}, then proceed to {a}",
-           "go to {b} first and get the OK - {a} is closed until you do - and after that continue to {a}",
-           "pass through the checkpoint at {b}, not entering {a} until you have, and then reach {a}",
-           "clear the gate at {b} before you enter {a}, and get inside {a}",
-           "be cleared over {b} before you even touch {a}, and then reach {a}",
-           "get authorized at {b}; no {a} before that, but do get to {a}",
-           "go get your clearance at {b}, after which you're free to enter {a} - and do enter it",
-           "wait outside {a} until {b} hands you over, then go in and reach {a}",
-           "visit {b} to be cleared in, keep out of {a} until you are, then reach {a}",
-           "tick off {b} first - it's the sign-in point - and only after that get into {a}",
-           "get yourself cleared at {b} before going anywhere inside {a}, then get to {a}",
-           "reach {a}, entering it only after you have checked in at {b},",
-           "get into {a} after clearing {b} and never before,",
-           "head for {a}, but route through {b} for clearance before you cross into it,",
-           "fly to {a}, making sure you've been cleared at {b} before you go in,",
-           "end up in {a}, with a mandatory check-in at {b} before entry,",
-           "arrive in {a}, having first been cleared through {b},",
-           "enter {a} once {b} has signed you in, not before,", "go into {a} when, and only when, {b} is done,",
-           "make entry to {a}, subject to clearance at {b} first,",
-           "take the drone into {a}, but it has to check in at {b} before it enters,",
-           "proceed to {a} through {b}, the entry gate, with no entry before the gate,",
-           "get your papers stamped at {b} before you fly into {a}, then get to {a}",
-           "make your check-in call over {b}, and after that - not before - go into {a}",
-           "obtain permission at {b}, then transit into {a}; no entry to {a} before permission",
-           "pls check in @ {b} before going into {a}, then get in there",
-           "hit the checkpoint at {b}, wait for the thumbs up, then go into {a}",
-           "fly the approach via {b}, getting cleared there before entering {a}, and reach {a}",
-           "check yourself in at {b} and hang back from {a} until you're cleared, then go in",
-           "swing through {b} to get the paperwork done before entering {a}, then get to {a}",
-           "go to {b}, get the permit, and only with the permit go into {a}",
-           "get clearance from the tower at {b} before going into {a}, and then get into {a}",
-           "first make check-in on {b}, after you can enter in {a}, please go to {a}",
-           "go to {b} for take permission, only after this enter to {a}",
-           "make sure of clearance in {b} before enter {a}, and arrive to {a}",
-           "just pop over to {b} first so they can sign you off, and once that's done you're good to head into {a}",
-           "go and see {b} first - apparently you're not allowed into {a} until you have - and then get yourself into {a}",
-           "push to {b}, get clearance, then ingress {a}", "check in at {b}, hold for clearance, ingress {a}",
-           "contact {b}, and once cleared, proceed into {a}",
-           "report {b}, remain outside {a} until cleared in, then enter {a}",
-           "check in with division at {b} before you fly over {a}, then get over {a}",
-           "get the police at {b} to let you through before you enter {a}, then enter {a}",
-           "sign the permit-to-work at {b} before you fly into {a}, then get to {a}",
-           "get the shutdown confirmed at {b} before entering {a}, then fly into {a}",
-           "scan in at {b} before you drop into {a}, then get to {a}",
-           "get the producer's sign-off at {b} before you fly onto {a}, then get to {a}",
-           "let {b} clear you first and keep out of {a} till it has, then get to {a}"]
+           "check in over {b}, then and only then fly into {a}"]
 _AUTH_F = ["{a} is off limits until you pass {b}; reach {a} {W}", "no entry to {a} before {b}; get to {a} {W}",
            "you need clearance at {b} to enter {a}; be in {a} {W}", "{b} first for clearance, then {a}, {W}",
            "gate {b} before {a}, reach {a} {W}", "can you clear {b} and then get into {a} {W}?",
@@ -1592,110 +1004,10 @@ _AUTH_F = ["{a} is off limits until you pass {b}; reach {a} {W}", "no entry to {
            "you must check in at {b} before going into {a}; be in {a} {W}",
            "go into {a} {W}, but only after clearing {b}", "reach {a} {W} - but check in at {b} before you enter",
            "get into {a} {W}; {b} has to clear you first", "permission from {b} first, then on into {a}, {W}",
-           "{a} after {b} clears you, not before; in there {W}",
-           "{b} is your checkpoint. Don't go into {a} until you've passed it, and be in {a} {W}",
-           "checkpoint first: {b}. After that, and only after that, go into {a}, {W}",
-           "the gate is {b}. Nothing enters {a} before it, and the drone has to reach {a} {W}",
-           "there's a sign-in point at {b}. Sign in there before entering {a}, then get to {a} {W}",
-           "handover point is {b}. You can't go into {a} until the handover's done there. Get into {a} {W}",
-           "{a} is controlled airspace, entry only after check-in at {b}. Reach {a} {W}",
-           "rule of the airspace: nobody enters {a} without first reporting at {b}. Get to {a} {W}",
-           "local rule says {a} is closed to drones until they've checked in at {b}; get into {a} {W}",
-           "{a} is a permit zone and the permit is issued at {b}, so go there before you go in, and reach {a} {W}",
-           "by regulation, entry into {a} requires a prior stop at {b}. The UAV is to reach {a} {W}",
-           "cleared into {a} after {b}. Be in {a} {W}",
-           "after passing {b}, cleared to enter {a}; not cleared before. Reach {a} {W}",
-           "report {b}, then cleared into {a}, not before {b}. Get in there {W}",
-           "enter {a} {W} - but not before you've been cleared through {b}",
-           "reach {a} {W}; you may only enter it once you've checked in at {b}",
-           "get to {a} {W}. Condition: you must pass {b} before going in", "{a} {W}, entry via {b} only",
-           "objective: {a}. Entry condition: cleared at {b}. Deadline: {d}",
-           "destination: {a}. Gate: {b}, no entry to {a} before it. Time limit: {d}",
-           "task: enter {a} {W}. Restriction: no entry before check-in at {b}",
-           "destination {a}; check-in point {b}, to be visited before entry; {d} max",
-           "entry to {a} is via {b}, after clearance. Must be in {a} {W}",
-           "once {b} has cleared you, go into {a}; you need to be there {W}",
-           "once you've checked in at {b}, and not until then, fly into {a}, {d} in all",
-           "only once you've been through {b} are you allowed into {a}. Reach {a} {W}",
-           "after {b} signs you in you can enter {a}; make sure you're in {a} {W}",
-           "if you haven't checked in at {b} yet, stay out of {a}. Check in there, then get into {a} {W}",
-           "could you get into {a} {W}? You'll need to check in at {b} before you go in",
-           "can the drone be cleared at {b} and then reach {a} {W}? No entering {a} before {b}, please",
-           "is it possible to get to {a} {W}? Just remember that {a} is closed until you've been to {b}",
-           "any chance you could check in at {b} before heading into {a}? Need you in {a} {W}",
-           "{a} is to be entered only after clearance at {b}, and is to be reached {W}",
-           "entry into {a} shall not occur before {b} has been overflown; {a} shall be reached {W}",
-           "{a} must not be entered until {b} has been passed, and must be reached {W}",
-           "clearance to be obtained at {b} prior to entry into {a}; {a} to be reached {W}",
-           "chk in @ {b}, then {a}. no {a} before {b}. {d} max", "{b} -> clearance -> {a}, {W}",
-           "{b} first (clearance), then in to {a}, {d} tops", "gate {b}, then {a}, no entering {a} early, {W}",
-           "{a} after {b} only. {d} limit",
-           "so there's this checkpoint at {b} you have to go through before you're allowed into {a}, and I need the drone in {a} {W}",
-           "ok so the thing is, {a} won't let you in until you've checked in at {b}, so do {b} first and then get into {a} {W}",
-           "hi, I think you're meant to stop at {b} for permission before going into {a} - could you do that and get into {a} {W}?",
-           "for enter in {a} you need first the permission on {b}; please arrive to {a} {W}",
-           "it is not allowed to go in {a} before {b}. Go to {b}, after go in {a}, {W}",
-           "first {b} for the check, after is possible to enter {a}; arrive {a} {W}",
-           "{a} is the fire area and access is only after checking in with division at {b}; be over {a} {W}",
-           "the police checkpoint is {b}. Log through it before entering {a} and get to {a} {W}",
-           "permit-to-work is issued at {b}; no flying in {a} without it. Get to {a} {W}",
-           "the site lead at {b} has to sign you in before {a}. Reach {a} {W}",
-           "site rule: check in at {b} before entering {a}, and be at {a} {W}",
-           "landowner wants a stop at {b} before anyone flies over {a}. Please get over {a} {W}",
-           "drop-off is {a}, but the package has to be scanned in at {b} before you go in; get to {a} {W}",
-           "we need shots of {a} {W}; the producer at {b} has to sign us off before we go in",
-           "your way into {a} is through {b}, nowhere else; be in {a} {W}",
-           "{a}, {W}, but entry only after {b} clears you",
-           "{d} on the clock. Pass {b} first - {a} is shut until you do - and reach {a}",
-           "deadline {d}. Gate is {b}; no entry to {a} before it. Destination {a}",
-           "time limit {d}, all in: clear {b} first, then go into {a}",
-           "arrival in {a} required {W}, entry only once cleared at {b}",
-           "no clearance at {b}, no entry to {a}. Get cleared and be in {a} {W}",
-           "{a} is closed to us until {b} gives the OK. Go to {b} for the OK and be in {a} {W}",
-           "make {b}, get cleared, enter {a}: {d} for all of it",
-           "you're not cleared into {a} until you've reported at {b}. Report there, then enter {a} {W}",
-           "entry to {a} is by permission only, and permission is at {b}; get into {a} {W}",
-           "{a} is restricted, check-in required at {b} before entry. Reach it {W}",
-           "need the UAV inside {a} {W}, going in only after a check-in at {b}",
-           "{d} for this one: {a} is the goal, {b} is the gate, and the gate comes before any entry"]
-
-
-# Statements of the gate rule with no deadline of their own ("{b} is the gate and {a} the destination:
-# ..."); `_statement` gives the deadline after them or as a sentence before.
-_AUTH_S = ["{b} is the gate and {a} is the destination: through the gate first, then into {a}",
-           "checkpoint {b}, destination {a}, and no entry to {a} until the checkpoint is done",
-           "{a} is off limits until check-in at {b}; check in, then get into {a}",
-           "gate: {b}. Target: {a}. No entry to the target before the gate",
-           "first stop {b} for clearance, final stop {a}; {a} stays off limits until {b} is done",
-           "entry into {a} only after clearance at {b}, and {a} must be reached",
-           "the drone goes to {b}, gets its clearance, and only then goes into {a}",
-           "we check in at {b}, then we go into {a} - never the other way round",
-           "clearance at {b}, then entry into {a} - in that order, no exceptions",
-           "{a} is closed airspace until you report at {b}. Report there, then go in",
-           "the way in to {a} runs through {b}, and there's no entering {a} without passing it first",
-           "permission first at {b}, {a} after, and {a} has to be reached",
-           "{b} to clear, {a} to reach, no entering {a} before {b}",
-           "nothing goes into {a} until it has checked in at {b}, and the drone has to end up in {a}",
-           "check-in at {b} before entry, then arrival in {a}", "cleared into {a} via {b} only; reach {a}",
-           "after {b}, cleared to enter {a}; reach {a}",
-           "{a} is the target and {b} is the way in: no entry to {a} except through {b}",
-           "you will be cleared into {a} once you have reported {b}; get to {a}",
-           "gate first, area after: {b}, then {a}", "authorization at {b}, then {a}; {a} stays closed until then",
-           "here's the deal: {a} is locked until {b} signs you in, so {b} first and {a} right after",
-           "mission is {a}, but {a} requires a check-in at {b} before entry",
-           "airspace rule: {a} may be entered only after passing {b}. Get into {a}",
-           "drone cleared to {a} via {b}, no entry before {b}",
-           "checkpoint: {b}. Destination: {a}. Entry only after the checkpoint",
-           "handover at {b} comes before any entry into {a}; after the handover, get to {a}",
-           "the plan: clear {b}, then fly into {a}, never into {a} first",
-           "no {b}, no {a}: check in at {b}, then go into {a}",
-           "{a} opens only after {b}; the drone has to reach {a}"]
+           "{a} after {b} clears you, not before; in there {W}"]
 
 
 def authorization(rng, area, gate, T):
-    if rng.random() < 0.15:
-        text = _statement(rng, rng.choice(_AUTH_S).format(a=_the(rng, area), b=_the(rng, gate)), T, [area, gate])
-        return Clause(text, [U(0, T, N(A(area)), A(gate)), E(0, T, A(area))], False)
     text, verb = _task(rng, _AUTH_V, _AUTH_F, T, a=_the(rng, area), b=_the(rng, gate))
     return Clause(text, [U(0, T, N(A(area)), A(gate)), E(0, T, A(area))], verb)
 
@@ -1749,16 +1061,15 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
     T = rng.choice([rng.randrange(20, 200, 10), rng.randint(10, 300), 30, 60, 90, 120, 180,
                     rng.randrange(200, 610, 10), rng.choice([240, 300, 360, 420, 480, 600])])
     names = distinct_names(rng, pool, 7)
-    # ordered, return and authorization (the nested, two-deadline and until shapes) are drawn twice as often
-    kind = rng.choice(["coverage", "ordered", "ordered", "hold", "reach", "authorization", "authorization",
-                       "either", "return", "return", "corridor"])
+    # ordered and return (the nested and two-deadline shapes) are drawn twice as often
+    kind = rng.choice(["coverage", "ordered", "ordered", "hold", "reach", "authorization", "either", "return",
+                       "return", "corridor"])
     tasks: list[Clause] = []
     fam = kind
     if kind == "coverage":
         tasks.append(coverage(rng, names[: rng.randint(2, 4)], T))
     elif kind == "ordered":
-        k = rng.choice([2, 3, 3, 4])
-        tasks.append(ordered(rng, names[:k], T) if k < 4 else ordered_long(rng, names[:k], T))
+        tasks.append(ordered(rng, names[: rng.randint(2, 3)], T))
     elif kind == "hold":
         h = rng.choice([3, 5, 10, 15, 20, 30, 40, 45, 60, 90, 120])
         T = max(T, h + 5)
@@ -1776,19 +1087,7 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
     if kind == "return":
         T2 = T + rng.choice([10, 20, 30, 40, 60, 60, 90, 120, 180, 240])
         home = rng.choice(["home", "home base", "launch point", "H", names[1], "base"])
-        # the return closes any kind of task: a visit, a search, a route or a loiter
-        first = rng.choice(["reach", "reach", "coverage", "coverage", "ordered", "hold"])
-        if first == "reach":
-            tasks.append(reach(rng, names[0], T))
-        elif first == "coverage":
-            tasks.append(coverage(rng, names[2:rng.choice([4, 4, 5])], T))
-        elif first == "ordered":
-            tasks.append(ordered(rng, [names[0], names[2], names[3]][: rng.randint(2, 3)], T))
-        else:
-            h = rng.choice([5, 10, 15, 20, 30, 60])
-            T = max(T, h + 5)
-            T2 = max(T2, T + 10)
-            tasks.append(hold(rng, names[0], h, T))
+        tasks.append(reach(rng, names[0], T) if rng.random() < 0.5 else coverage(rng, names[2:4], T))
         tasks.append(back_home(rng, home, T, T2))
         H = T2
     extra: list[Clause] = []
