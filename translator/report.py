@@ -71,15 +71,21 @@ def _shortfalls(r: dict, freeform: dict) -> str:
     return ("Short of target: " + "; ".join(out) + ".") if out else "Every target met on the sets above."
 
 
+def free_form_sections(freeform: dict, freeform_dev: dict, freeform_dev2: dict) -> str:
+    return "\n".join([
+        _station(f"Free-form test set, missions beyond the dataset (`translator/data/freeform_test.jsonl`, {freeform['n']} rows, with worlds)", freeform),
+        _station(f"Free-form dev set (`translator/data/freeform_dev.jsonl`, {freeform_dev['n']} rows, with worlds)", freeform_dev),
+        _station(f"Free-form dev set by a second author (`translator/data/freeform_dev2.jsonl`, {freeform_dev2['n']} rows, "
+                 "with worlds; written without seeing the generator or the other sets)", freeform_dev2)])
+
+
 def write_report(out: Path, dest: Path, results: dict, best: str, data: dict, args, freeform: dict,
-                 freeform_dev: dict) -> None:
+                 freeform_dev: dict, freeform_dev2: dict) -> None:
     shutil.copy(out / "metrics.csv", dest / "metrics.csv")
     plot(out / "metrics.csv", dest / "accuracy.png")
     (dest / "eval.json").write_text(json.dumps({"held_out": results, "shipped": best, "freeform": freeform,
-                                                "freeform_dev": freeform_dev}, indent=1))
+                                                "freeform_dev": freeform_dev, "freeform_dev2": freeform_dev2}, indent=1))
     r = results[best]
-    dev = _station(f"Free-form dev set (`translator/data/freeform_dev.jsonl`, {freeform_dev['n']} rows, with worlds)",
-                   freeform_dev)
     card = f"""---
 license: cc-by-4.0
 library_name: transformers
@@ -115,8 +121,7 @@ Curves: `metrics.csv`, `accuracy.png`.
 | --- | --- | --- |
 {_families(r)}
 
-{_station(f"Free-form test set, missions beyond the dataset (`translator/data/freeform_test.jsonl`, {freeform['n']} rows, with worlds)", freeform)}
-{dev}
+{free_form_sections(freeform, freeform_dev, freeform_dev2)}
 Latency is one instruction at a time on one CPU thread of the shared 2-core development machine, reasoning included.
 
 ## Conventions the model was trained on

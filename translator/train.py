@@ -163,9 +163,10 @@ def run_ship(out: Path, data: dict, args) -> None:
     here = Path(__file__).parent / "data"
     freeform = station_eval(here / "freeform_test.jsonl", model=str(dest))
     dev = station_eval(here / "freeform_dev.jsonl", model=str(dest))
-    for name, r in (("freeform test", freeform), ("freeform dev", dev)):
+    dev2 = station_eval(here / "freeform_dev2.jsonl", model=str(dest))
+    for name, r in (("freeform test", freeform), ("freeform dev", dev), ("freeform dev2", dev2)):
         print(name, json.dumps({k: v for k, v in r.items() if k != "per_family"}), flush=True)
-    write_report(out, dest, results, best, data, args, freeform, dev)
+    write_report(out, dest, results, best, data, args, freeform, dev, dev2)
 
 
 def main(argv: list[str] | None = None) -> int:
