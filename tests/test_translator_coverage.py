@@ -34,7 +34,7 @@ def test_left_over_words_and_their_place():
 
 def test_slips_are_phrasing_words_that_cannot_name_a_place():
     assert slip("quicker") and slip("Time limit 30") and slip("RTB") and slip("you've") and slip("mustn't")
-    for name in ("home", "base", "launch pad", "the deck", "bakery", "rescue area 9", "water tower"):
+    for name in ("home", "base", "launch pad", "the deck", "bakery", "rescue area 9", "water tower", "T2", "D"):
         assert not slip(name), name
 
 

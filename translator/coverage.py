@@ -22,9 +22,11 @@ _KIND = {w for ws in KIND_WORDS.values() for p in ws for w in re.findall(r"[a-z]
 # Phrasing words that can still name a place on their own ('return to base', 'the deck').
 _PLACE = _KIND | {"deck", "destination", "objective", "recovery", "launch", "block", "position", "ground",
                   "targets", "waypoints"}
-# Pronouns and the tails of contractions ("you've", "mustn't") name no place either.
-_FUNCTION = {"i", "you", "we", "they", "he", "she", "it", "me", "us", "them", "my", "your", "our", "ve", "re", "ll",
-             "d", "m", "s", "t", "don", "doesn", "didn", "mustn", "isn", "aren", "won", "can", "let"}
+# Pronouns and contractions ("you've", "mustn't") name no place either; the tails count only after an
+# apostrophe, so that 'T2' or 'D' stay names.
+_FUNCTION = {"you", "we", "they", "he", "she", "it", "me", "us", "them", "my", "your", "our", "don", "doesn", "didn",
+             "mustn", "isn", "aren", "won", "can", "let"}
+_TAILS = {"ve", "re", "ll", "d", "m", "s", "t"}
 _PHRASING = phrasing_words() | _FUNCTION
 _KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "sec", "secs", "seconds", "second",
                               "minutes", "minute", "mins", "min", "meters", "metres", "m", "zones", "areas",
@@ -41,8 +43,14 @@ _ARTICLES = {"the", "a", "an"}
 
 
 def _known(word: str) -> bool:
-    parts = [p for p in re.split(r"[-']", word.lower()) if p]
-    return is_placeholder(word) or all(p.isdigit() or p in _KNOWN or p.rstrip("s") in _KNOWN for p in parts)
+    parts = [p for p in word.lower().split("-") if p]
+    return is_placeholder(word) or all(p.isdigit() or p in _KNOWN or p.rstrip("s") in _KNOWN or _contraction(p)
+                                       for p in parts)
+
+
+def _contraction(word: str) -> bool:
+    base, _, tail = word.partition("'")
+    return bool(tail) and tail in _TAILS and base in _KNOWN
 
 
 def _same_clause(text: str, a: re.Match, b: re.Match) -> bool:
@@ -52,8 +60,9 @@ def _same_clause(text: str, a: re.Match, b: re.Match) -> bool:
 def slip(atom: str) -> bool:
     """A copied 'region' made only of phrasing words and numbers that cannot name a place: the
     model pointing at the wrong words ('whichever is quicker' -> 'quicker', 'Time limit 30')."""
-    words = re.findall(r"[A-Za-z]+|\d+", atom)
-    return bool(words) and all(w.isdigit() or (w.lower() in _PHRASING and w.lower() not in _PLACE) for w in words)
+    words = re.findall(r"([A-Za-z]+)(?:'([A-Za-z]+))?|(\d+)", atom)
+    return bool(words) and all(n or (w.lower() in _PHRASING and w.lower() not in _PLACE and (not tail or tail.lower() in _TAILS))
+                               for w, tail, n in words)
 
 
 def left_over(text: str, atoms: list[str]) -> list[tuple[str, bool]]:
