@@ -47,6 +47,8 @@ def test_units_use_the_world_dt():
 def test_number_words_need_a_unit_word():
     assert units.to_steps("as soon as you can, within half a minute")[0] == "as soon as you can, within 30 steps"
     assert units.to_steps("an h, one s, a minute")[0] == "an h, one s, 60 steps"
+    assert units.to_steps("within a minute and a half, then two and a half minutes")[0] == \
+        "within 90 steps, then 150 steps"
 
 
 def test_split_by_canonical_formula_is_disjoint():

@@ -17,10 +17,15 @@ _SCALE = {"s": 1, "sec": 1, "secs": 1, "second": 1, "seconds": 1,
           "min": 60, "mins": 60, "minute": 60, "minutes": 60, "h": 3600, "hr": 3600, "hour": 3600, "hours": 3600}
 _UNIT = r"(?P<u>" + "|".join(sorted(_SCALE, key=len, reverse=True)) + ")"
 # A number word needs a space and a unit word: "as" and "an h" are not durations, "a minute" is.
-_WORD_UNIT = r"(?P<wu>" + "|".join(sorted((u for u in _SCALE if len(u) > 1), key=len, reverse=True)) + ")"
+_UNIT_WORDS = "|".join(sorted((u for u in _SCALE if len(u) > 1), key=len, reverse=True))
+_WORD_UNIT = r"(?P<wu>" + _UNIT_WORDS + ")"
 _QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
         "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+" + _WORD_UNIT + ")")
-_RE = re.compile(r"(?<![\w.])" + _QTY + r"(?![\w/])", re.IGNORECASE)
+# "a minute and a half", "two and a half minutes": the whole count plus a half.
+_COUNT = r"\d+|" + "|".join(sorted((re.escape(w) for w, v in _WORDS.items() if v >= 1), key=len, reverse=True))
+_HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS + r")|(?P<hn2>" + _COUNT +
+         r")\s+(?P<hu2>" + _UNIT_WORDS + r")\s+and\s+a\s+half)")
+_RE = re.compile(r"(?<![\w.])(?:" + _HALF + "|" + _QTY + r")(?![\w/])", re.IGNORECASE)
 # A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
 NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
@@ -95,8 +100,14 @@ def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
     notes: list[str] = []
 
     def sub(m: re.Match) -> str:
-        qty = float(m.group("q")) if m.group("q") else _WORDS[m.group("w").lower()]
-        seconds = qty * _SCALE[(m.group("u") or m.group("wu")).lower()]
+        half = m.group("hn") or m.group("hn2")
+        if half:
+            qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + 0.5
+            unit = m.group("hu") or m.group("hu2")
+        else:
+            qty = float(m.group("q")) if m.group("q") else _WORDS[m.group("w").lower()]
+            unit = m.group("u") or m.group("wu")
+        seconds = qty * _SCALE[unit.lower()]
         k = seconds / dt
         if abs(k - round(k)) > 1e-9:
             raise InputError(f"{m.group(0)!r} is not a whole number of steps of dt = {dt:g} s",
