@@ -28,13 +28,27 @@ _HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS 
 _RE = re.compile(r"(?<![\w.])(?:" + _HALF + "|" + _QTY + r")(?![\w/])", re.IGNORECASE)
 # A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
 NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
-_STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?(?:time[\s-]?steps?|steps?)\b", re.IGNORECASE)
+_STEP_WORDS = r"(?:time[\s-]?)?steps?"
+_STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?" + _STEP_WORDS + r"\b", re.IGNORECASE)
+
+# Heights and speeds in other units, or with decimals, are written as whole metres and m/s, the only
+# constants the grammar has. Rounded down: a ceiling or a speed limit only tightens; a floor is
+# rounded up again once the reading shows it is a floor (`conservative`).
+_TO_SI = {"ft": 0.3048, "feet": 0.3048, "foot": 0.3048, "m": 1.0, "meters": 1.0, "metres": 1.0, "meter": 1.0,
+          "metre": 1.0}
+_TO_MS = {"km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "knots": 1852 / 3600, "knot": 1852 / 3600,
+          "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "m/s": 1.0, "mps": 1.0, "m/sec": 1.0,
+          "meters per second": 1.0, "metres per second": 1.0, "meter per second": 1.0, "metre per second": 1.0}
+
+
+def _alternatives(words) -> str:
+    return "|".join(sorted(map(re.escape, words), key=len, reverse=True))
 
 
 # The unit after a number says what it measures: a speed or a height never bounds time, and a
 # step count never bounds a speed or a height.
-_MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>m/s|mps|m/sec|(?:meters?|metres?) per second)"
-                      r"|(?P<length>m|meters?|metres?)\b|(?P<steps>(?:time[\s-]?)?steps?)\b)?", re.IGNORECASE)
+_MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>" + _alternatives(_TO_MS) + r")(?![\w/])|(?P<length>"
+                      + _alternatives(_TO_SI) + r")(?![\w/])|(?P<steps>" + _STEP_WORDS + r")\b)?", re.IGNORECASE)
 
 
 def measures(text: str) -> list[tuple[int, str | None, str]]:
@@ -44,15 +58,8 @@ def measures(text: str) -> list[tuple[int, str | None, str]]:
             for m in _MEASURE.finditer(text)]
 
 
-# Heights and speeds in other units, or with decimals, are written as whole metres and m/s, the only
-# constants the grammar has. Rounded down: a ceiling or a speed limit only tightens; a floor is
-# rounded up again once the reading shows it is a floor (`conservative`).
-_TO_SI = {"ft": 0.3048, "feet": 0.3048, "foot": 0.3048, "m": 1.0, "meters": 1.0, "metres": 1.0, "meter": 1.0,
-          "metre": 1.0}
-_TO_MS = {"km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "knots": 1852 / 3600, "knot": 1852 / 3600,
-          "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "m/s": 1.0, "mps": 1.0}
-_SI_RE = re.compile(r"(?<![\w.])(?P<q>\d+(?:\.\d+)?)[\s-]?(?P<u>" + "|".join(
-    sorted(map(re.escape, [*_TO_SI, *_TO_MS]), key=len, reverse=True)) + r")(?![\w/])", re.IGNORECASE)
+_SI_RE = re.compile(r"(?<![\w.])(?P<q>\d+(?:\.\d+)?)[\s-]?(?P<u>" + _alternatives([*_TO_SI, *_TO_MS]) + r")(?![\w/])",
+                    re.IGNORECASE)
 
 
 @dataclass
