@@ -125,3 +125,9 @@ def test_feet_and_knots_become_whole_metres_and_m_s_never_looser():
     # a ceiling keeps the rounded-down value; a floor is rounded up
     f = stl.parse("G[0:9](z <= 121)&G[0:9](z >= 12)&G[0:9](vx >= -5)")
     assert stl.to_dataset(units.conservative(f, m.floors)) == "G[0:9](z <= 121)&G[0:9](z >= 13)&G[0:9](vx >= -5)"
+
+
+def test_a_unit_written_against_its_number_is_spaced_as_training_writes_it():
+    m = units.to_metric("under 40m, speed max 3m/s, 25-m floor, 50 m")
+    assert m.text == "under 40 m, speed max 3 m/s, 25 m floor, 50 m"
+    assert m.said["3 m/s"] == "3m/s" and not m.notes and not m.floors

@@ -85,4 +85,23 @@ def test_a_group_phrase_that_lists_its_regions_reads_as_the_list():
     sar = load_mission(Path(__file__).resolve().parents[1] / "missions" / "examples" / "sar.mission.yaml")
     got = lift(sar.instruction, sar.world)
     assert got.text == "Search search_1, search_2, and search_3 within 60 seconds, while avoiding all no-fly zones."
-    assert lift("Search all rescue areas within 60 s", sar.world).text == "Search all rescue areas within 60 s"
+    # a group phrase alone is the list too, and each of its regions is one the answer must hold
+    got = lift("Search all three rescue areas within 60 s, then the rescue area R_s2 again", sar.world)
+    assert got.text == "Search search_1, search_2 and search_3 within 60 s, then the search_2 again"
+    assert {ph: g.regions for ph, g in got.regions.items()} == {
+        "search_1": ("R_s1",), "search_2": ("R_s2",), "search_3": ("R_s3",)}
+    # what the world always keeps the vehicle out of stays one phrase: grounding expands it
+    assert lift("avoid all no-fly zones", sar.world).text == "avoid all no-fly zones"
+
+
+def test_a_group_phrase_with_numbers_names_those_regions_only():
+    from missions.errors import InputError
+    sar = load_world(Path(__file__).resolve().parents[1] / "missions" / "examples" / "sar.world.yaml")
+    got = lift("Search areas 2 and 3 have to be checked by 120 steps", sar)
+    assert got.text == "search_1 and search_2 have to be checked by 120 steps"
+    assert [g.regions for g in got.regions.values()] == [("R_s2",), ("R_s3",)]
+    assert lift("avoid no-fly zones 1 and 2", sar).text == "avoid nofly_1 and nofly_2"
+    # a duration after the phrase is no list of numbers
+    assert lift("search the rescue areas 60 steps max", sar).text == "search search_1, search_2 and search_3 60 steps max"
+    with pytest.raises(InputError, match="rescue area 9"):
+        lift("rescue areas 2 & 9 by 60 steps", sar)

@@ -30,7 +30,7 @@ SAFETY_ENFORCED = ("obstacle", "no_fly")
 LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
 
 
-def _singular(s: str) -> str | None:
+def singular(s: str) -> str | None:
     if s.endswith("ies"):
         return s[:-3] + "y"
     if s.endswith("es") and s[:-2].endswith(("s", "x", "ch", "sh")):
@@ -42,7 +42,7 @@ def _singular(s: str) -> str | None:
 
 def group_kind(mention: str) -> str | None:
     """The kind a plural kind phrase names ("all no-fly zones" -> no_fly), else None."""
-    sing = _singular(LEAD.sub("", mention))
+    sing = singular(LEAD.sub("", mention))
     return _kind_of(sing) if sing else None
 
 
@@ -71,7 +71,7 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
         if r is not None:
             return Grounded(mention, (r.name,), r.kind, False)
     bare = tries[-1]
-    sing = _singular(bare)
+    sing = singular(bare)
     for phrase, plural in ((sing, True), (bare, False)):
         if phrase is None:
             continue

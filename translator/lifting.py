@@ -6,8 +6,10 @@ A tiny model trained from scratch cannot know a world's names, and their boundar
 north tower", "lot B") were its commonest error. Lifted, the model only has to learn the
 mission's structure, and the kind is a hint a name never gives ("give nofly_2 a wide berth").
 Mentions that match no region stay as written, so grounding still refuses them by name. Group
-phrases stay phrases (grounding expands them to every region of the kind), written the one way
-training writes them ("all NFZs" -> "all no-fly zones").
+phrases of what the world always keeps the vehicle out of stay phrases (grounding expands them to
+every region of the kind), written the one way training writes them ("all NFZs" -> "all no-fly
+zones"); any other group phrase becomes the list of its regions' placeholders ("all three rescue
+areas" -> "search_1, search_2 and search_3").
 
 Training lifts a share of its pairs the same way (``lift_pair``), the kind of each atom taken
 from its role in the formula, sometimes at random so that the words still matter.
@@ -22,7 +24,7 @@ from missions import stl
 from missions.errors import InputError
 from missions.world import World
 
-from .grounding import LEAD, Grounded, group_kind, resolve
+from .grounding import LEAD, Grounded, group_kind, resolve, singular
 
 TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
        "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",
@@ -78,6 +80,15 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     out, last = [], 0
     phrases: dict[str, str] = {}
     for k, (s, e, g) in enumerate(merged):
+        if s < last:
+            continue          # a number of a numbered list below
+        numbered = _numbered(text, e, g, world) if g.group else None
+        if numbered is not None:
+            # "search areas 2 and 3" names two of the kind by number, not the whole kind
+            last_, listed = numbered
+            out += [text[last:s], _and_list([_placeholder(m, by_region, regions) for m in listed])]
+            last = last_
+            continue
         if g.group and _apposition(text, merged, k):
             # "the three rescue areas R_s1, R_s2 and R_s3" names them twice: the list says it
             s = _DETERMINERS.search(text[:s]).start()
@@ -85,22 +96,57 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             last = len(text) - len(text[e:].lstrip(" ,:"))
             continue
         if g.group and g.kind not in GROUP_PHRASE:
-            continue          # stays as written: grounding expands it
+            # "all three rescue areas" -> "search_1, search_2 and search_3": a list the model was
+            # trained on, and each region of it must then be in the answer
+            s = _DETERMINERS.search(text[:s]).start()
+            names = [_placeholder(Grounded(r, (r,), g.kind, False), by_region, regions) for r in g.regions]
+            out += [text[last:s], _and_list(names)]
+            last = e
+            continue
         if g.group:
             phrase = GROUP_PHRASE[g.kind]
             phrases.setdefault(phrase, g.mention)
             out += [text[last:s], phrase]
             last = e
             continue
-        region = g.regions[0]
-        if region not in by_region:
-            ph = f"{TAG[g.kind]}_{len(by_region) + 1}"
-            by_region[region] = ph
-            regions[ph] = g
-        out += [text[last:s], by_region[region]]
+        out += [text[last:s], _placeholder(g, by_region, regions)]
         last = e
     out.append(text[last:])
     return Lifted("".join(out), regions, phrases)
+
+
+def _and_list(names: list[str]) -> str:
+    return ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]
+
+
+# a list of numbers, not a duration or a height ("the rescue areas 60 steps" names no area 60)
+_NUMBERS = re.compile(r"\s+(\d+(?:\s*(?:,\s*and|,|and|&)\s*\d+)*)\b(?![\s-]*(?:time[\s-]?)?steps?\b|\s*m\b|\s*m/s)")
+
+
+def _numbered(text: str, end: int, g: Grounded, world: World) -> tuple[int, list[Grounded]] | None:
+    """The regions a group phrase ending at ``end`` names by number ("search areas 2 and 3"), and
+    where the numbers end; None without numbers. A number that names no region is an error."""
+    m = _NUMBERS.match(text, end)
+    one = singular(g.mention)
+    if m is None or one is None:
+        return None
+    listed = []
+    for n in re.findall(r"\d+", m.group(1)):
+        r = resolve(f"{one} {n}", world, where="instruction")
+        if r.group:
+            return None
+        listed.append(Grounded(f"{one} {n}", r.regions, r.kind, False))
+    return m.end(), listed
+
+
+def _placeholder(g: Grounded, by_region: dict[str, str], regions: dict[str, Grounded]) -> str:
+    """The placeholder of the one region ``g`` names (the same one each time the region is named)."""
+    region = g.regions[0]
+    if region not in by_region:
+        ph = f"{TAG[g.kind]}_{len(by_region) + 1}"
+        by_region[region] = ph
+        regions[ph] = g
+    return by_region[region]
 
 
 _DETERMINERS = re.compile(r"(?:\b(?:the|all|both|these|those|each|every|two|three|four|five|six|\d+)\s+)*$", re.I)

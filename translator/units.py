@@ -78,7 +78,11 @@ def to_metric(text: str) -> Metric:
         u = m.group("u").lower()
         per, si = (_TO_MS[u], "m/s") if u in _TO_MS else (_TO_SI[u], "m")
         if per == 1.0 and "." not in m.group("q"):
-            return m.group()
+            # "40m" -> "40 m": the model was trained on the number and the unit apart
+            spaced = f"{m.group('q')} {m.group('u')}"
+            if spaced != m.group():
+                out.said[spaced] = m.group()
+            return spaced
         v = float(m.group("q")) * per
         k = math.floor(v + 1e-9)
         floor = si == "m" and abs(v - k) > 1e-9
