@@ -131,3 +131,25 @@ def test_a_unit_written_against_its_number_is_spaced_as_training_writes_it():
     m = units.to_metric("under 40m, speed max 3m/s, 25-m floor, 50 m")
     assert m.text == "under 40 m, speed max 3 m/s, 25 m floor, 50 m"
     assert m.said["3 m/s"] == "3m/s" and not m.notes and not m.floors
+
+
+@pytest.mark.parametrize("words, want", [
+    ("flying above 30 m.", [(30, "floor")]), ("remaining below 20 m", [(20, "ceiling")]),
+    ("at more than 40 m altitude", [(40, "floor")]), ("Max altitude 120 m", [(120, "ceiling")]),
+    ("altitude 30 m AGL or below", [(30, "ceiling")]), ("don't go above 50 m", [(50, "ceiling")]),
+    ("without exceeding 40 m", [(40, "ceiling")]), ("never below 20 m", [(20, "floor")]),
+    ("no lower than 30 meters and no higher than 80 meters", [(30, "floor"), (80, "ceiling")]),
+    # no words that say which way: no limit is read from them
+    ("operate between 5 and 50 meters", []), ("loiter over target_1 at 30 m", []), ("climb to 40 m", []),
+])
+def test_the_words_around_a_height_say_which_way_it_bounds(words, want):
+    assert [(n, way) for n, way, _ in units.height_limits(words)] == want
+
+
+def test_a_ceiling_read_as_a_floor_is_a_misreading():
+    text = "Reach R_g within 30 steps, staying under 25 m."
+    lifted = station.Lifted(text, {}, {})
+    assert station._read(_scripted("F[0:30](R_g)&G[0:30](z <= 25)"), text, lifted, None).formula == \
+        stl.parse("F[0:30](R_g)&G[0:30](z <= 25)")
+    with pytest.raises(station.Misreading, match="'under 25 m' as a ceiling"):
+        station._read(_scripted("F[0:30](R_g)&G[0:30](z >= 25)"), text, lifted, None)

@@ -22,10 +22,11 @@ _KIND = {w for ws in KIND_WORDS.values() for p in ws for w in re.findall(r"[a-z]
 # Phrasing words that can still name a place on their own ('return to base', 'the deck').
 _PLACE = _KIND | {"deck", "destination", "objective", "recovery", "launch", "block", "position", "ground",
                   "targets", "waypoints"}
-# Pronouns and contractions ("you've", "mustn't") name no place either; the tails count only after an
+# Pronouns, conjunctions and contractions ("you've", "mustn't") name no place either; the tails count only after an
 # apostrophe, so that 'T2' or 'D' stay names.
 _FUNCTION = {"you", "we", "they", "he", "she", "it", "me", "us", "them", "my", "your", "our", "don", "doesn", "didn",
-             "mustn", "isn", "aren", "won", "can", "let"}
+             "mustn", "isn", "aren", "won", "can", "let", "since", "because", "although", "though", "unless",
+             "whether"}
 _TAILS = {"ve", "re", "ll", "d", "m", "s", "t"}
 _PHRASING = phrasing_words() | _FUNCTION
 _KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "sec", "secs", "seconds", "second",

@@ -232,8 +232,8 @@ def _conservative(d: Decoded, floors: dict[int, float]) -> Decoded:
 
 
 def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
-    """Every height and speed the operator gave bounds the vehicle: the model cannot drop an
-    envelope limit any more than a region."""
+    """Every height and speed the operator gave bounds the vehicle, a ceiling as a ceiling and a
+    floor as a floor: the model cannot drop or turn round an envelope limit any more than drop a region."""
     used: dict[str, set[float]] = {"length": set(), "speed": set()}
     for _, n in stl.walk(raw):
         if isinstance(n, stl.Linear) and len(n.terms) == 1:
@@ -241,6 +241,13 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
     for value, kind, words in units.measures(text):
         if kind in used and not {value, math.ceil(floors.get(value, value))} & used[kind]:
             raise LeftOutError(words, raw)
+    # and bounds it the way the operator's words say: a ceiling read as a floor would let it climb
+    heights = {(n.op, n.rhs) for _, n in stl.walk(raw) if isinstance(n, stl.Linear) and n.terms == (("z", 1.0),)}
+    for value, way, words in units.height_limits(text):
+        want = ("<=", {value}) if way == "ceiling" else (">=", {value, math.ceil(floors.get(value, value))})
+        if not any(op == want[0] and rhs in want[1] for op, rhs in heights):
+            raise Misreading(f"the translation does not read {words!r} as a {way}", raw,
+                             f"an instruction the translator reads whole; try rephrasing {words!r}")
 
 
 def _negated(f: stl.Formula) -> set[str]:

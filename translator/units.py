@@ -58,6 +58,44 @@ def measures(text: str) -> list[tuple[int, str | None, str]]:
             for m in _MEASURE.finditer(text)]
 
 
+# Which way a height limit goes, from the words right before its number ("below 20 m", "no lower
+# than 30 m", "max altitude 120 m") or right after it ("30 m max", "40 m or above"). A negation
+# before the word turns it round ("don't go above 50 m", "without exceeding 40 m").
+_CEILING = ("below", "under", "beneath", "lower than", "less than", "max", "maximum", "at most", "up to", "ceiling")
+_FLOOR = ("above", "over", "higher than", "more than", "greater than", "at least", "min", "minimum", "floor",
+          "exceed", "exceeds", "exceeding")
+_AFTER = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or below": "ceiling", "or lower": "ceiling",
+          "or less": "ceiling", "min": "floor", "minimum": "floor", "floor": "floor", "or above": "floor",
+          "or higher": "floor", "or more": "floor"}
+_NEGATION = r"\b(?:no|not|never|without|nor|dont|\w+n't)\b(?:\s+\w+)?\s+"
+_FILLER = r"(?:\s+(?:an?|the|of|at|altitude|height|alt|agl))*"
+_BEFORE_RE = re.compile(r"(?P<neg>" + _NEGATION + r")?\b(?P<cue>" + _alternatives((*_CEILING, *_FLOOR)) + ")"
+                        + _FILLER + r"\s+$", re.IGNORECASE)
+_AFTER_RE = re.compile(r"^(?:\s+agl)?\s+(?P<cue>" + _alternatives(_AFTER) + r")\b", re.IGNORECASE)
+
+
+def height_limits(text: str) -> list[tuple[int, str, str]]:
+    """(metres, 'ceiling' or 'floor', the words that say so) for each height whose words say
+    unmistakably which way it bounds the vehicle; a height with no such words, or with both, is left out."""
+    out = []
+    for m in _MEASURE.finditer(text):
+        if not m.group("length"):
+            continue
+        ways = set()
+        before = _BEFORE_RE.search(text[max(0, m.start() - 40):m.start()])
+        if before:
+            way = "ceiling" if before.group("cue").lower() in _CEILING else "floor"
+            ways.add(way if not before.group("neg") else {"ceiling": "floor", "floor": "ceiling"}[way])
+        after = _AFTER_RE.match(text[m.end():m.end() + 20])
+        if after:
+            ways.add(_AFTER[after.group("cue").lower()])
+        if len(ways) == 1:
+            said = ((before.group().strip() + " ") if before else "") + m.group().strip() + \
+                ((" " + after.group().strip()) if after else "")
+            out.append((int(m.group("n")), ways.pop(), said))
+    return out
+
+
 _SI_RE = re.compile(r"(?<![\w.])(?P<q>\d+(?:\.\d+)?)[\s-]?(?P<u>" + _alternatives([*_TO_SI, *_TO_MS]) + r")(?![\w/])",
                     re.IGNORECASE)
 
