@@ -153,3 +153,18 @@ def test_a_ceiling_read_as_a_floor_is_a_misreading():
         stl.parse("F[0:30](R_g)&G[0:30](z <= 25)")
     with pytest.raises(station.Misreading, match="'under 25 m' as a ceiling"):
         station._read(_scripted("F[0:30](R_g)&G[0:30](z >= 25)"), text, lifted, None)
+
+
+def test_a_corridor_the_operator_says_to_keep_to_is_never_read_as_an_avoidance():
+    harbor = load_world(Path(__file__).resolve().parents[1] / "translator" / "data" / "worlds" / "harbor.world.yaml")
+    safety = "&".join(f"G[0:60](~{r})" for r in ("naval berth", "gas berth", "gantry crane"))
+    for words in ("Keep to the channel lane the whole way, reach pier 1 within 60 steps.",
+                  "Channel lane only; reach pier 1 within 60 steps.", "Don't leave the channel lane; pier 1 within 60 steps."):
+        text = lift(words, harbor)
+        inside = station._read(_scripted("G[0:60](corridor_1)&F[0:60](target_2)"), text.text, text, harbor)
+        assert inside.formula == stl.parse(f"G[0:60](channel lane)&F[0:60](pier 1)&{safety}")
+        with pytest.raises(station.Misreading, match="inside"):
+            station._read(_scripted("G[0:60](~corridor_1)&F[0:60](target_2)"), text.text, text, harbor)
+    # told to keep out of it, the operator is taken at their word
+    text = lift("Avoid the channel lane; reach pier 1 within 60 steps.", harbor)
+    assert station._read(_scripted("G[0:60](~corridor_1)&F[0:60](target_2)"), text.text, text, harbor)

@@ -202,6 +202,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         raise _contradictory(problems, misread)
     left = left_over(model_text, list(stl.atoms(raw)))
     _check_nothing_dropped(formula, raw, left, lifted, world)
+    _check_stays_in(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
 
 
@@ -248,6 +249,23 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
         if not any(op == want[0] and rhs in want[1] for op, rhs in heights):
             raise Misreading(f"the translation does not read {words!r} as a {way}", raw,
                              f"an instruction the translator reads whole; try rephrasing {words!r}")
+
+
+# Words that say to stay inside a corridor or a geofence: "keep to the corridor_1", "don't leave
+# corridor_1", "corridor_1 only".
+_STAY_IN = (r"(?:\b(?:stay|remain|keep|fly|be)\s+(?:in|inside|within|to)|\bstick\s+to|\bconfined\s+to|"
+            r"(?:n't|\bnot|\bnever|\bdont)\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
+
+
+def _check_stays_in(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """A corridor or geofence the operator says to stay in is one the reading keeps the vehicle in:
+    read as an avoidance, it would send the vehicle outside it."""
+    inside = {a for _, n in stl.walk(raw) if isinstance(n, stl.Always) for a in stl.atoms(n.child)} - _negated(raw)
+    for ph, g in lifted.regions.items():
+        if g.kind in ("corridor", "geofence") and ph not in inside and \
+                re.search(_STAY_IN + rf"{ph}\b|\b{ph}\s+only\b", text, re.I):
+            raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw,
+                             f"an instruction the translator reads whole; try rephrasing the part about {g.mention!r}")
 
 
 def _negated(f: stl.Formula) -> set[str]:
