@@ -168,3 +168,11 @@ def test_a_corridor_the_operator_says_to_keep_to_is_never_read_as_an_avoidance()
     # told to keep out of it, the operator is taken at their word
     text = lift("Avoid the channel lane; reach pier 1 within 60 steps.", harbor)
     assert station._read(_scripted("G[0:60](~corridor_1)&F[0:60](target_2)"), text.text, text, harbor)
+
+
+def test_a_duration_left_out_is_a_misreading():
+    text = "Hover over R_g for 10 steps, done within 90 steps."
+    lifted = station.Lifted(text, {}, {})
+    assert station._read(_scripted("F[0:80](G[0:10](R_g))"), text, lifted, None)   # 90 = 80 + 10
+    with pytest.raises(LeftOutError, match="10 steps"):
+        station._read(_scripted("F[0:90](R_g)"), text, lifted, None)

@@ -140,3 +140,10 @@ def test_where_a_copied_name_may_end(vocab_and_pairs):
         start = next(p for p in ans.starts if v.tok.decode(sent[p:]).strip().startswith(name))
         ans.starts = [start]
         assert ans.atom(sent[start], cont) == stl.Atom(longest)
+
+
+def test_a_number_of_a_region_name_is_no_duration():
+    said = {}
+    text = "search area 2 second, all within 2 minutes"
+    assert units.to_steps(text, 1.0, keep=[(0, 13)], said=said)[0] == "search area 2 second, all within 120 steps"
+    assert said == {"120 steps": "2 minutes"}

@@ -123,8 +123,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     instruction = guard.check(text)      # refuse bad input before loading anything
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
-    steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0)
+    names = [(m.start(), m.end()) for name in (mentions(instruction, world) if world else ())
+             for m in re.finditer(re.escape(name), instruction)]
+    durations: dict[str, str] = {}
+    steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0, keep=names, said=durations)
     metric = units.to_metric(steps_text)
+    metric.said.update(durations)
     steps_text, floors = metric.text, metric.floors
     notes += metric.notes
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
@@ -232,10 +236,23 @@ def _conservative(d: Decoded, floors: dict[int, float]) -> Decoded:
     return replace(d, formula=units.conservative(d.formula, floors)) if floors else d
 
 
+def _times(f: stl.Formula) -> set[float]:
+    """The times a formula names: its bounds, and the deadline of each hold (start by b, hold d: b + d)."""
+    out: set[float] = set()
+    for _, n in stl.walk(f):
+        if isinstance(n, (stl.Eventually, stl.Always, stl.Until)):
+            out |= {n.a, n.b}
+        if isinstance(n, stl.Eventually):
+            out |= {n.b + k.b for k in (n.child.children if isinstance(n.child, stl.Or) else (n.child,))
+                    if isinstance(k, stl.Always)}
+    return out
+
+
 def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
-    """Every height and speed the operator gave bounds the vehicle, a ceiling as a ceiling and a
-    floor as a floor: the model cannot drop or turn round an envelope limit any more than drop a region."""
-    used: dict[str, set[float]] = {"length": set(), "speed": set()}
+    """Every duration, height and speed the operator gave is in the formula (a height or a speed
+    bounds the vehicle, a ceiling as a ceiling and a floor as a floor): the model cannot drop a time
+    or drop or turn round an envelope limit any more than drop a region."""
+    used: dict[str, set[float]] = {"length": set(), "speed": set(), "steps": _times(raw)}
     for _, n in stl.walk(raw):
         if isinstance(n, stl.Linear) and len(n.terms) == 1:
             used["speed" if n.terms[0][0].startswith("v") else "length"].add(abs(n.rhs))

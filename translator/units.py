@@ -144,11 +144,17 @@ def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
     return stl.rebuild(f, [conservative(c, floors) for c in kids]) if kids else f
 
 
-def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
-    """Rewrite '2 minutes' as '120 steps' (dt = 1 s); returns the text and the notes."""
+def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
+             said: dict[str, str] | None = None) -> tuple[str, list[str]]:
+    """Rewrite '2 minutes' as '120 steps' (dt = 1 s); returns the text and the notes, and records
+    the operator's words of each rewrite in ``said`` ("120 steps" -> "2 minutes"). A number inside
+    a ``keep`` span is a region's ("search area 2 second" names area 2, then says it comes second)."""
     notes: list[str] = []
+    said = {} if said is None else said
 
     def sub(m: re.Match) -> str:
+        if any(s <= m.start() < e for s, e in keep):
+            return m.group()
         half = m.group("hn") or m.group("hn2")
         if half:
             qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + 0.5
@@ -163,6 +169,7 @@ def to_steps(text: str, dt: float = 1.0) -> tuple[str, list[str]]:
                              where=f"instruction:1:{m.start() + 1}", expected=f"a multiple of {dt:g} s")
         k = int(round(k))
         notes.append(f"{m.group(0)} = {seconds:g} s = {k} steps")
+        said[f"{k} steps"] = m.group(0)
         return f"{k} steps"
 
     return _RE.sub(sub, text), notes
