@@ -176,3 +176,8 @@ def test_a_duration_left_out_is_a_misreading():
     assert station._read(_scripted("F[0:80](G[0:10](R_g))"), text, lifted, None)   # 90 = 80 + 10
     with pytest.raises(LeftOutError, match="10 steps"):
         station._read(_scripted("F[0:90](R_g)"), text, lifted, None)
+    # "a hold of 30 steps" read as "by 30": the number is there, the hold is not
+    text = "Need a hold of 30 steps on R_g, complete inside 240 steps."
+    assert station._read(_scripted("F[0:210](G[0:30](R_g))"), text, station.Lifted(text, {}, {}), None)
+    with pytest.raises(LeftOutError, match="30 steps"):
+        station._read(_scripted("F[0:30](R_g)&G[0:240](R_g)"), text, station.Lifted(text, {}, {}), None)

@@ -249,9 +249,9 @@ def _times(f: stl.Formula) -> set[float]:
 
 
 def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
-    """Every duration, height and speed the operator gave is in the formula (a height or a speed
-    bounds the vehicle, a ceiling as a ceiling and a floor as a floor): the model cannot drop a time
-    or drop or turn round an envelope limit any more than drop a region."""
+    """Every duration, height and speed the operator gave is in the formula (how long a hold lasts as
+    a hold's length; a height or a speed bounds the vehicle, a ceiling as a ceiling and a floor as a
+    floor): the model cannot drop a time or drop or turn round an envelope limit any more than drop a region."""
     used: dict[str, set[float]] = {"length": set(), "speed": set(), "steps": _times(raw)}
     for _, n in stl.walk(raw):
         if isinstance(n, stl.Linear) and len(n.terms) == 1:
@@ -259,6 +259,10 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
     for value, kind, words in units.measures(text):
         if kind in used and not {value, math.ceil(floors.get(value, value))} & used[kind]:
             raise LeftOutError(words, raw)
+    lasting = {n.b - n.a for _, n in stl.walk(raw) if isinstance(n, stl.Always)}
+    for value in units.holds(text):      # "hover for 20 steps" lasts 20 steps, not "by 20"
+        if value not in lasting:
+            raise LeftOutError(f"{value} steps", raw)
     # and bounds it the way the operator's words say: a ceiling read as a floor would let it climb
     heights = {(n.op, n.rhs) for _, n in stl.walk(raw) if isinstance(n, stl.Linear) and n.terms == (("z", 1.0),)}
     for value, way, words in units.height_limits(text):

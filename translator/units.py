@@ -51,6 +51,15 @@ _MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>" + _alternative
                       + _alternatives(_TO_SI) + r")(?![\w/])|(?P<steps>" + _STEP_WORDS + r")\b)?", re.IGNORECASE)
 
 
+_HOLD = re.compile(r"(?:\bfor(?:\s+(?:a|the|another|at\s+least))?|\bhold\s+of|\bhold)\s+(?P<n>\d+)\s+" + _STEP_WORDS + r"\b",
+                   re.IGNORECASE)
+
+
+def holds(text: str) -> list[int]:
+    """The step counts said as how long something lasts ("for 20 steps", "a hold of 20 steps")."""
+    return [int(m.group("n")) for m in _HOLD.finditer(text)]
+
+
 def measures(text: str) -> list[tuple[int, str | None, str]]:
     """Each number the operator wrote, with what its unit measures ('speed', 'length', 'steps' or
     None) and the words that say it."""
