@@ -156,7 +156,7 @@ def test_a_ceiling_read_as_a_floor_is_a_misreading():
 
 
 def test_a_corridor_the_operator_says_to_keep_to_is_never_read_as_an_avoidance():
-    harbor = load_world(Path(__file__).resolve().parents[1] / "translator" / "data" / "worlds" / "harbor.world.yaml")
+    harbor = load_world(ROOT / "translator/data/worlds/harbor.world.yaml")
     safety = "&".join(f"G[0:60](~{r})" for r in ("naval berth", "gas berth", "gantry crane"))
     for words in ("Keep to the channel lane the whole way, reach pier 1 within 60 steps.",
                   "Channel lane only; reach pier 1 within 60 steps.", "Don't leave the channel lane; pier 1 within 60 steps."):
@@ -181,3 +181,15 @@ def test_a_duration_left_out_is_a_misreading():
     assert station._read(_scripted("F[0:210](G[0:30](R_g))"), text, station.Lifted(text, {}, {}), None)
     with pytest.raises(LeftOutError, match="30 steps"):
         station._read(_scripted("F[0:30](R_g)&G[0:240](R_g)"), text, station.Lifted(text, {}, {}), None)
+
+
+def test_a_region_the_operator_says_to_keep_out_of_is_never_read_as_a_visit(sar):
+    text = lift("Stay out of rescue area 2 and reach rescue area 3 within 60 steps.", sar)
+    assert text.text == "Stay out of search_1 and reach search_2 within 60 steps."
+    assert station._read(_scripted("G[0:60](~search_1)&F[0:60](search_2)"), text.text, text, sar)
+    with pytest.raises(station.Misreading, match="out of 'rescue area 2'"):
+        station._read(_scripted("F[0:60](search_1)&F[0:60](search_2)"), text.text, text, sar)
+    # an obstacle the world always keeps the vehicle out of passes, said or not
+    campus = load_world(ROOT / "translator/data/worlds/campus.world.yaml")
+    crane = lift("Stay out of the crane and reach the library roof within 60 steps.", campus)
+    assert station._read(_scripted("F[0:60](target_2)"), crane.text, crane, campus)

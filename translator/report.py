@@ -137,10 +137,14 @@ types it in decoding: a height or a speed bounds no time, a step count no height
 With a world the model reads a *lifted* instruction: each region mention becomes a placeholder naming the region's
 kind ("give NFZ1 a wide berth" -> "give nofly_1 a wide berth", `translator/lifting.py`), and the placeholders of
 its answer are mapped back to the regions. Mentions the world lacks stay as written and are refused by grounding.
-Part of the training pairs are lifted the same way, the kind taken from the atom's role (sometimes at random).
+A group phrase of regions to visit becomes the list of its regions ("all three rescue areas" -> "search_1, search_2
+and search_3"; "search areas 2 and 3" names only those two). Part of the training pairs are lifted the same way,
+the kind taken from the atom's role (sometimes at random).
 
-The station checks every reading: grounded in the world, free of contradictions, and no region, height or speed
-the operator named left out (`translator/station.py`). A greedy reading that leaves one out, or that points at words
+The station checks every reading (`translator/station.py`): grounded in the world, free of contradictions, no
+region, duration, height or speed the operator named left out, how long a hold lasts read as a hold's length, a
+height read the way its words bound it ("below 20 m" is a ceiling), and a corridor or geofence the operator says to
+keep to never read as an avoidance. A greedy reading that fails a check, or that points at words
 naming no region and then contradicts itself, is read again by sampling
 ({SAMPLES} samples at temperature {SAMPLE_TEMPERATURE}); a reading that at least half of them agree on, and that
 keeps every avoidance of the first reading, is taken. Otherwise the instruction is refused with the reason.

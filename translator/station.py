@@ -206,7 +206,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         raise _contradictory(problems, misread)
     left = left_over(model_text, list(stl.atoms(raw)))
     _check_nothing_dropped(formula, raw, left, lifted, world)
-    _check_stays_in(raw, model_text, lifted)
+    _check_stays_in(formula, raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
 
 
@@ -278,15 +278,25 @@ _STAY_IN = (r"(?:\b(?:stay|remain|keep|fly|be)\s+(?:in|inside|within|to)|\bstick
             r"(?:n't|\bnot|\bnever|\bdont)\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 
 
-def _check_stays_in(raw: stl.Formula, text: str, lifted: Lifted) -> None:
-    """A corridor or geofence the operator says to stay in is one the reading keeps the vehicle in:
-    read as an avoidance, it would send the vehicle outside it."""
-    inside = {a for _, n in stl.walk(raw) if isinstance(n, stl.Always) for a in stl.atoms(n.child)} - _negated(raw)
+# Words that say to keep out of a region: "stay out of nofly_1", "never enter search_2".
+_KEEP_OUT = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+(?:out\s+of|clear\s+of|away\s+from)|"
+             r"\bsteer\s+clear\s+of|(?:n't|\bnot|\bnever|\bdont)\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))"
+             r"\s+(?:the\s+)?")
+
+
+def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """A corridor or geofence the operator says to stay in is one the (grounded) reading keeps the
+    vehicle in, and a region the operator says to keep out of is one it keeps the vehicle out of
+    (for a while at least): read the other way round, either would send the vehicle where it must not go."""
+    out = _negated(formula)
+    inside = {a for _, n in stl.walk(formula) if isinstance(n, stl.Always) for a in stl.atoms(n.child)} - out
     for ph, g in lifted.regions.items():
-        if g.kind in ("corridor", "geofence") and ph not in inside and \
+        told = f"an instruction the translator reads whole; try rephrasing the part about {g.mention!r}"
+        if g.kind in ("corridor", "geofence") and not set(g.regions) <= inside and \
                 re.search(_STAY_IN + rf"{ph}\b|\b{ph}\s+only\b", text, re.I):
-            raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw,
-                             f"an instruction the translator reads whole; try rephrasing the part about {g.mention!r}")
+            raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw, told)
+        if not set(g.regions) <= out and re.search(_KEEP_OUT + rf"{ph}\b", text, re.I):
+            raise Misreading(f"the translation does not keep the vehicle out of {g.mention!r}", raw, told)
 
 
 def _negated(f: stl.Formula) -> set[str]:
