@@ -90,6 +90,8 @@ def test_a_group_phrase_that_lists_its_regions_reads_as_the_list():
     assert got.text == "Search search_1, search_2 and search_3 within 60 s, then the search_2 again"
     assert {ph: g.regions for ph, g in got.regions.items()} == {
         "search_1": ("R_s1",), "search_2": ("R_s2",), "search_3": ("R_s3",)}
+    assert lift("Reach any of the rescue areas within 60 s", sar.world).text == \
+        "Reach either search_1, search_2 or search_3 within 60 s"
     # what the world always keeps the vehicle out of stays one phrase: grounding expands it
     assert lift("avoid all no-fly zones", sar.world).text == "avoid all no-fly zones"
 

@@ -97,10 +97,12 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             continue
         if g.group and g.kind not in GROUP_PHRASE:
             # "all three rescue areas" -> "search_1, search_2 and search_3": a list the model was
-            # trained on, and each region of it must then be in the answer
-            s = _DETERMINERS.search(text[:s]).start()
+            # trained on, and each region of it must then be in the answer; "any of the rescue
+            # areas" -> "either search_1, search_2 or search_3"
+            choice = _CHOICE.search(text[:s])
+            s = choice.start() if choice else _DETERMINERS.search(text[:s]).start()
             names = [_placeholder(Grounded(r, (r,), g.kind, False), by_region, regions) for r in g.regions]
-            out += [text[last:s], _and_list(names)]
+            out += [text[last:s], _and_list(names, "or" if choice else "and")]
             last = e
             continue
         if g.group:
@@ -115,8 +117,13 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     return Lifted("".join(out), regions, phrases)
 
 
-def _and_list(names: list[str]) -> str:
-    return ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]
+def _and_list(names: list[str], conjunction: str = "and") -> str:
+    if len(names) == 1:
+        return names[0]
+    return ("either " if conjunction == "or" else "") + ", ".join(names[:-1]) + f" {conjunction} " + names[-1]
+
+
+_CHOICE = re.compile(r"\b(?:any|one|either)(?:\s+of)?(?:\s+the)?\s+$", re.I)
 
 
 # a list of numbers, not a duration or a height ("the rescue areas 60 steps" names no area 60)
