@@ -159,7 +159,8 @@ def test_a_corridor_the_operator_says_to_keep_to_is_never_read_as_an_avoidance()
     harbor = load_world(ROOT / "translator/data/worlds/harbor.world.yaml")
     safety = "&".join(f"G[0:60](~{r})" for r in ("naval berth", "gas berth", "gantry crane"))
     for words in ("Keep to the channel lane the whole way, reach pier 1 within 60 steps.",
-                  "Channel lane only; reach pier 1 within 60 steps.", "Don't leave the channel lane; pier 1 within 60 steps."):
+                  "Channel lane only; reach pier 1 within 60 steps.",
+                  "Don't leave the channel lane; pier 1 within 60 steps."):
         text = lift(words, harbor)
         inside = station._read(_scripted("G[0:60](corridor_1)&F[0:60](target_2)"), text.text, text, harbor)
         assert inside.formula == stl.parse(f"G[0:60](channel lane)&F[0:60](pier 1)&{safety}")

@@ -104,6 +104,7 @@ def test_a_group_phrase_with_numbers_names_those_regions_only():
     assert [g.regions for g in got.regions.values()] == [("R_s2",), ("R_s3",)]
     assert lift("avoid no-fly zones 1 and 2", sar).text == "avoid nofly_1 and nofly_2"
     # a duration after the phrase is no list of numbers
-    assert lift("search the rescue areas 60 steps max", sar).text == "search search_1, search_2 and search_3 60 steps max"
+    assert lift("search the rescue areas 60 steps max", sar).text == \
+        "search search_1, search_2 and search_3 60 steps max"
     with pytest.raises(InputError, match="rescue area 9"):
         lift("rescue areas 2 & 9 by 60 steps", sar)

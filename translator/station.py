@@ -279,8 +279,8 @@ _STAY_IN = (r"(?:\b(?:stay|remain|keep|fly|be)\s+(?:in|inside|within|to)|\bstick
 
 
 # Words that say to keep out of a region: "stay out of nofly_1", "never enter search_2".
-_KEEP_OUT = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+(?:out\s+of|clear\s+of|away\s+from)|"
-             r"\bsteer\s+clear\s+of|(?:n't|\bnot|\bnever|\bdont)\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))"
+_KEEP_OUT = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
+             r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|(?:n't|\bnot|\bnever|\bdont)\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))"
              r"\s+(?:the\s+)?")
 
 

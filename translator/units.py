@@ -51,8 +51,8 @@ _MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>" + _alternative
                       + _alternatives(_TO_SI) + r")(?![\w/])|(?P<steps>" + _STEP_WORDS + r")\b)?", re.IGNORECASE)
 
 
-_HOLD = re.compile(r"(?:\bfor(?:\s+(?:a|the|another|at\s+least))?|\bhold\s+of|\bhold)\s+(?P<n>\d+)\s+" + _STEP_WORDS + r"\b",
-                   re.IGNORECASE)
+_HOLD = re.compile(r"(?:\bfor(?:\s+(?:a|the|another|at\s+least))?|\bhold\s+of|\bhold)\s+(?P<n>\d+)\s+"
+                   + _STEP_WORDS + r"\b", re.IGNORECASE)
 
 
 def holds(text: str) -> list[int]:
