@@ -194,3 +194,14 @@ def test_a_region_the_operator_says_to_keep_out_of_is_never_read_as_a_visit(sar)
     campus = load_world(ROOT / "translator/data/worlds/campus.world.yaml")
     crane = lift("Stay out of the crane and reach the library roof within 60 steps.", campus)
     assert station._read(_scripted("F[0:60](target_2)"), crane.text, crane, campus)
+
+
+def test_regions_joined_with_and_are_never_read_as_a_choice(sar):
+    text = lift("Survey rescue area 2 and rescue area 1 in 45 steps, whichever first.", sar)
+    assert text.text == "Survey search_1 and search_2 in 45 steps, whichever first."
+    assert station._read(_scripted("F[0:45](search_1)&F[0:45](search_2)"), text.text, text, sar)
+    with pytest.raises(station.Misreading, match="choice between 'rescue area 2' and 'rescue area 1'"):
+        station._read(_scripted("F[0:45](search_1)|F[0:45](search_2)"), text.text, text, sar)
+    # "between A and B" is a choice
+    text = lift("Choose between rescue area 2 and rescue area 1, within 45 steps.", sar)
+    assert station._read(_scripted("F[0:45](search_1)|F[0:45](search_2)"), text.text, text, sar)

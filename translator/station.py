@@ -207,6 +207,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     left = left_over(model_text, list(stl.atoms(raw)))
     _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_stays_in(formula, raw, model_text, lifted)
+    _check_both(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
 
 
@@ -297,6 +298,22 @@ def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: L
             raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw, told)
         if not set(g.regions) <= out and re.search(_KEEP_OUT + rf"{ph}\b", text, re.I):
             raise Misreading(f"the translation does not keep the vehicle out of {g.mention!r}", raw, told)
+
+
+def _check_both(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """Regions the operator joins with 'and' ("search_1 and search_2, whichever first") are both
+    required: a reading that makes a choice between them misses one ('between A and B' is a choice)."""
+    choices = [[set(stl.atoms(k)) for k in n.children] for _, n in stl.walk(raw) if isinstance(n, stl.Or)]
+    for a in lifted.regions:
+        for b in lifted.regions:
+            for m in re.finditer(rf"\b{a}\s*,?\s*(?:and|&|\+)\s+(?:the\s+)?{b}\b", text):
+                if re.search(r"\bbetween\s+(?:the\s+)?$", text[:m.start()]):
+                    continue
+                if any(any(a in k for k in c) and any(b in k for k in c) for c in choices):
+                    ga, gb = lifted.regions[a].mention, lifted.regions[b].mention
+                    raise Misreading(f"the translation makes a choice between {ga!r} and {gb!r}, which the "
+                                     "instruction asks for both", raw,
+                                     f"an instruction the translator reads whole; try rephrasing the part about {ga!r}")
 
 
 def _negated(f: stl.Formula) -> set[str]:
