@@ -144,8 +144,8 @@ the kind taken from the atom's role (sometimes at random).
 The station checks every reading (`translator/station.py`): grounded in the world, free of contradictions, no
 region, duration, height or speed the operator named left out, how long a hold lasts read as a hold's length, a
 height read the way its words bound it ("below 20 m" is a ceiling), a corridor or geofence the operator says to
-keep to never read as an avoidance, and a region the operator says to keep out of never read as a visit. A greedy
-reading that fails a check, or that points at words
+keep to never read as an avoidance, a region the operator says to keep out of never read as a visit, and regions
+joined with 'and' never read as a choice. A greedy reading that fails a check, or that points at words
 naming no region and then contradicts itself, is read again by sampling
 ({SAMPLES} samples at temperature {SAMPLE_TEMPERATURE}); a reading that at least half of them agree on, and that
 keeps every avoidance of the first reading, is taken. Otherwise the instruction is refused with the reason.
