@@ -273,16 +273,17 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
                              f"an instruction the translator reads whole; try rephrasing {words!r}")
 
 
+_NOT = r"(?:n't|\bnot|\bnever|\bdont)"
 # Words that say to stay inside a corridor or a geofence: "keep to the corridor_1", "don't leave
 # corridor_1", "corridor_1 only".
 _STAY_IN = (r"(?:\b(?:stay|remain|keep|fly|be)\s+(?:in|inside|within|to)|\bstick\s+to|\bconfined\s+to|"
-            r"(?:n't|\bnot|\bnever|\bdont)\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
+            + _NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 
 
 # Words that say to keep out of a region: "stay out of nofly_1", "never enter search_2".
 _KEEP_OUT = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
-             r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|(?:n't|\bnot|\bnever|\bdont)\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))"
-             r"\s+(?:the\s+)?")
+             r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|" + _NOT +
+             r"\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))\s+(?:the\s+)?")
 
 
 def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
@@ -300,20 +301,24 @@ def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: L
             raise Misreading(f"the translation does not keep the vehicle out of {g.mention!r}", raw, told)
 
 
+# two placeholders joined by 'and' (the second one looked at, not taken, so that lists chain)
+_JOINED = re.compile(r"\b([a-z]+_\d+)\s*,?\s*(?:and|&|\+)\s+(?:the\s+)?(?=([a-z]+_\d+)\b)")
+_BETWEEN = re.compile(r"\bbetween\s+(?:the\s+)?$")
+
+
 def _check_both(raw: stl.Formula, text: str, lifted: Lifted) -> None:
     """Regions the operator joins with 'and' ("search_1 and search_2, whichever first") are both
     required: a reading that makes a choice between them misses one ('between A and B' is a choice)."""
     choices = [[set(stl.atoms(k)) for k in n.children] for _, n in stl.walk(raw) if isinstance(n, stl.Or)]
-    for a in lifted.regions:
-        for b in lifted.regions:
-            for m in re.finditer(rf"\b{a}\s*,?\s*(?:and|&|\+)\s+(?:the\s+)?{b}\b", text):
-                if re.search(r"\bbetween\s+(?:the\s+)?$", text[:m.start()]):
-                    continue
-                if any(any(a in k for k in c) and any(b in k for k in c) for c in choices):
-                    ga, gb = lifted.regions[a].mention, lifted.regions[b].mention
-                    raise Misreading(f"the translation makes a choice between {ga!r} and {gb!r}, which the "
-                                     "instruction asks for both", raw,
-                                     f"an instruction the translator reads whole; try rephrasing the part about {ga!r}")
+    for m in _JOINED.finditer(text):
+        a, b = m.group(1), m.group(2)
+        if a not in lifted.regions or b not in lifted.regions or _BETWEEN.search(text[:m.start()]):
+            continue
+        if any(any(a in k for k in c) and any(b in k for k in c) for c in choices):
+            ga, gb = lifted.regions[a].mention, lifted.regions[b].mention
+            raise Misreading(f"the translation makes a choice between {ga!r} and {gb!r}, which the "
+                             "instruction asks for both", raw,
+                             f"an instruction the translator reads whole; try rephrasing the part about {ga!r}")
 
 
 def _negated(f: stl.Formula) -> set[str]:
