@@ -194,8 +194,9 @@ def test_flies_a_three_waypoint_mission_to_completion():
             async def finished():
                 p = await s.mission.mission_progress()
                 seen.append((p.current, p.total))
-                return await s.mission.is_mission_finished()
-            await s.until(finished, 30.0, "mission finished")
+                # the progress stream and the query are separate calls: either may tell of the finish first
+                return await s.mission.is_mission_finished() and seen[-1] == (3, 3)
+            await s.until(finished, 30.0, "mission finished, progress 3 of 3")
             assert seen[-1] == (3, 3)
             assert any(0 < c < 3 for c, _ in seen)       # progress went through the items
             assert math.dist(s.vehicle.truth.p, pts[-1]) < 1.5
