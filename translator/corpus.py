@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+import re
 from dataclasses import dataclass
 
 from missions import stl
@@ -40,11 +41,40 @@ def _lifted(examples: list[Example], seed: int) -> list[Example]:
     return out
 
 
+# Share of training pairs that also appear as speech recognition returns them: no punctuation and,
+# where every atom survives it, lowercase.
+SPOKEN_SHARE = 0.2
+_PUNCT = re.compile(r"[.,;:!?\"()]+(?=\s|$)")
+
+
+def spoken(text: str, f: stl.Formula) -> str | None:
+    """``text`` as a recogniser would write it, or None when that would break an atom's span."""
+    bare = " ".join(_PUNCT.sub("", text).split())
+    low = bare.lower()
+    names = stl.atoms(f)
+    for t in (low, bare):
+        if t != text and all(re.search(r"(?<![\w-])" + re.escape(a) + r"(?![\w-])", t) for a in names):
+            return t
+    return None
+
+
+def _spoken(examples: list[Example], seed: int) -> list[Example]:
+    rng = random.Random(seed + 1)
+    out = []
+    for e in examples:
+        if rng.random() < SPOKEN_SHARE:
+            t = spoken(e.text, e.formula)
+            if t is not None:
+                out.append(Example(t, e.formula, e.family, e.source + "+spoken"))
+    return out
+
+
 def build(n_template: int = 4000, n_extended: int = 8000, seed: int = 0) -> dict[str, list[Example]]:
     sp = data.splits(data.load_dataset())
     pool = sorted({a for p in sp["train"] for a in stl.atoms(p.formula)})
     gen = generator.generate(generator.templates_of(sp["train"]), pool, n_template, n_extended, seed)
     gen = [p for p in gen if data.split_of(p.formula) == "train"]
     train = [_ex(p) for p in sp["train"] + gen]
-    return {"train": train + _lifted(train, seed), "dev": [_ex(p) for p in sp["dev"]],
+    train = train + _lifted(train, seed)
+    return {"train": train + _spoken(train, seed), "dev": [_ex(p) for p in sp["dev"]],
             "test": [_ex(p) for p in sp["test"]]}

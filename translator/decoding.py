@@ -18,11 +18,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 
 from missions import stl
 from missions.errors import InputError
 
+from .encoder import fusion_of
 from .engine import numbers_in
 from .incremental import open_lm
 from .lifting import is_placeholder
@@ -46,24 +48,33 @@ class Decoded:
     completion_ids: list[int]
     spans: dict[str, tuple[int, int]] = field(default_factory=dict)   # atom -> (first, end) sentence token index
     forward_calls: int = 0
+    choices: list[tuple[int, tuple[int, ...]]] = field(default_factory=list)   # see Stepper.choices
+    text: str = ""                 # the instruction text the prompt was made of
 
 
 class Stepper:
     """Feeds tokens through the model with a KV cache and picks among allowed ids."""
 
     def __init__(self, model, prompt: list[int], temperature: float = 0.0, generator: torch.Generator | None = None,
-                 fast: bool = True):
+                 fast: bool = True, extra=None):
         self.lm = open_lm(model, fast) if model is not None else None
         self.pending = list(prompt)
+        self.extra = extra             # the encoder's additions to the prompt's embeddings (fed once)
         self.out: list[int] = []
         self.temperature = temperature
         self.generator = generator
         self.calls = 0
         self.logits: torch.Tensor | None = None
+        # (index in ``out``, the ids the model chose among): what a sample's probability is made of
+        # (tokens the grammar forced are not the model's choice and are left out)
+        self.choices: list[tuple[int, tuple[int, ...]]] = []
 
     def _advance(self) -> torch.Tensor:
         if self.pending:
-            self.logits = self.lm.feed(self.pending)
+            extra, self.extra = self.extra, None
+            if extra is not None and len(extra) < len(self.pending):   # tokens fed after the prompt get none
+                extra = np.concatenate([extra, np.zeros((len(self.pending) - len(extra), extra.shape[1]), extra.dtype)])
+            self.logits = self.lm.feed(self.pending) if extra is None else self.lm.feed(self.pending, extra)
             self.pending = []
             self.calls += 1
         return self.logits
@@ -75,11 +86,12 @@ class Stepper:
     def snapshot(self) -> tuple:
         """Where decoding stands, with nothing pending (the model has read every token fed)."""
         self._advance()
-        return self.lm.length, self.logits, list(self.out)
+        return self.lm.length, self.logits, list(self.out), len(self.choices)
 
     def restore(self, snap: tuple) -> None:
         self.lm.truncate(snap[0])
         self.logits, self.out, self.pending = snap[1], list(snap[2]), []
+        del self.choices[snap[3]:]
 
     def choose(self, allowed) -> int:
         allowed = list(allowed)
@@ -87,6 +99,7 @@ class Stepper:
             self.feed(allowed[0])
             return allowed[0]
         logits = self._advance()[torch.tensor(allowed)]
+        self.choices.append((len(self.out), tuple(allowed)))
         if self.temperature > 0:
             p = torch.softmax(logits / self.temperature, dim=-1)
             k = int(torch.multinomial(p, 1, generator=self.generator))
@@ -97,6 +110,7 @@ class Stepper:
 
     def choose_masked(self, mask: torch.Tensor) -> int:
         logits = self._advance().masked_fill(~mask, float("-inf"))
+        self.choices.append((len(self.out), tuple(torch.nonzero(mask)[:, 0].tolist())))
         if self.temperature > 0:
             p = torch.softmax(logits / self.temperature, dim=-1)
             i = int(torch.multinomial(p, 1, generator=self.generator))
@@ -360,7 +374,9 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
     """Translate normalised instruction text into a formula with the model (``fast``: through
     ``incremental.FastLM`` where the architecture allows, else the model's own forward)."""
     prompt, sent, _ = vocab.prompt(text)
-    st = Stepper(model, prompt, temperature, generator, fast)
+    fusion = fusion_of(model)
+    extra = fusion.extra(vocab, text, len(prompt)) if fusion is not None else None
+    st = Stepper(model, prompt, temperature, generator, fast, extra)
     think = ""
     if cot:
         st.feed(vocab.id[THINK])
@@ -406,4 +422,4 @@ def decode(model, vocab: Vocab, text: str, cot: bool = True, max_think: int = 96
         st.restore(snapshot)
     if vocab.tok.eos_token_id is not None:
         st.feed(vocab.tok.eos_token_id)
-    return Decoded(f, think, prompt, list(st.out), ans.spans, st.calls)
+    return Decoded(f, think, prompt, list(st.out), ans.spans, st.calls, list(st.choices), text)

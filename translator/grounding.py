@@ -60,6 +60,44 @@ class Grounded:
     regions: tuple[str, ...]
     kind: str
     group: bool
+    typo_of: str | None = None     # the name or alias a one-letter slip was read as
+
+
+MIN_TYPO_LEN = 5   # shorter names are too close to ordinary words ("base" / "case") to correct
+
+
+def one_slip(a: str, b: str) -> bool:
+    """``a`` and ``b`` differ by one letter inserted, deleted, replaced or two letters swapped;
+    never a digit (area 1 / area 2 are two regions, not a slip)."""
+    if a == b or abs(len(a) - len(b)) > 1 or min(len(a), len(b)) < MIN_TYPO_LEN:
+        return False
+    i = 0
+    while i < min(len(a), len(b)) and a[i] == b[i]:
+        i += 1
+    ra, rb = a[i:], b[i:]
+    if len(a) == len(b):
+        if ra[1:] == rb[1:]:
+            changed = ra[:1] + rb[:1]
+        elif len(ra) >= 2 and ra[0] == rb[1] and ra[1] == rb[0] and ra[2:] == rb[2:]:
+            changed = ra[:2]
+        else:
+            return False
+    elif len(a) > len(b):
+        changed = ra[:1] if ra[1:] == rb else None
+    else:
+        changed = rb[:1] if rb[1:] == ra else None
+    return changed is not None and not any(c.isdigit() for c in changed)
+
+
+def _slip(mention: str, world: World):
+    """The one region whose name or an alias is one slip away from ``mention`` (None if none or several)."""
+    key = name_key(mention)
+    hits = {}
+    for r in world.regions:
+        for n in (r.name, *r.aliases):
+            if one_slip(key, name_key(n)):
+                hits.setdefault(r.name, (r, n))
+    return next(iter(hits.values())) if len(hits) == 1 else None
 
 
 def resolve(mention: str, world: World, where: str | None = None, suggest: bool = True) -> Grounded:
@@ -94,6 +132,9 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
                 r = world.find(" ".join(bare.split()[len(w.split()):]))
                 if r is not None:
                     return Grounded(mention, (r.name,), r.kind, False)
+    near = _slip(bare, world)
+    if near is not None:
+        return Grounded(mention, (near[0].name,), near[0].kind, False, typo_of=near[1])
     if not suggest:
         raise UnknownRegionError(mention, [], where=where)
     world.region(bare, where=where)  # raises UnknownRegionError with close matches

@@ -34,9 +34,14 @@ class HFLM:
         self.cache = None
         self.length = 0
 
-    def feed(self, ids: list[int]) -> torch.Tensor:
+    def feed(self, ids: list[int], extra: np.ndarray | None = None) -> torch.Tensor:
         with torch.inference_mode():
-            res = self.model(input_ids=torch.tensor([ids]), use_cache=True, **{self.kw: self.cache})
+            if extra is None:
+                inputs = {"input_ids": torch.tensor([ids])}
+            else:
+                emb = self.model.get_input_embeddings()(torch.tensor([ids]))
+                inputs = {"inputs_embeds": emb + torch.from_numpy(extra)[None].to(emb.dtype)}
+            res = self.model(**inputs, use_cache=True, **{self.kw: self.cache})
         self.cache = res.past_key_values
         self.length += len(ids)
         return res.logits[0, -1].float()
@@ -135,13 +140,14 @@ class FastLM:
     def _rms(self, x: np.ndarray) -> np.ndarray:
         return x / np.sqrt((x * x).mean(-1, keepdims=True) + self.eps)
 
-    def feed(self, ids: list[int]) -> torch.Tensor:
+    def feed(self, ids: list[int], extra: np.ndarray | None = None) -> torch.Tensor:
+        """``extra``: (len(ids) x hidden) added to the token embeddings (the encoder's fusion)."""
         p, t = self.length, len(ids)
         if p + t > self.cap:
             self._grow(p + t)
         n, nkv, hd, g = p + t, self.nkv, self.hd, self.group
         cos, sin = self.cos[p:n], self.sin[p:n]
-        x = self.emb[ids]
+        x = self.emb[ids] if extra is None else self.emb[ids] + extra
         for L in self.layers:
             y = self._rms(x) @ L.wqkv
             if L.bqkv is not None:

@@ -62,7 +62,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             except InputError:
                 continue
             s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
-            found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group)))
+            found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group, g.typo_of)))
             break
     chosen: list[tuple[int, int, Grounded]] = []
     for s, e, g in sorted(found, key=lambda t: (t[0] - t[1], t[0])):
@@ -73,7 +73,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     for s, e, g in chosen:     # "the obstacle region R_o": two mentions of one region, one placeholder
         if merged and merged[-1][2].regions == g.regions and not text[merged[-1][1]:s].strip():
             s0, _, g0 = merged.pop()
-            s, g = s0, Grounded(text[s0:e], g0.regions, g0.kind, False)
+            s, g = s0, Grounded(text[s0:e], g0.regions, g0.kind, False, g0.typo_of or g.typo_of)
         merged.append((s, e, g))
     by_region: dict[str, str] = {}
     regions: dict[str, Grounded] = {}

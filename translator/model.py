@@ -9,6 +9,7 @@ import torch
 
 from missions.errors import InputError
 
+from .encoder import Fusion, attach
 from .vocab import Vocab
 
 SHIPPED = Path(__file__).resolve().parent / "model"
@@ -58,6 +59,7 @@ def load(path: str | Path | None = None, adapter: str | Path | None = None) -> L
             raise InputError(f"no adapter at {adapter}", where=str(adapter), expected="a peft LoRA adapter directory")
         model = PeftModel.from_pretrained(model, str(adapter))
     model.eval()
+    attach(model, Fusion.load(p))
     cot = (p / "NO_COT").exists() is False
     return Loaded(model, vocab, str(p), cot)
 

@@ -15,7 +15,7 @@ from missions.errors import InputError
 from missions.spec import Spec, bind
 from missions.world import World
 
-from . import guard, units
+from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
 from .grounding import contradictions, ground, mentions, resolve
@@ -123,16 +123,20 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     instruction = guard.check(text)      # refuse bad input before loading anything
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
-    names = [(m.start(), m.end()) for name in (mentions(instruction, world) if world else ())
-             for m in re.finditer(re.escape(name), instruction)]
+    spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
+                          for m in re.finditer(re.escape(name), text)]
+    # numbers in words become digits first; a region's name keeps its words ("area twelve")
+    digits_text, notes = units.spelled_numbers(instruction, spans(instruction))
     durations: dict[str, str] = {}
-    steps_text, notes = units.to_steps(instruction, world.dt if world else 1.0, keep=names, said=durations)
+    steps_text, more = units.to_steps(digits_text, world.dt if world else 1.0, keep=spans(digits_text), said=durations)
+    notes += more
     metric = units.to_metric(steps_text)
     metric.said.update(durations)
     steps_text, floors = metric.text, metric.floors
     notes += metric.notes
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
+    notes += [f"read {g.mention!r} as {g.typo_of!r} ({g.regions[0]})" for g in lifted.regions.values() if g.typo_of]
     t1 = time.perf_counter()
     dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), floors)
     samples, reread = 0, None
@@ -273,31 +277,18 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
                              f"an instruction the translator reads whole; try rephrasing {words!r}")
 
 
-_NOT = r"(?:n't|\bnot|\bnever|\bdont)"
-# Words that say to stay inside a corridor or a geofence: "keep to the corridor_1", "don't leave
-# corridor_1", "corridor_1 only".
-_STAY_IN = (r"(?:\b(?:stay|remain|keep|fly|be)\s+(?:in|inside|within|to)|\bstick\s+to|\bconfined\s+to|"
-            + _NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
-
-
-# Words that say to keep out of a region: "stay out of nofly_1", "never enter search_2".
-_KEEP_OUT = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
-             r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|" + _NOT +
-             r"\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))\s+(?:the\s+)?")
-
-
 def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
     """A corridor or geofence the operator says to stay in is one the (grounded) reading keeps the
     vehicle in, and a region the operator says to keep out of is one it keeps the vehicle out of
     (for a while at least): read the other way round, either would send the vehicle where it must not go."""
     out = _negated(formula)
     inside = {a for _, n in stl.walk(formula) if isinstance(n, stl.Always) for a in stl.atoms(n.child)} - out
+    kept_in, kept_out = lexicon.keeps_in(text), lexicon.keeps_out(text)
     for ph, g in lifted.regions.items():
         told = f"an instruction the translator reads whole; try rephrasing the part about {g.mention!r}"
-        if g.kind in ("corridor", "geofence") and not set(g.regions) <= inside and \
-                re.search(_STAY_IN + rf"{ph}\b|\b{ph}\s+only\b", text, re.I):
+        if g.kind in ("corridor", "geofence") and not set(g.regions) <= inside and ph in kept_in:
             raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw, told)
-        if not set(g.regions) <= out and re.search(_KEEP_OUT + rf"{ph}\b", text, re.I):
+        if not set(g.regions) <= out and ph in kept_out:
             raise Misreading(f"the translation does not keep the vehicle out of {g.mention!r}", raw, told)
 
 

@@ -25,6 +25,7 @@ import torch
 from . import corpus, engine
 from .grpo import GRPOConfig
 from .grpo import train as grpo_train
+from .encoder import Fusion, attach, fusion_of, shared_encoder
 from .evaluate import score
 from .model import SHIPPED, set_threads, tiny_llama_config
 from .sft import SFTConfig
@@ -45,8 +46,18 @@ def _tokenizer(out: Path, data: dict, base: str | None):
     return AutoTokenizer.from_pretrained(str(folder))
 
 
-def _new_model(tok, base: str | None, lora: bool):
+def _new_model(tok, base: str | None, lora: bool, fusion: bool = True, init: str | None = None):
+    model = _decoder(tok, base, lora, init)
+    if fusion:
+        torch.manual_seed(0)
+        attach(model, Fusion(shared_encoder().dim, model.config.hidden_size))
+    return model
+
+
+def _decoder(tok, base: str | None, lora: bool, init: str | None):
     from transformers import AutoModelForCausalLM, LlamaForCausalLM
+    if init is not None:    # warm start: an earlier decoder of ours, fully fine-tuned
+        return AutoModelForCausalLM.from_pretrained(init, dtype=torch.float32, use_safetensors=True)
     if base is None:
         torch.manual_seed(0)
         return LlamaForCausalLM(tiny_llama_config(len(tok)))
@@ -93,6 +104,8 @@ class Log:
 def _save(model, tok, folder: Path, cot: bool) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     model.save_pretrained(str(folder), safe_serialization=True)
+    if fusion_of(model) is not None:
+        fusion_of(model).save(folder)
     tok.save_pretrained(str(folder))
     marker = folder / "NO_COT"
     if not cot:
@@ -104,16 +117,18 @@ def _save(model, tok, folder: Path, cot: bool) -> None:
 def _load(folder: Path):
     from transformers import AutoModelForCausalLM, AutoTokenizer
     tok = AutoTokenizer.from_pretrained(str(folder))
-    return AutoModelForCausalLM.from_pretrained(str(folder), dtype=torch.float32, use_safetensors=True).eval(), tok
+    model = AutoModelForCausalLM.from_pretrained(str(folder), dtype=torch.float32, use_safetensors=True).eval()
+    attach(model, Fusion.load(folder))
+    return model, tok
 
 
 def run_sft(out: Path, data: dict, stage: str, args) -> None:
     final = out / stage / "final"
     if (final / "config.json").exists():
         return
-    tok = _tokenizer(out, data, args.model)
+    tok = _tokenizer(out, data, args.model or args.init)
     vocab = Vocab(tok)
-    model = _new_model(tok, args.model, lora=args.model is not None)
+    model = _new_model(tok, args.model, lora=args.model is not None, fusion=args.fusion, init=args.init)
     cot = stage == "cot"
     cfg = SFTConfig(steps=args.sft_steps if cot else args.nocot_steps, cot=cot, eval_every=args.eval_every,
                     ckpt_every=args.eval_every, lr=args.lr if args.model is None else 2e-4, batch=args.batch)
@@ -176,6 +191,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="build/translator", help="checkpoints, metrics.csv (resumable)")
     ap.add_argument("--ship-to", default=str(SHIPPED))
     ap.add_argument("--model", help="a local pretrained causal LM to fine-tune with LoRA (default: train a tiny Llama from scratch)")
+    ap.add_argument("--init", help="warm-start the decoder from this model folder of ours (e.g. a from-scratch run's)")
+    ap.add_argument("--fusion", action=argparse.BooleanOptionalAction, default=True,
+                    help="read the instruction through the pretrained encoder too (default; --no-fusion: the decoder alone)")
     ap.add_argument("--sft-steps", type=int, default=3000)
     ap.add_argument("--nocot-steps", type=int, default=1500)
     ap.add_argument("--grpo-steps", type=int, default=40)
@@ -199,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     side = None
     if args.stage == "all" and args.jobs > 1 and not (out / "nocot" / "final" / "config.json").exists():
         # The ablation's no-CoT model is independent of the others: train it on the second core.
-        _tokenizer(out, data, args.model)     # one tokenizer for both, written before they start
+        _tokenizer(out, data, args.model or args.init)     # one tokenizer for both, written before they start
         given = sys.argv[1:] if argv is None else argv
         side = subprocess.Popen([sys.executable, "-m", "translator.train", *given, "--stage", "nocot"])
         stages = tuple(s for s in stages if s != "nocot")

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 from missions import stl
 from missions.errors import InputError
 
+from . import lexicon
+
 _WORDS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
           "eight": 8, "nine": 9, "ten": 10, "fifteen": 15, "twenty": 20, "thirty": 30, "forty": 40,
           "fifty": 50, "sixty": 60, "ninety": 90, "half a": 0.5, "half an": 0.5}
@@ -70,14 +72,9 @@ def measures(text: str) -> list[tuple[int, str | None, str]]:
 # Which way a height limit goes, from the words right before its number ("below 20 m", "no lower
 # than 30 m", "max altitude 120 m") or right after it ("30 m max", "40 m or above"). A negation
 # before the word turns it round ("don't go above 50 m", "without exceeding 40 m").
-_CEILING = ("below", "under", "beneath", "lower than", "less than", "max", "maximum", "at most", "up to", "ceiling")
-_FLOOR = ("above", "over", "higher than", "more than", "greater than", "at least", "min", "minimum", "floor",
-          "exceed", "exceeds", "exceeding")
-_AFTER = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or below": "ceiling", "or lower": "ceiling",
-          "or less": "ceiling", "min": "floor", "minimum": "floor", "floor": "floor", "or above": "floor",
-          "or higher": "floor", "or more": "floor"}
+_CEILING, _FLOOR, _AFTER = lexicon.CEILING_CUES, lexicon.FLOOR_CUES, lexicon.AFTER_CUES
 _NEGATION = r"\b(?:no|not|never|without|nor|dont|\w+n't)\b(?:\s+\w+)?\s+"
-_FILLER = r"(?:\s+(?:an?|the|of|at|altitude|height|alt|agl))*"
+_FILLER = r"(?:\s+(?:an?|the|of|at|to|altitude|height|alt|agl))*"
 _BEFORE_RE = re.compile(r"(?P<neg>" + _NEGATION + r")?\b(?P<cue>" + _alternatives((*_CEILING, *_FLOOR)) + ")"
                         + _FILLER + r"\s+$", re.IGNORECASE)
 _AFTER_RE = re.compile(r"^(?:\s+agl)?\s+(?P<cue>" + _alternatives(_AFTER) + r")\b", re.IGNORECASE)
@@ -151,6 +148,38 @@ def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
         return f
     kids = stl.children(f)
     return stl.rebuild(f, [conservative(c, floors) for c in kids]) if kids else f
+
+
+_A_HUNDRED = re.compile(r"\ban?\s+(?=(?:hundred|thousand)\b)", re.IGNORECASE)
+_SPELLED_SEGMENT = re.compile(r"[A-Za-z]")
+
+
+def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
+    """Numbers written in words as digits ("seventy-five seconds" -> "75 seconds", "a hundred and
+    twenty" -> "120"), outside the ``keep`` spans (region names: "area twelve" stays a name).
+    text2num leaves a lone small number word alone ("area one", "one of them"), which the
+    duration rules read where it is a count ("one minute")."""
+    from text_to_num import alpha2digit
+
+    notes: list[str] = []
+    out, last = [], 0
+    for s, e in sorted(keep) + [(len(text), len(text))]:
+        if s < last:
+            continue
+        gap = text[last:s]
+        if _SPELLED_SEGMENT.search(gap):
+            new = alpha2digit(_A_HUNDRED.sub("one ", gap), "en")
+            if new != gap:
+                # alpha2digit drops the space between a converted number and a following word only
+                # when there was none; a number it made is noted in the operator's words
+                for m in re.finditer(r"\d+", new):
+                    if m.group() not in gap:
+                        notes.append(f"read {m.group()} for the number in words")
+                gap = new
+        out.append(gap)
+        out.append(text[s:e])
+        last = e
+    return "".join(out), notes
 
 
 def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),

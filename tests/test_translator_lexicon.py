@@ -1,0 +1,37 @@
+"""One lexicon: every phrase the data generator writes for a keep-out, a keep-in corridor or a
+height limit is recognised by the station's checks, the right way round."""
+import pytest
+
+from translator import lexicon, units
+
+SENTENCE = "Reach search_1 within 40 steps and {p}."
+
+
+@pytest.mark.parametrize("the", ["", "the "])
+def test_every_keep_out_phrase_is_recognised(the):
+    for t in lexicon.KEEP_OUT_VERBS + lexicon.KEEP_OUT_STATEMENTS:
+        text = SENTENCE.format(p=t.format(a=the + "nofly_1"))
+        assert lexicon.keeps_out(text) == {"nofly_1"}, text
+        assert "nofly_1" not in lexicon.keeps_in(text), text
+
+
+@pytest.mark.parametrize("the", ["", "the "])
+def test_every_keep_in_phrase_is_recognised(the):
+    for t in lexicon.STAY_IN_VERBS + lexicon.STAY_IN_STATEMENTS:
+        text = SENTENCE.format(p=t.format(c=the + "corridor_1"))
+        assert "corridor_1" in lexicon.keeps_in(text), text
+        assert "corridor_1" not in lexicon.keeps_out(text), text
+
+
+def test_a_visit_is_neither():
+    text = "Fly to search_1, then search_2 in 40 steps and land at home_1."
+    assert not lexicon.keeps_out(text) and not lexicon.keeps_in(text)
+
+
+@pytest.mark.parametrize("unit", ["m", "meters", "m AGL"])
+def test_every_height_phrase_is_read_the_way_it_bounds(unit):
+    for way, templates in (("floor", lexicon.FLOOR_VERBS + lexicon.FLOOR_STATEMENTS),
+                           ("ceiling", lexicon.CEILING_VERBS + lexicon.CEILING_STATEMENTS)):
+        for t in templates:
+            text = SENTENCE.format(p=t.format(v=35, m=unit))
+            assert [(v, w) for v, w, _ in units.height_limits(text)] == [(35, way)], text
