@@ -264,6 +264,15 @@ class VehicleLink:
     def progress(self) -> tuple[int, int]:
         return self._progress
 
+    @property
+    def armed(self) -> bool:
+        return self._armed
+
+    @property
+    def silence_s(self) -> float:
+        """Wall seconds since the vehicle's last position message (a display's last-heard age)."""
+        return time.monotonic() - self._last_rx if self._last_rx else math.inf
+
     def wait_mission(self, max_vehicle_s: float, until: Callable[[], bool] | None = None) -> str:
         """Until ``until()`` holds, or else until the mission ends: the vehicle flew and disarmed
         (PX4 disarms after landing), reports the mission finished while standing still, or

@@ -227,8 +227,11 @@ def evaluate_flight(spec: Spec, flight: Flight) -> tuple[Trajectory | None, Repo
 def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream | None = None,
            disturbances: list[Disturbance] | None = None, speed: float | None = SITL_SPEED,
            on_event: Callable[[str], None] | None = None, on_run: Callable[[int, Run], None] | None = None,
-           plan: Plan | None = None, timeouts: Timeouts = Timeouts()) -> Verification:
-    """Fly ``compiled`` (a waypoint mission) or ``stream`` (offboard) once per disturbance."""
+           plan: Plan | None = None, timeouts: Timeouts = Timeouts(),
+           should_stop: Callable[[], bool] | None = None) -> Verification:
+    """Fly ``compiled`` (a waypoint mission) or ``stream`` (offboard) once per disturbance;
+    ``should_stop`` (an operator's Cancel) is asked before each run, and the runs flown so far
+    are the verification (none: no runs, verdict FAIL)."""
     if (compiled is None) == (stream is None):
         raise ValueError("verify a compiled mission or an offboard stream, one of them")
     mode = "mission" if compiled is not None else "offboard"
@@ -239,6 +242,8 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
             on_event(f"the offboard stream flies at {speed:g}x: the station times its setpoints on its own clock")
     runs = []
     for i, d in enumerate(disturbances or [Disturbance()]):
+        if should_stop is not None and should_stop():
+            break
         t0 = time.perf_counter()
         try:
             flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
@@ -251,7 +256,7 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
         if on_run:
             on_run(i, run)
     v = Verification(spec.dataset, mode, tuple(runs))
-    if v.verdict == "FAIL":
+    if v.verdict == "FAIL" and runs:
         reference = plan.trajectory if plan is not None else (compiled.predicted if compiled else None)
         slack = compiled.slack_s if compiled is not None else None
         diag = explain(spec, reference, v.worst, slack) if reference is not None else None

@@ -1,0 +1,610 @@
+"""The station model: one operator session, with no Qt in it.
+
+It owns the world, the instruction, the translation, the STL, the plan, the repair proposal, the
+compiled mission, the verification and the vehicle link; it drives the existing stages
+(``gcs.pipeline``, ``gcs.verify``, ``gcs.link``) and tells what happened through plain events
+(the dataclasses below) to whoever subscribed. The desktop window renders these events and
+calls the methods; nothing here knows about widgets.
+
+Methods are synchronous (a script or the CLI calls them in order). ``submit`` runs one on a
+worker thread instead, as the window does: the mission work (translate, plan, repair, verify)
+on one worker, vehicle commands on another, so Hold or Return is never queued behind a solve.
+Events are emitted from those threads; a face that needs its own thread marshals them there.
+
+Guards, as QGroundControl guards them: Upload only for the mission that passed verification
+(same items, same STL), Arm + Start only for that mission once uploaded, and every vehicle
+command only while the link is up.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import math
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from missions import mission_items as mi
+from missions import qgc, stl
+from missions.compile import CompileOptions, Compiled, compile_plan
+from missions.errors import InputError, SkyspecError
+from missions.feasibility import Limits, require
+from missions.robustness import signal, trajectory_leaves
+from missions.spec import Spec, bind
+from missions.trajectory import Plan
+from missions.world import World
+
+from .link import LinkError, Timeouts, VehicleLink
+from .logbook import Logbook
+from .pipeline import FENCE_MARGIN_M, inside_fence, translate
+from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl, verify
+
+
+class LinkState(Enum):
+    DISCONNECTED = "disconnected"
+    CONNECTING = "connecting"
+    CONNECTED = "connected"
+    LOST = "lost"
+
+
+# ---------------------------------------------------------------------------- events
+
+@dataclass(frozen=True)
+class Busy:
+    job: str
+    busy: bool
+
+
+@dataclass(frozen=True)
+class Failed:
+    job: str
+    message: str
+
+
+@dataclass(frozen=True)
+class Translated:
+    instruction: str
+    translation: dict              # the translator's answer (stl, paper, think, atoms, added_safety, ...)
+
+
+@dataclass(frozen=True)
+class SpecChanged:
+    text: str
+    spec: Spec | None              # None: the text does not parse or bind
+    error: str | None = None
+    regions: tuple[str, ...] = ()  # the world regions the STL names
+
+
+@dataclass(frozen=True)
+class Planned:
+    plan: Plan | None
+    status: str
+    reason: str = ""
+    compiled: Compiled | None = None
+
+
+@dataclass(frozen=True)
+class RepairProposed:
+    result: object                 # planner.repair's RepairResult: diagnosis, choices, repaired spec and plan
+
+
+@dataclass(frozen=True)
+class RepairApplied:
+    before: str
+    after: str
+    changes: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class VerifyProgress:
+    done: int
+    total: int
+    passed: bool
+    robustness: float
+
+
+@dataclass(frozen=True)
+class Verified:
+    verification: Verification | None   # None: cancelled before any run
+    cancelled: bool = False
+    series: dict = field(default_factory=dict)   # worst run: t, robustness, altitude, speed (np arrays)
+
+
+@dataclass(frozen=True)
+class LinkChanged:
+    state: LinkState
+    url: str | None = None
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class Telemetry:
+    mode: str = "-"
+    armed: bool = False
+    battery_pct: float = math.nan
+    gps_fix: str = "-"
+    satellites: int = 0
+    altitude_m: float = math.nan        # above home
+    ground_speed: float = math.nan
+    heading_deg: float = math.nan       # course over ground, from north clockwise
+    item: tuple[int, int] = (0, 0)      # current mission item, total
+    last_heard_s: float = math.nan
+    p_enu: tuple[float, float] | None = None   # in the world's frame
+
+
+@dataclass(frozen=True)
+class StatusText:
+    text: str
+
+
+@dataclass(frozen=True)
+class Uploaded:
+    items: int
+
+
+@dataclass(frozen=True)
+class FlightEnded:
+    outcome: str                     # "disarmed", "finished", "left MISSION for HOLD", or why it failed
+
+
+@dataclass(frozen=True)
+class Guards:
+    upload: bool
+    start: bool
+    command: bool
+    why: str                         # why Upload / Start are off (shown next to them)
+
+
+@dataclass(frozen=True)
+class VerifySettings:
+    runs: int = 1
+    wind_speed: float = 0.0          # m/s, direction drawn per run
+    turbulence: int = 0              # gusts: MIL-F-8785C severity 0..7
+    gps_noise: float = 0.0           # 1-sigma, m
+    seed: int = 0
+
+    def disturbances(self) -> list[Disturbance]:
+        if self.runs < 1:
+            raise InputError(f"runs must be at least 1, got {self.runs}", where="runs", expected="1 or more")
+        if not 0 <= self.turbulence <= 7:
+            raise InputError(f"gust severity {self.turbulence} is not 0..7", where="gusts", expected="0..7")
+        if self.wind_speed < 0 or self.gps_noise < 0:
+            raise InputError("wind and GPS noise cannot be negative", where="wind", expected=">= 0")
+        return monte_carlo(self.runs, self.wind_speed, self.turbulence, self.gps_noise, self.seed)
+
+
+def fingerprint(mission: mi.WaypointMission, spec: Spec) -> str:
+    """This exact mission for this exact STL: what a verification vouches for."""
+    items = [it.to_mavlink(i) for i, it in enumerate(mission.items)]
+    return hashlib.sha256(json.dumps([spec.dataset, items], sort_keys=True, default=str).encode()).hexdigest()
+
+
+def regions_of(spec: Spec) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(spec.region(a).name for a in stl.atoms(spec.formula)))
+
+
+class _NoLog:
+    """A session that records nothing (no log path given)."""
+
+    path = None
+
+    def __getattr__(self, name):
+        return lambda *a, **k: None
+
+
+# ---------------------------------------------------------------------------- the session
+
+class Station:
+    def __init__(self, world: World, log: str | Path | None = None, sitl_speed: float = 1.0,
+                 time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0)):
+        self.world = world
+        self.sitl_speed = sitl_speed
+        self.time_limit = time_limit
+        self.timeouts = timeouts
+        self.instruction: str | None = None
+        self.translation: dict | None = None
+        self.stl_text = ""
+        self.spec: Spec | None = None
+        self.plan_result: Plan | None = None
+        self.compiled: Compiled | None = None
+        self.proposal = None                  # planner RepairResult while one awaits Apply
+        self.verification: Verification | None = None
+        self._verified_key: str | None = None
+        self._uploaded_key: str | None = None
+        self.link: VehicleLink | None = None
+        self.link_state = LinkState.DISCONNECTED
+        self.telemetry = Telemetry()
+        self.flight_outcome: str | None = None
+        self._listeners: list[Callable[[object], None]] = []
+        self._sitl = None
+        self._gps = ("-", 0)
+        self._home = None
+        self._cancel = threading.Event()
+        self._closing = threading.Event()
+        self._flying = False
+        self._watch: threading.Thread | None = None
+        self._work = cf.ThreadPoolExecutor(1, thread_name_prefix="station-work")
+        self._vehicle = cf.ThreadPoolExecutor(1, thread_name_prefix="station-vehicle")
+        self._log_lock = threading.Lock()
+        self._log = Logbook(log) if log else _NoLog()
+        self._logged("scene", world)
+
+    # ------------------------------------------------------------------ plumbing
+
+    def subscribe(self, listener: Callable[[object], None]) -> None:
+        self._listeners.append(listener)
+
+    def emit(self, event) -> None:
+        for fn in list(self._listeners):
+            fn(event)
+
+    @property
+    def log_path(self) -> Path | None:
+        return self._log.path
+
+    def _logged(self, what: str, *args) -> None:
+        with self._log_lock:
+            getattr(self._log, what)(*args)
+
+    VEHICLE_JOBS = ("connect", "disconnect", "upload", "arm_and_start", "hold", "return_to_launch", "land")
+
+    def submit(self, job: str, *args) -> cf.Future:
+        """Run method ``job`` on its worker; Busy before and after, Failed when it raised."""
+        pool = self._vehicle if job in self.VEHICLE_JOBS else self._work
+        fn = getattr(self, job)
+
+        def run():
+            self.emit(Busy(job, True))
+            try:
+                return fn(*args)
+            except SkyspecError as e:
+                self.emit(Failed(job, str(e)))
+            except Exception:  # a bug reaches the operator's log, never kills the session
+                self.emit(Failed(job, traceback.format_exc()))
+            finally:
+                self.emit(Busy(job, False))
+                self._guards()
+        return pool.submit(run)
+
+    # ------------------------------------------------------------------ mission
+
+    def translate(self, instruction: str) -> dict:
+        self.instruction = instruction
+        self._logged("instruction", instruction)
+        self.translation = translate(instruction, self.world)
+        self.emit(Translated(instruction, self.translation))
+        self.set_stl(self.translation["stl"])
+        return self.translation
+
+    def set_stl(self, text: str) -> Spec | None:
+        """The STL as the operator has it now (typed, translated or repaired): checked against the
+        world at once; anything planned or verified for another STL is dropped."""
+        text = text.strip()
+        if text == self.stl_text and (self.spec is not None or not text):
+            return self.spec
+        self.stl_text = text
+        self.spec = self.plan_result = self.compiled = self.proposal = self.verification = None
+        self._verified_key = None
+        try:
+            self.spec = bind(text, self.world) if text else None
+        except SkyspecError as e:
+            self.emit(SpecChanged(text, None, str(e)))
+        else:
+            self.emit(SpecChanged(text, self.spec, None if text else "empty specification",
+                                  regions_of(self.spec) if self.spec else ()))
+        self._guards()
+        return self.spec
+
+    def _require_spec(self) -> Spec:
+        if self.spec is None:
+            raise InputError("no valid STL to plan" if self.stl_text else "empty specification", where="stl",
+                             expected="an instruction to translate, or STL such as F[0:60](R_s1)")
+        return self.spec
+
+    def _fenced(self, spec: Spec) -> Spec:
+        return bind(spec.formula, inside_fence(self.world, FENCE_MARGIN_M), spec.horizon)
+
+    def plan(self) -> Plan | None:
+        """Plan inside the fence margin (as ``skyspec fly`` does); infeasible: the repair proposal."""
+        import planner
+        spec = self._require_spec()
+        fenced = self._fenced(spec)
+        self._logged("stl", spec.dataset, None, spec.paper)
+        result = planner.plan(fenced.world, fenced, planner.PlanOptions(time_limit=self.time_limit))
+        if spec is not self.spec:        # the operator typed another STL meanwhile
+            return None
+        if isinstance(result, Plan):
+            self._adopt_plan(result)
+            return result
+        self.emit(Planned(None, result.status, result.reason))
+        self.propose_repair()
+        return None
+
+    def _adopt_plan(self, plan: Plan) -> None:
+        compiled = compile_plan(plan, self.spec, CompileOptions())
+        require(compiled.mission, Limits(max_speed=self.world.vehicle.v_max))
+        self.plan_result, self.compiled = plan, compiled
+        self._logged("plan", plan.to_dict(), self.world)
+        self.emit(Planned(plan, plan.status, compiled=compiled))
+        self._guards()
+
+    def propose_repair(self, overrides: dict[str, str] | None = None):
+        """Diagnose the infeasible STL and propose a repair (safety is never relaxed);
+        ``overrides``: the operator's choice per event node id, in place of the advisor's."""
+        import planner
+        from planner.advisor import OverrideAdvisor, RuleAdvisor
+        spec = self._require_spec()
+        advisor = RuleAdvisor()
+        if overrides:
+            safety = self.proposal.diagnosis.safety if self.proposal and self.proposal.diagnosis else ()
+            advisor = OverrideAdvisor(overrides, RuleAdvisor(), safety=safety)
+        result = planner.repair(self._fenced(spec), self.instruction, advisor=advisor,
+                                options=planner.PlanOptions(time_limit=self.time_limit), time_limit=self.time_limit)
+        if spec is not self.spec:
+            return None
+        self.proposal = result
+        if result.diagnosis is not None:
+            self._logged("diagnosis", result.diagnosis.to_dict())
+        self.emit(RepairProposed(result))
+        return result
+
+    def apply_repair(self, overrides: dict[str, str] | None = None) -> Plan | None:
+        """Adopt the proposed repair (re-proposed first when the operator changed a choice)."""
+        if self.proposal is None:
+            raise InputError("no repair proposed", where="repair", expected="Plan an infeasible mission first")
+        if overrides:
+            self.propose_repair(overrides)
+        rep = self.proposal
+        if rep.status != "repaired":
+            raise InputError(f"nothing to apply: {rep.message}", where="repair",
+                             expected="another choice, or a changed instruction")
+        before = self.stl_text
+        self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
+        self.set_stl(rep.repaired.dataset)
+        self._logged("stl", before, self.stl_text, self.spec.paper)
+        self.emit(RepairApplied(before, self.stl_text, tuple(c.text for c in rep.changes)))
+        self._adopt_plan(rep.plan)
+        return rep.plan
+
+    def cancel(self) -> None:
+        """Stop a verification after the run in flight."""
+        self._cancel.set()
+
+    def verify(self, settings: VerifySettings = VerifySettings()) -> Verification | None:
+        if self.compiled is None:
+            raise InputError("no mission to verify", where="verify", expected="Plan first")
+        spec, compiled, plan = self.spec, self.compiled, self.plan_result
+        disturbances = settings.disturbances()
+        self._cancel.clear()
+
+        def on_run(i, run):
+            self.emit(VerifyProgress(i + 1, len(disturbances), run.passed, run.robustness))
+        v = verify(spec, compiled, None, disturbances, self.sitl_speed_for_verify, plan=plan, on_run=on_run,
+                   on_event=self._vehicle_said, should_stop=self._cancel.is_set)
+        cancelled = self._cancel.is_set() and len(v.runs) < len(disturbances)
+        if compiled is not self.compiled:   # the mission changed meanwhile: this verdict is for nothing
+            return None
+        if not v.runs:
+            self.emit(Verified(None, cancelled=True))
+            return None
+        self.verification = v
+        self._verified_key = fingerprint(compiled.mission, spec) if v.verdict == "PASS" and not cancelled else None
+        self._logged("verification", v.to_dict())
+        self.emit(Verified(v, cancelled, series(spec, v)))
+        self._guards()
+        return v
+
+    sitl_speed_for_verify = 20.0     # the verification SITL runs fast (gcs.verify.SITL_SPEED)
+
+    # ------------------------------------------------------------------ guards
+
+    @property
+    def verified(self) -> bool:
+        return (self.compiled is not None and self._verified_key is not None
+                and self._verified_key == fingerprint(self.compiled.mission, self.spec))
+
+    @property
+    def connected(self) -> bool:
+        return self.link_state is LinkState.CONNECTED
+
+    def guards(self) -> Guards:
+        up = self.connected and self.verified and not self._flying
+        start = up and self._uploaded_key == self._verified_key
+        if not self.connected:
+            why = "no vehicle link" if self.link_state is not LinkState.LOST else "LINK LOST"
+        elif self.compiled is None:
+            why = "no mission planned"
+        elif not self.verified:
+            why = "this mission has not passed verification"
+        elif self._flying:
+            why = "flying"
+        elif not start:
+            why = "verified: upload before start"
+        else:
+            why = "uploaded and verified: ready to start"
+        return Guards(up, start, self.connected, why)
+
+    def _guards(self) -> None:
+        self.emit(self.guards())
+
+    def _refuse(self, guard: bool, what: str) -> None:
+        if not guard:
+            raise InputError(f"{what} refused: {self.guards().why}", where=what)
+
+    # ------------------------------------------------------------------ vehicle
+
+    def connect(self, url: str | None = None) -> None:
+        """A MAVLink URL, or (None) the embedded SITL that the station starts at the world's home."""
+        if self.link is not None:
+            self.disconnect()
+        self._set_link(LinkState.CONNECTING, url or "embedded SITL")
+        try:
+            if url is None:
+                port = free_udp_port()
+                self._sitl = start_sitl(self.world, port, Disturbance(), self.sitl_speed)
+                url = f"udpin://127.0.0.1:{port}"
+            link = VehicleLink(url, self.timeouts, self._vehicle_said)
+            link.connect()
+            self.link = link
+            link.telemetry.subscribe_gps_info(self._gps_info)
+            self._home = link.wait_healthy()
+        except Exception:
+            self._teardown()
+            self._set_link(LinkState.DISCONNECTED, url, "connection failed")
+            raise
+        self._uploaded_key = None
+        self._set_link(LinkState.CONNECTED, url)
+        self._closing.clear()
+        self._watch = threading.Thread(target=self._watch_link, name="station-telemetry", daemon=True)
+        self._watch.start()
+
+    def _gps_info(self, g, _ud=None) -> None:
+        self._gps = (g.fix_type.name, int(g.num_satellites))
+
+    def _vehicle_said(self, text: str) -> None:
+        if text.startswith("vehicle: "):
+            self.emit(StatusText(text[len("vehicle: "):]))
+
+    def _set_link(self, state: LinkState, url: str | None = None, message: str = "") -> None:
+        self.link_state = state
+        self.emit(LinkChanged(state, url, message))
+        self._guards()
+
+    def _watch_link(self) -> None:
+        """Telemetry at 10 Hz of wall time; silence past the timeout is a lost link."""
+        link = self.link
+        while not self._closing.wait(0.1) and link is self.link:
+            self.telemetry = self._snapshot(link)
+            self.emit(self.telemetry)
+            silent = link.silence_s > self.timeouts.silence
+            if silent and self.link_state is LinkState.CONNECTED:
+                self._set_link(LinkState.LOST, link.url, f"no telemetry for {link.silence_s:.1f} s")
+                self._logged("note", f"link lost: no telemetry for {link.silence_s:.1f} s", 4)
+            elif not silent and self.link_state is LinkState.LOST:
+                self._set_link(LinkState.CONNECTED, link.url, "link regained")
+
+    def _snapshot(self, link: VehicleLink) -> Telemetry:
+        rec = link.rec
+        row = rec.last_row()
+        mode = rec.modes[-1][1] if rec.modes else "-"
+        battery = rec.battery[-1][2] * 100 if rec.battery else math.nan
+        if row is None:
+            return Telemetry(mode, link.armed, battery, *self._gps, item=link.progress, last_heard_s=link.silence_s)
+        _, lat, lon, rel_alt, vn, ve, _vd = row
+        p = self.world.frame.to_enu(lat, lon, rel_alt + (self._home.alt if self._home else self.world.origin.alt))
+        speed = math.hypot(vn, ve)
+        heading = math.degrees(math.atan2(ve, vn)) % 360 if speed > 0.2 else self.telemetry.heading_deg
+        return Telemetry(mode, link.armed, battery, *self._gps, rel_alt, speed, heading, link.progress,
+                         link.silence_s, (float(p[0]), float(p[1])))
+
+    def upload(self) -> None:
+        self._refuse(self.guards().upload, "upload")
+        mission = self.compiled.mission
+        self.link.upload(mission)
+        self._uploaded_key = self._verified_key
+        plan_file = None
+        if self.log_path is not None:
+            plan_file = qgc.write_plan(mission, self.log_path.with_suffix(".plan"))
+        self._logged("mission", mission, plan_file)
+        self._logged("scene", self.world, mission)
+        self.emit(Uploaded(len(mission.items)))
+        self._guards()
+
+    def arm_and_start(self) -> None:
+        """Arm and start the uploaded, verified mission; a watcher reports its end."""
+        self._refuse(self.guards().start, "arm and start")
+        self._logged("note", f"operator: arm and start the verified mission {self.stl_text}")
+        self.link.arm()
+        self.link.start_mission()
+        self._flying = True
+        self.flight_outcome = None
+        duration = float(self.compiled.predicted.t[-1])
+        threading.Thread(target=self._watch_flight, args=(self.link, duration * 3 + 120.0),
+                         name="station-flight", daemon=True).start()
+        self._guards()
+
+    def _watch_flight(self, link: VehicleLink, max_vehicle_s: float) -> None:
+        try:
+            outcome = link.wait_mission(max_vehicle_s)
+        except LinkError as e:
+            outcome = f"ended without the vehicle: {e.message}"
+        self._flying = False
+        self.flight_outcome = outcome
+        self._logged("note", f"flight ended: {outcome}")
+        self._logged("telemetry", link.rec.freeze(), self.world)
+        self.emit(FlightEnded(outcome))
+        self._guards()
+
+    def _command(self, name: str, fn: Callable[[], None]) -> None:
+        self._refuse(self.connected, name)
+        self._logged("note", f"operator: {name}")
+        fn()
+
+    def hold(self) -> None:
+        self._command("hold", lambda: self.link.hold())
+
+    def return_to_launch(self) -> None:
+        self._command("return", lambda: self.link.return_to_launch())
+
+    def land(self) -> None:
+        self._command("land", lambda: self.link.land())
+
+    def disconnect(self) -> None:
+        self._closing.set()
+        self._teardown()
+        self._set_link(LinkState.DISCONNECTED)
+
+    def _teardown(self) -> None:
+        link, self.link = self.link, None
+        if link is not None:
+            link.close()
+        sitl, self._sitl = self._sitl, None
+        if sitl is not None:
+            sitl.stop()
+
+    def stop_sitl(self) -> None:
+        """The embedded vehicle goes away as a real one would (power, radio): the link notices."""
+        sitl, self._sitl = self._sitl, None
+        if sitl is not None:
+            sitl.stop()
+
+    def close(self) -> Path | None:
+        """End the session: the vehicle link, the embedded SITL, the log (then readable)."""
+        self._cancel.set()
+        self._closing.set()
+        self._work.shutdown(wait=True, cancel_futures=True)
+        self._vehicle.shutdown(wait=True, cancel_futures=True)
+        if self._watch is not None:
+            self._watch.join(2.0)
+        self._teardown()
+        self.link_state = LinkState.DISCONNECTED
+        with self._log_lock:
+            self._log.close()
+        return self.log_path
+
+
+def series(spec: Spec, v: Verification) -> dict:
+    """For the plots, from the worst run: each top-level subformula's body over time (for
+    F_[a,b] R: how far inside R the vehicle was at t; for G ¬R: how far outside), the altitude
+    and the ground speed."""
+    run = v.worst
+    if run.flown is None:
+        return {}
+    flown = run.flown
+    n = len(flown)
+    leaf = trajectory_leaves(spec, flown)
+    top = spec.formula.children if isinstance(spec.formula, stl.And) else (spec.formula,)
+    bodies = {}
+    for f in top:
+        body = f.child if isinstance(f, (stl.Always, stl.Eventually)) else f
+        rho = signal(body, leaf, n)
+        bodies[stl.to_dataset(f)] = (flown.t[:len(rho)], rho)
+    return {"t": flown.t, "bodies": bodies, "altitude": flown.p[:, 2],
+            "speed": np.linalg.norm(flown.v[:, :2], axis=1)}
