@@ -33,7 +33,7 @@ import numpy as np
 
 from missions import mission_items as mi
 from missions import qgc, stl
-from missions.compile import CompileOptions, Compiled, compile_plan
+from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan, offboard_stream
 from missions.errors import InputError, SkyspecError
 from missions.feasibility import Limits, require
 from missions.robustness import signal, trajectory_leaves
@@ -44,7 +44,8 @@ from missions.world import World
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
 from .pipeline import FENCE_MARGIN_M, inside_fence, translate
-from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl, verify
+from .verify import (Disturbance, Verification, free_udp_port, margin_steps, monte_carlo, start_sitl,
+                     tighten_deadlines, verify)
 
 
 class LinkState(Enum):
@@ -145,6 +146,11 @@ class StatusText:
 
 
 @dataclass(frozen=True)
+class Note:
+    text: str                        # a station message for the session log
+
+
+@dataclass(frozen=True)
 class Uploaded:
     items: int
 
@@ -211,9 +217,11 @@ class Station:
         self.instruction: str | None = None
         self.translation: dict | None = None
         self.stl_text = ""
+        self._spec_error: str | None = None
         self.spec: Spec | None = None
         self.plan_result: Plan | None = None
         self.compiled: Compiled | None = None
+        self.stream: SetpointStream | None = None   # set when the plan is flown as an offboard stream instead
         self.proposal = None                  # planner RepairResult while one awaits Apply
         self.verification: Verification | None = None
         self._verified_key: str | None = None
@@ -290,11 +298,13 @@ class Station:
         if text == self.stl_text and (self.spec is not None or not text):
             return self.spec
         self.stl_text = text
-        self.spec = self.plan_result = self.compiled = self.proposal = self.verification = None
+        self.spec = self.plan_result = self.compiled = self.stream = self.proposal = self.verification = None
         self._verified_key = None
+        self._spec_error = None
         try:
             self.spec = bind(text, self.world) if text else None
         except SkyspecError as e:
+            self._spec_error = str(e)
             self.emit(SpecChanged(text, None, str(e)))
         else:
             self.emit(SpecChanged(text, self.spec, None if text else "empty specification",
@@ -304,7 +314,8 @@ class Station:
 
     def _require_spec(self) -> Spec:
         if self.spec is None:
-            raise InputError("no valid STL to plan" if self.stl_text else "empty specification", where="stl",
+            raise InputError(f"the STL does not check: {self._spec_error}" if self.stl_text else "empty specification",
+                             where="stl",
                              expected="an instruction to translate, or STL such as F[0:60](R_s1)")
         return self.spec
 
@@ -330,7 +341,7 @@ class Station:
     def _adopt_plan(self, plan: Plan) -> None:
         compiled = compile_plan(plan, self.spec, CompileOptions())
         require(compiled.mission, Limits(max_speed=self.world.vehicle.v_max))
-        self.plan_result, self.compiled = plan, compiled
+        self.plan_result, self.compiled, self.stream = plan, compiled, None
         self._logged("plan", plan.to_dict(), self.world)
         self.emit(Planned(plan, plan.status, compiled=compiled))
         self._guards()
@@ -394,21 +405,67 @@ class Station:
         if not v.runs:
             self.emit(Verified(None, cancelled=True))
             return None
+        if v.verdict == "FAIL" and not cancelled and v.diagnosis is not None and v.diagnosis.cause != "link":
+            v = self._refine(v, disturbances, on_run)
+            compiled = self.compiled
         self.verification = v
-        self._verified_key = fingerprint(compiled.mission, spec) if v.verdict == "PASS" and not cancelled else None
+        self._verified_key = self._key() if v.verdict == "PASS" and not cancelled else None
         self._logged("verification", v.to_dict())
         self.emit(Verified(v, cancelled, series(spec, v)))
         self._guards()
         return v
 
+    def _refine(self, failed: Verification, disturbances, on_run) -> Verification:
+        """The waypoint mission failed where the plan passed (as ``skyspec fly`` does): try the
+        refined mission (more points, for a cut corner), then for timing a re-plan whose
+        deadlines are earlier by the lag (a strengthening: it implies the STL), then the plan as
+        an offboard setpoint stream (which holds the plan's clock), each verified against the same
+        STL; the first that passes is what flies."""
+        import planner
+        spec, plan = self.spec, self.plan_result
+        self.emit(Note(f"verification failed: {failed.diagnosis.text}; trying: {failed.suggestion}"))
+        tries = []
+        if failed.refined is not None:
+            tries.append(("the refined mission", lambda: (plan, failed.refined)))
+        if failed.diagnosis.cause == "timing":
+            def early():
+                strict = tighten_deadlines(spec, margin_steps(spec, failed.diagnosis))
+                fenced = self._fenced(strict) if strict is not None else None
+                p = planner.plan(fenced.world, fenced, planner.PlanOptions(time_limit=self.time_limit)) if fenced else None
+                return (p, compile_plan(p, strict)) if isinstance(p, Plan) else (None, None)
+            tries.append(("a re-plan with earlier deadlines", early))
+        tries.append(("the plan as an offboard stream", lambda: (plan, self.compiled)))
+        for name, make in tries:
+            if self._cancel.is_set():
+                break
+            p, compiled = make()
+            if compiled is None:
+                self.emit(Note(f"{name}: no plan"))
+                continue
+            stream = offboard_stream(p, spec.world) if name.endswith("offboard stream") else None
+            v = verify(spec, None if stream else compiled, stream, disturbances, self.sitl_speed_for_verify, plan=p,
+                       on_run=on_run, on_event=self._vehicle_said, should_stop=self._cancel.is_set)
+            self.emit(Note(f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m"))
+            if v.verdict == "PASS" and len(v.runs) == len(disturbances):
+                require(compiled.mission, Limits(max_speed=self.world.vehicle.v_max))
+                self.plan_result, self.compiled, self.stream = p, compiled, stream
+                self._logged("plan", p.to_dict(), self.world)
+                self.emit(Planned(p, p.status, f"{name}, verified", compiled))
+                return v
+        return failed
+
     sitl_speed_for_verify = 20.0     # the verification SITL runs fast (gcs.verify.SITL_SPEED)
 
     # ------------------------------------------------------------------ guards
 
+    def _key(self) -> str | None:
+        if self.compiled is None:
+            return None
+        return fingerprint(self.compiled.mission, self.spec) + ("+offboard" if self.stream is not None else "")
+
     @property
     def verified(self) -> bool:
-        return (self.compiled is not None and self._verified_key is not None
-                and self._verified_key == fingerprint(self.compiled.mission, self.spec))
+        return self._verified_key is not None and self._verified_key == self._key()
 
     @property
     def connected(self) -> bool:
@@ -507,7 +564,10 @@ class Station:
     def upload(self) -> None:
         self._refuse(self.guards().upload, "upload")
         mission = self.compiled.mission
-        self.link.upload(mission)
+        if self.stream is None:
+            self.link.upload(mission)
+        # else: the plan flies as an offboard stream (what was verified); the mission items stay
+        # on the station, and the start streams the setpoints
         self._uploaded_key = self._verified_key
         plan_file = None
         if self.log_path is not None:
@@ -521,18 +581,23 @@ class Station:
         """Arm and start the uploaded, verified mission; a watcher reports its end."""
         self._refuse(self.guards().start, "arm and start")
         self._logged("note", f"operator: arm and start the verified mission {self.stl_text}")
-        self.link.arm()
-        self.link.start_mission()
+        duration = float(self.compiled.predicted.t[-1])
+        if self.stream is None:
+            self.link.arm()
+            self.link.start_mission()
         self._flying = True
         self.flight_outcome = None
-        duration = float(self.compiled.predicted.t[-1])
-        threading.Thread(target=self._watch_flight, args=(self.link, duration * 3 + 120.0),
+        threading.Thread(target=self._watch_flight, args=(self.link, duration * 3 + 120.0, self.stream),
                          name="station-flight", daemon=True).start()
         self._guards()
 
-    def _watch_flight(self, link: VehicleLink, max_vehicle_s: float) -> None:
+    def _watch_flight(self, link: VehicleLink, max_vehicle_s: float, stream: SetpointStream | None) -> None:
         try:
-            outcome = link.wait_mission(max_vehicle_s)
+            if stream is not None:
+                link.fly_offboard(stream, float(-stream.p_ned[0, 2]))
+                outcome = "offboard stream flown; holding at its last point"
+            else:
+                outcome = link.wait_mission(max_vehicle_s)
         except LinkError as e:
             outcome = f"ended without the vehicle: {e.message}"
         self._flying = False

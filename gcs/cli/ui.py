@@ -1,21 +1,59 @@
-"""skyspec ui --world FILE | --mission FILE: the mission review window."""
+"""skyspec station [FILE] (alias: skyspec ui): the ground station's desktop window, opened on a
+world or mission file, or on the embedded defaults (the SAR mission) with none."""
 from __future__ import annotations
 
+import time
+from pathlib import Path
+
+from missions.errors import InputError
 from missions.world import load_mission, load_world
+
+DEFAULT = Path(__file__).resolve().parents[2] / "missions" / "examples" / "sar.mission.yaml"
 
 
 def register(sub) -> None:
-    p = sub.add_parser("ui", help="mission review window: STL, plan, diagnosis, repair choices with operator override")
-    g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--world")
-    g.add_argument("--mission")
-    p.add_argument("--spec", help="STL text (overrides the mission's)")
+    p = sub.add_parser("station", aliases=["ui"],
+                       help="the ground station window: instruction -> STL -> plan -> verify -> fly, with the vehicle")
+    p.add_argument("file", nargs="?", help="a world or mission file (default: the embedded SAR mission)")
+    p.add_argument("--world", help="a world file")
+    p.add_argument("--mission", help="a mission file (world, instruction, STL)")
+    p.add_argument("--spec", help="STL text to start from (overrides the mission's)")
+    p.add_argument("--connect", help="a vehicle's MAVLink URL (default: the embedded SITL, started by the station)")
+    p.add_argument("--no-connect", action="store_true", help="start without a vehicle link")
+    p.add_argument("--log", help="record the session here (default: skyspec-station-<time>.mcap)")
+    p.add_argument("--sitl-speed", type=float, default=1.0, help="the embedded SITL's real-time factor (default 1)")
     p.set_defaults(handler=run)
 
 
+def _load(path: str):
+    """A mission file when it has a mission's fields, else a world file."""
+    import yaml
+    try:
+        doc = yaml.safe_load(Path(path).read_text()) or {}
+    except OSError as e:
+        raise InputError(f"cannot read {path}: {e.strerror}", where=path, expected="a world or mission file") from None
+    except yaml.YAMLError:
+        doc = {}
+    if isinstance(doc, dict) and ("world" in doc or "stl" in doc or "instruction" in doc):
+        m = load_mission(path)
+        return m.world, m.instruction or "", m.stl or ""
+    return load_world(path), "", ""
+
+
 def run(args) -> int:
-    from gcs import ui
-    if args.mission:
-        m = load_mission(args.mission)
-        return ui.run(m.world, args.spec or m.stl or "", m.instruction or "")
-    return ui.run(load_world(args.world), args.spec or "")
+    from gcs.link import check_url
+    given = [x for x in (args.file, args.world, args.mission) if x]
+    if len(given) > 1:
+        raise InputError("more than one file given", where="station", expected="one world or mission file")
+    if args.sitl_speed <= 0:
+        raise InputError(f"--sitl-speed {args.sitl_speed} is not positive", where="--sitl-speed", expected="> 0")
+    if args.connect:
+        check_url(args.connect)
+    if args.world:
+        world, instruction, stl = load_world(args.world), "", ""
+    else:
+        world, instruction, stl = _load(args.mission or args.file or str(DEFAULT))
+    log = args.log or f"skyspec-station-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
+    from gcs import window
+    return window.run(world, instruction, args.spec or stl, log, False if args.no_connect else args.connect,
+                      args.sitl_speed)

@@ -1,0 +1,136 @@
+"""Verification: N Monte-Carlo SITL runs (wind, gusts, GPS noise) with progress and Cancel; the
+verdict per top-level subformula with its margin; plots of each subformula's robustness over
+time and of altitude and ground speed against their bounds."""
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (QDoubleSpinBox, QFormLayout, QHBoxLayout, QLabel, QProgressBar, QPushButton,
+                               QSpinBox, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
+
+from missions.world import World
+
+from ..station import VerifySettings
+
+PALETTE = ("#2980b9", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#16a085", "#7f8c8d", "#f1c40f", "#2c3e50")
+
+
+class VerifyPanel(QWidget):
+    def __init__(self, world: World, parent=None):
+        super().__init__(parent)
+        self.world = world
+        self.runs = QSpinBox()
+        self.runs.setRange(1, 200)
+        self.wind = QDoubleSpinBox()
+        self.wind.setRange(0, 20)
+        self.wind.setSuffix(" m/s")
+        self.gusts = QSpinBox()
+        self.gusts.setRange(0, 7)
+        self.gusts.setToolTip("turbulence severity, MIL-F-8785C 0..7")
+        self.gps = QDoubleSpinBox()
+        self.gps.setRange(0, 10)
+        self.gps.setSingleStep(0.1)
+        self.gps.setSuffix(" m")
+        self.verify_button = QPushButton("Verify")
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setEnabled(False)
+        self.progress = QProgressBar()
+        self.progress.setFormat("%v / %m runs")
+        self.progress.setValue(0)
+        self.verdict = QLabel("not verified")
+        self.verdict.setWordWrap(True)
+        self.table = QTableWidget(0, 3)
+        self.table.setHorizontalHeaderLabels(["subformula", "margin (m)", ""])
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.rho_plot = pg.PlotWidget(background="w", title="robustness over time (worst run)")
+        self.rho_plot.setLabel("bottom", "t", units="s")
+        self.rho_plot.setLabel("left", "margin", units="m")
+        self.rho_plot.addLegend(offset=(5, 5))
+        self.rho_plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", style=Qt.DashLine)))
+        self.kin_plot = pg.PlotWidget(background="w", title="altitude and ground speed against their bounds")
+        self.kin_plot.setLabel("bottom", "t", units="s")
+        self.kin_plot.addLegend(offset=(5, 5))
+
+        form = QFormLayout()
+        form.addRow("runs", self.runs)
+        form.addRow("wind", self.wind)
+        form.addRow("gusts", self.gusts)
+        form.addRow("GPS noise", self.gps)
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.verify_button)
+        buttons.addWidget(self.cancel_button)
+        left = QVBoxLayout()
+        left.addLayout(form)
+        left.addLayout(buttons)
+        left.addWidget(self.progress)
+        left.addWidget(self.verdict)
+        left.addWidget(self.table, 1)
+        lay = QHBoxLayout(self)
+        lay.addLayout(left, 2)
+        lay.addWidget(self.rho_plot, 3)
+        lay.addWidget(self.kin_plot, 3)
+
+    def settings(self) -> VerifySettings:
+        return VerifySettings(self.runs.value(), self.wind.value(), self.gusts.value(), self.gps.value())
+
+    def started(self, total: int) -> None:
+        self.progress.setRange(0, total)
+        self.progress.setValue(0)
+        self.verdict.setText("verifying in the SITL ...")
+
+    def progressed(self, done: int, total: int, passed: bool, robustness: float) -> None:
+        self.progress.setRange(0, total)
+        self.progress.setValue(done)
+        self.verdict.setText(f"run {done}/{total}: {'PASS' if passed else 'FAIL'}, margin {robustness:+.2f} m")
+
+    def clear(self) -> None:
+        self.verdict.setText("not verified")
+        self.progress.setValue(0)
+        self.table.setRowCount(0)
+        self._clear_plots()
+
+    def _clear_plots(self) -> None:
+        for plot in (self.rho_plot, self.kin_plot):
+            for item in list(plot.listDataItems()):
+                plot.removeItem(item)
+
+    def show_result(self, v, cancelled: bool, series: dict) -> None:
+        if v is None:
+            self.verdict.setText("cancelled before any run")
+            return
+        w = v.worst
+        head = (f"<b style='color:{'#1e8449' if v.verdict == 'PASS' and not cancelled else '#c0392b'}'>"
+                f"{'CANCELLED' if cancelled else v.verdict}</b>: {sum(r.passed for r in v.runs)}/{len(v.runs)} runs "
+                f"passed, worst margin {w.robustness:+.2f} m")
+        if w.error:
+            head += f"<br>{w.error}"
+        if v.diagnosis is not None:
+            head += f"<br>why: {v.diagnosis.text}"
+        if v.suggestion:
+            head += f"<br>suggestion: {v.suggestion}"
+        self.verdict.setText(head)
+        nodes = [n for n in w.report.nodes if n.node_id.count(".") <= 1] if w.report else []
+        top = [n for n in nodes if n.node_id != "0"] or nodes
+        self.table.setRowCount(len(top))
+        for i, n in enumerate(top):
+            self.table.setItem(i, 0, QTableWidgetItem(n.text))
+            self.table.setItem(i, 1, QTableWidgetItem(f"{n.robustness:+.2f}"))
+            self.table.setItem(i, 2, QTableWidgetItem("PASS" if n.robustness >= 0 else "FAIL"))
+        self.table.resizeColumnsToContents()
+        self._clear_plots()
+        if not series:
+            return
+        for i, (name, (t, rho)) in enumerate(series["bodies"].items()):
+            self.rho_plot.plot(t, np.clip(rho, -50, 50), pen=pg.mkPen(PALETTE[i % len(PALETTE)], width=1.5), name=name)
+        t = series["t"]
+        self.kin_plot.plot(t, series["altitude"], pen=pg.mkPen("#2980b9", width=1.5), name="altitude (m)")
+        self.kin_plot.plot(t, series["speed"], pen=pg.mkPen("#27ae60", width=1.5), name="ground speed (m/s)")
+        bounds = (("ceiling", self.world.hi[2], "#2980b9"), ("floor", self.world.lo[2], "#2980b9"),
+                  ("v_max", self.world.vehicle.v_max, "#27ae60"))
+        for name, value, color in bounds:
+            self.kin_plot.plot([t[0], t[-1]], [value, value], pen=pg.mkPen(color, style=Qt.DashLine), name=name)
+
+    def set_busy(self, busy: bool) -> None:
+        self.verify_button.setEnabled(not busy)
+        self.cancel_button.setEnabled(busy)

@@ -1,0 +1,213 @@
+"""The ground station window, offscreen, over the real station: the real translator, SCIP,
+the JSBSim SITL and MAVSDK behind real Qt widgets (pytest-qt)."""
+import os
+
+import pytest
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+from PySide6.QtCore import Qt, QTimer  # noqa: E402
+from PySide6.QtWidgets import QApplication, QComboBox, QMessageBox  # noqa: E402
+
+from gcs.logbook import validate  # noqa: E402
+from gcs.station import LinkState, Station  # noqa: E402
+from gcs.window.main_window import StationWindow  # noqa: E402
+from gcs.window.mission_panel import LOCKED  # noqa: E402
+from missions.world import load_mission  # noqa: E402
+
+from conftest import EXAMPLES  # noqa: E402
+
+# Only guards against a hung worker or vehicle; a loaded 2-core machine is slow, never this slow.
+WORK_S = 300
+FLIGHT_S = 240
+
+
+@pytest.fixture
+def sar():
+    return load_mission(EXAMPLES / "sar.mission.yaml")
+
+
+def window(qtbot, world, **kw) -> StationWindow:
+    win = StationWindow(Station(world, **kw))
+    qtbot.addWidget(win)
+    win.resize(1400, 900)
+    win.show()
+    return win
+
+
+def click_and_wait(qtbot, win, button, timeout_s=WORK_S):
+    assert button.isEnabled(), button.text()
+    qtbot.mouseClick(button, Qt.LeftButton)
+    qtbot.waitUntil(lambda: not win.busy, timeout=timeout_s * 1000)
+
+
+def answer_confirmation(yes: bool, seen: list):
+    """Answer the next confirmation dialog as the operator would, and keep its text."""
+    def poll():
+        box = QApplication.activeModalWidget()
+        if isinstance(box, QMessageBox):
+            seen.append(box.text())
+            box.button(QMessageBox.Yes if yes else QMessageBox.No).click()
+        else:
+            QTimer.singleShot(20, poll)
+    QTimer.singleShot(0, poll)
+
+
+def connect(qtbot, win):
+    qtbot.mouseClick(win.vehicle.connect_button, Qt.LeftButton)
+    qtbot.waitUntil(lambda: win.station.link_state is LinkState.CONNECTED and not win.busy, timeout=WORK_S * 1000)
+    assert "connected" in win.vehicle.link.text()
+
+
+@pytest.mark.sitl
+def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path):
+    log = tmp_path / "session.mcap"
+    win = window(qtbot, sar.world, log=log, sitl_speed=10.0)
+    m, v = win.mission, win.vehicle
+    qtbot.keyClicks(m.instruction, sar.instruction)
+    click_and_wait(qtbot, win, m.translate_button)
+    assert m.stl.text() == ("F[0:60](R_s1)&F[0:60](R_s2)&F[0:60](R_s3)&G[0:60](~R_nf1)&G[0:60](~R_nf2)&"
+                            "G[0:60](~R_nf3)&G[0:60](~R_nf4)&G[0:60](~R_nf5)")
+    assert "◇" in m.paper.text() or "F_[0,60]" in m.paper.text()
+    grounded = {m.atoms.item(r, 1).text() for r in range(m.atoms.rowCount())}
+    assert "R_nf1, R_nf2, R_nf3, R_nf4, R_nf5" in grounded                 # "all no-fly zones"
+    assert {"R_s1", "R_s2", "R_s3", "R_nf5"} <= win.map.highlighted
+    assert not v.upload_button.isEnabled()
+
+    click_and_wait(qtbot, win, m.plan_button)
+    assert "robustness margin" in m.plan_result.text(), win.session_log.toPlainText()
+    assert len(win.map.planned.getData()[0]) > 10 and len(win.map.waypoints.data) > 3
+
+    click_and_wait(qtbot, win, win.verify.verify_button)                  # 1 run, no wind
+    assert "PASS" in win.verify.verdict.text(), win.verify.verdict.text()
+    assert win.verify.table.rowCount() == 8 and win.verify.progress.value() == 1
+    assert len(win.verify.rho_plot.listDataItems()) == 8
+
+    assert not v.upload_button.isEnabled()                                # verified, but no vehicle yet
+    connect(qtbot, win)
+    qtbot.waitUntil(lambda: v.fields["GPS"].text().startswith("FIX_3D"), timeout=WORK_S * 1000)
+    assert v.upload_button.isEnabled() and not v.start_button.isEnabled()
+    click_and_wait(qtbot, win, v.upload_button)
+    assert v.start_button.isEnabled()
+
+    seen = []
+    answer_confirmation(True, seen)
+    qtbot.mouseClick(v.start_button, Qt.LeftButton)
+    assert m.stl.text() in seen[0] and "worst margin +" in seen[0]       # the confirmation says what flies
+    qtbot.waitUntil(lambda: win.station.flight_outcome is not None, timeout=FLIGHT_S * 1000)
+    assert win.station.flight_outcome in ("disarmed", "finished"), win.station.flight_outcome
+    assert len(win.map.trail) > 20
+    trail_east = [x for x, _ in win.map.trail]
+    assert max(trail_east) - min(trail_east) > 30                         # it went somewhere
+    win.close()
+
+    counts = validate(log)["messages"]
+    for topic in ("/instruction", "/stl", "/plan", "/verification", "/mission/items", "/telemetry/location"):
+        assert counts.get(topic, 0) > 0, topic
+    viewer = window(qtbot, sar.world)
+    r = viewer.open_log(log)
+    assert r is not None and len(r) > 20 and viewer.replay_bar.isVisible()
+    assert r.stl == m.stl.text() and r.verification["verdict"] == "PASS"
+    viewer.replay_slider.setValue(len(r) // 2)
+    assert "t = " in viewer.replay_label.text()
+    viewer.close()
+
+
+@pytest.mark.slow
+def test_task3_infeasible_diagnosed_repaired_and_verified(qtbot):
+    t3 = load_mission(EXAMPLES / "task3.mission.yaml")
+    win = window(qtbot, t3.world, sitl_speed=10.0)
+    m = win.mission
+    win.station.instruction = t3.instruction
+    qtbot.keyClicks(m.stl, t3.stl)
+    assert "checked" in m.check.text()
+    click_and_wait(qtbot, win, m.plan_button)
+    rows = {m.choices.item(r, 0).text(): r for r in range(m.choices.rowCount())}
+    assert any("R_g" in t for t in rows), win.session_log.toPlainText()
+    for text, r in rows.items():
+        if "R_o" in text:
+            assert m.choices.item(r, 2).text() == LOCKED                  # safety: locked
+    goal = next(r for t, r in rows.items() if "R_g" in t)
+    box = m.choices.cellWidget(goal, 2)
+    assert isinstance(box, QComboBox) and box.currentText() == "temporal"  # "within 20 s": a deadline
+    assert m.apply_button.isEnabled()
+
+    click_and_wait(qtbot, win, m.apply_button)
+    assert "F[0:20]" not in m.stl.text() and "G[0:40](~R_o)" in m.stl.text()
+    assert "line-through" in m.diff.text() and "extended" in m.diff.text()
+    assert "robustness margin" in m.plan_result.text()
+    click_and_wait(qtbot, win, win.verify.verify_button)
+    assert "PASS" in win.verify.verdict.text(), win.verify.verdict.text()
+    assert win.station.verified
+    win.close()
+
+
+@pytest.mark.sitl
+def test_guards_decline_return_and_link_loss(qtbot, sar):
+    win = window(qtbot, sar.world, sitl_speed=4.0)
+    m, v = win.mission, win.vehicle
+    qtbot.keyClicks(m.stl, sar.stl)
+    connect(qtbot, win)
+    assert not v.upload_button.isEnabled() and v.return_button.isEnabled()   # connected, nothing verified
+    click_and_wait(qtbot, win, m.plan_button)
+    assert not v.upload_button.isEnabled()                                    # planned, not verified
+    click_and_wait(qtbot, win, win.verify.verify_button)
+    assert v.upload_button.isEnabled()
+
+    qtbot.keyClicks(m.stl, " ")                                               # edited: another mission
+    qtbot.keyClick(m.stl, Qt.Key_Backspace)
+    qtbot.keyClicks(m.stl, "&G[0:60](~R_nf1)")
+    assert not v.upload_button.isEnabled() and v.guard.text() == "no mission planned"
+    m.stl.clear()
+    qtbot.keyClicks(m.stl, sar.stl)                                            # the same text again: plan anew
+    assert not v.upload_button.isEnabled()
+    click_and_wait(qtbot, win, m.plan_button)
+    click_and_wait(qtbot, win, win.verify.verify_button)
+    click_and_wait(qtbot, win, v.upload_button)
+
+    seen = []
+    answer_confirmation(False, seen)                                           # declined: nothing flies
+    qtbot.mouseClick(v.start_button, Qt.LeftButton)
+    assert seen and not win.busy
+    qtbot.wait(300)
+    assert not win.station.telemetry.armed and win.station.telemetry.mode != "MISSION"
+
+    answer_confirmation(True, seen)
+    qtbot.mouseClick(v.start_button, Qt.LeftButton)
+    qtbot.waitUntil(lambda: win.station.telemetry.mode == "MISSION" and win.station.telemetry.item[0] >= 3,
+                    timeout=FLIGHT_S * 1000)
+    answer_confirmation(True, seen)
+    qtbot.mouseClick(v.return_button, Qt.LeftButton)
+    assert "home" in seen[-1]
+    qtbot.waitUntil(lambda: win.station.telemetry.mode == "RETURN_TO_LAUNCH", timeout=WORK_S * 1000)
+    assert v.fields["mode"].text() == "RETURN_TO_LAUNCH"
+
+    win.station.stop_sitl()                                                    # the vehicle falls silent
+    qtbot.waitUntil(lambda: "LINK LOST" in v.link.text(), timeout=WORK_S * 1000)
+    assert not any(b.isEnabled() for b in v.controls)
+    assert "LINK LOST" in v.guard.text()
+    win.close()
+
+
+def test_instruction_box_marks_uncertain_words_and_hosts_an_input_widget(qtbot):
+    from PySide6.QtWidgets import QPushButton
+    win = window(qtbot, load_mission(EXAMPLES / "sar.mission.yaml").world)
+    box = win.mission.instruction
+    box.set_instruction("search area one and area 2 within 60 seconds", uncertain=("one", "60"))
+    assert box.text() == "search area one and area 2 within 60 seconds"
+    assert box.marked_words() == ["one", "60"]
+    qtbot.keyClicks(box, "!")                                                  # the operator's own edit
+    assert box.marked_words() == []
+    talk = QPushButton("Push to talk")
+    win.mission.add_input_widget(talk)
+    qtbot.waitUntil(talk.isVisible)                                            # shown beside the box
+    assert talk.parent() is win.mission.instruction.parent()
+
+
+def test_bad_stl_is_shown_as_typed_and_plan_refuses(qtbot):
+    t3 = load_mission(EXAMPLES / "task3.mission.yaml")
+    win = window(qtbot, t3.world)
+    qtbot.keyClicks(win.mission.stl, "F[0:20](nowhere)")
+    assert "unknown region 'nowhere'" in win.mission.check.text()
+    click_and_wait(qtbot, win, win.mission.plan_button)
+    assert "unknown region" in win.session_log.toPlainText()
+    assert win.station.plan_result is None
