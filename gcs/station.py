@@ -223,6 +223,7 @@ class Station:
         self.compiled: Compiled | None = None
         self.stream: SetpointStream | None = None   # set when the plan is flown as an offboard stream instead
         self.proposal = None                  # planner RepairResult while one awaits Apply
+        self.applied = None                   # the repair that made the current STL
         self.verification: Verification | None = None
         self._verified_key: str | None = None
         self._uploaded_key: str | None = None
@@ -299,6 +300,7 @@ class Station:
             return self.spec
         self.stl_text = text
         self.spec = self.plan_result = self.compiled = self.stream = self.proposal = self.verification = None
+        self.applied = None
         self._verified_key = None
         self._spec_error = None
         try:
@@ -379,6 +381,7 @@ class Station:
         before = self.stl_text
         self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
         self.set_stl(rep.repaired.dataset)
+        self.applied = rep
         self._logged("stl", before, self.stl_text, self.spec.paper)
         self.emit(RepairApplied(before, self.stl_text, tuple(c.text for c in rep.changes)))
         self._adopt_plan(rep.plan)
