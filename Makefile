@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_MAIN := $(VENV)/.stamp-main
 STAMP_DEV := $(VENV)/.stamp-dev
 
-.PHONY: demo test bench train-translator clean
+.PHONY: demo test bench train-translator clean system-deps station screenshots
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -24,7 +24,7 @@ $(STAMP_DEV): $(STAMP_MAIN)
 demo: $(STAMP_MAIN)
 	$(BIN)/skyspec demo
 
-test: $(STAMP_DEV)
+test: $(STAMP_DEV) system-deps
 	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest -q
 
 bench: $(STAMP_DEV)
@@ -35,3 +35,26 @@ train-translator: $(STAMP_MAIN)
 
 clean:
 	rm -rf $(VENV) build *.egg-info
+
+# The station window (Qt's xcb platform plugin) needs these Debian packages; a fresh machine lacks
+# libxcb-cursor0, libxcb-icccm4 and libxcb-keysyms1 (the window aborts, exit 134). xvfb and xauth
+# run it without a display (screenshots). Installs only what is missing; `skyspec doctor` checks.
+QT_DEBS := libegl1 libgl1 libfontconfig1 libfreetype6 libglib2.0-0 libdbus-1-3 libx11-6 libx11-xcb1 libxcb1 \
+	libxcb-cursor0 libxcb-icccm4 libxcb-image0 libxcb-keysyms1 libxcb-randr0 libxcb-render0 libxcb-render-util0 \
+	libxcb-shape0 libxcb-shm0 libxcb-sync1 libxcb-util1 libxcb-xfixes0 libxcb-xkb1 libxkbcommon0 libxkbcommon-x11-0 \
+	xvfb xauth
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+system-deps:
+	@missing=$$(for p in $(QT_DEBS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+		if command -v apt-get >/dev/null; then \
+			$(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
+		else echo "skyspec: the station window needs the packages: $$missing"; fi; \
+	fi
+
+station: $(STAMP_MAIN) system-deps
+	$(BIN)/skyspec station
+
+screenshots: $(STAMP_DEV) system-deps
+	xvfb-run -a -s "-screen 0 1600x1000x24" $(BIN)/python -m gcs.window.screenshots docs/screenshots

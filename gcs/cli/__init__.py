@@ -11,7 +11,7 @@ import sys
 from missions.errors import InputError, SkyspecError
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
-VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl", "ui", "demo"]
+VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl", "ui", "demo", "doctor"]
 
 
 class _Parser(argparse.ArgumentParser):
