@@ -22,7 +22,6 @@ import hashlib
 import json
 import math
 import threading
-import time
 import traceback
 from dataclasses import dataclass, field
 from enum import Enum
@@ -33,19 +32,18 @@ import numpy as np
 
 from missions import mission_items as mi
 from missions import qgc, stl
-from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan, offboard_stream
+from missions.compile import Compiled, SetpointStream
 from missions.errors import InputError, SkyspecError
-from missions.feasibility import Limits, require
 from missions.robustness import signal, trajectory_leaves
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
 from missions.world import World
 
+from . import worker as work
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
-from .pipeline import FENCE_MARGIN_M, inside_fence, translate
-from .verify import (Disturbance, Verification, free_udp_port, margin_steps, monte_carlo, start_sitl,
-                     tighten_deadlines, verify)
+from .pipeline import FENCE_MARGIN_M, inside_fence
+from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl
 
 
 class LinkState(Enum):
@@ -209,7 +207,9 @@ class _NoLog:
 
 class Station:
     def __init__(self, world: World, log: str | Path | None = None, sitl_speed: float = 1.0,
-                 time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0)):
+                 time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0), inline: bool = False):
+        """``inline``: the mission work runs in this process (a script without a window), not in
+        the worker process that keeps a GUI thread free (``gcs.worker``)."""
         self.world = world
         self.sitl_speed = sitl_speed
         self.time_limit = time_limit
@@ -235,11 +235,11 @@ class Station:
         self._sitl = None
         self._gps = ("-", 0)
         self._home = None
-        self._cancel = threading.Event()
         self._closing = threading.Event()
         self._flying = False
         self._watch: threading.Thread | None = None
         self._work = cf.ThreadPoolExecutor(1, thread_name_prefix="station-work")
+        self._worker = work.Worker(self._progress, inline=inline)
         self._vehicle = cf.ThreadPoolExecutor(1, thread_name_prefix="station-vehicle")
         self._log_lock = threading.Lock()
         self._log = Logbook(log) if log else _NoLog()
@@ -287,7 +287,7 @@ class Station:
     def translate(self, instruction: str) -> dict:
         self.instruction = instruction
         self._logged("instruction", instruction)
-        self.translation = translate(instruction, self.world)
+        self.translation = self._worker.call(work.translate, instruction, self.world)
         self.emit(Translated(instruction, self.translation))
         self.set_stl(self.translation["stl"])
         return self.translation
@@ -326,11 +326,9 @@ class Station:
 
     def plan(self) -> Plan | None:
         """Plan inside the fence margin (as ``skyspec fly`` does); infeasible: the repair proposal."""
-        import planner
         spec = self._require_spec()
-        fenced = self._fenced(spec)
         self._logged("stl", spec.dataset, None, spec.paper)
-        result = planner.plan(fenced.world, fenced, planner.PlanOptions(time_limit=self.time_limit))
+        result = self._worker.call(work.plan, self._fenced(spec), self.time_limit)
         if spec is not self.spec:        # the operator typed another STL meanwhile
             return None
         if isinstance(result, Plan):
@@ -340,26 +338,21 @@ class Station:
         self.propose_repair()
         return None
 
-    def _adopt_plan(self, plan: Plan) -> None:
-        compiled = compile_plan(plan, self.spec, CompileOptions())
-        require(compiled.mission, Limits(max_speed=self.world.vehicle.v_max))
-        self.plan_result, self.compiled, self.stream = plan, compiled, None
+    def _adopt_plan(self, plan: Plan, compiled: Compiled | None = None, stream: SetpointStream | None = None,
+                    how: str = "") -> None:
+        compiled = compiled or self._worker.call(work.compile_checked, plan, self.spec)
+        self.plan_result, self.compiled, self.stream = plan, compiled, stream
         self._logged("plan", plan.to_dict(), self.world)
-        self.emit(Planned(plan, plan.status, compiled=compiled))
+        self.emit(Planned(plan, plan.status, how, compiled))
         self._guards()
 
     def propose_repair(self, overrides: dict[str, str] | None = None):
         """Diagnose the infeasible STL and propose a repair (safety is never relaxed);
         ``overrides``: the operator's choice per event node id, in place of the advisor's."""
-        import planner
-        from planner.advisor import OverrideAdvisor, RuleAdvisor
         spec = self._require_spec()
-        advisor = RuleAdvisor()
-        if overrides:
-            safety = self.proposal.diagnosis.safety if self.proposal and self.proposal.diagnosis else ()
-            advisor = OverrideAdvisor(overrides, RuleAdvisor(), safety=safety)
-        result = planner.repair(self._fenced(spec), self.instruction, advisor=advisor,
-                                options=planner.PlanOptions(time_limit=self.time_limit), time_limit=self.time_limit)
+        safety = self.proposal.diagnosis.safety if overrides and self.proposal and self.proposal.diagnosis else ()
+        result = self._worker.call(work.repair, self._fenced(spec), self.instruction, overrides or None, safety,
+                                   self.time_limit)
         if spec is not self.spec:
             return None
         self.proposal = result
@@ -378,7 +371,7 @@ class Station:
         if rep.status != "repaired":
             raise InputError(f"nothing to apply: {rep.message}", where="repair",
                              expected="another choice, or a changed instruction")
-        before = self.stl_text
+        before = self.spec.dataset if self.spec is not None else self.stl_text   # same notation as the repair
         self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
         self.set_stl(rep.repaired.dataset)
         self.applied = rep
@@ -389,28 +382,26 @@ class Station:
 
     def cancel(self) -> None:
         """Stop a verification after the run in flight."""
-        self._cancel.set()
+        self._worker.cancel()
+
+    def _progress(self, item: tuple) -> None:
+        self.emit(VerifyProgress(*item))
 
     def verify(self, settings: VerifySettings = VerifySettings()) -> Verification | None:
         if self.compiled is None:
             raise InputError("no mission to verify", where="verify", expected="Plan first")
         spec, compiled, plan = self.spec, self.compiled, self.plan_result
         disturbances = settings.disturbances()
-        self._cancel.clear()
-
-        def on_run(i, run):
-            self.emit(VerifyProgress(i + 1, len(disturbances), run.passed, run.robustness))
-        v = verify(spec, compiled, None, disturbances, self.sitl_speed_for_verify, plan=plan, on_run=on_run,
-                   on_event=self._vehicle_said, should_stop=self._cancel.is_set)
-        cancelled = self._cancel.is_set() and len(v.runs) < len(disturbances)
+        self._worker.clear_cancel()
+        v = self._worker.call(work.verify, spec, compiled, None, disturbances, self.sitl_speed_for_verify, plan)
+        cancelled = self._worker.cancelled() and len(v.runs) < len(disturbances)
         if compiled is not self.compiled:   # the mission changed meanwhile: this verdict is for nothing
             return None
         if not v.runs:
             self.emit(Verified(None, cancelled=True))
             return None
         if v.verdict == "FAIL" and not cancelled and v.diagnosis is not None and v.diagnosis.cause != "link":
-            v = self._refine(v, disturbances, on_run)
-            compiled = self.compiled
+            v = self._refine(v, disturbances)
         self.verification = v
         self._verified_key = self._key() if v.verdict == "PASS" and not cancelled else None
         self._logged("verification", v.to_dict())
@@ -418,42 +409,35 @@ class Station:
         self._guards()
         return v
 
-    def _refine(self, failed: Verification, disturbances, on_run) -> Verification:
+    def _refine(self, failed: Verification, disturbances) -> Verification:
         """The waypoint mission failed where the plan passed (as ``skyspec fly`` does): try the
         refined mission (more points, for a cut corner), then for timing a re-plan whose
         deadlines are earlier by the lag (a strengthening: it implies the STL), then the plan as
         an offboard setpoint stream (which holds the plan's clock), each verified against the same
         STL; the first that passes is what flies."""
-        import planner
         spec, plan = self.spec, self.plan_result
         self.emit(Note(f"verification failed: {failed.diagnosis.text}; trying: {failed.suggestion}"))
+        fenced_world = inside_fence(self.world, FENCE_MARGIN_M)
         tries = []
         if failed.refined is not None:
             tries.append(("the refined mission", lambda: (plan, failed.refined)))
         if failed.diagnosis.cause == "timing":
-            def early():
-                strict = tighten_deadlines(spec, margin_steps(spec, failed.diagnosis))
-                fenced = self._fenced(strict) if strict is not None else None
-                p = planner.plan(fenced.world, fenced, planner.PlanOptions(time_limit=self.time_limit)) if fenced else None
-                return (p, compile_plan(p, strict)) if isinstance(p, Plan) else (None, None)
-            tries.append(("a re-plan with earlier deadlines", early))
+            tries.append(("a re-plan with earlier deadlines",
+                          lambda: self._worker.call(work.early_plan, spec, failed.diagnosis, fenced_world,
+                                                    self.time_limit)))
         tries.append(("the plan as an offboard stream", lambda: (plan, self.compiled)))
         for name, make in tries:
-            if self._cancel.is_set():
+            if self._worker.cancelled():
                 break
             p, compiled = make()
             if compiled is None:
                 self.emit(Note(f"{name}: no plan"))
                 continue
-            stream = offboard_stream(p, spec.world) if name.endswith("offboard stream") else None
-            v = verify(spec, None if stream else compiled, stream, disturbances, self.sitl_speed_for_verify, plan=p,
-                       on_run=on_run, on_event=self._vehicle_said, should_stop=self._cancel.is_set)
+            stream = self._worker.call(work.offboard, p, spec.world) if name.endswith("offboard stream") else None
+            v = self._worker.call(work.verify, spec, compiled, stream, disturbances, self.sitl_speed_for_verify, p)
             self.emit(Note(f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m"))
             if v.verdict == "PASS" and len(v.runs) == len(disturbances):
-                require(compiled.mission, Limits(max_speed=self.world.vehicle.v_max))
-                self.plan_result, self.compiled, self.stream = p, compiled, stream
-                self._logged("plan", p.to_dict(), self.world)
-                self.emit(Planned(p, p.status, f"{name}, verified", compiled))
+                self._adopt_plan(p, compiled, stream, f"{name}, verified")
                 return v
         return failed
 
@@ -645,9 +629,10 @@ class Station:
 
     def close(self) -> Path | None:
         """End the session: the vehicle link, the embedded SITL, the log (then readable)."""
-        self._cancel.set()
+        self._worker.cancel()
         self._closing.set()
         self._work.shutdown(wait=True, cancel_futures=True)
+        self._worker.close()
         self._vehicle.shutdown(wait=True, cancel_futures=True)
         if self._watch is not None:
             self._watch.join(2.0)

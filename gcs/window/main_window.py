@@ -62,13 +62,15 @@ class StationWindow(QMainWindow):
         c.addWidget(self.map, 1)
         c.addWidget(self.replay_bar)
         self.setCentralWidget(centre)
-        self._dock("Mission", self.mission, Qt.LeftDockWidgetArea)
-        self._dock("Vehicle", self.vehicle, Qt.RightDockWidgetArea)
+        left = self._dock("Mission", self.mission, Qt.LeftDockWidgetArea)
+        right = self._dock("Vehicle", self.vehicle, Qt.RightDockWidgetArea)
         tabs = QTabWidget()
         tabs.addTab(self.verify, "Verify")
         tabs.addTab(self.session_log, "Session log")
         self.bottom_tabs = tabs
-        self._dock("Verification", tabs, Qt.BottomDockWidgetArea)
+        bottom = self._dock("Verification", tabs, Qt.BottomDockWidgetArea)
+        self.resizeDocks([left, right], [520, 300], Qt.Horizontal)
+        self.resizeDocks([bottom], [280], Qt.Vertical)
         self._menus()
         self.statusBar().showMessage("ready" + (f"; recording to {station.log_path}" if station.log_path else ""))
 

@@ -37,6 +37,7 @@ class VerifyPanel(QWidget):
         self.cancel_button.setEnabled(False)
         self.progress = QProgressBar()
         self.progress.setFormat("%v / %m runs")
+        self.progress.setRange(0, 1)
         self.progress.setValue(0)
         self.verdict = QLabel("not verified")
         self.verdict.setWordWrap(True)
