@@ -16,6 +16,7 @@ from PySide6.QtWidgets import (QDockWidget, QFileDialog, QHBoxLayout, QLabel, QM
                                QPlainTextEdit, QSlider, QTabWidget, QVBoxLayout, QWidget)
 
 from missions.errors import SkyspecError
+from missions.spec import bind
 
 from .. import replay as replay_log
 from .. import station as st
@@ -192,6 +193,10 @@ class StationWindow(QMainWindow):
             self.say(str(e))
             return None
         self.replay = r
+        try:
+            self.map.highlight(st.regions_of(bind(r.stl, self.station.world)) if r.stl else ())
+        except SkyspecError:       # a log of another world: its regions are not this map's
+            self.map.highlight(())
         self.map.show_plan(r.planned, r.planned_t)
         self.map.set_track(r.p)
         self.replay_bar.setVisible(bool(len(r)))
