@@ -211,3 +211,20 @@ def test_bad_stl_is_shown_as_typed_and_plan_refuses(qtbot):
     click_and_wait(qtbot, win, win.mission.plan_button)
     assert "unknown region" in win.session_log.toPlainText()
     assert win.station.plan_result is None
+
+
+@pytest.mark.sitl
+def test_cancel_ends_the_verification_after_the_run_in_flight_and_nothing_is_verified(qtbot, sar):
+    win = window(qtbot, sar.world)
+    qtbot.keyClicks(win.mission.stl, sar.stl)
+    click_and_wait(qtbot, win, win.mission.plan_button)
+    win.verify.runs.setValue(3)
+    win.verify.wind.setValue(2.0)
+    qtbot.mouseClick(win.verify.verify_button, Qt.LeftButton)
+    qtbot.waitUntil(lambda: win.verify.progress.value() >= 1, timeout=WORK_S * 1000)
+    assert win.verify.cancel_button.isEnabled()
+    qtbot.mouseClick(win.verify.cancel_button, Qt.LeftButton)
+    qtbot.waitUntil(lambda: not win.busy, timeout=WORK_S * 1000)
+    assert "CANCELLED" in win.verify.verdict.text(), win.verify.verdict.text()
+    assert win.verify.progress.value() < 3 and not win.station.verified
+    win.close()

@@ -37,6 +37,7 @@ def test_a_missing_library_is_named_with_its_package(tmp_path, monkeypatch):
     assert "apt-get install libskyspec-absent4" in f.text()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("dpkg") is None, reason="dpkg names the packages")
 def test_the_package_table_agrees_with_dpkg():
     """Every library the real Qt plugin links is resolved here; dpkg says which package owns it."""

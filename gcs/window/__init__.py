@@ -1,12 +1,14 @@
 """The ground station's desktop window (PySide6 + pyqtgraph) over the station model."""
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
 
 def run(world, instruction: str = "", stl: str = "", log: str | Path | None = None, connect: str | None = None,
         sitl_speed: float = 1.0) -> int:
+    from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication
 
     from ..station import Station
@@ -23,4 +25,10 @@ def run(world, instruction: str = "", stl: str = "", log: str | Path | None = No
     win.show()
     if connect is not False:
         station.submit("connect", connect)
+    # Ctrl+C in the terminal closes the window as File > Quit does (the session log is closed,
+    # the SITL stopped); the timer lets Python see the signal while Qt's loop runs.
+    signal.signal(signal.SIGINT, lambda *_: win.close())
+    tick = QTimer()
+    tick.timeout.connect(lambda: None)
+    tick.start(200)
     return app.exec()
