@@ -228,3 +228,31 @@ def test_cancel_ends_the_verification_after_the_run_in_flight_and_nothing_is_ver
     assert "CANCELLED" in win.verify.verdict.text(), win.verify.verdict.text()
     assert win.verify.progress.value() < 3 and not win.station.verified
     win.close()
+
+
+@pytest.mark.sitl
+def test_connect_to_a_vehicle_by_its_mavlink_url(qtbot, sar):
+    """Not the embedded SITL: a separate `skyspec sitl` process, reached at the URL typed in."""
+    import subprocess
+    import sys
+
+    from gcs.verify import free_udp_port
+    port = free_udp_port()
+    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", str(EXAMPLES / "sar.world.yaml"),
+                                "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
+    try:
+        win = window(qtbot, sar.world)
+        qtbot.keyClicks(win.vehicle.url, f"udpin://127.0.0.1:{port}")
+        connect(qtbot, win)
+        qtbot.waitUntil(lambda: win.vehicle.fields["GPS"].text().startswith("FIX_3D"), timeout=WORK_S * 1000)
+        assert f"127.0.0.1:{port}" in win.vehicle.link.text() and win.vehicle.land_button.isEnabled()
+        assert not win.vehicle.upload_button.isEnabled()                       # nothing verified
+        qtbot.mouseClick(win.vehicle.disconnect_button, Qt.LeftButton)
+        qtbot.waitUntil(lambda: win.station.link_state is LinkState.DISCONNECTED and not win.busy,
+                        timeout=WORK_S * 1000)
+        assert not any(b.isEnabled() for b in win.vehicle.controls)
+        win.close()
+    finally:
+        vehicle.terminate()
+        vehicle.wait(timeout=10)
