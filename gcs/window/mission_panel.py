@@ -190,7 +190,12 @@ class MissionPanel(QWidget):
                 box.setProperty("advised", ch.mode)
                 self.choices.setItem(row, 3, QTableWidgetItem(f"{ch.reason} [{ch.source}]"))
             self.choices.setCellWidget(row, 2, box)
-        self.choices.resizeColumnsToContents()
+        for col, width in enumerate((110, 150, 150)):   # the choice stays in view; the tuple's tooltip has it all
+            self.choices.setColumnWidth(col, width)
+        for row in range(self.choices.rowCount()):
+            item = self.choices.item(row, 1)
+            if item is not None:
+                item.setToolTip(item.text())
         text = result.message
         if result.status == "repaired":
             text += f"\nproposed: {result.repaired.dataset}"
