@@ -1,0 +1,34 @@
+"""The ground station's desktop window (PySide6 + pyqtgraph) over the station model."""
+from __future__ import annotations
+
+import signal
+import sys
+from pathlib import Path
+
+
+def run(world, instruction: str = "", stl: str = "", log: str | Path | None = None, connect: str | None = None,
+        sitl_speed: float = 1.0) -> int:
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication
+
+    from ..station import Station
+    from .main_window import StationWindow
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    station = Station(world, log=log, sitl_speed=sitl_speed)
+    win = StationWindow(station)
+    if instruction:
+        win.mission.instruction.set_instruction(instruction)
+    if stl:
+        win.mission.stl.setText(stl)
+        station.set_stl(stl)
+    win.resize(1500, 950)
+    win.show()
+    if connect is not False:
+        station.submit("connect", connect)
+    # Ctrl+C in the terminal closes the window as File > Quit does (the session log is closed,
+    # the SITL stopped); the timer lets Python see the signal while Qt's loop runs.
+    signal.signal(signal.SIGINT, lambda *_: win.close())
+    tick = QTimer()
+    tick.timeout.connect(lambda: None)
+    tick.start(200)
+    return app.exec()
