@@ -108,6 +108,8 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
         fam[family][0] += ok
         fam[family][1] += 1
     n = len(rows)
+    # a valid mission that is not the operator's: the worst outcome, counted on its own
     return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "errors": errors,
+            "silent_wrong": valid - hits, "silent_wrong_rate": (valid - hits) / n,
             "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},
             "latency_ms_p50": float(np.percentile(lat, 50)), "latency_ms_p95": float(np.percentile(lat, 95))}

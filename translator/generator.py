@@ -638,6 +638,25 @@ def either(rng, a, b, T):
     return Clause(text, [stl.Or((E(0, T, A(a)), E(0, T, A(b))))], verb)
 
 
+_EITHER_N_V = ["visit {l}", "reach either {l}", "go to {l}", "get to one of {l}", "fly to any one of {l}",
+               "reach {l}, whichever is closest,", "check {l}, just one of them,", "head to {l}, your pick,",
+               "go to whichever of {l} is nearest", "inspect one of {l}", "survey either {l}"]
+_EITHER_N_F = ["{l}, whichever is quickest, {W}", "one of {l} {W}", "either {l} will do, {W}",
+               "any one of {l}, {W}", "I need the drone at {l} {W}", "{l} - pick one - {d} max"]
+
+
+def _choices(rng: random.Random, names: list[str]) -> str:
+    ns = [_the(rng, n) for n in names]
+    return rng.choice([", ".join(ns[:-1]) + " or " + ns[-1], ", ".join(ns[:-1]) + ", or " + ns[-1],
+                       " or ".join(ns), " / ".join(ns)])
+
+
+def either_n(rng, names: list[str], T):
+    """A choice among three or four regions: "either A, B or C"."""
+    text, verb = _task(rng, _EITHER_N_V, _EITHER_N_F, T, l=_choices(rng, names))
+    return Clause(text, [stl.Or(tuple(E(0, T, A(n)) for n in names))], verb)
+
+
 
 
 def avoid(rng, a, H):
@@ -967,6 +986,8 @@ def extended(rng: random.Random, pool: list[str]) -> Pair:
         tasks.append(reach(rng, names[0], T))
     elif kind == "authorization":
         tasks.append(authorization(rng, names[0], names[1], T))
+    elif kind == "either" and rng.random() < 0.4:
+        tasks.append(either_n(rng, names[: rng.randint(3, 4)], T))
     elif kind == "either":
         tasks.append(either(rng, names[0], names[1], T))
     elif kind == "corridor":

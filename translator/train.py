@@ -50,7 +50,8 @@ def _new_model(tok, base: str | None, lora: bool, fusion: bool = True, init: str
     model = _decoder(tok, base, lora, init)
     if fusion:
         torch.manual_seed(0)
-        attach(model, Fusion(shared_encoder().dim, model.config.hidden_size))
+        attach(model, (Fusion.load(Path(init)) if init else None)
+               or Fusion(shared_encoder().dim, model.config.hidden_size))
     return model
 
 
