@@ -96,3 +96,22 @@ def test_guard_refuses_bad_input(text, msg):
 def test_guard_accepts_missions():
     assert guard.check("  Reach the tower\nwithin 2 minutes ") == "Reach the tower within 2 minutes"
     assert guard.check("Within ninety seconds, get into the terminal")   # a duration in words is a time limit
+
+
+def test_a_one_letter_slip_in_a_region_name_is_read_as_that_region_and_said():
+    from translator.grounding import one_slip, resolve
+    campus = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/campus.world.yaml")
+    g = resolve("librray", campus)
+    assert g.regions == ("library roof",) and g.typo_of == "library"
+    assert one_slip("sprots field", "sports field") and one_slip("helipd", "helipad")
+    # never a digit (area 1 / area 2 are two regions), never a plural, never a short word
+    assert not one_slip("area 1", "area 2") and not one_slip("areas 2", "area 2") and not one_slip("bass", "base")
+    with pytest.raises(InputError):
+        resolve("labrery", campus)       # two letters off: a question back, not a guess
+
+
+def test_numbers_in_words_are_read_as_digits_but_region_names_keep_theirs():
+    from translator.units import spelled_numbers
+    text = "hold seventy-five seconds over area twelve, back in a hundred and twenty seconds"
+    got, notes = spelled_numbers(text, [(text.index("area"), text.index("area") + len("area twelve"))])
+    assert got == "hold 75 seconds over area twelve, back in 120 seconds" and len(notes) == 2

@@ -82,10 +82,12 @@ def one_slip(a: str, b: str) -> bool:
             changed = ra[:2]
         else:
             return False
-    elif len(a) > len(b):
-        changed = ra[:1] if ra[1:] == rb else None
     else:
-        changed = rb[:1] if rb[1:] == ra else None
+        long, short = (ra, rb) if len(a) > len(b) else (rb, ra)
+        changed = long[:1] if long[1:] == short else None
+        # a plural 's' is no slip: "areas 2 and 3" is a group phrase, not a misspelt "area 2"
+        if changed == "s" and (len(long) == 1 or not long[1].isalpha()):
+            return False
     return changed is not None and not any(c.isdigit() for c in changed)
 
 
