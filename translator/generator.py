@@ -1054,13 +1054,19 @@ def templates_of(pairs: list[Pair]) -> list[Template]:
     return [t for t in (make_template(p) for p in pairs) if t is not None]
 
 
+def _phrase_lists() -> list[list]:
+    """Every phrasing list: the generator's own and the lexicon's it shares with the station."""
+    own = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
+    return own + [v for k, v in vars(lex).items() if k.isupper() and isinstance(v, list)]
+
+
 def phrasing_words() -> frozenset[str]:
     """The words the phrasings put around region names (verbs, time words, fillers, units),
     without the words names are made of: a copied 'region' made only of these is the model
     pointing at the wrong words ('whichever is quicker' -> 'quicker'), not a region the operator named."""
     def words(s: str) -> set[str]:
         return set(re.findall(r"[a-z]+", re.sub(r"\{\w*\}", " ", s.lower())))
-    lists = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
+    lists = _phrase_lists()
     said = set().union(*(words(s) for v in lists for s in v if isinstance(s, str)))
     named = set().union(*(words(s) for s in COLOURS + SIDES + THINGS + CODES + SYLL + [g for g, _ in GROUPS]))
     return frozenset(said - named)
@@ -1069,7 +1075,7 @@ def phrasing_words() -> frozenset[str]:
 def slot_leaders() -> frozenset[str]:
     """What comes right before a region in some phrasing: a verb ('avoid {a}') or a verb and its
     preposition ('fly to {a}' -> 'fly to'), lower case."""
-    lists = [v for k, v in globals().items() if k.startswith("_") and k.isupper() and isinstance(v, list)]
+    lists = _phrase_lists()
     found = set()
     for s in (s for v in lists for s in v if isinstance(s, str) and not re.search(r"\{[vmu]\}", s)):
         for m in re.finditer(r"(?:([A-Za-z]+)\s+)?([A-Za-z]+)\s+(?:the\s+)?\{[abchlsorg]\}", s):
