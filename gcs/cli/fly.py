@@ -20,6 +20,7 @@ from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 def register(sub) -> None:
     p = sub.add_parser("fly", help="instruction -> STL -> plan -> mission -> fly (SITL) -> verify -> log")
     p.add_argument("instruction", nargs="?", help="the mission in plain language")
+    p.add_argument("--audio", help="a recording of the spoken instruction (WAV/FLAC/OGG)")
     p.add_argument("--world", help="world file (or a mission file's world)")
     p.add_argument("--mission", help="mission file: world, instruction and STL (flies its STL, no translation)")
     p.add_argument("--stl", help="fly this STL instead of translating the instruction")
@@ -40,14 +41,17 @@ def register(sub) -> None:
 
 
 def request(args):
+    """(the pipeline's Request, the transcript of --audio or None)."""
     from gcs.link import check_url
     from gcs.pipeline import Request
     if not args.world and not args.mission:
         raise InputError("no world", where="fly", expected="--world FILE or --mission FILE")
     mission = load_mission(args.mission) if args.mission else None
     world = load_world(args.world) if args.world else mission.world
-    instruction = args.instruction or (mission.instruction if mission else None)
-    stl = args.stl or (mission.stl if mission and not args.instruction else None)
+    from .translate import spoken_instruction
+    heard = spoken_instruction(args, world)
+    instruction = (heard.text if heard else args.instruction) or (mission.instruction if mission else None)
+    stl = args.stl or (mission.stl if mission and not (args.instruction or heard) else None)
     if not instruction and not stl:
         raise InputError("nothing to fly", where="fly", expected='an instruction ("search area 1 within 60 s"), '
                                                                  "--stl TEXT or --mission FILE")
@@ -57,7 +61,7 @@ def request(args):
     plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
     return Request(world, instruction, stl, args.repair, args.connect, args.offboard, disturbances(args),
                    Path(args.log) if args.log else None, Path(plan_file) if plan_file else None,
-                   args.time_limit, speed_of(args), confirm=_ask if args.repair == "ask" else None)
+                   args.time_limit, speed_of(args), confirm=_ask if args.repair == "ask" else None), heard
 
 
 def _ask(question: str) -> bool:
@@ -69,13 +73,15 @@ def _ask(question: str) -> bool:
 
 def run(args) -> int:
     from gcs.pipeline import run as run_pipeline
-    req = request(args)
+    req, heard = request(args)
     say = (lambda stage, text: None) if args.json else _progress
+    if heard:
+        say("heard", f"{heard.text!r} (confidence {heard.confidence:.2f})")
     res = run_pipeline(req, say)
     if args.png and res.verification is not None and res.plan is not None:
         from gcs.plot import result_png
         result_png(args.png, res)
-    emit(args, res.to_dict(), f"\n{res.summary}")
+    emit(args, res.to_dict() | ({"speech": heard.to_dict()} if heard else {}), f"\n{res.summary}")
     return res.exit_code
 
 

@@ -1,4 +1,5 @@
 """skyspec translate TEXT [--world FILE] [--model PATH [--adapter PATH]] [--json]
+skyspec translate --audio FILE.wav --world FILE [--json]     (a spoken mission: transcript, then the same)
 skyspec translate eval FILE.jsonl [--model PATH] [--json]"""
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ def register(sub) -> None:
     p = sub.add_parser("translate", help="natural-language mission -> STL (or: translate eval FILE.jsonl)",
                        description="Translate an instruction, or score a JSONL file of {sentence, stl[, world]} lines "
                                    "with 'translate eval FILE.jsonl'.")
-    p.add_argument("text", help="the instruction, or 'eval'")
+    p.add_argument("text", nargs="?", help="the instruction, or 'eval'")
+    p.add_argument("--audio", help="a recording of the spoken instruction (WAV/FLAC/OGG; needs --world)")
     p.add_argument("file", nargs="?", help="with 'eval': the JSONL file to score")
     p.add_argument("--world", help="world or mission file: ground mentions to its regions, enforce its safety zones")
     p.add_argument("--model", help="a local Hugging Face causal LM directory (default: the shipped model)")
@@ -32,8 +34,14 @@ def handle(args) -> int:
         raise InputError(f"unexpected argument {args.file!r}", where="command line",
                          expected="one quoted instruction, or 'eval FILE.jsonl'")
     world = load_world(args.world) if args.world else None
-    t = translate(args.text, world=world, model=args.model, adapter=args.adapter)
-    lines = [f"stl:       {t.stl}", f"paper:     {t.paper}", f"canonical: {t.canonical}", f"think:     {t.think}"]
+    heard = spoken_instruction(args, world)
+    text = heard.text if heard else args.text
+    if not text:
+        raise InputError("no instruction", where="translate", expected="a quoted instruction, --audio FILE.wav, "
+                                                                       "or 'eval FILE.jsonl'")
+    t = translate(text, world=world, model=args.model, adapter=args.adapter)
+    lines = [f"heard:     {heard.text}  (confidence {heard.confidence:.2f})"] if heard else []
+    lines += [f"stl:       {t.stl}", f"paper:     {t.paper}", f"canonical: {t.canonical}", f"think:     {t.think}"]
     for a in t.atoms:
         where = f" [{a.start}:{a.end}]" if a.start is not None else ""
         to = f" -> {', '.join(a.regions)} ({a.kind})" if a.regions else ""
@@ -44,8 +52,24 @@ def handle(args) -> int:
     if t.unused:
         lines.append(f"unused:    {', '.join(t.unused)}  (words the translation does not account for: check the STL)")
     lines.append(f"latency:   {t.timings_ms['total']:.0f} ms")
-    emit(args, t.to_dict(), "\n".join(lines))
+    emit(args, t.to_dict() | ({"speech": heard.to_dict()} if heard else {}), "\n".join(lines))
     return 0
+
+
+def spoken_instruction(args, world):
+    """The transcript of ``--audio`` (None without it); a region name or number heard unsure is a
+    question back (exit 2), never a guess."""
+    if not args.audio:
+        return None
+    if getattr(args, "text", None) or getattr(args, "instruction", None):
+        raise InputError("both an instruction and --audio", where="command line", expected="one of them")
+    if world is None:
+        raise InputError("--audio needs the world", where="--audio",
+                         expected="--world FILE (the recognizer listens for its region names)")
+    from gcs import speech
+    heard = speech.transcribe_file(args.audio, world)
+    speech.ask_back(heard, args.audio)
+    return heard
 
 
 def _eval(args) -> int:
