@@ -38,12 +38,12 @@ SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech s
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 VERSION = 1                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
-DECODER = {"cmn": "batch"}     # whole recordings: normalise the cepstrum over all of it
+DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m gcs.speech_bench --tune 24`
 
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files
 GENERATED = 3000               # sentences from the translator's generator added to the corpus
-GRAMMAR_MIN_COUNT = 5          # a clause joins the grammar when the corpus has it this often
+GRAMMAR_MIN_COUNT = 10         # a clause joins the grammar when the corpus has it this often
 FILLS = 3                      # each sentence is filled with this world's regions this many times
 
 # --------------------------------------------------------------------------- words and numbers
@@ -494,6 +494,8 @@ class Recognizer:
             last_end = end
             if word in self.forms:
                 flush()
+                if words and words[-1].region and parts and not parts[-1].endswith(","):
+                    parts[-1] += ","       # regions said one after another are a list, written with commas
                 f = self.forms[word]
                 words.append(Word(f.written, prob, start * FRAME_S, (end + 1) * FRAME_S, region=f.region,
                                   said=f.words))
@@ -575,11 +577,14 @@ def transcribe_file(path: str | Path, world: World, mode: Mode = "lm") -> Transc
     return t
 
 
-def ask_back(t: Transcript, where: str) -> None:
-    """Raise the question for the first region name or number heard with too little confidence."""
-    if t.questions:
-        w = t.questions[0]
-        what = f"the region name {w.text!r}" if w.region else f"the number {w.text!r}"
+def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
+    """Raise the question for the first region name or number heard with too little confidence;
+    ``strict`` (nobody reads the transcript before it flies): for the first word of any kind."""
+    unsure = t.uncertain if strict else t.questions
+    if unsure:
+        w = unsure[0]
+        what = (f"the region name {w.text!r}" if w.region else f"the number {w.text!r}" if w.number
+                else f"the word {w.text!r}")
         raise InputError(f"unsure of {what} at {w.start_s:.1f} s (confidence {w.confidence:.2f} < {t.threshold}): "
                          f"heard {t.text!r}", where=where,
                          expected=f"a clearer recording, or the instruction typed; did you say {w.text!r}?")

@@ -43,10 +43,11 @@ class Mission:
     world_name: str
 
 
-def missions(n: int) -> list[Mission]:
-    """The example missions' own instructions, then held-out test sentences over the example worlds."""
+def missions(n: int, tuning: bool = False) -> list[Mission]:
+    """The example missions' own instructions, then held-out test sentences over the example worlds;
+    ``tuning``: other test sentences (from the end of the file), never those of the benchmark."""
     out = []
-    for p in sorted(EXAMPLES.glob("*.mission.yaml")):
+    for p in sorted(EXAMPLES.glob("*.mission.yaml")) if not tuning else ():
         m = load_mission(p)
         if m.instruction:
             out.append(Mission(" ".join(m.instruction.split()), m.world, p.name))
@@ -55,6 +56,8 @@ def missions(n: int) -> list[Mission]:
     for r in rows:
         if "missions/examples" in (r.get("world") or ""):
             by_world.setdefault(Path(r["world"]).name, []).append(r["sentence"])
+    if tuning:
+        by_world = {k: v[::-1] for k, v in by_world.items()}
     names = sorted(by_world)
     i = 0
     while len(out) < n and any(by_world.values()):
@@ -116,10 +119,7 @@ def _canonical(text: str, world: World) -> str:
         return f"refused: {e.message}"
 
 
-def run(n: int, workdir: Path) -> dict:
-    import jiwer
-    ms = missions(n)
-    modes = {"world LM": dict(mode="lm"), "world grammar": dict(mode="grammar"), "generic en-us LM": None}
+def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
     rows = []
     for i, m in enumerate(ms):
         voice, rate, noisy = VOICES[i % 2], RATES[(i // 2) % 2], (i // 4) % 2 == 1
@@ -127,7 +127,33 @@ def run(n: int, workdir: Path) -> dict:
         wav = workdir / f"m{i:02d}.wav"
         snr = synthesize(text, wav, voice, rate, SNR_DB if noisy else None, seed=i)
         rows.append(dict(i=i, mission=m, voice=voice, rate=rate, noisy=noisy, snr=snr, ref=ref, regions=regions,
-                         wav=wav, typed=_canonical(m.sentence, m.world)))
+                         wav=wav, typed=_canonical(m.sentence, m.world) if typed else None))
+    return rows
+
+
+LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
+
+
+def tune(n: int, workdir: Path) -> dict[float, float]:
+    """WER of the world LM per language weight, on tuning missions (not the benchmark's)."""
+    import jiwer
+    rows = _spoken_set(missions(n, tuning=True), workdir, typed=False)
+    out = {}
+    for lw in LANGUAGE_WEIGHTS:
+        recs = {}
+        hyps = []
+        for r in rows:
+            w = r["mission"].world
+            rec = recs.setdefault(r["mission"].world_name, speech.Recognizer(w, "lm", lw=lw))
+            hyps.append(" ".join(_said(rec.transcribe(speech.load_audio(r["wav"])))))
+        out[lw] = jiwer.wer([" ".join(r["ref"]) for r in rows], hyps)
+    return out
+
+
+def run(n: int, workdir: Path) -> dict:
+    import jiwer
+    modes = {"world LM": dict(mode="lm"), "world grammar": dict(mode="grammar"), "generic en-us LM": None}
+    rows = _spoken_set(missions(n), workdir, typed=True)
     results = {}
     for label, cfg in modes.items():
         per = []
@@ -224,7 +250,13 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
     ap.add_argument("--json", help="write the raw results here")
+    ap.add_argument("--tune", type=int, metavar="N", help="only: WER per language weight on N tuning missions")
     args = ap.parse_args(argv)
+    if args.tune:
+        with tempfile.TemporaryDirectory() as tmp:
+            for lw, wer in tune(args.tune, Path(tmp)).items():
+                print(f"| {lw} | {100 * wer:.1f}% |")
+        return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp))
     command = "python -m gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \

@@ -49,7 +49,7 @@ def request(args):
     mission = load_mission(args.mission) if args.mission else None
     world = load_world(args.world) if args.world else mission.world
     from .translate import spoken_instruction
-    heard = spoken_instruction(args, world)
+    heard = spoken_instruction(args, world, strict=True)
     instruction = (heard.text if heard else args.instruction) or (mission.instruction if mission else None)
     stl = args.stl or (mission.stl if mission and not (args.instruction or heard) else None)
     if not instruction and not stl:

@@ -56,9 +56,9 @@ def handle(args) -> int:
     return 0
 
 
-def spoken_instruction(args, world):
+def spoken_instruction(args, world, strict: bool = False):
     """The transcript of ``--audio`` (None without it); a region name or number heard unsure is a
-    question back (exit 2), never a guess."""
+    question back (exit 2), never a guess; ``strict`` (flown without review): any word heard unsure."""
     if not args.audio:
         return None
     if getattr(args, "text", None) or getattr(args, "instruction", None):
@@ -68,7 +68,7 @@ def spoken_instruction(args, world):
                          expected="--world FILE (the recognizer listens for its region names)")
     from gcs import speech
     heard = speech.transcribe_file(args.audio, world)
-    speech.ask_back(heard, args.audio)
+    speech.ask_back(heard, args.audio, strict)
     return heard
 
 
