@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_MAIN := $(VENV)/.stamp-main
 STAMP_DEV := $(VENV)/.stamp-dev
 
-.PHONY: demo test bench train-translator clean system-deps station screenshots
+.PHONY: demo test bench bench-speech train-translator clean system-deps station screenshots
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -30,6 +30,9 @@ test: $(STAMP_DEV) system-deps
 bench: $(STAMP_DEV)
 	$(BIN)/python -m planner.bench --out docs/benchmarks.md
 
+bench-speech: $(STAMP_DEV) system-deps
+	nice -n 5 $(BIN)/python -m gcs.speech_bench --out docs/benchmarks.md
+
 train-translator: $(STAMP_MAIN)
 	nice -n 10 $(BIN)/python -m translator.train
 
@@ -43,10 +46,12 @@ QT_DEBS := libegl1 libgl1 libfontconfig1 libfreetype6 libglib2.0-0 libdbus-1-3 l
 	libxcb-cursor0 libxcb-icccm4 libxcb-image0 libxcb-keysyms1 libxcb-randr0 libxcb-render0 libxcb-render-util0 \
 	libxcb-shape0 libxcb-shm0 libxcb-sync1 libxcb-util1 libxcb-xfixes0 libxcb-xkb1 libxkbcommon0 libxkbcommon-x11-0 \
 	xvfb xauth
+# The spoken-mission tests make their audio: espeak-ng speaks, sox converts; PortAudio for the microphone.
+SPEECH_DEBS := espeak-ng sox libportaudio2
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 system-deps:
-	@missing=$$(for p in $(QT_DEBS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	@missing=$$(for p in $(QT_DEBS) $(SPEECH_DEBS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 		if command -v apt-get >/dev/null; then \
 			$(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \

@@ -117,6 +117,7 @@ class PushToTalk(QWidget):
         self.setFocusPolicy(Qt.StrongFocus)
         self._chunks: list[np.ndarray] = []
         self._level = FLOOR_DBFS
+        self.peak_dbfs = FLOOR_DBFS     # the loudest 30 ms of the last recording
         self._lock = threading.Lock()
         self._recording = False
         self._job: _Job | None = None
@@ -145,7 +146,7 @@ class PushToTalk(QWidget):
     def start(self) -> None:
         if self._source is None or self._recording or self.busy:
             return
-        self._chunks, self._level, self._recording = [], FLOOR_DBFS, True
+        self._chunks, self._level, self.peak_dbfs, self._recording = [], FLOOR_DBFS, FLOOR_DBFS, True
         self.status.setText("listening...")
         self._timer.start()
         self._source.start(self._take)
@@ -166,6 +167,7 @@ class PushToTalk(QWidget):
         with self._lock:
             self._chunks.append(chunk)
             self._level = level
+            self.peak_dbfs = max(self.peak_dbfs, level)
 
     def _show_level(self) -> None:
         with self._lock:

@@ -34,6 +34,7 @@ from missions.world import World
 SAMPLE_RATE = 16000
 FRAME_S = 0.01                 # pocketsphinx's frame rate is 100 per second
 CONFIDENCE = 0.6               # below this posterior a region name or a number is asked back
+CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 VERSION = 1                    # bump when the way models are built changes: cached models are rebuilt
@@ -380,8 +381,9 @@ class Word:
 
     @property
     def critical(self) -> bool:
-        """A region or a number heard wrong flies a different mission: these are asked back when unsure."""
-        return self.region is not None or self.number
+        """A region, a number or a word that turns the logic (an 'or' heard in a pause makes a list a
+        choice) heard wrong flies a different mission: these are asked back when unsure."""
+        return self.region is not None or self.number or self.text in CONNECTIVES
 
     def to_dict(self) -> dict:
         return {"word": self.text, "confidence": round(self.confidence, 3), "start_s": round(self.start_s, 2),
@@ -408,7 +410,7 @@ class Transcript:
 
     @property
     def questions(self) -> tuple[Word, ...]:
-        """Region names and numbers heard with too little confidence to act on."""
+        """Region names, numbers and connectives heard with too little confidence to act on."""
         return tuple(w for w in self.uncertain if w.critical)
 
     @property
@@ -583,8 +585,8 @@ def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
     unsure = t.uncertain if strict else t.questions
     if unsure:
         w = unsure[0]
-        what = (f"the region name {w.text!r}" if w.region else f"the number {w.text!r}" if w.number
-                else f"the word {w.text!r}")
+        what = f"the region name {w.text!r}" if w.region else f"the number {w.text!r}" if w.number \
+            else f"the word {w.text!r}"
         raise InputError(f"unsure of {what} at {w.start_s:.1f} s (confidence {w.confidence:.2f} < {t.threshold}): "
                          f"heard {t.text!r}", where=where,
                          expected=f"a clearer recording, or the instruction typed; did you say {w.text!r}?")

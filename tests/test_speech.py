@@ -1,0 +1,184 @@
+"""Spoken missions: espeak-ng speaks, sox converts, the real pocketsphinx recognizes, the real
+translator reads the transcript. Audio is made here, never downloaded."""
+import json
+import os
+import shutil
+import subprocess
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+from gcs import speech  # noqa: E402
+from gcs.cli import main  # noqa: E402
+from missions import stl  # noqa: E402
+from missions.errors import InputError  # noqa: E402
+from missions.world import load_mission, load_world  # noqa: E402
+
+from conftest import EXAMPLES  # noqa: E402
+
+pytestmark = pytest.mark.skipif(not (shutil.which("espeak-ng") and shutil.which("sox")),
+                                reason="espeak-ng and sox make the test audio (make test installs them)")
+
+# The voice and rate pocketsphinx's en-us model reads best of espeak-ng's (docs/benchmarks.md).
+SAR = "search rescue area one rescue area two and rescue area three within sixty seconds and avoid all no fly zones"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def cache(tmp_path_factory):
+    old = os.environ.get("SKYSPEC_CACHE")
+    os.environ["SKYSPEC_CACHE"] = str(tmp_path_factory.mktemp("speech-cache"))
+    yield
+    if old is None:
+        os.environ.pop("SKYSPEC_CACHE")
+    else:
+        os.environ["SKYSPEC_CACHE"] = old
+
+
+@pytest.fixture(scope="module")
+def sar_wav(tmp_path_factory):
+    """The SAR instruction, spoken at espeak's 22.05 kHz and made 44.1 kHz stereo: the recognizer
+    must convert it."""
+    d = tmp_path_factory.mktemp("audio")
+    raw, wav = d / "raw.wav", d / "sar-44k-stereo.wav"
+    subprocess.run(["espeak-ng", "-v", "en-us+f2", "-s", "175", "-g", "3", "-w", str(raw), SAR], check=True)
+    subprocess.run(["sox", str(raw), "-r", "44100", "-c", "2", str(wav)], check=True)
+    return wav
+
+
+def run_cli(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr().out
+    return code, json.loads(out)
+
+
+def test_numbers_are_said_and_read_back():
+    assert speech.number_words("120") == ["one", "hundred", "twenty"]
+    assert speech.number_words("2.5") == ["two", "point", "five"]
+    for n in list(range(0, 1000)) + [1000, 1005, 2300, 9999]:
+        words = speech.number_words(str(n))
+        assert speech._read_number(words + ["seconds"], 0) == (str(n), len(words)), words
+    # two numbers said one after the other stay two numbers
+    assert speech._read_number("one twenty".split(), 0) == ("1", 1)
+
+
+def test_region_names_are_said_the_ways_operators_say_them():
+    sar, sar3 = load_world(EXAMPLES / "sar.world.yaml"), load_world(EXAMPLES / "sar3.world.yaml")
+    said = lambda w: {(f.region, " ".join(f.words)) for f in speech.region_forms(w)}
+    assert {("R_nf1", "no fly zone one"), ("R_nf1", "r n f one"), ("R_s2", "area two"),
+            ("H", "launch point")} <= said(sar)
+    assert {("NFZ3", "n f z three"), ("NFZ3", "no fly zone three"), ("T2", "t two"), ("T2", "target two")} <= said(sar3)
+    tokens = [f.token for f in speech.region_forms(sar) + speech.region_forms(sar3)]
+    assert all(" " not in t for t in tokens)
+
+
+def test_every_word_of_the_language_can_be_said(tmp_path):
+    """Nothing is silently dropped: each word of the model has a pronunciation in the dictionary the
+    decoder loads (a word the dictionary lacks is spelled)."""
+    r = speech.Recognizer(load_world(EXAMPLES / "sar3.world.yaml"), "lm", cache=tmp_path)
+    dictionary = {line.split()[0].split("(")[0] for line in (r.folder / "words.dict").read_text().splitlines()}
+    lm = (r.folder / "mission.lm").read_text()
+    unigrams = lm.split("\\1-grams:")[1].split("\\2-grams:")[0].split("\n")
+    words = {line.split()[1] for line in unigrams if len(line.split()) >= 2} - {"<s>", "</s>"}
+    assert words and words <= dictionary
+    assert "uav" in r.spelled and speech.pronounce("uav").phones == ("Y UW EY V IY",)
+    assert speech.pronounce("loitered").how == "compound"
+
+
+def test_model_is_rebuilt_when_the_world_changes_and_reused_when_not(tmp_path):
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    first = speech.Recognizer(world, "lm", cache=tmp_path)
+    stamp = (first.folder / "done").stat().st_mtime_ns
+    again = speech.Recognizer(world, "lm", cache=tmp_path)
+    assert again.folder == first.folder and (again.folder / "done").stat().st_mtime_ns == stamp
+    r = world.regions[0]
+    changed = replace(world, regions=(replace(r, aliases=(*r.aliases, "casualty site")), *world.regions[1:]))
+    rebuilt = speech.Recognizer(changed, "lm", cache=tmp_path)
+    assert rebuilt.folder != first.folder
+    assert "casualty_site" in (rebuilt.folder / "words.dict").read_text()
+
+
+def test_spoken_sar_instruction_translates_to_the_sar_stl(capsys, sar_wav):
+    code, out = run_cli(capsys, "translate", "--audio", str(sar_wav), "--world", str(EXAMPLES / "sar.world.yaml"),
+                        "--json")
+    assert code == 0, out
+    expected = stl.to_dataset(stl.canonical(stl.parse(load_mission(EXAMPLES / "sar.mission.yaml").stl)))
+    assert out["canonical"] == expected
+    heard = out["speech"]
+    assert "rescue area 1" in heard["transcript"] and "60 seconds" in heard["transcript"]
+    regions = [w for w in heard["words"] if w["region"]]
+    assert [w["region"] for w in regions] == ["R_s1", "R_s2", "R_s3"]
+    assert all(0 <= w["confidence"] <= 1 and w["start_s"] < w["end_s"] for w in heard["words"])
+
+
+@pytest.mark.parametrize("kind", ["silent", "not audio", "empty"])
+def test_unusable_recordings_are_refused_with_the_reason(capsys, tmp_path, kind):
+    import soundfile
+    path = tmp_path / "mission.wav"
+    if kind == "silent":
+        soundfile.write(str(path), np.zeros(16000 * 2, dtype=np.float32), 16000)
+    elif kind == "not audio":
+        path.write_text("search rescue area 1 within 60 seconds\n")
+    else:
+        soundfile.write(str(path), np.zeros(0, dtype=np.float32), 16000)
+    code, out = run_cli(capsys, "translate", "--audio", str(path), "--world", str(EXAMPLES / "sar.world.yaml"),
+                        "--json")
+    assert code == 2
+    assert out["where"] == str(path)
+    assert {"silent": "is silent", "not audio": "cannot read", "empty": "no samples"}[kind] in out["error"]
+
+
+def test_a_region_name_heard_unsure_is_asked_back_not_guessed():
+    words = (speech.Word("search", 0.9, 0.0, 0.4), speech.Word("rescue area 2", 0.31, 0.4, 1.2, region="R_s2"),
+             speech.Word("60", 0.95, 1.3, 1.7, number=True))
+    t = speech.Transcript("search rescue area 2 within 60 seconds", words, 2.0, 0.2, "lm")
+    with pytest.raises(InputError) as e:
+        speech.ask_back(t, "mission.wav")
+    assert "'rescue area 2'" in e.value.message and e.value.where == "mission.wav"
+    sure = speech.Transcript(t.text, (words[0], words[2]), 2.0, 0.2, "lm")
+    speech.ask_back(sure, "mission.wav")                    # a sure transcript is no question
+    unsure_word = speech.Transcript(t.text, (speech.Word("search", 0.2, 0, 0.4),), 2.0, 0.2, "lm")
+    speech.ask_back(unsure_word, "mission.wav")             # marked for the operator, not asked ...
+    choice = speech.Transcript(t.text, (speech.Word("or", 0.02, 0, 0.4),), 2.0, 0.2, "lm")
+    with pytest.raises(InputError, match="'or'"):
+        speech.ask_back(choice, "mission.wav")              # an 'or' heard in a pause is asked
+    with pytest.raises(InputError, match="'search'"):
+        speech.ask_back(unsure_word, "mission.wav", strict=True)   # ... unless nobody reads it before it flies
+
+
+def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
+    from PySide6.QtCore import Qt
+    from gcs.push_to_talk import PushToTalk
+    w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
+    qtbot.addWidget(w)
+    w.use_file(sar_wav)
+    assert w.button.isEnabled()
+    qtbot.keyPress(w, Qt.Key_Space)
+    assert w.status.text() == "listening..."
+    with qtbot.waitSignal(w.heard, timeout=300_000) as got:
+        qtbot.keyRelease(w, Qt.Key_Space)
+    text, uncertain = got.args
+    assert text.startswith("search rescue area 1, rescue area 2 and rescue area 3 within 60 seconds")
+    assert uncertain == [x.text for x in w.last.uncertain]
+    assert w.peak_dbfs > -30                         # espeak-ng speaks well above -30 dBFS
+    assert w.status.text().startswith("heard: ")
+
+
+def test_push_to_talk_without_a_microphone_says_why(qtbot):
+    from gcs.push_to_talk import PushToTalk
+    w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"), device="no such microphone")
+    qtbot.addWidget(w)
+    assert not w.button.isEnabled()
+    assert w.button.toolTip().startswith("no microphone: ") and w.status.text() == w.button.toolTip()
+
+
+def test_push_to_talk_refuses_a_silent_recording(qtbot, tmp_path):
+    import soundfile
+    from gcs.push_to_talk import PushToTalk
+    w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
+    qtbot.addWidget(w)
+    soundfile.write(str(tmp_path / "quiet.wav"), np.zeros(8000, dtype=np.float32), 16000)
+    with pytest.raises(InputError, match="silent"):
+        w.use_file(tmp_path / "quiet.wav")
