@@ -182,3 +182,18 @@ def test_push_to_talk_refuses_a_silent_recording(qtbot, tmp_path):
     soundfile.write(str(tmp_path / "quiet.wav"), np.zeros(8000, dtype=np.float32), 16000)
     with pytest.raises(InputError, match="silent"):
         w.use_file(tmp_path / "quiet.wav")
+
+
+def test_fly_takes_the_spoken_instruction(sar_wav, tmp_path, capsys):
+    """`fly --audio`: the transcript is the instruction the pipeline translates (not flown here)."""
+    from gcs.cli import build_parser
+    from gcs.cli.fly import request
+    args = build_parser().parse_args(["fly", "--audio", str(sar_wav), "--world", str(EXAMPLES / "sar.world.yaml")])
+    req, heard = request(args)
+    assert req.instruction == heard.text and heard.text.startswith("search rescue area 1, rescue area 2 and")
+    assert req.stl is None and not heard.uncertain      # nothing unsure: flown without review, so it must be
+    silent = tmp_path / "silent.wav"
+    import soundfile
+    soundfile.write(str(silent), np.zeros(16000, dtype=np.float32), 16000)
+    assert main(["fly", "--audio", str(silent), "--world", str(EXAMPLES / "sar.world.yaml"), "--json"]) == 2
+    assert "is silent" in json.loads(capsys.readouterr().out)["error"]

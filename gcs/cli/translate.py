@@ -40,7 +40,10 @@ def handle(args) -> int:
         raise InputError("no instruction", where="translate", expected="a quoted instruction, --audio FILE.wav, "
                                                                        "or 'eval FILE.jsonl'")
     t = translate(text, world=world, model=args.model, adapter=args.adapter)
-    lines = [f"heard:     {heard.text}  (confidence {heard.confidence:.2f})"] if heard else []
+    lines = [f"heard:     {heard.text}  (lowest word confidence {heard.confidence:.2f})"] if heard else []
+    if heard and heard.uncertain:
+        lines.append(f"unsure:    {', '.join(w.text for w in heard.uncertain)}  (heard below confidence "
+                     f"{heard.threshold}: check the transcript)")
     lines += [f"stl:       {t.stl}", f"paper:     {t.paper}", f"canonical: {t.canonical}", f"think:     {t.think}"]
     for a in t.atoms:
         where = f" [{a.start}:{a.end}]" if a.start is not None else ""
