@@ -10,7 +10,7 @@ import traceback
 
 import numpy as np
 from PySide6.QtCore import QEvent, QObject, QRunnable, Qt, QThreadPool, QTimer, Signal
-from PySide6.QtWidgets import (QHBoxLayout, QLabel, QLineEdit, QPlainTextEdit, QProgressBar, QPushButton,
+from PySide6.QtWidgets import (QApplication, QHBoxLayout, QLabel, QLineEdit, QPlainTextEdit, QProgressBar, QPushButton,
                                QTextEdit, QVBoxLayout, QWidget)
 
 from missions.errors import SkyspecError
@@ -121,6 +121,7 @@ class PushToTalk(QWidget):
         self._lock = threading.Lock()
         self._recording = False
         self._job: _Job | None = None
+        self._host: QWidget | None = None
         self._timer = QTimer(self)
         self._timer.setInterval(50)
         self._timer.timeout.connect(self._show_level)
@@ -139,8 +140,9 @@ class PushToTalk(QWidget):
         self.world = world
 
     def bind_space(self, host: QWidget) -> None:
-        """Space held anywhere in ``host`` talks, except while typing in a text field."""
-        host.installEventFilter(self)
+        """Space held anywhere in ``host`` (the station window) talks, except while typing in a text field."""
+        self._host = host
+        QApplication.instance().installEventFilter(self)
 
     # ----------------------------------------------------------------- recording
     def start(self) -> None:
@@ -223,10 +225,10 @@ class PushToTalk(QWidget):
             super().keyReleaseEvent(event)
 
     def eventFilter(self, obj, event) -> bool:
-        if event.type() in (QEvent.KeyPress, QEvent.KeyRelease):
-            focus = obj.focusWidget() if isinstance(obj, QWidget) else None
-            if not isinstance(focus, (QLineEdit, QTextEdit, QPlainTextEdit)):
-                return self._space(event, event.type())
+        if (event.type() in (QEvent.KeyPress, QEvent.KeyRelease) and isinstance(obj, QWidget)
+                and self._host is not None and (obj is self._host or self._host.isAncestorOf(obj))
+                and not isinstance(obj, (QLineEdit, QTextEdit, QPlainTextEdit))):
+            return self._space(event, event.type())
         return False
 
     def _space(self, event, kind) -> bool:

@@ -197,3 +197,23 @@ def test_fly_takes_the_spoken_instruction(sar_wav, tmp_path, capsys):
     soundfile.write(str(silent), np.zeros(16000, dtype=np.float32), 16000)
     assert main(["fly", "--audio", str(silent), "--world", str(EXAMPLES / "sar.world.yaml"), "--json"]) == 2
     assert "is silent" in json.loads(capsys.readouterr().out)["error"]
+
+
+def test_space_held_in_the_station_window_talks_but_not_while_typing(qtbot, sar_wav):
+    from PySide6.QtCore import Qt
+    from PySide6.QtWidgets import QLineEdit, QVBoxLayout, QWidget
+    from gcs.push_to_talk import PushToTalk
+    host = QWidget()
+    qtbot.addWidget(host)
+    box, ptt = QLineEdit(host), PushToTalk(load_world(EXAMPLES / "sar.world.yaml"), host)
+    layout = QVBoxLayout(host)
+    layout.addWidget(box)
+    layout.addWidget(ptt)
+    ptt.bind_space(host)
+    ptt.use_file(sar_wav)
+    qtbot.keyClick(box, Qt.Key_Space)
+    assert box.text() == " " and ptt.status.text() == ""          # typed, not talked
+    qtbot.keyPress(host, Qt.Key_Space)
+    assert ptt.status.text() == "listening..."
+    with qtbot.waitSignal(ptt.heard, timeout=300_000):
+        qtbot.keyRelease(host, Qt.Key_Space)
