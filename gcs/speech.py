@@ -44,7 +44,7 @@ DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files
 GENERATED = 3000               # sentences from the translator's generator added to the corpus
-GRAMMAR_MIN_COUNT = 10         # a clause joins the grammar when the corpus has it this often
+GRAMMAR_MIN_COUNT = 20         # a clause joins the grammar when the corpus has it this often
 FILLS = 3                      # each sentence is filled with this world's regions this many times
 
 # --------------------------------------------------------------------------- words and numbers
@@ -351,7 +351,8 @@ def _jsgf(sentences: tuple[Sentence, ...], tokens: list[str]) -> str:
                 words[i:j] = [NUMBER_SLOT]
             i += 1
         clauses[" ".join(words)] += 1
-    # pocketsphinx expands the grammar into one word graph: only clauses said more than once fit in memory
+    # pocketsphinx searches the grammar as one word graph: with the clauses the corpus has 10 times it
+    # ran 50x slower than real time (a trial), with those it has 20 times it keeps up
     common = [c for c, n in clauses.items() if n >= GRAMMAR_MIN_COUNT]
 
     def alt(xs):
@@ -435,8 +436,9 @@ class Recognizer:
         sentences = [_filled(s, tokens, rng) for s in corpus() for _ in range(FILLS if REGION_SLOT in s else 1)]
         sentences += [[t] for t in tokens]
         vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens))
-        key = hashlib.sha256(json.dumps([VERSION, mode, FILLS, GRAMMAR_MIN_COUNT, [(f.token, f.written, f.region) for f in self.forms.values()],
-                                         corpus()]).encode()).hexdigest()[:16]
+        forms = [(f.token, f.written, f.region) for f in self.forms.values()]
+        key = hashlib.sha256(json.dumps([VERSION, mode, FILLS, GRAMMAR_MIN_COUNT, forms, corpus()]).encode())
+        key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
         self.spelled = tuple(w for w in vocab if w not in self.forms and pronounce(w).how == "spelled")
         if not (folder / "done").exists():

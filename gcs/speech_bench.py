@@ -5,7 +5,8 @@ them 16 kHz mono (and noisy at 20 dB SNR for half), and each recognizer transcri
 
 Figures: word error rate (jiwer), region names heard right, the share of missions whose spoken
 translation equals the typed one (asked back / silently different counted apart), real-time factor;
-the mission-biased model, the grammar and pocketsphinx's generic English model side by side."""
+the mission-biased model and pocketsphinx's generic English model side by side (and, with
+``--grammar``, the JSGF grammar: slow)."""
 from __future__ import annotations
 
 import argparse
@@ -150,15 +151,16 @@ def tune(n: int, workdir: Path) -> dict[float, float]:
     return out
 
 
-def run(n: int, workdir: Path) -> dict:
+def run(n: int, workdir: Path, grammar: bool = False) -> dict:
     import jiwer
-    modes = {"world LM": dict(mode="lm"), "world grammar": dict(mode="grammar"), "generic en-us LM": None}
+    modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
+                                                                      if grammar else {})
     rows = _spoken_set(missions(n), workdir, typed=True)
     results = {}
     for label, cfg in modes.items():
         per = []
         for r in rows:
-            rec = _generic(r["mission"].world) if cfg is None else speech.recognizer(r["mission"].world, cfg["mode"])
+            rec = _generic() if cfg is None else speech.recognizer(r["mission"].world, cfg["mode"])
             t = rec.transcribe(speech.load_audio(r["wav"]))
             hyp = _said(t) if cfg is not None else t.text.split()
             regions_heard = [w.region for w in t.words if w.region]
@@ -184,7 +186,7 @@ def run(n: int, workdir: Path) -> dict:
             typed_ok = [p for p in per if not p["typed"].startswith("refused")]
             s["same"] = sum(p["spoken"] == p["typed"] for p in typed_ok) / len(typed_ok)
             s["asked"] = sum(p["asked"] for p in typed_ok) / len(typed_ok)
-            s["different"] = sum(p["spoken"] is not None and p["spoken"] != p["typed"] for p in typed_ok) / len(typed_ok)
+            s["different"] = sum(p["spoken"] not in (None, p["typed"]) for p in typed_ok) / len(typed_ok)
             s["typed_ok"] = len(typed_ok)
         summary[label] = s
     return dict(n=len(rows), summary=summary, results=results, rows=rows)
@@ -211,7 +213,7 @@ class _Generic:
 _GENERIC: list[_Generic] = []
 
 
-def _generic(world) -> _Generic:
+def _generic() -> _Generic:
     if not _GENERIC:
         _GENERIC.append(_Generic())
     return _GENERIC[0]
@@ -238,10 +240,11 @@ def report(res: dict, command: str) -> str:
               f"{100 * s['asked']:.1f}% are asked back (a region name or number heard below confidence "
               f"{speech.CONFIDENCE}), {100 * s['different']:.1f}% translate differently without a question "
               "(silently different: the station's grounding and safety checks still apply to them)."]
-    lines += ["", "Misheard, world LM (reference / transcript):", ""]
-    for p, r in zip(res["results"]["world LM"], res["rows"]):
-        if p["wer_ref"] != p["wer_hyp"]:
-            lines.append(f"- `{p['wer_ref']}` / `{p['transcript']}`" + (" (asked back)" if p.get("asked") else ""))
+    misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
+    lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
+              "(said / transcript):", ""]
+    for p in misheard[:12]:
+        lines.append(f"- `{p['wer_ref']}` / `{p['transcript']}`" + (" (asked back)" if p.get("asked") else ""))
     return "\n".join(lines) + "\n"
 
 
@@ -250,6 +253,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
     ap.add_argument("--json", help="write the raw results here")
+    ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
     ap.add_argument("--tune", type=int, metavar="N", help="only: WER per language weight on N tuning missions")
     args = ap.parse_args(argv)
     if args.tune:
@@ -258,9 +262,9 @@ def main(argv=None) -> int:
                 print(f"| {lw} | {100 * wer:.1f}% |")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
-        res = run(args.n, Path(tmp))
+        res = run(args.n, Path(tmp), args.grammar)
     command = "python -m gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \
-              (f" --out {args.out}" if args.out else "")
+              (" --grammar" if args.grammar else "") + (f" --out {args.out}" if args.out else "")
     text = report(res, command)
     print(text)
     if args.json:
