@@ -174,6 +174,11 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
                 entry["questions"] = [(w.text, round(w.confidence, 2)) for w in t.questions]
             per.append(entry)
         results[label] = per
+    return dict(n=len(rows), summary=summarize(results), results=results, rows=rows)
+
+
+def summarize(results: dict) -> dict:
+    import jiwer
     summary = {}
     for label, per in results.items():
         s = {}
@@ -184,12 +189,16 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
                            rtf=sum(p["decode_s"] for p in sel) / sum(p["audio_s"] for p in sel))
         if "spoken" in per[0]:
             typed_ok = [p for p in per if not p["typed"].startswith("refused")]
-            s["same"] = sum(p["spoken"] == p["typed"] for p in typed_ok) / len(typed_ok)
-            s["asked"] = sum(p["asked"] for p in typed_ok) / len(typed_ok)
-            s["different"] = sum(p["spoken"] not in (None, p["typed"]) for p in typed_ok) / len(typed_ok)
+            share = lambda cond: sum(map(cond, typed_ok)) / len(typed_ok)
             s["typed_ok"] = len(typed_ok)
+            s["same"] = share(lambda p: p["spoken"] == p["typed"])
+            s["asked"] = share(lambda p: p["asked"])
+            s["refused"] = share(lambda p: p["spoken"] is not None and p["spoken"].startswith("refused"))
+            s["different"] = share(lambda p: p["spoken"] is not None and not p["spoken"].startswith("refused")
+                                   and p["spoken"] != p["typed"])
         summary[label] = s
-    return dict(n=len(rows), summary=summary, results=results, rows=rows)
+    return summary
+
 
 
 class _Generic:
@@ -232,14 +241,16 @@ def report(res: dict, command: str) -> str:
              "| recognizer | WER clean | WER noisy | region names right | real-time factor |",
              "| --- | --- | --- | --- | --- |"]
     for label, s in res["summary"].items():
+        regions = f"{100 * s['all']['regions']:.1f}%" if label != "generic en-us LM" else "n/a (no region words)"
         lines.append(f"| {label} | {100 * s['clean']['wer']:.1f}% | {100 * s['noisy']['wer']:.1f}% | "
-                     f"{100 * s['all']['regions']:.1f}% | {s['all']['rtf']:.3f} |")
+                     f"{regions} | {s['all']['rtf']:.3f} |")
     s = res["summary"]["world LM"]
     lines += ["", f"Spoken -> translated with the world LM, over the {s['typed_ok']} missions whose typed sentence "
               f"the translator reads: **{100 * s['same']:.1f}%** translate exactly as typed (canonical STL), "
-              f"{100 * s['asked']:.1f}% are asked back (a region name or number heard below confidence "
-              f"{speech.CONFIDENCE}), {100 * s['different']:.1f}% translate differently without a question "
-              "(silently different: the station's grounding and safety checks still apply to them)."]
+              f"{100 * s['asked']:.1f}% are asked back (a region name, number or connective heard below confidence "
+              f"{speech.CONFIDENCE}), {100 * s['refused']:.1f}% are refused by the translator's own checks "
+              f"(a region left out, a contradiction, no time limit), and **{100 * s['different']:.1f}% translate "
+              "to a different mission without a question** (silently wrong)."]
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]
@@ -274,10 +285,10 @@ def main(argv=None) -> int:
     if args.out:
         path = Path(args.out)
         old = path.read_text() if path.exists() else ""
-        parts = re.split(r"(?m)^## Spoken missions\n", old)
-        rest = re.split(r"(?m)^(?=## )", parts[1], maxsplit=1)[1] if len(parts) > 1 and "\n## " in "\n" + parts[1] \
-            and re.search(r"(?m)^## ", parts[1]) else ""
-        path.write_text(parts[0].rstrip("\n") + "\n\n" + text + ("\n" + rest if rest else ""))
+        before, _, section = old.partition("## Spoken missions\n")
+        following = re.search(r"(?m)^## ", section)      # the sections after this one stay
+        after = section[following.start():] if following else ""
+        path.write_text(before.rstrip("\n") + "\n\n" + text + ("\n" + after if after else ""))
     return 0
 
 
