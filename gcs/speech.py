@@ -45,7 +45,6 @@ _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files
 GENERATED = 3000               # sentences from the translator's generator added to the corpus
 GRAMMAR_MIN_COUNT = 20         # a clause joins the grammar when the corpus has it this often
-FILLS = 3                      # each sentence is filled with this world's regions this many times
 
 # --------------------------------------------------------------------------- words and numbers
 
@@ -299,7 +298,8 @@ def _clauses(text: str, said) -> Sentence:
 
 @lru_cache(maxsize=1)
 def corpus() -> tuple[Sentence, ...]:
-    """The translator's training sentences as said, in clauses, each region mention a slot."""
+    """The translator's training sentences as said, in clauses, each region mention a slot (filled
+    with a region of the recognizer's world drawn at random)."""
     from missions import stl
     from missions.world import load_world
     from translator import generator
@@ -433,11 +433,11 @@ class Recognizer:
         self.forms = {f.token: f for f in region_forms(world)}
         tokens = sorted(self.forms)
         rng = random.Random(0)
-        sentences = [_filled(s, tokens, rng) for s in corpus() for _ in range(FILLS if REGION_SLOT in s else 1)]
+        sentences = [_filled(s, tokens, rng) for s in corpus()]
         sentences += [[t] for t in tokens]
         vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens))
         forms = [(f.token, f.written, f.region) for f in self.forms.values()]
-        key = hashlib.sha256(json.dumps([VERSION, mode, FILLS, GRAMMAR_MIN_COUNT, forms, corpus()]).encode())
+        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus()]).encode())
         key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
         self.spelled = tuple(w for w in vocab if w not in self.forms and pronounce(w).how == "spelled")
