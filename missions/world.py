@@ -140,6 +140,13 @@ class Mission:
 
 # --------------------------------------------------------------------------- loading
 
+MAX_COORD = 100_000.0   # m: a local ENU workspace spans at most 100 km from its origin
+MAX_REGIONS = 1000
+MAX_VERTICES = 256
+DT_RANGE = (0.01, 60.0)  # s
+_VEHICLE_LIMIT = 100.0   # m/s and m/s^2: well above any multirotor
+_ALT_RANGE = (-500.0, 9000.0)  # m above the ellipsoid for the origin
+
 _WORLD_FIELDS = {"name", "origin", "dt", "workspace", "planar_altitude", "start", "vehicle", "regions", "description"}
 _MISSION_FIELDS = {"name", "world", "instruction", "stl", "description"}
 _REGION_FIELDS = {"name", "kind", "aliases", "box", "polygon", "polygon_latlon", "z", "description"}
@@ -172,12 +179,16 @@ class _Reader:
                 raise self.fail(path, f"missing field {k!r}")
         return d
 
-    def number(self, path: tuple, positive: bool = False) -> float:
+    def number(self, path: tuple, positive: bool = False, limit: float = MAX_COORD) -> float:
         v = self.get(path)
+        if isinstance(v, str) and re.fullmatch(r"[-+]?\d+[eE][-+]?\d+", v.strip()):
+            raise self.fail(path, f"{v!r} is text in YAML 1.1", expected="a number with a point, e.g. 1.0e+3")
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
             raise self.fail(path, f"expected a number, got {v!r}")
         if positive and v <= 0:
             raise self.fail(path, f"must be positive, got {v}")
+        if abs(v) > limit:
+            raise self.fail(path, f"{v} is out of range", expected=f"a magnitude of at most {limit:g}")
         return float(v)
 
     def text(self, path: tuple) -> str:
@@ -203,20 +214,27 @@ def load_world(path: str | Path) -> World:
     """Load a world file, or the world of a mission file (accepted wherever a world is)."""
     doc = load_located(path)
     if isinstance(doc.data, dict) and "world" in doc.data:
-        return load_mission(path).world
+        return _load_mission(path, doc).world
     return _world_from(doc, (), Path(path).parent)
 
 
 def load_mission(path: str | Path) -> Mission:
-    doc = load_located(path)
+    return _load_mission(path, load_located(path))
+
+
+def _load_mission(path: str | Path, doc: Located) -> Mission:
     r = _Reader(doc)
     d = r.mapping((), _MISSION_FIELDS, {"world"})
     w = d["world"]
     if isinstance(w, str):
         wpath = (Path(path).parent / w)
-        if not wpath.exists():
+        if not wpath.is_file():
             raise r.fail(("world",), f"world file {w!r} not found next to the mission")
-        world = load_world(wpath)
+        wdoc = load_located(wpath)
+        if isinstance(wdoc.data, dict) and "world" in wdoc.data:   # also breaks a mission naming itself
+            raise r.fail(("world",), f"{w!r} is a mission file, not a world file",
+                         expected="a world file (a mission's world: names a world, never another mission)")
+        world = _world_from(wdoc, (), wpath.parent)
     elif isinstance(w, dict):
         world = _world_from(doc, ("world",), Path(path).parent)
     else:
@@ -237,8 +255,13 @@ def _world_from(doc: Located, base: tuple, folder: Path) -> World:
         raise r.fail(("origin", "lat"), f"latitude {lat} out of range", expected="-90..90 degrees")
     if not -180 <= lon <= 180:
         raise r.fail(("origin", "lon"), f"longitude {lon} out of range", expected="-180..180 degrees")
-    origin = GeoPoint(lat, lon, r.number(("origin", "alt")) if "alt" in o else 0.0)
+    alt = r.number(("origin", "alt")) if "alt" in o else 0.0
+    if not _ALT_RANGE[0] <= alt <= _ALT_RANGE[1]:
+        raise r.fail(("origin", "alt"), f"altitude {alt} out of range", expected="-500..9000 m")
+    origin = GeoPoint(lat, lon, alt)
     dt = r.number(("dt",), positive=True) if "dt" in d else 1.0
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise r.fail(("dt",), f"time step {dt} s out of range", expected=f"{DT_RANGE[0]:g}..{DT_RANGE[1]:g} s")
     r.mapping(("workspace",), {"x", "y", "z"}, {"x", "y", "z"})
     (x0, x1), (y0, y1), (z0, z1) = (r.interval(("workspace", k)) for k in "xyz")
     lo, hi = (x0, y0, z0), (x1, y1, z1)
@@ -267,7 +290,7 @@ def _vehicle(r: _Reader, d: dict) -> VehicleProfile:
     vals = {k: getattr(base, k) for k in ("v_max", "a_max", "v_up_max", "v_down_max", "a_z_max")}
     for k in vals:
         if k in m:
-            vals[k] = r.number(("vehicle", k), positive=True)
+            vals[k] = r.number(("vehicle", k), positive=True, limit=_VEHICLE_LIMIT)
     return VehicleProfile(m.get("name", base.name + "-custom"), **vals)
 
 
@@ -292,6 +315,8 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
     items = r.get(("regions",))
     if not isinstance(items, list):
         raise r.fail(("regions",), "expected a list of regions")
+    if len(items) > MAX_REGIONS:
+        raise r.fail(("regions",), f"{len(items)} regions", expected=f"at most {MAX_REGIONS}")
     frame = LocalFrame(origin)
     out: list[Region] = []
     seen: dict[str, tuple] = {}
@@ -326,6 +351,8 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
             pts = m[shapes[0]]
             if not isinstance(pts, list):
                 raise r.fail(path + (shapes[0],), "expected a list of vertices")
+            if len(pts) > MAX_VERTICES:
+                raise r.fail(path + (shapes[0],), f"{len(pts)} vertices", expected=f"at most {MAX_VERTICES}")
             verts = [r.vector(path + (shapes[0], j), (2,)) for j in range(len(pts))]
             if shapes[0] == "polygon_latlon":
                 enu = frame.to_enu(np.array([v[0] for v in verts]), np.array([v[1] for v in verts]), origin.alt)

@@ -534,7 +534,9 @@ def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> di
     tasks = [c for c in conflicts if c.role == "task" and not c.negated and c.kind != "linear"]
     if not tasks:
         return {}
-    hard = [e for e in evs.values() if e.role == "safety" and e.ops and _always_path(spec.formula, e.node_id)]
+    # Only regions wall in or fence: a linear safety predicate (a speed limit, a ceiling) is no place.
+    hard = [e for e in evs.values() if e.role == "safety" and e.kind != "linear" and e.ops
+            and _always_path(spec.formula, e.node_id)]
     avoid = [e for e in hard if e.negated]
     stay = [e for e in hard if not e.negated]
     dims = world.dims
