@@ -73,6 +73,9 @@ def _num(x: float):
     return None if isinstance(x, float) and math.isnan(x) else x
 
 
+MAX_MISSION_BYTES = 16 << 20   # a .plan of the largest mission PX4 holds is a few MB
+
+
 def write_plan(mission: mi.WaypointMission, path: str | Path) -> Path:
     path = Path(path)
     path.write_text(json.dumps(to_plan(mission), indent=4) + "\n")
@@ -82,7 +85,12 @@ def write_plan(mission: mi.WaypointMission, path: str | Path) -> Path:
 def read_plan(path: str | Path) -> mi.WaypointMission:
     path = Path(path)
     try:
-        doc = json.loads(path.read_text())
+        if path.stat().st_size > MAX_MISSION_BYTES:
+            raise MissionFileError(f"file of {path.stat().st_size} bytes", where=str(path),
+                                   expected=f"a .plan file under {MAX_MISSION_BYTES} bytes")
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except RecursionError:
+        raise MissionFileError("JSON nested too deeply", where=str(path), expected="a QGroundControl .plan file") from None
     except OSError as e:
         raise MissionFileError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
     except UnicodeDecodeError:

@@ -20,6 +20,8 @@ from .errors import STLSyntaxError
 STATE_VARS = ("x", "y", "z", "vx", "vy", "vz")
 MAX_TEXT = 1_000_000  # characters; longer specifications are refused outright
 MAX_DEPTH = 100       # nesting; deeper input is refused instead of overflowing the stack
+MAX_BOUND_DIGITS = 9  # time bounds of more digits are refused before they are converted
+MAX_COEF = 1e6        # |coefficient| and |constant| of a linear predicate (SCIP's numerics stay sane)
 
 
 @dataclass(frozen=True)
@@ -474,6 +476,8 @@ class _Parser:
             raise self.err(f"negative {what} {s}", expected="a non-negative integer time step")
         if not re.fullmatch(r"\+?\d+", s):
             raise self.err(f"non-integer {what} {s}", expected="an integer number of steps (convert seconds with the world's dt)")
+        if len(s.lstrip("+")) > MAX_BOUND_DIGITS:
+            raise self.err(f"{what} of {len(s.lstrip('+'))} digits", expected=f"at most {MAX_BOUND_DIGITS} digits")
         self.i = m.end()
         return int(s)
 
@@ -527,6 +531,10 @@ class _Parser:
                 const -= c
             else:
                 coeffs[v] = coeffs.get(v, 0.0) - c
+        bad = [c for c in (*coeffs.values(), const) if not abs(c) <= MAX_COEF]   # also NaN
+        if bad:
+            raise self.err(f"number {bad[0]!r} in predicate {text!r}",
+                           expected=f"finite coefficients and constants of magnitude at most {MAX_COEF:g}", at=at)
         coeffs = {v: c for v, c in coeffs.items() if c != 0.0}
         if not coeffs:
             raise self.err(f"predicate {text!r} has no state variable", expected="one of x, y, z, vx, vy, vz", at=at)

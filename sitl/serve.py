@@ -61,6 +61,10 @@ def parse_wind(text: str) -> tuple[float, float]:
 
 
 def build(args) -> Vehicle:
+    if not 0 <= args.seed < 2**32:
+        raise InputError(f"--seed {args.seed}", where="--seed", expected="0..4294967295")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError(f"--duration {args.duration}", where="--duration", expected="simulated seconds > 0")
     world = load_world(args.world)
     parse_listen(args.listen)
     known = sorted(d.name for d in (AIRCRAFT_ROOT / "aircraft").iterdir() if (d / f"{d.name}.xml").is_file())

@@ -49,9 +49,11 @@ def read_jsonl(path) -> list[dict]:
     from missions.errors import InputError
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise InputError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
+    except UnicodeDecodeError as e:
+        raise InputError(f"not UTF-8 text (byte {e.start})", where=str(path), expected="a UTF-8 JSONL file") from None
     rows = []
     for i, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
@@ -61,6 +63,8 @@ def read_jsonl(path) -> list[dict]:
         except json.JSONDecodeError as e:
             raise InputError(f"not JSON: {e.msg}", where=f"{path}:{i}:{e.colno}",
                              expected='{"sentence": ..., "stl": ...}') from None
+        except RecursionError:
+            raise InputError("JSON nested too deeply", where=f"{path}:{i}", expected='{"sentence": ..., "stl": ...}') from None
         if not isinstance(row, dict) or not isinstance(row.get("sentence"), str) or not isinstance(row.get("stl"), str):
             raise InputError("a line needs text fields 'sentence' and 'stl'", where=f"{path}:{i}",
                              expected='{"sentence": ..., "stl": ...}')

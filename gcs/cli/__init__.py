@@ -15,8 +15,12 @@ VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl",
 
 
 class _Parser(argparse.ArgumentParser):
+    json_wanted = False   # set by main: a bad flag with --json still prints one JSON object
+
     def error(self, message: str):  # argparse's own exit code (2) is ours too
         self.print_usage(sys.stderr)
+        if _Parser.json_wanted:
+            print(json.dumps({"error": message, "where": "command line", "expected": None, "exit_code": 2}))
         print(f"skyspec: error: {message}", file=sys.stderr)
         raise SystemExit(2)
 
@@ -66,6 +70,7 @@ def _jsonable(o):
 
 
 def main(argv: list[str] | None = None) -> int:
+    _Parser.json_wanted = "--json" in (sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args) or 0)

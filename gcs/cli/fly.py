@@ -14,6 +14,7 @@ from missions.errors import InputError
 from missions.world import load_mission, load_world
 
 from . import emit
+from .numbers import TIME_LIMIT
 from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 
 
@@ -30,7 +31,7 @@ def register(sub) -> None:
     p.add_argument("--repair", choices=("auto", "ask", "never"), default="auto",
                    help="when the mission is infeasible: repair it (auto), propose and ask, or stop (never)")
     p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
-    p.add_argument("--time-limit", type=float, default=30.0, help="planner time limit, s (default 30)")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit, s (default 30)")
     add_disturbance_args(p)
     p.add_argument("--log", help="write the run's MCAP log here")
     p.add_argument("--plan-file", help="write the QGroundControl .plan here (default: next to the log)")

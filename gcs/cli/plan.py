@@ -14,6 +14,8 @@ from missions.errors import InputError
 from missions.trajectory import Plan
 
 from . import emit, spec_inputs
+from .numbers import SEED, TIME_LIMIT
+from .verify import check_outputs
 
 
 def register(sub) -> None:
@@ -26,8 +28,8 @@ def register(sub) -> None:
     p.add_argument("--objective", choices=("quadratic", "l1", "gamma"), default="quadratic")
     p.add_argument("--limits", choices=("polygon", "box"), default="polygon",
                    help="speed/acceleration limits: inscribed polygons of the Euclidean norm (default) or per axis")
-    p.add_argument("--time-limit", type=float, default=60.0, help="seconds (default 60)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=60.0, help="seconds (default 60)")
+    p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the plan (or the infeasibility) as JSON to this file")
     p.add_argument("--plot", help="write a PNG of the plan")
@@ -39,6 +41,7 @@ def run(args) -> int:
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
         raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
     _, world, spec = spec_inputs(args, "plan")
+    check_outputs(args, "out", "plot")
     options = PlanOptions(encoding=args.encoding, objective=args.objective, limits=args.limits,
                           time_limit=args.time_limit, seed=args.seed)
     result = plan(world, spec, options)
@@ -68,8 +71,11 @@ def run(args) -> int:
             text = f"timeout: {result.reason}"
             code = 1
     if args.out:
-        with open(args.out, "w") as fh:
-            json.dump(payload, fh, indent=1)
+        try:
+            with open(args.out, "w") as fh:
+                json.dump(payload, fh, indent=1)
+        except OSError as e:
+            raise InputError(f"cannot write the plan: {e.strerror or e}", where="--out") from None
     emit(args, payload, text)
     return code
 

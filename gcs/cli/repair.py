@@ -11,6 +11,7 @@ from missions import stl
 from missions.errors import InputError
 
 from . import emit, spec_inputs
+from .numbers import TIME_LIMIT
 
 
 def register(sub) -> None:
@@ -24,7 +25,7 @@ def register(sub) -> None:
                         "operator's choice per event: NODE=temporal|predicate[,...] (NODE: node id or region name)")
     p.add_argument("--diagnosis", choices=("auto", "iis", "filter"), default="auto",
                    help="auto races SCIP's IIS against the STL deletion filter (default)")
-    p.add_argument("--time-limit", type=float, default=60.0, help="seconds per solve")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=60.0, help="seconds per solve")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run)
 

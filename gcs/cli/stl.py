@@ -68,10 +68,14 @@ def parse_cmd(args) -> int:
 
 def read_csv(path: str, need: list[str]) -> dict[str, np.ndarray]:
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
     except OSError as e:
-        raise InputError(f"cannot read trace: {e}", where=path) from None
+        raise InputError(f"cannot read trace: {e.strerror or e}", where=path) from None
+    except UnicodeDecodeError as e:
+        raise InputError(f"not UTF-8 text (byte {e.start})", where=path, expected="a UTF-8 CSV trace") from None
+    except csv.Error as e:
+        raise InputError(f"not a CSV trace: {e}", where=path) from None
     if not rows:
         raise InputError("empty trace", where=path)
     header = [h.strip() for h in rows[0]]
@@ -89,6 +93,8 @@ def read_csv(path: str, need: list[str]) -> dict[str, np.ndarray]:
             data.append([float(x) for x in row])
         except ValueError:
             raise InputError("non-numeric value", where=f"{path}:{i}", expected="numbers") from None
+        if not np.all(np.isfinite(data[-1])):
+            raise InputError("non-finite value", where=f"{path}:{i}", expected="finite numbers") from None
     a = np.array(data).reshape(-1, len(header))
     return {h: a[:, j] for j, h in enumerate(header)}
 

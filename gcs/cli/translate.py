@@ -8,6 +8,7 @@ from missions.errors import InputError
 from missions.world import load_world
 
 from . import emit
+from .numbers import whole
 
 
 def register(sub) -> None:
@@ -19,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("--world", help="world or mission file: ground mentions to its regions, enforce its safety zones")
     p.add_argument("--model", help="a local Hugging Face causal LM directory (default: the shipped model)")
     p.add_argument("--adapter", help="a LoRA adapter directory for --model")
-    p.add_argument("--limit", type=int, help="with 'eval': score only the first N lines")
+    p.add_argument("--limit", type=whole(1, 10**9), help="with 'eval': score only the first N lines")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=handle)
 

@@ -22,6 +22,7 @@ from missions.robustness import robustness
 from missions.trajectory import Infeasible, Plan
 
 from . import emit, spec_inputs
+from .numbers import SEED, TIME_LIMIT, real, whole
 
 
 def register(sub) -> None:
@@ -33,7 +34,7 @@ def register(sub) -> None:
     p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
     p.add_argument("--repair", action="store_true",
                    help="when the STL is infeasible, repair it (never a safety constraint) and verify the repaired STL")
-    p.add_argument("--time-limit", type=float, default=30.0, help="planner time limit, s (default 30)")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit, s (default 30)")
     add_disturbance_args(p)
     p.add_argument("--log", help="write an MCAP log of the verification")
     p.add_argument("--png", help="write a PNG of planned vs flown")
@@ -42,14 +43,14 @@ def register(sub) -> None:
 
 
 def add_disturbance_args(p) -> None:
-    p.add_argument("--runs", type=int, default=1, help="Monte-Carlo runs (default 1)")
+    p.add_argument("--runs", type=whole(1, 1000), default=1, help="Monte-Carlo runs (default 1)")
     p.add_argument("--wind", help="mean wind toward east,north in m/s for every run, e.g. 3,0")
-    p.add_argument("--wind-speed", type=float, default=0.0,
+    p.add_argument("--wind-speed", type=real(0.0, 50.0), default=0.0,
                    help="Monte-Carlo: wind of this speed (+-20%%) from a random direction per run")
-    p.add_argument("--turbulence", type=int, default=None, help="MIL-F-8785C severity 0..7")
-    p.add_argument("--gps-noise", type=float, default=None, help="1-sigma horizontal GPS noise, m")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--speed", type=float, default=None, help="SITL real-time factor (default 20; an offboard stream flies at most 5x)")
+    p.add_argument("--turbulence", type=whole(0, 7), default=None, help="MIL-F-8785C severity 0..7")
+    p.add_argument("--gps-noise", type=real(0.0, 100.0), default=None, help="1-sigma horizontal GPS noise, m")
+    p.add_argument("--seed", type=SEED, default=0)
+    p.add_argument("--speed", type=real(0.0, 1000.0, lo_open=True), default=None, help="SITL real-time factor (default 20; an offboard stream flies at most 5x)")
 
 
 def disturbances(args) -> list:
@@ -67,9 +68,9 @@ def disturbances(args) -> list:
     if args.wind:
         try:
             wind = tuple(float(x) for x in args.wind.split(","))
-            assert len(wind) == 2 and all(map(math.isfinite, wind))
+            assert len(wind) == 2 and all(math.isfinite(w) and abs(w) <= 50 for w in wind)
         except (ValueError, AssertionError):
-            raise InputError(f"--wind {args.wind!r}", where="--wind", expected="EAST,NORTH in m/s, e.g. 3,0") from None
+            raise InputError(f"--wind {args.wind!r}", where="--wind", expected="EAST,NORTH in m/s (at most 50 each), e.g. 3,0") from None
     turb = args.turbulence if args.turbulence is not None else (1 if args.runs > 1 else 0)
     gps = args.gps_noise if args.gps_noise is not None else (0.3 if args.runs > 1 else 0.0)
     if args.runs > 1 and not args.wind:
