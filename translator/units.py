@@ -189,6 +189,7 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
     a ``keep`` span is a region's ("search area 2 second" names area 2, then says it comes second)."""
     notes: list[str] = []
     said = {} if said is None else said
+    _refuse_negative(text)
 
     def sub(m: re.Match) -> str:
         if any(s <= m.start() < e for s, e in keep):
@@ -211,6 +212,18 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
         return f"{k} steps"
 
     return _RE.sub(sub, text), notes
+
+
+# A sign or word right before a duration makes it negative ("within -5 seconds", "minus 3 steps");
+# a dash after a number is a range ("5-10 s") and is left to the rest of the reading.
+_NEGATIVE = re.compile(r"(?:(?<![\w.])[-\u2212]\s*|\b(?:minus|negative)\s+)$", re.IGNORECASE)
+
+
+def _refuse_negative(text: str) -> None:
+    for m in (*_RE.finditer(text), *_STEPS.finditer(text)):
+        if _NEGATIVE.search(text[max(0, m.start() - 12):m.start()]):
+            raise InputError(f"negative duration {text[max(0, m.start() - 12):m.end()].split(None, 1)[-1]!r}",
+                             where=f"instruction:1:{m.start() + 1}", expected="a duration of zero or more")
 
 
 def has_duration(text: str) -> bool:
