@@ -215,8 +215,8 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
 
 
 # A sign or word right before a duration makes it negative ("within -5 seconds", "minus 3 steps");
-# a dash after a number is a range ("5-10 s") and is left to the rest of the reading.
-_NEGATIVE = re.compile(r"(?:(?<![\w.])[-\u2212]\s*|\b(?:minus|negative)\s+)$", re.IGNORECASE)
+# a dash after a number is a range ("5-10 s"), a dash before a space punctuation ("the goal - 130 s").
+_NEGATIVE = re.compile(r"(?:(?<![\w.])[-\u2212]|\b(?:minus|negative)\s+)$", re.IGNORECASE)
 
 
 def _refuse_negative(text: str) -> None:
