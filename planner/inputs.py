@@ -13,6 +13,9 @@ from missions.world import World
 from .options import PlanOptions
 
 MAX_STEPS = 5000          # longer horizons are refused as unbounded
+MAX_ROWS = 2_000_000      # estimated solver rows; a bigger model does not fit a station's memory budget
+BUILD_ROWS_PER_S = 10_000  # rows PySCIPOpt adds per second, measured on the 2-core CI machine (9-14k)
+MIN_REFUSED_ROWS = 50_000  # a model that builds in seconds is never refused for its size
 
 
 def as_spec(world: World, spec, o: PlanOptions) -> Spec:
@@ -68,7 +71,44 @@ def validate_input(world: World, spec: Spec, o: PlanOptions) -> None:
     if np.linalg.norm(v0[:2]) > veh.v_max + 1e-9:
         raise InputError(f"start speed {np.linalg.norm(v0[:2]):.3f} m/s exceeds v_max = {veh.v_max}",
                          where="world.start.velocity", expected=f"a horizontal speed <= {veh.v_max} m/s")
+    check_size(world, spec, o)
     for r in world.of_kind("obstacle", "no_fly"):
         if float(r.shape.depth(p0, d)) > 1e-9:
             raise InputError(f"start {p0[:d].tolist()} is inside {r.kind} region {r.name!r}",
                              where="world.start.position", expected="a start outside every obstacle and no-fly zone")
+
+
+def estimate_rows(world: World, spec: Spec, o: PlanOptions) -> int:
+    """About how many rows the model of ``spec`` gets: each predicate's half-spaces (plus its
+    choice row) at every step it is evaluated, a row per temporal operator and step, and the
+    vehicle model's rows per step. Counted from the formula alone, before anything is built."""
+    steps = spec.horizon + o.tau_max
+    d = world.dims
+    faces: dict[str, int] = {}
+
+    def rows(node: stl.Formula, lo: int, hi: int) -> int:
+        times = min(hi, steps) - min(lo, steps) + 1
+        if isinstance(node, stl.Atom):
+            if node.name not in faces:
+                faces[node.name] = len(world.region(node.name).shape.halfspaces(d)[1])
+            return times * (faces[node.name] + 1)
+        if isinstance(node, stl.Linear):
+            return times
+        if isinstance(node, (stl.Always, stl.Eventually, stl.Until)):
+            return times + sum(rows(c, lo + node.a, hi + node.b) for c in stl.children(node))
+        return sum(rows(c, lo, hi) for c in stl.children(node))
+
+    vehicle = (steps + 1) * (2 * d + 2 * (o.facets + 2))
+    return rows(spec.formula, 0, 0) + vehicle
+
+
+def check_size(world: World, spec: Spec, o: PlanOptions) -> None:
+    """Refuse, before building, a model too large to build within the time limit or to hold."""
+    est = estimate_rows(world, spec, o)
+    if est > MAX_ROWS:
+        raise InputError(f"the formula needs about {est} solver rows, more than {MAX_ROWS}", where="spec",
+                         expected="fewer conjuncts or shorter windows")
+    if o.time_limit is not None and est > MIN_REFUSED_ROWS and est / BUILD_ROWS_PER_S > o.time_limit:
+        raise InputError(f"the formula needs about {est} solver rows: building them alone takes about "
+                         f"{est / BUILD_ROWS_PER_S:.0f} s, longer than the time limit of {o.time_limit:g} s",
+                         where="spec", expected="fewer conjuncts or shorter windows, or a longer --time-limit")

@@ -37,8 +37,11 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     built = build(world, spec, options)
     build_s = time.perf_counter() - t0
     o = built.options
-    if not o.warm_start:
-        return solve(built, build_s)
+    if o.time_limit is not None and build_s >= o.time_limit:   # the limit bounds build and solve
+        return Infeasible(stl.to_dataset(built.spec.formula), "timeout", build_s,
+                          f"building the model took {build_s:.1f} s, the whole time limit of {o.time_limit} s")
+    if not o.warm_start or (o.time_limit is not None and 3 * build_s > o.time_limit):
+        return solve(built, build_s)   # no time for a second model
     if o.objective == "gamma" or o.warm_start == "coarse" or built.binaries < SEED_MIN_BINARIES:
         return solve(built, build_s, warm_start(built, plan))
     # Robustness first: the MILP with -gamma alone is far easier for SCIP than (P1) with its
@@ -85,8 +88,8 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
     if o.objective == "quadratic":
         m.setParam("nlpi/ipopt/optfile", str(IPOPT_OPTIONS))
     m.setParam("limits/gap", o.mip_gap)
-    if o.time_limit is not None:   # what the warm start used comes off the budget
-        m.setParam("limits/time", max(0.1, float(o.time_limit) - float((warm or {}).get("warm_start_s", 0.0))))
+    if o.time_limit is not None:   # what the build and the warm start used comes off the budget
+        m.setParam("limits/time", max(0.1, float(o.time_limit) - build_s - float((warm or {}).get("warm_start_s", 0.0))))
     first = _FirstSolution()
     m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
     m.optimize()
