@@ -31,6 +31,7 @@ class Flight:
     progress: tuple = ()          # (t, current item, total items)
     status: tuple = ()            # (t, MAV_SEVERITY, text)
     t_start: float | None = None  # vehicle time at which plan time 0 is
+    truth: np.ndarray | None = None   # (M, 4) t, x, y, z: a SITL's own track (world ENU, its rate)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -46,6 +47,14 @@ class Flight:
         if self.t_start is None or not len(self.t):
             return 0.0
         return float(self.t[-1] - self.t_start)
+
+    def path(self, world: World) -> tuple[np.ndarray, np.ndarray]:
+        """Every position there is, densest first: (times, (N, 3) world ENU): the reported
+        samples and, from a SITL, its own track."""
+        p, _ = self.local(world)
+        if self.truth is None or not len(self.truth):
+            return np.asarray(self.t, dtype=float), p
+        return (np.concatenate([self.truth[:, 0], self.t]), np.vstack([self.truth[:, 1:4], p]))
 
     def trajectory(self, world: World, horizon_steps: int) -> Trajectory:
         """The flown trajectory on the plan's grid: plan step k is vehicle time t_start + k dt."""

@@ -234,12 +234,15 @@ class VehicleLink:
         self.rec.home = mission.home
         items = [_raw(it.to_mavlink(i, mi.MissionType.MISSION)) for i, it in enumerate(mission.items)]
         self._step("mission upload", lambda: self.mission_raw.upload_mission(items), timeout=self.t.step * 3)
-        fence = [_raw(it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(mission.geofence.items())]
-        if fence:
-            self._step("geofence upload", lambda: self.mission_raw.upload_geofence(fence), timeout=self.t.step * 3)
+        self.upload_fence(mission.geofence)
         rally = [_raw(it.to_mavlink(i, mi.MissionType.RALLY)) for i, it in enumerate(mission.rally_items())]
         if rally:
             self._step("rally upload", lambda: self.mission_raw.upload_rally_points(rally), timeout=self.t.step * 3)
+
+    def upload_fence(self, geofence: mi.Geofence) -> None:
+        fence = [_raw(it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(geofence.items())]
+        if fence:
+            self._step("geofence upload", lambda: self.mission_raw.upload_geofence(fence), timeout=self.t.step * 3)
 
     def download(self) -> list[mi.MissionItem]:
         raw = self._step("mission download", self.mission_raw.download_mission, timeout=self.t.step * 3)
@@ -327,6 +330,7 @@ class VehicleLink:
             if time.monotonic() > deadline:
                 raise LinkError("no HOME_POSITION from the vehicle: cannot place offboard setpoints", where=self.url)
             time.sleep(0.01)
+        self.upload_fence(stream.fence)   # every flight mode carries the fence
         self._step("set takeoff altitude", lambda: self.action.set_takeoff_altitude(float(takeoff_alt)))
         self.arm()
         self._step("takeoff", self.action.takeoff)

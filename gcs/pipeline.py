@@ -25,8 +25,8 @@ from missions.trajectory import Plan
 from missions.world import World
 
 from .logbook import Logbook
-from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, fly, margin_steps,
-                     tighten_deadlines, verify)
+from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, flight_clearance, fly,
+                     margin_steps, tighten_deadlines, verify)
 
 EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
 
@@ -279,7 +279,7 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
                  on_event=lambda e: say("vehicle", e))
     flown, report, err = evaluate_flight(spec, flight)
-    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0)
+    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:
         log.telemetry(flight, spec.world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - run.wall_s)
         log.verification({"real_flight": run.to_dict()})

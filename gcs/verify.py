@@ -68,14 +68,16 @@ class Run:
     report: Report | None
     error: str | None = None
     wall_s: float = 0.0
+    breach: Breach | None = None     # the flown path entered a keep-out region
 
     @property
     def passed(self) -> bool:
-        return self.report is not None and self.report.satisfied
+        return self.report is not None and self.report.satisfied and self.breach is None
 
     @property
     def robustness(self) -> float:
-        return self.report.robustness if self.report is not None else float("-inf")
+        rho = self.report.robustness if self.report is not None else float("-inf")
+        return min(rho, -self.breach.depth) if self.breach is not None else rho
 
     def to_dict(self) -> dict:
         d = {"verdict": "PASS" if self.passed else "FAIL", "robustness": _finite(self.robustness),
@@ -84,7 +86,51 @@ class Run:
             d["per_subformula"] = self.report.to_dict()["per_subformula"]
         if self.error:
             d["error"] = self.error
+        if self.breach is not None:
+            d["breach"] = self.breach.to_dict()
         return d
+
+
+@dataclass(frozen=True)
+class Breach:
+    """The deepest point at which the flown path was inside an obstacle or a no-fly zone."""
+
+    region: str
+    t: float          # plan time, s (negative: before plan time 0, during the takeoff)
+    depth: float      # m inside the region
+    samples: int      # samples inside any keep-out region
+
+    @property
+    def text(self) -> str:
+        return (f"the flown path entered {self.region} at t = {self.t:.1f} s ({self.depth:.2f} m deep, "
+                f"{self.samples} sample{'s' * (self.samples != 1)} inside keep-out regions)")
+
+    def to_dict(self) -> dict:
+        return {"region": self.region, "t": round(self.t, 2), "depth_m": round(self.depth, 3),
+                "samples": self.samples, "text": self.text}
+
+
+def clearance(world: World, flight: Flight, until: float | None = None) -> Breach | None:
+    """Every position the vehicle reported, and a SITL's own track at its rate, against every
+    obstacle and no-fly zone, up to vehicle time ``until``: not once per plan step, so a path
+    that crosses a wall between two steps is caught."""
+    t, p = flight.path(world)
+    if until is not None:
+        keep = t <= until
+        t, p = t[keep], p[keep]
+    worst, inside = None, 0
+    for r in world.of_kind("obstacle", "no_fly"):
+        depth = np.asarray(r.shape.depth(p, world.dims), dtype=float).reshape(-1)
+        hit = depth > 0
+        inside += int(hit.sum())
+        if hit.any():
+            i = int(np.argmax(depth))
+            if worst is None or depth[i] > worst[2]:
+                worst = (r.name, float(t[i]), float(depth[i]))
+    if worst is None:
+        return None
+    t0 = flight.t_start if flight.t_start is not None else 0.0
+    return Breach(worst[0], worst[1] - t0, worst[2], inside)
 
 
 @dataclass(frozen=True)
@@ -194,6 +240,9 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
                         link.wait_mission(duration + 10.0,
                                           until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
                 flight = replace(link.rec.freeze(), t_start=t_start)
+            if vehicle is not None:
+                track = list(vehicle.track)
+                flight = replace(flight, truth=np.array([(t, *p[:3]) for t, p, _, _ in track], dtype=float).reshape(-1, 4))
             return flight
     finally:
         if vehicle is not None:
@@ -220,6 +269,13 @@ def evaluate_flight(spec: Spec, flight: Flight) -> tuple[Trajectory | None, Repo
         return None, None, f"the recording covers {flight.covered():.1f} s of the {need:.0f} s the STL needs"
     flown = flight.trajectory(spec.world, spec.horizon)
     return flown, evaluate(spec, flown), None
+
+
+def flight_clearance(spec: Spec, flight: Flight) -> Breach | None:
+    """``clearance`` over the flight up to the end of the STL's horizon (the landing after it
+    is not the mission's)."""
+    until = None if flight.t_start is None else flight.t_start + spec.horizon * spec.world.dt + 0.5
+    return clearance(spec.world, flight, until)
 
 
 # --------------------------------------------------------------------------- verification
@@ -249,9 +305,10 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
             flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
                          timeouts=timeouts, on_event=on_event)
             flown, report, err = evaluate_flight(spec, flight)
+            breach = flight_clearance(spec, flight)
         except LinkError as e:
-            flight, flown, report, err = None, None, None, str(e)
-        run = Run(d, flight, flown, report, err, time.perf_counter() - t0)
+            flight, flown, report, err, breach = None, None, None, str(e), None
+        run = Run(d, flight, flown, report, err, time.perf_counter() - t0, breach)
         runs.append(run)
         if on_run:
             on_run(i, run)
@@ -277,6 +334,12 @@ def explain(spec: Spec, planned: Trajectory, run: Run, slack_s: float | None = N
     says how late); corner cutting: at the failing step it is off the planned path itself."""
     if run.report is None or run.flown is None:
         return Diagnosis("link", run.error or "no flight recorded")
+    if run.breach is not None and run.report.satisfied:
+        # The STL held at every plan step, but the path between steps crossed a keep-out region.
+        k = int(np.clip(round(run.breach.t / spec.world.dt), 0, len(run.flown) - 1))
+        off = float(np.min(np.linalg.norm(planned.p - run.flown.p[k], axis=1)))
+        return Diagnosis("corner cutting", f"{run.breach.text}, between the plan's samples", _best_lag(planned, run.flown),
+                         off, k)
     failing = sorted((n for n in run.report.nodes if n.robustness < 0 and n.critical_step is not None),
                      key=lambda n: n.robustness)
     flown = run.flown

@@ -220,6 +220,7 @@ class SetpointStream:
     p_ned: np.ndarray      # (N, 3) m
     v_ned: np.ndarray      # (N, 3) m/s
     home: GeoPoint
+    fence: mi.Geofence = mi.Geofence()   # uploaded before the stream flies, like a mission's
 
     @property
     def rate_hz(self) -> float:
@@ -255,7 +256,7 @@ def offboard_stream(plan: Plan, world: World, rate_hz: float = 4.0) -> SetpointS
     p_ned = LocalFrame(home).to_ned(lat, lon, alt)
     # Velocity: the same rotation (ENU axes of the world vs home differ by < 1e-5 rad over km).
     v_ned = enu_to_ned(v)
-    return SetpointStream(ts, p_ned, v_ned, home)
+    return SetpointStream(ts, p_ned, v_ned, home, geofence(world, tr))
 
 
 # --------------------------------------------------------------------------- geofence

@@ -6,7 +6,7 @@ import argparse
 import math
 
 
-def real(lo: float, hi: float, lo_open: bool = False):
+def real(lo: float, hi: float, lo_open: bool = False, what: str = "value"):
     """A finite float in [lo, hi] (or (lo, hi] with ``lo_open``)."""
     def parse(text: str) -> float:
         try:
@@ -14,7 +14,7 @@ def real(lo: float, hi: float, lo_open: bool = False):
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
         if not math.isfinite(v) or v > hi or v < lo or (lo_open and v == lo):
-            raise argparse.ArgumentTypeError(f"{text} is out of range (expected {'(' if lo_open else '['}{lo:g}, {hi:g}])")
+            raise argparse.ArgumentTypeError(f"{what} {text} is out of range (expected {'(' if lo_open else '['}{lo:g}, {hi:g}])")
         return v
     parse.__name__ = "number"
     return parse
@@ -36,5 +36,5 @@ def whole(lo: int, hi: int):
     return parse
 
 
-TIME_LIMIT = real(0.0, 86_400.0, lo_open=True)   # s
+TIME_LIMIT = real(0.0, 86_400.0, lo_open=True, what="time limit")   # s
 SEED = whole(0, 2**31 - 1)                       # SCIP's and NumPy's seed range
