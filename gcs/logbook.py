@@ -5,11 +5,16 @@ map, PosesInFrame for the planned trajectory, LocationFix / PoseInFrame for tele
 STATUSTEXT); the station's own records (instruction, STL, diagnosis, repair, plan, mission
 items, verification, battery, mode, progress) are JSON channels with a JSON schema. Every
 timestamp is in ns; each topic's log times are strictly increasing. The .plan is attached.
+
+Crash-safe: chunks are small and every stage record (and at least once a second anything
+else) is flushed to the file, so a station killed with kill -9 leaves a log whose records up
+to the last flush are readable by a streaming reader (``readable``), only the summary missing.
 """
 from __future__ import annotations
 
 import json
 import math
+import struct
 import time
 from pathlib import Path
 
@@ -38,6 +43,8 @@ from missions.world import World
 from .flight import Flight
 
 FRAME = "world"            # the world's local ENU frame (x east, y north, z up)
+CHUNK_BYTES = 64 * 1024    # small chunks: a crash loses at most the chunk in progress
+FLUSH_S = 1.0              # telemetry is flushed at least this often
 _COLORS = {"obstacle": (0.8, 0.1, 0.1, 0.5), "no_fly": (0.9, 0.2, 0.1, 0.4), "geofence": (0.2, 0.2, 0.9, 0.2),
            "home": (0.1, 0.6, 0.1, 0.4)}
 _TASK_COLOR = (0.1, 0.5, 0.9, 0.4)
@@ -55,8 +62,9 @@ class Logbook:
     def __init__(self, path: str | Path, start_ns: int | None = None):
         self.path = Path(path)
         self._f = open(self.path, "wb")
-        self._w = Writer(self._f, compression=CompressionType.ZSTD)
+        self._w = Writer(self._f, compression=CompressionType.ZSTD, chunk_size=CHUNK_BYTES)
         self._w.start(profile="", library="skyspec")
+        self._flushed = time.monotonic()
         self.start_ns = time.time_ns() if start_ns is None else start_ns
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
@@ -84,6 +92,8 @@ class Logbook:
         ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
         t = self._stamp(topic, ns)
         self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+        if time.monotonic() - self._flushed >= FLUSH_S:
+            self.flush()
 
     def record(self, topic: str, payload: dict, ns: int | None = None) -> None:
         """A JSON record (schema: any object, named after the topic)."""
@@ -92,6 +102,14 @@ class Logbook:
             name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
         t = self._stamp(topic, ns)
         self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(), publish_time=t)
+        self.flush()   # a stage's record is on disk before the next stage starts
+
+    def flush(self) -> None:
+        """The chunk in progress and everything before it to the file (the OS keeps it when
+        the process dies)."""
+        if not self._f.closed:
+            self._w.flush()
+            self._flushed = time.monotonic()
 
     def at(self, seconds: float) -> int:
         """Run-relative seconds -> log time (ns)."""
@@ -268,6 +286,29 @@ def _clean(o):
 
 class LogbookError(ValueError):
     pass
+
+
+def readable(path: str | Path) -> tuple[list[tuple[str, int, bytes]], bool]:
+    """The messages of a log that may have been cut off (the station killed mid-write), read
+    with the mcap library's streaming reader up to the first incomplete record: ([(topic,
+    log_time, data)], whether the file was complete)."""
+    from mcap import records as r
+    from mcap.exceptions import McapError
+    from mcap.stream_reader import StreamReader
+
+    channels, out = {}, []
+    with open(path, "rb") as f:
+        try:
+            for rec in StreamReader(f, validate_crcs=True).records:
+                if isinstance(rec, r.Channel):
+                    channels[rec.id] = rec.topic
+                elif isinstance(rec, r.Message):
+                    out.append((channels[rec.channel_id], rec.log_time, rec.data))
+                elif isinstance(rec, r.Footer):
+                    return out, True
+        except (McapError, EOFError, ValueError, struct.error):   # the record cut off by the crash
+            pass
+    return out, False
 
 
 def validate(path: str | Path) -> dict:

@@ -24,6 +24,7 @@ from missions.spec import Spec, bind
 from missions.trajectory import Plan
 from missions.world import World
 
+from .interrupt import Interrupted
 from .logbook import Logbook
 from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, flight_clearance, fly,
                      margin_steps, tighten_deadlines, verify)
@@ -45,6 +46,7 @@ class Request:
     time_limit: float = 30.0
     speed: float | None = SITL_SPEED       # SITL real-time factor
     confirm: Callable[[str], bool] | None = None   # --repair ask: the operator's answer
+    on_interrupt: str = "auto"             # SIGINT/SIGTERM mid-flight: auto | hold | return
 
 
 @dataclass
@@ -65,6 +67,7 @@ class Result:
     plan_file: Path | None = None
     timings: dict = field(default_factory=dict)
     summary: str = ""
+    interrupted: dict | None = None                   # {"signal", "action", "stage"} after SIGINT/SIGTERM
 
     def to_dict(self) -> dict:
         v = self.verification
@@ -81,6 +84,7 @@ class Result:
             "log": str(self.log) if self.log else None,
             "plan_file": str(self.plan_file) if self.plan_file else None,
             "timings": self.timings, "exit_code": self.exit_code, "summary": self.summary,
+            "interrupted": self.interrupted,
         }
 
 
@@ -113,8 +117,9 @@ def translate(instruction: str, world: World) -> dict:
 def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None,
         translation: dict | None = None) -> Result:
     """``translation``: the translator's answer when the caller already translated; its STL is
-    flown unless ``req.stl`` says otherwise."""
-    import planner
+    flown unless ``req.stl`` says otherwise. SIGINT/SIGTERM (``Interrupted``, see gcs.interrupt)
+    ends the run with exit code 1 and the log closed; ``res.interrupted`` says where and what the
+    vehicle was commanded."""
     res = Result(translation=translation)
     clock = time.perf_counter()
 
@@ -126,95 +131,114 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
 
     log = Logbook(req.log) if req.log else None
     res.log = log.path if log else None
+    stage = ["start"]
+
+    def said(name: str, text: str) -> None:
+        stage[0] = name
+        say(name, text)
+
     try:
-        world = req.world
+        return _run(req, res, log, said, lap, translation)
+    except Interrupted as e:
+        res.exit_code = 1
+        res.interrupted = {"signal": e.signal, "action": e.action, "stage": stage[0]}
         if log:
-            log.instruction(req.instruction)
-            log.scene(world)
-        # -- translate
-        text = req.stl or (translation or {}).get("stl")
-        if text is None:
-            if not req.instruction:
-                raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
-            say("translate", req.instruction)
-            res.translation = translate(req.instruction, world)
-            text = res.translation["stl"]
-        lap("translate")
-        spec = bind(text, world)
-        res.stl = spec.dataset
-        say("stl", spec.paper)
-        if log:
-            log.stl(res.stl, None, spec.paper)
-        # -- plan inside the fence margin, and repair when infeasible
-        options = planner.PlanOptions(time_limit=req.time_limit)
-        fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
-        plan = planner.plan(fenced.world, fenced, options)
-        lap("plan")
-        if not isinstance(plan, Plan):
-            say("plan", f"infeasible ({plan.status}): {plan.reason}")
-            repaired, plan = _repair(req, fenced, options, res, log, say)
-            spec = bind(repaired.formula, world, repaired.horizon)
-            lap("repair")
-            if plan is None:
-                res.exit_code = EXIT_INFEASIBLE
-                return res
-        res.plan, res.spec = plan, spec
-        say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
-        if log:
-            if res.repaired_stl:
-                log.stl(res.stl, res.repaired_stl, spec.paper)
-            log.plan(plan.to_dict(), world)
-        # -- compile and check
-        compiled = compile_plan(plan, spec, CompileOptions())
-        require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
-        res.compiled = compiled
-        plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
-        res.plan_file = qgc.write_plan(compiled.mission, plan_file)
-        lap("compile")
-        say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
-            f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
-            f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
-        # -- fly in the SITL (the verification), then the real vehicle if asked
-        stream = offboard_stream(plan, world) if req.offboard else None
-        n = len(req.disturbances)
-        say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
-        v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-                   on_event=lambda e: say("vehicle", e),
-                   on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
-                                           f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
-        if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
-            res.first_verification = v
-            v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say)
-            res.compiled, res.plan = compiled, plan
-            if log:
-                log.plan(plan.to_dict(), world)
-            if not stream:
-                res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
-        res.verification = v
-        lap("fly_verify")
-        if log:
-            # The mission that was verified last (refined, or the one the offboard flight replaced).
-            log.mission(compiled.mission, res.plan_file)
-            log.scene(world, compiled.mission)
-            shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
-            if shown is not None:
-                log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
-            if res.first_verification is not None:
-                log.verification({"first_attempt": res.first_verification.to_dict()})
-            log.verification(v.to_dict())
-        if v.verdict != "PASS":
-            res.exit_code = EXIT_VERIFY_FAILED
-        elif req.connect:
-            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
-            lap("real_flight")
-            if not res.real_flight.passed:
-                res.exit_code = EXIT_VERIFY_FAILED
+            log.record("/station/interrupted", res.interrupted)
         return res
     finally:
         res.summary = summarize(res)
         if log:
             log.note(res.summary)
             log.close()
+
+
+def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
+    import planner
+    world = req.world
+    if log:
+        log.instruction(req.instruction)
+        log.scene(world)
+    # -- translate
+    text = req.stl or (translation or {}).get("stl")
+    if text is None:
+        if not req.instruction:
+            raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
+        say("translate", req.instruction)
+        res.translation = translate(req.instruction, world)
+        text = res.translation["stl"]
+    lap("translate")
+    spec = bind(text, world)
+    res.stl = spec.dataset
+    say("stl", spec.paper)
+    if log:
+        log.stl(res.stl, None, spec.paper)
+    # -- plan inside the fence margin, and repair when infeasible
+    options = planner.PlanOptions(time_limit=req.time_limit)
+    fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
+    plan = planner.plan(fenced.world, fenced, options)
+    lap("plan")
+    if not isinstance(plan, Plan):
+        say("plan", f"infeasible ({plan.status}): {plan.reason}")
+        repaired, plan = _repair(req, fenced, options, res, log, say)
+        spec = bind(repaired.formula, world, repaired.horizon)
+        lap("repair")
+        if plan is None:
+            res.exit_code = EXIT_INFEASIBLE
+            return res
+    res.plan, res.spec = plan, spec
+    say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
+    if log:
+        if res.repaired_stl:
+            log.stl(res.stl, res.repaired_stl, spec.paper)
+        log.plan(plan.to_dict(), world)
+    # -- compile and check
+    compiled = compile_plan(plan, spec, CompileOptions())
+    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
+    res.compiled = compiled
+    plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
+    res.plan_file = qgc.write_plan(compiled.mission, plan_file)
+    if log:
+        log.mission(compiled.mission)   # on disk before anything flies
+    lap("compile")
+    say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
+        f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
+        f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
+    # -- fly in the SITL (the verification), then the real vehicle if asked
+    stream = offboard_stream(plan, world) if req.offboard else None
+    n = len(req.disturbances)
+    say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
+    v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
+               on_event=lambda e: say("vehicle", e),
+               on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
+                                       f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
+    if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
+        res.first_verification = v
+        v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say)
+        res.compiled, res.plan = compiled, plan
+        if log:
+            log.plan(plan.to_dict(), world)
+        if not stream:
+            res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
+    res.verification = v
+    lap("fly_verify")
+    if log:
+        # The mission that was verified last (refined, or the one the offboard flight replaced).
+        log.mission(compiled.mission, res.plan_file)
+        log.scene(world, compiled.mission)
+        shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
+        if shown is not None:
+            log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
+        if res.first_verification is not None:
+            log.verification({"first_attempt": res.first_verification.to_dict()})
+        log.verification(v.to_dict())
+    if v.verdict != "PASS":
+        res.exit_code = EXIT_VERIFY_FAILED
+    elif req.connect:
+        res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
+        lap("real_flight")
+        if not res.real_flight.passed:
+            res.exit_code = EXIT_VERIFY_FAILED
+    return res
 
 
 def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
@@ -265,7 +289,9 @@ def _repair(req: Request, spec: Spec, options, res: Result, log, say):
         say("repair", rep.message)
         return spec, None
     say("repair", f"{rep.message} -> {rep.repaired.dataset}")
-    if req.repair == "ask" and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
+    # A repaired STL is not what the operator asked for: a real vehicle flies it only once accepted.
+    ask = req.repair == "ask" or req.connect is not None
+    if ask and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
         say("repair", "the operator declined the repair")
         return spec, None
     res.repaired_stl = rep.repaired.dataset
@@ -277,7 +303,7 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
     say("fly", f"real vehicle at {req.connect}")
     t0 = time.perf_counter()
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
-                 on_event=lambda e: say("vehicle", e))
+                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt)
     flown, report, err = evaluate_flight(spec, flight)
     run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:
@@ -288,6 +314,11 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
 
 def summarize(res: Result) -> str:
     """A plain-language paragraph for the operator."""
+    if res.interrupted is not None:
+        i = res.interrupted
+        did = f"; the vehicle was commanded: {i['action']}" if i.get("action") else ""
+        return f"Interrupted by {i['signal']} during {i['stage']}{did}. Log: {res.log}." if res.log else \
+            f"Interrupted by {i['signal']} during {i['stage']}{did}."
     if res.plan is None:
         rep = res.repair or {}
         if rep.get("status") == "repaired":

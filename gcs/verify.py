@@ -23,6 +23,7 @@ from missions.trajectory import Plan, Trajectory
 from missions.world import World
 
 from .flight import Flight
+from .interrupt import Interrupted, safe_stop
 from .link import LinkError, Timeouts, VehicleLink
 
 # SITL real-time factor for verification: the SITL streams telemetry at up to 50 Hz of wall
@@ -204,9 +205,12 @@ def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
 
 def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Disturbance = Disturbance(),
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
-        on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None) -> Flight:
+        on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
+        on_interrupt: str = "auto") -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
-    ``url`` a SITL vehicle is started for this flight alone and stopped afterwards."""
+    ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
+    (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
+    (``on_interrupt``) before the interrupt goes on."""
     vehicle = None
     if url is None:
         port = free_udp_port()
@@ -214,39 +218,48 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
         url = f"udpin://127.0.0.1:{port}"
     try:
         with VehicleLink(url, timeouts, on_event) as link:
-            link.wait_healthy()
-            if isinstance(what, SetpointStream):
-                link.fly_offboard(what, takeoff_alt)
-                flight = link.rec.freeze()
-            else:
-                link.upload(what.mission)
-                link.arm()
-                link.start_mission()
-                duration = float(what.predicted.t[-1])
-                limit = max_vehicle_s or duration * 2 + 120.0
-                if vehicle is not None:
-                    # A SITL flight ends once the STL's horizon is recorded: the landing after
-                    # it adds nothing to check. Failsafes are recorded like any other flight.
-                    link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
-                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-                else:
-                    outcome = link.wait_mission(limit)
-                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-                    if outcome.startswith("left") and t_start is not None:
-                        # A failsafe took over: keep recording what the vehicle does until the
-                        # plan's horizon is covered, so the STL is judged on the whole flight.
-                        if on_event:
-                            on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
-                        link.wait_mission(duration + 10.0,
-                                          until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
-                flight = replace(link.rec.freeze(), t_start=t_start)
-            if vehicle is not None:
-                track = list(vehicle.track)
-                flight = replace(flight, truth=np.array([(t, *p[:3]) for t, p, _, _ in track], dtype=float).reshape(-1, 4))
-            return flight
+            try:
+                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event)
+            except Interrupted as e:
+                if vehicle is None:   # a SITL of our own stops with the station
+                    e.action = safe_stop(link, on_interrupt, not isinstance(what, SetpointStream), on_event)
+                raise
     finally:
         if vehicle is not None:
             vehicle.stop()
+
+
+def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event) -> Flight:
+    link.wait_healthy()
+    if isinstance(what, SetpointStream):
+        link.fly_offboard(what, takeoff_alt)
+        flight = link.rec.freeze()
+    else:
+        link.upload(what.mission)
+        link.arm()
+        link.start_mission()
+        duration = float(what.predicted.t[-1])
+        limit = max_vehicle_s or duration * 2 + 120.0
+        if vehicle is not None:
+            # A SITL flight ends once the STL's horizon is recorded: the landing after
+            # it adds nothing to check. Failsafes are recorded like any other flight.
+            link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
+            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+        else:
+            outcome = link.wait_mission(limit)
+            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+            if outcome.startswith("left") and t_start is not None:
+                # A failsafe took over: keep recording what the vehicle does until the
+                # plan's horizon is covered, so the STL is judged on the whole flight.
+                if on_event:
+                    on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
+                link.wait_mission(duration + 10.0,
+                                  until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
+        flight = replace(link.rec.freeze(), t_start=t_start)
+    if vehicle is not None:
+        track = list(vehicle.track)
+        flight = replace(flight, truth=np.array([(t, *p[:3]) for t, p, _, _ in track], dtype=float).reshape(-1, 4))
+    return flight
 
 
 def _covered(flight: Flight, takeoff_alt: float, duration: float) -> bool:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import re
 import sys
 
 from missions.errors import InputError, SkyspecError
@@ -20,7 +21,9 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # argparse's own exit code (2) is ours too
         self.print_usage(sys.stderr)
         if _Parser.json_wanted:
-            print(json.dumps({"error": message, "where": "command line", "expected": None, "exit_code": 2}))
+            flag = re.match(r"argument ([^:]+):", message)   # argparse names the flag it refused
+            print(json.dumps({"error": message, "where": flag.group(1).split("/")[-1] if flag else "command line",
+                              "expected": None, "exit_code": 2}))
         print(f"skyspec: error: {message}", file=sys.stderr)
         raise SystemExit(2)
 

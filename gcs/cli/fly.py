@@ -1,10 +1,14 @@
 """skyspec fly "INSTRUCTION" --world FILE [--sitl | --connect URL] [--repair auto|ask|never]
-            [--log run.mcap] [--json]       (or --mission FILE: world, instruction and STL)
+            [--accept-repair] [--on-interrupt auto|hold|return] [--log run.mcap] [--json]
+            (or --mission FILE: world, instruction and STL)
 
 translate -> plan -> (diagnose, repair) -> compile -> check -> upload -> fly -> verify -> log.
 The SITL is the default vehicle; a real one is flown only with --connect, and only after the
 mission passed verification in the SITL. Exit codes: 0 done, 2 bad input, 3 infeasible or
-unrepairable, 4 verification failed, 1 link or other failure."""
+unrepairable, 4 verification failed, 1 link or other failure, or SIGINT/SIGTERM (the vehicle is
+commanded to hold or return first, the log is closed and --json still prints its object).
+With --connect a repaired STL flies only once the operator accepts it: --repair ask is the
+default there, --accept-repair accepts in advance (for scripts)."""
 from __future__ import annotations
 
 import sys
@@ -14,6 +18,8 @@ from missions.errors import InputError
 from missions.world import load_mission, load_world
 
 from . import emit
+from gcs.interrupt import ACTIONS
+
 from .numbers import TIME_LIMIT
 from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 
@@ -28,8 +34,14 @@ def register(sub) -> None:
     where.add_argument("--sitl", action="store_true", help="fly the simulated vehicle only (the default)")
     where.add_argument("--connect", help="a real vehicle after SITL verification: udpin://0.0.0.0:14540, "
                                          "tcpout://HOST:PORT, serial:///dev/ttyUSB0:57600")
-    p.add_argument("--repair", choices=("auto", "ask", "never"), default="auto",
-                   help="when the mission is infeasible: repair it (auto), propose and ask, or stop (never)")
+    p.add_argument("--repair", choices=("auto", "ask", "never"), default=None,
+                   help="when the mission is infeasible: repair it (auto), propose and ask, or stop (never); "
+                        "default auto, and ask with --connect")
+    p.add_argument("--accept-repair", action="store_true",
+                   help="accept a proposed repair without asking (scripts; needed for --repair auto with --connect)")
+    p.add_argument("--on-interrupt", choices=ACTIONS, default="auto",
+                   help="on SIGINT/SIGTERM mid-flight: return to launch when flying a mission, else hold (auto), "
+                        "or always hold / return")
     p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
     p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit, s (default 30)")
     add_disturbance_args(p)
@@ -52,13 +64,19 @@ def request(args):
     if not instruction and not stl:
         raise InputError("nothing to fly", where="fly", expected='an instruction ("search area 1 within 60 s"), '
                                                                  "--stl TEXT or --mission FILE")
+    repair = args.repair or ("ask" if args.connect else "auto")
+    if args.connect and repair == "auto" and not args.accept_repair:
+        raise InputError("with --connect a repaired mission flies the real vehicle only once it is accepted",
+                         where="--repair", expected="--repair ask (the default with --connect), or --accept-repair")
     if args.connect:
         check_url(args.connect)
     check_outputs(args, "log", "png", "plan-file")
     plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
-    return Request(world, instruction, stl, args.repair, args.connect, args.offboard, disturbances(args),
+    confirm = (lambda question: True) if args.accept_repair else _ask
+    return Request(world, instruction, stl, repair, args.connect, args.offboard, disturbances(args),
                    Path(args.log) if args.log else None, Path(plan_file) if plan_file else None,
-                   args.time_limit, speed_of(args), confirm=_ask if args.repair == "ask" else None)
+                   args.time_limit, speed_of(args), confirm=confirm,
+                   on_interrupt=args.on_interrupt)
 
 
 def _ask(question: str) -> bool:
@@ -69,10 +87,12 @@ def _ask(question: str) -> bool:
 
 
 def run(args) -> int:
+    from gcs.interrupt import signals_raise
     from gcs.pipeline import run as run_pipeline
     req = request(args)
     say = (lambda stage, text: None) if args.json else _progress
-    res = run_pipeline(req, say)
+    with signals_raise():
+        res = run_pipeline(req, say)
     if args.png and res.verification is not None and res.plan is not None:
         from gcs.plot import result_png
         result_png(args.png, res)
