@@ -105,6 +105,7 @@ class VehicleLink:
         self._armed = self._was_armed = False
         self._home_local = None      # home in the vehicle's local NED frame (HOME_POSITION x, y, z)
         self._clock = collections.deque(maxlen=50)   # (wall, vehicle) time pairs
+        self.heartbeat: dict | None = None            # the vehicle's last HEARTBEAT fields (type, autopilot)
 
     # ------------------------------------------------------------------ steps
 
@@ -200,6 +201,9 @@ class VehicleLink:
             self._progress = (p.current, p.total)
             rec.add("progress", (now(), p.current, p.total))
 
+        def heartbeat(msg, _ud=None):
+            self.heartbeat = json.loads(msg.fields_json)
+
         def armed(a, _ud=None):
             self._armed = bool(a)
             self._was_armed |= self._armed
@@ -207,6 +211,7 @@ class VehicleLink:
         self.direct.subscribe_message("GLOBAL_POSITION_INT", position)
         self.direct.subscribe_message("ATTITUDE_QUATERNION", attitude)
         self.direct.subscribe_message("HOME_POSITION", home)
+        self.direct.subscribe_message("HEARTBEAT", heartbeat)
         self.telemetry.subscribe_battery(battery)
         self.telemetry.subscribe_flight_mode(mode)
         self.telemetry.subscribe_status_text(status)

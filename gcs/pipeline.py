@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 from missions import qgc
-from missions.compile import CompileOptions, Compiled, compile_plan, offboard_stream
+from missions.compile import CompileOptions, Compiled, compile_plan, home_of, offboard_stream
 from missions.errors import InputError
 from missions.feasibility import Limits, require
 from missions.spec import Spec, bind
@@ -25,6 +25,7 @@ from missions.trajectory import Plan
 from missions.world import World
 
 from .interrupt import Interrupted
+from .preflight import PreflightError, check_vehicle
 from .logbook import Logbook
 from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, flight_clearance, fly,
                      margin_steps, tighten_deadlines, verify)
@@ -68,6 +69,7 @@ class Result:
     timings: dict = field(default_factory=dict)
     summary: str = ""
     interrupted: dict | None = None                   # {"signal", "action", "stage"} after SIGINT/SIGTERM
+    refused: str | None = None                        # why the real vehicle was not flown (pre-flight checks)
 
     def to_dict(self) -> dict:
         v = self.verification
@@ -84,7 +86,7 @@ class Result:
             "log": str(self.log) if self.log else None,
             "plan_file": str(self.plan_file) if self.plan_file else None,
             "timings": self.timings, "exit_code": self.exit_code, "summary": self.summary,
-            "interrupted": self.interrupted,
+            "interrupted": self.interrupted, "refused": self.refused,
         }
 
 
@@ -234,7 +236,14 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
     if v.verdict != "PASS":
         res.exit_code = EXIT_VERIFY_FAILED
     elif req.connect:
-        res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
+        try:
+            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
+        except PreflightError as e:
+            res.exit_code, res.refused = 1, str(e)
+            say("preflight", f"refused: {e}")
+            if log:
+                log.record("/preflight", {"refused": str(e)})
+            return res
         lap("real_flight")
         if not res.real_flight.passed:
             res.exit_code = EXIT_VERIFY_FAILED
@@ -302,8 +311,16 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
     """The real vehicle, through the same link; evaluated like a verification run."""
     say("fly", f"real vehicle at {req.connect}")
     t0 = time.perf_counter()
+    checked = {}
+
+    def identity(home, heartbeat) -> None:
+        checked.update(check_vehicle(home, compiled.mission.home or home_of(spec.world), heartbeat, req.connect))
+        say("preflight", f"{checked['type']} on PX4, home {checked['home_offset_m']:.1f} m from the verified home")
+        if log:
+            log.record("/preflight", checked)
+
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
-                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt)
+                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity)
     flown, report, err = evaluate_flight(spec, flight)
     run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:
@@ -349,6 +366,8 @@ def summarize(res: Result) -> str:
             parts.append("Why: " + v.diagnosis.text + ".")
         if v.suggestion:
             parts.append("Suggestion: " + v.suggestion + ".")
+    if res.refused:
+        parts.append(f"The real vehicle was not flown: {res.refused}.")
     if res.real_flight is not None:
         parts.append(f"The real vehicle flew it with a margin of {res.real_flight.robustness:.2f} m.")
     if res.log:

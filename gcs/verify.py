@@ -17,6 +17,7 @@ import numpy as np
 
 from missions import stl
 from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from missions.geodesy import GeoPoint
 from missions.robustness import Report, evaluate
 from missions.spec import Spec
 from missions.trajectory import Plan, Trajectory
@@ -206,11 +207,12 @@ def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
 def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Disturbance = Disturbance(),
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
         on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
-        on_interrupt: str = "auto") -> Flight:
+        on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None) -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
     ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
     (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
-    (``on_interrupt``) before the interrupt goes on."""
+    (``on_interrupt``) before the interrupt goes on. ``check(home, heartbeat)`` runs once the
+    vehicle is ready and before anything is sent to it; it refuses by raising."""
     vehicle = None
     if url is None:
         port = free_udp_port()
@@ -219,7 +221,7 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
     try:
         with VehicleLink(url, timeouts, on_event) as link:
             try:
-                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event)
+                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event, check)
             except Interrupted as e:
                 if vehicle is None:   # a SITL of our own stops with the station
                     e.action = safe_stop(link, on_interrupt, not isinstance(what, SetpointStream), on_event)
@@ -229,8 +231,13 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
             vehicle.stop()
 
 
-def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event) -> Flight:
-    link.wait_healthy()
+def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event, check) -> Flight:
+    home = link.wait_healthy()
+    if check is not None:
+        deadline = time.monotonic() + 3.0            # HEARTBEAT comes at 1 Hz
+        while link.heartbeat is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        check(home, link.heartbeat)
     if isinstance(what, SetpointStream):
         link.fly_offboard(what, takeoff_alt)
         flight = link.rec.freeze()
