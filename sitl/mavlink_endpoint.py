@@ -23,8 +23,9 @@ from missions.geodesy import enu_to_ned, ned_to_enu
 from .controller import Setpoint
 from .geofence import FenceCircle, FencePolygon, Geofence
 from .mission import (FENCE_CIRCLE_EXCLUSION, FENCE_CIRCLE_INCLUSION, FENCE_POLYGON_EXCLUSION,
-                      FENCE_POLYGON_INCLUSION, NAV_RALLY_POINT, WITH_POSITION, Item, check)
+                      FENCE_POLYGON_INCLUSION, NAV_RALLY_POINT, WITH_POSITION, Item, check, feasible)
 from .params import INT32, REAL32
+from .signing import sign
 
 SYS, COMP = 1, 1
 # PX4 custom modes: main mode in bits 16..23, sub mode in bits 24..31.
@@ -87,7 +88,11 @@ class _Transfer:
 
 
 class Endpoint:
-    def __init__(self, vehicle, listen: str):
+    """``signing_key``: sign what is sent, refuse every frame not signed with it. ``any_peer``:
+    answer whoever spoke last; by default the endpoint talks only to the first peer it heard a
+    valid frame from, and drops every datagram from elsewhere (another port cannot take over)."""
+
+    def __init__(self, vehicle, listen: str, signing_key: bytes | None = None, any_peer: bool = False):
         self.v = vehicle
         kind, host, port = parse_listen(listen)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -99,6 +104,15 @@ class Endpoint:
             self.sock.bind(("0.0.0.0", 0))
             self.peer = (host, port)
         self.mav = mav.MAVLink(self, srcSystem=SYS, srcComponent=COMP)
+        self.any_peer = any_peer
+        self.station = None              # the peer heard first: the only one answered unless any_peer
+        self.foreign = 0                 # datagrams dropped because they came from another peer
+        # One signing state for every datagram's parser: its per-link timestamps refuse replays.
+        self.verify = mav.MAVLink(None).signing
+        if signing_key is not None:
+            sign(self.mav, signing_key)
+            self.verify.secret_key = signing_key
+            self.verify.allow_unsigned_callback = None
         self.rates = dict(STREAMS)
         self.next_send = {m: 0.0 for m in STREAMS}
         self.last_heard = None           # wall time of the last GCS heartbeat
@@ -142,17 +156,26 @@ class Endpoint:
                 break
             if not self.v.link_up():
                 continue                 # injected link drop: lost on the way in too
-            self.peer = addr             # answer whoever talks to us
+            if self.station is not None and addr != self.station and not self.any_peer:
+                self.foreign += 1
+                continue
             # A datagram holds whole frames: a fresh parser per datagram keeps a truncated or
             # garbage frame from swallowing the next datagram's messages.
             parser = mav.MAVLink(None)
             parser.robust_parsing = True
+            parser.signing = self.verify
             try:
                 msgs = parser.parse_buffer(data) or []
             except Exception:            # a malformed frame is dropped, never fatal
                 self.rejected += 1
                 continue
-            for m in msgs:
+            valid = [m for m in msgs if m.get_type() != "BAD_DATA"]
+            self.rejected += len(msgs) - len(valid)
+            if not valid:
+                continue                 # garbage or a bad signature never claims the link
+            self.station = self.station or addr
+            self.peer = addr             # answer the station (or, with any_peer, whoever spoke)
+            for m in valid:
                 self._dispatch(m)
         self._events()
         self._streams(now)
@@ -639,6 +662,12 @@ class Endpoint:
         e = self._enu(lat, lon, alt if alt is not None else self.home_amsl)
         return e[0], e[1], (e[2] if alt is not None else None)
 
+    def _height(self, it: Item) -> float:
+        """An item's altitude above home (geodetic)."""
+        x = it.x if it.x is not None else self.v.home[0]
+        y = it.y if it.y is not None else self.v.home[1]
+        return self._geo((x, y, it.z))[2] - self.home_amsl
+
     def _item(self, m) -> Item:
         x, y, z = self._position(m) if m.command in WITH_POSITION else (None, None, None)
         return Item(m.seq, m.command, (m.param1, m.param2, m.param3, m.param4), x, y, z, bool(m.autocontinue))
@@ -656,7 +685,13 @@ class Endpoint:
                 v.commander.rally = [self._enu(m.x / 1e7, m.y / 1e7, self.home_amsl + m.z
                                                if m.frame in REL_FRAMES else m.z) for m in raw]
         else:
-            v.upload_mission([self._item(m) for m in raw])
+            items = [self._item(m) for m in raw]
+            p = v.params
+            why = feasible(items, v.home, self._height, p["MIS_DIST_1WP"], p["MIS_DIST_WPS"], p["GF_MAX_VER_DIST"])
+            if why is not None:
+                self.text(mav.MAV_SEVERITY_CRITICAL, f"Mission rejected: {why}")
+                return mav.MAV_MISSION_INVALID_PARAM7 if "altitude" in why else mav.MAV_MISSION_INVALID_PARAM5_X
+            v.upload_mission(items)
         self.stored[mission_type] = list(raw)
         return mav.MAV_MISSION_ACCEPTED
 

@@ -47,6 +47,37 @@ class Item:
         return p if self.command == NAV_WAYPOINT and math.isfinite(p) and p > 0 else default
 
 
+MAX_ALT_M = 500.0   # above home: no mission item of a multirotor goes higher unless GF_MAX_VER_DIST says
+BELOW_HOME_M = 0.5  # a waypoint lower than home by more than this is refused (PX4: "waypoint below home")
+
+
+def feasible(items: list[Item], home: tuple[float, float, float], height, dist_1wp: float, dist_wps: float,
+             max_ver: float) -> str | None:
+    """PX4's mission feasibility checks on a whole mission: the first waypoint away from home no
+    farther from it than MIS_DIST_1WP, consecutive waypoints no farther apart than MIS_DIST_WPS
+    (0: off), and every altitude within [home - 0.5 m, home + ceiling] (GF_MAX_VER_DIST when set,
+    else 500 m); ``height(item)`` is an item's altitude above home's (geodetic, not above the
+    local tangent plane, which the earth drops below far away). Why not, naming the item, or None."""
+    ceiling = max_ver if max_ver > 0 else MAX_ALT_M
+    for it in items:
+        if it.z is None:
+            continue
+        h = height(it)
+        if not -BELOW_HOME_M <= h <= ceiling:
+            return f"item {it.seq}: altitude {h:.4g} m above home outside [-{BELOW_HOME_M:g}, {ceiling:g}] m"
+    placed = [it for it in items if it.x is not None and it.y is not None]
+    away = next((it for it in placed if math.hypot(it.x - home[0], it.y - home[1]) > 0.5), None)
+    if away is not None and dist_1wp > 0:
+        d = math.hypot(away.x - home[0], away.y - home[1])
+        if d > dist_1wp:
+            return f"item {away.seq}: first waypoint {d:.0f} m from home, farther than MIS_DIST_1WP = {dist_1wp:g} m"
+    for a, b in zip(placed, placed[1:]):
+        d = math.hypot(b.x - a.x, b.y - a.y)
+        if dist_wps > 0 and d > dist_wps:
+            return f"item {b.seq}: {d:.0f} m from item {a.seq}, farther than MIS_DIST_WPS = {dist_wps:g} m"
+    return None
+
+
 def check(item: Item) -> str | None:
     """Why the vehicle cannot fly this item (None: it can). Names the bad parameter."""
     if item.command not in FLOWN:

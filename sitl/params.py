@@ -30,6 +30,8 @@ DEFS = [
     ParamDef("RTL_DESCEND_ALT", 10.0, 2.0, 100.0),
     ParamDef("GF_ACTION", 2, 0, 5, INT32),          # 0 none, 1 warning, 2 hold, 3 return, 4 terminate, 5 land
     ParamDef("GF_MAX_VER_DIST", 0.0, 0.0, 10000.0),   # 0: off
+    ParamDef("MIS_DIST_1WP", 900.0, 0.0, 10000.0),    # m: first waypoint at most this far from home (0: off)
+    ParamDef("MIS_DIST_WPS", 10000.0, 0.0, 100000.0),  # m: consecutive waypoints at most this far apart (0: off)
     ParamDef("NAV_DLL_ACT", 2, 0, 3, INT32),        # data-link loss: 0 off, 1 hold, 2 return, 3 land
     ParamDef("COM_DL_LOSS_T", 10, 1, 300, INT32),   # s
     ParamDef("COM_OF_LOSS_T", 1.0, 0.0, 60.0),      # s

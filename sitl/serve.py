@@ -15,6 +15,7 @@ from missions.world import load_world
 
 from .mavlink_endpoint import parse_listen
 from .physics import AIRCRAFT_ROOT
+from .signing import load_key
 from .vehicle import DEFAULT_WORLD, Vehicle
 
 DEFAULT_LISTEN = "udpout:127.0.0.1:14540"
@@ -30,6 +31,11 @@ def add_arguments(p) -> None:
     p.add_argument("--aircraft", default="m300", help="airframe file sitl/aircraft/NAME/NAME.xml")
     p.add_argument("--duration", type=float, default=None, help="stop after this many simulated seconds")
     p.add_argument("--log", default=None, help="write 10 Hz ground-truth telemetry to this CSV file")
+    p.add_argument("--signing-key", default=None,
+                   help="MAVLink 2 signing: a file of 32 bytes (or 64 hex digits); sign everything sent and refuse "
+                        "unsigned or wrongly signed frames")
+    p.add_argument("--any-peer", action="store_true",
+                   help="answer whoever spoke last (default: only the station heard first)")
 
 
 def system_address(listen: str) -> str:
@@ -71,8 +77,9 @@ def build(args) -> Vehicle:
     if args.aircraft not in known:
         raise InputError(f"--aircraft {args.aircraft!r}: no such airframe", expected="one of " + ", ".join(known))
     try:
+        key = load_key(args.signing_key) if args.signing_key else None
         return Vehicle(world, listen=args.listen, speed=parse_speed(args.speed), wind=parse_wind(args.wind),
-                       seed=args.seed, log=args.log, aircraft=args.aircraft)
+                       seed=args.seed, log=args.log, aircraft=args.aircraft, signing_key=key, any_peer=args.any_peer)
     except OSError as e:
         raise InputError(f"cannot open {args.listen}: {e.strerror}", expected="a free UDP port") from None
 

@@ -44,7 +44,7 @@ class Vehicle:
     def __init__(self, world: World | str | Path | None = None, listen: str | None = None,
                  speed: float | None = None, wind: tuple[float, float] = (0.0, 0.0), seed: int = 0,
                  env: Environment | None = None, aircraft: str = "m300", log: str | Path | None = None,
-                 dt: float = 0.01):
+                 dt: float = 0.01, signing_key: bytes | None = None, any_peer: bool = False):
         if world is None or isinstance(world, (str, Path)):
             world = load_world(world or DEFAULT_WORLD)
         if speed is not None and not speed > 0:
@@ -86,7 +86,7 @@ class Vehicle:
         self.error: Exception | None = None
         if listen:
             from .mavlink_endpoint import Endpoint
-            self.endpoint = Endpoint(self, listen)
+            self.endpoint = Endpoint(self, listen, signing_key=signing_key, any_peer=any_peer)
 
     # ------------------------------------------------------------------ clocks and link
     @property
