@@ -362,6 +362,9 @@ def summarize(res: Result) -> str:
         else:
             parts.append(f"In {len(v.runs)} SITL runs {v.pass_fraction:.0%} passed; the worst margin was "
                          f"{v.worst.robustness:.2f} m: {v.verdict}.")
+        breach = next((r.breach for r in v.runs if r.breach is not None), None)
+        if breach is not None and not (v.diagnosis and v.diagnosis.text.startswith(breach.text)):
+            parts.append("Keep-out: " + breach.text + ".")
         if v.diagnosis and v.diagnosis.cause != "link":
             parts.append("Why: " + v.diagnosis.text + ".")
         if v.suggestion:

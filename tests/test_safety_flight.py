@@ -79,9 +79,9 @@ def test_sigterm_prints_the_json_with_the_reason_and_exits_1(tmp_path):
     assert complete and "/station/interrupted" in [m[0] for m in msgs]
 
 
-def _real_vehicle(world, port, **kw):
+def _real_vehicle(world, port, speed=20.0):
     from sitl import Vehicle
-    return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=20.0, seed=5, **kw).start()
+    return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=speed, seed=5).start()
 
 
 def test_sigterm_during_a_real_flight_sends_the_vehicle_home(tmp_path):
@@ -90,12 +90,12 @@ def test_sigterm_during_a_real_flight_sends_the_vehicle_home(tmp_path):
     from missions.world import load_mission
     m = load_mission(EXAMPLES / "task1.mission.yaml")
     port = free_udp_port()
-    vehicle = _real_vehicle(m.world, port)
+    vehicle = _real_vehicle(m.world, port, speed=2.0)      # slow enough to be interrupted mid-mission
     timers = []
 
     def say(stage, text):
         if stage == "preflight" and not timers:          # the real flight is starting: interrupt it
-            timers.append(threading.Timer(4.0, os.kill, (os.getpid(), signal.SIGTERM)))
+            timers.append(threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGTERM)))
             timers[0].start()
 
     try:
@@ -150,7 +150,7 @@ def test_an_unaccepted_repair_flies_nothing_on_the_real_vehicle():
     vehicle = _real_vehicle(m.world, port)
     try:
         proc = _station("fly", "--mission", f"{EXAMPLES}/task3.mission.yaml", "--connect",
-                        f"udpin://127.0.0.1:{port}", "--json")           # --repair ask is the default here
+                        f"udpin://127.0.0.1:{port}", "--time-limit", "15", "--json")   # --repair ask: the default
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 3, err[-2000:]
         d = json.loads(out)
