@@ -48,6 +48,7 @@ class Request:
     speed: float | None = SITL_SPEED       # SITL real-time factor
     confirm: Callable[[str], bool] | None = None   # --repair ask: the operator's answer
     on_interrupt: str = "auto"             # SIGINT/SIGTERM mid-flight: auto | hold | return
+    signing_key: bytes | None = field(default=None, repr=False)   # MAVLink 2 signing of the real link; never shown
 
 
 @dataclass
@@ -320,7 +321,8 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
             log.record("/preflight", checked)
 
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
-                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity)
+                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity,
+                 signing_key=req.signing_key)
     flown, report, err = evaluate_flight(spec, flight)
     run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:

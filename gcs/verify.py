@@ -207,17 +207,24 @@ def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
 def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Disturbance = Disturbance(),
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
         on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
-        on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None) -> Flight:
+        on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None,
+        signing_key: bytes | None = None) -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
     ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
     (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
     (``on_interrupt``) before the interrupt goes on. ``check(home, heartbeat)`` runs once the
-    vehicle is ready and before anything is sent to it; it refuses by raising."""
+    vehicle is ready and before anything is sent to it; it refuses by raising. ``signing_key``: the
+    link to ``url`` is MAVLink 2 signed (through sitl.signing.SigningRelay: MAVSDK cannot sign)."""
     vehicle = None
     if url is None:
         port = free_udp_port()
         vehicle = start_sitl(world, port, d, speed)
         url = f"udpin://127.0.0.1:{port}"
+    relay = None
+    if signing_key is not None and vehicle is None:
+        from sitl.signing import SigningRelay
+        relay = SigningRelay(url, signing_key).__enter__()
+        url = relay.url
     try:
         with VehicleLink(url, timeouts, on_event) as link:
             try:
@@ -229,6 +236,8 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
     finally:
         if vehicle is not None:
             vehicle.stop()
+        if relay is not None:
+            relay.__exit__()
 
 
 def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event, check) -> Flight:

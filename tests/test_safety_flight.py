@@ -158,3 +158,35 @@ def test_an_unaccepted_repair_flies_nothing_on_the_real_vehicle():
         assert vehicle.endpoint.received == 0 and not vehicle.armed       # the station never spoke to it
     finally:
         vehicle.stop()
+
+
+def test_the_station_signs_through_mavsdk_and_an_unsigned_station_is_refused():
+    """A signing "real" vehicle: MAVSDK (which cannot sign) flies it through the signing relay;
+    the same station without the key gets nothing accepted, and the vehicle never arms."""
+    from gcs.link import LinkError, Timeouts
+    from gcs.verify import fly
+    from missions.compile import compile_plan
+    from missions.spec import bind
+    from missions.world import load_mission
+    from planner import plan
+    from sitl import Vehicle
+    key = bytes(range(32))
+    m = load_mission(EXAMPLES / "task1.mission.yaml")
+    spec = bind(m.stl, m.world)
+    compiled = compile_plan(plan(m.world, spec), spec)
+    alt = float(compiled.mission.items[0].alt)
+    for signed in (False, True):
+        port = free_udp_port()
+        vehicle = Vehicle(m.world, listen=f"udpout:127.0.0.1:{port}", speed=20.0, seed=3, signing_key=key).start()
+        try:
+            url = f"udpin://127.0.0.1:{port}"
+            if signed:
+                flight = fly(m.world, compiled, alt, url=url, signing_key=key)
+                assert len(flight) > 50 and any(mode == "MISSION" for *_, mode in list(vehicle.track))
+            else:
+                with pytest.raises(LinkError):
+                    fly(m.world, compiled, alt, url=url, timeouts=Timeouts(step=2.0, retries=0))
+                assert not any(mode == "MISSION" for *_, mode in list(vehicle.track)) and not vehicle.armed
+                assert vehicle.endpoint.rejected > 0
+        finally:
+            vehicle.stop()

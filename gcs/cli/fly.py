@@ -39,6 +39,8 @@ def register(sub) -> None:
                         "default auto, and ask with --connect")
     p.add_argument("--accept-repair", action="store_true",
                    help="accept a proposed repair without asking (scripts; needed for --repair auto with --connect)")
+    p.add_argument("--signing-key", help="with --connect: sign the link (MAVLink 2) with the 32-byte key in this "
+                                         "file (raw or 64 hex digits); the key is never printed or logged")
     p.add_argument("--on-interrupt", choices=ACTIONS, default="auto",
                    help="on SIGINT/SIGTERM mid-flight: return to launch when flying a mission, else hold (auto), "
                         "or always hold / return")
@@ -70,13 +72,20 @@ def request(args):
                          where="--repair", expected="--repair ask (the default with --connect), or --accept-repair")
     if args.connect:
         check_url(args.connect)
+    if args.signing_key and not args.connect:
+        raise InputError("--signing-key signs the link to a real vehicle", where="--signing-key",
+                         expected="--connect URL with it")
+    key = None
+    if args.signing_key:
+        from sitl.signing import load_key
+        key = load_key(args.signing_key)
     check_outputs(args, "log", "png", "plan-file")
     plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
     confirm = (lambda question: True) if args.accept_repair else _ask
     return Request(world, instruction, stl, repair, args.connect, args.offboard, disturbances(args),
                    Path(args.log) if args.log else None, Path(plan_file) if plan_file else None,
                    args.time_limit, speed_of(args), confirm=confirm,
-                   on_interrupt=args.on_interrupt)
+                   on_interrupt=args.on_interrupt, signing_key=key)
 
 
 def _ask(question: str) -> bool:
