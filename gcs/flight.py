@@ -79,10 +79,13 @@ class Recorder:
     progress: list = field(default_factory=list)
     status: list = field(default_factory=list)
     t_start: float | None = None
+    listeners: list = field(default_factory=list)     # f(kind, row, home) after each row (e.g. a live log)
 
     def add(self, kind: str, row: tuple) -> None:
         with self._lock:
             getattr(self, kind).append(row)
+        for f in self.listeners:
+            f(kind, row, self.home)
 
     @property
     def last_time(self) -> float | None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 import struct
+import threading
 import time
 from pathlib import Path
 
@@ -62,6 +63,7 @@ class Logbook:
     def __init__(self, path: str | Path, start_ns: int | None = None):
         self.path = Path(path)
         self._f = open(self.path, "wb")
+        self._lock = threading.RLock()   # the live telemetry arrives on the link's threads
         self._w = Writer(self._f, compression=CompressionType.ZSTD, chunk_size=CHUNK_BYTES)
         self._w.start(profile="", library="skyspec")
         self._flushed = time.monotonic()
@@ -89,27 +91,44 @@ class Logbook:
 
     def proto(self, topic: str, message, ns: int | None = None) -> None:
         cls = type(message)
-        ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
-        t = self._stamp(topic, ns)
-        self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
-        if time.monotonic() - self._flushed >= FLUSH_S:
-            self.flush()
+        with self._lock:
+            if self._f.closed:
+                return
+            ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
+            t = self._stamp(topic, ns)
+            self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+            if time.monotonic() - self._flushed >= FLUSH_S:
+                self.flush()
 
     def record(self, topic: str, payload: dict, ns: int | None = None) -> None:
         """A JSON record (schema: any object, named after the topic)."""
         name = "skyspec" + topic.replace("/", ".")
-        ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
-            name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
-        t = self._stamp(topic, ns)
-        self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(), publish_time=t)
-        self.flush()   # a stage's record is on disk before the next stage starts
+        with self._lock:
+            ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
+                name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
+            t = self._stamp(topic, ns)
+            self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(),
+                                publish_time=t)
+            self.flush()   # a stage's record is on disk before the next stage starts
 
     def flush(self) -> None:
         """The chunk in progress and everything before it to the file (the OS keeps it when
         the process dies)."""
-        if not self._f.closed:
-            self._w.flush()
-            self._flushed = time.monotonic()
+        with self._lock:
+            if not self._f.closed:
+                self._w.flush()
+                self._flushed = time.monotonic()
+
+    def live(self, kind: str, row: tuple, home) -> None:
+        """A telemetry position as it arrives (a Recorder listener), on /telemetry/live at the
+        station's clock: what a crash mid-flight keeps. The flight's full record follows it."""
+        if kind != "rows":
+            return
+        t, lat, lon, rel_alt = row[:4]
+        ns = time.time_ns()
+        alt = rel_alt + (home.alt if home is not None else 0.0)
+        self.proto("/telemetry/live", LocationFix(timestamp=_ts(ns), frame_id=FRAME, latitude=lat, longitude=lon,
+                                                  altitude=alt), ns)
 
     def at(self, seconds: float) -> int:
         """Run-relative seconds -> log time (ns)."""
@@ -142,8 +161,9 @@ class Logbook:
                                        "geofence_notes": list(mission.geofence.notes)})
         if plan_path is not None:
             data = Path(plan_path).read_bytes()
-            self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
-                                   media_type="application/json", data=data)
+            with self._lock:
+                self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
+                                       media_type="application/json", data=data)
 
     def scene(self, world: World, mission: mi.WaypointMission | None = None) -> None:
         """Regions (and the fence) as a SceneUpdate in the local frame and as GeoJSON on the map."""
@@ -224,9 +244,10 @@ class Logbook:
         self.proto("/station/log", Log(timestamp=_ts(t), level=level, message=text, name="skyspec"), t)
 
     def close(self) -> Path:
-        if not self._f.closed:
-            self._w.finish()
-            self._f.close()
+        with self._lock:
+            if not self._f.closed:
+                self._w.finish()
+                self._f.close()
         return self.path
 
     def __enter__(self):

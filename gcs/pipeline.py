@@ -211,12 +211,12 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
     n = len(req.disturbances)
     say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
     v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-               on_event=lambda e: say("vehicle", e),
+               on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None,
                on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
                                        f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
     if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
         res.first_verification = v
-        v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say)
+        v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say, log)
         res.compiled, res.plan = compiled, plan
         if log:
             log.plan(plan.to_dict(), world)
@@ -251,7 +251,7 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
     return res
 
 
-def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
+def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say, log=None):
     """The waypoint mission failed where the plan passed. Try, until one passes verification
     against the same STL: the refined mission (more points, for a cut corner); for timing, a
     re-plan whose deadlines are earlier by the lag (a strengthening: it implies the STL); and
@@ -272,7 +272,7 @@ def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Ve
     v = failed
     for name, compiled, stream, plan in tries:
         v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-                   on_event=lambda e: say("vehicle", e))
+                   on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None)
         say("verify", f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
         if v.verdict == "PASS":
             break
@@ -322,7 +322,7 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
 
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
                  on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity,
-                 signing_key=req.signing_key)
+                 signing_key=req.signing_key, on_sample=log.live if log else None)
     flown, report, err = evaluate_flight(spec, flight)
     run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:

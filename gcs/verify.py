@@ -208,13 +208,14 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
         on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
         on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None,
-        signing_key: bytes | None = None) -> Flight:
+        signing_key: bytes | None = None, on_sample: Callable | None = None) -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
     ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
     (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
     (``on_interrupt``) before the interrupt goes on. ``check(home, heartbeat)`` runs once the
     vehicle is ready and before anything is sent to it; it refuses by raising. ``signing_key``: the
-    link to ``url`` is MAVLink 2 signed (through sitl.signing.SigningRelay: MAVSDK cannot sign)."""
+    link to ``url`` is MAVLink 2 signed (through sitl.signing.SigningRelay: MAVSDK cannot sign).
+    ``on_sample(kind, row, home)``: every telemetry row as it arrives (Logbook.live)."""
     vehicle = None
     if url is None:
         port = free_udp_port()
@@ -227,6 +228,8 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
         url = relay.url
     try:
         with VehicleLink(url, timeouts, on_event) as link:
+            if on_sample is not None:
+                link.rec.listeners.append(on_sample)
             try:
                 return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event, check)
             except Interrupted as e:
@@ -313,10 +316,10 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
            disturbances: list[Disturbance] | None = None, speed: float | None = SITL_SPEED,
            on_event: Callable[[str], None] | None = None, on_run: Callable[[int, Run], None] | None = None,
            plan: Plan | None = None, timeouts: Timeouts = Timeouts(),
-           should_stop: Callable[[], bool] | None = None) -> Verification:
+           should_stop: Callable[[], bool] | None = None, on_sample: Callable | None = None) -> Verification:
     """Fly ``compiled`` (a waypoint mission) or ``stream`` (offboard) once per disturbance;
     ``should_stop`` (an operator's Cancel) is asked before each run, and the runs flown so far
-    are the verification (none: no runs, verdict FAIL)."""
+    are the verification (none: no runs, verdict FAIL). ``on_sample``: see ``fly``."""
     if (compiled is None) == (stream is None):
         raise ValueError("verify a compiled mission or an offboard stream, one of them")
     mode = "mission" if compiled is not None else "offboard"
@@ -332,7 +335,7 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
         t0 = time.perf_counter()
         try:
             flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
-                         timeouts=timeouts, on_event=on_event)
+                         timeouts=timeouts, on_event=on_event, on_sample=on_sample)
             flown, report, err = evaluate_flight(spec, flight)
             breach = flight_clearance(spec, flight)
         except LinkError as e:

@@ -41,7 +41,7 @@ def _stages(proc, seen: list) -> threading.Thread:
 
 def test_kill_9_at_random_moments_leaves_a_log_with_every_record_but_the_last_second(tmp_path):
     rng = np.random.default_rng(22)
-    for trial, delay in enumerate(rng.uniform(2.0, 10.0, 10)):
+    for trial, delay in enumerate(rng.uniform(2.0, 13.0, 10)):
         log = tmp_path / f"run{trial}.mcap"
         seen: list = []
         proc = _station("fly", "--mission", f"{EXAMPLES}/task1.mission.yaml", "--log", str(log))
@@ -61,6 +61,11 @@ def test_kill_9_at_random_moments_leaves_a_log_with_every_record_but_the_last_se
         for at, stage in seen:
             if stage in STAGE_RECORDS and at < killed_at - 1.0:
                 assert STAGE_RECORDS[stage] in topics, (trial, delay, stage, topics)
+        live = [t for topic, t, _ in msgs if topic == "/telemetry/live"]
+        flying = [at for at, stage in seen if stage == "vehicle"]
+        if flying and flying[0] < killed_at - 2.5 and not any(s == "verify" for _, s in seen):
+            # killed mid-flight: the live telemetry reaches to within about a second of the kill
+            assert live and (time.time_ns() - live[-1]) / 1e9 < (time.monotonic() - killed_at) + 2.0, (trial, delay)
 
 
 def test_sigterm_prints_the_json_with_the_reason_and_exits_1(tmp_path):
