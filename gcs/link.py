@@ -105,6 +105,7 @@ class VehicleLink:
         self._armed = self._was_armed = False
         self._home_local = None      # home in the vehicle's local NED frame (HOME_POSITION x, y, z)
         self._clock = collections.deque(maxlen=50)   # (wall, vehicle) time pairs
+        self.heartbeat: dict | None = None            # the vehicle's last HEARTBEAT fields (type, autopilot)
 
     # ------------------------------------------------------------------ steps
 
@@ -200,6 +201,9 @@ class VehicleLink:
             self._progress = (p.current, p.total)
             rec.add("progress", (now(), p.current, p.total))
 
+        def heartbeat(msg, _ud=None):
+            self.heartbeat = json.loads(msg.fields_json)
+
         def armed(a, _ud=None):
             self._armed = bool(a)
             self._was_armed |= self._armed
@@ -207,6 +211,7 @@ class VehicleLink:
         self.direct.subscribe_message("GLOBAL_POSITION_INT", position)
         self.direct.subscribe_message("ATTITUDE_QUATERNION", attitude)
         self.direct.subscribe_message("HOME_POSITION", home)
+        self.direct.subscribe_message("HEARTBEAT", heartbeat)
         self.telemetry.subscribe_battery(battery)
         self.telemetry.subscribe_flight_mode(mode)
         self.telemetry.subscribe_status_text(status)
@@ -234,12 +239,15 @@ class VehicleLink:
         self.rec.home = mission.home
         items = [_raw(it.to_mavlink(i, mi.MissionType.MISSION)) for i, it in enumerate(mission.items)]
         self._step("mission upload", lambda: self.mission_raw.upload_mission(items), timeout=self.t.step * 3)
-        fence = [_raw(it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(mission.geofence.items())]
-        if fence:
-            self._step("geofence upload", lambda: self.mission_raw.upload_geofence(fence), timeout=self.t.step * 3)
+        self.upload_fence(mission.geofence)
         rally = [_raw(it.to_mavlink(i, mi.MissionType.RALLY)) for i, it in enumerate(mission.rally_items())]
         if rally:
             self._step("rally upload", lambda: self.mission_raw.upload_rally_points(rally), timeout=self.t.step * 3)
+
+    def upload_fence(self, geofence: mi.Geofence) -> None:
+        fence = [_raw(it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(geofence.items())]
+        if fence:
+            self._step("geofence upload", lambda: self.mission_raw.upload_geofence(fence), timeout=self.t.step * 3)
 
     def download(self) -> list[mi.MissionItem]:
         raw = self._step("mission download", self.mission_raw.download_mission, timeout=self.t.step * 3)
@@ -327,6 +335,7 @@ class VehicleLink:
             if time.monotonic() > deadline:
                 raise LinkError("no HOME_POSITION from the vehicle: cannot place offboard setpoints", where=self.url)
             time.sleep(0.01)
+        self.upload_fence(stream.fence)   # every flight mode carries the fence
         self._step("set takeoff altitude", lambda: self.action.set_takeoff_altitude(float(takeoff_alt)))
         self.arm()
         self._step("takeoff", self.action.takeoff)

@@ -5,11 +5,17 @@ map, PosesInFrame for the planned trajectory, LocationFix / PoseInFrame for tele
 STATUSTEXT); the station's own records (instruction, STL, diagnosis, repair, plan, mission
 items, verification, battery, mode, progress) are JSON channels with a JSON schema. Every
 timestamp is in ns; each topic's log times are strictly increasing. The .plan is attached.
+
+Crash-safe: chunks are small and every stage record (and at least once a second anything
+else) is flushed to the file, so a station killed with kill -9 leaves a log whose records up
+to the last flush are readable by a streaming reader (``readable``), only the summary missing.
 """
 from __future__ import annotations
 
 import json
 import math
+import struct
+import threading
 import time
 from pathlib import Path
 
@@ -38,6 +44,8 @@ from missions.world import World
 from .flight import Flight
 
 FRAME = "world"            # the world's local ENU frame (x east, y north, z up)
+CHUNK_BYTES = 64 * 1024    # small chunks: a crash loses at most the chunk in progress
+FLUSH_S = 1.0              # telemetry is flushed at least this often
 _COLORS = {"obstacle": (0.8, 0.1, 0.1, 0.5), "no_fly": (0.9, 0.2, 0.1, 0.4), "geofence": (0.2, 0.2, 0.9, 0.2),
            "home": (0.1, 0.6, 0.1, 0.4)}
 _TASK_COLOR = (0.1, 0.5, 0.9, 0.4)
@@ -55,8 +63,10 @@ class Logbook:
     def __init__(self, path: str | Path, start_ns: int | None = None):
         self.path = Path(path)
         self._f = open(self.path, "wb")
-        self._w = Writer(self._f, compression=CompressionType.ZSTD)
+        self._lock = threading.RLock()   # the live telemetry arrives on the link's threads
+        self._w = Writer(self._f, compression=CompressionType.ZSTD, chunk_size=CHUNK_BYTES)
         self._w.start(profile="", library="skyspec")
+        self._flushed = time.monotonic()
         self.start_ns = time.time_ns() if start_ns is None else start_ns
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
@@ -81,17 +91,44 @@ class Logbook:
 
     def proto(self, topic: str, message, ns: int | None = None) -> None:
         cls = type(message)
-        ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
-        t = self._stamp(topic, ns)
-        self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+        with self._lock:
+            if self._f.closed:
+                return
+            ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
+            t = self._stamp(topic, ns)
+            self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+            if time.monotonic() - self._flushed >= FLUSH_S:
+                self.flush()
 
     def record(self, topic: str, payload: dict, ns: int | None = None) -> None:
         """A JSON record (schema: any object, named after the topic)."""
         name = "skyspec" + topic.replace("/", ".")
-        ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
-            name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
-        t = self._stamp(topic, ns)
-        self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(), publish_time=t)
+        with self._lock:
+            ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
+                name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
+            t = self._stamp(topic, ns)
+            self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(),
+                                publish_time=t)
+            self.flush()   # a stage's record is on disk before the next stage starts
+
+    def flush(self) -> None:
+        """The chunk in progress and everything before it to the file (the OS keeps it when
+        the process dies)."""
+        with self._lock:
+            if not self._f.closed:
+                self._w.flush()
+                self._flushed = time.monotonic()
+
+    def live(self, kind: str, row: tuple, home) -> None:
+        """A telemetry position as it arrives (a Recorder listener), on /telemetry/live at the
+        station's clock: what a crash mid-flight keeps. The flight's full record follows it."""
+        if kind != "rows":
+            return
+        t, lat, lon, rel_alt = row[:4]
+        ns = time.time_ns()
+        alt = rel_alt + (home.alt if home is not None else 0.0)
+        self.proto("/telemetry/live", LocationFix(timestamp=_ts(ns), frame_id=FRAME, latitude=lat, longitude=lon,
+                                                  altitude=alt), ns)
 
     def at(self, seconds: float) -> int:
         """Run-relative seconds -> log time (ns)."""
@@ -124,8 +161,9 @@ class Logbook:
                                        "geofence_notes": list(mission.geofence.notes)})
         if plan_path is not None:
             data = Path(plan_path).read_bytes()
-            self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
-                                   media_type="application/json", data=data)
+            with self._lock:
+                self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
+                                       media_type="application/json", data=data)
 
     def scene(self, world: World, mission: mi.WaypointMission | None = None) -> None:
         """Regions (and the fence) as a SceneUpdate in the local frame and as GeoJSON on the map."""
@@ -206,9 +244,10 @@ class Logbook:
         self.proto("/station/log", Log(timestamp=_ts(t), level=level, message=text, name="skyspec"), t)
 
     def close(self) -> Path:
-        if not self._f.closed:
-            self._w.finish()
-            self._f.close()
+        with self._lock:
+            if not self._f.closed:
+                self._w.finish()
+                self._f.close()
         return self.path
 
     def __enter__(self):
@@ -268,6 +307,29 @@ def _clean(o):
 
 class LogbookError(ValueError):
     pass
+
+
+def readable(path: str | Path) -> tuple[list[tuple[str, int, bytes]], bool]:
+    """The messages of a log that may have been cut off (the station killed mid-write), read
+    with the mcap library's streaming reader up to the first incomplete record: ([(topic,
+    log_time, data)], whether the file was complete)."""
+    from mcap import records as r
+    from mcap.exceptions import McapError
+    from mcap.stream_reader import StreamReader
+
+    channels, out = {}, []
+    with open(path, "rb") as f:
+        try:
+            for rec in StreamReader(f, validate_crcs=True).records:
+                if isinstance(rec, r.Channel):
+                    channels[rec.id] = rec.topic
+                elif isinstance(rec, r.Message):
+                    out.append((channels[rec.channel_id], rec.log_time, rec.data))
+                elif isinstance(rec, r.Footer):
+                    return out, True
+        except (McapError, EOFError, ValueError, struct.error):   # the record cut off by the crash
+            pass
+    return out, False
 
 
 def validate(path: str | Path) -> dict:

@@ -17,16 +17,18 @@ from typing import Callable
 import numpy as np
 
 from missions import qgc
-from missions.compile import CompileOptions, Compiled, compile_plan, offboard_stream
+from missions.compile import CompileOptions, Compiled, compile_plan, home_of, offboard_stream
 from missions.errors import InputError
 from missions.feasibility import Limits, require
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
 from missions.world import World
 
+from .interrupt import Interrupted
+from .preflight import PreflightError, check_vehicle
 from .logbook import Logbook
-from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, fly, margin_steps,
-                     tighten_deadlines, verify)
+from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, flight_clearance, fly,
+                     margin_steps, tighten_deadlines, verify)
 
 EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
 
@@ -45,6 +47,8 @@ class Request:
     time_limit: float = 30.0
     speed: float | None = SITL_SPEED       # SITL real-time factor
     confirm: Callable[[str], bool] | None = None   # --repair ask: the operator's answer
+    on_interrupt: str = "auto"             # SIGINT/SIGTERM mid-flight: auto | hold | return
+    signing_key: bytes | None = field(default=None, repr=False)   # MAVLink 2 signing of the real link; never shown
 
 
 @dataclass
@@ -65,6 +69,8 @@ class Result:
     plan_file: Path | None = None
     timings: dict = field(default_factory=dict)
     summary: str = ""
+    interrupted: dict | None = None                   # {"signal", "action", "stage"} after SIGINT/SIGTERM
+    refused: str | None = None                        # why the real vehicle was not flown (pre-flight checks)
 
     def to_dict(self) -> dict:
         v = self.verification
@@ -81,6 +87,7 @@ class Result:
             "log": str(self.log) if self.log else None,
             "plan_file": str(self.plan_file) if self.plan_file else None,
             "timings": self.timings, "exit_code": self.exit_code, "summary": self.summary,
+            "interrupted": self.interrupted, "refused": self.refused,
         }
 
 
@@ -113,8 +120,9 @@ def translate(instruction: str, world: World) -> dict:
 def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None,
         translation: dict | None = None) -> Result:
     """``translation``: the translator's answer when the caller already translated; its STL is
-    flown unless ``req.stl`` says otherwise."""
-    import planner
+    flown unless ``req.stl`` says otherwise. SIGINT/SIGTERM (``Interrupted``, see gcs.interrupt)
+    ends the run with exit code 1 and the log closed; ``res.interrupted`` says where and what the
+    vehicle was commanded."""
     res = Result(translation=translation)
     clock = time.perf_counter()
 
@@ -126,89 +134,19 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
 
     log = Logbook(req.log) if req.log else None
     res.log = log.path if log else None
+    stage = ["start"]
+
+    def said(name: str, text: str) -> None:
+        stage[0] = name
+        say(name, text)
+
     try:
-        world = req.world
+        return _run(req, res, log, said, lap, translation)
+    except Interrupted as e:
+        res.exit_code = 1
+        res.interrupted = {"signal": e.signal, "action": e.action, "stage": stage[0]}
         if log:
-            log.instruction(req.instruction)
-            log.scene(world)
-        # -- translate
-        text = req.stl or (translation or {}).get("stl")
-        if text is None:
-            if not req.instruction:
-                raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
-            say("translate", req.instruction)
-            res.translation = translate(req.instruction, world)
-            text = res.translation["stl"]
-        lap("translate")
-        spec = bind(text, world)
-        res.stl = spec.dataset
-        say("stl", spec.paper)
-        if log:
-            log.stl(res.stl, None, spec.paper)
-        # -- plan inside the fence margin, and repair when infeasible
-        options = planner.PlanOptions(time_limit=req.time_limit)
-        fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
-        plan = planner.plan(fenced.world, fenced, options)
-        lap("plan")
-        if not isinstance(plan, Plan):
-            say("plan", f"infeasible ({plan.status}): {plan.reason}")
-            repaired, plan = _repair(req, fenced, options, res, log, say)
-            spec = bind(repaired.formula, world, repaired.horizon)
-            lap("repair")
-            if plan is None:
-                res.exit_code = EXIT_INFEASIBLE
-                return res
-        res.plan, res.spec = plan, spec
-        say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
-        if log:
-            if res.repaired_stl:
-                log.stl(res.stl, res.repaired_stl, spec.paper)
-            log.plan(plan.to_dict(), world)
-        # -- compile and check
-        compiled = compile_plan(plan, spec, CompileOptions())
-        require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
-        res.compiled = compiled
-        plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
-        res.plan_file = qgc.write_plan(compiled.mission, plan_file)
-        lap("compile")
-        say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
-            f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
-            f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
-        # -- fly in the SITL (the verification), then the real vehicle if asked
-        stream = offboard_stream(plan, world) if req.offboard else None
-        n = len(req.disturbances)
-        say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
-        v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-                   on_event=lambda e: say("vehicle", e),
-                   on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
-                                           f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
-        if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
-            res.first_verification = v
-            v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say)
-            res.compiled, res.plan = compiled, plan
-            if log:
-                log.plan(plan.to_dict(), world)
-            if not stream:
-                res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
-        res.verification = v
-        lap("fly_verify")
-        if log:
-            # The mission that was verified last (refined, or the one the offboard flight replaced).
-            log.mission(compiled.mission, res.plan_file)
-            log.scene(world, compiled.mission)
-            shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
-            if shown is not None:
-                log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
-            if res.first_verification is not None:
-                log.verification({"first_attempt": res.first_verification.to_dict()})
-            log.verification(v.to_dict())
-        if v.verdict != "PASS":
-            res.exit_code = EXIT_VERIFY_FAILED
-        elif req.connect:
-            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
-            lap("real_flight")
-            if not res.real_flight.passed:
-                res.exit_code = EXIT_VERIFY_FAILED
+            log.record("/station/interrupted", res.interrupted)
         return res
     finally:
         res.summary = summarize(res)
@@ -217,7 +155,103 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
             log.close()
 
 
-def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
+def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
+    import planner
+    world = req.world
+    if log:
+        log.instruction(req.instruction)
+        log.scene(world)
+    # -- translate
+    text = req.stl or (translation or {}).get("stl")
+    if text is None:
+        if not req.instruction:
+            raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
+        say("translate", req.instruction)
+        res.translation = translate(req.instruction, world)
+        text = res.translation["stl"]
+    lap("translate")
+    spec = bind(text, world)
+    res.stl = spec.dataset
+    say("stl", spec.paper)
+    if log:
+        log.stl(res.stl, None, spec.paper)
+    # -- plan inside the fence margin, and repair when infeasible
+    options = planner.PlanOptions(time_limit=req.time_limit)
+    fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
+    plan = planner.plan(fenced.world, fenced, options)
+    lap("plan")
+    if not isinstance(plan, Plan):
+        say("plan", f"infeasible ({plan.status}): {plan.reason}")
+        repaired, plan = _repair(req, fenced, options, res, log, say)
+        spec = bind(repaired.formula, world, repaired.horizon)
+        lap("repair")
+        if plan is None:
+            res.exit_code = EXIT_INFEASIBLE
+            return res
+    res.plan, res.spec = plan, spec
+    say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
+    if log:
+        if res.repaired_stl:
+            log.stl(res.stl, res.repaired_stl, spec.paper)
+        log.plan(plan.to_dict(), world)
+    # -- compile and check
+    compiled = compile_plan(plan, spec, CompileOptions())
+    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
+    res.compiled = compiled
+    plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
+    res.plan_file = qgc.write_plan(compiled.mission, plan_file)
+    if log:
+        log.mission(compiled.mission)   # on disk before anything flies
+    lap("compile")
+    say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
+        f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
+        f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
+    # -- fly in the SITL (the verification), then the real vehicle if asked
+    stream = offboard_stream(plan, world) if req.offboard else None
+    n = len(req.disturbances)
+    say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
+    v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
+               on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None,
+               on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
+                                       f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
+    if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
+        res.first_verification = v
+        v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say, log)
+        res.compiled, res.plan = compiled, plan
+        if log:
+            log.plan(plan.to_dict(), world)
+        if not stream:
+            res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
+    res.verification = v
+    lap("fly_verify")
+    if log:
+        # The mission that was verified last (refined, or the one the offboard flight replaced).
+        log.mission(compiled.mission, res.plan_file)
+        log.scene(world, compiled.mission)
+        shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
+        if shown is not None:
+            log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
+        if res.first_verification is not None:
+            log.verification({"first_attempt": res.first_verification.to_dict()})
+        log.verification(v.to_dict())
+    if v.verdict != "PASS":
+        res.exit_code = EXIT_VERIFY_FAILED
+    elif req.connect:
+        try:
+            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
+        except PreflightError as e:
+            res.exit_code, res.refused = 1, str(e)
+            say("preflight", f"refused: {e}")
+            if log:
+                log.record("/preflight", {"refused": str(e)})
+            return res
+        lap("real_flight")
+        if not res.real_flight.passed:
+            res.exit_code = EXIT_VERIFY_FAILED
+    return res
+
+
+def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say, log=None):
     """The waypoint mission failed where the plan passed. Try, until one passes verification
     against the same STL: the refined mission (more points, for a cut corner); for timing, a
     re-plan whose deadlines are earlier by the lag (a strengthening: it implies the STL); and
@@ -238,7 +272,7 @@ def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Ve
     v = failed
     for name, compiled, stream, plan in tries:
         v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-                   on_event=lambda e: say("vehicle", e))
+                   on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None)
         say("verify", f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
         if v.verdict == "PASS":
             break
@@ -265,7 +299,9 @@ def _repair(req: Request, spec: Spec, options, res: Result, log, say):
         say("repair", rep.message)
         return spec, None
     say("repair", f"{rep.message} -> {rep.repaired.dataset}")
-    if req.repair == "ask" and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
+    # A repaired STL is not what the operator asked for: a real vehicle flies it only once accepted.
+    ask = req.repair == "ask" or req.connect is not None
+    if ask and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
         say("repair", "the operator declined the repair")
         return spec, None
     res.repaired_stl = rep.repaired.dataset
@@ -276,10 +312,19 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
     """The real vehicle, through the same link; evaluated like a verification run."""
     say("fly", f"real vehicle at {req.connect}")
     t0 = time.perf_counter()
+    checked = {}
+
+    def identity(home, heartbeat) -> None:
+        checked.update(check_vehicle(home, compiled.mission.home or home_of(spec.world), heartbeat, req.connect))
+        say("preflight", f"{checked['type']} on PX4, home {checked['home_offset_m']:.1f} m from the verified home")
+        if log:
+            log.record("/preflight", checked)
+
     flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
-                 on_event=lambda e: say("vehicle", e))
+                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity,
+                 signing_key=req.signing_key, on_sample=log.live if log else None)
     flown, report, err = evaluate_flight(spec, flight)
-    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0)
+    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
     if log:
         log.telemetry(flight, spec.world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - run.wall_s)
         log.verification({"real_flight": run.to_dict()})
@@ -288,6 +333,11 @@ def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) ->
 
 def summarize(res: Result) -> str:
     """A plain-language paragraph for the operator."""
+    if res.interrupted is not None:
+        i = res.interrupted
+        did = f"; the vehicle was commanded: {i['action']}" if i.get("action") else ""
+        return f"Interrupted by {i['signal']} during {i['stage']}{did}. Log: {res.log}." if res.log else \
+            f"Interrupted by {i['signal']} during {i['stage']}{did}."
     if res.plan is None:
         rep = res.repair or {}
         if rep.get("status") == "repaired":
@@ -314,10 +364,15 @@ def summarize(res: Result) -> str:
         else:
             parts.append(f"In {len(v.runs)} SITL runs {v.pass_fraction:.0%} passed; the worst margin was "
                          f"{v.worst.robustness:.2f} m: {v.verdict}.")
+        breach = next((r.breach for r in v.runs if r.breach is not None), None)
+        if breach is not None and not (v.diagnosis and v.diagnosis.text.startswith(breach.text)):
+            parts.append("Keep-out: " + breach.text + ".")
         if v.diagnosis and v.diagnosis.cause != "link":
             parts.append("Why: " + v.diagnosis.text + ".")
         if v.suggestion:
             parts.append("Suggestion: " + v.suggestion + ".")
+    if res.refused:
+        parts.append(f"The real vehicle was not flown: {res.refused}.")
     if res.real_flight is not None:
         parts.append(f"The real vehicle flew it with a margin of {res.real_flight.robustness:.2f} m.")
     if res.log:

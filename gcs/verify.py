@@ -17,12 +17,14 @@ import numpy as np
 
 from missions import stl
 from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from missions.geodesy import GeoPoint
 from missions.robustness import Report, evaluate
 from missions.spec import Spec
 from missions.trajectory import Plan, Trajectory
 from missions.world import World
 
 from .flight import Flight
+from .interrupt import Interrupted, safe_stop
 from .link import LinkError, Timeouts, VehicleLink
 
 # SITL real-time factor for verification: the SITL streams telemetry at up to 50 Hz of wall
@@ -68,14 +70,16 @@ class Run:
     report: Report | None
     error: str | None = None
     wall_s: float = 0.0
+    breach: Breach | None = None     # the flown path entered a keep-out region
 
     @property
     def passed(self) -> bool:
-        return self.report is not None and self.report.satisfied
+        return self.report is not None and self.report.satisfied and self.breach is None
 
     @property
     def robustness(self) -> float:
-        return self.report.robustness if self.report is not None else float("-inf")
+        rho = self.report.robustness if self.report is not None else float("-inf")
+        return min(rho, -self.breach.depth) if self.breach is not None else rho
 
     def to_dict(self) -> dict:
         d = {"verdict": "PASS" if self.passed else "FAIL", "robustness": _finite(self.robustness),
@@ -84,7 +88,51 @@ class Run:
             d["per_subformula"] = self.report.to_dict()["per_subformula"]
         if self.error:
             d["error"] = self.error
+        if self.breach is not None:
+            d["breach"] = self.breach.to_dict()
         return d
+
+
+@dataclass(frozen=True)
+class Breach:
+    """The deepest point at which the flown path was inside an obstacle or a no-fly zone."""
+
+    region: str
+    t: float          # plan time, s (negative: before plan time 0, during the takeoff)
+    depth: float      # m inside the region
+    samples: int      # samples inside any keep-out region
+
+    @property
+    def text(self) -> str:
+        return (f"the flown path entered {self.region} at t = {self.t:.1f} s ({self.depth:.2f} m deep, "
+                f"{self.samples} sample{'s' * (self.samples != 1)} inside keep-out regions)")
+
+    def to_dict(self) -> dict:
+        return {"region": self.region, "t": round(self.t, 2), "depth_m": round(self.depth, 3),
+                "samples": self.samples, "text": self.text}
+
+
+def clearance(world: World, flight: Flight, until: float | None = None) -> Breach | None:
+    """Every position the vehicle reported, and a SITL's own track at its rate, against every
+    obstacle and no-fly zone, up to vehicle time ``until``: not once per plan step, so a path
+    that crosses a wall between two steps is caught."""
+    t, p = flight.path(world)
+    if until is not None:
+        keep = t <= until
+        t, p = t[keep], p[keep]
+    worst, inside = None, 0
+    for r in world.of_kind("obstacle", "no_fly"):
+        depth = np.asarray(r.shape.depth(p, world.dims), dtype=float).reshape(-1)
+        hit = depth > 0
+        inside += int(hit.sum())
+        if hit.any():
+            i = int(np.argmax(depth))
+            if worst is None or depth[i] > worst[2]:
+                worst = (r.name, float(t[i]), float(depth[i]))
+    if worst is None:
+        return None
+    t0 = flight.t_start if flight.t_start is not None else 0.0
+    return Breach(worst[0], worst[1] - t0, worst[2], inside)
 
 
 @dataclass(frozen=True)
@@ -158,46 +206,79 @@ def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
 
 def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Disturbance = Disturbance(),
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
-        on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None) -> Flight:
+        on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
+        on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None,
+        signing_key: bytes | None = None, on_sample: Callable | None = None) -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
-    ``url`` a SITL vehicle is started for this flight alone and stopped afterwards."""
+    ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
+    (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
+    (``on_interrupt``) before the interrupt goes on. ``check(home, heartbeat)`` runs once the
+    vehicle is ready and before anything is sent to it; it refuses by raising. ``signing_key``: the
+    link to ``url`` is MAVLink 2 signed (through sitl.signing.SigningRelay: MAVSDK cannot sign).
+    ``on_sample(kind, row, home)``: every telemetry row as it arrives (Logbook.live)."""
     vehicle = None
     if url is None:
         port = free_udp_port()
         vehicle = start_sitl(world, port, d, speed)
         url = f"udpin://127.0.0.1:{port}"
+    relay = None
+    if signing_key is not None and vehicle is None:
+        from sitl.signing import SigningRelay
+        relay = SigningRelay(url, signing_key).__enter__()
+        url = relay.url
     try:
         with VehicleLink(url, timeouts, on_event) as link:
-            link.wait_healthy()
-            if isinstance(what, SetpointStream):
-                link.fly_offboard(what, takeoff_alt)
-                flight = link.rec.freeze()
-            else:
-                link.upload(what.mission)
-                link.arm()
-                link.start_mission()
-                duration = float(what.predicted.t[-1])
-                limit = max_vehicle_s or duration * 2 + 120.0
-                if vehicle is not None:
-                    # A SITL flight ends once the STL's horizon is recorded: the landing after
-                    # it adds nothing to check. Failsafes are recorded like any other flight.
-                    link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
-                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-                else:
-                    outcome = link.wait_mission(limit)
-                    t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-                    if outcome.startswith("left") and t_start is not None:
-                        # A failsafe took over: keep recording what the vehicle does until the
-                        # plan's horizon is covered, so the STL is judged on the whole flight.
-                        if on_event:
-                            on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
-                        link.wait_mission(duration + 10.0,
-                                          until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
-                flight = replace(link.rec.freeze(), t_start=t_start)
-            return flight
+            if on_sample is not None:
+                link.rec.listeners.append(on_sample)
+            try:
+                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event, check)
+            except Interrupted as e:
+                if vehicle is None:   # a SITL of our own stops with the station
+                    e.action = safe_stop(link, on_interrupt, not isinstance(what, SetpointStream), on_event)
+                raise
     finally:
         if vehicle is not None:
             vehicle.stop()
+        if relay is not None:
+            relay.__exit__()
+
+
+def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event, check) -> Flight:
+    home = link.wait_healthy()
+    if check is not None:
+        deadline = time.monotonic() + 3.0            # HEARTBEAT comes at 1 Hz
+        while link.heartbeat is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        check(home, link.heartbeat)
+    if isinstance(what, SetpointStream):
+        link.fly_offboard(what, takeoff_alt)
+        flight = link.rec.freeze()
+    else:
+        link.upload(what.mission)
+        link.arm()
+        link.start_mission()
+        duration = float(what.predicted.t[-1])
+        limit = max_vehicle_s or duration * 2 + 120.0
+        if vehicle is not None:
+            # A SITL flight ends once the STL's horizon is recorded: the landing after
+            # it adds nothing to check. Failsafes are recorded like any other flight.
+            link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
+            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+        else:
+            outcome = link.wait_mission(limit)
+            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+            if outcome.startswith("left") and t_start is not None:
+                # A failsafe took over: keep recording what the vehicle does until the
+                # plan's horizon is covered, so the STL is judged on the whole flight.
+                if on_event:
+                    on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
+                link.wait_mission(duration + 10.0,
+                                  until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
+        flight = replace(link.rec.freeze(), t_start=t_start)
+    if vehicle is not None:
+        track = list(vehicle.track)
+        flight = replace(flight, truth=np.array([(t, *p[:3]) for t, p, _, _ in track], dtype=float).reshape(-1, 4))
+    return flight
 
 
 def _covered(flight: Flight, takeoff_alt: float, duration: float) -> bool:
@@ -222,16 +303,23 @@ def evaluate_flight(spec: Spec, flight: Flight) -> tuple[Trajectory | None, Repo
     return flown, evaluate(spec, flown), None
 
 
+def flight_clearance(spec: Spec, flight: Flight) -> Breach | None:
+    """``clearance`` over the flight up to the end of the STL's horizon (the landing after it
+    is not the mission's)."""
+    until = None if flight.t_start is None else flight.t_start + spec.horizon * spec.world.dt + 0.5
+    return clearance(spec.world, flight, until)
+
+
 # --------------------------------------------------------------------------- verification
 
 def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream | None = None,
            disturbances: list[Disturbance] | None = None, speed: float | None = SITL_SPEED,
            on_event: Callable[[str], None] | None = None, on_run: Callable[[int, Run], None] | None = None,
            plan: Plan | None = None, timeouts: Timeouts = Timeouts(),
-           should_stop: Callable[[], bool] | None = None) -> Verification:
+           should_stop: Callable[[], bool] | None = None, on_sample: Callable | None = None) -> Verification:
     """Fly ``compiled`` (a waypoint mission) or ``stream`` (offboard) once per disturbance;
     ``should_stop`` (an operator's Cancel) is asked before each run, and the runs flown so far
-    are the verification (none: no runs, verdict FAIL)."""
+    are the verification (none: no runs, verdict FAIL). ``on_sample``: see ``fly``."""
     if (compiled is None) == (stream is None):
         raise ValueError("verify a compiled mission or an offboard stream, one of them")
     mode = "mission" if compiled is not None else "offboard"
@@ -247,11 +335,12 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
         t0 = time.perf_counter()
         try:
             flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
-                         timeouts=timeouts, on_event=on_event)
+                         timeouts=timeouts, on_event=on_event, on_sample=on_sample)
             flown, report, err = evaluate_flight(spec, flight)
+            breach = flight_clearance(spec, flight)
         except LinkError as e:
-            flight, flown, report, err = None, None, None, str(e)
-        run = Run(d, flight, flown, report, err, time.perf_counter() - t0)
+            flight, flown, report, err, breach = None, None, None, str(e), None
+        run = Run(d, flight, flown, report, err, time.perf_counter() - t0, breach)
         runs.append(run)
         if on_run:
             on_run(i, run)
@@ -277,6 +366,12 @@ def explain(spec: Spec, planned: Trajectory, run: Run, slack_s: float | None = N
     says how late); corner cutting: at the failing step it is off the planned path itself."""
     if run.report is None or run.flown is None:
         return Diagnosis("link", run.error or "no flight recorded")
+    if run.breach is not None and run.report.satisfied:
+        # The STL held at every plan step, but the path between steps crossed a keep-out region.
+        k = int(np.clip(round(run.breach.t / spec.world.dt), 0, len(run.flown) - 1))
+        off = float(np.min(np.linalg.norm(planned.p - run.flown.p[k], axis=1)))
+        return Diagnosis("corner cutting", f"{run.breach.text}, between the plan's samples", _best_lag(planned, run.flown),
+                         off, k)
     failing = sorted((n for n in run.report.nodes if n.robustness < 0 and n.critical_step is not None),
                      key=lambda n: n.robustness)
     flown = run.flown

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import re
 import sys
 
 from missions.errors import InputError, SkyspecError
@@ -15,8 +16,14 @@ VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl",
 
 
 class _Parser(argparse.ArgumentParser):
+    json_wanted = False   # set by main: a bad flag with --json still prints one JSON object
+
     def error(self, message: str):  # argparse's own exit code (2) is ours too
         self.print_usage(sys.stderr)
+        if _Parser.json_wanted:
+            flag = re.match(r"argument ([^:]+):", message)   # argparse names the flag it refused
+            print(json.dumps({"error": message, "where": flag.group(1).split("/")[-1] if flag else "command line",
+                              "expected": None, "exit_code": 2}))
         print(f"skyspec: error: {message}", file=sys.stderr)
         raise SystemExit(2)
 
@@ -66,6 +73,7 @@ def _jsonable(o):
 
 
 def main(argv: list[str] | None = None) -> int:
+    _Parser.json_wanted = "--json" in (sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args) or 0)
