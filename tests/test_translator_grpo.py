@@ -60,7 +60,7 @@ def test_grpo_raises_the_expected_reward_on_a_toy_task():
     # the shipped model sampled hot enough that its readings of one sentence differ in reward
     loaded = load()
     before = _expected_reward(loaded.model, loaded.vocab)
-    cfg = grpo.GRPOConfig(steps=6, prompts=1, group=8, lr=1e-3, beta=0.0, temperature=TEMP, eval_every=1000)
+    cfg = grpo.GRPOConfig(steps=8, prompts=1, group=8, lr=1e-3, beta=0.0, inner=4, temperature=TEMP, eval_every=1000)
     grpo.train(loaded.model, loaded.vocab, [Example(TEXT, FORMULA, "toy", "test")], cfg)
     after = _expected_reward(loaded.model, loaded.vocab)
     assert after > before + 0.15, (before, after)

@@ -157,8 +157,8 @@ def test_a_region_is_never_passed_over_in_silence(translate, text):
 def test_a_height_or_speed_is_never_passed_over_in_silence_nor_loosened(translate, text, limit):
     try:
         t = translate(text)
-    except InputError as e:
-        assert "leaves out" in str(e)
+    except InputError as e:     # an explicit refusal that names the limit
+        assert "leaves out" in str(e) or "does not read" in str(e)
         return
     assert limit in t.stl and "400" not in t.stl, t.stl
 

@@ -178,8 +178,8 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
     d = dec(**kw)
     raw = d.formula
-    _check_limits_kept(raw, model_text, floors or {})
     if world is None:
+        _check_limits_kept(raw, model_text, floors or {})
         problems = contradictions(raw)
         if problems:
             raise _contradictory(problems)
@@ -205,11 +205,13 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         d = dec(**kw, names=set(known) | set(lifted.regions))
         raw = d.formula
         formula, groundings, added = ground(raw, world, lifted.regions)
+    left = left_over(model_text, list(stl.atoms(raw)))
+    # a region the world lacks is said before any misreading: rephrasing cannot mend that
+    _check_nothing_dropped(formula, raw, left, lifted, world)
+    _check_limits_kept(raw, model_text, floors or {})
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
-    left = left_over(model_text, list(stl.atoms(raw)))
-    _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_stays_in(formula, raw, model_text, lifted)
     _check_both(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
