@@ -42,6 +42,7 @@ class StationWindow(QMainWindow):
         self.setWindowTitle(f"skyspec station - {station.world.name}")
         self.map = MapView(station.world)
         self.mission = MissionPanel()
+        self.talk = self._push_to_talk(station)
         self.vehicle = VehiclePanel()
         self.verify = VerifyPanel(station.world)
         self.session_log = QPlainTextEdit()
@@ -104,6 +105,23 @@ class StationWindow(QMainWindow):
         v.land_button.clicked.connect(lambda: self._command("land", "Land", "The vehicle lands where it is now."))
         self.replay_slider.valueChanged.connect(self._replay_at)
         self.vehicle.render_guards(station.guards())
+
+    def _push_to_talk(self, station: st.Station):
+        """Spoken missions fill the instruction box for the operator to read before Translate;
+        words heard below the confidence threshold are marked there."""
+        try:
+            from gcs.push_to_talk import PushToTalk
+        except ImportError as e:       # the [speech] extra is not installed
+            note = QLabel(f"speech input unavailable: {e.name or e} (pip install 'skyspec[speech]')")
+            note.setWordWrap(True)
+            self.mission.add_input_widget(note)
+            return None
+        talk = PushToTalk(station.world, self)
+        talk.heard.connect(lambda text, unsure: self.mission.instruction.set_instruction(text, unsure))
+        talk.failed.connect(self.say)
+        talk.bind_space(self)
+        self.mission.add_input_widget(talk)
+        return talk
 
     def _dock(self, title: str, widget: QWidget, area) -> QDockWidget:
         d = QDockWidget(title, self)
