@@ -32,6 +32,28 @@ class Trajectory:
         v = np.stack([np.interp(times, self.t, self.v[:, i]) for i in range(3)], axis=1)
         return Trajectory(times, p, v)
 
+    def between(self, factor: int, exact: bool = True) -> "Trajectory":
+        """The flight between the samples at ``factor`` points per step: with ``exact`` and
+        known inputs the double integrator's parabola (input u_k held over the step), else the
+        straight chord between consecutive samples."""
+        n = len(self.t)
+        if n < 2:
+            return self
+        s = np.arange(factor) / factor
+        dt = np.diff(self.t)[:, None]                       # (n-1, 1)
+        tau = s[None, :] * dt                               # (n-1, f) seconds into each step
+        if exact and self.u is not None:
+            p = (self.p[:-1, None] + self.v[:-1, None] * tau[..., None]
+                 + 0.5 * self.u[:, None] * tau[..., None] ** 2)
+            v = self.v[:-1, None] + self.u[:, None] * tau[..., None]
+        else:
+            w = s[None, :, None]
+            p = self.p[:-1, None] * (1 - w) + self.p[1:, None] * w
+            v = self.v[:-1, None] * (1 - w) + self.v[1:, None] * w
+        t = (self.t[:-1, None] + tau).ravel()
+        return Trajectory(np.r_[t, self.t[-1]], np.r_[p.reshape(-1, 3), self.p[-1:]],
+                          np.r_[v.reshape(-1, 3), self.v[-1:]])
+
     def to_dict(self) -> dict:
         d = {"t": self.t.tolist(), "p": self.p.tolist(), "v": self.v.tolist()}
         if self.u is not None:

@@ -20,13 +20,16 @@ import resource
 import time
 from pathlib import Path
 
-BASELINE = {"encoding": "standard", "prune": False, "warm_start": False}
+BASELINE = {"encoding": "standard", "prune": False, "warm_start": False, "continuous": False}   # the paper: samples only
 BEST = {"encoding": "compact", "prune": True, "warm_start": True}
 # One idea added at a time (objective P1), on the instances where they matter.
 ABLATION = [("baseline", BASELINE), ("compact", {"encoding": "compact", "prune": False, "warm_start": False}),
             ("+ reach presolve", {"encoding": "compact", "prune": True, "warm_start": False}),
             ("+ warm start (tour or coarse grid)", {"encoding": "compact", "prune": True, "warm_start": "coarse"}),
             ("+ robustness first (best)", BEST)]
+# Continuous-time safety (segments between samples clear of keep-outs) against the samples only.
+SAMPLED = {**BEST, "continuous": False}
+CONTINUOUS_GROUPS = ("A", "examples")
 ABLATION_SET = [("A", "sar3"), ("A", "reach_avoid_disj"), ("A", "until_auth"), ("examples", "task2"),
                 ("B", "NarrowPassage"), ("B", "DoorPuzzle")]
 
@@ -136,6 +139,47 @@ def ablation(limit: float, only: str | None, log) -> dict:
     return out
 
 
+def continuous_cost(limit: float, only: str | None, log) -> dict:
+    """Each Part A and example instance solved by the best configuration with the samples-only
+    encoding and with continuous-time safety, in the same run (objective P1)."""
+    from planner import instances as I
+    out: dict = {}
+    for group in CONTINUOUS_GROUPS:
+        for inst in _all(I)[group]:
+            if only and not re.search(only, inst.name):
+                continue
+            pair = (measure(group, inst.name, SAMPLED, "quadratic", limit), measure(group, inst.name, BEST, "quadratic", limit))
+            out[inst.name] = pair
+            log.write(json.dumps({"continuous": inst.name, "sampled": pair[0], "continuous_time": pair[1]}) + "\n")
+            log.flush()
+            print(f"continuous {inst.name}: sampled {_t(pair[0], 'opt', limit)} s, continuous {_t(pair[1], 'opt', limit)} s",
+                  flush=True)
+    return out
+
+
+def continuous_report(res: dict, limit: float) -> list[str]:
+    if not res:
+        return []
+    lines = ["### Continuous-time safety: cost against the samples-only encoding (best configuration, (P1))", "",
+             "Every segment between consecutive samples under a G keeps a keep-out region outside one face "
+             "(both ends and the Bezier control point; PlanOptions.continuous). CPU s to optimal; ratio = "
+             "continuous / sampled.", "",
+             "| instance | sampled status | sampled s | sampled rows | continuous status | continuous s | "
+             "continuous rows | ratio |", "|---|---|---|---|---|---|---|---|"]
+    ratios = []
+    for name, (a, b) in res.items():
+        ok = a["status"] in ("optimal", "infeasible") and b["status"] in ("optimal", "infeasible")
+        ratio = b["cpu_s"] / a["cpu_s"] if ok else math.nan
+        if ok:
+            ratios.append(ratio)
+        lines.append(f"| {name} | {a['status']} | {_t(a, 'opt', limit)} | {a.get('rows', '-')} | {b['status']} | "
+                     f"{_t(b, 'opt', limit)} | {b.get('rows', '-')} | {'-' if not ok else f'{ratio:.2f}x'} |")
+    if ratios:
+        geo = math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+        lines += ["", f"Geometric mean ratio {geo:.2f}x, largest {max(ratios):.2f}x over {len(ratios)} instances."]
+    return lines + [""]
+
+
 def ablation_report(res: dict, limit: float) -> list[str]:
     if not res:
         return []
@@ -150,7 +194,7 @@ def ablation_report(res: dict, limit: float) -> list[str]:
     return lines + [""]
 
 
-def report(table: dict, limit: float, command: str, abl: dict | None = None) -> str:
+def report(table: dict, limit: float, command: str, abl: dict | None = None, cont: dict | None = None) -> str:
     lines = [f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, {platform.machine()}, "
              f"{mp.cpu_count()} cores shared with other jobs; times are CPU seconds of one core for the whole "
              f"`planner.plan` call, SCIP's clock set to CPU time, limit {limit:g} s per solve).",
@@ -170,6 +214,7 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None) -> 
             if rows:
                 lines += [f"### {title}, {titles[obj]}", "", HEADER, *rows, ""]
     lines += ablation_report(abl or {}, limit)
+    lines += continuous_report(cont or {}, limit)
     return "\n".join(lines)
 
 
@@ -184,7 +229,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="markdown file whose '## Planner' section is replaced with the results")
     ap.add_argument("--time-limit", type=float, default=60.0)
-    ap.add_argument("--groups", default="A,B,examples,scaling,ablation")
+    ap.add_argument("--groups", default="A,B,examples,scaling,ablation,continuous")
     ap.add_argument("--objectives", default="gamma,quadratic")
     ap.add_argument("--only", help="regular expression on instance names")
     ap.add_argument("--log", default="build/planner-bench.jsonl", help="raw results, one JSON object per line")
@@ -192,11 +237,13 @@ def main(argv=None) -> int:
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     groups = a.groups.split(",")
     with open(a.log, "w") as log:
-        table = run([g for g in groups if g != "ablation"], a.objectives.split(","), a.time_limit, a.only, log)
+        table = run([g for g in groups if g not in ("ablation", "continuous")], a.objectives.split(","),
+                    a.time_limit, a.only, log)
         abl = ablation(a.time_limit, a.only, log) if "ablation" in groups else {}
-    cmd = "make bench" if argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation" \
+        cont = continuous_cost(a.time_limit, a.only, log) if "continuous" in groups else {}
+    cmd = "make bench" if argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation,continuous" \
         else "python -m planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(a).items() if v)
-    body = report(table, a.time_limit, cmd, abl)
+    body = report(table, a.time_limit, cmd, abl, cont)
     if a.out:
         write_section(Path(a.out), body)
     else:

@@ -1,7 +1,10 @@
 """The independent check: robustness of a planned trajectory by missions.robustness, never by
 the solver. For a relaxed (repair) solve the check runs on the relaxed specification: time
-bounds moved by tau, and atoms whose predicate moved by their slack."""
+bounds moved by tau, and atoms whose predicate moved by their slack. With continuous-time
+safety, the flight between the samples is resampled and checked against each keep-out region."""
 from __future__ import annotations
+
+import numpy as np
 
 from missions import stl
 from missions.robustness import signal, trajectory_leaves
@@ -46,3 +49,34 @@ def with_bound(node, b: int):
     if isinstance(node, stl.Eventually):
         return stl.Eventually(node.a, b, node.child)
     return stl.Until(node.a, b, node.left, node.right)
+
+
+def keep_outs(spec: Spec) -> list[tuple[str, int, int]]:
+    """(region, a, b) for each safety region the formula keeps out of over a window: the
+    conjuncts G[a:b](~R) (and G[a:b](~R1 & ~R2 ...)) at the top of the formula."""
+    out = []
+    for c in (spec.formula.children if isinstance(spec.formula, stl.And) else (spec.formula,)):
+        if not isinstance(c, stl.Always):
+            continue
+        for leaf in (c.child.children if isinstance(c.child, stl.And) else (c.child,)):
+            if isinstance(leaf, stl.Not) and isinstance(leaf.child, stl.Atom) \
+                    and spec.role(leaf.child) == "safety":
+                out.append((leaf.child.name, c.a, c.b))
+    return out
+
+
+def segment_intrusion(spec: Spec, traj: Trajectory, exact: bool, factor: int = 100) -> tuple[float, str, float]:
+    """(deepest intrusion in metres, region, time) of the flight between the samples into a
+    keep-out region during its window; an intrusion <= 0 means none."""
+    dt, d = spec.world.dt, spec.world.dims
+    dense = traj.between(factor, exact)
+    worst = (-np.inf, "", 0.0)
+    for name, a, b in keep_outs(spec):
+        on = (dense.t >= a * dt - 1e-9) & (dense.t <= b * dt + 1e-9)
+        if not on.any():
+            continue
+        depth = spec.region(name).shape.depth(dense.p[on], d)
+        i = int(np.argmax(depth))
+        if depth[i] > worst[0]:
+            worst = (float(depth[i]), name, float(dense.t[on][i]))
+    return worst

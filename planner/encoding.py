@@ -39,7 +39,9 @@ class TraceRecord:
     role     'safety' | 'task' for STL rows ('safety' when a safety atom is under the node),
              'vehicle' for the vehicle model (dynamics, limits, workspace, initial state)
     kind     'bigm_upper' (predicate holds when chosen: g + M(1-z) >= gamma), 'bigm_lower'
-             (standard encoding's converse: g - M z <= gamma), 'and', 'or', 'until', 'until_hold',
+             (standard encoding's converse: g - M z <= gamma), 'segment' (continuous-time
+             safety: the flight from step k to k+1 keeps the chosen side of a keep-out face, or
+             stays inside a safety region; see PlanOptions.continuous), 'and', 'or', 'until', 'until_hold',
              'root', 'unreachable', 'tau_order', 'tau_gate', 'dynamics', 'speed_limit',
              'accel_limit', 'workspace', 'init', 'effort'
     """
@@ -274,17 +276,20 @@ class _Encoder:
         s = self.slack(nid)
         return float(s.getUbOriginal()) if s is not None else 0.0
 
-    def bigm_upper(self, pred: Pred, nid: str, k: int, act) -> None:
-        """act = 1 implies g(x_k) (+ slack) >= gamma."""
+    def bigm_upper(self, pred: Pred, nid: str, k: int, act, kind: str = "bigm_upper") -> None:
+        """act = 1 implies g(x_k) (+ slack) >= gamma. A 'segment' row asks only the floor glo:
+        gamma is the sampled robustness; between the samples the region must only stay clear
+        (measured: gamma on those rows made sar3 20x to 40x slower to solve)."""
         lo, _ = self.gbounds(pred)
         s = self.slack(nid)
-        M = self.ghi - lo[k]
+        rhs = self.glo if kind == "segment" else self.gamma
+        M = (self.glo if kind == "segment" else self.ghi) - lo[k]
         if M <= 0:
             return  # holds with margin gamma_max everywhere the vehicle can be
         e = self.gexpr(pred, k) + (s if s is not None else 0.0)
         if not _is_one(act):
             e = e + M * (1 - act)
-        self.cons(e >= self.gamma, "bigm_upper", nid, k)
+        self.cons(e >= rhs, kind, nid, k)
 
     # ------------------------------------------------------------------ structural bounds
     def robust_ub(self, node, nid: str, neg: bool) -> float:
@@ -328,32 +333,58 @@ class _Encoder:
         return any(res) if _is_disjunctive(node, neg) else all(res)
 
     # ------------------------------------------------------------------ compact encoding
-    def require(self, node, nid: str, neg: bool, k: int, act) -> None:
-        """Rows such that act = 1 implies the node holds at step k with margin gamma."""
+    def require(self, node, nid: str, neg: bool, k: int, act, seg: bool = False) -> None:
+        """Rows such that act = 1 implies the node holds at step k with margin gamma; with
+        ``seg`` (k and k+1 both in a G window) a safety atom holds on the whole segment."""
         if isinstance(node, stl.TrueF):
             if neg:
                 self.force_zero(act, nid, k)
             return
         if isinstance(node, stl.Not):
-            return self.require(node.child, nid + ".0", not neg, k, act)
+            return self.require(node.child, nid + ".0", not neg, k, act, seg)
+        seg = seg and self._safety[nid] and k + 1 <= self.steps
         if isinstance(node, (stl.Atom, stl.Linear)) and not (isinstance(node, stl.Atom) and neg):
             for pred in self.preds(node, nid, neg):
                 self.bigm_upper(pred, nid, k, act)
+                if seg and self.o.dynamics == "exact" and np.any(pred.cp) and not np.any(pred.cv):
+                    # a convex set holding p_k and p_k+1 (both in the window) and the control point
+                    # holds the parabola between them; g linear in v is linear in t already
+                    self.bigm_upper(self._midpoint(pred), nid, k, act, kind="segment")
             return
         if isinstance(node, stl.Until):
             return self.until_neg(node, nid, k, act) if neg else self.until(node, nid, k, act)
+        if seg and isinstance(node, stl.Atom):
+            return self.disjunction(self.segment_alternatives(node, nid, k), nid, k, act)
         if _is_disjunctive(node, neg) or isinstance(node, stl.Atom):
             return self.disjunction(self.alternatives(node, nid, neg, k, ()), nid, k, act)
         if isinstance(node, (stl.And, stl.Or)):
             for i, c in enumerate(node.children):
-                self.require(c, f"{nid}.{i}", neg, k, act)
+                self.require(c, f"{nid}.{i}", neg, k, act, seg)
             return
         # G (or F under negation): a conjunction over the window
         ds = self.tau_vars(nid, node) if self.o.relax.get(nid) == "temporal" else []
         for j in range(node.a, node.b + 1):
             drop = node.b - j + 1          # step j is dropped when tau >= drop
             a_j = act if drop > len(ds) else act - ds[drop - 1]
-            self.require(node.child, nid + ".0", neg, k + j, a_j)
+            self.require(node.child, nid + ".0", neg, k + j, a_j, self.o.continuous and j < node.b)
+
+    # ------------------------------------------------------------------ continuous-time safety
+    def _midpoint(self, pred: Pred) -> Pred:
+        """g (on p only) at the middle control point p_k + v_k dt/2 of the step's quadratic
+        Bezier curve: with exact dynamics the flown parabola lies in the hull of p_k, that point
+        and p_k+1 (and so does the straight chord between the samples)."""
+        key = (id(pred), "mid")
+        if key not in self._pcache:
+            self._pcache[key] = [Pred(pred.cp, 0.5 * self.world.dt * pred.cp, pred.c0, pred.facet)]
+        return self._pcache[key][0]
+
+    def segment_alternatives(self, node, nid: str, k: int) -> list[tuple]:
+        """A keep-out atom on the segment k..k+1: one alternative per face, each holding at
+        both ends (and at the control point with exact dynamics): the same side of one face for
+        the whole flight, so no point between the samples enters the convex region."""
+        mid = self.o.dynamics == "exact"
+        return [("segment", ((p, k), (p, k + 1)) + (((self._midpoint(p), k),) if mid else ()), nid, True, k, ())
+                for p in self.preds(node, nid, True)]
 
     def alternatives(self, node, nid: str, neg: bool, k: int, gates: tuple) -> list[tuple]:
         """Flatten nested disjunctions into one list of (kind, node|pred, nid, neg, k, gates)."""
@@ -378,10 +409,14 @@ class _Encoder:
         kind, obj, nid, neg, k, _ = alt
         if kind == "pred":
             return not self.o.prune or self.gbounds(obj)[1][k] + self.smax(nid) >= self.glo
+        if kind == "segment":
+            return not self.o.prune or all(self.gbounds(p)[1][j] >= self.glo for p, j in obj)
         return self.possible(obj, nid, neg, k)
 
     def _alt_trivial(self, alt) -> bool:
         kind, obj, nid, _, k, gates = alt
+        if kind == "segment":
+            return self.gbounds(obj[0][0])[0][k] >= self.ghi and all(self.gbounds(p)[0][j] >= self.glo for p, j in obj)
         return kind == "pred" and not gates and self.gbounds(obj)[0][k] >= self.ghi
 
     def disjunction(self, alts: list[tuple], nid: str, k: int, act) -> None:
@@ -404,6 +439,9 @@ class _Encoder:
         kind, obj, nid, neg, k, _ = alt
         if kind == "pred":
             self.bigm_upper(obj, nid, k, act)
+        elif kind == "segment":
+            for i, (p, j) in enumerate(obj):
+                self.bigm_upper(p, nid, j, act, kind="bigm_upper" if i == 0 else "segment")
         else:
             self.require(obj, nid, neg, k, act)
 
@@ -458,29 +496,50 @@ class _Encoder:
             self.require(node.left, lid, True, k + i, z)
 
     # ------------------------------------------------------------------ standard encoding
-    def z(self, node, nid: str, neg: bool, k: int):
+    def z(self, node, nid: str, neg: bool, k: int, seg: bool = False):
         """Standard encoding: a variable equal (predicates) or bounded above (compositions) by
-        the truth of the node at k; binaries only for predicates."""
-        key = (nid, neg, k)
+        the truth of the node at k; binaries only for predicates. ``seg`` as in require."""
+        if isinstance(node, stl.Not):
+            return self.z(node.child, nid + ".0", not neg, k, seg)
+        seg = seg and self._safety[nid] and k + 1 <= self.steps and isinstance(node, (stl.Atom, stl.Linear, stl.And, stl.Or))
+        key = (nid, neg, k, seg)
         if key in self._zcache:
             return self._zcache[key]
         if isinstance(node, stl.TrueF):
             out = self.zero if neg else self.one
-        elif isinstance(node, stl.Not):
-            out = self.z(node.child, nid + ".0", not neg, k)
         elif isinstance(node, (stl.Atom, stl.Linear)):
             zs = [self.pred_binary(p, nid, k) for p in self.preds(node, nid, neg)]
+            if seg:
+                zs = [self.segment_binary(z, p, nid, k, neg) for z, p in zip(zs, self.preds(node, nid, neg))]
             out = zs[0] if len(zs) == 1 else self.compose(zs, isinstance(node, stl.Atom) and neg, nid, k)
         elif isinstance(node, stl.Until):
             out = self.until_std(node, nid, neg, k)
         elif isinstance(node, (stl.And, stl.Or)):
-            zs = [self.z(c, f"{nid}.{i}", neg, k) for i, c in enumerate(node.children)]
-            out = self.compose(zs, _is_disjunctive(node, neg), nid, k)
+            disj = _is_disjunctive(node, neg)
+            zs = [self.z(c, f"{nid}.{i}", neg, k, seg and not disj) for i, c in enumerate(node.children)]
+            out = self.compose(zs, disj, nid, k)
         else:
-            zs = [self.z(node.child, nid + ".0", neg, k + j) for j in range(node.a, node.b + 1)]
-            out = self.compose(zs, _is_disjunctive(node, neg), nid, k)
+            disj = _is_disjunctive(node, neg)
+            zs = [self.z(node.child, nid + ".0", neg, k + j, self.o.continuous and not disj and j < node.b)
+                  for j in range(node.a, node.b + 1)]
+            out = self.compose(zs, disj, nid, k)
         self._zcache[key] = out
         return out
+
+    def segment_binary(self, z, pred: Pred, nid: str, k: int, keep_out: bool):
+        """Standard encoding of a face on the segment k..k+1: a binary bounded above by the
+        face's truth at k (z) that implies the face at k+1 and at the control point (a binary:
+        a fractional one would spread the implication over two faces)."""
+        ends = [(pred, k + 1)] if keep_out else []
+        if self.o.dynamics == "exact" and not np.any(pred.cv):
+            ends.append((self._midpoint(pred), k))
+        if not ends:
+            return z
+        c = self.binary(f"zs[{nid}@{k}]")
+        self.cons(c <= z, "and", nid, k)
+        for p, j in ends:
+            self.bigm_upper(p, nid, j, c, kind="segment")
+        return c
 
     def pred_binary(self, pred: Pred, nid: str, k: int):
         z = self.binary(f"zp[{nid}@{k}]")

@@ -26,6 +26,14 @@ class PlanOptions:
                `facets` sides (the real norm never exceeds the limit); 'box': per-axis limits.
     dynamics   'exact': p+ = p + v dt + u dt^2/2 (the paper); 'euler': p+ = p + v dt (stlpy's
                unit-step benchmark model).
+    continuous True: safety holds between the samples too. Under a G window, each step k whose
+               k+1 is in the window keeps a keep-out region (obstacle, no-fly) outside one of
+               its faces at both ends of the segment and, with exact dynamics, at the middle
+               control point p_k + v_k dt/2 of the step's quadratic Bezier curve, so neither the
+               flown parabola nor the straight chord between the samples enters the region; a
+               stay-in safety region holds that control point as well (a convex set with the
+               three points holds the curve). A keep-out under a disjunction keeps the sampled
+               meaning. False: the samples only (the paper's encoding).
     prune      reachability presolve: per-step position bounds from the vehicle envelope give
                tight per-step big-M values and drop disjuncts the vehicle cannot reach in time.
                Diagnosis should build with prune=False so an IIS shows dynamics rows.
@@ -51,6 +59,7 @@ class PlanOptions:
     limits: str = "polygon"
     facets: int = 16
     dynamics: str = "exact"
+    continuous: bool = True
     prune: bool = True
     time_limit: float | None = 60.0
     mip_gap: float = 0.01
@@ -94,6 +103,8 @@ class PlanOptions:
         for nid, mode in self.relax.items():
             if mode not in ("temporal", "predicate"):
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
+        if self.continuous not in (True, False):
+            bad("continuous", self.continuous, "True or False")
         if self.warm_start not in (True, False, "coarse"):
             bad("warm_start", self.warm_start, "True, False or 'coarse'")
         if self.relax and self.encoding != "compact":

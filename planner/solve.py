@@ -111,6 +111,11 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
     if rho < 0 or rho < gamma - CHECK_TOL:
         raise PlanCheckError(f"planner bug: the solver's trajectory has robustness {rho:.6g} "
                              f"but the solver claims a margin gamma = {gamma:.6g}")
+    if o.continuous:
+        depth, region, at = check.segment_intrusion(spec, traj, o.dynamics == "exact")
+        if depth > CHECK_TOL:
+            raise PlanCheckError(f"planner bug: the flight between the samples enters {region} by {depth:.3g} m "
+                                 f"at t = {at:.2f} s")
     gap = float(m.getGap())
     kind = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}.get(status, "feasible")
     extra = {"build_s": build_s, "steps": built.steps, "scip_status": status,

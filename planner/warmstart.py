@@ -116,6 +116,8 @@ def choose(built, traj: Trajectory):
         kind, obj, nid, neg, k = alt[:5]
         if kind == "pred":
             return float(obj.cp @ traj.p[k, :d] + obj.cv @ traj.v[k, :d] + obj.c0)
+        if kind == "segment":
+            return min(float(p.cp @ traj.p[j, :d] + p.cv @ traj.v[j, :d] + p.c0) for p, j in obj)
         if kind == "until":
             j = alt[5]
             hold = min(rho(obj.left, nid + ".0", False, k + i) for i in range(j + 1))

@@ -10,7 +10,7 @@ from planner import instances as I
 
 from conftest import EXAMPLES
 
-STL_KINDS = {"bigm_upper", "bigm_lower", "and", "or", "until", "until_hold", "root", "unreachable", "tau_order", "tau_gate"}
+STL_KINDS = {"bigm_upper", "bigm_lower", "segment", "and", "or", "until", "until_hold", "root", "unreachable", "tau_order", "tau_gate"}
 VEHICLE_KINDS = {"dynamics", "speed_limit", "accel_limit", "workspace", "init", "effort"}
 
 
