@@ -1,12 +1,18 @@
 """Plan -> what a PX4 vehicle flies: a waypoint/time mission, an offboard setpoint stream, a geofence.
 
 PX4 missions have no clock. The waypoint mission reproduces the plan's timing with one
-DO_CHANGE_SPEED per leg (leg length / leg duration) and NAV_DELAY where the plan waits. Its
-waypoints are a subset of the plan's samples (the keyframes): the reduction keeps adding
-samples until the path the mission describes (straight legs at the commanded speeds, see
-``predict``) stays within ``tolerance`` of the plan at every step and keeps ``keep_margin`` of
-the plan's STL robustness, checked with ``missions.robustness``. Missions whose timing a
-waypoint mission cannot hold are flown as an offboard stream instead (``offboard_stream``).
+DO_CHANGE_SPEED per leg and NAV_DELAY where the plan waits. Its waypoints are a subset of the
+plan's samples (the keyframes): the reduction keeps adding samples until the path the mission
+describes stays within ``tolerance`` of the plan at every step and keeps ``keep_margin`` of the
+plan's STL robustness, checked with ``missions.robustness``.
+
+Timing: ``predict`` flies the mission with missions.px4, the PX4 waypoint model the SITL flies
+(jerk-limited setpoint, PX4's speed at each waypoint, the climb before plan time 0). ``retime``
+sets each leg's DO_CHANGE_SPEED so that the model reaches every waypoint at the plan's time for
+it (as far as the speed cap allows); ``deadline_margins`` says per top-level subformula how late
+the vehicle may still run on the predicted path. A mission whose margin is short asks the
+station for a time-robust plan (deadlines earlier: a strengthening of the STL). Missions whose
+timing a waypoint mission cannot hold can be flown as an offboard stream (``offboard_stream``).
 """
 from __future__ import annotations
 
@@ -15,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import mission_items as mi
+from . import px4
 from . import stl
 from .geodesy import GeoPoint, LocalFrame, enu_to_ned
 from .robustness import evaluate, robustness
@@ -29,10 +36,14 @@ _SPEED_STEP = 1e-3        # m/s: closer leg speeds share one DO_CHANGE_SPEED (ar
 class CompileOptions:
     tolerance: float = 1.0        # m: largest distance between mission path and plan at any step
     keep_margin: float = 0.8      # the mission path keeps this fraction of the plan's robustness
-    acceptance_radius: float = 1.0
+    acceptance_radius: float = 1.0    # m: the least; a turn the plan flies fast gets more (turn_radius)
+    max_acceptance_radius: float = 5.0
+    turn_dv: float = 1.5          # m/s: the largest velocity step of the setpoint at a fly-through waypoint
     hold_radius: float = 0.5      # m: a leg shorter than this is a wait (NAV_DELAY), not a move
     end: str = "land"             # "land" at the last point, "rtl", or "none" (hover there)
     keep: tuple[int, ...] = ()    # plan steps that must be waypoints (a refinement adds them)
+    limits: px4.Limits = px4.Limits()   # the vehicle's PX4 parameters (the SITL's defaults)
+    min_margin_s: float = 1.0     # s: a deadline margin below this asks for a time-robust plan
 
     def __post_init__(self):
         if self.end not in ("land", "rtl", "none"):
@@ -43,21 +54,32 @@ class CompileOptions:
 class Compiled:
     mission: mi.WaypointMission
     keyframes: tuple[int, ...]    # plan steps that became waypoints
-    predicted: Trajectory         # the mission's path on the plan's time grid
-    robustness: float             # of ``predicted`` (the reduction's check)
+    predicted: Trajectory         # the PX4 model's flight of the mission on the plan's time grid
+    robustness: float             # of ``predicted``
     plan_robustness: float
     required: float               # the robustness the reduction had to keep
-    deviation: float              # max |predicted - plan| over the steps, metres
+    deviation: float              # max |mission path - plan| over the steps (the mission's own clock), m
     slack_s: float | None = None  # the longest delay of the mission path that still satisfies the STL
+    margins: tuple = ()           # (subformula text, s): how late the vehicle may run and still meet it
+    arrivals: tuple = ()          # (item index, plan time, predicted time) per waypoint, s
+    min_margin_s: float = 1.0
 
     @property
     def holds_margin(self) -> bool:
         return self.robustness >= self.required
 
+    @property
+    def short_margin(self) -> float | None:
+        """The smallest deadline margin when it is below the required one (else None)."""
+        m = min((s for _, s in self.margins), default=None)
+        return m if m is not None and m < self.min_margin_s else None
+
     def to_dict(self) -> dict:
         return {"items": len(self.mission.items), "keyframes": list(self.keyframes),
                 "robustness": self.robustness, "plan_robustness": self.plan_robustness,
                 "required": self.required, "deviation_m": self.deviation, "timing_slack_s": self.slack_s,
+                "deadline_margins_s": [{"subformula": f, "margin_s": m} for f, m in self.margins],
+                "arrivals": [{"item": i, "plan_t": round(a, 3), "predicted_t": round(b, 3)} for i, a, b in self.arrivals],
                 **self.mission.summary()}
 
 
@@ -87,18 +109,33 @@ def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOption
     rho_plan = robustness(spec, traj)
     required = options.keep_margin * rho_plan if rho_plan > 0 else rho_plan
     keep = {0, len(traj) - 1} | {k for k in options.keep if 0 <= k < len(traj)}
+    cap = min(options.limits.vel_max, world.vehicle.v_max)
     while True:
         mission = _mission(traj, sorted(keep), world, home, fence, options)
-        pred = predict(mission, world, traj.t)
-        dev = np.linalg.norm(pred.p - traj.p, axis=1)
-        rho = robustness(spec, pred)
+        path = schedule(mission, world, traj.t)
+        dev = np.linalg.norm(path.p - traj.p, axis=1)
+        rho = robustness(spec, path)
         if (rho >= required and dev.max() <= options.tolerance) or len(keep) == len(traj):
-            return Compiled(mission, tuple(sorted(keep)), pred, rho, rho_plan, required, float(dev.max()),
-                            timing_slack(spec, pred))
-        k = _where_it_fails(spec, traj, pred, keep, required) if rho < required else None
+            # the geometry holds; now the clock: legs re-timed on the PX4 model, judged on it
+            mission = retime(mission, world, options.limits, cap)
+            pred = predict(mission, world, traj.t, options.limits)
+            return Compiled(mission, tuple(sorted(keep)), pred, robustness(spec, pred), rho_plan, required,
+                            float(dev.max()), timing_slack(spec, pred),
+                            deadline_margins(spec, pred), tuple(arrivals(mission, world, options.limits)),
+                            options.min_margin_s)
+        k = _where_it_fails(spec, traj, path, keep, required) if rho < required else None
         if k is None:
             k = int(np.argmax(np.where(np.isin(np.arange(len(traj)), list(keep)), -1.0, dev)))
         keep.add(k)
+
+
+def deadline_margins(spec: Spec, traj: Trajectory) -> tuple[tuple[str, float], ...]:
+    """Per top-level conjunct: how late (s) the vehicle may run along ``traj`` and still meet it
+    (``timing_slack`` of that conjunct alone)."""
+    f = spec.formula
+    parts = f.children if isinstance(f, stl.And) else (f,)
+    return tuple((stl.to_dataset(c), timing_slack(Spec(c, spec.world, stl.to_dataset(c), spec.horizon), traj))
+                 for c in parts)
 
 
 def timing_slack(spec: Spec, traj: Trajectory, longest: float = 10.0, step: float = 0.25) -> float:
@@ -156,11 +193,11 @@ def _mission(traj: Trajectory, keys: list[int], world: World, home: GeoPoint, fe
             items.append(mi.delay(dur, t=float(traj.t[kb])))
             continue
         v = d / dur
-        if speed is None or abs(v - speed) > _SPEED_STEP:
-            items.append(mi.change_speed(v))
-            speed = v
-        items.append(mi.waypoint(*to_global(world, home, traj.p[kb]), acceptance=o.acceptance_radius,
-                                 t=float(traj.t[kb])))
+        items.append(mi.change_speed(v))         # one per leg: retime() sets each leg's own
+        later = [k for k in keys if k > kb]
+        nxt = traj.p[later[0]] if later else None
+        items.append(mi.waypoint(*to_global(world, home, traj.p[kb]), t=float(traj.t[kb]),
+                                 acceptance=turn_radius(pos, traj.p[kb], nxt, float(np.linalg.norm(traj.v[kb])), o)))
         pos, top = traj.p[kb], max(top, v)
     lat, lon, _ = to_global(world, home, pos)
     if o.end == "land":
@@ -171,10 +208,10 @@ def _mission(traj: Trajectory, keys: list[int], world: World, home: GeoPoint, fe
     return mi.WaypointMission(tuple(items), home, fence, (), cruise_speed=cruise, hover_speed=cruise)
 
 
-def predict(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Trajectory:
-    """The path the mission describes, sampled at ``times`` (plan time, 0 = takeoff complete):
-    straight legs at the last commanded speed, waits for NAV_DELAY, waypoint hold and loiter times.
-    Acceleration and corner rounding are the vehicle's business; verification measures them."""
+def schedule(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Trajectory:
+    """The mission's own clock: straight legs at the commanded speeds from plan time 0, waits
+    for NAV_DELAY, holds and loiter times; no acceleration. Before ``retime`` each waypoint is
+    reached at its plan time on it: the geometry that the keyframe reduction checks."""
     home = mission.home
     knots_t, knots_p = [], []
     t, pos, speed = 0.0, None, mission.cruise_speed
@@ -208,6 +245,108 @@ def predict(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tra
         v = (kp[seg + 1] - kp[seg]) / span[:, None]
         v[(times < kt[0]) | (times >= kt[-1])] = 0.0
     return Trajectory(times, p, v)
+
+
+def _steps(mission: mi.WaypointMission, world: World) -> list[px4.Step]:
+    home, out = mission.home, []
+    for it in mission.items:
+        if it.command == mi.Cmd.NAV_TAKEOFF:
+            out.append(px4.Step("takeoff", tuple(to_local(world, home, it.lat, it.lon, it.alt))))
+        elif it.command == mi.Cmd.DO_CHANGE_SPEED:
+            out.append(px4.Step("speed", value=float(it.params[1])))
+        elif it.command == mi.Cmd.NAV_DELAY:
+            out.append(px4.Step("delay", value=float(it.params[0])))
+        elif it.command == mi.Cmd.NAV_WAYPOINT:
+            out.append(px4.Step("waypoint", tuple(to_local(world, home, it.lat, it.lon, it.alt)),
+                                float(it.params[0]), float(it.params[1])))
+        else:
+            out.append(px4.Step(it.name))
+    return out
+
+
+def _fly(mission: mi.WaypointMission, world: World, limits: px4.Limits, until: float | None = None) -> px4.Timeline:
+    g = home_of(world)
+    ground = world.frame.to_enu(g.lat, g.lon, g.alt)
+    return px4.fly(_steps(mission, world), (float(ground[0]), float(ground[1])), float(ground[2]), limits,
+                   until=until)
+
+
+def turn_radius(prev, at, nxt, speed: float, o: CompileOptions) -> float:
+    """The acceptance radius at which PX4's speed at this waypoint (missions.px4.speed_at_waypoint:
+    a tangent circle through the radius at MPC_XY_TRAJ_P * MPC_ACC_HOR) is the plan's speed there,
+    within [acceptance_radius, max_acceptance_radius] and half of either leg."""
+    if nxt is None:
+        return o.acceptance_radius
+    a, b = np.subtract(at, prev)[:2], np.subtract(at, nxt)[:2]
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na < 1e-6 or nb < 1e-6:
+        return o.acceptance_radius
+    alpha = float(np.arccos(np.clip(a @ b / (na * nb), -1.0, 1.0)))
+    lim = o.limits
+    # the setpoint turns at the waypoint at once: a velocity step of 2 v sin(turn / 2) that the
+    # vehicle takes out with overshoot; it stays below turn_dv
+    turn = np.pi - alpha
+    if turn > 1e-6:
+        speed = min(speed, o.turn_dv / (2.0 * np.sin(turn / 2.0)))
+    need = 1.1 * speed * speed / (lim.traj_p * lim.accel * max(np.tan(min(alpha, np.pi - 1e-6) / 2.0), 1e-9))
+    return float(np.clip(need, o.acceptance_radius, max(o.acceptance_radius, min(o.max_acceptance_radius, 0.5 * na, 0.5 * nb))))
+
+
+def predict(mission: mi.WaypointMission, world: World, times: np.ndarray,
+            limits: px4.Limits = px4.Limits()) -> Trajectory:
+    """The path the vehicle flies, by the PX4 model of missions.px4 (the SITL's executor on its
+    setpoint), sampled at ``times`` of plan time (0 = the climb reaches the first point's
+    altitude less 0.5 m, when the station starts the plan's clock)."""
+    times = np.asarray(times, dtype=float)
+    tl = _fly(mission, world, limits, until=float(times[-1]) + 1.0 if len(times) else None)
+    t = np.asarray(tl.t) - tl.t0
+    p, v = np.asarray(tl.p, float), np.asarray(tl.v, float)
+    return Trajectory(times, np.stack([np.interp(times, t, p[:, i]) for i in range(3)], axis=1),
+                      np.stack([np.interp(times, t, v[:, i]) for i in range(3)], axis=1))
+
+
+def model_track(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.Limits()):
+    """The PX4 model's setpoint every 10 ms: (plan times, positions (N, 3) ENU)."""
+    tl = _fly(mission, world, limits)
+    return np.asarray(tl.t) - tl.t0, np.asarray(tl.p, float)
+
+
+def arrivals(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.Limits()):
+    """(item index, plan time, predicted plan time) of every waypoint with a plan time."""
+    tl = _fly(mission, world, limits)
+    return [(i, float(mission.items[i].t), tl.reached[i] - tl.t0) for i in sorted(tl.reached)
+            if mission.items[i].t is not None]
+
+
+def retime(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.Limits(),
+           cap: float | None = None, rounds: int = 12, tol: float = 0.02) -> mi.WaypointMission:
+    """Each leg's DO_CHANGE_SPEED set so that the PX4 model reaches each waypoint at its plan
+    time: a leg that ran long (acceleration, a slow corner, the climb before it) is commanded
+    faster, one that ran short slower, leg by leg in a few rounds; speeds stay in [0.2, cap]."""
+    cap = cap if cap is not None else limits.vel_max
+    items = list(mission.items)
+    legs = [(i - 1, i) for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT and i > 0
+            and items[i - 1].command == mi.Cmd.DO_CHANGE_SPEED and it.t is not None]
+    if not legs:
+        return mission
+    for _ in range(rounds):
+        tl = _fly(mission.with_items(items), world, limits)
+        worst, prev = 0.0, 0.0
+        for s_idx, w_idx in legs:
+            if w_idx not in tl.reached:
+                break
+            got = tl.reached[w_idx] - tl.t0
+            want, took = items[w_idx].t - prev, got - prev     # from where this leg really began
+            worst = max(worst, abs(got - items[w_idx].t))
+            speed = items[s_idx].params[1]
+            if took > 1e-3:
+                # duration ~ 1/speed on the cruise part; damped, as the ends do not scale
+                new = cap if want <= 0.05 * took else speed * (took / want) ** 0.8
+                items[s_idx] = mi.change_speed(float(np.clip(new, 0.2, cap)))
+            prev = got
+        if worst <= tol:
+            break
+    return mission.with_items(items)
 
 
 # --------------------------------------------------------------------------- offboard

@@ -13,8 +13,9 @@ from .controller import Setpoint
 from .geofence import Geofence
 from .mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH,
                       NAV_TAKEOFF, NAV_WAYPOINT, Item)
+from missions.px4 import Leg, Limits, speed_at_waypoint
+
 from .params import Params
-from .path import Leg
 
 MODES = ("HOLD", "TAKEOFF", "MISSION", "RTL", "LAND", "OFFBOARD")
 
@@ -256,10 +257,12 @@ class Commander:
 
     def _limits(self):
         p = self.params
-        return dict(accel=p["MPC_ACC_HOR"], v_up=p["MPC_Z_V_AUTO_UP"], v_down=p["MPC_Z_V_AUTO_DN"])
+        return dict(accel=p["MPC_ACC_HOR"], v_up=p["MPC_Z_V_AUTO_UP"], v_down=p["MPC_Z_V_AUTO_DN"],
+                    jerk=p["MPC_JERK_AUTO"])
 
     def _cruise(self) -> float:
-        return self._speed if self._speed else self.params["MPC_XY_CRUISE"]
+        """MPC_XY_CRUISE, or the DO_CHANGE_SPEED override; PX4 caps either at MPC_XY_VEL_MAX."""
+        return min(self._speed if self._speed else self.params["MPC_XY_CRUISE"], self.params["MPC_XY_VEL_MAX"])
 
     def _ref(self, s):
         """Where new legs start: the last reference while flying (continuity), else the vehicle."""
@@ -398,6 +401,17 @@ class Commander:
                 return None
         return None
 
+    def _next_cruise(self, after: int) -> float:
+        """The cruise speed of the leg after item ``after``: the last DO_CHANGE_SPEED before the
+        next waypoint, or the current one."""
+        speed = self._speed
+        for it in self.mission[after + 1:]:
+            if it.command != DO_CHANGE_SPEED:
+                break
+            if it.params[1] > 0:
+                speed = it.params[1]
+        return min(speed if speed else self.params["MPC_XY_CRUISE"], self.params["MPC_XY_VEL_MAX"])
+
     def _target(self, it: Item, ref):
         return (ref[0] if it.x is None else it.x, ref[1] if it.y is None else it.y,
                 ref[2] if it.z is None else it.z)
@@ -438,7 +452,7 @@ class Commander:
                 if leg.v_end > 0:                     # fly-through: passed at speed
                     self._advance()
                 elif math.dist(s.p[:2], leg.end[:2]) <= it.acceptance_radius(p["NAV_ACC_RAD"]) \
-                        and abs(s.p[2] - leg.end[2]) < 1.0:
+                        and abs(s.p[2] - leg.end[2]) < p["NAV_MC_ALT_RAD"]:
                     self._phase, self._timer = "wait", self.t + it.hold_time()
                     self._hold_sp = leg.hold()
             return sp
@@ -476,12 +490,11 @@ class Commander:
             v_end = 0.0
             nxt = self._next_nav(self.current)
             if it.command == NAV_WAYPOINT and it.hold_time() == 0 and nxt is not None and it.params[0] == 0:
-                a = [t - r for t, r in zip(tgt, ref)]
-                b = [n - t for n, t in zip(self._target(nxt, tgt), tgt)]
-                na, nb = math.hypot(*a[:2]), math.hypot(*b[:2])
-                if na > 1e-6 and nb > 1e-6:
-                    cos = (a[0] * b[0] + a[1] * b[1]) / (na * nb)
-                    v_end = self._cruise() * max(cos, 0.0) ** 2
+                # PX4's speed at a waypoint (missions.px4.speed_at_waypoint), and no faster than
+                # the speed the next leg was commanded (a DO_CHANGE_SPEED between the two)
+                v_end = min(speed_at_waypoint(ref, tgt, self._target(nxt, tgt), self._cruise(),
+                                              Limits.from_params(p), it.acceptance_radius(p["NAV_ACC_RAD"])),
+                            self._next_cruise(self.current))
             v0 = self._legs_speed()
             self._legs.append(Leg(ref, tgt, self._cruise(), **lim, v_start=v0, v_end=v_end,
                                   yaw=math.radians(it.params[3]) if it.params[3] == it.params[3] and

@@ -13,19 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from missions.px4 import Setpoint  # noqa: F401  (the auto modes' setpoint, shared with the mission model)
+
 from .airframe import Airframe
 
 G = 9.80665
-
-
-@dataclass
-class Setpoint:
-    """Any of p/v/a may be None (PX4 semantics: a missing position means velocity control)."""
-
-    p: tuple[float, float, float] | None = None
-    v: tuple[float, float, float] | None = None
-    a: tuple[float, float, float] | None = None
-    yaw: float | None = None          # NED heading, rad; None keeps the current heading
 
 
 @dataclass

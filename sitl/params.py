@@ -21,11 +21,14 @@ DEFS = [
     ParamDef("MPC_XY_CRUISE", 5.0, 0.5, 20.0),
     ParamDef("MPC_XY_VEL_MAX", 12.0, 0.5, 20.0),
     ParamDef("MPC_ACC_HOR", 2.0, 0.5, 8.0),
+    ParamDef("MPC_JERK_AUTO", 4.0, 1.0, 80.0),      # m/s^3: jerk of the auto modes' setpoint
+    ParamDef("MPC_XY_TRAJ_P", 0.5, 0.1, 1.0),       # share of MPC_ACC_HOR used to turn at a waypoint
     ParamDef("MPC_Z_V_AUTO_UP", 3.0, 0.5, 6.0),
     ParamDef("MPC_Z_V_AUTO_DN", 1.5, 0.5, 5.0),
     ParamDef("MPC_TKO_SPEED", 1.5, 0.5, 5.0),
     ParamDef("MPC_LAND_SPEED", 0.7, 0.2, 3.0),
     ParamDef("NAV_ACC_RAD", 2.0, 0.05, 200.0),
+    ParamDef("NAV_MC_ALT_RAD", 0.8, 0.05, 200.0),   # m: vertical acceptance of a waypoint
     ParamDef("RTL_RETURN_ALT", 30.0, 0.0, 150.0),
     ParamDef("RTL_DESCEND_ALT", 10.0, 2.0, 100.0),
     ParamDef("GF_ACTION", 2, 0, 5, INT32),          # 0 none, 1 warning, 2 hold, 3 return, 4 terminate, 5 land

@@ -1,4 +1,5 @@
 """Plan -> waypoint mission, offboard stream and geofence (missions.compile)."""
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -52,12 +53,16 @@ def test_reduced_mission_keeps_the_stl_and_the_timing():
     assert c.deviation <= 1.0
     waypoints = [it for it in c.mission.items if it.command == mi.Cmd.NAV_WAYPOINT]
     assert len(waypoints) < len(plan.trajectory) / 3, "reduction kept too many points"
-    # Each waypoint is reached at the plan's time for it.
+    # Each waypoint is the plan's sample at the plan time it carries.
     for it in waypoints:
         k = int(round(it.t))
         q = to_local(spec.world, c.mission.home, it.lat, it.lon, it.alt)
         assert np.linalg.norm(q - plan.trajectory.p[k]) < 1e-3
-        assert np.linalg.norm(c.predicted.p[k] - plan.trajectory.p[k]) < 1e-3
+    # On the PX4 model the re-timed legs keep each arrival near its plan time: this plan starts
+    # at 4 m/s from rest and turns on the spot, which PX4's jerk limit cannot (1.75 s behind at
+    # the first waypoint, measured), and catches up after.
+    late = [pred - t for _, t, pred in c.arrivals]
+    assert len(late) == len(waypoints) and max(late) < 2.0 and abs(late[-2]) < 0.5
     cmds = [it.command for it in c.mission.items]
     assert cmds[0] == mi.Cmd.NAV_TAKEOFF and cmds[-1] == mi.Cmd.NAV_LAND
     assert mi.Cmd.DO_CHANGE_SPEED in cmds
@@ -100,11 +105,43 @@ def test_predict_follows_commanded_speeds_and_holds():
     b = to_global(w, home, (25, 50, 10))
     mission = mi.WaypointMission((mi.takeoff(*a), mi.change_speed(4.0), mi.waypoint(*b, hold=3.0),
                                   mi.change_speed(2.0), mi.waypoint(*a)), home)
-    tr = predict(mission, w, np.arange(0, 20.0, 0.5))
-    assert tr.p[tr.t == 5.0][0] == pytest.approx([25, 50, 10], abs=1e-3)     # 20 m at 4 m/s
-    assert tr.p[tr.t == 7.5][0] == pytest.approx([25, 50, 10], abs=1e-3)     # holding 3 s
-    assert tr.p[tr.t == 13.0][0] == pytest.approx([15, 50, 10], abs=1e-3)    # back at 2 m/s
-    assert tr.v[tr.t == 2.0][0] == pytest.approx([4, 0, 0], abs=1e-6)
+    tr = predict(mission, w, np.arange(0, 30.0, 0.05))
+    from missions.compile import arrivals
+    (i1, _, t1), (i2, _, t2) = [(i, a, b) for i, a, b in arrivals(mission.with_items(
+        [dataclasses.replace(it, t=0.0) for it in mission.items]), w)]
+    # 20 m from rest to rest at 4 m/s, MPC_ACC_HOR 2, MPC_JERK_AUTO 4: a jerk-limited trapezoid
+    # of L/v + v/A + A/J = 7.5 s, after the last half metre of the climb
+    at = lambda t: tr.p[int(round(t / 0.05))]  # noqa: E731
+    assert 7.0 < t1 < 9.0
+    assert at(t1) == pytest.approx([25, 50, 10], abs=0.05)
+    assert at(t1 + 2.9) == pytest.approx([25, 50, 10], abs=0.05)       # holding 3 s
+    assert np.linalg.norm(tr.v[int(round((t1 + 3.0 + 6.0) / 0.05))]) == pytest.approx(2.0, abs=0.01)  # back at 2 m/s
+    assert t2 - t1 == pytest.approx(3.0 + 20 / 2.0 + 2.0 / 2.0 + 2.0 / 4.0, abs=0.6)
+
+
+def test_the_px4_leg_is_a_jerk_limited_trapezoid():
+    from missions import px4
+    for length, v, a, j in ((20.0, 4.0, 2.0, 4.0), (60.0, 5.0, 3.0, 8.0), (100.0, 12.0, 2.0, 4.0)):
+        leg, t = px4.Leg((0, 0, 10), (length, 0, 10), v, a, 3.0, 1.5, jerk=j), 0.0
+        while not leg.done:
+            sp = leg.step(0.01)
+            t += 0.01
+            assert abs(sp.a[0]) <= a + 1e-9 and sp.v[0] <= v + 1e-9
+        # the time-optimal S-curve's time; the carrot reaches the end at ~0.3 m/s and stops there
+        assert t == pytest.approx(length / v + v / a + a / j, rel=0.05)
+
+
+def test_px4_speed_at_a_waypoint():
+    from missions import px4
+    lim = px4.Limits(cruise=5.0, accel=2.0, jerk=4.0, traj_p=0.5)
+    # straight on: the cruise speed; a 90 degree turn through radius R: sqrt(MPC_XY_TRAJ_P A R tan 45)
+    assert px4.speed_at_waypoint((0, 0), (50, 0), (100, 0), 5.0, lim, 2.0) == pytest.approx(5.0)
+    assert px4.speed_at_waypoint((0, 0), (50, 0), (50, 50), 5.0, lim, 2.0) == pytest.approx(np.sqrt(0.5 * 2 * 2))
+    # a short next leg: no faster than PX4 can stop at its end (it looks one waypoint ahead)
+    b = 4 * 2 * 2 / 4
+    assert px4.speed_at_waypoint((0, 0), (50, 0), (53, 0), 5.0, lim, 1.0) == pytest.approx(
+        0.5 * (-b + np.sqrt(b * b + 4 * 2 * 2 * 3)))
+    assert px4.speed_at_waypoint((0, 0), (50, 0), None, 5.0, lim, 2.0) == 0.0
 
 
 def test_offboard_stream_is_the_plan_in_ned_about_home():
@@ -175,7 +212,10 @@ def test_timing_slack_is_how_late_the_mission_may_run():
     spec = bind("G[0,40](~R_o) & F[0,27](R_g)", m.world)
     assert 27 - t_in - 1.0 <= timing_slack(spec, traj) <= 27 - t_in + 0.25
     assert timing_slack(bind("F[0,40](R_g)", m.world), traj, longest=3.0) == 3.0
-    assert compile_plan(as_plan(spec, traj), spec).slack_s == pytest.approx(timing_slack(spec, traj), abs=0.5)
+    # the compiled slack is the PX4 model's: this polyline leaves the start at 4 m/s at once,
+    # which a jerk-limited vehicle cannot, so it runs up to a second behind the plan
+    slack = compile_plan(as_plan(spec, traj), spec).slack_s
+    assert timing_slack(spec, traj) - 1.5 <= slack <= timing_slack(spec, traj)
 
 
 def test_three_dimensional_plan_keeps_its_altitudes():
@@ -190,6 +230,6 @@ def test_three_dimensional_plan_keeps_its_altitudes():
     alts = [it.alt for it in c.mission.items if it.command == mi.Cmd.NAV_WAYPOINT]
     assert max(alts) == pytest.approx(25.0, abs=0.05)
     assert alts[-1] == pytest.approx(12.0, abs=0.5)           # within the hold radius of the end
-    assert np.abs(c.predicted.p[:, 2] - traj.p[:, 2]).max() <= 1.0
+    assert c.deviation <= 1.0                                   # the mission's path, altitudes included
     from missions.feasibility import check
     assert check(c.mission) == []

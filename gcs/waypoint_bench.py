@@ -1,0 +1,180 @@
+"""Waypoint missions flown in the SITL against the PX4 model's prediction (issue 18):
+`python -m gcs.waypoint_bench --out docs/benchmarks.md`.
+
+Each mission (the examples sar, task1, task2, the repaired task3, sar3 and random planner
+instances) is planned, compiled (re-timed on missions.px4) and flown once as a waypoint mission
+through MAVSDK MissionRaw in the SITL without wind, at 5x real time so that telemetry comes
+every ~0.1 s of vehicle time. A waypoint's arrival is measured the same way on the prediction
+and on the flight: for a fly-through waypoint the closest approach (within 5 s of the predicted
+arrival), for a stop the first time within its acceptance radius. Then Monte-Carlo runs in wind.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+
+from missions import mission_items as mi
+from missions.compile import Compiled, compile_plan, model_track, to_local
+from missions.spec import Spec, bind
+from missions.trajectory import Plan
+from missions.world import load_mission
+
+from .flight import Flight
+from .pipeline import FENCE_MARGIN_M, inside_fence
+from .verify import Disturbance, evaluate_flight, fly, monte_carlo, verify
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
+WINDOW_S = 5.0
+
+
+def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
+    """Planned as the station plans (inside the fence's margin), repaired when infeasible."""
+    import planner
+    fenced = bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
+    r = planner.plan(fenced.world, fenced)
+    if isinstance(r, Plan):
+        return spec, r, False
+    rep = planner.repair(fenced)
+    return (bind(rep.repaired.formula, spec.world, rep.repaired.horizon), rep.plan, True) if rep.plan else (spec, None, True)
+
+
+def instances(randoms: int) -> list[tuple[str, Spec, Plan | None]]:
+    from planner import instances as I
+    out = []
+    for name in ("sar", "task1", "task2", "task3"):
+        m = load_mission(EXAMPLES / f"{name}.mission.yaml")
+        spec, r, repaired = _planned(bind(m.stl, m.world))
+        out.append((name + (" (repaired)" if repaired else ""), spec, r))
+    extra = [I.sar3()] + [I.random_family(3, 4, seed) for seed in range(randoms)]
+    for i, inst in enumerate(extra):
+        spec, r, _ = _planned(bind(inst.stl, inst.world))
+        out.append((inst.name if i == 0 else f"random_3t_4z seed {i - 1}", spec, r))
+    return out
+
+
+def waypoints(c: Compiled, world) -> list[tuple[int, np.ndarray, bool, float]]:
+    """(item index, ENU position, is a stop, acceptance radius) of each waypoint with a plan time."""
+    items, out = c.mission.items, []
+    navs = [i for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT]
+    for j, i in enumerate(navs):
+        it = items[i]
+        if it.t is None:
+            continue
+        later = items[i + 1:]
+        nxt = next((x for x in later if x.command != mi.Cmd.DO_CHANGE_SPEED), None)
+        stop = it.params[0] > 0 or nxt is None or nxt.command != mi.Cmd.NAV_WAYPOINT
+        out.append((i, to_local(world, c.mission.home, it.lat, it.lon, it.alt), stop, float(it.params[1])))
+    return out
+
+
+def arrival(t: np.ndarray, p: np.ndarray, q: np.ndarray, stop: bool, radius: float, near: float) -> float:
+    win = (t > near - WINDOW_S) & (t < near + WINDOW_S)
+    if not win.any():
+        return float("nan")
+    d = np.linalg.norm(p[win] - q, axis=1)
+    if stop:
+        inside = np.nonzero(d <= radius)[0]
+        return float(t[win][inside[0]]) if len(inside) else float("nan")
+    return float(t[win][int(np.argmin(d))])
+
+
+def arrival_errors(c: Compiled, world, flight: Flight) -> list[float]:
+    """Flown minus predicted arrival (s) at each waypoint."""
+    tp, pp = model_track(c.mission, world)
+    p, _ = flight.local(world)
+    tf = np.asarray(flight.t) - flight.t_start
+    out = []
+    for _, q, stop, radius in waypoints(c, world):
+        k = int(np.argmin(np.linalg.norm(pp - q, axis=1)))
+        pred = arrival(tp, pp, q, stop, radius, float(tp[k]))
+        out.append(arrival(tf, p, q, stop, radius, pred) - pred)
+    return out
+
+
+def measure(name: str, spec: Spec, plan: Plan, runs: int, wind: float) -> dict:
+    c = compile_plan(plan, spec)
+    alt = float(c.mission.items[0].alt)
+    w0 = time.perf_counter()
+    flight = fly(spec.world, c, alt, Disturbance(), speed=5.0)
+    _, report, err = evaluate_flight(spec, flight)
+    errs = arrival_errors(c, spec.world, flight) if flight.t_start is not None else []
+    row = {"mission": name, "stl": spec.dataset, "waypoints": len(errs), "predicted_robustness": c.robustness,
+           "min_margin_s": min((m for _, m in c.margins), default=None),
+           "flown_robustness": report.robustness if report else None, "error": err,
+           "max_arrival_error_s": float(np.nanmax(np.abs(errs))) if errs else None,
+           "arrival_errors_s": [round(e, 3) for e in errs], "flight_wall_s": time.perf_counter() - w0,
+           "modes": sorted({m for _, m in flight.modes})}
+    if runs:
+        w1 = time.perf_counter()
+        v = verify(spec, c, disturbances=monte_carlo(runs, wind, turbulence=1, gps_noise=0.3, seed=1), plan=plan)
+        row.update(mc_runs=runs, mc_pass=sum(r.passed for r in v.runs), mc_worst=v.worst.robustness,
+                   mc_wall_s=time.perf_counter() - w1)
+    return row
+
+
+def report(rows: list[dict], command: str, runs: int, wind: float) -> str:
+    lines = ["## Waypoint missions on the PX4 model (issue 18)", "",
+             f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, 2 cores shared with other jobs). "
+             "Each mission planned, compiled (legs re-timed on missions.px4) and flown once as a waypoint mission "
+             "(MAVSDK MissionRaw upload, MISSION mode, no offboard) in the SITL without wind at 5x; arrival error = "
+             "flown minus predicted arrival at each waypoint (closest approach; a stop: first time inside its "
+             "acceptance radius), telemetry every ~0.1 s of vehicle time. "
+             + (f"Monte-Carlo: {runs} runs per mission at 20x in {wind:g} m/s wind (+-20 %, random direction), "
+                "turbulence severity 1, GPS noise 0.3 m." if runs else ""), "",
+             "| mission | waypoints | predicted robustness m | least deadline margin s | flown robustness m | verdict "
+             "| max arrival error s | Monte-Carlo pass | worst MC margin m | MC wall s |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        fr = r["flown_robustness"]
+        verdict = "PASS" if fr is not None and fr >= 0 else "FAIL"
+        mc = f"{r['mc_pass']}/{r['mc_runs']}" if "mc_runs" in r else "-"
+        err = "-" if r["max_arrival_error_s"] is None else f"{r['max_arrival_error_s']:.2f}"
+        margin = "-" if r["min_margin_s"] is None else f"{r['min_margin_s']:.2f}"
+        worst = f"{r['mc_worst']:.2f}" if "mc_worst" in r else "-"
+        wall = f"{r['mc_wall_s']:.0f}" if "mc_wall_s" in r else "-"
+        lines.append(f"| {r['mission']} | {r['waypoints']} | {r['predicted_robustness']:.2f} | {margin} | "
+                     f"{'-' if fr is None else f'{fr:.2f}'} | {verdict} | {err} | {mc} | {worst} | {wall} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_section(path: Path, body: str) -> None:
+    text = path.read_text()
+    m = re.search(r"^## Waypoint missions on the PX4 model.*?\n(.*?)(?=^## |\Z)", text, re.S | re.M)
+    path.write_text(text[:m.start()] + body + "\n" + text[m.end():] if m else text.rstrip() + "\n\n" + body)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out")
+    ap.add_argument("--randoms", type=int, default=10)
+    ap.add_argument("--runs", type=int, default=20, help="Monte-Carlo runs per mission (0: none)")
+    ap.add_argument("--wind", type=float, default=5.0)
+    ap.add_argument("--only", help="regular expression on mission names")
+    ap.add_argument("--log", default="build/waypoint-bench.jsonl")
+    a = ap.parse_args(argv)
+    Path(a.log).parent.mkdir(parents=True, exist_ok=True)
+    rows = []
+    with open(a.log, "w") as log:
+        for name, spec, plan in instances(a.randoms):
+            if a.only and not re.search(a.only, name):
+                continue
+            row = measure(name, spec, plan, a.runs, a.wind)
+            rows.append(row)
+            log.write(json.dumps(row) + "\n")
+            log.flush()
+            print(json.dumps(row), flush=True)
+    body = report(rows, "python -m gcs.waypoint_bench " + " ".join(argv or []), a.runs, a.wind)
+    if a.out:
+        write_section(Path(a.out), body)
+    else:
+        print(body)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
