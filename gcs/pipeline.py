@@ -166,6 +166,9 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
             log.plan(plan.to_dict(), world)
         # -- compile and check
         compiled = compile_plan(plan, spec, CompileOptions())
+        if compiled.short_margin is not None or compiled.robustness < 0:
+            spec, plan, compiled = _time_robust(req, spec, fenced, plan, compiled, options, res, say)
+            res.plan, res.spec = plan, spec
         require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
         res.compiled = compiled
         plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
@@ -215,6 +218,62 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
         if log:
             log.note(res.summary)
             log.close()
+
+
+def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled: Compiled, options, res: Result,
+                 say):
+    """The PX4 model says the waypoint mission keeps too little time on a deadline. Ask the
+    planner for a time-robust plan: every deadline m steps earlier (a strengthening of the STL,
+    m from the predicted lag plus the margin wanted). A repaired mission whose repair already
+    took the least feasible deadline has no earlier plan: there the repair leaves the waypoint
+    vehicle its m steps instead (the same plan, each deadline the repair moved m steps later, a
+    task deadline only, said to the operator and, with --repair ask, asked of them).
+    Returns (spec, plan, compiled)."""
+    import planner
+    lag = max([pred - t for _, t, pred in compiled.arrivals] + [0.0])
+    m = int(np.ceil((lag + compiled.min_margin_s) / spec.world.dt))
+    short = compiled.short_margin if compiled.short_margin is not None else 0.0
+    say("compile", f"the PX4 model predicts {lag:.1f} s of lag and a deadline margin of {short:.1f} s; "
+        f"asking for a plan that meets every deadline {m * spec.world.dt:g} s early")
+    strict = tighten_deadlines(spec, m)
+    fenced = bind(strict.formula, original.world, strict.horizon) if strict else None
+    early = planner.plan(fenced.world, fenced, options) if fenced else None
+    if isinstance(early, Plan):
+        c = compile_plan(early, spec, CompileOptions())
+        if c.robustness >= 0:
+            say("compile", f"time-robust plan for {strict.dataset}: predicted robustness {c.robustness:.2f} m")
+            return spec, early, c
+    if res.repaired_stl is not None:
+        wide = _widen_repair(original, spec, m)
+        if wide is not None:
+            c = compile_plan(plan, wide, CompileOptions())
+            asked = f"Give the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}?"
+            if c.robustness >= 0 and (req.repair != "ask" or (req.confirm is not None and req.confirm(asked))):
+                note = f"the repair leaves the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}"
+                say("repair", note)
+                res.repaired_stl = wide.dataset
+                if res.repair is not None:
+                    res.repair["timing_margin"] = note
+                return wide, plan, c
+    say("compile", "no time-robust plan: the mission flies with the margin it has")
+    return spec, plan, compiled
+
+
+def _widen_repair(original: Spec, repaired: Spec, steps: int) -> Spec | None:
+    """The repaired STL with each deadline that the repair moved later (an F or U bound) moved
+    ``steps`` later still; None when the repair moved none."""
+    from missions import stl
+    orig = dict(stl.walk(original.formula))
+    f, moved = repaired.formula, False
+    for nid, node in list(stl.walk(repaired.formula)):
+        before = orig.get(nid)
+        if isinstance(node, (stl.Eventually, stl.Until)) and type(before) is type(node) and node.b > before.b:
+            f = stl.replace_at(f, nid, dataclasses.replace(node, b=node.b + steps))
+            moved = True
+    if not moved:
+        return None
+    horizon = max(repaired.horizon, stl.horizon(f))
+    return bind(f, repaired.world, horizon)
 
 
 def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say):
@@ -298,7 +357,8 @@ def summarize(res: Result) -> str:
     parts = []
     if res.repaired_stl:
         parts.append(f"The mission as given was infeasible; it was repaired to {res.repaired_stl} "
-                     f"({(res.repair or {}).get('message', '')}).")
+                     f"({(res.repair or {}).get('message', '')}"
+                     + (f"; {res.repair['timing_margin']}" if (res.repair or {}).get('timing_margin') else '') + ").")
     parts.append(f"The plan satisfies the STL with a margin of {res.plan.robustness:.2f} m.")
     if res.compiled:
         parts.append(f"It was compiled into {len(res.compiled.mission.items)} mission items.")

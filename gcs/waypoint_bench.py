@@ -33,14 +33,24 @@ WINDOW_S = 5.0
 
 
 def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
-    """Planned as the station plans (inside the fence's margin), repaired when infeasible."""
+    """Planned and compiled as the station does (gcs.pipeline): inside the fence's margin,
+    repaired when infeasible, a time-robust plan when the PX4 model's margin is short."""
     import planner
+    from .pipeline import Request, Result, _time_robust
     fenced = bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
-    r = planner.plan(fenced.world, fenced)
-    if isinstance(r, Plan):
-        return spec, r, False
-    rep = planner.repair(fenced)
-    return (bind(rep.repaired.formula, spec.world, rep.repaired.horizon), rep.plan, True) if rep.plan else (spec, None, True)
+    options = planner.PlanOptions()
+    r, repaired = planner.plan(fenced.world, fenced, options), False
+    res = Result()
+    if not isinstance(r, Plan):
+        rep = planner.repair(fenced)
+        if rep.plan is None:
+            return spec, None, True
+        spec, r, repaired = bind(rep.repaired.formula, spec.world, rep.repaired.horizon), rep.plan, True
+        res.repaired_stl = spec.dataset
+    c = compile_plan(r, spec)
+    if c.short_margin is not None or c.robustness < 0:
+        spec, r, c = _time_robust(Request(spec.world), spec, fenced, r, c, options, res, lambda *_: None)
+    return spec, r, repaired
 
 
 def instances(randoms: int) -> list[tuple[str, Spec, Plan | None]]:

@@ -33,7 +33,9 @@ def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
     # only the deadline moves; R_o stays avoided over at least the whole repaired mission (the
     # translated "always" ends at the deadline and moves with it, the mission file's runs to 40)
     repaired = stl.parse(t3["repaired_stl"])
-    assert stl.Eventually(0, 23, stl.Atom("R_g")) in repaired.children
+    # the least feasible deadline is 23 s; the station may leave the waypoint vehicle a few
+    # seconds more on it (gcs.pipeline._time_robust: the PX4 model predicts its lag)
+    assert any(k in repaired.children for k in (stl.Eventually(0, b, stl.Atom("R_g")) for b in range(23, 27)))
     assert any(isinstance(k, stl.Always) and k.a == 0 and k.b >= 23 and k.child == stl.Not(stl.Atom("R_o"))
                for k in repaired.children)
     for name in ("sar", "task3"):
