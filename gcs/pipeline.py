@@ -245,8 +245,12 @@ def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled:
             return spec, early, c
     if res.repaired_stl is not None:
         wide = _widen_repair(original, spec, m)
-        if wide is not None:
-            c = compile_plan(plan, wide, CompileOptions())
+        strict = tighten_deadlines(wide, m) if wide is not None else None
+        # the time-robust plan of the widened repair: the repaired deadlines, on its longer horizon
+        again = planner.plan(original.world, bind(strict.formula, original.world, wide.horizon), options) \
+            if strict is not None else None
+        if isinstance(again, Plan):
+            c = compile_plan(again, wide, CompileOptions())
             asked = f"Give the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}?"
             if c.robustness >= 0 and (req.repair != "ask" or (req.confirm is not None and req.confirm(asked))):
                 note = f"the repair leaves the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}"
@@ -254,7 +258,7 @@ def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled:
                 res.repaired_stl = wide.dataset
                 if res.repair is not None:
                     res.repair["timing_margin"] = note
-                return wide, plan, c
+                return wide, again, c
     say("compile", "no time-robust plan: the mission flies with the margin it has")
     return spec, plan, compiled
 

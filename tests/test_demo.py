@@ -34,8 +34,9 @@ def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
     # translated "always" ends at the deadline and moves with it, the mission file's runs to 40)
     repaired = stl.parse(t3["repaired_stl"])
     # the least feasible deadline is 23 s; the station may leave the waypoint vehicle a few
-    # seconds more on it (gcs.pipeline._time_robust: the PX4 model predicts its lag)
-    assert any(k in repaired.children for k in (stl.Eventually(0, b, stl.Atom("R_g")) for b in range(23, 27)))
+    # seconds more on it (gcs.pipeline._time_robust: the lag the PX4 model predicts, 2.1 s
+    # measured, and 1 s of margin: 4 s)
+    assert any(k in repaired.children for k in (stl.Eventually(0, b, stl.Atom("R_g")) for b in range(23, 28)))
     assert any(isinstance(k, stl.Always) and k.a == 0 and k.b >= 23 and k.child == stl.Not(stl.Atom("R_o"))
                for k in repaired.children)
     for name in ("sar", "task3"):
