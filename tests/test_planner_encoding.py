@@ -36,6 +36,7 @@ def test_every_row_has_a_trace_record(encoding, prune):
             assert rec.role in ("safety", "task")
             assert rec.step is not None and 0 <= rec.step <= b.steps
     assert {"dynamics", "speed_limit", "accel_limit", "workspace", "init", "bigm_upper", "or", "until"} <= kinds
+    assert "segment" in kinds          # continuous-time safety rows carry their G's keep-out atom too
     # role 'safety' exactly when a no-fly zone lies under the row's node
     f = b.spec.formula
     for rec in b.records.values():
