@@ -53,17 +53,22 @@ def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
     return spec, r, repaired
 
 
-def instances(randoms: int) -> list[tuple[str, Spec, Plan | None]]:
+def instances(randoms: int, only: str | None = None) -> list[tuple[str, Spec, Plan | None]]:
     from planner import instances as I
     out = []
     for name in ("sar", "task1", "task2", "task3"):
+        if only and not re.search(only, name):
+            continue
         m = load_mission(EXAMPLES / f"{name}.mission.yaml")
         spec, r, repaired = _planned(bind(m.stl, m.world))
         out.append((name + (" (repaired)" if repaired else ""), spec, r))
     extra = [I.sar3()] + [I.random_family(3, 4, seed) for seed in range(randoms)]
     for i, inst in enumerate(extra):
+        name = inst.name if i == 0 else f"random_3t_4z seed {i - 1}"
+        if only and not re.search(only, name):
+            continue
         spec, r, _ = _planned(bind(inst.stl, inst.world))
-        out.append((inst.name if i == 0 else f"random_3t_4z seed {i - 1}", spec, r))
+        out.append((name, spec, r))
     return out
 
 
@@ -170,9 +175,7 @@ def main(argv=None) -> int:
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     rows = []
     with open(a.log, "w") as log:
-        for name, spec, plan in instances(a.randoms):
-            if a.only and not re.search(a.only, name):
-                continue
+        for name, spec, plan in instances(a.randoms, a.only):
             row = measure(name, spec, plan, a.runs, a.wind)
             rows.append(row)
             log.write(json.dumps(row) + "\n")

@@ -29,7 +29,6 @@ from .spec import Spec
 from .trajectory import Plan, Trajectory
 from .world import World
 
-_SPEED_STEP = 1e-3        # m/s: closer leg speeds share one DO_CHANGE_SPEED (arrival times stay within ms)
 
 
 @dataclass(frozen=True)
@@ -185,7 +184,7 @@ def _mission(traj: Trajectory, keys: list[int], world: World, home: GeoPoint, fe
              o: CompileOptions) -> mi.WaypointMission:
     p0 = traj.p[keys[0]]
     items = [mi.takeoff(*to_global(world, home, p0), t=float(traj.t[keys[0]]))]
-    pos, speed, top = p0, None, 0.0
+    pos, top = p0, 0.0
     for ka, kb in zip(keys, keys[1:]):
         d = float(np.linalg.norm(traj.p[kb] - pos))
         dur = float(traj.t[kb] - traj.t[ka])
