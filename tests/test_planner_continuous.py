@@ -65,7 +65,7 @@ def test_trajectory_between_follows_the_dynamics():
     assert np.allclose(dense.p[::FACTOR], r.trajectory.p, atol=1e-6)   # the parabolas meet the samples
 
 
-@settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(x=st.floats(30.0, 60.0), thick=st.floats(0.3, 2.0), gap=st.floats(60.0, 90.0),
        zx=st.floats(20.0, 60.0), zy=st.floats(10.0, 30.0))
 def test_property_no_resampled_point_enters_a_keep_out(x, thick, gap, zx, zy):
