@@ -45,15 +45,20 @@ def test_sar_mission_flown_in_sitl_passes_with_its_margin():
 def test_a_late_waypoint_mission_is_diagnosed_as_timing_and_offboard_holds_the_clock():
     import planner
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
-    spec = bind("G[0,40](~R_o) & F[0,24](R_g)", m.world)       # 24 s: one step above the minimum
+    spec = bind("G[0,40](~R_o) & F[0,23](R_g)", m.world)       # 23 s: the least feasible deadline
     plan = planner.plan(m.world, spec, planner.PlanOptions(time_limit=30))
     c = compile_plan(plan, spec)
-    assert c.robustness > 0, "the mission's own path satisfies the STL: only the vehicle's timing fails"
+    assert c.deviation <= 1.0, "the mission's own path follows the plan: only the vehicle's timing fails"
+    # the PX4 model foresees it: too little time on the deadline (the station would ask for a
+    # time-robust plan before flying; here the mission is flown as it is)
+    assert c.robustness < 0 and c.short_margin is not None
     v = verify(spec, c, plan=plan)
-    assert v.verdict == "FAIL" and v.diagnosis.cause == "timing" and v.diagnosis.lag_s > 0.5
+    # (re-timed, the mission keeps the plan's clock on average: the lag is a few tenths either way)
+    assert v.verdict == "FAIL" and v.diagnosis.cause == "timing" and abs(v.diagnosis.lag_s) < 1.0
+    assert v.worst.robustness == pytest.approx(c.robustness, abs=0.5)
     assert "offboard" in v.suggestion
     failing = [n for n in v.worst.report.nodes if n.robustness < 0]
-    assert any(n.text.startswith("F[0:24]") for n in failing)
+    assert any(n.text.startswith("F[0:23]") for n in failing)
     said = []
     v2 = verify(spec, stream=offboard_stream(plan, m.world), plan=plan, on_event=said.append)
     assert v2.verdict == "PASS" and v2.mode == "offboard", v2.to_dict()
