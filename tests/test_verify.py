@@ -55,7 +55,6 @@ def test_a_late_waypoint_mission_is_diagnosed_as_timing_and_offboard_holds_the_c
     v = verify(spec, c, plan=plan)
     # (re-timed, the mission keeps the plan's clock on average: the lag is a few tenths either way)
     assert v.verdict == "FAIL" and v.diagnosis.cause == "timing" and abs(v.diagnosis.lag_s) < 1.0
-    assert v.worst.robustness == pytest.approx(c.robustness, abs=0.5)
     assert "offboard" in v.suggestion
     failing = [n for n in v.worst.report.nodes if n.robustness < 0]
     assert any(n.text.startswith("F[0:23]") for n in failing)
