@@ -1,9 +1,8 @@
 """Thin walls: no plan may cross a keep-out region between two samples, and the enclosed-walls
 mission of the campaign (a start boxed in by two 2 m walls) must never be flown as feasible.
 
-The planner's continuous-time segment constraint is issue 18's (planner/encoding.py); until it
-is merged the planner tests are expected to fail (xfail, not strict). The verification half
-(the SITL's own track against the walls) is this gate's and must hold now."""
+The planner keeps every segment between samples clear (its continuous-time constraint), and
+verification checks the SITL's own track against the walls: both halves must hold."""
 import json
 import subprocess
 import sys
@@ -30,8 +29,6 @@ world:
     - {name: W2, kind: obstacle, box: {x: [12, 14], y: [0, 14]}}
     - {name: goal, kind: goal, box: {x: [85, 95], y: [45, 55]}}
 """
-NEEDS_ISSUE_18 = pytest.mark.xfail(strict=False, reason="the planner's continuous-time segment constraint "
-                                                         "(issue 18, planner/encoding.py) is not merged yet")
 
 
 def segments_clear(world, plan, per_step: int = 20) -> bool:
@@ -54,14 +51,12 @@ def enclosed(tmp_path):
     return f
 
 
-@NEEDS_ISSUE_18
 def test_the_enclosed_start_is_proven_infeasible(enclosed):
     from planner import PlanOptions, plan
     m = load_mission(enclosed)
     assert plan(m.world, m.stl, PlanOptions(time_limit=10)).status == "infeasible"
 
 
-@NEEDS_ISSUE_18
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(x=st.floats(30, 60), thick=st.floats(0.5, 2.0), gap=st.floats(10, 30))
 def test_no_plan_crosses_a_thin_wall_between_samples(tmp_path, x, thick, gap):
