@@ -186,3 +186,18 @@ def recogniser(templates: list[str], slot: str, cue: str | None = None, name: st
 
 keeps_out = recogniser(KEEP_OUT_VERBS + KEEP_OUT_STATEMENTS, "a", KEEP_OUT_CUE)
 keeps_in = recogniser(STAY_IN_VERBS + STAY_IN_STATEMENTS, "c", STAY_IN_CUE)
+
+
+# Words that leave the order of visits to the vehicle, and the ones that set it.
+ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you", "whatever order",
+             "order doesn't matter", "order does not matter", "no particular order", "in either order",
+             "order of your choice", "your choice of order", "don't care about the order", "order is your call")
+_PH = r"(?:the\s+)?(?P<{}>[a-z]+_\d+)\b"
+THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?then\s+(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),
+                  re.IGNORECASE)
+EITHER = re.compile(r"\beither\s+" + _PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
+
+
+def any_order(text: str) -> bool:
+    low = " ".join(text.lower().replace("'", "'").split())
+    return any(p in low for p in ANY_ORDER)

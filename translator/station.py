@@ -178,6 +178,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
     d = dec(**kw)
     raw = d.formula
+    _check_shape(raw)
     if world is None:
         _check_limits_kept(raw, model_text, floors or {})
         problems = contradictions(raw)
@@ -204,6 +205,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
         raw = d.formula
+        _check_shape(raw)
         formula, groundings, added = ground(raw, world, lifted.regions)
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
@@ -214,7 +216,26 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         raise _contradictory(problems, misread)
     _check_stays_in(formula, raw, model_text, lifted)
     _check_both(raw, model_text, lifted)
+    _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
+
+
+def _check_shape(raw: stl.Formula) -> None:
+    """Shapes no operator's mission has (the dataset and every convention the model was taught
+    negate only a region, give every window a length, never offer a region as a choice with
+    itself, never wait for a region before entering that same region): a reading of that shape
+    is the model lost in the sentence, however well-formed the formula."""
+    def bad(why: str):
+        return Misreading(f"the translation {why}", raw, "an instruction the translator reads whole; try rephrasing it")
+    for _, n in stl.walk(raw):
+        if isinstance(n, stl.Not) and not isinstance(n.child, (stl.Atom, stl.Linear)):
+            raise bad("negates a whole clause")
+        if isinstance(n, (stl.Eventually, stl.Always, stl.Until)) and n.a >= n.b:
+            raise bad(f"gives a time window of no length ([{n.a:g}:{n.b:g}])")
+        if isinstance(n, (stl.Or, stl.And)) and len(set(n.children)) < len(n.children):
+            raise bad("repeats a clause" + (" as a choice with itself" if isinstance(n, stl.Or) else ""))
+        if isinstance(n, stl.Until) and set(stl.atoms(n.left)) & set(stl.atoms(n.right)):
+            raise bad("waits for a region before entering that same region")
 
 
 def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, floors: dict | None = None):
@@ -312,6 +333,30 @@ def _check_both(raw: stl.Formula, text: str, lifted: Lifted) -> None:
             raise Misreading(f"the translation makes a choice between {ga!r} and {gb!r}, which the "
                              "instruction asks for both", raw,
                              f"an instruction the translator reads whole; try rephrasing the part about {ga!r}")
+
+
+def _check_order_and_choice(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """The order and the choice the operator's words set: "A then B" is a sequence, "in any order"
+    is none, "either A or B" is a choice; a reading that turns one into another serves another
+    mission (a weaker or a stronger one)."""
+    befores = {(a, b) for _, n in stl.walk(raw) if isinstance(n, stl.Until)
+               for a in stl.atoms(n.right) for b in stl.atoms(n.left)}
+    choices = [[set(stl.atoms(k)) for k in n.children] for _, n in stl.walk(raw) if isinstance(n, stl.Or)]
+    told = "an instruction the translator reads whole; try rephrasing the part about {!r}"
+    known = lambda *ph: all(p in lifted.regions and lifted.regions[p].kind not in ("home", "landing") for p in ph)
+    if lexicon.any_order(text) and any(known(a, b) for a, b in befores):
+        raise Misreading("the translation sets an order the instruction leaves open", raw,
+                         told.format(next(p for p in lexicon.ANY_ORDER if p in text.lower())))
+    for m in lexicon.THEN.finditer(text):
+        a, b = m.group("a"), m.group("b")
+        if known(a, b) and (a, b) not in befores:
+            raise Misreading(f"the translation does not visit {lifted.regions[a].mention!r} before "
+                             f"{lifted.regions[b].mention!r}", raw, told.format(lifted.regions[a].mention))
+    for m in lexicon.EITHER.finditer(text):
+        a, b = m.group("a"), m.group("b")
+        if known(a, b) and not any(any(a in k for k in c) and any(b in k for k in c) for c in choices):
+            raise Misreading(f"the translation does not make a choice between {lifted.regions[a].mention!r} and "
+                             f"{lifted.regions[b].mention!r}", raw, told.format(lifted.regions[a].mention))
 
 
 def _negated(f: stl.Formula) -> set[str]:

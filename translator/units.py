@@ -22,7 +22,8 @@ _UNIT = r"(?P<u>" + "|".join(sorted(_SCALE, key=len, reverse=True)) + ")"
 _UNIT_WORDS = "|".join(sorted((u for u in _SCALE if len(u) > 1), key=len, reverse=True))
 _WORD_UNIT = r"(?P<wu>" + _UNIT_WORDS + ")"
 _QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
-        "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+" + _WORD_UNIT + ")")
+        "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+(?:(?:full|whole|good|solid)\s+)?"
+        + _WORD_UNIT + ")")
 # "a minute and a half", "two and a half minutes": the whole count plus a half.
 _COUNT = r"\d+|" + "|".join(sorted((re.escape(w) for w, v in _WORDS.items() if v >= 1), key=len, reverse=True))
 _HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS + r")|(?P<hn2>" + _COUNT +
@@ -53,7 +54,7 @@ _MEASURE = re.compile(r"(?<![A-Za-z_])(?P<n>\d+)\s*(?:(?P<speed>" + _alternative
                       + _alternatives(_TO_SI) + r")(?![\w/])|(?P<steps>" + _STEP_WORDS + r")\b)?", re.IGNORECASE)
 
 
-_HOLD = re.compile(r"(?:\bfor(?:\s+(?:a|the|another|at\s+least))?|\bhold\s+of|\bhold)\s+(?P<n>\d+)\s+"
+_HOLD = re.compile(r"(?:\bfor(?:\s+(?:a\s+full|a\s+whole|a\s+good|full|a|the|another|at\s+least))?|\bhold\s+of|\bhold)\s+(?P<n>\d+)\s+"
                    + _STEP_WORDS + r"\b", re.IGNORECASE)
 
 
@@ -114,8 +115,20 @@ class Metric:
     said: dict[str, str]          # rewritten words -> the operator's ("121 m" -> "400 ft")
 
 
+# "between 100 and 200 feet": the unit said once belongs to both numbers of the range
+_RANGE_RE = re.compile(r"(?<![\w.])(?P<a>\d+(?:\.\d+)?)(?P<conn>\s*-\s*|\s+(?:and|to)\s+)(?P<b>\d+(?:\.\d+)?)\s*(?P<u>"
+                       + _alternatives([u for u, f in (*_TO_SI.items(), *_TO_MS.items()) if f != 1.0]) + r")(?![\w/])",
+                       re.IGNORECASE)
+
+
+def _ranges(text: str) -> str:
+    return _RANGE_RE.sub(lambda m: f"{m.group('a')} {m.group('u')}"
+                         f"{' to ' if '-' in m.group('conn') else m.group('conn')}{m.group('b')} {m.group('u')}", text)
+
+
 def to_metric(text: str) -> Metric:
     """Rewrite '400 ft' as '121 m' and '10 knots' as '5 m/s'."""
+    text = _ranges(text)
     out = Metric(text, [], {}, {})
 
     def sub(m: re.Match) -> str:
