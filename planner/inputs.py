@@ -86,16 +86,23 @@ def estimate_rows(world: World, spec: Spec, o: PlanOptions) -> int:
     d = world.dims
     faces: dict[str, int] = {}
 
-    def rows(node: stl.Formula, lo: int, hi: int) -> int:
+    # a keep-out under G holds on each whole segment (the continuous-time rows): each face's
+    # alternative is the segment's two ends, and its control point with exact dynamics
+    per_face = (3 if o.dynamics == "exact" else 2) if getattr(o, "continuous", False) else 1
+
+    def rows(node: stl.Formula, lo: int, hi: int, kept_out: bool = False) -> int:
         times = min(hi, steps) - min(lo, steps) + 1
         if isinstance(node, stl.Atom):
             if node.name not in faces:
                 faces[node.name] = len(world.region(node.name).shape.halfspaces(d)[1])
-            return times * (faces[node.name] + 1)
+            return times * (faces[node.name] * (per_face if kept_out else 1) + 1)
         if isinstance(node, stl.Linear):
             return times
+        if isinstance(node, stl.Not):
+            return rows(node.child, lo, hi, kept_out)
         if isinstance(node, (stl.Always, stl.Eventually, stl.Until)):
-            return times + sum(rows(c, lo + node.a, hi + node.b) for c in stl.children(node))
+            under_g = isinstance(node, stl.Always)
+            return times + sum(rows(c, lo + node.a, hi + node.b, under_g) for c in stl.children(node))
         return sum(rows(c, lo, hi) for c in stl.children(node))
 
     vehicle = (steps + 1) * (2 * d + 2 * (o.facets + 2))

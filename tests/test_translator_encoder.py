@@ -66,12 +66,14 @@ def test_fused_prompt_runs_the_same_in_numpy_and_in_torch(shipped):
 def test_a_zero_fusion_reads_exactly_as_the_decoder_alone(shipped):
     model, v = shipped.model, shipped.vocab
     text = "The UAV must avoid the red mailbox and reach the blue gate within 45 timesteps."
-    before = decoding.decode(model, v, text)
+    trained = fusion_of(model)
     try:
+        attach(model, None)
+        before = decoding.decode(model, v, text)
         attach(model, Fusion(384, model.config.hidden_size).eval())
         after = decoding.decode(model, v, text)
     finally:
-        attach(model, None)
+        attach(model, trained)
     assert after.formula == before.formula and after.completion_ids == before.completion_ids
 
 
