@@ -32,7 +32,7 @@ import numpy as np
 
 from missions import mission_items as mi
 from missions import qgc, stl
-from missions.compile import Compiled, SetpointStream
+from missions.compile import Compiled, SetpointStream, home_of
 from missions.errors import InputError, SkyspecError
 from missions.robustness import signal, trajectory_leaves
 from missions.spec import Spec, bind
@@ -43,6 +43,7 @@ from . import worker as work
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
 from .pipeline import FENCE_MARGIN_M, inside_fence
+from .preflight import check_vehicle
 from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl
 
 
@@ -551,6 +552,10 @@ class Station:
     def upload(self) -> None:
         self._refuse(self.guards().upload, "upload")
         mission = self.compiled.mission
+        # the vehicle must be the one the mission was verified for (type, autopilot, home): the
+        # same gate `skyspec fly --connect` passes before it sends anything
+        checked = check_vehicle(self._home, mission.home or home_of(self.world), self.link.heartbeat, self.link.url)
+        self._logged("note", f"pre-flight identity: {checked}")
         if self.stream is None:
             self.link.upload(mission)
         # else: the plan flies as an offboard stream (what was verified); the mission items stay
