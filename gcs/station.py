@@ -554,6 +554,10 @@ class Station:
         mission = self.compiled.mission
         # the vehicle must be the one the mission was verified for (type, autopilot, home): the
         # same gate `skyspec fly --connect` passes before it sends anything
+        for _ in range(50):       # a HEARTBEAT comes at 1 Hz; the first may still be on its way
+            if self.link.heartbeat is not None:
+                break
+            self._closing.wait(0.1)
         checked = check_vehicle(self._home, mission.home or home_of(self.world), self.link.heartbeat, self.link.url)
         self._logged("note", f"pre-flight identity: {checked}")
         if self.stream is None:

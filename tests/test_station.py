@@ -87,7 +87,7 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
     qtbot.waitUntil(lambda: v.fields["GPS"].text().startswith("FIX_3D"), timeout=WORK_S * 1000)
     assert v.upload_button.isEnabled() and not v.start_button.isEnabled()
     click_and_wait(qtbot, win, v.upload_button)
-    assert v.start_button.isEnabled()
+    assert v.start_button.isEnabled(), win.session_log.toPlainText()[-1500:]
 
     seen = []
     answer_confirmation(True, seen)
