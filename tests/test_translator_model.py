@@ -6,6 +6,7 @@ import pytest
 
 from missions import stl
 from missions.errors import InputError, UnknownRegionError
+from translator.station import Misreading
 from missions.world import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -145,7 +146,7 @@ def test_a_region_is_never_passed_over_in_silence(translate, text):
     try:
         t = translate(text)
     except InputError as e:
-        assert "leaves out" in str(e) or "contradictory" in str(e)
+        assert "leaves out" in str(e) or "contradictory" in str(e) or isinstance(e, Misreading)   # refused, never silent
         return
     for region in ("pond", "tower", "rock", "gate", "shed"):
         assert region not in text or region in stl.atoms(t.formula), region

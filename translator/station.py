@@ -178,8 +178,8 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
     d = dec(**kw)
     raw = d.formula
-    _check_shape(raw)
     if world is None:
+        _check_shape(raw)
         _check_limits_kept(raw, model_text, floors or {})
         problems = contradictions(raw)
         if problems:
@@ -205,11 +205,11 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
         raw = d.formula
-        _check_shape(raw)
         formula, groundings, added = ground(raw, world, lifted.regions)
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
+    _check_shape(raw)
     _check_limits_kept(raw, model_text, floors or {})
     problems = contradictions(formula)
     if problems:
