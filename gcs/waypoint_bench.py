@@ -20,6 +20,7 @@ import numpy as np
 
 from missions import mission_items as mi
 from missions.compile import Compiled, compile_plan, model_track, to_local
+from missions.markdown import replace_section
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
 from missions.world import load_mission
@@ -158,9 +159,7 @@ def report(rows: list[dict], command: str, runs: int, wind: float) -> str:
 
 
 def write_section(path: Path, body: str) -> None:
-    text = path.read_text()
-    m = re.search(r"^## Waypoint missions on the PX4 model.*?\n(.*?)(?=^## |\Z)", text, re.S | re.M)
-    path.write_text(text[:m.start()] + body + "\n" + text[m.end():] if m else text.rstrip() + "\n\n" + body)
+    replace_section(path, "## Waypoint missions on the PX4 model", body)
 
 
 def main(argv=None) -> int:

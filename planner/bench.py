@@ -20,6 +20,8 @@ import resource
 import time
 from pathlib import Path
 
+from missions.markdown import replace_section
+
 BASELINE = {"encoding": "standard", "prune": False, "warm_start": False, "continuous": False}   # the paper: samples only
 BEST = {"encoding": "compact", "prune": True, "warm_start": True}
 # One idea added at a time (objective P1), on the instances where they matter.
@@ -219,10 +221,7 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None, con
 
 
 def write_section(path: Path, body: str) -> None:
-    text = path.read_text()
-    m = re.search(r"^## Planner\n(.*?)(?=^## |\Z)", text, re.S | re.M)
-    new = f"## Planner\n\n{body}\n\n"
-    path.write_text(text[:m.start()] + new + text[m.end():] if m else text + "\n" + new)
+    replace_section(path, "## Planner\n", f"## Planner\n\n{body}")
 
 
 def main(argv=None) -> int:

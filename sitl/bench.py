@@ -14,12 +14,13 @@ from __future__ import annotations
 import argparse
 import asyncio
 import platform
-import re
 import socket
 import time
 from pathlib import Path
 
 import numpy as np
+
+from missions.markdown import replace_section
 
 from .environment import Environment
 from .mission import NAV_TAKEOFF, NAV_WAYPOINT, Item
@@ -155,9 +156,7 @@ def report() -> str:
 
 
 def write_section(path: Path, text: str) -> None:
-    doc = path.read_text()
-    new, n = re.subn(r"## SITL\n.*?(?=\n## |\Z)", text.rstrip() + "\n", doc, flags=re.S)
-    path.write_text(new if n else doc.rstrip() + "\n\n" + text)
+    replace_section(path, "## SITL", text)
 
 
 def main() -> None:
