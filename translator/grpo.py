@@ -18,7 +18,7 @@ from missions import stl
 
 from .corpus import Example
 from .decoding import Decoded, TranslationError, decode
-from .encoder import attach, fused_forward, fusion_of, prompt_states
+from .encoder import fused_forward, fusion_of, prompt_states
 from .rewards import spans_of, total_reward
 from .vocab import Vocab
 
@@ -71,7 +71,6 @@ def train(model, vocab: Vocab, examples: list[Example], cfg: GRPOConfig, evaluat
     ref = copy.deepcopy(model).eval()
     for p in ref.parameters():
         p.requires_grad_(False)
-    attach(ref, copy.deepcopy(fusion_of(model)))
     params = [p for p in model.parameters() if p.requires_grad]
     if fusion_of(model) is not None:
         params += list(fusion_of(model).parameters())

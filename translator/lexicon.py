@@ -7,128 +7,137 @@ from __future__ import annotations
 
 import re
 
-KEEP_OUT_VERBS = ["avoid {a}", "dodge {a}", "skirt {a}", "steer around {a}", "steer clear of {a}", "keep away from {a}",
-            "give {a} a wide berth", "stay out of {a}", "don't go near {a}", "do not go near {a}", "keep clear of {a}",
-            "never enter {a}", "never fly over {a}", "do not overfly {a}", "don't overfly {a}", "stay away from {a}",
-            "keep out of {a}", "do not enter {a}", "don't enter {a}", "keep well clear of {a}",
-            "avoid {a} at all times", "at no time enter {a}", "under no circumstances enter {a}", "stay off {a}",
-            "route around {a}", "go around {a}", "bypass {a}", "never cross {a}", "do not cross into {a}",
-            "stay clear of {a} the whole time", "keep your distance from {a}", "avoid {a} for the whole mission",
-            "do not fly over {a}", "keep out of {a} throughout",
-            "stay well away from {a}", "keep off {a}", "keep clear of {a} at all times", "never go into {a}",
-            "never fly into {a}", "do not fly into {a}", "don't fly into {a}", "don't go into {a}",
-            "avoid entering {a}", "avoid overflying {a}", "avoid flying over {a}",
-            "keep out of {a} for the entire flight", "stay outside {a}", "remain outside {a} at all times",
-            "remain clear of {a}", "circumvent {a}", "fly around {a}, never through it", "route clear of {a}",
-            "plan around {a}", "give {a} a big margin", "consider {a} a no-go area", "consider {a} off limits",
-            "regard {a} to be a no-fly zone", "stay out of {a} no matter what", "never penetrate {a}",
-            "do not penetrate {a}", "do not intrude into {a}", "never violate {a}", "keep {a} off your route",
-            "leave {a} alone", "stay off {a} the whole flight", "never overfly {a}", "don't pass over {a}",
-            "don't cross over {a}", "avoid passing through {a}", "do not transit {a}", "don't transit through {a}",
-            "never route through {a}", "steer wide of {a}", "keep a safe distance from {a}",
-            "don't even think about entering {a}", "do not breach {a}", "avoid {a} throughout the flight",
-            "never enter {a} at any point", "stay clear of {a} from start to finish",
-            "keep away from {a} for the entire mission"]
+KEEP_OUT_VERBS = [
+    "avoid {a}", "dodge {a}", "skirt {a}", "steer around {a}", "steer clear of {a}", "keep away from {a}",
+    "give {a} a wide berth", "stay out of {a}", "don't go near {a}", "do not go near {a}", "keep clear of {a}",
+    "never enter {a}", "never fly over {a}", "do not overfly {a}", "don't overfly {a}", "stay away from {a}",
+    "keep out of {a}", "do not enter {a}", "don't enter {a}", "keep well clear of {a}", "avoid {a} at all times",
+    "at no time enter {a}", "under no circumstances enter {a}", "stay off {a}", "route around {a}", "go around {a}",
+    "bypass {a}", "never cross {a}", "do not cross into {a}", "stay clear of {a} the whole time",
+    "keep your distance from {a}", "avoid {a} for the whole mission", "do not fly over {a}",
+    "keep out of {a} throughout", "stay well away from {a}", "keep off {a}", "keep clear of {a} at all times",
+    "never go into {a}", "never fly into {a}", "do not fly into {a}", "don't fly into {a}", "don't go into {a}",
+    "avoid entering {a}", "avoid overflying {a}", "avoid flying over {a}", "keep out of {a} for the entire flight",
+    "stay outside {a}", "remain outside {a} at all times", "remain clear of {a}", "circumvent {a}",
+    "fly around {a}, never through it", "route clear of {a}", "plan around {a}", "give {a} a big margin",
+    "consider {a} a no-go area", "consider {a} off limits", "regard {a} to be a no-fly zone",
+    "stay out of {a} no matter what", "never penetrate {a}", "do not penetrate {a}", "do not intrude into {a}",
+    "never violate {a}", "keep {a} off your route", "leave {a} alone", "stay off {a} the whole flight",
+    "never overfly {a}", "don't pass over {a}", "don't cross over {a}", "avoid passing through {a}",
+    "do not transit {a}", "don't transit through {a}", "never route through {a}", "steer wide of {a}",
+    "keep a safe distance from {a}", "don't even think about entering {a}", "do not breach {a}",
+    "avoid {a} throughout the flight", "never enter {a} at any point", "stay clear of {a} from start to finish",
+    "keep away from {a} for the entire mission",
+]
 
-KEEP_OUT_STATEMENTS = ["no overflight of {a}", "{a} is off limits", "{a} is a no-go", "{a} is no-go", "no entry into {a}",
-            "{a}: keep out", "{a} must be avoided", "{a} must never be entered", "no flying over {a}",
-            "nothing over {a}", "{a} is closed to us", "stay-out area: {a}",
-            "{a} is a no-fly zone", "{a} is restricted", "{a} is restricted airspace", "{a} is out of bounds",
-            "{a} is strictly off limits", "{a}: avoid it", "{a} counts as a no-go area", "{a}: no entry",
-            "no entry to {a} at any time", "{a} is a keep-out area", "{a} is not ours to enter", "{a} is closed",
-            "{a} is hot, stay out", "{a} is a hazard, stay out", "{a} is not to be entered",
-            "{a} is not to be overflown", "{a} must be avoided at all times", "absolutely no entry into {a}",
-            "under no circumstances is {a} to be entered", "no overflying {a}", "nothing goes over {a}",
-            "entry into {a} is prohibited", "{a} is prohibited airspace", "{a} = no go", "{a}: no-go area",
-            "{a} is designated a keep-out zone", "{a} is a stay-out area for this flight",
-            "{a} has been closed off, stay out of it", "{a} is an exclusion zone",
-            "flight over {a} prohibited", "{a} off limits for the whole flight", "no incursion into {a}",
-            "zero entries into {a}", "{a} must not be entered", "{a} to be avoided throughout", "{a} is do-not-enter"]
+KEEP_OUT_STATEMENTS = [
+    "no overflight of {a}", "{a} is off limits", "{a} is a no-go", "{a} is no-go", "no entry into {a}",
+    "{a}: keep out", "{a} must be avoided", "{a} must never be entered", "no flying over {a}", "nothing over {a}",
+    "{a} is closed to us", "stay-out area: {a}", "{a} is a no-fly zone", "{a} is restricted",
+    "{a} is restricted airspace", "{a} is out of bounds", "{a} is strictly off limits", "{a}: avoid it",
+    "{a} counts as a no-go area", "{a}: no entry", "no entry to {a} at any time", "{a} is a keep-out area",
+    "{a} is not ours to enter", "{a} is closed", "{a} is hot, stay out", "{a} is a hazard, stay out",
+    "{a} is not to be entered", "{a} is not to be overflown", "{a} must be avoided at all times",
+    "absolutely no entry into {a}", "under no circumstances is {a} to be entered", "no overflying {a}",
+    "nothing goes over {a}", "entry into {a} is prohibited", "{a} is prohibited airspace", "{a} = no go",
+    "{a}: no-go area", "{a} is designated a keep-out zone", "{a} is a stay-out area for this flight",
+    "{a} has been closed off, stay out of it", "{a} is an exclusion zone", "flight over {a} prohibited",
+    "{a} off limits for the whole flight", "no incursion into {a}", "zero entries into {a}",
+    "{a} must not be entered", "{a} to be avoided throughout", "{a} is do-not-enter",
+]
 
-KEEP_OUT_GROUP_VERBS = ["avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}", "never enter any of the {g}",
-          "avoid the {g}", "stay out of all {g}", "keep away from the {g}", "steer clear of all {g}",
-          "dodge the {g}", "do not enter any {g}", "give the {g} a wide berth", "stay out of the {g}",
-          "respect all {g}", "route around the {g}", "keep clear of all {g}", "never fly into the {g}",
-          "avoid every one of the {g}", "stay away from all {g}", "keep clear of the {g}", "stay clear of any {g}",
-          "never enter the {g}", "do not fly into any of the {g}", "don't enter any of the {g}",
-          "keep out of every one of the {g}", "stay outside all {g}", "remain outside all {g}",
-          "avoid any and all {g}", "respect the {g}", "steer around all {g}", "route around all {g}",
-          "stay well away from the {g}", "keep your distance from all {g}", "never fly through any of the {g}",
-          "do not cross into any {g}", "avoid all of the {g}", "give all {g} a wide berth", "keep off all {g}",
-          "stay out of any {g}", "avoid the {g} at all times", "never go into any {g}",
-          "don't fly over any of the {g}", "keep away from all {g} the whole time",
-          "avoid all the {g} for the whole mission", "bypass all {g}", "fly around all {g}",
-          "stay clear of all the {g} throughout"]
+KEEP_OUT_GROUP_VERBS = [
+    "avoid all {g}", "stay clear of every one of the {g}", "keep out of all {g}", "never enter any of the {g}",
+    "avoid the {g}", "stay out of all {g}", "keep away from the {g}", "steer clear of all {g}", "dodge the {g}",
+    "do not enter any {g}", "give the {g} a wide berth", "stay out of the {g}", "respect all {g}",
+    "route around the {g}", "keep clear of all {g}", "never fly into the {g}", "avoid every one of the {g}",
+    "stay away from all {g}", "keep clear of the {g}", "stay clear of any {g}", "never enter the {g}",
+    "do not fly into any of the {g}", "don't enter any of the {g}", "keep out of every one of the {g}",
+    "stay outside all {g}", "remain outside all {g}", "avoid any and all {g}", "respect the {g}",
+    "steer around all {g}", "route around all {g}", "stay well away from the {g}", "keep your distance from all {g}",
+    "never fly through any of the {g}", "do not cross into any {g}", "avoid all of the {g}",
+    "give all {g} a wide berth", "keep off all {g}", "stay out of any {g}", "avoid the {g} at all times",
+    "never go into any {g}", "don't fly over any of the {g}", "keep away from all {g} the whole time",
+    "avoid all the {g} for the whole mission", "bypass all {g}", "fly around all {g}",
+    "stay clear of all the {g} throughout",
+]
 
-KEEP_OUT_GROUP_STATEMENTS = ["all {g} are off limits", "no entry into any {g}", "{g} are off limits", "the {g} are a no-go",
-            "no overflight of the {g}",
-            "no entry into the {g}", "{g}: keep out", "{g} are a no-go", "all {g} must be avoided",
-            "every one of the {g} is off limits", "none of the {g} may be entered", "all {g} are stay-out areas",
-            "{g} are strictly off limits", "all {g} are keep-out", "no flying into any of the {g}",
-            "all {g} closed to us", "the {g} must not be entered", "nothing inside the {g}",
-            "zero incursions into the {g}", "{g} to be avoided throughout", "all {g} are to be respected"]
+KEEP_OUT_GROUP_STATEMENTS = [
+    "all {g} are off limits", "no entry into any {g}", "{g} are off limits", "the {g} are a no-go",
+    "no overflight of the {g}", "no entry into the {g}", "{g}: keep out", "{g} are a no-go",
+    "all {g} must be avoided", "every one of the {g} is off limits", "none of the {g} may be entered",
+    "all {g} are stay-out areas", "{g} are strictly off limits", "all {g} are keep-out",
+    "no flying into any of the {g}", "all {g} closed to us", "the {g} must not be entered", "nothing inside the {g}",
+    "zero incursions into the {g}", "{g} to be avoided throughout", "all {g} are to be respected",
+]
 
-STAY_IN_VERBS = ["stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
-             "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}",
-             "remain in {c}", "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}",
-             "don't stray outside {c}", "keep the drone inside {c}", "use {c} only", "stay in {c} throughout",
-             "keep within {c}", "stay within {c} at all times", "fly inside {c} the entire time",
-             "never stray out of {c}", "stay in {c} for the whole flight", "keep the aircraft within {c}",
-             "don't leave {c} at any point", "do not exit {c}", "never exit {c}",
-             "remain inside {c} throughout the mission", "keep to the confines of {c}",
-             "stay inside the boundaries of {c}", "fly strictly within {c}", "operate only within {c}",
-             "restrict the flight to {c}", "limit yourself to {c}", "keep all flying inside {c}",
-             "stay in {c} from start to finish", "remain in {c} the entire flight", "keep inside {c} the whole way",
-             "fly the whole mission inside {c}", "stay within {c} no matter what", "only fly inside {c}",
-             "keep strictly inside {c}", "keep the UAV within {c} throughout", "do not fly outside {c}",
-             "don't fly outside {c}", "never go outside {c}", "stay on the inside of {c}",
-             "stay within the limits of {c}", "keep it inside {c}", "remain within {c} at all times",
-             "keep the flight path inside {c}", "keep every leg inside {c}",
-             "stay inside {c} for the entire mission", "fly only within the bounds of {c}", "stick inside {c}",
-             "stay inside {c} every moment of the flight", "confine yourself to {c}", "restrict all movement to {c}",
-             "operate inside {c} only", "do not depart {c}", "stay in {c} throughout the flight",
-             "route only through {c}", "never wander outside {c}"]
+STAY_IN_VERBS = [
+    "stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
+    "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}", "remain in {c}",
+    "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}", "don't stray outside {c}",
+    "keep the drone inside {c}", "use {c} only", "stay in {c} throughout", "keep within {c}",
+    "stay within {c} at all times", "fly inside {c} the entire time", "never stray out of {c}",
+    "stay in {c} for the whole flight", "keep the aircraft within {c}", "don't leave {c} at any point",
+    "do not exit {c}", "never exit {c}", "remain inside {c} throughout the mission", "keep to the confines of {c}",
+    "stay inside the boundaries of {c}", "fly strictly within {c}", "operate only within {c}",
+    "restrict the flight to {c}", "limit yourself to {c}", "keep all flying inside {c}",
+    "stay in {c} from start to finish", "remain in {c} the entire flight", "keep inside {c} the whole way",
+    "fly the whole mission inside {c}", "stay within {c} no matter what", "only fly inside {c}",
+    "keep strictly inside {c}", "keep the UAV within {c} throughout", "do not fly outside {c}",
+    "don't fly outside {c}", "never go outside {c}", "stay on the inside of {c}", "stay within the limits of {c}",
+    "keep it inside {c}", "remain within {c} at all times", "keep the flight path inside {c}",
+    "keep every leg inside {c}", "stay inside {c} for the entire mission", "fly only within the bounds of {c}",
+    "stick inside {c}", "stay inside {c} every moment of the flight", "confine yourself to {c}",
+    "restrict all movement to {c}", "operate inside {c} only", "do not depart {c}",
+    "stay in {c} throughout the flight", "route only through {c}", "never wander outside {c}",
+]
 
-STAY_IN_STATEMENTS = ["{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times",
-               "{c} at all times, no exceptions", "inside {c} only", "within {c} only", "no excursions outside {c}",
-               "no flying outside {c}", "no exits from {c}", "{c}: stay inside",
-               "{c} is the only permitted airspace", "confined to {c}", "flight restricted to {c}",
-               "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
-               "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
-               "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
-               "whole mission inside {c}", "the UAV must remain inside {c}"]
+STAY_IN_STATEMENTS = [
+    "{c} only", "no leaving {c}", "transit via {c} only", "{c} at all times", "{c} at all times, no exceptions",
+    "inside {c} only", "within {c} only", "no excursions outside {c}", "no flying outside {c}", "no exits from {c}",
+    "{c}: stay inside", "{c} is the only permitted airspace", "confined to {c}", "flight restricted to {c}",
+    "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
+    "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
+    "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
+    "whole mission inside {c}", "the UAV must remain inside {c}",
+]
 
-FLOOR_VERBS = ["stay above {v} {m}", "keep altitude above {v} {m}", "fly no lower than {v} {m}", "stay at least {v} {m} high",
-           "hold altitude above {v} {m}", "don't go below {v} {m}", "never drop below {v} {m}", "keep {v} {m} or higher",
-           "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}",
-           "keep at least {v} {m} of altitude", "stay higher than {v} {m}", "fly above {v} {m}",
-           "don't descend below {v} {m}", "do not go lower than {v} {m}", "never fly lower than {v} {m}",
-           "hold a minimum of {v} {m}", "keep the altitude at {v} {m} or more", "stay no lower than {v} {m}",
-           "maintain {v} {m} or above", "keep it above {v} {m}", "remain above {v} {m}", "stay up above {v} {m}",
-           "never sink below {v} {m}", "keep a floor of {v} {m}"]
+FLOOR_VERBS = [
+    "stay above {v} {m}", "keep altitude above {v} {m}", "fly no lower than {v} {m}", "stay at least {v} {m} high",
+    "hold altitude above {v} {m}", "don't go below {v} {m}", "never drop below {v} {m}", "keep {v} {m} or higher",
+    "stay at or above {v} {m}", "maintain at least {v} {m}", "keep above {v} {m}",
+    "keep at least {v} {m} of altitude", "stay higher than {v} {m}", "fly above {v} {m}",
+    "don't descend below {v} {m}", "do not go lower than {v} {m}", "never fly lower than {v} {m}",
+    "hold a minimum of {v} {m}", "keep the altitude at {v} {m} or more", "stay no lower than {v} {m}",
+    "maintain {v} {m} or above", "keep it above {v} {m}", "remain above {v} {m}", "stay up above {v} {m}",
+    "never sink below {v} {m}", "keep a floor of {v} {m}",
+]
 
-FLOOR_STATEMENTS = ["floor {v} {m}", "altitude floor {v} {m}", "minimum altitude {v} {m}", "min alt {v} {m}",
-             "hard deck {v} {m}", "{v} {m} minimum",
-             "not below {v} {m}", "no lower than {v} {m}", "{v} {m} floor", "minimum height {v} {m}",
-             "height at least {v} {m}", "altitude {v} {m} or more", "above {v} {m} at all times",
-             "at least {v} {m} up", "lowest allowed altitude {v} {m}", "alt floor {v} {m}", "never under {v} {m}",
-             "{v} {m} or higher"]
+FLOOR_STATEMENTS = [
+    "floor {v} {m}", "altitude floor {v} {m}", "minimum altitude {v} {m}", "min alt {v} {m}", "hard deck {v} {m}",
+    "{v} {m} minimum", "not below {v} {m}", "no lower than {v} {m}", "{v} {m} floor", "minimum height {v} {m}",
+    "height at least {v} {m}", "altitude {v} {m} or more", "above {v} {m} at all times", "at least {v} {m} up",
+    "lowest allowed altitude {v} {m}", "alt floor {v} {m}", "never under {v} {m}", "{v} {m} or higher",
+]
 
-CEILING_VERBS = ["stay below {v} {m}", "do not exceed {v} {m} altitude", "fly no higher than {v} {m}", "keep under {v} {m}",
-           "cap altitude at {v} {m}", "don't climb above {v} {m}", "never go above {v} {m}", "stay at or below {v} {m}",
-           "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}",
-           "stay lower than {v} {m}", "keep below {v} {m}", "never climb above {v} {m}", "do not go above {v} {m}",
-           "don't exceed {v} {m}", "keep the altitude at or under {v} {m}", "remain below {v} {m}",
-           "hold altitude under {v} {m}", "stay beneath {v} {m}", "cap the height at {v} {m}",
-           "limit altitude to {v} {m}", "keep it at {v} {m} or lower", "never fly higher than {v} {m}",
-           "do not climb higher than {v} {m}", "keep height under {v} {m}", "keep it low, below {v} {m}"]
+CEILING_VERBS = [
+    "stay below {v} {m}", "do not exceed {v} {m} altitude", "fly no higher than {v} {m}", "keep under {v} {m}",
+    "cap altitude at {v} {m}", "don't climb above {v} {m}", "never go above {v} {m}", "stay at or below {v} {m}",
+    "keep it under {v} {m}", "stay under {v} {m}", "don't go higher than {v} {m}", "stay lower than {v} {m}",
+    "keep below {v} {m}", "never climb above {v} {m}", "do not go above {v} {m}", "don't exceed {v} {m}",
+    "keep the altitude at or under {v} {m}", "remain below {v} {m}", "hold altitude under {v} {m}",
+    "stay beneath {v} {m}", "cap the height at {v} {m}", "limit altitude to {v} {m}", "keep it at {v} {m} or lower",
+    "never fly higher than {v} {m}", "do not climb higher than {v} {m}", "keep height under {v} {m}",
+    "keep it low, below {v} {m}",
+]
 
-CEILING_STATEMENTS = ["ceiling {v} {m}", "altitude ceiling {v} {m}", "max altitude {v} {m}", "max alt {v} {m}",
-             "{v} {m} ceiling", "no higher than {v} {m}",
-             "altitude limit {v} {m}", "max height {v} {m}", "height limit {v} {m}", "ceiling of {v} {m}",
-             "{v} {m} max altitude", "below {v} {m} at all times", "no more than {v} {m} up", "not above {v} {m}",
-             "alt cap {v} {m}", "upper altitude limit {v} {m}", "{v} {m} or lower", "never over {v} {m}",
-             "height capped at {v} {m}", "altitude at most {v} {m}"]
+CEILING_STATEMENTS = [
+    "ceiling {v} {m}", "altitude ceiling {v} {m}", "max altitude {v} {m}", "max alt {v} {m}", "{v} {m} ceiling",
+    "no higher than {v} {m}", "altitude limit {v} {m}", "max height {v} {m}", "height limit {v} {m}",
+    "ceiling of {v} {m}", "{v} {m} max altitude", "below {v} {m} at all times", "no more than {v} {m} up",
+    "not above {v} {m}", "alt cap {v} {m}", "upper altitude limit {v} {m}", "{v} {m} or lower", "never over {v} {m}",
+    "height capped at {v} {m}", "altitude at most {v} {m}",
+]
 
 
 # Which way a height limit goes, from the words right before its number ("below 20 m", "hard deck 30 m")
@@ -137,8 +146,8 @@ CEILING_CUES = ("below", "under", "beneath", "lower than", "less than", "max", "
                 "ceiling", "cap", "capped", "limit", "limited to")
 FLOOR_CUES = ("above", "over", "higher than", "more than", "greater than", "at least", "min", "minimum", "floor",
               "exceed", "exceeds", "exceeding", "hard deck", "lowest allowed", "lower limit")
-AFTER_CUES = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or below": "ceiling", "or lower": "ceiling",
-              "or less": "ceiling", "min": "floor", "minimum": "floor", "floor": "floor", "or above": "floor",
+AFTER_CUES = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or below": "ceiling",
+              "or lower": "ceiling", "or less": "ceiling", "min": "floor", "minimum": "floor", "floor": "floor", "or above": "floor",
               "or higher": "floor", "or more": "floor"}
 
 
@@ -198,6 +207,7 @@ THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?then\s+(?:to\s+|over\s+
 EITHER = re.compile(r"\beither\s+" + _PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
 
 
-def any_order(text: str) -> bool:
-    low = " ".join(text.lower().replace("'", "'").split())
-    return any(p in low for p in ANY_ORDER)
+def any_order(text: str) -> str | None:
+    """The words that leave the order open, if the text has them."""
+    low = " ".join(text.lower().split())
+    return next((p for p in ANY_ORDER if p in low), None)

@@ -344,9 +344,9 @@ def _check_order_and_choice(raw: stl.Formula, text: str, lifted: Lifted) -> None
     choices = [[set(stl.atoms(k)) for k in n.children] for _, n in stl.walk(raw) if isinstance(n, stl.Or)]
     told = "an instruction the translator reads whole; try rephrasing the part about {!r}"
     known = lambda *ph: all(p in lifted.regions and lifted.regions[p].kind not in ("home", "landing") for p in ph)
-    if lexicon.any_order(text) and any(known(a, b) for a, b in befores):
-        raise Misreading("the translation sets an order the instruction leaves open", raw,
-                         told.format(next(p for p in lexicon.ANY_ORDER if p in text.lower())))
+    open_order = lexicon.any_order(text)
+    if open_order and any(known(a, b) for a, b in befores):
+        raise Misreading("the translation sets an order the instruction leaves open", raw, told.format(open_order))
     for m in lexicon.THEN.finditer(text):
         a, b = m.group("a"), m.group("b")
         if known(a, b) and (a, b) not in befores:

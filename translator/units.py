@@ -164,7 +164,6 @@ def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
 
 
 _A_HUNDRED = re.compile(r"\ban?\s+(?=(?:hundred|thousand)\b)", re.IGNORECASE)
-_SPELLED_SEGMENT = re.compile(r"[A-Za-z]")
 
 
 def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
@@ -180,15 +179,11 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
         if s < last:
             continue
         gap = text[last:s]
-        if _SPELLED_SEGMENT.search(gap):
+        if re.search(r"[A-Za-z]", gap):
             new = alpha2digit(_A_HUNDRED.sub("one ", gap), "en")
-            if new != gap:
-                # alpha2digit drops the space between a converted number and a following word only
-                # when there was none; a number it made is noted in the operator's words
-                for m in re.finditer(r"\d+", new):
-                    if m.group() not in gap:
-                        notes.append(f"read {m.group()} for the number in words")
-                gap = new
+            notes += [f"read {m.group()} for the number in words" for m in re.finditer(r"\d+", new)
+                      if m.group() not in gap]
+            gap = new
         out.append(gap)
         out.append(text[s:e])
         last = e
