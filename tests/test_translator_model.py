@@ -132,6 +132,18 @@ def test_cli_eval(capsys, tmp_path, translate):
     assert code == 2 and "bad.jsonl:1" in obj["where"]
 
 
+def test_cli_eval_scores_sentences_that_must_be_refused(capsys, tmp_path, translate):
+    # "stl": null: a refusal is the right answer, and a mission produced for it is counted silently wrong
+    rows = [{"sentence": "Reach the helipad within 30 s.", "stl": None, "world": SAR},
+            {"sentence": "Search area 1 within 60 seconds.", "stl": None, "world": SAR}]
+    f = tmp_path / "refuse.jsonl"
+    f.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    code, obj = _cli(capsys, "translate", "eval", str(f), "--json")
+    assert code == 0 and obj["must_refuse"] == 2 and obj["refused_answerable"] == 0
+    assert obj["exact_match"] == 0.5 and obj["silent_wrong"] == 1
+    assert obj["misreadings"][0]["line"] == 2 and obj["misreadings"][0]["expected"] is None
+
+
 def test_hold_arithmetic_is_computed_in_the_trace(translate):
     t = translate("Loiter over the tower for 10 timesteps within 90 timesteps.")
     assert "90 - 10 = 80" in t.think

@@ -42,7 +42,9 @@ def score(model, vocab, examples, cot: bool = True) -> dict:
 
 
 def read_jsonl(path) -> list[dict]:
-    """{"sentence", "stl"[, "world", "family"]} lines, with located errors."""
+    """{"sentence", "stl"[, "world", "family"]} lines, with located errors.
+
+    ``"stl": null`` marks a sentence the station must refuse or ask back about (``"refuse_because"`` says why)."""
     import json
     from pathlib import Path
 
@@ -65,10 +67,13 @@ def read_jsonl(path) -> list[dict]:
                              expected='{"sentence": ..., "stl": ...}') from None
         except RecursionError:
             raise InputError("JSON nested too deeply", where=f"{path}:{i}", expected='{"sentence": ..., "stl": ...}') from None
-        if not isinstance(row, dict) or not isinstance(row.get("sentence"), str) or not isinstance(row.get("stl"), str):
-            raise InputError("a line needs text fields 'sentence' and 'stl'", where=f"{path}:{i}",
+        if not isinstance(row, dict) or not isinstance(row.get("sentence"), str) \
+                or not (isinstance(row.get("stl"), str) or row.get("stl", "") is None):
+            raise InputError("a line needs a text field 'sentence' and a field 'stl' (text, or null for a "
+                             "sentence that must be refused)", where=f"{path}:{i}",
                              expected='{"sentence": ..., "stl": ...}')
-        row["_ref"] = stl.canonical(stl.parse(row["stl"], source=f"{path}:{i}"))
+        row["_ref"] = None if row["stl"] is None else stl.canonical(stl.parse(row["stl"], source=f"{path}:{i}"))
+        row["_line"] = i
         rows.append(row)
     if not rows:
         raise InputError("no lines to score", where=str(path))
@@ -88,8 +93,8 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     rows = read_jsonl(path)[:limit] if limit else read_jsonl(path)
     worlds: dict[str, object] = {}
     fam: dict[str, list[int]] = defaultdict(lambda: [0, 0])
-    hits = valid = errors = 0
-    lat = []
+    hits = valid = errors = refused_answerable = 0
+    lat, misread = [], []
     for row in rows:
         world = None
         if row.get("world"):
@@ -97,23 +102,29 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
             if wp not in worlds:
                 worlds[wp] = load_world(wp)
             world = worlds[wp]
-        family = row.get("family") or family_of(row["_ref"])
+        family = row.get("family") or ("refuse" if row["_ref"] is None else family_of(row["_ref"]))
         t0 = time.perf_counter()
         try:
             t = translate(row["sentence"], world=world, model=model, adapter=adapter)
             got = stl.canonical(stl.parse(t.stl))
             valid += 1
             ok = got == row["_ref"]
+            if not ok:
+                misread.append({"line": row["_line"], "sentence": row["sentence"], "expected": row["stl"],
+                                "got": t.stl})
         except SkyspecError:
             errors += 1
-            ok = False
+            refused_answerable += row["_ref"] is not None
+            ok = row["_ref"] is None
         lat.append((time.perf_counter() - t0) * 1000)
         hits += ok
         fam[family][0] += ok
         fam[family][1] += 1
     n = len(rows)
+    must_refuse = sum(r["_ref"] is None for r in rows)
     # a valid mission that is not the operator's: the worst outcome, counted on its own
     return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "errors": errors,
-            "silent_wrong": valid - hits, "silent_wrong_rate": (valid - hits) / n,
+            "must_refuse": must_refuse, "refused_answerable": refused_answerable,
+            "silent_wrong": len(misread), "silent_wrong_rate": len(misread) / n, "misreadings": misread,
             "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},
             "latency_ms_p50": float(np.percentile(lat, 50)), "latency_ms_p95": float(np.percentile(lat, 95))}

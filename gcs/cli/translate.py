@@ -80,8 +80,12 @@ def _eval(args) -> int:
     from translator.evaluate import station_eval
     payload = station_eval(Path(args.file), model=args.model, adapter=args.adapter, limit=args.limit)
     text = [f"n={payload['n']} exact_match={100 * payload['exact_match']:.1f}% "
-            f"syntax_valid={100 * payload['syntax_valid']:.1f}% errors={payload['errors']} "
+            f"syntax_valid={100 * payload['syntax_valid']:.1f}% refused={payload['errors']} "
+            f"(of answerable: {payload['refused_answerable']}; must refuse: {payload['must_refuse']}) "
+            f"silently wrong={payload['silent_wrong']} "
             f"latency p50={payload['latency_ms_p50']:.0f} ms p95={payload['latency_ms_p95']:.0f} ms"]
     text += [f"  {k:16s} n={v['n']:4d} exact_match={100 * v['exact_match']:.1f}%" for k, v in payload["per_family"].items()]
+    text += [f"  line {m['line']}: {m['sentence']!r}\n    expected {m['expected'] or 'a refusal'}\n    got      {m['got']}"
+             for m in payload["misreadings"]]
     emit(args, payload, "\n".join(text))
     return 0
