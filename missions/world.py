@@ -123,9 +123,9 @@ class World:
 
 
 def name_key(name: str) -> str:
-    """How names compare: case, surrounding space, '_' / '-' / ' ' and a space between a word and
-    its number ('area1' is 'area 1') do not matter."""
-    key = re.sub(r"(?<=[a-z])(?=\d)|(?<=\d)(?=[a-z])", " ", name.lower())
+    """How names compare: case, surrounding space, '_' / '-' / ' ', an apostrophe ('St Mary's' is
+    'st_marys') and a space between a word and its number ('area1' is 'area 1') do not matter."""
+    key = re.sub(r"(?<=[a-z])(?=\d)|(?<=\d)(?=[a-z])", " ", re.sub(r"['\u2019]", "", name.lower()))
     return " ".join(key.replace("_", " ").replace("-", " ").split())
 
 

@@ -115,3 +115,57 @@ def test_numbers_in_words_are_read_as_digits_but_region_names_keep_theirs():
     text = "hold seventy-five seconds over area twelve, back in a hundred and twenty seconds"
     got, notes = spelled_numbers(text, [(text.index("area"), text.index("area") + len("area twelve"))])
     assert got == "hold 75 seconds over area twelve, back in 120 seconds" and len(notes) == 2
+
+
+_TOWN = """name: town
+origin: {lat: 51.5, lon: -0.1, alt: 10.0}
+dt: 1.0
+workspace: {x: [0, 300], y: [0, 300], z: [0, 100]}
+start: {position: [5, 5, 10]}
+vehicle: m300_sim
+regions:
+  - {name: war_memorial, kind: target, box: {x: [10, 20], y: [10, 20]}}
+  - {name: north_tower, kind: target, box: {x: [30, 40], y: [10, 20]}}
+  - {name: south_tower, kind: target, box: {x: [50, 60], y: [10, 20]}}
+  - {name: north_car_park, kind: search, box: {x: [70, 90], y: [10, 30]}}
+  - {name: south_car_park, kind: search, box: {x: [100, 120], y: [10, 30]}}
+  - {name: st_marys_church, kind: waypoint, box: {x: [130, 140], y: [10, 20]}}
+  - {name: quarry_pit, kind: search, aliases: [the pit], box: {x: [150, 170], y: [10, 30]}}
+  - {name: landing_deck, kind: landing, box: {x: [180, 190], y: [10, 20]}}
+  - {name: pylon, kind: obstacle, box: {x: [200, 210], y: [100, 110]}}
+"""
+
+
+@pytest.fixture(scope="module")
+def town(tmp_path_factory):
+    f = tmp_path_factory.mktemp("town") / "town.world.yaml"
+    f.write_text(_TOWN)
+    return load_world(f)
+
+
+def test_a_part_of_one_regions_name_is_that_region_and_said(town):
+    from translator.grounding import resolve
+    g = resolve("memorial", town)
+    assert g.regions == ("war_memorial",) and g.typo_of == "war_memorial"
+    assert resolve("St Mary's", town).regions == ("st_marys_church",)     # first words, an apostrophe
+    assert resolve("both car parks", town).regions == ("north_car_park", "south_car_park")
+    with pytest.raises(InputError):
+        resolve("deck", town)          # a word the phrasings use ('hard deck') is no part of a name on its own
+    assert resolve("the deck", town).regions == ("landing_deck",)
+    with pytest.raises(InputError):
+        resolve("north", town)         # a word that tells regions apart names none
+
+
+def test_a_part_that_several_regions_share_is_asked_back(town):
+    from translator.grounding import AmbiguousRegionError, ambiguous, resolve
+    with pytest.raises(AmbiguousRegionError, match="north_tower, south_tower"):
+        resolve("the tower", town)
+    assert ambiguous("fly to the tower within 60 steps", town).regions == ["north_tower", "south_tower"]
+    assert ambiguous("fly to the north tower within 60 steps", town) is None
+
+
+def test_an_alias_with_its_article_is_lifted(town):
+    from translator.lifting import lift
+    lifted = lift("check the pit first, then the memorial", town)
+    assert lifted.text == "check the search_1 first, then the target_2"
+    assert [g.regions for g in lifted.regions.values()] == [("quarry_pit",), ("war_memorial",)]

@@ -9,7 +9,10 @@ from missions import stl
 from missions.world import load_world
 from translator import units
 from translator.lifting import lift
-from translator.station import Misreading, _check_order_and_choice, _check_shape
+from missions.errors import InputError
+from translator import lexicon
+from translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_nothing_invented,
+                                _check_order_and_choice, _check_shape, _check_whole_deadline)
 
 SAR = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
 
@@ -58,3 +61,65 @@ def test_a_unit_said_once_belongs_to_both_ends_of_a_range():
     assert m.text == "altitude between 30 m and 60 m" and m.floors[30] == pytest.approx(30.48)
     assert units.to_metric("between 30 and 100 m").text == "between 30 and 100 m"   # metres: as the model learnt
     assert units.to_steps("circle it for a full minute")[0] == "circle it for 60 steps"
+
+
+@pytest.mark.parametrize("text, reading", [
+    ("loiter over a for 10 steps within 60 steps and avoid c", "F[0:50](G[0:10](a))&G[0:60](~c)"),
+    ("reach a within 60 steps and hover there for 10 steps", "F[0:60](G[0:10](a))&G[0:70](~c)"),
+    ("reach a within 60 steps, stay above 10 m and under 4 m/s", "F[0:60](a)&G[0:60](z >= 10)&G[0:60](vx <= 4)"),
+])
+def test_times_and_limits_the_operator_gave_pass(text, reading):
+    _check_nothing_invented(stl.parse(reading), text, {})
+
+
+@pytest.mark.parametrize("text, reading", [
+    ("reach a within 60 steps, staying at least 10 m up", "F[0:60](a)&G[0:140](~c)"),          # a time made up
+    ("reach a within 60 steps, staying at least 10 m up", "F[0:60](a)&G[0:60](vy <= 10)"),     # a height as a speed
+    ("reach a inside 5, back home by 600 steps", "F[0:300](a)&F[300:600](home)"),              # a bare number
+])
+def test_a_number_the_operator_did_not_give_is_a_misreading(text, reading):
+    with pytest.raises(Misreading, match="does not give"):
+        _check_nothing_invented(stl.parse(reading), text, {})
+
+
+def test_a_floor_rounded_up_is_the_floor_the_operator_gave():
+    m = units.to_metric("stay above 100 feet and reach a within 60 steps")
+    _check_nothing_invented(stl.parse("F[0:60](a)&G[0:60](z >= 31)"), m.text, m.floors)
+
+
+def test_a_hold_asked_for_is_a_hold_in_the_reading():
+    _check_hold_kept(stl.parse("F[0:50](G[0:10](a))"), "loiter over a for 10 steps within 60 steps")
+    with pytest.raises(Misreading, match="no hold"):
+        _check_hold_kept(stl.parse("F[0:60](a)"), "loiter over a for a bit, wrap up within 60 steps")
+    _check_hold_kept(stl.parse("F[0:60](a)"), "reach a within 60 steps")
+
+
+def test_nothing_lasts_past_the_deadline_for_the_whole_mission():
+    _check_whole_deadline(stl.parse("F[0:50](G[0:10](a))"), "hover over a for 10 steps, all done within 60 steps")
+    with pytest.raises(Misreading, match="past"):
+        _check_whole_deadline(stl.parse("F[0:180](G[0:300](a))"), "hold over a for 300 steps, all done within 180 steps")
+
+
+@pytest.mark.parametrize("text", ["keep above the minimum height and reach a within 60 steps",
+                                  "keep it slow round b, reach a within 60 steps",
+                                  "stay under the ceiling, reach a within 60 steps"])
+def test_a_limit_without_its_number_is_asked_back(text):
+    with pytest.raises(InputError, match="gives no"):
+        _ask_for_missing_limits(text, True)
+
+
+def test_a_limit_with_its_number_passes():
+    _ask_for_missing_limits("keep it slow, under 4 m/s, and reach a within 60 steps", True)
+    _ask_for_missing_limits("stay under the ceiling of 30 m, reach a within 60 steps", True)
+    _ask_for_missing_limits("spend 20 steps at the floor lamp", False)     # without a world: a region's name
+
+
+def test_radio_short_forms_are_spelt_out_and_said():
+    text, notes = lexicon.spell_out("search area 1 within 5 minutes then RTB by 9 minutes")
+    assert text == "search area 1 within 5 minutes then return to base by 9 minutes" and notes == ["read 'RTB' as 'return to base'"]
+
+
+@pytest.mark.parametrize("text", ["stay on corridor_1 the whole way", "follow corridor_1 to the target",
+                                  "fly along corridor_1"])
+def test_staying_on_or_following_a_corridor_keeps_the_vehicle_in_it(text):
+    assert lexicon.keeps_in(text) == {"corridor_1"}

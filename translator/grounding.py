@@ -27,7 +27,7 @@ KIND_WORDS = {
     "geofence": ["geofence"],
 }
 SAFETY_ENFORCED = ("obstacle", "no_fly")
-LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both)\s+", re.I)
+LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both|either)\s+", re.I)
 
 
 def singular(s: str) -> str | None:
@@ -60,7 +60,17 @@ class Grounded:
     regions: tuple[str, ...]
     kind: str
     group: bool
-    typo_of: str | None = None     # the name or alias a one-letter slip was read as
+    typo_of: str | None = None     # the name or alias a one-letter slip or a part of a name was read as
+
+
+class AmbiguousRegionError(InputError):
+    """A part of a name that several regions share ('the tower' with a north and a south tower):
+    the station asks which one rather than guess."""
+
+    def __init__(self, mention: str, regions: list[str], where: str | None = None):
+        self.mention, self.regions = mention, regions
+        super().__init__(f"{mention!r} could be any of {', '.join(regions)}", where=where,
+                         expected="one of them by its name")
 
 
 MIN_TYPO_LEN = 5   # shorter names are too close to ordinary words ("base" / "case") to correct
@@ -102,6 +112,33 @@ def _slip(mention: str, world: World):
     return next(iter(hits.values())) if len(hits) == 1 else None
 
 
+# Words that tell regions apart or say what sort of place they are, but name none on their own.
+_QUALIFIERS = {"north", "south", "east", "west", "northern", "southern", "eastern", "western", "upper", "lower",
+               "left", "right", "main", "old", "new", "big", "small", "outer", "inner", "central", "centre", "center",
+               "first", "second", "third", "near", "far", "front", "back", "rear", "top", "bottom", "area", "zone",
+               "region", "point", "site", "spot", "the", "of", "and", "no", "fly"}
+
+
+def _partial(bare: str, world: World, article: bool) -> list[tuple]:
+    """(region, its name or alias) for each region whose name or an alias begins or ends with the
+    words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace). Without
+    an article, words the mission phrasings use ('pad', 'deck') are not taken for a part of a name."""
+    words = name_key(bare).split()
+    if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
+        return []
+    if not article:
+        from .coverage import _known      # (coverage reads the generator's phrasings, which need grounding)
+        if all(_known(w) for w in words):
+            return []
+    hits: dict[str, tuple] = {}
+    for r in world.regions:
+        for n in (r.name, *r.aliases):
+            nw = name_key(n).split()
+            if len(nw) > len(words) and (nw[-len(words):] == words or nw[:len(words)] == words):
+                hits.setdefault(r.name, (r, n))
+    return list(hits.values())
+
+
 def resolve(mention: str, world: World, where: str | None = None, suggest: bool = True) -> Grounded:
     """One mention -> its region(s): names and aliases (case, '_'/'-'/' '), plurals, group phrases.
     ``suggest``: an unknown mention's error lists close matches (slow; lifting tries every word run)."""
@@ -137,6 +174,16 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
     near = _slip(bare, world)
     if near is not None:
         return Grounded(mention, (near[0].name,), near[0].kind, False, typo_of=near[1])
+    article = bare != mention
+    part = _partial(bare, world, article)
+    if len(part) == 1:
+        return Grounded(mention, (part[0][0].name,), part[0][0].kind, False, typo_of=part[0][1])
+    if part:
+        raise AmbiguousRegionError(mention, [r.name for r, _ in part], where=where)
+    part = _partial(sing, world, article) if sing else []
+    if part:      # "both car parks": the regions whose names end so
+        return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, len(part) > 1,
+                        typo_of=part[0][1] if len(part) == 1 else None)
     if not suggest:
         raise UnknownRegionError(mention, [], where=where)
     world.region(bare, where=where)  # raises UnknownRegionError with close matches
@@ -230,6 +277,24 @@ def contradictions(f: stl.Formula) -> list[str]:
 
 
 _WORDS = re.compile(r"[\w][\w\-'./#]*")
+
+
+def ambiguous(text: str, world: World, max_words: int = 5) -> AmbiguousRegionError | None:
+    """The first run of words of ``text`` that several regions' names share ('the tower', but not
+    inside 'the north tower'), else None."""
+    words = [(m.group().rstrip("./"), m.start()) for m in _WORDS.finditer(text)]
+    named = mentions(text, world, max_words)
+    for i in range(len(words)):
+        for j in range(i + 1, min(len(words), i + max_words) + 1):
+            s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
+            try:
+                resolve(" ".join(w for w, _ in words[i:j]), world, where="instruction", suggest=False)
+            except AmbiguousRegionError as err:
+                if not any(s2 <= s and e <= e2 for s2, e2 in named.values()):
+                    return err
+            except InputError:
+                pass
+    return None
 
 
 def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int, int]]:

@@ -154,8 +154,8 @@ AFTER_CUES = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or 
 # Inflections and short forms the templates above do not spell out ("staying out of", "don't go
 # into"): cue words right before the region.
 NOT = r"(?:n't|\bnot|\bnever|\bdont)"
-STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to)|\b(?:fly|be)\s+(?:in|inside|within)|"
-               r"\bstick\s+to|\bconfined\s+to|"
+STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on)|\b(?:fly|be)\s+(?:in|inside|within)|"
+               r"\bstick\s+to|\bconfined\s+to|\bfollow(?:ing)?|\b(?:fly|stay|keep)\s+along|"
                + NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 KEEP_OUT_CUE = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
                 r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|" + NOT +
@@ -211,3 +211,36 @@ def any_order(text: str) -> str | None:
     """The words that leave the order open, if the text has them."""
     low = " ".join(text.lower().split())
     return next((p for p in ANY_ORDER if p in low), None)
+
+
+# Words that ask for a height or a speed limit, or for a hold, and need a number to be one: a limit
+# without its number is asked back, never guessed; a hold the reading drops is a misreading.
+HEIGHT_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|safe)\s+(?:height|altitude|alt)|(?:height|altitude)\s+"
+                          r"(?:limit|cap|floor|ceiling|restriction)|the\s+(?:ceiling|floor|hard\s+deck)|"
+                          r"too\s+(?:high|low))\b", re.IGNORECASE)
+SPEED_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|top|safe)\s+speed|speed\s+(?:limit|cap|restriction)|"
+                         r"slow(?:ly)?|too\s+(?:fast|quick(?:ly)?))\b", re.IGNORECASE)
+HOLD = re.compile(r"\b(?:hover(?:s|ing)?|loiter(?:s|ing)?|orbit(?:s|ing)?|circl(?:e|es|ing)\s+(?:over|above|around|round)|"
+                  r"linger(?:s|ing)?|dwell(?:s|ing)?|keep\s+station|hold(?:ing)?\s+(?:position|over|above|there)|"
+                  r"sit(?:ting)?\s+(?:over|above|on|there))\b", re.IGNORECASE)
+
+
+# Radio short forms, spelt out before anything reads the instruction ("then RTB by 9 minutes").
+ABBREVIATIONS = {"rtb": "return to base", "rth": "return home", "rtl": "return to the launch point"}
+_ABBREVIATION = re.compile(r"\b(" + "|".join(ABBREVIATIONS) + r")\b", re.IGNORECASE)
+
+
+def spell_out(text: str) -> tuple[str, list[str]]:
+    """The text with its radio short forms spelt out, and a note for each."""
+    found = list(dict.fromkeys(m.group() for m in _ABBREVIATION.finditer(text)))
+    return (_ABBREVIATION.sub(lambda m: ABBREVIATIONS[m.group().lower()], text),
+            [f"read {a!r} as {ABBREVIATIONS[a.lower()]!r}" for a in found])
+
+
+# A deadline for the whole mission ("all done within 180 steps", "the whole thing must be done by
+# 100 steps", "wrap up within 480 steps"): nothing of the mission may last past it.
+WHOLE_DEADLINE = re.compile(r"\b(?:(?:all|everything|the\s+whole\s+(?:thing|mission|job|flight)|the\s+mission)"
+                            r"(?:\s+(?:must|has\s+to|should|needs?\s+to)\s+be)?(?:\s+(?:done|finished|complete|"
+                            r"completed|over|wrapped\s+up))?|finish(?:ing|ed)?(?:\s+everything)?|be\s+done|"
+                            r"wrap(?:ping)?\s+(?:it\s+)?up|done)\s+(?:with)?(?:in|inside|by|before)\s+(?P<n>\d+)\s+"
+                            r"(?:time[\s-]?)?steps?\b", re.IGNORECASE)

@@ -53,15 +53,19 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     words = [(m.group().rstrip("."), m.start()) for m in _WORD.finditer(text)]
     found: list[tuple[int, int, Grounded]] = []
     for i in range(len(words)):
-        if LEAD.match(words[i][0] + " "):
-            continue                  # "the library": the article stays in the text
+        lead = bool(LEAD.match(words[i][0] + " "))
         for j in range(min(len(words), i + max_words), i, -1):
             name = " ".join(w for w, _ in words[i:j])
+            if lead and j == i + 1:
+                continue
             try:
                 g = resolve(name, world, suggest=False)
             except InputError:
                 continue
-            s, e = words[i][1], words[j - 1][1] + len(words[j - 1][0])
+            if lead and g.group:
+                continue      # "all the rescue areas": the group phrase is read from the words after
+            # "the library": the article stays in the text (also where the world's alias has it, "the pit")
+            s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
             found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group, g.typo_of)))
             break
     chosen: list[tuple[int, int, Grounded]] = []
@@ -101,7 +105,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             # areas" -> "either search_1, search_2 or search_3"
             choice = _CHOICE.search(text[:s])
             s = choice.start() if choice else _DETERMINERS.search(text[:s]).start()
-            names = [_placeholder(Grounded(r, (r,), g.kind, False), by_region, regions) for r in g.regions]
+            names = [_placeholder(Grounded(r, (r,), world.region(r).kind, False), by_region, regions) for r in g.regions]
             out += [text[last:s], _and_list(names, "or" if choice else "and")]
             last = e
             continue

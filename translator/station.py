@@ -18,8 +18,8 @@ from missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import contradictions, ground, mentions, resolve
-from .lifting import Lifted, lift
+from .grounding import ambiguous, contradictions, ground, mentions, resolve
+from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
 _CACHE: dict[tuple, Loaded] = {}
@@ -125,8 +125,10 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     t0 = time.perf_counter()
     spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
                           for m in re.finditer(re.escape(name), text)]
+    spelt, notes = lexicon.spell_out(instruction)
     # numbers in words become digits first; a region's name keeps its words ("area twelve")
-    digits_text, notes = units.spelled_numbers(instruction, spans(instruction))
+    digits_text, more = units.spelled_numbers(spelt, spans(spelt))
+    notes += more
     durations: dict[str, str] = {}
     steps_text, more = units.to_steps(digits_text, world.dt if world else 1.0, keep=spans(digits_text), said=durations)
     notes += more
@@ -134,8 +136,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     metric.said.update(durations)
     steps_text, floors = metric.text, metric.floors
     notes += metric.notes
+    _ask_for_missing_limits(steps_text, world is not None)
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     model_text = lifted.text
+    unsure = ambiguous(model_text, world) if world is not None else None
+    if unsure is not None:
+        raise unsure      # "the tower" with two towers: ask which, never pick one
     notes += [f"read {g.mention!r} as {g.typo_of!r} ({g.regions[0]})" for g in lifted.regions.values() if g.typo_of]
     t1 = time.perf_counter()
     dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), floors)
@@ -180,6 +186,9 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     raw = d.formula
     if world is None:
         _check_shape(raw)
+        _check_hold_kept(raw, model_text)
+        _check_whole_deadline(raw, model_text)
+        _check_nothing_invented(raw, model_text, floors or {})
         _check_limits_kept(raw, model_text, floors or {})
         problems = contradictions(raw)
         if problems:
@@ -210,6 +219,9 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_shape(raw)
+    _check_hold_kept(raw, model_text)
+    _check_whole_deadline(raw, model_text)
+    _check_nothing_invented(raw, model_text, floors or {})
     _check_limits_kept(raw, model_text, floors or {})
     problems = contradictions(formula)
     if problems:
@@ -234,6 +246,9 @@ def _check_shape(raw: stl.Formula) -> None:
             raise bad(f"gives a time window of no length ([{n.a:g}:{n.b:g}])")
         if isinstance(n, (stl.Or, stl.And)) and len(set(n.children)) < len(n.children):
             raise bad("repeats a clause" + (" as a choice with itself" if isinstance(n, stl.Or) else ""))
+        if isinstance(n, stl.Or) and len({a for k in n.children for a in stl.atoms(k)}) < \
+                sum(len(set(stl.atoms(k))) for k in n.children):
+            raise bad("offers a region as a choice with itself")
         if isinstance(n, stl.Until) and set(stl.atoms(n.left)) & set(stl.atoms(n.right)):
             raise bad("waits for a region before entering that same region")
 
@@ -274,6 +289,65 @@ def _times(f: stl.Formula) -> set[float]:
             out |= {n.b + k.b for k in (n.child.children if isinstance(n.child, stl.Or) else (n.child,))
                     if isinstance(k, stl.Always)}
     return out
+
+
+def _ask_for_missing_limits(text: str, lifted: bool) -> None:
+    """A height or speed limit asked for without its number ("keep above the minimum height", "keep it
+    slow") is asked back: the station never picks the number. Without a world the words may be part
+    of a region's name ('the floor lamp'), so only the unmistakable ones count there."""
+    kinds = {kind for _, kind, _ in units.measures(text)}
+    for pattern, kind, example in ((lexicon.HEIGHT_LIMIT, "length", "'above 30 m'"),
+                                   (lexicon.SPEED_LIMIT, "speed", "'under 4 m/s'")):
+        m = pattern.search(text)
+        if m and kind not in kinds and (lifted or not re.search(r"\b(?:ceiling|floor|deck)\b", m.group(), re.I)):
+            what = "height" if kind == "length" else "speed"
+            raise InputError(f"{m.group()!r} asks for a {what} limit but the instruction gives no {what}",
+                             where=f"instruction:1:{m.start() + 1}", expected=f"the {what} with its unit, e.g. {example}")
+
+
+def _check_hold_kept(raw: stl.Formula, text: str) -> None:
+    """A hold the operator asks for ("loiter over it", "keep station") is a hold in the reading: one
+    left out, or one the operator gave no time for, is a mission without it."""
+    m = lexicon.HOLD.search(text)
+    held = any(isinstance(n, stl.Eventually) and any(isinstance(k, stl.Always) for _, k in stl.walk(n.child))
+               for _, n in stl.walk(raw))
+    if m and not held:
+        raise Misreading(f"the translation has no hold where the instruction says {m.group()!r}", raw,
+                         f"an instruction the translator reads whole; say how long to {m.group()!r}")
+
+
+def _check_whole_deadline(raw: stl.Formula, text: str) -> None:
+    """Nothing of the reading lasts past a deadline the operator sets for the whole mission ("hold
+    for 5 minutes, all done within 3"): a reading that does serves a longer mission than the one asked."""
+    for m in lexicon.WHOLE_DEADLINE.finditer(text):
+        end = stl.horizon(raw)
+        if end > int(m.group("n")):
+            raise Misreading(f"the translation lasts {end:g} steps, past {m.group()!r}", raw,
+                             "an instruction whose parts fit in the time it gives for the whole mission")
+
+
+def _check_nothing_invented(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
+    """Every time, height and speed of the reading is one the operator gave: a time as said, or the
+    sum or difference of two said (a hold of h that ends by T starts by T - h); a height or a speed
+    as said (a floor rounded up). A number the model made up is another mission."""
+    said = units.measures(text)
+    steps = {v for v, kind, _ in said if kind == "steps"}
+    # (a hold of h reached by T ends by T + h: only a hold's length adds)
+    times = {0} | steps | {a - b for a in steps for b in steps if a > b} | {a + h for a in steps for h in units.holds(text)}
+    limits = {"length": {v for v, kind, _ in said if kind == "length"} | {math.ceil(f) for f in floors.values()},
+              "speed": {v for v, kind, _ in said if kind == "speed"}}
+    told = "an instruction the translator reads whole; give every time with its unit"
+    for _, n in stl.walk(raw):
+        if isinstance(n, (stl.Eventually, stl.Always, stl.Until)):
+            for t in (n.a, n.b):
+                if t not in times:
+                    raise Misreading(f"the translation has a time ({t:g} steps) the instruction does not give", raw, told)
+        if isinstance(n, stl.Linear) and len(n.terms) == 1:
+            kind = "speed" if n.terms[0][0].startswith("v") else "length"
+            value = abs(n.rhs / n.terms[0][1])
+            if not any(abs(value - v) < 1e-9 for v in limits[kind]):
+                raise Misreading(f"the translation has a {'speed' if kind == 'speed' else 'height'} ({value:g}) "
+                                 "the instruction does not give", raw, told.replace("time", kind))
 
 
 def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
@@ -380,6 +454,9 @@ def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, left: list[tu
     this refuses it when the model passes over it)."""
     used = set(stl.atoms(formula))
     named = [(g.mention, g) for g in lifted.regions.values()]
+    # a mention lifting passed over ("the pit" where the world knows "the pit" only as a whole) is named all the same
+    named += [(m, resolve(m, world, suggest=False)) for m in mentions(lifted.text, world)
+              if not any(is_placeholder(w) for w in m.split())]
     # a left-over word in a region's place: a region the world lacks is an error with close matches
     named += [(word, resolve(word, world, where="instruction")) for word, placed in left if placed]
     for mention, g in named:
