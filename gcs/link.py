@@ -220,14 +220,14 @@ class VehicleLink:
 
     def wait_healthy(self) -> GeoPoint:
         """Until the vehicle reports a global position, a home and that it is armable; returns
-        the vehicle's home (absolute altitude as the vehicle reports it)."""
+        the vehicle's home (its altitude above mean sea level turned into skyspec's ellipsoidal one)."""
         deadline = time.monotonic() + self.t.healthy
         while time.monotonic() < deadline:
             self._check_alive("health check")
             h = self._step("health", self.telemetry.health)
             if h.is_global_position_ok and h.is_home_position_ok and h.is_armable:
                 home = self._step("home position", self.telemetry.home)
-                return GeoPoint(home.latitude_deg, home.longitude_deg, home.absolute_altitude_m)
+                return GeoPoint.from_amsl(home.latitude_deg, home.longitude_deg, home.absolute_altitude_m)
             time.sleep(0.1)
         raise LinkError(f"vehicle not ready within {self.t.healthy:.0f} s (needs a position fix, a home, armable)",
                         where=self.url)

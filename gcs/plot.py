@@ -46,9 +46,9 @@ def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown:
 def result_png(path: str | Path, res) -> Path:
     """The PNG for a ``gcs.pipeline.Result`` (what `skyspec fly --png` and the demo write)."""
     from missions import mission_items as mi
-    from missions.compile import to_local
+    from missions.compile import item_local
     m = res.compiled.mission
-    wps = np.array([to_local(res.spec.world, m.home, it.lat, it.lon, it.alt) for it in m.items
+    wps = np.array([item_local(res.spec.world, m.home, it) for it in m.items
                     if it.command == mi.Cmd.NAV_WAYPOINT]).reshape(-1, 3)
     v = res.verification
     return planned_vs_flown(path, res.spec.world, res.plan.trajectory, [r.flown for r in v.runs if r.flown is not None],

@@ -39,9 +39,9 @@ def check_vehicle(home: GeoPoint, expected: GeoPoint, heartbeat: dict | None, ur
     d = LocalFrame(expected).to_enu(np.array([home.lat]), np.array([home.lon]), np.array([home.alt])).reshape(3)
     horizontal, vertical = float(np.hypot(d[0], d[1])), float(d[2])
     if horizontal > HOME_TOLERANCE_M or abs(vertical) > HOME_ALT_TOLERANCE_M:
-        raise PreflightError(f"the vehicle's home ({home.lat:.7f}, {home.lon:.7f}, {home.alt:.1f} m) is "
+        raise PreflightError(f"the vehicle's home ({home.lat:.7f}, {home.lon:.7f}, {home.amsl:.1f} m AMSL) is "
                              f"{horizontal:.1f} m horizontally and {vertical:+.1f} m vertically from the home the "
-                             f"mission was verified for ({expected.lat:.7f}, {expected.lon:.7f}, {expected.alt:.1f} m)",
+                             f"mission was verified for ({expected.lat:.7f}, {expected.lon:.7f}, {expected.amsl:.1f} m AMSL)",
                              where=url, expected=f"within {HOME_TOLERANCE_M:g} m horizontally and "
                                                  f"{HOME_ALT_TOLERANCE_M:g} m vertically")
     return {"type": kind, "autopilot": "PX4", "home_offset_m": round(horizontal, 2), "home_alt_offset_m": round(vertical, 2)}

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from missions import mission_items as mi
-from missions.compile import Compiled, compile_plan, model_track, to_local
+from missions.compile import Compiled, compile_plan, item_local, model_track
 from missions.markdown import replace_section
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
@@ -84,7 +84,7 @@ def waypoints(c: Compiled, world) -> list[tuple[int, np.ndarray, bool, float]]:
         later = items[i + 1:]
         nxt = next((x for x in later if x.command != mi.Cmd.DO_CHANGE_SPEED), None)
         stop = it.params[0] > 0 or nxt is None or nxt.command != mi.Cmd.NAV_WAYPOINT
-        out.append((i, to_local(world, c.mission.home, it.lat, it.lon, it.alt), stop, float(it.params[1])))
+        out.append((i, item_local(world, c.mission.home, it), stop, float(it.params[1])))
     return out
 
 

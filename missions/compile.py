@@ -98,6 +98,11 @@ def to_local(world: World, home: GeoPoint, lat, lon, rel_alt) -> np.ndarray:
     return world.frame.to_enu(lat, lon, np.asarray(rel_alt, dtype=float) + home.alt)
 
 
+def item_local(world: World, home: GeoPoint, it: mi.MissionItem) -> np.ndarray:
+    """A positional item's place in the local ENU frame (altitude relative to home or AMSL)."""
+    return to_local(world, home, it.lat, it.lon, mi.alt_above_home(it, home))
+
+
 # --------------------------------------------------------------------------- waypoint mission
 
 def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOptions()) -> Compiled:
@@ -216,7 +221,7 @@ def schedule(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tr
     t, pos, speed = 0.0, None, mission.cruise_speed
     for it in mission.items:
         if it.command == mi.Cmd.NAV_TAKEOFF:
-            pos = to_local(world, home, it.lat, it.lon, it.alt)
+            pos = item_local(world, home, it)
             knots_t.append(t), knots_p.append(pos)
         elif it.command == mi.Cmd.DO_CHANGE_SPEED and it.params[1] > 0:
             speed = it.params[1]
@@ -224,7 +229,7 @@ def schedule(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tr
             t += it.params[0]
             knots_t.append(t), knots_p.append(pos)
         elif it.command in (mi.Cmd.NAV_WAYPOINT, mi.Cmd.NAV_LOITER_TIME) and pos is not None:
-            q = to_local(world, home, it.lat, it.lon, it.alt)
+            q = item_local(world, home, it)
             t += float(np.linalg.norm(q - pos)) / speed
             knots_t.append(t), knots_p.append(q)
             pos = q
@@ -250,13 +255,13 @@ def _steps(mission: mi.WaypointMission, world: World) -> list[px4.Step]:
     home, out = mission.home, []
     for it in mission.items:
         if it.command == mi.Cmd.NAV_TAKEOFF:
-            out.append(px4.Step("takeoff", tuple(to_local(world, home, it.lat, it.lon, it.alt))))
+            out.append(px4.Step("takeoff", tuple(item_local(world, home, it))))
         elif it.command == mi.Cmd.DO_CHANGE_SPEED:
             out.append(px4.Step("speed", value=float(it.params[1])))
         elif it.command == mi.Cmd.NAV_DELAY:
             out.append(px4.Step("delay", value=float(it.params[0])))
         elif it.command == mi.Cmd.NAV_WAYPOINT:
-            out.append(px4.Step("waypoint", tuple(to_local(world, home, it.lat, it.lon, it.alt)),
+            out.append(px4.Step("waypoint", tuple(item_local(world, home, it)),
                                 float(it.params[0]), float(it.params[1])))
         else:
             out.append(px4.Step(it.name))

@@ -67,7 +67,7 @@ def check(mission: mi.WaypointMission, limits: Limits = Limits()) -> list[Proble
             problems.append(Problem(i, "position", f"{it.name} at lat {it.lat}, lon {it.lon} is not a position"))
             continue
         if it.command == mi.Cmd.NAV_TAKEOFF and (home is not None or it.frame == mi.Frame.GLOBAL_RELATIVE_ALT):
-            rel = it.alt if it.frame == mi.Frame.GLOBAL_RELATIVE_ALT else it.alt - home.alt
+            rel = mi.alt_above_home(it, home)
             if rel < limits.min_takeoff_alt:
                 problems.append(Problem(i, "takeoff_alt", f"takeoff altitude {rel:.1f} m is too low "
                                         f"(at least {limits.min_takeoff_alt:.1f} m above home)"))

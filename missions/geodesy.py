@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .geoid import amsl_to_ellipsoid, ellipsoid_to_amsl
+
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 WGS84_B = WGS84_A * (1.0 - WGS84_F)
@@ -73,6 +75,17 @@ class GeoPoint:
     lat: float  # degrees
     lon: float  # degrees
     alt: float  # metres above the WGS84 ellipsoid
+
+    @property
+    def amsl(self) -> float:
+        """Altitude above mean sea level (EGM96): what MAVLink's global frames and
+        QGroundControl call altitude."""
+        return float(ellipsoid_to_amsl(self.lat, self.lon, self.alt))
+
+    @staticmethod
+    def from_amsl(lat: float, lon: float, amsl: float) -> "GeoPoint":
+        """A point whose altitude is given above mean sea level (MAVLink, QGroundControl)."""
+        return GeoPoint(float(lat), float(lon), float(amsl_to_ellipsoid(lat, lon, amsl)))
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """PX4/MAVLink mission values: items (MISSION_ITEM_INT semantics), geofence, rally points.
 
 Positions are WGS84 degrees; altitudes are metres relative to home (frame
-GLOBAL_RELATIVE_ALT), as PX4 and QGroundControl write missions. These are the values that
+GLOBAL_RELATIVE_ALT), as PX4 and QGroundControl write missions, or above mean sea level (frame
+GLOBAL, EGM96) as MAVLink defines it: ``alt_above_home`` reads either. These are the values that
 compile produces, the .plan/.waypoints formats read and write, feasibility checks and the
 station's link uploads.
 """
@@ -24,6 +25,7 @@ class Cmd(IntEnum):
     NAV_LAND = 21
     NAV_TAKEOFF = 22
     NAV_DELAY = 93
+    DO_JUMP = 177                 # param1: the target sequence number, param2: repeat count
     DO_CHANGE_SPEED = 178
     NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
     NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
@@ -40,6 +42,7 @@ class Frame(IntEnum):
     GLOBAL_RELATIVE_ALT = 3       # altitude above home
     GLOBAL_INT = 5
     GLOBAL_RELATIVE_ALT_INT = 6
+    GLOBAL_TERRAIN_ALT = 10       # altitude above the terrain below
 
 
 class MissionType(IntEnum):
@@ -93,6 +96,16 @@ class MissionItem:
         return MissionItem(int(m["command"]), tuple(float(m[f"param{i}"]) for i in range(1, 5)),
                            m["x"] * 1e-7, m["y"] * 1e-7, float(m["z"]), _plain_frame(int(m["frame"])),
                            bool(m["autocontinue"]))
+
+
+def alt_above_home(it: MissionItem, home: GeoPoint | None) -> float:
+    """A positional item's altitude above home, whichever altitude frame it is written in
+    (GLOBAL: above mean sea level; home: skyspec's GeoPoint, above the ellipsoid)."""
+    if it.frame in (Frame.GLOBAL, Frame.GLOBAL_INT):
+        if home is None:
+            raise ValueError(f"{it.name} has an altitude above mean sea level but the mission has no home")
+        return it.alt - home.amsl
+    return it.alt
 
 
 def _plain_frame(frame: int) -> int:

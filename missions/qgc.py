@@ -8,8 +8,10 @@ QGroundControl writes them.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+from enum import IntEnum
 from pathlib import Path
 
 from . import mission_items as mi
@@ -18,8 +20,24 @@ from .geodesy import GeoPoint
 
 _FIRMWARE_PX4 = 12
 _VEHICLE_MULTIROTOR = 2
-_ALT_MODE_RELATIVE = 1
-_ALT_MODE_AMSL = 2
+
+
+class AltMode(IntEnum):
+    """QGroundControl's altitude modes (``AltitudeMode`` of an item, ``globalPlanAltitudeMode``
+    of the plan: Mixed when the items differ)."""
+
+    MIXED = 0
+    RELATIVE = 1              # MAV_FRAME_GLOBAL_RELATIVE_ALT
+    AMSL = 2                  # MAV_FRAME_GLOBAL
+    CALC_ABOVE_TERRAIN = 3    # entered above terrain, sent as AMSL (MAV_FRAME_GLOBAL) from QGC's terrain data
+    TERRAIN_FRAME = 4         # MAV_FRAME_GLOBAL_TERRAIN_ALT
+    NONE = 5                  # not an altitude (e.g. a distance to a structure)
+
+
+_FRAME_OF_MODE = {AltMode.RELATIVE: mi.Frame.GLOBAL_RELATIVE_ALT, AltMode.AMSL: mi.Frame.GLOBAL,
+                  AltMode.CALC_ABOVE_TERRAIN: mi.Frame.GLOBAL, AltMode.TERRAIN_FRAME: mi.Frame.GLOBAL_TERRAIN_ALT}
+_MODE_OF_FRAME = {mi.Frame.GLOBAL_RELATIVE_ALT: AltMode.RELATIVE, mi.Frame.GLOBAL: AltMode.AMSL,
+                  mi.Frame.GLOBAL_TERRAIN_ALT: AltMode.TERRAIN_FRAME}
 
 
 class MissionFileError(InputError):
@@ -29,7 +47,10 @@ class MissionFileError(InputError):
 # --------------------------------------------------------------------------- .plan
 
 def to_plan(mission: mi.WaypointMission) -> dict:
-    items = [_simple_item(it, i + 1) for i, it in enumerate(mission.items)]
+    """The mission as a QGroundControl .plan document. Home is written above mean sea level,
+    as QGC's plannedHomePosition is; DO_JUMP targets become the target's doJumpId."""
+    items = [_simple_item(it, i, mission.items) for i, it in enumerate(mission.items)]
+    modes = {d["AltitudeMode"] for d in items if "AltitudeMode" in d}
     home = mission.home
     fence = mission.geofence
     return {
@@ -45,10 +66,11 @@ def to_plan(mission: mi.WaypointMission) -> dict:
         "mission": {
             "cruiseSpeed": mission.cruise_speed,
             "firmwareType": _FIRMWARE_PX4,
-            "globalPlanAltitudeMode": _ALT_MODE_RELATIVE,
+            "globalPlanAltitudeMode": int(modes.pop() if len(modes) == 1 else
+                                          AltMode.MIXED if modes else AltMode.RELATIVE),
             "hoverSpeed": mission.hover_speed,
             "items": items,
-            "plannedHomePosition": [home.lat, home.lon, home.alt] if home else [0, 0, 0],
+            "plannedHomePosition": [home.lat, home.lon, home.amsl] if home else [0, 0, 0],
             "vehicleType": _VEHICLE_MULTIROTOR,
             "version": 2,
         },
@@ -57,15 +79,19 @@ def to_plan(mission: mi.WaypointMission) -> dict:
     }
 
 
-def _simple_item(it: mi.MissionItem, jump_id: int) -> dict:
-    d = {"autoContinue": it.autocontinue, "command": int(it.command), "doJumpId": jump_id,
-         "frame": int(it.frame), "params": [_num(p) for p in it.params] + [it.lat, it.lon, it.alt],
-         "type": "SimpleItem"}
-    if it.positional:
-        d.update({"AMSLAltAboveTerrain": None, "Altitude": it.alt,
-                  "AltitudeMode": _ALT_MODE_AMSL if it.frame == mi.Frame.GLOBAL else _ALT_MODE_RELATIVE})
-    else:
-        d["params"][4:] = [0, 0, 0]
+def _simple_item(it: mi.MissionItem, i: int, items) -> dict:
+    """Item ``i`` gets doJumpId i + 1 (QGC numbers from 1, home being 0)."""
+    params = [_num(p) for p in it.params] + [it.lat, it.lon, it.alt]
+    if it.command == mi.Cmd.DO_JUMP:
+        target = it.params[0]
+        if not (math.isfinite(target) and target == int(target) and 0 <= target < len(items)):
+            raise ValueError(f"item {i}: DO_JUMP to sequence number {target}, the mission has {len(items)} items")
+        params[0] = int(target) + 1
+    d = {"autoContinue": it.autocontinue, "command": int(it.command), "doJumpId": i + 1,
+         "frame": int(it.frame), "params": params, "type": "SimpleItem"}
+    mode = _MODE_OF_FRAME.get(it.frame) if it.positional else None
+    if mode is not None:
+        d.update({"AMSLAltAboveTerrain": None, "Altitude": it.alt, "AltitudeMode": int(mode)})
     return d
 
 
@@ -102,6 +128,9 @@ def read_plan(path: str | Path) -> mi.WaypointMission:
 
 
 def from_plan(doc: dict, source: str = "<plan>") -> mi.WaypointMission:
+    """A .plan document -> mission (home above the ellipsoid, DO_JUMP to sequence numbers).
+    Reads the item layouts QGroundControl still loads: 7 params; 4 params + coordinate;
+    param1..param4 + coordinate."""
     def fail(field: str, msg: str, expected: str | None = None) -> MissionFileError:
         return MissionFileError(f"{field}: {msg}", where=source, expected=expected)
 
@@ -113,7 +142,11 @@ def from_plan(doc: dict, source: str = "<plan>") -> mi.WaypointMission:
     home = m.get("plannedHomePosition")
     if home is not None and not (isinstance(home, list) and len(home) == 3 and all(_is_num(x) for x in home)):
         raise fail("mission.plannedHomePosition", f"got {home!r}", expected="[lat, lon, alt]")
-    items = [_from_simple(it, f"mission.items[{i}]", fail) for i, it in enumerate(m["items"])]
+    if home is not None and not (-90 <= home[0] <= 90 and -180 <= home[1] <= 180):
+        raise fail("mission.plannedHomePosition", f"latitude/longitude {home[:2]} out of range",
+                   expected="[lat -90..90, lon -180..180, alt]")
+    read = [_from_simple(it, f"mission.items[{i}]", fail) for i, it in enumerate(m["items"])]
+    items = _jumps_to_sequence(read, fail)
     for block in ("geoFence", "rallyPoints"):
         if not isinstance(doc.get(block, {}), dict):
             raise fail(block, f"got {doc[block]!r}", expected="an object")
@@ -124,7 +157,7 @@ def from_plan(doc: dict, source: str = "<plan>") -> mi.WaypointMission:
     for i, r in enumerate(rally):
         if not (isinstance(r, list) and len(r) == 3 and all(_is_num(x) for x in r)):
             raise fail(f"rallyPoints.points[{i}]", f"got {r!r}", expected="[lat, lon, alt]")
-    return mi.WaypointMission(tuple(items), GeoPoint(*map(float, home)) if home else None, fence,
+    return mi.WaypointMission(tuple(items), GeoPoint.from_amsl(*home) if home else None, fence,
                               tuple(mi.RallyPoint(*map(float, r)) for r in rally),
                               float(m.get("cruiseSpeed", 5.0)), float(m.get("hoverSpeed", 5.0)))
 
@@ -133,24 +166,101 @@ def _is_num(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-def _from_simple(d: dict, field: str, fail) -> mi.MissionItem:
+def _params(d: dict, field: str, fail) -> list:
+    """The 7 params of any of QGC's item layouts (null for NaN)."""
+    num = lambda p: p is None or _is_num(p)  # noqa: E731
+    params = d.get("params")
+    if params is None and "param1" in d:
+        params = [d.get(f"param{k}") for k in range(1, 5)]
+        if not all(_is_num(p) for p in params):
+            raise fail(field, f"param1..param4 are {params!r}", expected="4 numbers")
+    if isinstance(params, list) and len(params) == 4 and "coordinate" in d:
+        c = d["coordinate"]
+        if not (isinstance(c, list) and len(c) == 3 and all(_is_num(x) for x in c)):
+            raise fail(field + ".coordinate", f"got {c!r}", expected="[lat, lon, alt]")
+        params = params + c
+    elif "coordinate" in d:
+        raise fail(field, "both a coordinate and 7 params" if isinstance(params, list) else f"params {params!r}",
+                   expected="4 params with a coordinate, or 7 params")
+    if not (isinstance(params, list) and len(params) == 7 and all(map(num, params))):
+        raise fail(field + ".params", f"got {params!r}", expected="7 numbers (null for NaN)")
+    return [math.nan if x is None else float(x) for x in params]
+
+
+def _from_simple(d: dict, field: str, fail) -> tuple[mi.MissionItem, int | None]:
+    """One item and its doJumpId (None when the file gives none)."""
     if not isinstance(d, dict):
         raise fail(field, f"got {d!r}", expected="a mission item object")
-    if d.get("type") != "SimpleItem":
+    if d.get("type") not in ("SimpleItem", "missionItem"):
         raise fail(field, f"{d.get('type')} {d.get('complexItemType', '')!r} is not supported".replace(" ''", ""),
                    expected="SimpleItem (convert patterns to waypoints in QGroundControl first)")
-    params = d.get("params")
-    if not (isinstance(params, list) and len(params) == 7 and all(p is None or _is_num(p) for p in params)):
-        raise fail(field + ".params", f"got {params!r}", expected="7 numbers (null for NaN)")
+    p = _params(d, field, fail)
     if not _is_num(d.get("command")) or not _is_num(d.get("frame")):
         raise fail(field, "missing command or frame", expected="integer command and frame")
-    p = [math.nan if x is None else float(x) for x in params]
-    lat, lon, alt = (0.0 if math.isnan(x) else x for x in p[4:])
-    return mi.MissionItem(int(d["command"]), tuple(p[:4]), lat, lon, alt, int(d["frame"]),
-                          bool(d.get("autoContinue", True)))
+    jump_id = d.get("doJumpId")
+    if jump_id is not None and not (_is_num(jump_id) and jump_id == int(jump_id)):
+        raise fail(field + ".doJumpId", f"got {jump_id!r}", expected="an integer")
+    item = mi.MissionItem(int(d["command"]), tuple(p[:4]), *(0.0 if math.isnan(x) else x for x in p[4:]),
+                          int(d["frame"]), bool(d.get("autoContinue", True)))
+    if item.positional:
+        _check_altitude(d, item, field, fail)
+    return item, None if jump_id is None else int(jump_id)
+
+
+def _check_altitude(d: dict, it: mi.MissionItem, field: str, fail) -> None:
+    """QGC's AltitudeMode and Altitude must say what the frame and param7 say: QGC sends
+    the vehicle its Altitude in its mode, so a file where they differ flies something else."""
+    mode = d.get("AltitudeMode")
+    if mode is None:
+        return
+    if not (_is_num(mode) and int(mode) in _FRAME_OF_MODE):
+        raise fail(field + ".AltitudeMode", f"got {mode!r}", expected=", ".join(
+            f"{int(m)} ({m.name})" for m in _FRAME_OF_MODE))
+    mode = AltMode(int(mode))
+    if _FRAME_OF_MODE[mode] != it.frame:
+        raise fail(field + ".AltitudeMode", f"{mode.name} but frame {it.frame}",
+                   expected=f"frame {int(_FRAME_OF_MODE[mode])} for {mode.name}")
+    alt = d.get("AMSLAltAboveTerrain") if mode == AltMode.CALC_ABOVE_TERRAIN else d.get("Altitude")
+    if mode == AltMode.CALC_ABOVE_TERRAIN and alt is None:
+        raise fail(field + ".AMSLAltAboveTerrain", "no terrain altitude computed for an above-terrain item",
+                   expected="the plan saved by QGroundControl with terrain data loaded")
+    if alt is not None and not (_is_num(alt) and abs(alt - it.alt) <= 1e-3):
+        raise fail(field + (".AMSLAltAboveTerrain" if mode == AltMode.CALC_ABOVE_TERRAIN else ".Altitude"),
+                   f"{alt!r} but params[6] is {it.alt!r}", expected="the same altitude")
+
+
+def _jumps_to_sequence(read: list[tuple[mi.MissionItem, int | None]], fail) -> list[mi.MissionItem]:
+    """DO_JUMP's param1 names the target's doJumpId in a .plan; MAVLink wants its sequence number."""
+    seq: dict[int, int] = {}
+    for i, (_, jump_id) in enumerate(read):
+        if jump_id is not None:
+            if jump_id in seq:
+                raise fail(f"mission.items[{i}].doJumpId", f"{jump_id} is also mission.items[{seq[jump_id]}]'s",
+                           expected="a doJumpId per item")
+            seq[jump_id] = i
+    out = []
+    for i, (it, _) in enumerate(read):
+        if it.command == mi.Cmd.DO_JUMP:
+            target = it.params[0]
+            if target not in seq:
+                raise fail(f"mission.items[{i}].params[0]", f"DO_JUMP to doJumpId {target}: no item has it",
+                           expected="the doJumpId of an item of this plan")
+            it = dataclasses.replace(it, params=(float(seq[int(target)]), *it.params[1:]))
+        out.append(it)
+    return out
 
 
 def _fence(g: dict, fail) -> mi.Geofence:
+    if g.get("version", 1) == 1 and not g.get("polygons") and not g.get("circles"):
+        # QGroundControl ignores a version-1 fence; a fence is a safety constraint, so one that
+        # is not empty is refused rather than dropped.
+        if any(v for k, v in g.items() if k != "version"):
+            raise fail("geoFence", "a version-1 geofence is not read (QGroundControl ignores it too)",
+                       expected="a version-2 geoFence (open and save the plan in QGroundControl, then redraw the fence)")
+        return mi.Geofence()
+    if "breachReturn" in g:
+        raise fail("geoFence.breachReturn", "a breach return point is not supported",
+                   expected="a geoFence without breachReturn (PX4 returns to launch on a breach)")
     polys, circles = [], []
     for key in ("polygons", "circles"):
         if not isinstance(g.get(key, []), list):
@@ -177,10 +287,11 @@ WPL_HEADER = "QGC WPL 110"
 
 
 def to_wpl(mission: mi.WaypointMission) -> str:
-    """Row 0 is home (absolute altitude); the mission items follow from row 1."""
-    home = mission.home or GeoPoint(0.0, 0.0, 0.0)
-    rows = [WPL_HEADER, _row(0, 1, mi.MissionItem(mi.Cmd.NAV_WAYPOINT, (0.0, 0.0, 0.0, 0.0), home.lat, home.lon,
-                                                  home.alt, mi.Frame.GLOBAL))]
+    """Row 0 is home (frame GLOBAL: above mean sea level); the mission items follow from row 1."""
+    home = mission.home
+    lat, lon, amsl = (home.lat, home.lon, home.amsl) if home else (0.0, 0.0, 0.0)
+    rows = [WPL_HEADER, _row(0, 1, mi.MissionItem(mi.Cmd.NAV_WAYPOINT, (0.0, 0.0, 0.0, 0.0), lat, lon, amsl,
+                                                  mi.Frame.GLOBAL))]
     rows += [_row(i + 1, 0, it) for i, it in enumerate(mission.items)]
     return "\n".join(rows) + "\n"
 
@@ -214,7 +325,10 @@ def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
                                    expected=f"index {len(items) + (home is not None)}")
         item = mi.MissionItem(cmd, tuple(nums[:4]), nums[4], nums[5], nums[6], frame, bool(auto))
         if idx == 0:
-            home = GeoPoint(item.lat, item.lon, item.alt)
+            if not (-90 <= item.lat <= 90 and -180 <= item.lon <= 180):
+                raise MissionFileError(f"home at lat {item.lat}, lon {item.lon}", where=f"{source}:{n}",
+                                       expected="latitude -90..90, longitude -180..180")
+            home = GeoPoint.from_amsl(item.lat, item.lon, item.alt)
         else:
             items.append(item)
     return mi.WaypointMission(tuple(items), home)

@@ -4,7 +4,9 @@
 listens with ``udpin://0.0.0.0:PORT``); ``udpin:HOST:PORT`` binds and answers the last sender.
 Positions are converted at this boundary only: LOCAL_POSITION_NED is the world's ENU frame
 turned NED (its origin, sent as GPS_GLOBAL_ORIGIN, is the world origin); lat/lon go through
-missions.geodesy (exact WGS84). Telemetry streams and all GCS timeouts run on wall time.
+missions.geodesy (exact WGS84); every altitude a peer sees or sends is above mean sea level
+(EGM96, missions.geoid), as MAVLink's global frames define it, except GPS_RAW_INT's
+alt_ellipsoid. Telemetry streams and all GCS timeouts run on wall time.
 Nothing a peer sends can raise out of ``service``: bad input gets its NACK or is dropped.
 """
 from __future__ import annotations
@@ -19,6 +21,7 @@ from pymavlink.dialects.v20 import common as mav
 
 from missions.errors import InputError
 from missions.geodesy import enu_to_ned, ned_to_enu
+from missions.geoid import amsl_to_ellipsoid, undulation
 
 from .controller import Setpoint
 from .geofence import FenceCircle, FencePolygon, Geofence
@@ -214,11 +217,13 @@ class Endpoint:
         self.mav.statustext_send(severity, msg[:50].encode())
 
     def _geo(self, p):
-        lat, lon, alt = self.v.frame.from_enu(np.asarray(p, dtype=float))
-        return float(lat), float(lon), float(alt)
+        """Local ENU -> (lat, lon, altitude above mean sea level)."""
+        lat, lon, h = self.v.frame.from_enu(np.asarray(p, dtype=float))
+        return float(lat), float(lon), float(h) - undulation(float(lat), float(lon))
 
     def _enu(self, lat: float, lon: float, alt: float):
-        return tuple(float(c) for c in self.v.frame.to_enu(lat, lon, alt))
+        """(lat, lon, altitude above mean sea level) -> local ENU."""
+        return tuple(float(c) for c in self.v.frame.to_enu(lat, lon, amsl_to_ellipsoid(lat, lon, alt)))
 
     @property
     def home_amsl(self) -> float:
@@ -283,7 +288,7 @@ class Endpoint:
             cog = int(math.degrees(math.atan2(s.v[0], s.v[1])) % 360 * 100) if vh > 0.2 else 65535
             self.mav.gps_raw_int_send(int(v.time * 1e6), 3 if ok else 1, int(round(lat * 1e7)), int(round(lon * 1e7)),
                                       int(alt * 1000), 80 if ok else 9999, 120 if ok else 9999, int(vh * 100), cog,
-                                      16 if ok else 0, int(alt * 1000))
+                                      16 if ok else 0, int(amsl_to_ellipsoid(lat, lon, alt) * 1000))
         elif msg_id == M.MAVLINK_MSG_ID_BATTERY_STATUS:
             b = v.battery
             cells = [min(int(b.voltage * 1000), 65534)] + [65535] * 9
@@ -303,7 +308,7 @@ class Endpoint:
                                         *(float(x) for x in hn), [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, int(v.time * 1e6))
         elif msg_id == M.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN:
             o = v.frame.origin
-            self.mav.gps_global_origin_send(int(round(o.lat * 1e7)), int(round(o.lon * 1e7)), int(o.alt * 1000),
+            self.mav.gps_global_origin_send(int(round(o.lat * 1e7)), int(round(o.lon * 1e7)), int(o.amsl * 1000),
                                             int(v.time * 1e6))
         elif msg_id == M.MAVLINK_MSG_ID_MISSION_CURRENT:
             self._send_current()
@@ -663,7 +668,7 @@ class Endpoint:
         return e[0], e[1], (e[2] if alt is not None else None)
 
     def _height(self, it: Item) -> float:
-        """An item's altitude above home (geodetic)."""
+        """An item's altitude above home."""
         x = it.x if it.x is not None else self.v.home[0]
         y = it.y if it.y is not None else self.v.home[1]
         return self._geo((x, y, it.z))[2] - self.home_amsl

@@ -121,6 +121,10 @@ def same_item(a: mi.MissionItem, b: mi.MissionItem) -> bool:
         (math.isnan(x) and math.isnan(y)) or x == pytest.approx(y, abs=1e-9) for x, y in zip(nums(a), nums(b)))
 
 
+def same_point(a: mi.GeoPoint, b: mi.GeoPoint) -> bool:
+    return (a.lat, a.lon) == (b.lat, b.lon) and a.alt == pytest.approx(b.alt, abs=1e-9)
+
+
 def test_a_plan_saved_by_qgroundcontrol_imports(tmp_path):
     f = tmp_path / "qgc.plan"
     f.write_text(QGC_PLAN)
@@ -129,14 +133,17 @@ def test_a_plan_saved_by_qgroundcontrol_imports(tmp_path):
     assert math.isnan(m.items[0].params[3])
     assert m.items[2].params[:2] == (2.0, 1.5) and m.items[2].lat == 47.3982 and m.items[3].alt == 25
     assert m.items[1].params[1] == 4 and m.items[1].frame == mi.Frame.MISSION
-    assert m.home == mi.GeoPoint(47.3977419, 8.5455939, 488.0)
+    # plannedHomePosition is above mean sea level; skyspec's home is above the ellipsoid
+    # (Zurich: EGM96 undulation 47.3 m).
+    assert (m.home.lat, m.home.lon) == (47.3977419, 8.5455939) and m.home.amsl == pytest.approx(488.0, abs=1e-9)
+    assert m.home.alt == pytest.approx(488.0 + 47.33, abs=0.05)
     assert len(m.geofence.polygons) == 1 and m.geofence.polygons[0].inclusion
     assert m.geofence.circles[0].radius == 25.5 and not m.geofence.circles[0].inclusion
     assert m.rally == (mi.RallyPoint(47.3979, 8.5458, 15.0),)
     # ... and is written back the way it came.
     again = qgc.from_plan(json.loads(json.dumps(qgc.to_plan(m))))
     assert all(same_item(a, b) for a, b in zip(m.items, again.items)) and len(again.items) == 5
-    assert again.geofence == m.geofence and again.rally == m.rally and again.home == m.home
+    assert again.geofence == m.geofence and again.rally == m.rally and same_point(again.home, m.home)
 
 
 def test_compiled_mission_round_trips_through_plan_and_waypoints(tmp_path):
@@ -146,10 +153,10 @@ def test_compiled_mission_round_trips_through_plan_and_waypoints(tmp_path):
     assert len(back.items) == len(mission.items) and all(map(same_item, mission.items, back.items))
     assert [(p.vertices, p.inclusion) for p in back.geofence.polygons] == \
         [(p.vertices, p.inclusion) for p in mission.geofence.polygons]
-    assert back.home == mission.home and back.cruise_speed == mission.cruise_speed
+    assert same_point(back.home, mission.home) and back.cruise_speed == mission.cruise_speed
     wpl = qgc.read_wpl(qgc.write_wpl(mission, tmp_path / "m.waypoints"))
     assert len(wpl.items) == len(mission.items) and all(map(same_item, mission.items, wpl.items))
-    assert wpl.home == mission.home
+    assert same_point(wpl.home, mission.home)
     assert all(map(same_item, qgc.read_mission_file(tmp_path / "m.waypoints").items, wpl.items))
 
 

@@ -13,7 +13,7 @@ from PySide6.QtGui import QBrush, QColor, QPen, QPolygonF
 from PySide6.QtWidgets import QGraphicsPolygonItem, QLabel, QVBoxLayout, QWidget
 
 from missions import mission_items as mi
-from missions.compile import to_local
+from missions.compile import item_local
 from missions.world import World
 
 KIND_COLORS = {"obstacle": "#c0392b", "no_fly": "#e67e22", "geofence": "#2c3e50", "home": "#27ae60",
@@ -130,7 +130,7 @@ class MapView(QWidget):
         if mission is None:
             self.waypoints.setData([], [])
             return
-        pts = [to_local(self.world, mission.home, it.lat, it.lon, it.alt) for it in mission.items
+        pts = [item_local(self.world, mission.home, it) for it in mission.items
                if it.lat or it.lon]
         pts = np.asarray(pts).reshape(-1, 3)
         self.waypoints.setData(pts[:, 0], pts[:, 1])
