@@ -200,11 +200,19 @@ def _from_simple(d: dict, field: str, fail) -> tuple[mi.MissionItem, int | None]
     jump_id = d.get("doJumpId")
     if jump_id is not None and not (_is_num(jump_id) and jump_id == int(jump_id)):
         raise fail(field + ".doJumpId", f"got {jump_id!r}", expected="an integer")
-    item = mi.MissionItem(int(d["command"]), tuple(p[:4]), *(0.0 if math.isnan(x) else x for x in p[4:]),
-                          int(d["frame"]), bool(d.get("autoContinue", True)))
+    item = mi.MissionItem(int(d["command"]), tuple(p[:4]), *p[4:], int(d["frame"]), bool(d.get("autoContinue", True)))
     if item.positional:
+        if any(math.isnan(x) for x in p[4:]) and d.get("AltitudeMode") != AltMode.CALC_ABOVE_TERRAIN:
+            raise fail(field + ".params", f"{item.name} at {[None if math.isnan(x) else x for x in p[4:]]}",
+                       expected="a latitude, longitude and altitude (null: 'here', which skyspec cannot verify)")
         _check_altitude(d, item, field, fail)
+    else:
+        item = dataclasses.replace(item, lat=_zero_nan(p[4]), lon=_zero_nan(p[5]), alt=_zero_nan(p[6]))
     return item, None if jump_id is None else int(jump_id)
+
+
+def _zero_nan(x: float) -> float:
+    return 0.0 if math.isnan(x) else x
 
 
 def _check_altitude(d: dict, it: mi.MissionItem, field: str, fail) -> None:
