@@ -102,6 +102,7 @@ class VehicleLink:
         self._system = None
         self._last_rx = 0.0          # wall time of the last position message
         self._progress = (0, 0)
+        self._mission_total: int | None = None   # items of the mission this link uploaded
         self._armed = self._was_armed = False
         self._home_local = None      # home in the vehicle's local NED frame (HOME_POSITION x, y, z)
         self._clock = collections.deque(maxlen=50)   # (wall, vehicle) time pairs
@@ -196,10 +197,13 @@ class VehicleLink:
             self._on_event(f"vehicle: {s.text}")
 
         def progress(p, _ud=None):
-            if (p.current, p.total) != self._progress:
-                self._on_event(f"{PROGRESS} {p.current}/{p.total}")
-            self._progress = (p.current, p.total)
-            rec.add("progress", (now(), p.current, p.total))
+            # MAVSDK's total is the count of the last transfer of any kind (the geofence after
+            # the mission): the mission's own count is the one this link uploaded.
+            total = p.total if self._mission_total is None else self._mission_total
+            if (p.current, total) != self._progress:
+                self._on_event(f"{PROGRESS} {p.current}/{total}")
+            self._progress = (p.current, total)
+            rec.add("progress", (now(), p.current, total))
 
         def heartbeat(msg, _ud=None):
             self.heartbeat = json.loads(msg.fields_json)
@@ -239,6 +243,7 @@ class VehicleLink:
         self.rec.home = mission.home
         items = [_raw(it.to_mavlink(i, mi.MissionType.MISSION)) for i, it in enumerate(mission.items)]
         self._step("mission upload", lambda: self.mission_raw.upload_mission(items), timeout=self.t.step * 3)
+        self._mission_total = len(items)
         self.upload_fence(mission.geofence)
         rally = [_raw(it.to_mavlink(i, mi.MissionType.RALLY)) for i, it in enumerate(mission.rally_items())]
         if rally:

@@ -1,10 +1,15 @@
 """One MCAP file per run, readable by Foxglove.
 
 Protobuf channels use the foxglove schemas (SceneUpdate for regions and fence, GeoJSON for the
-map, PosesInFrame for the planned trajectory, LocationFix / PoseInFrame for telemetry, Log for
-STATUSTEXT); the station's own records (instruction, STL, diagnosis, repair, plan, mission
-items, verification, battery, mode, progress) are JSON channels with a JSON schema. Every
-timestamp is in ns; each topic's log times are strictly increasing. The .plan is attached.
+map, PosesInFrame for the planned trajectory, LocationFix / PoseInFrame for telemetry,
+FrameTransform world -> base_link on /tf, Log for STATUSTEXT and the station's notes); the
+station's own records (instruction, STL, diagnosis, repair, plan, mission items, verification,
+battery, mode, progress, ...) are JSON channels whose JSON schemas name their typed fields
+(``gcs.log_schemas``). Every timestamp is in ns since the Unix epoch: a stage record at the
+moment it is written, and never before anything already in the log (a verdict comes after the
+flight it judges); telemetry on the vehicle clock. Each topic's log times are strictly
+increasing, and so are all log times within every chunk. The .plan is attached, and so is a
+note of these conventions.
 
 Crash-safe: chunks are small and every stage record (and at least once a second anything
 else) is flushed to the file, so a station killed with kill -9 leaves a log whose records up
@@ -22,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
 from foxglove_schemas_protobuf.CubePrimitive_pb2 import CubePrimitive
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
 from foxglove_schemas_protobuf.GeoJSON_pb2 import GeoJSON
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 from foxglove_schemas_protobuf.LocationFix_pb2 import LocationFix
@@ -42,8 +48,10 @@ from missions import mission_items as mi
 from missions.world import World
 
 from .flight import Flight
+from .log_schemas import CONVENTIONS, schema_of
 
 FRAME = "world"            # the world's local ENU frame (x east, y north, z up)
+BODY = "base_link"         # the vehicle body (x forward, y left, z up), child of FRAME on /tf
 CHUNK_BYTES = 64 * 1024    # small chunks: a crash loses at most the chunk in progress
 FLUSH_S = 1.0              # telemetry is flushed at least this often
 _COLORS = {"obstacle": (0.8, 0.1, 0.1, 0.5), "no_fly": (0.9, 0.2, 0.1, 0.4), "geofence": (0.2, 0.2, 0.9, 0.2),
@@ -71,16 +79,37 @@ class Logbook:
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._last: dict[str, int] = {}
+        self._latest = self.start_ns - 1     # the latest log time written
+        self._chunk_max = -1                 # the latest log time in the chunk in progress
+        # A metadata record and an attachment from the start: the summary never points at an
+        # empty metadata or attachment index (which MCAP checkers call an error).
+        self._w.add_metadata("skyspec", {"frame": FRAME, "body_frame": BODY, "times": "ns since the Unix epoch"})
+        self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name="conventions.md",
+                               media_type="text/markdown", data=CONVENTIONS.encode())
 
     # ------------------------------------------------------------------ plumbing
 
+    def now(self) -> int:
+        """The log time of a record written now: the clock, and never before what the log holds."""
+        with self._lock:
+            return max(time.time_ns(), self._latest + 1)
+
     def _stamp(self, topic: str, ns: int | None) -> int:
-        ns = self.start_ns if ns is None else int(ns)
+        ns = self.now() if ns is None else int(ns)
         last = self._last.get(topic)
         if last is not None and ns <= last:
             ns = last + 1
         self._last[topic] = ns
         return ns
+
+    def _write(self, channel: int, t: int, data: bytes) -> None:
+        """A message; a new chunk starts where time goes back (a flight's record written after
+        its live samples), so that log times increase within every chunk."""
+        if t < self._chunk_max:
+            self.flush()
+        self._w.add_message(channel, log_time=t, data=data, publish_time=t)
+        self._chunk_max = max(self._chunk_max, t)
+        self._latest = max(self._latest, t)
 
     def _channel(self, topic: str, encoding: str, schema_key: str, make_schema) -> int:
         if topic not in self._channels:
@@ -96,19 +125,18 @@ class Logbook:
                 return
             ch = self._channel(topic, "protobuf", cls.DESCRIPTOR.full_name, lambda: register_schema(self._w, cls))
             t = self._stamp(topic, ns)
-            self._w.add_message(ch, log_time=t, data=message.SerializeToString(), publish_time=t)
+            self._write(ch, t, message.SerializeToString())
             if time.monotonic() - self._flushed >= FLUSH_S:
                 self.flush()
 
     def record(self, topic: str, payload: dict, ns: int | None = None) -> None:
-        """A JSON record (schema: any object, named after the topic)."""
-        name = "skyspec" + topic.replace("/", ".")
+        """A JSON record on a topic that ``gcs.log_schemas`` describes."""
+        schema = schema_of(topic)
         with self._lock:
-            ch = self._channel(topic, "json", name, lambda: self._w.register_schema(
-                name, "jsonschema", json.dumps({"type": "object", "title": name}).encode()))
+            ch = self._channel(topic, "json", schema["title"], lambda: self._w.register_schema(
+                schema["title"], "jsonschema", json.dumps(schema).encode()))
             t = self._stamp(topic, ns)
-            self._w.add_message(ch, log_time=t, data=json.dumps(_clean(payload), allow_nan=False).encode(),
-                                publish_time=t)
+            self._write(ch, t, json.dumps(_clean(payload), allow_nan=False).encode())
             self.flush()   # a stage's record is on disk before the next stage starts
 
     def flush(self) -> None:
@@ -118,6 +146,7 @@ class Logbook:
             if not self._f.closed:
                 self._w.flush()
                 self._flushed = time.monotonic()
+                self._chunk_max = -1
 
     def live(self, kind: str, row: tuple, home) -> None:
         """A telemetry position as it arrives (a Recorder listener), on /telemetry/live at the
@@ -125,7 +154,7 @@ class Logbook:
         if kind != "rows":
             return
         t, lat, lon, rel_alt = row[:4]
-        ns = time.time_ns()
+        ns = self.now()
         alt = rel_alt + (home.alt if home is not None else 0.0)
         self.proto("/telemetry/live", LocationFix(timestamp=_ts(ns), frame_id=FRAME, latitude=lat, longitude=lon,
                                                   altitude=alt), ns)
@@ -152,7 +181,8 @@ class Logbook:
         self.record("/plan", plan_dict)
         traj = plan_dict["trajectory"]
         poses = [Pose(position=Vector3(x=p[0], y=p[1], z=p[2]), orientation=Quaternion(w=1.0)) for p in traj["p"]]
-        self.proto("/plan/trajectory", PosesInFrame(timestamp=_ts(self.start_ns), frame_id=FRAME, poses=poses))
+        t = self.now()
+        self.proto("/plan/trajectory", PosesInFrame(timestamp=_ts(t), frame_id=FRAME, poses=poses), t)
 
     def mission(self, mission: mi.WaypointMission, plan_path: str | Path | None = None) -> None:
         self.record("/mission/items", {"home": vars(mission.home) if mission.home else None,
@@ -162,15 +192,17 @@ class Logbook:
         if plan_path is not None:
             data = Path(plan_path).read_bytes()
             with self._lock:
-                self._w.add_attachment(create_time=self.start_ns, log_time=self.start_ns, name=Path(plan_path).name,
+                t = self.now()
+                self._w.add_attachment(create_time=t, log_time=t, name=Path(plan_path).name,
                                        media_type="application/json", data=data)
 
     def scene(self, world: World, mission: mi.WaypointMission | None = None) -> None:
         """Regions (and the fence) as a SceneUpdate in the local frame and as GeoJSON on the map."""
-        entities = [self._region_entity(r) for r in world.regions]
+        t = self.now()
+        entities = [self._region_entity(r, t) for r in world.regions]
         if mission is not None:
-            entities += [self._fence_entity(world, i, p) for i, p in enumerate(mission.geofence.polygons)]
-        self.proto("/world/regions", SceneUpdate(entities=entities))
+            entities += [self._fence_entity(world, i, p, t) for i, p in enumerate(mission.geofence.polygons)]
+        self.proto("/world/regions", SceneUpdate(entities=entities), t)
         features = [_feature(world, r.shape.vertices, {"name": r.name, "kind": r.kind}) for r in world.regions]
         if mission is not None:
             for p in mission.geofence.polygons:
@@ -178,12 +210,12 @@ class Logbook:
                 features.append({"type": "Feature", "properties": {"name": p.name or "fence",
                                  "kind": "fence inclusion" if p.inclusion else "fence exclusion"},
                                  "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}})
-        self.proto("/world/geojson", GeoJSON(geojson=json.dumps({"type": "FeatureCollection", "features": features})))
+        self.proto("/world/geojson", GeoJSON(geojson=json.dumps({"type": "FeatureCollection", "features": features})), t)
 
-    def _region_entity(self, r) -> SceneEntity:
+    def _region_entity(self, r, t: int) -> SceneEntity:
         c = Color(**dict(zip("rgba", _COLORS.get(r.kind, _TASK_COLOR))))
         lo, hi = r.shape.bounds()
-        e = SceneEntity(timestamp=_ts(self.start_ns), frame_id=FRAME, id=r.name)
+        e = SceneEntity(timestamp=_ts(t), frame_id=FRAME, id=r.name)
         if r.shape.is_box:
             mid, size = (lo + hi) / 2, hi - lo
             e.cubes.append(CubePrimitive(pose=Pose(position=Vector3(x=mid[0], y=mid[1], z=mid[2]),
@@ -196,51 +228,64 @@ class Logbook:
                                              points=[Point3(x=x, y=y, z=z) for x, y in r.shape.vertices]))
         return e
 
-    def _fence_entity(self, world: World, i: int, poly: mi.FencePolygon) -> SceneEntity:
+    def _fence_entity(self, world: World, i: int, poly: mi.FencePolygon, t: int) -> SceneEntity:
         """A fence polygon as a line loop on the ground (PX4 fences have no altitude band)."""
         lat, lon = np.array(poly.vertices).T
         enu = world.frame.to_enu(lat, lon, world.origin.alt)
         color = Color(r=0.1, g=0.8, b=0.1, a=1.0) if poly.inclusion else Color(r=0.9, g=0.0, b=0.0, a=1.0)
-        e = SceneEntity(timestamp=_ts(self.start_ns), frame_id=FRAME, id=f"fence/{i}/{poly.name or 'polygon'}")
+        e = SceneEntity(timestamp=_ts(t), frame_id=FRAME, id=f"fence/{i}/{poly.name or 'polygon'}")
         e.lines.append(LinePrimitive(type=LinePrimitive.LINE_LOOP, thickness=0.4, color=color,
                                      pose=Pose(orientation=Quaternion(w=1.0)),
                                      points=[Point3(x=x, y=y, z=0.0) for x, y, _ in enu]))
         return e
 
-    def telemetry(self, flight: Flight, world: World, t_offset: float = 0.0) -> None:
-        """Every sample at run time ``t_offset + (vehicle time - first sample time)``."""
+    def telemetry(self, flight: Flight, world: World, t_offset: float | None = None) -> None:
+        """Every sample at run time ``t_offset + (vehicle time - first sample time)``; without
+        ``t_offset`` the flight ends now. Written in time order across its topics."""
         if not len(flight):
             return
         t0 = float(flight.t[0])
-        ns = lambda t: self.at(t_offset + t - t0)  # noqa: E731
+        if t_offset is None:
+            t_offset = (self.now() - self.start_ns) / 1e9 - (float(flight.t[-1]) - t0)
+        # A sample that came before the first position (vehicle time unknown then) is put at it.
+        ns = lambda t: self.at(t_offset + max(t, t0) - t0)  # noqa: E731
         p, _ = flight.local(world)
         alt = flight.rel_alt + flight.home.alt
         att = np.asarray(flight.attitude, dtype=float).reshape(-1, 5)
         nearest = np.clip(np.searchsorted(att[:, 0], flight.t), 0, max(len(att) - 1, 0))
+        out = []        # (log time, topic, proto message or JSON payload)
         for i, t in enumerate(flight.t):
             stamp = ns(t)
-            self.proto("/telemetry/location", LocationFix(timestamp=_ts(stamp), frame_id=FRAME, latitude=flight.lat[i],
-                                                          longitude=flight.lon[i], altitude=alt[i]), stamp)
             q = _enu_flu(att[nearest[i], 1:]) if len(att) else (1.0, 0.0, 0.0, 0.0)
-            self.proto("/telemetry/pose", PoseInFrame(timestamp=_ts(stamp), frame_id=FRAME, pose=Pose(
-                position=Vector3(x=p[i, 0], y=p[i, 1], z=p[i, 2]),
-                orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))), stamp)
-        for t, volts, remaining in flight.battery:
-            self.record("/telemetry/battery", {"voltage_v": volts, "remaining": remaining}, ns(t))
-        for t, mode in flight.modes:
-            self.record("/telemetry/mode", {"mode": mode}, ns(t))
-        for t, current, total in flight.progress:
-            self.record("/mission/progress", {"current": current, "total": total}, ns(t))
-        for t, severity, text in flight.status:
-            self.proto("/statustext", Log(timestamp=_ts(ns(t)), level=_LOG_LEVEL.get(int(severity), 2),
-                                          message=text, name="vehicle"), ns(t))
+            position = Vector3(x=p[i, 0], y=p[i, 1], z=p[i, 2])
+            rotation = Quaternion(w=q[0], x=q[1], y=q[2], z=q[3])
+            out += [(stamp, "/telemetry/location", LocationFix(timestamp=_ts(stamp), frame_id=FRAME,
+                                                               latitude=flight.lat[i], longitude=flight.lon[i],
+                                                               altitude=alt[i])),
+                    (stamp, "/telemetry/pose", PoseInFrame(timestamp=_ts(stamp), frame_id=FRAME,
+                                                           pose=Pose(position=position, orientation=rotation))),
+                    (stamp, "/tf", FrameTransform(timestamp=_ts(stamp), parent_frame_id=FRAME, child_frame_id=BODY,
+                                                  translation=position, rotation=rotation))]
+        out += [(ns(t), "/telemetry/battery", {"voltage_v": volts, "remaining": remaining})
+                for t, volts, remaining in flight.battery]
+        out += [(ns(t), "/telemetry/mode", {"mode": mode}) for t, mode in flight.modes]
+        out += [(ns(t), "/mission/progress", {"current": current, "total": total})
+                for t, current, total in flight.progress]
+        out += [(ns(t), "/statustext", Log(timestamp=_ts(ns(t)), level=_LOG_LEVEL.get(int(severity), 2),
+                                           message=text, name="vehicle")) for t, severity, text in flight.status]
+        with self._lock:
+            for stamp, topic, message in sorted(out, key=lambda m: m[0]):
+                if isinstance(message, dict):
+                    self.record(topic, message, stamp)
+                else:
+                    self.proto(topic, message, stamp)
 
     def verification(self, payload: dict, ns: int | None = None) -> None:
         self.record("/verification", payload, ns)
 
     def note(self, text: str, level: int = 2, ns: int | None = None) -> None:
         """A station message (foxglove.Log) next to the vehicle's STATUSTEXT."""
-        t = self.start_ns if ns is None else ns
+        t = self.now() if ns is None else ns
         self.proto("/station/log", Log(timestamp=_ts(t), level=level, message=text, name="skyspec"), t)
 
     def close(self) -> Path:

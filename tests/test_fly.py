@@ -37,7 +37,7 @@ def test_fly_task3_repairs_flies_verifies_and_logs(tmp_path):
                   "/world/regions", "/world/geojson", "/telemetry/location", "/telemetry/pose", "/verification",
                   "/statustext"):
         assert counts.get(topic, 0) > 0, topic
-    assert validate(log)["attachments"] == ["task3.plan"]
+    assert validate(log)["attachments"] == ["conventions.md", "task3.plan"]
 
 
 def test_fly_never_repair_exits_3_with_the_diagnosis():

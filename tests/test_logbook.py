@@ -7,10 +7,12 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
 from gcs.flight import Flight
+from gcs.log_schemas import schema_of
 from gcs.logbook import Logbook, LogbookError, validate
 from missions import qgc
 from missions.compile import compile_plan, to_global
 
+from mcap_check import assert_clean, doctor_errors, schema_errors
 from test_compile import sar
 
 
@@ -90,8 +92,8 @@ def test_logbook_reads_back_with_foxglove_schemas(logfile):
     assert records["/mission/items"][0]["items"][0]["param4"] is None          # NaN -> null
     assert records["/verification"][0]["verdict"] == "PASS"
     assert [r["mode"] for r in records["/telemetry/mode"]] == ["TAKEOFF", "MISSION", "LAND"]
-    assert atts[0].name == "sar.plan"
-    assert [it.command for it in qgc.from_plan(json.loads(atts[0].data)).items] == [it.command for it in c.mission.items]
+    assert [a.name for a in atts] == ["conventions.md", "sar.plan"]
+    assert [it.command for it in qgc.from_plan(json.loads(atts[1].data)).items] == [it.command for it in c.mission.items]
 
 
 def records_plan_p(records, k):
@@ -101,7 +103,7 @@ def records_plan_p(records, k):
 def test_timestamps_are_ns_and_increase_per_topic(logfile):
     path, *_ = logfile
     report = validate(path)
-    assert report["attachments"] == ["sar.plan"]
+    assert report["attachments"] == ["conventions.md", "sar.plan"]
     assert report["messages"]["/telemetry/location"] == 350
     with open(path, "rb") as f:
         times = {}
@@ -119,11 +121,17 @@ def test_timestamps_are_ns_and_increase_per_topic(logfile):
 def test_validator_catches_a_corrupt_file(logfile, tmp_path):
     path, *_ = logfile
     data = bytearray(path.read_bytes())
-    data[len(data) // 2] ^= 0xFF
+    with open(path, "rb") as f:
+        chunk = make_reader(f).get_summary().chunk_indexes[0]
+    inside = bytearray(data)
+    inside[chunk.chunk_start_offset + chunk.chunk_length - 20] ^= 0xFF      # in a chunk's records
     bad = tmp_path / "bad.mcap"
-    bad.write_bytes(bytes(data))
+    bad.write_bytes(bytes(inside))
     with pytest.raises(Exception):
         validate(bad)
+    data[len(data) // 2] ^= 0xFF                                            # wherever it lands
+    bad.write_bytes(bytes(data))
+    assert doctor_errors(bad)
     with pytest.raises(LogbookError):
         validate_truncated(path, tmp_path)
 
@@ -167,3 +175,50 @@ def test_attitude_goes_from_ned_frd_to_enu_flu():
         assert abs(np.linalg.norm(out) - 1) < 1e-9
         assert np.allclose(_matrix(out), ned_to_enu @ _matrix(q) @ flu_to_frd, atol=1e-9)
     assert np.allclose(_enu_flu((1, 0, 0, 0)), (np.sqrt(0.5), 0, 0, np.sqrt(0.5)))   # facing north = ENU yaw 90
+
+
+def test_the_log_passes_the_mcap_doctor_and_its_json_schemas(logfile):
+    path, *_ = logfile
+    assert_clean(path)
+    assert schema_of("/mission/progress")["properties"]["total"] == {"type": "integer"}
+    with open(path, "rb") as f:
+        schemas = {s.name: json.loads(s.data) for s in make_reader(f).get_summary().schemas.values()
+                   if s.encoding == "jsonschema"}
+    assert all(s.get("properties") for s in schemas.values()), "every JSON schema names its fields"
+
+
+def test_a_record_that_breaks_its_schema_is_caught(tmp_path):
+    with Logbook(tmp_path / "bad.mcap") as log:
+        log.record("/mission/progress", {"current": "three", "total": 40})
+    assert schema_errors(tmp_path / "bad.mcap") and not doctor_errors(tmp_path / "bad.mcap")
+    with Logbook(tmp_path / "x.mcap") as log, pytest.raises(KeyError, match="/no/such"):
+        log.record("/no/such", {})
+
+
+def test_verdicts_come_after_the_flight_and_the_vehicle_frame_follows_it(logfile, tmp_path):
+    path, spec, c = logfile
+    with open(path, "rb") as f:
+        msgs = [(ch.topic, m.log_time, m.data) for _, ch, m in make_reader(f).iter_messages(log_time_order=False)]
+    last_sample = max(t for topic, t, _ in msgs if topic.startswith("/telemetry/"))
+    assert min(t for topic, t, _ in msgs if topic == "/station/log") > last_sample
+    # A verdict written without a time goes after everything the log holds, whatever the clock.
+    spec, plan = sar()
+    with Logbook(tmp_path / "late.mcap") as log:
+        log.telemetry(synthetic_flight(spec.world, c.mission, plan), spec.world, t_offset=1e4)
+        log.verification({"verdict": "PASS"})
+    with open(tmp_path / "late.mcap", "rb") as f:
+        times = {ch.topic: m.log_time for _, ch, m in make_reader(f).iter_messages()}
+    assert times["/verification"] > times["/telemetry/location"]
+    assert_clean(tmp_path / "late.mcap")
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        tf = [p for _, ch, _, p in reader.iter_decoded_messages(topics=["/tf"])]
+        f.seek(0)
+        poses = [p for _, ch, _, p in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+            topics=["/telemetry/pose"])]
+    assert len(tf) == len(poses) == 350
+    assert {(t.parent_frame_id, t.child_frame_id) for t in tf} == {("world", "base_link")}
+    xyz = lambda v: (v.x, v.y, v.z)  # noqa: E731
+    assert all(xyz(t.translation) == xyz(p.pose.position) and (t.rotation.w, *xyz(t.rotation)) ==
+               (p.pose.orientation.w, *xyz(p.pose.orientation)) and t.timestamp.seconds == p.timestamp.seconds
+               and t.timestamp.nanos == p.timestamp.nanos for t, p in zip(tf, poses))
