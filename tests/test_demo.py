@@ -11,6 +11,7 @@ from missions import stl
 from missions.world import load_world
 
 from conftest import EXAMPLES, ROOT
+from mcap_check import assert_clean
 
 
 def test_fence_margin_shrinks_the_workspace_but_never_past_the_start():
@@ -42,5 +43,6 @@ def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
     for name in ("sar", "task3"):
         assert d[name]["stl_source"] in ("translator", "mission file")
         validate(tmp_path / f"{name}.mcap")
+        assert_clean(tmp_path / f"{name}.mcap")
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         assert (tmp_path / f"{name}.plan").exists()

@@ -4,11 +4,13 @@ import subprocess
 import sys
 
 import pytest
+from mcap.reader import make_reader
 
 from gcs.logbook import validate
 from missions import qgc
 from missions.compile import compile_plan
 
+from mcap_check import assert_clean
 from test_compile import EXAMPLES, sar
 
 pytestmark = pytest.mark.sitl
@@ -38,6 +40,13 @@ def test_fly_task3_repairs_flies_verifies_and_logs(tmp_path):
                   "/statustext"):
         assert counts.get(topic, 0) > 0, topic
     assert validate(log)["attachments"] == ["conventions.md", "task3.plan"]
+    assert_clean(log)
+    with open(log, "rb") as f:
+        records = [(ch.topic, json.loads(m.data)) for _, ch, m in make_reader(f).iter_messages(
+            topics=["/mission/items", "/mission/progress"])]
+    items = [len(r["items"]) for t, r in records if t == "/mission/items"][-1]
+    progress = [(r["current"], r["total"]) for t, r in records if t == "/mission/progress"]
+    assert progress and {total for _, total in progress} == {items} and max(c for c, _ in progress) < items
 
 
 def test_fly_never_repair_exits_3_with_the_diagnosis():
@@ -107,6 +116,7 @@ def test_repair_ask_declined_flies_nothing(tmp_path):
     assert "Not flown" in res.summary and "declined" in res.summary
     counts = validate(tmp_path / "ask.mcap")["messages"]
     assert counts["/repair"] == 1 and counts["/diagnosis"] == 1 and counts["/stl"] == 1
+    assert_clean(tmp_path / "ask.mcap")
 
 
 def test_verify_refuses_a_plan_file_without_takeoff_naming_the_item(tmp_path):

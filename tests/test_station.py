@@ -15,6 +15,7 @@ from gcs.window.mission_panel import LOCKED  # noqa: E402
 from missions.world import load_mission  # noqa: E402
 
 from conftest import EXAMPLES  # noqa: E402
+from mcap_check import assert_clean  # noqa: E402
 
 # Only guards against a hung worker or vehicle; a loaded 2-core machine is slow, never this slow.
 WORK_S = 300
@@ -103,6 +104,7 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
     counts = validate(log)["messages"]
     for topic in ("/instruction", "/stl", "/plan", "/verification", "/mission/items", "/telemetry/location"):
         assert counts.get(topic, 0) > 0, topic
+    assert_clean(log)
     viewer = window(qtbot, sar.world)
     r = viewer.open_log(log)
     assert r is not None and len(r) > 20 and viewer.replay_bar.isVisible()

@@ -19,7 +19,8 @@ def check(args) -> int:
     w = load_world(args.file)
     s = w.summary()
     lines = [f"world {w.name!r}: OK ({args.file})",
-             f"  origin {w.origin.lat:.7f}, {w.origin.lon:.7f}, {w.origin.alt:.1f} m",
+             f"  origin {w.origin.lat:.7f}, {w.origin.lon:.7f}, {w.origin.alt:.1f} m above the ellipsoid "
+             f"({w.origin.amsl:.1f} m AMSL)",
              f"  workspace x {w.lo[0]}..{w.hi[0]}  y {w.lo[1]}..{w.hi[1]}  z {w.lo[2]}..{w.hi[2]} m, dt {w.dt} s"
              + (f", planar at {w.planar_altitude} m" if w.planar else ""),
              f"  start {list(w.start.p)}  vehicle {w.vehicle.name} (v_max {w.vehicle.v_max} m/s, a_max {w.vehicle.a_max} m/s^2)"]
