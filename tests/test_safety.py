@@ -179,7 +179,7 @@ def test_a_log_cut_anywhere_keeps_every_flushed_record(tmp_path):
     log = Logbook(path)
     sizes = []
     for i in range(40):
-        log.record("/stage", {"i": i, "pad": "x" * (i * 97 % 3000)})
+        log.record("/instruction", {"text": str(i), "source": "x" * (i * 97 % 3000)})
         sizes.append(path.stat().st_size)
     log.close()
     data = path.read_bytes()
@@ -188,9 +188,9 @@ def test_a_log_cut_anywhere_keeps_every_flushed_record(tmp_path):
         (tmp_path / "cut.mcap").write_bytes(data[:cut])
         msgs, complete = readable(tmp_path / "cut.mcap")
         flushed = sum(s <= cut for s in sizes)
-        got = [json.loads(m[2])["i"] for m in msgs if m[0] == "/stage"]
+        got = [int(json.loads(m[2])["text"]) for m in msgs if m[0] == "/instruction"]
         assert got[:flushed] == list(range(flushed)) and not complete
-    assert [json.loads(m[2])["i"] for m in readable(path)[0] if m[0] == "/stage"] == list(range(40))
+    assert [int(json.loads(m[2])["text"]) for m in readable(path)[0] if m[0] == "/instruction"] == list(range(40))
 
 
 # --------------------------------------------------------------------------- clearance
