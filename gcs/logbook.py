@@ -210,7 +210,8 @@ class Logbook:
                 features.append({"type": "Feature", "properties": {"name": p.name or "fence",
                                  "kind": "fence inclusion" if p.inclusion else "fence exclusion"},
                                  "geometry": {"type": "Polygon", "coordinates": [ring + ring[:1]]}})
-        self.proto("/world/geojson", GeoJSON(geojson=json.dumps({"type": "FeatureCollection", "features": features})), t)
+        collection = json.dumps({"type": "FeatureCollection", "features": features})
+        self.proto("/world/geojson", GeoJSON(geojson=collection), t)
 
     def _region_entity(self, r, t: int) -> SceneEntity:
         c = Color(**dict(zip("rgba", _COLORS.get(r.kind, _TASK_COLOR))))

@@ -184,8 +184,8 @@ def missions(draw):
         elif kind == "delay":
             items.append(mi.delay(draw(st.floats(0, 600))))
         elif kind == "jump":
-            items.append(mi.MissionItem(mi.Cmd.DO_JUMP, (float(draw(st.integers(0, n - 1))), float(draw(st.integers(0, 5))),
-                                                         0.0, 0.0), frame=mi.Frame.MISSION))
+            target, repeat = draw(st.integers(0, n - 1)), draw(st.integers(0, 5))
+            items.append(mi.MissionItem(mi.Cmd.DO_JUMP, (float(target), float(repeat), 0.0, 0.0), frame=mi.Frame.MISSION))
         else:
             items.append(mi.return_to_launch())
     vertex = st.tuples(_lat, _lon)
@@ -193,7 +193,8 @@ def missions(draw):
                             st.tuples(st.lists(vertex, min_size=3, max_size=6), st.booleans()), max_size=2))),
                         tuple(mi.FenceCircle(c, r, inc) for c, r, inc in draw(st.lists(
                             st.tuples(vertex, st.floats(1, 5000), st.booleans()), max_size=2))))
-    rally = tuple(mi.RallyPoint(a, b, c) for a, b, c in draw(st.lists(st.tuples(_lat, _lon, st.floats(0, 500)), max_size=3)))
+    rally = tuple(mi.RallyPoint(a, b, c)
+                  for a, b, c in draw(st.lists(st.tuples(_lat, _lon, st.floats(0, 500)), max_size=3)))
     home = GeoPoint.from_amsl(draw(_lat), draw(_lon), draw(st.floats(-400, 5000)))
     return mi.WaypointMission(tuple(items), home, fence, rally, draw(st.floats(0.5, 25)), draw(st.floats(0.5, 25)))
 
