@@ -154,7 +154,7 @@ class Logbook:
         if kind != "rows":
             return
         t, lat, lon, rel_alt = row[:4]
-        ns = self.now()
+        ns = time.time_ns()          # when it arrived (a new chunk starts if that is before the last record)
         alt = rel_alt + (home.alt if home is not None else 0.0)
         self.proto("/telemetry/live", LocationFix(timestamp=_ts(ns), frame_id=FRAME, latitude=lat, longitude=lon,
                                                   altitude=alt), ns)
