@@ -92,12 +92,13 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
     try:
         code, out, err = skyspec("fly", "--world", f"{EXAMPLES}/task3.mission.yaml",
                                  "--stl", "G[0,30](~R_o) & F[0,30](R_g)", "--connect", f"udpin://127.0.0.1:{port}",
-                                 "--json")
+                                 "--log", str(tmp_path / "real.mcap"), "--json")
         assert code == 0, err[-2000:]
         d = json.loads(out)
         assert d["verification"]["verdict"] == "PASS"
         real = d["real_flight"]
         assert real["verdict"] == "PASS" and real["robustness"] > 0
+        assert_clean(tmp_path / "real.mcap")          # two flights, live samples and their records
     finally:
         vehicle.terminate()
         vehicle.wait(timeout=10)
