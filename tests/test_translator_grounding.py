@@ -131,6 +131,7 @@ regions:
   - {name: south_car_park, kind: search, box: {x: [100, 120], y: [10, 30]}}
   - {name: st_marys_church, kind: waypoint, box: {x: [130, 140], y: [10, 20]}}
   - {name: quarry_pit, kind: search, aliases: [the pit], box: {x: [150, 170], y: [10, 30]}}
+  - {name: south_levee_breach, kind: search, box: {x: [150, 170], y: [40, 60]}}
   - {name: landing_deck, kind: landing, box: {x: [180, 190], y: [10, 20]}}
   - {name: pylon, kind: obstacle, box: {x: [200, 210], y: [100, 110]}}
 """
@@ -148,6 +149,7 @@ def test_a_part_of_one_regions_name_is_that_region_and_said(town):
     g = resolve("memorial", town)
     assert g.regions == ("war_memorial",) and g.typo_of == "war_memorial"
     assert resolve("St Mary's", town).regions == ("st_marys_church",)     # first words, an apostrophe
+    assert resolve("the south breach", town).regions == ("south_levee_breach",)   # first and last
     assert resolve("both car parks", town).regions == ("north_car_park", "south_car_park")
     with pytest.raises(InputError):
         resolve("deck", town)          # a word the phrasings use ('hard deck') is no part of a name on its own

@@ -121,7 +121,8 @@ _QUALIFIERS = {"north", "south", "east", "west", "northern", "southern", "easter
 
 def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     """(region, its name or alias) for each region whose name or an alias begins or ends with the
-    words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace). Without
+    words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace), or keeps
+    its first and last ('south breach' for south levee breach). Without
     an article, words the mission phrasings use ('pad', 'deck') are not taken for a part of a name."""
     words = name_key(bare).split()
     if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
@@ -134,9 +135,18 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     for r in world.regions:
         for n in (r.name, *r.aliases):
             nw = name_key(n).split()
-            if len(nw) > len(words) and (nw[-len(words):] == words or nw[:len(words)] == words):
+            if len(nw) > len(words) and (nw[-len(words):] == words or nw[:len(words)] == words
+                                         or _skips_middle(words, nw)):
                 hits.setdefault(r.name, (r, n))
     return list(hits.values())
+
+
+def _skips_middle(words: list[str], name: list[str]) -> bool:
+    """'south breach' for south levee breach: the name's first and last words, with some between left out."""
+    if len(words) < 2 or words[0] != name[0] or words[-1] != name[-1]:
+        return False
+    rest = iter(name[1:-1])
+    return all(w in rest for w in words[1:-1])
 
 
 def resolve(mention: str, world: World, where: str | None = None, suggest: bool = True) -> Grounded:

@@ -173,28 +173,45 @@ def _words(s: str) -> str:
 _CLAUSE_START = r"(?:^|(?<=[.,;:!?(-])\s*|(?<![\w-])(?:and|but|also|while|plus|note|remember)\s+)"
 
 
-def recogniser(templates: list[str], slot: str, cue: str | None = None, name: str = r"[a-z]+_\d+"):
+_THROUGHOUT = r"(?:\s+(?:the\s+(?:whole|entire)\s+(?:way|time|flight|mission)|at\s+all\s+times|throughout|only))?"
+
+
+class Recogniser:
     """``said(text) -> set of names`` that the text puts in one of ``templates``' slot (or right
-    after ``cue``); names are the station's placeholders ('nofly_1')."""
-    pats = []
-    for t in templates:
-        before, after = t.split("{" + slot + "}")
-        # a statement that starts with the name ("{c} only", "{a} is off limits") starts a clause
-        lead = (r"(?<![\w-])" + _words(before.strip()) + r"\s+") if before.strip() else _CLAUSE_START
-        trail = (r"\s*" + _words(after.strip())) if after.strip() else ""
-        if after[:1] in (":", ",", ";"):
-            trail = _words(after.strip())
-        pats.append(re.compile(lead + r"(?:the\s+)?(?P<r>" + name + r")\b" + trail, re.IGNORECASE))
-    if cue:
-        pats.append(re.compile(cue + r"(?P<r>" + name + r")\b", re.IGNORECASE))
+    after ``cue``); names are the station's placeholders ('nofly_1'). ``spans(text)`` says where."""
 
-    def said(text: str) -> set[str]:
-        return {m.group("r") for p in pats for m in p.finditer(text)}
-    return said
+    def __init__(self, templates: list[str], slot: str, cue: str | None = None, name: str = r"[a-z]+_\d+"):
+        self.pats = []
+        for t in templates:
+            before, after = t.split("{" + slot + "}")
+            # a statement that starts with the name ("{c} only", "{a} is off limits") starts a clause
+            lead = (r"(?<![\w-])" + _words(before.strip()) + r"\s+") if before.strip() else _CLAUSE_START
+            trail = (r"\s*" + _words(after.strip())) if after.strip() else ""
+            if after[:1] in (":", ",", ";"):
+                trail = _words(after.strip())
+            self.pats.append(re.compile(lead + r"(?:the\s+)?(?P<r>" + name + r")\b" + trail + _THROUGHOUT, re.IGNORECASE))
+        if cue:
+            self.pats.append(re.compile(cue + r"(?P<r>" + name + r")\b" + _THROUGHOUT, re.IGNORECASE))
+
+    def __call__(self, text: str) -> set[str]:
+        return {m.group("r") for p in self.pats for m in p.finditer(text)}
+
+    def spans(self, text: str) -> list[tuple[int, int, str]]:
+        """(start, end, name) of each phrase that says it, the longest where they overlap."""
+        found = sorted(((m.start(), m.end(), m.group("r")) for p in self.pats for m in p.finditer(text)),
+                       key=lambda t: (t[0], -t[1]))
+        out: list[tuple[int, int, str]] = []
+        for s, e, n in found:
+            if out and s < out[-1][1]:
+                if e > out[-1][1] and s == out[-1][0]:
+                    out[-1] = (s, e, n)
+                continue
+            out.append((s, e, n))
+        return out
 
 
-keeps_out = recogniser(KEEP_OUT_VERBS + KEEP_OUT_STATEMENTS, "a", KEEP_OUT_CUE)
-keeps_in = recogniser(STAY_IN_VERBS + STAY_IN_STATEMENTS, "c", STAY_IN_CUE)
+keeps_out = Recogniser(KEEP_OUT_VERBS + KEEP_OUT_STATEMENTS, "a", KEEP_OUT_CUE)
+keeps_in = Recogniser(STAY_IN_VERBS + STAY_IN_STATEMENTS, "c", STAY_IN_CUE)
 
 
 # Words that leave the order of visits to the vehicle, and the ones that set it.

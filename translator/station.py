@@ -102,6 +102,13 @@ class Misreading(InputError):
         super().__init__(message, where="instruction", expected=expected)
 
 
+class NotKeptIn(Misreading):
+    def __init__(self, placeholder: str, mention: str, reading: stl.Formula):
+        self.placeholder = placeholder
+        super().__init__(f"the translation does not keep the vehicle inside {mention!r}", reading,
+                         f"an instruction the translator reads whole; try rephrasing the part about {mention!r}")
+
+
 class LeftOutError(Misreading):
     def __init__(self, mention: str, reading: stl.Formula):
         self.mention = mention
@@ -142,17 +149,25 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     unsure = ambiguous(model_text, world) if world is not None else None
     if unsure is not None:
         raise unsure      # "the tower" with two towers: ask which, never pick one
-    notes += [f"read {g.mention!r} as {g.typo_of!r} ({g.regions[0]})" for g in lifted.regions.values() if g.typo_of]
+    notes += [f"read {g.mention!r} as {g.typo_of!r}" + (f" ({g.regions[0]})" if g.typo_of != g.regions[0] else "")
+              for g in lifted.regions.values() if g.typo_of]
     t1 = time.perf_counter()
-    dec = lambda **kw: _conservative(decode(loaded.model, loaded.vocab, model_text, cot=loaded.cot, **kw), floors)
+    reader = lambda text: lambda **kw: _conservative(decode(loaded.model, loaded.vocab, text, cot=loaded.cot, **kw),
+                                                     floors)
+    dec = reader(model_text)
     samples, reread = 0, None
     try:
         r = _read(dec, model_text, lifted, world, floors)
     except Misreading as e:
         if isinstance(e, LeftOutError) and e.mention in metric.said:    # name it in the operator's words
             e = LeftOutError(metric.said[e.mention], e.reading)
-        r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
-        reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
+        r = _read_kept_in(reader, model_text, lifted, world, floors, e) if isinstance(e, NotKeptIn) else None
+        if r is not None:
+            reread = (f"the first reading was refused ({e.message}); the rest was read on its own, inside "
+                      f"{lifted.regions[e.placeholder].mention!r} for all of it")
+        else:
+            r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
+            reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
     if world is not None:
@@ -179,17 +194,19 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
                        tuple(w for w, _ in r.left), reread)
 
 
-def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dict | None = None, **kw) -> _Reading:
+def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dict | None = None,
+          inside: str | None = None, **kw) -> _Reading:
     """Decode and check one reading: grounded, free of contradictions, nothing the operator named
-    (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it."""
+    (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it.
+    ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out."""
     d = dec(**kw)
-    raw = d.formula
+    raw = _stay_inside(d.formula, inside)
     if world is None:
         _check_shape(raw)
-        _check_hold_kept(raw, model_text)
         _check_whole_deadline(raw, model_text)
         _check_nothing_invented(raw, model_text, floors or {})
         _check_limits_kept(raw, model_text, floors or {})
+        _check_hold_kept(raw, model_text)
         problems = contradictions(raw)
         if problems:
             raise _contradictory(problems)
@@ -213,16 +230,16 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
             raise e
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
-        raw = d.formula
+        raw = _stay_inside(d.formula, inside)
         formula, groundings, added = ground(raw, world, lifted.regions)
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_shape(raw)
-    _check_hold_kept(raw, model_text)
     _check_whole_deadline(raw, model_text)
     _check_nothing_invented(raw, model_text, floors or {})
     _check_limits_kept(raw, model_text, floors or {})
+    _check_hold_kept(raw, model_text)
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
@@ -230,6 +247,37 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
+
+
+def _stay_inside(f: stl.Formula, corridor: str | None) -> stl.Formula:
+    if corridor is None:
+        return f
+    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), stl.Always(0, stl.horizon(f), stl.Atom(corridor))))
+
+
+# what a cut leaves dangling: an auxiliary before it ("do|n't leave"), a joining word after it
+_BEFORE_CUT = re.compile(r"\b(?:do|does|did|must|should|will|please)\s*$", re.IGNORECASE)
+_AFTER_CUT = re.compile(r"^[\s,;:.\-]*(?:(?:and|then|but|while|,)\s+)?", re.IGNORECASE)
+
+
+def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors: dict, error: NotKeptIn):
+    """The model took "stay on corridor_1, ..." for a visit: read the instruction without the words that
+    keep the vehicle in the corridor, and keep it in for all of the reading's time (the one way the
+    dataset and the operator's words say it). None when the rest cannot be read either."""
+    spans = [(s, e) for s, e, ph in lexicon.keeps_in.spans(text) if ph == error.placeholder]
+    if not spans:
+        return None
+    rest, last = "", 0
+    for s, e in spans:
+        head = _BEFORE_CUT.sub("", text[last:s])
+        rest += head
+        last = e + _AFTER_CUT.match(text[e:]).end()
+        rest = rest.rstrip(" ,;:") + (", " if rest.strip() and text[last:].strip() else "")
+    rest = (rest + text[last:]).strip()
+    try:
+        return _read(reader(rest), rest, lifted, world, floors, inside=error.placeholder)
+    except InputError:
+        return None
 
 
 def _check_shape(raw: stl.Formula) -> None:
@@ -384,7 +432,7 @@ def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: L
     for ph, g in lifted.regions.items():
         told = f"an instruction the translator reads whole; try rephrasing the part about {g.mention!r}"
         if g.kind in ("corridor", "geofence") and not set(g.regions) <= inside and ph in kept_in:
-            raise Misreading(f"the translation does not keep the vehicle inside {g.mention!r}", raw, told)
+            raise NotKeptIn(ph, g.mention, raw)
         if not set(g.regions) <= out and ph in kept_out:
             raise Misreading(f"the translation does not keep the vehicle out of {g.mention!r}", raw, told)
 

@@ -28,7 +28,9 @@ _QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
 _COUNT = r"\d+|" + "|".join(sorted((re.escape(w) for w, v in _WORDS.items() if v >= 1), key=len, reverse=True))
 _HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS + r")|(?P<hn2>" + _COUNT +
          r")\s+(?P<hu2>" + _UNIT_WORDS + r")\s+and\s+a\s+half)")
-_RE = re.compile(r"(?<![\w.])(?:" + _HALF + "|" + _QTY + r")(?![\w/])", re.IGNORECASE)
+# A clock time in minutes ("by minute 8", "between minute 6 and minute 9"): that many minutes from the start.
+_CLOCK = r"minute\s+(?P<cn>\d+(?:\.\d+)?)(?![\s-]*(?:s|secs?|seconds?|mins?|minutes?|h|hrs?|hours?)\b)"
+_RE = re.compile(r"(?<![\w.])(?:" + _HALF + "|" + _QTY + "|" + _CLOCK + r")(?![\w/])", re.IGNORECASE)
 # A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
 NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEP_WORDS = r"(?:time[\s-]?)?steps?"
@@ -203,7 +205,9 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
         if any(s <= m.start() < e for s, e in keep):
             return m.group()
         half = m.group("hn") or m.group("hn2")
-        if half:
+        if m.group("cn"):
+            qty, unit = float(m.group("cn")), "minutes"
+        elif half:
             qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + 0.5
             unit = m.group("hu") or m.group("hu2")
         else:

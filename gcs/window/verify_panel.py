@@ -100,6 +100,9 @@ class VerifyPanel(QWidget):
         if v is None:
             self.verdict.setText("cancelled before any run")
             return
+        # the result is the last word: progress events travel on their own queue and may come after it
+        self.progress.setRange(0, max(self.progress.maximum(), len(v.runs)))
+        self.progress.setValue(len(v.runs))
         w = v.worst
         head = (f"<b style='color:{'#1e8449' if v.verdict == 'PASS' and not cancelled else '#c0392b'}'>"
                 f"{'CANCELLED' if cancelled else v.verdict}</b>: {sum(r.passed for r in v.runs)}/{len(v.runs)} runs "
