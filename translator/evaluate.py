@@ -94,7 +94,7 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     worlds: dict[str, object] = {}
     fam: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     hits = valid = errors = refused_answerable = 0
-    lat, misread = [], []
+    lat, misread, refusals = [], [], []
     for row in rows:
         world = None
         if row.get("world"):
@@ -112,9 +112,11 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
             if not ok:
                 misread.append({"line": row["_line"], "sentence": row["sentence"], "expected": row["stl"],
                                 "got": t.stl})
-        except SkyspecError:
+        except SkyspecError as e:
             errors += 1
             refused_answerable += row["_ref"] is not None
+            if row["_ref"] is not None:
+                refusals.append({"line": row["_line"], "sentence": row["sentence"], "reason": str(e)})
             ok = row["_ref"] is None
         lat.append((time.perf_counter() - t0) * 1000)
         hits += ok
@@ -126,5 +128,6 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "errors": errors,
             "must_refuse": must_refuse, "refused_answerable": refused_answerable,
             "silent_wrong": len(misread), "silent_wrong_rate": len(misread) / n, "misreadings": misread,
+            "refusals": refusals,
             "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},
             "latency_ms_p50": float(np.percentile(lat, 50)), "latency_ms_p95": float(np.percentile(lat, 95))}
