@@ -27,6 +27,7 @@ KIND_WORDS = {
     "geofence": ["geofence"],
 }
 SAFETY_ENFORCED = ("obstacle", "no_fly")
+_EVERY = re.compile(r"^(?:every|each|any)\s+", re.I)
 LEAD = re.compile(r"^(?:the|all|all of the|every|each|any|any of the|both|either)\s+", re.I)
 
 
@@ -168,10 +169,11 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
             if not members:
                 raise InputError(f"the instruction mentions {mention!r} but world {world.name!r} has no region "
                                  f"of kind {kind}", where=where, expected="regions the world defines")
-            if not plural and len(members) > 1:
+            every = bool(_EVERY.match(mention))     # "every no-fly zone" is all of them
+            if not plural and not every and len(members) > 1:
                 raise InputError(f"{mention!r} is ambiguous in world {world.name!r}: {', '.join(members)}",
                                  where=where, expected="one region name")
-            return Grounded(mention, tuple(members), kind, plural)
+            return Grounded(mention, tuple(members), kind, plural or every)
     r = world.find(sing) if sing is not None else None
     if r is not None:
         return Grounded(mention, (r.name,), r.kind, False)

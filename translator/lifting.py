@@ -62,7 +62,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 g = resolve(name, world, suggest=False)
             except InputError:
                 continue
-            if lead and g.group:
+            if lead and g.group and _resolves(" ".join(w for w, _ in words[i + 1:j]), world):
                 continue      # "all the rescue areas": the group phrase is read from the words after
             # "the library": the article stays in the text (also where the world's alias has it, "the pit")
             s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
@@ -112,6 +112,9 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         if g.group:
             phrase = GROUP_PHRASE[g.kind]
             phrases.setdefault(phrase, g.mention)
+            det = _DETERMINERS.search(text[:s])
+            if re.search(r"\b(?:every|each|any)\b", det.group(), re.I):    # "every no-fly zone"
+                s, phrase = det.start(), "all " + phrase
             out += [text[last:s], phrase]
             last = e
             continue
@@ -119,6 +122,14 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         last = e
     out.append(text[last:])
     return Lifted("".join(out), regions, phrases)
+
+
+def _resolves(name: str, world: World) -> bool:
+    try:
+        resolve(name, world, suggest=False)
+        return True
+    except InputError:
+        return False
 
 
 def _and_list(names: list[str], conjunction: str = "and") -> str:

@@ -267,13 +267,12 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
     spans = [(s, e) for s, e, ph in lexicon.keeps_in.spans(text) if ph == error.placeholder]
     if not spans:
         return None
-    rest, last = "", 0
+    pieces, last = [], 0
     for s, e in spans:
-        head = _BEFORE_CUT.sub("", text[last:s])
-        rest += head
+        pieces.append(_BEFORE_CUT.sub("", text[last:s]).strip(" ,;:"))
         last = e + _AFTER_CUT.match(text[e:]).end()
-        rest = rest.rstrip(" ,;:") + (", " if rest.strip() and text[last:].strip() else "")
-    rest = (rest + text[last:]).strip()
+    pieces.append(text[last:].strip())
+    rest = ", ".join(p for p in pieces if p)
     try:
         return _read(reader(rest), rest, lifted, world, floors, inside=error.placeholder)
     except InputError:
@@ -357,8 +356,7 @@ def _check_hold_kept(raw: stl.Formula, text: str) -> None:
     """A hold the operator asks for ("loiter over it", "keep station") is a hold in the reading: one
     left out, or one the operator gave no time for, is a mission without it."""
     m = lexicon.HOLD.search(text)
-    held = any(isinstance(n, stl.Eventually) and any(isinstance(k, stl.Always) for _, k in stl.walk(n.child))
-               for _, n in stl.walk(raw))
+    held = any(isinstance(n, stl.Always) and set(stl.atoms(n.child)) - _negated(n.child) for _, n in stl.walk(raw))
     if m and not held:
         raise Misreading(f"the translation has no hold where the instruction says {m.group()!r}", raw,
                          f"an instruction the translator reads whole; say how long to {m.group()!r}")
@@ -376,26 +374,29 @@ def _check_whole_deadline(raw: stl.Formula, text: str) -> None:
 
 def _check_nothing_invented(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
     """Every time, height and speed of the reading is one the operator gave: a time as said, or the
-    sum or difference of two said (a hold of h that ends by T starts by T - h); a height or a speed
+    sum or difference of two said (a hold of h that ends by T starts by T - h, "another 30 s after
+    that" is due at T + 30); a height or a speed
     as said (a floor rounded up). A number the model made up is another mission."""
     said = units.measures(text)
     steps = {v for v, kind, _ in said if kind == "steps"}
-    # (a hold of h reached by T ends by T + h: only a hold's length adds)
-    times = {0} | steps | {a - b for a in steps for b in steps if a > b} | {a + h for a in steps for h in units.holds(text)}
-    limits = {"length": {v for v, kind, _ in said if kind == "length"} | {math.ceil(f) for f in floors.values()},
-              "speed": {v for v, kind, _ in said if kind == "speed"}}
-    told = "an instruction the translator reads whole; give every time with its unit"
+    times = {0} | steps | {a - b for a in steps for b in steps if a > b} | {a + b for a in steps for b in steps}
+    # (a bare number can bound a height or a speed: one end of "altitude band 15 to 100 m")
+    bare = {v for v, kind, _ in said if kind is None}
+    limits = {"length": {v for v, kind, _ in said if kind == "length"} | {math.ceil(f) for f in floors.values()} | bare,
+              "speed": {v for v, kind, _ in said if kind == "speed"} | bare}
+    def invented(what: str, value: str):
+        return Misreading(f"the translation has a {what} ({value}) the instruction does not give", raw,
+                          f"an instruction the translator reads whole; give every {what} with its unit")
     for _, n in stl.walk(raw):
         if isinstance(n, (stl.Eventually, stl.Always, stl.Until)):
             for t in (n.a, n.b):
                 if t not in times:
-                    raise Misreading(f"the translation has a time ({t:g} steps) the instruction does not give", raw, told)
+                    raise invented("time", f"{t:g} steps")
         if isinstance(n, stl.Linear) and len(n.terms) == 1:
             kind = "speed" if n.terms[0][0].startswith("v") else "length"
             value = abs(n.rhs / n.terms[0][1])
             if not any(abs(value - v) < 1e-9 for v in limits[kind]):
-                raise Misreading(f"the translation has a {'speed' if kind == 'speed' else 'height'} ({value:g}) "
-                                 "the instruction does not give", raw, told.replace("time", kind))
+                raise invented("speed" if kind == "speed" else "height", f"{value:g}")
 
 
 def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) -> None:
