@@ -97,16 +97,20 @@ class Plan:
 
 @dataclass(frozen=True, eq=False)
 class Infeasible:
-    """No plan: ``status`` is "infeasible" (proven by the solver) or "timeout" (no incumbent)."""
+    """No plan: ``status`` is "infeasible" (proven by the solver, or by the planner's deadline bound
+    before any solve: ``proof``) or "timeout" (no incumbent)."""
 
     spec_text: str
     status: str
     solve_time_s: float
     reason: str
     diagnosis: object | None = None    # planner.diagnose fills it; see planner/diagnosis.py
+    proof: object | None = None        # planner.deadlines.DeadlineProof when no solve was needed
 
     def to_dict(self) -> dict:
         d = {"status": self.status, "stl": self.spec_text, "solve_time_s": self.solve_time_s, "reason": self.reason}
+        if self.proof is not None and hasattr(self.proof, "to_dict"):
+            d["proof"] = self.proof.to_dict()
         if self.diagnosis is not None and hasattr(self.diagnosis, "to_dict"):
             d["diagnosis"] = self.diagnosis.to_dict()
         return d

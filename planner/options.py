@@ -45,6 +45,8 @@ class PlanOptions:
     warm_start True: a visit-order tour (F-target conjunctions) or a solve on a 2*dt grid seeds
                SCIP's choices, and (P1) with an effort term is seeded by the -gamma solve first;
                'coarse' (the default): the tour / grid seed only; False: SCIP alone.
+    fast_path  True: a deadline that the vehicle limits and the keep-outs make unreachable is
+               proven infeasible before any model is built (planner.deadlines); False: SCIP alone.
     time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap.
     mip_gap    relative gap at which a solution counts as optimal.
     """
@@ -61,6 +63,7 @@ class PlanOptions:
     dynamics: str = "exact"
     continuous: bool = True
     prune: bool = True
+    fast_path: bool = True
     time_limit: float | None = 60.0
     mip_gap: float = 0.01
     seed: int = 0
@@ -103,6 +106,8 @@ class PlanOptions:
         for nid, mode in self.relax.items():
             if mode not in ("temporal", "predicate"):
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
+        if self.fast_path not in (True, False):
+            bad("fast_path", self.fast_path, "True or False")
         if self.continuous not in (True, False):
             bad("continuous", self.continuous, "True or False")
         if self.warm_start not in (True, False, "coarse"):

@@ -15,7 +15,9 @@ from missions.trajectory import Infeasible, Plan, Trajectory
 from missions.world import World
 
 from . import check
+from .deadlines import prove_unreachable
 from .encoding import Built, build
+from .inputs import as_spec, validate_input
 from .options import PlanOptions
 from .warmstart import warm_start
 
@@ -34,7 +36,15 @@ class PlanCheckError(SkyspecError):
 def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infeasible:
     """Solve (P1) for ``spec`` (a Spec, STL text or Formula) in ``world``."""
     t0 = time.perf_counter()
-    built = build(world, spec, options)
+    o = (options or PlanOptions()).validate()
+    spec = as_spec(world, spec, o)
+    validate_input(world, spec, o)
+    if o.fast_path:
+        proof = prove_unreachable(spec, o)
+        if proof is not None:   # no model needed: the deadline is out of reach
+            return Infeasible(stl.to_dataset(spec.formula), "infeasible", time.perf_counter() - t0,
+                              proof.reason(spec), proof=proof)
+    built = build(world, spec, o)
     build_s = time.perf_counter() - t0
     o = built.options
     if o.time_limit is not None and build_s >= o.time_limit:   # the limit bounds build and solve
