@@ -13,6 +13,8 @@ from missions.errors import InputError, SkyspecError
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
 VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl", "ui", "demo", "doctor"]
+# Names a verb is called by other than its module's (add_parser aliases).
+CALLED = {"station": "ui"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -28,10 +30,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The whole command line; given ``argv`` that names a verb, only that verb's module is
+    imported (start-up: `skyspec plan` never loads the SITL's MAVLink dialects)."""
     parser = _Parser(prog="skyspec", description="Natural language -> STL -> plan -> verified flight.")
     sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
-    for name in VERBS:
+    first = argv[0] if argv else None
+    verb = CALLED.get(first, first)
+    for name in [verb] if verb in VERBS else VERBS:
         importlib.import_module(f"gcs.cli.{name}").register(sub)
     return parser
 
@@ -73,8 +79,9 @@ def _jsonable(o):
 
 
 def main(argv: list[str] | None = None) -> int:
-    _Parser.json_wanted = "--json" in (sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    _Parser.json_wanted = "--json" in argv
+    args = build_parser(argv).parse_args(argv)
     try:
         return int(args.handler(args) or 0)
     except SkyspecError as e:

@@ -11,11 +11,9 @@ import json
 import math
 
 from missions.errors import InputError
-from missions.trajectory import Plan
 
 from . import emit, spec_inputs
 from .numbers import SEED, TIME_LIMIT
-from .verify import check_outputs
 
 
 def register(sub) -> None:
@@ -37,11 +35,14 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from missions.trajectory import Plan
     from planner import PlanOptions, plan
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
         raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
     _, world, spec = spec_inputs(args, "plan")
-    check_outputs(args, "out", "plot")
+    if args.out or args.plot:   # gcs.cli.verify loads the mission compiler: only when writing files
+        from .verify import check_outputs
+        check_outputs(args, "out", "plot")
     options = PlanOptions(encoding=args.encoding, objective=args.objective, limits=args.limits,
                           time_limit=args.time_limit, seed=args.seed)
     result = plan(world, spec, options)
