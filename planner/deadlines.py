@@ -22,6 +22,7 @@ from missions import stl
 from missions.spec import Spec
 
 from .envelope import Envelope
+from .predicates import linear_pred
 
 EPS = 1e-6          # metres: a segment that only grazes a keep-out (within this) counts as free
 TOL = 1e-3          # metres: the proof needs the path longer than the reach by more than this
@@ -71,11 +72,19 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
         return None   # starting on or in a keep-out: the MILP says what is wrong
     limits = f"|v| <= {vmax:.4g} m/s, |a| <= {amax:.4g} m/s^2"
     for nid, node in tops:
-        if not (isinstance(node, stl.Eventually) and isinstance(node.child, stl.Atom)):
+        if not isinstance(node, stl.Eventually):
+            continue
+        reach = _reach(node.b, w.dt, s0, vmax, amax, options.dynamics)
+        beyond = reach + TOL + 1e-6 * reach
+        if isinstance(node.child, stl.Linear):   # a half-space of positions: the straight distance
+            gap = _halfspace_distance(w, node.child, p0)
+            if gap is not None and gap > beyond:
+                return DeadlineProof(nid, stl.linear_text(node.child), w.seconds(node.b), gap, reach, (), (), limits)
+            continue
+        if not isinstance(node.child, stl.Atom):
             continue
         target = spec.region(node.child.name).shape
-        reach = _reach(node.b, w.dt, s0, vmax, amax, options.dynamics)
-        goal = np.asarray(target.vertices, float) if d == 2 else None
+        goal = np.asarray(target.vertices, float)
         active = [x for x in walls if x[2] >= node.b]
 
         def path(used):
@@ -83,15 +92,23 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
                 return max(0.0, float(target.signed_distance(p0, 3)[0]))
             return _shortest(p0, goal, [x[3] for x in used])
 
-        if path(active) <= reach + TOL + 1e-6 * reach:
+        if path(active) <= beyond:
             continue
         for x in list(active):   # keep only the keep-outs the proof needs
             trial = [y for y in active if y is not x]
-            if path(trial) > reach + TOL + 1e-6 * reach:
+            if path(trial) > beyond:
                 active = trial
         return DeadlineProof(nid, node.child.name, w.seconds(node.b), path(active), reach,
                              tuple(x[0] for x in active), tuple(x[1] for x in active), limits)
     return None
+
+
+def _halfspace_distance(world, node: stl.Linear, p0: np.ndarray) -> float | None:
+    """Distance from p0 to {p : node holds}, for a predicate on the position alone."""
+    pred = linear_pred(world, node, False)   # holds when cp . p + c0 >= 0
+    if np.any(pred.cv) or not np.any(pred.cp):
+        return None
+    return max(0.0, -float(pred.cp @ p0 + pred.c0)) / float(np.linalg.norm(pred.cp))
 
 
 def _conjuncts(f: stl.Formula, nid: str = "0") -> list[tuple[str, stl.Formula]]:

@@ -20,7 +20,7 @@ from planner.deadlines import _reach, _shortest, prove_unreachable
 from planner.repair_cases import cases, world
 
 # Brute-force minimal deadlines of the repair cases (docs/benchmarks.md, "Diagnosis and repair").
-MINIMAL = {"task3": "G[0:40](~R_o)&F[0:23](R_g)", "far_goal": "F[0:19](T)", "wall_top": "G[0:40](~W)&F[0:21](G)",
+MINIMAL = {"task3": "G[0:40](~R_o)&F[0:23](R_g)", "deadline_20": "F[0:21](x >= 90)", "far_goal": "F[0:19](T)", "wall_top": "G[0:40](~W)&F[0:21](G)",
            "slalom": "G[0:50](~O1)&G[0:50](~O2)&F[0:37](G)", "corridor": "G[0:30](~O1)&G[0:30](~O2)&F[0:19](G)",
            "l_detour": "G[0:40](~W)&F[0:35](G)", "diagonal_nfz": "G[0:40](~N1)&G[0:40](~N2)&F[0:28](G)",
            "partial_nfz_east": "G[0:40](~N)&F[0:21](T)", "partial_nfz_north": "G[0:40](~N)&F[0:13](T)"}
@@ -111,6 +111,7 @@ def test_task3_is_refused_before_any_solve_and_names_the_obstacle():
     ("F[0:11](T)", {}),                         # 55 m away, 42.5 m of reach in 11 s
     ("G[0:20](~N) & F[0:14](T)", {}),           # 57.5 m of reach: enough straight, not round the no-fly zone
     ("F[0:9](T)", {"dynamics": "euler"}),       # Euler steps: 30 m in 9 s
+    ("F[0:8](x >= 50)", {}),                    # a half-plane 45 m away, 27.5 m of reach
 ])
 def test_what_the_proof_refuses_scip_proves_infeasible(text, opts):
     w = world("proof", [("T", "target", (60, 70, 45, 55)), ("N", "no_fly", (30, 40, 30, 70))])
