@@ -59,48 +59,80 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
     """A proof that some top-level F deadline cannot be met, or None (the MILP decides)."""
     if options.relax:
         return None   # relaxed bounds and slacks move the deadlines and regions
-    w = spec.world
-    d = w.dims
-    env = Envelope.of(w, options.limits, options.facets)
-    vmax = float(np.max(np.linalg.norm(env.velocity.vertices, axis=1)))
-    amax = float(np.max(np.linalg.norm(env.accel.vertices, axis=1)))
-    p0 = np.asarray(w.start.p[:d], float)
-    s0 = float(np.linalg.norm(np.asarray(w.start.v[:d], float)))
-    tops = _conjuncts(spec.formula)
-    walls = _keep_outs(spec, tops, options) if d == 2 else []
-    if any(_depth(poly, p0) > -EPS for _, _, _, poly in walls):
-        return None   # starting on or in a keep-out: the MILP says what is wrong
-    limits = f"|v| <= {vmax:.4g} m/s, |a| <= {amax:.4g} m/s^2"
-    for nid, node in tops:
-        if not isinstance(node, stl.Eventually):
-            continue
-        reach = _reach(node.b, w.dt, s0, vmax, amax, options.dynamics)
+    bound = _Bound(spec, options)
+    for nid, node in bound.tops:
+        proof = bound.prove(nid, node, node.b)
+        if proof is not None:
+            return proof
+    return None
+
+
+def earliest_possible(spec: Spec, options, nid: str) -> int:
+    """The smallest upper bound of the top-level ``F`` conjunct ``nid`` that the proof does not
+    refute (its own bound when the proof does not apply): a relaxation of that deadline needs
+    at least this bound, whatever else is relaxed (safety is never relaxed)."""
+    node = stl.node_at(spec.formula, nid)
+    bound = _Bound(spec, options)
+    if not isinstance(node, stl.Eventually) or nid not in dict(bound.tops):
+        return getattr(node, "b", 0)
+    b = node.b
+    while b < node.b + 10 * spec.horizon and bound.prove(nid, node, b) is not None:
+        b += 1
+    return b
+
+
+class _Bound:
+    """The vehicle's reach and the keep-outs of one spec, for proofs about its F conjuncts."""
+
+    def __init__(self, spec: Spec, options):
+        w = self.world = spec.world
+        self.spec, self.options, d = spec, options, w.dims
+        env = Envelope.of(w, options.limits, options.facets)
+        self.vmax = float(np.max(np.linalg.norm(env.velocity.vertices, axis=1)))
+        self.amax = float(np.max(np.linalg.norm(env.accel.vertices, axis=1)))
+        self.p0 = np.asarray(w.start.p[:d], float)
+        self.s0 = float(np.linalg.norm(np.asarray(w.start.v[:d], float)))
+        self.tops = _conjuncts(spec.formula)
+        self.walls = _keep_outs(spec, self.tops, options) if d == 2 else []
+        # starting on or in a keep-out: nothing is claimed, the MILP says what is wrong
+        self.usable = not any(_depth(poly, self.p0) > -EPS for _, _, _, poly in self.walls)
+        self.limits = f"|v| <= {self.vmax:.4g} m/s, |a| <= {self.amax:.4g} m/s^2"
+        self._paths: dict[tuple, float] = {}
+
+    def prove(self, nid: str, node, b: int) -> DeadlineProof | None:
+        """A proof that ``node`` (a top-level F) with upper bound ``b`` cannot be met, or None."""
+        if not (self.usable and isinstance(node, stl.Eventually)):
+            return None
+        w = self.world
+        reach = _reach(b, w.dt, self.s0, self.vmax, self.amax, self.options.dynamics)
         beyond = reach + TOL + 1e-6 * reach
         if isinstance(node.child, stl.Linear):   # a half-space of positions: the straight distance
-            gap = _halfspace_distance(w, node.child, p0)
+            gap = _halfspace_distance(w, node.child, self.p0)
             if gap is not None and gap > beyond:
-                return DeadlineProof(nid, stl.linear_text(node.child), w.seconds(node.b), gap, reach, (), (), limits)
-            continue
+                return DeadlineProof(nid, stl.linear_text(node.child), w.seconds(b), gap, reach, (), (), self.limits)
+            return None
         if not isinstance(node.child, stl.Atom):
-            continue
-        target = spec.region(node.child.name).shape
-        goal = np.asarray(target.vertices, float)
-        active = [x for x in walls if x[2] >= node.b]
-
-        def path(used):
-            if d == 3:   # over and around a prism: the straight distance only
-                return max(0.0, float(target.signed_distance(p0, 3)[0]))
-            return _shortest(p0, goal, [x[3] for x in used])
-
-        if path(active) <= beyond:
-            continue
+            return None
+        name = node.child.name
+        active = [x for x in self.walls if x[2] >= b]
+        if self._path(name, active) <= beyond:
+            return None
         for x in list(active):   # keep only the keep-outs the proof needs
             trial = [y for y in active if y is not x]
-            if path(trial) > beyond:
+            if self._path(name, trial) > beyond:
                 active = trial
-        return DeadlineProof(nid, node.child.name, w.seconds(node.b), path(active), reach,
-                             tuple(x[0] for x in active), tuple(x[1] for x in active), limits)
-    return None
+        return DeadlineProof(nid, name, w.seconds(b), self._path(name, active), reach,
+                             tuple(x[0] for x in active), tuple(x[1] for x in active), self.limits)
+
+    def _path(self, region: str, walls) -> float:
+        key = (region, tuple(x[0] + "/" + x[1] for x in walls))
+        if key not in self._paths:
+            target = self.spec.region(region).shape
+            if self.world.dims == 3:   # over and around a prism: the straight distance only
+                self._paths[key] = max(0.0, float(target.signed_distance(self.p0, 3)[0]))
+            else:
+                self._paths[key] = _shortest(self.p0, np.asarray(target.vertices, float), [x[3] for x in walls])
+        return self._paths[key]
 
 
 def _halfspace_distance(world, node: stl.Linear, p0: np.ndarray) -> float | None:
