@@ -61,7 +61,7 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
         return None   # relaxed bounds and slacks move the deadlines and regions
     bound = _Bound(spec, options)
     for nid, node in bound.tops:
-        proof = bound.prove(nid, node, node.b)
+        proof = bound.prove(nid, node, node.b) if isinstance(node, stl.Eventually) else None
         if proof is not None:
             return proof
     return None

@@ -124,6 +124,12 @@ def test_what_the_proof_refuses_scip_proves_infeasible(text, opts):
     assert isinstance(slow, Infeasible) and slow.status == "infeasible" and slow.proof is None
 
 
+def test_specs_without_a_deadline_go_to_scip():
+    w = world("none", [("N", "no_fly", (30, 40, 30, 70))])
+    for text in ("true", "G[0:10](~N)", "x >= 3", "F[0:5](x >= 3) | F[0:5](y >= 3)"):
+        assert prove_unreachable(bind(text, w), PlanOptions()) is None, text
+
+
 def test_samples_only_missions_and_relaxations_are_left_to_scip():
     case = next(c for c in cases() if c.name == "task3")
     # without continuous-time safety the flight may cut the obstacle's corners between samples

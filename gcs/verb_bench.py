@@ -1,0 +1,191 @@
+"""Interactive planning speed (issue 21), this checkout side by side with a baseline checkout:
+
+    python -m gcs.verb_bench --baseline ../wt-base --out docs/benchmarks.md
+
+1. The CLI verbs the operator waits for (`plan --help`, `plan` and `repair` of Task 3, `plan` of
+   the feasible examples): each run in a fresh process, baseline and this checkout alternating,
+   ``--runs`` times; medians of the wall clock and of the CPU seconds (user + system of the
+   process and its children), and their ratios baseline / this.
+2. `planner.diagnose` (method auto, as `skyspec repair` runs it) on the 22 repair cases, each
+   case ``--runs`` times in a fresh process per checkout (the two one after the other); median
+   per case, and whether the two checkouts found the same groups and earliest bounds.
+3. The repair loop (`planner.repair`, rules advisor) once per case and checkout: same repaired
+   spec and same gamma (within the certified gap).
+Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from missions.markdown import replace_section
+
+HEADING = "## Interactive planning speed (issue 21)"
+VERBS = [("plan --help", ["plan", "--help"]),
+         ("plan task3 (infeasible + diagnosis)", ["plan", "--mission", "missions/examples/task3.mission.yaml", "--json"]),
+         ("repair task3", ["repair", "--mission", "missions/examples/task3.mission.yaml", "--json"]),
+         ("plan sar", ["plan", "--mission", "missions/examples/sar.mission.yaml", "--json"]),
+         ("plan task1", ["plan", "--mission", "missions/examples/task1.mission.yaml", "--json"]),
+         ("plan task2", ["plan", "--mission", "missions/examples/task2.mission.yaml", "--json"])]
+
+# Runs inside each checkout (so only APIs both have): diagnosis and repair of the repair cases.
+_WORKER = r"""
+import json, resource, sys, time
+from planner.repair_cases import cases
+from planner.diagnosis import diagnose
+from planner.repair import repair
+runs, do_repair, names = int(sys.argv[1]), sys.argv[2] == "1", sys.argv[3:]
+out = {}
+for c in cases():
+    if names and c.name not in names:
+        continue
+    spec = c.spec
+    secs, cpu = [], []
+    def used():
+        return sum(getattr(resource.getrusage(w), f) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+                   for f in ("ru_utime", "ru_stime"))
+    for _ in range(runs):
+        t, c0 = time.perf_counter(), used()
+        d = diagnose(spec, method="auto", time_limit=30.0)
+        secs.append(time.perf_counter() - t)
+        cpu.append(used() - c0)
+    row = {"secs": secs, "cpu": cpu, "method": d.method, "groups": list(d.groups), "earliest": d.earliest}
+    if do_repair:
+        t = time.perf_counter()
+        r = repair(spec, instruction=c.instruction)
+        row.update(repair_s=time.perf_counter() - t, status=r.status,
+                   repaired=r.repaired.dataset if r.repaired is not None else None,
+                   gamma=r.plan.gamma if r.plan is not None else None,
+                   gap=r.plan.gap if r.plan is not None else None)
+    out[c.name] = row
+print(json.dumps(out))
+"""
+
+
+def _env(checkout: Path) -> dict:
+    return {**os.environ, "PYTHONPATH": str(checkout), "QT_QPA_PLATFORM": "offscreen"}
+
+
+def _timed(cmd: list[str], checkout: Path) -> tuple[float, float, int]:
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    rc = subprocess.run(cmd, cwd=checkout, env=_env(checkout), stdout=subprocess.DEVNULL,
+                        stderr=subprocess.DEVNULL).returncode
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), rc
+
+
+def verbs(base: Path, this: Path, runs: int) -> list[dict]:
+    rows = []
+    for label, args in VERBS:
+        got = {"baseline": [], "this": []}
+        for _ in range(runs):
+            for side, checkout in (("baseline", base), ("this", this)):
+                got[side].append(_timed([sys.executable, "-m", "gcs", *args], checkout))
+        row = {"verb": label, "command": "skyspec " + " ".join(args)}
+        for side, res in got.items():
+            row[side] = {"wall": statistics.median(r[0] for r in res), "cpu": statistics.median(r[1] for r in res),
+                         "rc": sorted({r[2] for r in res})}
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows
+
+
+def _worker(checkout: Path, runs: int, do_repair: bool, name: str) -> dict:
+    p = subprocess.run([sys.executable, "-c", _WORKER, str(runs), "1" if do_repair else "0", name], cwd=checkout,
+                       env=_env(checkout), stdout=subprocess.PIPE, text=True, check=True)
+    return json.loads(p.stdout.strip().splitlines()[-1])[name]
+
+
+def cases(base: Path, this: Path, runs: int, do_repair: bool) -> tuple[dict, dict]:
+    """Each case in a fresh process per checkout, the two checkouts one after the other."""
+    from planner.repair_cases import cases as all_cases
+    b, t = {}, {}
+    for c in all_cases():
+        b[c.name] = _worker(base, runs, do_repair, c.name)
+        t[c.name] = _worker(this, runs, do_repair, c.name)
+        print(json.dumps({c.name: {"baseline": b[c.name], "this": t[c.name]}}), flush=True)
+    return b, t
+
+
+def _load() -> str:
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command: str, loads: tuple) -> str:
+    lines = [HEADING, "", f"Command: `{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+             f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
+             f"(1, 5, 15 min) {loads[0]} before and {loads[1]} after). Baseline: the checkout of `main` this "
+             f"work started from, run by the same interpreter. Medians of {runs} runs, baseline and this "
+             "checkout alternating; ratio = baseline / this (above 1: faster now).", "",
+             "### The verbs (fresh process each, wall and CPU seconds)", "",
+             "| verb | baseline wall s | this wall s | wall ratio | baseline CPU s | this CPU s | CPU ratio | exit |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in v:
+        b, t = r["baseline"], r["this"]
+        lines.append(f"| `{r['command']}` | {b['wall']:.2f} | {t['wall']:.2f} | {b['wall'] / t['wall']:.2f}x | "
+                     f"{b['cpu']:.2f} | {t['cpu']:.2f} | {b['cpu'] / t['cpu']:.2f}x | "
+                     f"{','.join(map(str, b['rc']))} / {','.join(map(str, t['rc']))} |")
+    lines += ["", f"### Diagnosis (`planner.diagnose`, method auto) on the 22 repair cases, median of {runs}", "",
+              "| case | baseline wall s (method) | this wall s (method) | wall ratio | CPU ratio | same groups and "
+              "earliest | repaired (this) | same repair and gamma |", "|---|---|---|---|---|---|---|---|"]
+    bs, ts = [], []
+    for name, b in base_cases.items():
+        t = this_cases[name]
+        mb, mt = statistics.median(b["secs"]), statistics.median(t["secs"])
+        bs.append(mb)
+        ts.append(mt)
+        same = b["groups"] == t["groups"] and b["earliest"] == t["earliest"]
+        rep = "-"
+        if "status" in t:
+            gam = (b["gamma"] is None and t["gamma"] is None) or (
+                b["gamma"] is not None and t["gamma"] is not None
+                and abs(b["gamma"] - t["gamma"]) <= 0.01 * max(abs(b["gamma"]), 1e-9) + 1e-6)
+            rep = "yes" if b["repaired"] == t["repaired"] and b["status"] == t["status"] and gam else "**no**"
+        cb, ct = statistics.median(b["cpu"]), statistics.median(t["cpu"])
+        lines.append(f"| {name} | {mb:.3f} ({b['method']}) | {mt:.3f} ({t['method']}) | {mb / mt:.2f}x | {cb / ct:.2f}x | "
+                     f"{'yes' if same else '**no**'} | `{t.get('repaired') or t.get('status', '-')}` | {rep} |")
+    lines += ["", f"Diagnosis median {statistics.median(bs):.3f} s -> {statistics.median(ts):.3f} s, largest "
+              f"{max(bs):.3f} s -> {max(ts):.3f} s."]
+    if all("repair_s" in c for c in this_cases.values()):
+        rb = [c["repair_s"] for c in base_cases.values()]
+        rt = [c["repair_s"] for c in this_cases.values()]
+        lines += [f"Repair loop (one run per case): median {statistics.median(rb):.2f} s -> {statistics.median(rt):.2f} s, "
+                  f"largest {max(rb):.2f} s -> {max(rt):.2f} s."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m gcs.verb_bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", required=True, help="checkout of the planner to compare against")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--no-repair", action="store_true", help="leave out the repair loop of the 22 cases")
+    ap.add_argument("--out", help="markdown file whose issue-21 section is replaced")
+    ap.add_argument("--log", default="build/verb-bench.json")
+    a = ap.parse_args(argv)
+    base, this = Path(a.baseline).resolve(), Path(__file__).resolve().parent.parent
+    before = _load()
+    v = verbs(base, this, a.runs)
+    bc, tc = cases(base, this, a.runs, not a.no_repair)
+    loads = (before, _load())
+    Path(a.log).parent.mkdir(parents=True, exist_ok=True)
+    Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "loads": loads}, indent=1))
+    cmd = "python -m gcs.verb_bench " + " ".join(x for x in (argv if argv is not None else sys.argv[1:]))
+    body = report(v, bc, tc, a.runs, cmd, loads)
+    if a.out:
+        replace_section(Path(a.out), HEADING, body)
+    print(body)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
