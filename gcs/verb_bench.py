@@ -11,6 +11,10 @@
    per case, and whether the two checkouts found the same groups and earliest bounds.
 3. The repair loop (`planner.repair`, rules advisor) once per case and checkout: same repaired
    spec and same gamma (within the certified gap).
+4. Each idea on its own, in this checkout, by its flag (CPU seconds, medians, the two settings
+   alternating in one process): the deadline proof (PlanOptions.fast_path) on `plan` of the
+   repair cases; the tau it proves necessary fixed in the minimal relaxation (fast_path of the
+   options given to `min_relaxation`); feasibility questions without the coarse warm start.
 Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
 """
 from __future__ import annotations
@@ -117,25 +121,61 @@ def cases(base: Path, this: Path, runs: int, do_repair: bool) -> tuple[dict, dic
     return b, t
 
 
+def ablation(runs: int) -> list[dict]:
+    """Each idea of this checkout measured alone against its flag, in this process."""
+    import dataclasses
+
+    from missions.trajectory import Plan
+    from planner import PlanOptions, plan
+    from planner import diagnosis as D
+    from planner.deadlines import prove_unreachable
+    from planner.repair_cases import cases as all_cases
+
+    def cpu(fn):
+        c = time.process_time()
+        out = fn()
+        return time.process_time() - c, out
+
+    def pair(label, off, on, same):
+        a, b = [], []
+        for _ in range(runs):
+            ta, ra = cpu(off)
+            tb, rb = cpu(on)
+            a.append(ta)
+            b.append(tb)
+        return {"idea": label, "off": statistics.median(a), "on": statistics.median(b), "same": same(ra, rb)}
+
+    rows = []
+    proven = [c for c in all_cases() if prove_unreachable(c.spec, PlanOptions()) is not None]
+    status = lambda r: getattr(r, "status", None)   # noqa: E731
+    for c in proven:
+        o = PlanOptions(objective="gamma", time_limit=60.0)
+        rows.append(pair(f"deadline proof: plan `{c.stl}` ({c.name})",
+                         lambda: plan(c.world, c.spec, dataclasses.replace(o, fast_path=False)),
+                         lambda: plan(c.world, c.spec, o), lambda x, y: status(x) == status(y) == "infeasible"))
+    for c in proven:
+        if set(c.expect.values()) != {"temporal"}:
+            continue
+        rel = lambda r: getattr(r, "extra", {}).get("relaxation")   # noqa: E731
+        rows.append(pair(f"proven tau fixed: minimal relaxation of {c.name}",
+                         lambda: D.min_relaxation(c.spec, c.expect, PlanOptions(fast_path=False)),
+                         lambda: D.min_relaxation(c.spec, c.expect, PlanOptions()), lambda x, y: rel(x) == rel(y)))
+    questions = [D.spec_without(c.spec, {g}) for c in all_cases() for g in D.conjuncts(c.spec.formula) + [D.VEHICLE]]
+    ask = lambda ws: [isinstance(plan(q.world, q, dataclasses.replace(   # noqa: E731
+        D._feasibility_options(PlanOptions(), 30.0), warm_start=ws)), Plan) for q in questions]
+    rows.append(pair(f"feasibility questions without the coarse warm start ({len(questions)} filter trials, "
+                     "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))
+    for r in rows:
+        print(json.dumps(r), flush=True)
+    return rows
+
+
 def _load() -> str:
     return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command: str, loads: tuple) -> str:
-    lines = [HEADING, "", f"Command: `{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-             f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
-             f"(1, 5, 15 min) {loads[0]} before and {loads[1]} after). Baseline: the checkout of `main` this "
-             f"work started from, run by the same interpreter. Medians of {runs} runs, baseline and this "
-             "checkout alternating; ratio = baseline / this (above 1: faster now).", "",
-             "### The verbs (fresh process each, wall and CPU seconds)", "",
-             "| verb | baseline wall s | this wall s | wall ratio | baseline CPU s | this CPU s | CPU ratio | exit |",
-             "|---|---|---|---|---|---|---|---|"]
-    for r in v:
-        b, t = r["baseline"], r["this"]
-        lines.append(f"| `{r['command']}` | {b['wall']:.2f} | {t['wall']:.2f} | {b['wall'] / t['wall']:.2f}x | "
-                     f"{b['cpu']:.2f} | {t['cpu']:.2f} | {b['cpu'] / t['cpu']:.2f}x | "
-                     f"{','.join(map(str, b['rc']))} / {','.join(map(str, t['rc']))} |")
-    lines += ["", f"### Diagnosis (`planner.diagnose`, method auto) on the 22 repair cases, median of {runs}", "",
+def _cases_report(base_cases: dict, this_cases: dict, runs: int) -> list[str]:
+    lines = ["", f"### Diagnosis (`planner.diagnose`, method auto) on the 22 repair cases, median of {runs}", "",
               "| case | baseline wall s (method) | this wall s (method) | wall ratio | CPU ratio | same groups and "
               "earliest | repaired (this) | same repair and gamma |", "|---|---|---|---|---|---|---|---|"]
     bs, ts = [], []
@@ -161,6 +201,33 @@ def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command
         rt = [c["repair_s"] for c in this_cases.values()]
         lines += [f"Repair loop (one run per case): median {statistics.median(rb):.2f} s -> {statistics.median(rt):.2f} s, "
                   f"largest {max(rb):.2f} s -> {max(rt):.2f} s."]
+    return lines
+
+
+def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command: str, loads: tuple,
+           abl: list[dict]) -> str:
+    lines = [HEADING, "", f"Command: `{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+             f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
+             f"(1, 5, 15 min) {loads[0]} before and {loads[1]} after). Baseline: the checkout of `main` this "
+             f"work started from, run by the same interpreter. Medians of {runs} runs, baseline and this "
+             "checkout alternating; ratio = baseline / this (above 1: faster now).", ""]
+    if v:
+        lines += ["### The verbs (fresh process each, wall and CPU seconds)", "",
+                  "| verb | baseline wall s | this wall s | wall ratio | baseline CPU s | this CPU s | CPU ratio | exit |",
+                  "|---|---|---|---|---|---|---|---|"]
+    for r in v:
+        b, t = r["baseline"], r["this"]
+        lines.append(f"| `{r['command']}` | {b['wall']:.2f} | {t['wall']:.2f} | {b['wall'] / t['wall']:.2f}x | "
+                     f"{b['cpu']:.2f} | {t['cpu']:.2f} | {b['cpu'] / t['cpu']:.2f}x | "
+                     f"{','.join(map(str, b['rc']))} / {','.join(map(str, t['rc']))} |")
+    if base_cases:
+        lines += _cases_report(base_cases, this_cases, runs)
+    if abl:
+        lines += ["", f"### Each idea on its own (this checkout, by its flag; CPU s, median of {runs})", "",
+                  "| idea | off | on | ratio off / on | same answer |", "|---|---|---|---|---|"]
+        for r in abl:
+            lines.append(f"| {r['idea']} | {r['off']:.3f} | {r['on']:.3f} | {r['off'] / max(r['on'], 1e-9):.1f}x | "
+                         f"{'yes' if r['same'] else '**no**'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -169,18 +236,22 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline", required=True, help="checkout of the planner to compare against")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-repair", action="store_true", help="leave out the repair loop of the 22 cases")
+    ap.add_argument("--parts", default="verbs,cases,ablation")
     ap.add_argument("--out", help="markdown file whose issue-21 section is replaced")
     ap.add_argument("--log", default="build/verb-bench.json")
     a = ap.parse_args(argv)
     base, this = Path(a.baseline).resolve(), Path(__file__).resolve().parent.parent
     before = _load()
-    v = verbs(base, this, a.runs)
-    bc, tc = cases(base, this, a.runs, not a.no_repair)
+    parts = a.parts.split(",")
+    v = verbs(base, this, a.runs) if "verbs" in parts else []
+    bc, tc = cases(base, this, a.runs, not a.no_repair) if "cases" in parts else ({}, {})
+    abl = ablation(a.runs) if "ablation" in parts else []
     loads = (before, _load())
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
-    Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "loads": loads}, indent=1))
+    Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "ablation": abl,
+                                         "loads": loads}, indent=1))
     cmd = "python -m gcs.verb_bench " + " ".join(x for x in (argv if argv is not None else sys.argv[1:]))
-    body = report(v, bc, tc, a.runs, cmd, loads)
+    body = report(v, bc, tc, a.runs, cmd, loads, abl)
     if a.out:
         replace_section(Path(a.out), HEADING, body)
     print(body)

@@ -208,13 +208,14 @@ def _r(x: float) -> float:
 
 def _feasibility_options(options, time_limit: float | None):
     """The caller's options made a pure feasibility question: margin fixed at gamma_min, no
-    effort terms, first solution ends the solve."""
+    effort terms, first solution ends the solve, no coarse warm start (SCIP's own first
+    solution comes sooner than the coarse solve's; measured in docs/benchmarks.md, issue 21)."""
     from .options import PlanOptions
     base = options or PlanOptions()
     params = dict(base.scip_params)
     params["limits/solutions"] = 1
     return dataclasses.replace(base, objective="gamma", gamma_max=base.gamma_min, time_limit=time_limit,
-                               scip_params=params)
+                               scip_params=params, warm_start=False)
 
 
 def is_feasible(spec: Spec, options=None, time_limit: float | None = 30.0) -> bool | None:
