@@ -36,6 +36,7 @@ HEADING = "## Interactive planning speed (issue 21)"
 VERBS = [("plan --help", ["plan", "--help"]),
          ("plan task3 (infeasible + diagnosis)", ["plan", "--mission", "missions/examples/task3.mission.yaml", "--json"]),
          ("repair task3", ["repair", "--mission", "missions/examples/task3.mission.yaml", "--json"]),
+         ("plan trivial", ["plan", "--mission", "missions/examples/task3.mission.yaml", "--spec", "F[0:30](R_g)", "--json"]),
          ("plan sar", ["plan", "--mission", "missions/examples/sar.mission.yaml", "--json"]),
          ("plan task1", ["plan", "--mission", "missions/examples/task1.mission.yaml", "--json"]),
          ("plan task2", ["plan", "--mission", "missions/examples/task2.mission.yaml", "--json"])]

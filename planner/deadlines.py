@@ -12,7 +12,6 @@ cannot prove anything the MILP decides, as before.
 """
 from __future__ import annotations
 
-import heapq
 import math
 from dataclasses import dataclass
 
@@ -97,7 +96,7 @@ class _Bound:
         # starting on or in a keep-out: nothing is claimed, the MILP says what is wrong
         self.usable = not any(_depth(poly, self.p0) > -EPS for _, _, _, poly in self.walls)
         self.limits = f"|v| <= {self.vmax:.4g} m/s, |a| <= {self.amax:.4g} m/s^2"
-        self._paths: dict[tuple, float] = {}
+        self._graphs: dict[tuple, _Visibility] = {}
 
     def prove(self, nid: str, node, b: int) -> DeadlineProof | None:
         """A proof that ``node`` (a top-level F) with upper bound ``b`` cannot be met, or None."""
@@ -125,14 +124,13 @@ class _Bound:
                              tuple(x[0] for x in active), tuple(x[1] for x in active), self.limits)
 
     def _path(self, region: str, walls) -> float:
-        key = (region, tuple(x[0] + "/" + x[1] for x in walls))
-        if key not in self._paths:
-            target = self.spec.region(region).shape
-            if self.world.dims == 3:   # over and around a prism: the straight distance only
-                self._paths[key] = max(0.0, float(target.signed_distance(self.p0, 3)[0]))
-            else:
-                self._paths[key] = _shortest(self.p0, np.asarray(target.vertices, float), [x[3] for x in walls])
-        return self._paths[key]
+        target = self.spec.region(region).shape
+        if self.world.dims == 3:   # over and around a prism: the straight distance only
+            return max(0.0, float(target.signed_distance(self.p0, 3)[0]))
+        key = tuple(x[0] + "/" + x[1] for x in walls)
+        if key not in self._graphs:   # one graph per set of keep-outs, shared by the targets
+            self._graphs[key] = _Visibility(self.p0, [x[3] for x in walls])
+        return self._graphs[key].to(np.asarray(target.vertices, float))
 
 
 def _halfspace_distance(world, node: stl.Linear, p0: np.ndarray) -> float | None:
@@ -188,66 +186,85 @@ def _depth(poly: np.ndarray, p: np.ndarray) -> float:
     return float(np.min(b - A @ p))
 
 
-def _blocked(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
-    """Whether the segment p-q passes through the keep-out deeper than EPS."""
+class _Walls:
+    """Keep-out polygons as padded face arrays A (W, F, 2), b (W, F) for vectorised tests."""
+
+    def __init__(self, polys: list[np.ndarray]):
+        faces = max((len(p) for p in polys), default=1)
+        self.A = np.zeros((len(polys), faces, 2))
+        self.b = np.full((len(polys), faces), np.inf)    # a padding face constrains nothing
+        for i, poly in enumerate(polys):
+            A, b = _halfspaces(poly)
+            self.A[i, :len(b)], self.b[i, :len(b)] = A, b
+        self.vertices = np.concatenate(polys) if polys else np.zeros((0, 2))
+
+    def blocked(self, P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+        """(S, W): whether segment s (P[s] to Q[s]) passes through keep-out w deeper than EPS:
+        some t in [0, 1] with A (P + t (Q - P)) <= b - EPS on every face."""
+        c = self.b[None] - EPS - np.einsum("wfk,sk->swf", self.A, P)
+        g = np.einsum("wfk,sk->swf", self.A, Q - P)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = c / g
+        flat = np.abs(g) < 1e-15
+        lo = np.max(np.where(~flat & (g < 0), r, 0.0), axis=2, initial=0.0)
+        hi = np.min(np.where(~flat & (g > 0), r, 1.0), axis=2, initial=1.0)
+        never = np.any(flat & (c < 0), axis=2)
+        return (lo <= hi) & ~never
+
+
+def _dist(P: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance from each point of P (N, 2) to the convex polygon (0 inside)."""
     A, b = _halfspaces(poly)
-    lo, hi = 0.0, 1.0
-    c, g = b - EPS - A @ p, A @ (q - p)      # need g t <= c for every face
-    for ci, gi in zip(c, g):
-        if abs(gi) < 1e-15:
-            if ci < 0:
-                return False
-        elif gi > 0:
-            hi = min(hi, ci / gi)
+    inside = np.all(P @ A.T <= b + 1e-12, axis=1)
+    a, e = poly, np.roll(poly, -1, axis=0) - poly
+    t = np.clip(np.einsum("nvk,vk->nv", P[:, None] - a[None], e) / np.einsum("vk,vk->v", e, e), 0.0, 1.0)
+    near = a[None] + t[..., None] * e[None]
+    d = np.min(np.linalg.norm(P[:, None] - near, axis=2), axis=1)
+    return np.where(inside, 0.0, d)
+
+
+class _Visibility:
+    """Shortest paths from p0 that enter no keep-out, to every keep-out vertex: Dijkstra over
+    the visibility graph (exact for convex polygons, touching allowed)."""
+
+    def __init__(self, p0: np.ndarray, polys: list[np.ndarray]):
+        self.walls = _Walls(polys)
+        self.nodes = np.vstack([p0[None], self.walls.vertices])
+        n = len(self.nodes)
+        i, j = np.triu_indices(n, 1)
+        free = np.ones((n, n), bool)
+        if polys:
+            free[i, j] = free[j, i] = ~np.any(self.walls.blocked(self.nodes[i], self.nodes[j]), axis=1)
+        length = np.linalg.norm(self.nodes[:, None] - self.nodes[None], axis=2)
+        weight = np.where(free, length, np.inf)
+        g = np.full(n, np.inf)
+        g[0] = 0.0
+        done = np.zeros(n, bool)
+        for _ in range(n):
+            k = int(np.argmin(np.where(done, np.inf, g)))
+            if done[k] or not np.isfinite(g[k]):
+                break
+            done[k] = True
+            g = np.minimum(g, g[k] + weight[k])
+        self.g = g
+
+    def to(self, goal: np.ndarray) -> float:
+        """Lower bound of the path length to the convex polygon ``goal``: from each node, its
+        distance plus the straight distance to the goal. The last bend of the true shortest
+        path sees the goal, so the bound holds; a node whose whole view of the goal one
+        keep-out hides (the goal's vertices all in its shadow, a convex set) is left out."""
+        reach = np.isfinite(self.g)
+        P = self.nodes[reach]
+        if len(self.walls.b):
+            m = len(goal)
+            blocked = self.walls.blocked(np.repeat(P, m, axis=0), np.tile(goal, (len(P), 1)))
+            hidden = np.any(np.all(blocked.reshape(len(P), m, -1), axis=1), axis=1)
         else:
-            lo = max(lo, ci / gi)
-        if lo > hi:
-            return False
-    return True
-
-
-def _dist(p: np.ndarray, poly: np.ndarray) -> float:
-    if _depth(poly, p) >= 0:
-        return 0.0
-    out = math.inf
-    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
-        ab = b - a
-        t = float(np.clip((p - a) @ ab / (ab @ ab), 0.0, 1.0))
-        out = min(out, float(np.linalg.norm(p - (a + t * ab))))
-    return out
+            hidden = np.zeros(len(P), bool)
+        total = self.g[reach] + _dist(P, goal)
+        return float(np.min(np.where(hidden, np.inf, total), initial=np.inf))
 
 
 def _shortest(p0: np.ndarray, goal: np.ndarray, walls: list[np.ndarray]) -> float:
-    """Lower bound of the length of a path from p0 to the convex polygon ``goal`` that enters
-    no keep-out: Dijkstra over the visibility graph (exact to each vertex), then from each
-    node that sees some of the goal, the straight distance to it. The last bend of the true
-    shortest path sees the goal, so the bound holds; a node whose whole view of the goal one
-    keep-out hides is left out."""
-    nodes = [p0] + [v for poly in walls for v in poly]
-    n = len(nodes)
-    free = [[None] * n for _ in range(n)]
-
-    def sees(i, j):
-        if free[i][j] is None:
-            free[i][j] = free[j][i] = not any(_blocked(nodes[i], nodes[j], w) for w in walls)
-        return free[i][j]
-
-    dist = [math.inf] * n
-    dist[0] = 0.0
-    heap = [(0.0, 0)]
-    done = [False] * n
-    best = math.inf
-    while heap:
-        g, i = heapq.heappop(heap)
-        if done[i] or g >= best:
-            continue
-        done[i] = True
-        if not any(all(_blocked(nodes[i], v, w) for v in goal) for w in walls):
-            best = min(best, g + _dist(nodes[i], goal))
-        for j in range(n):
-            if not done[j] and sees(i, j):
-                nd = g + float(np.linalg.norm(nodes[j] - nodes[i]))
-                if nd < dist[j]:
-                    dist[j] = nd
-                    heapq.heappush(heap, (nd, j))
-    return best
+    """Lower bound of the length of a flight from p0 into ``goal`` that enters no keep-out."""
+    return _Visibility(p0, walls).to(goal)

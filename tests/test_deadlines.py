@@ -137,3 +137,13 @@ def test_samples_only_missions_and_relaxations_are_left_to_scip():
     assert prove_unreachable(case.spec, PlanOptions(relax={"0.1": "temporal"})) is None
     r = plan(case.world, bind("G[0:40](~R_o) & F[0:30](R_g)", case.world), PlanOptions(objective="gamma"))
     assert isinstance(r, Plan)
+
+
+def test_silent_on_every_feasible_benchmark_instance():
+    """make bench plans all of these (docs/benchmarks.md); only deadline_20 and task3 are infeasible."""
+    from planner import instances as I
+    from planner.inputs import as_spec
+    for inst in I.part_a() + I.part_b() + I.example_missions() + I.scaling():
+        o = PlanOptions(**inst.options)
+        proof = prove_unreachable(as_spec(inst.world, inst.stl, o), o)
+        assert (proof is not None) == (inst.name in ("deadline_20", "task3")), inst.name
