@@ -121,7 +121,7 @@ class _Bound:
             if self._path(name, trial) > beyond:
                 active = trial
         return DeadlineProof(nid, name, w.seconds(b), self._path(name, active), reach,
-                             tuple(x[0] for x in active), tuple(x[1] for x in active), self.limits)
+                             tuple(dict.fromkeys(x[0] for x in active)), tuple(x[1] for x in active), self.limits)
 
     def _path(self, region: str, walls) -> float:
         target = self.spec.region(region).shape
