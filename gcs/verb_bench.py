@@ -13,8 +13,7 @@
    spec and same gamma (within the certified gap).
 4. Each idea on its own, in this checkout, by its flag (CPU seconds, medians, the two settings
    alternating in one process): the deadline proof (PlanOptions.fast_path) on `plan` of the
-   repair cases; the tau it proves necessary fixed in the minimal relaxation (fast_path of the
-   options given to `min_relaxation`); feasibility questions without the coarse warm start.
+   repair cases; feasibility questions without the coarse warm start.
 Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
 """
 from __future__ import annotations
@@ -154,13 +153,6 @@ def ablation(runs: int) -> list[dict]:
         rows.append(pair(f"deadline proof: plan `{c.stl}` ({c.name})",
                          lambda: plan(c.world, c.spec, dataclasses.replace(o, fast_path=False)),
                          lambda: plan(c.world, c.spec, o), lambda x, y: status(x) == status(y) == "infeasible"))
-    for c in proven:
-        if set(c.expect.values()) != {"temporal"}:
-            continue
-        rel = lambda r: getattr(r, "extra", {}).get("relaxation")   # noqa: E731
-        rows.append(pair(f"proven tau fixed: minimal relaxation of {c.name}",
-                         lambda: D.min_relaxation(c.spec, c.expect, PlanOptions(fast_path=False)),
-                         lambda: D.min_relaxation(c.spec, c.expect, PlanOptions()), lambda x, y: rel(x) == rel(y)))
     questions = [D.spec_without(c.spec, {g}) for c in all_cases() for g in D.conjuncts(c.spec.formula) + [D.VEHICLE]]
     ask = lambda ws: [isinstance(plan(q.world, q, dataclasses.replace(   # noqa: E731
         D._feasibility_options(PlanOptions(), 30.0), warm_start=ws)), Plan) for q in questions]

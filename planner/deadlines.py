@@ -66,20 +66,6 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
     return None
 
 
-def earliest_possible(spec: Spec, options, nid: str) -> int:
-    """The smallest upper bound of the top-level ``F`` conjunct ``nid`` that the proof does not
-    refute (its own bound when the proof does not apply): a relaxation of that deadline needs
-    at least this bound, whatever else is relaxed (safety is never relaxed)."""
-    node = stl.node_at(spec.formula, nid)
-    bound = _Bound(spec, options)
-    if not isinstance(node, stl.Eventually) or nid not in dict(bound.tops):
-        return getattr(node, "b", 0)
-    b = node.b
-    while b < node.b + 10 * spec.horizon and bound.prove(nid, node, b) is not None:
-        b += 1
-    return b
-
-
 class _Bound:
     """The vehicle's reach and the keep-outs of one spec, for proofs about its F conjuncts."""
 

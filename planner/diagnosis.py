@@ -486,20 +486,11 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
     safety windows stretched to the longest mission the range allows. At the time limit the
     incumbent is returned (status 'timeout'); the repair's minimality check then lowers it."""
     from . import plan as planner_plan
-    from .deadlines import earliest_possible
     from .options import PlanOptions
     base = options or PlanOptions()
     cap = tau_cap if tau_cap is not None else max(base.tau_max, 2 * spec.horizon, 30)
     temporal = [n for n, m in relax.items() if m == "temporal"]
-    # tau a deadline proof (planner.deadlines) makes necessary is fixed, not searched; a grown
-    # region (predicate relaxation) would move the proof's target, so then nothing is fixed
-    proven = base.fast_path and "predicate" not in relax.values()
-    floor = {n: earliest_possible(spec, base, n) - stl.node_at(spec.formula, n).b
-             for n in temporal if proven and extends(spec.formula, n)}
-    floor = {n: t for n, t in floor.items() if t > 0}
     ranges = sorted({min(cap, t) for t in (10, 20, 40, 80, 160)} | {cap}) if temporal else [0]
-    # a range no larger than a proven floor cannot hold the answer: not solved
-    ranges = [t for t in ranges if t == cap or t > max(floor.values(), default=-1)]
     res = None
     for t in ranges:
         longest = spec.formula
@@ -510,8 +501,7 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
         wide_f, _ = stretch_safety(spec, spec.formula, stl.horizon(longest))
         wide = Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f)))
         res = planner_plan(spec.world, wide, dataclasses.replace(
-            base, relax=dict(relax), tau_max=t, tau_min={n: min(f, t) for n, f in floor.items()},
-            lambda_p=lambda_p, lambda_t=lambda_t, encoding="compact",
+            base, relax=dict(relax), tau_max=t, lambda_p=lambda_p, lambda_t=lambda_t, encoding="compact",
             objective="gamma", gamma_max=base.gamma_min, mip_gap=0.0, time_limit=time_limit))
         if isinstance(res, Plan):
             rel = res.extra.get("relaxation", {})

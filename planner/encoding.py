@@ -177,8 +177,6 @@ class _Encoder:
         if nid not in self.taus:
             T = self._tau_steps(nid, node)
             ds = [self.binary(f"tau[{nid}]_{j + 1}", obj=self.o.lambda_t) for j in range(T)]
-            for d in ds[:self.o.tau_min.get(nid, 0)]:   # proven necessary: fixed, not searched
-                self.m.chgVarLb(d, 1.0)
             for j in range(1, T):
                 self.cons(ds[j] <= ds[j - 1], "tau_order", nid)
             self.taus[nid] = ds

@@ -42,8 +42,6 @@ class PlanOptions:
                'temporal' on F/U extends the upper bound by tau in [0, tau_max], on G it shortens
                the window by tau; 'predicate' adds one slack per atom (the atoms under a temporal
                node), Plan.extra['relaxation'] is keyed by those atom ids. Never on safety nodes.
-    tau_min    {node_id: steps}: a temporal relaxation at least this large is proven necessary
-               (planner.deadlines.earliest_possible); the encoder fixes that many tau binaries.
     warm_start True: a visit-order tour (F-target conjunctions) or a solve on a 2*dt grid seeds
                SCIP's choices, and (P1) with an effort term is seeded by the -gamma solve first;
                'coarse' (the default): the tour / grid seed only; False: SCIP alone.
@@ -75,7 +73,6 @@ class PlanOptions:
     lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
     lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
     tau_max: int = 10
-    tau_min: dict = field(default_factory=dict)
     warm_start: bool | str = "coarse"   # faster to the (P1) optimum on the station's missions (docs/benchmarks.md)
     scip_params: dict = field(default_factory=dict)
     verbose: bool = False
@@ -109,9 +106,6 @@ class PlanOptions:
         for nid, mode in self.relax.items():
             if mode not in ("temporal", "predicate"):
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
-        for nid, t in self.tau_min.items():
-            if self.relax.get(nid) != "temporal" or not isinstance(t, int) or t < 0:
-                bad(f"tau_min[{nid!r}]", t, "steps >= 0 of a node with a temporal relaxation")
         if self.fast_path not in (True, False):
             bad("fast_path", self.fast_path, "True or False")
         if self.continuous not in (True, False):
