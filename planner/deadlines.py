@@ -12,7 +12,6 @@ cannot prove anything the MILP decides, as before.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
