@@ -333,7 +333,7 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
         for j, n in enumerate([name] + aliases):
             k = name_key(n)
             fpath = path + (("name",) if j == 0 else ("aliases", j - 1))
-            if k in seen:
+            if k in seen and seen[k] != path:     # (one region may spell its name twice: "neighbour's", "neighbours'")
                 raise r.fail(fpath, f"name {n!r} is already used by region {field_name(seen[k])}",
                              expected="names and aliases unique across regions")
             seen[k] = path
