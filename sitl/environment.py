@@ -38,3 +38,7 @@ class Environment:
 
     def link_up(self, t: float) -> bool:
         return not any(a <= t < b for a, b in self.link_drops)
+
+    def link_down_for(self, t: float) -> float:
+        """Seconds the link has been down at ``t`` (0 while it is up)."""
+        return max((t - a for a, b in self.link_drops if a <= t < b), default=0.0)

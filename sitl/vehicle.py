@@ -122,7 +122,10 @@ class Vehicle:
             self.state = est
             c = self.commander
             c.t_link = self.link_clock()
-            link_lost = self.endpoint is not None and self.endpoint.link_lost()
+            if self.endpoint is not None:
+                link_lost = self.endpoint.link_lost()
+            else:   # lockstep, no MAVLink peer: an injected drop is the station falling silent, on simulated time
+                link_lost = self.env.link_down_for(t) > self.params["COM_DL_LOSS_T"]
             sp = c.tick(est, self.dt, link_lost, self.estimator.lost_for < GPS_TIMEOUT, self.battery.remaining)
             if not c.armed:
                 self.throttle = [0.0] * len(self.throttle)

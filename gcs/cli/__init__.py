@@ -12,7 +12,7 @@ import sys
 from missions.errors import InputError, SkyspecError
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
-VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "sitl", "ui", "demo", "doctor"]
+VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "regress", "sitl", "ui", "demo", "doctor"]
 # Names a verb is called by other than its module's (add_parser aliases).
 CALLED = {"station": "ui"}
 

@@ -1,0 +1,76 @@
+"""Each suite mission planned and compiled once, as the station does (gcs.pipeline): translated
+when it is an instruction, planned inside the fence margin, repaired when the suite allows it,
+re-planned time-robust when the PX4 model's deadline margin is short, checked as PX4 checks an
+upload. The flights then only fly the compiled mission."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from missions.compile import CompileOptions, Compiled, compile_plan
+from missions.feasibility import Limits, require
+from missions.spec import Spec, bind
+from missions.trajectory import Plan
+from missions.world import load_mission, load_world
+
+from ..pipeline import FENCE_MARGIN_M, Request, Result, _repair, _time_robust, inside_fence, translate
+from .suite import MissionEntry, Repair
+
+
+@dataclass(frozen=True)
+class Prepared:
+    name: str
+    stl: str                          # what was asked (the STL, or the instruction's translation)
+    spec: Spec | None = None          # what is flown against (repaired when it was)
+    compiled: Compiled | None = None
+    repaired_stl: str | None = None
+    error: str | None = None          # why there is nothing to fly (infeasible, unrepairable)
+    plan_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        c = self.compiled
+        return {"name": self.name, "stl": self.stl, "repaired_stl": self.repaired_stl, "error": self.error,
+                "predicted_robustness": None if c is None else float(c.robustness),
+                "mission_items": None if c is None else len(c.mission.items), "plan_s": round(self.plan_s, 2)}
+
+
+def prepare(entry: MissionEntry, time_limit: float = 30.0) -> Prepared:
+    """Raises InputError (located) for a bad mission, world or STL; an infeasible mission is
+    a Prepared with an error, so that the rest of the suite still flies."""
+    import time
+
+    import planner
+    t0 = time.perf_counter()
+    mission = load_mission(entry.mission) if entry.mission else None
+    world = mission.world if mission else load_world(entry.world)
+    text, source = entry.stl, f"{entry.where}: stl"
+    if text is None and entry.instruction is None and mission is not None:
+        text, source = mission.stl, f"{mission.source}:stl"
+    req = Request(world, instruction=entry.instruction or (mission.instruction if mission else None),
+                  repair=entry.repair.value, time_limit=time_limit)
+    if text is None:
+        if req.instruction is None:
+            from missions.errors import InputError
+            raise InputError(f"mission {entry.name!r} has no STL and no instruction", where=entry.where,
+                             expected="stl: TEXT or instruction: TEXT")
+        text = translate(req.instruction, world)["stl"]
+        source = f"{entry.where}: translation of the instruction"
+    spec = bind(text, world, source=source)
+    res = Result(stl=spec.dataset)
+    options = planner.PlanOptions(time_limit=time_limit)
+    fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
+    plan = planner.plan(fenced.world, fenced, options)
+    if not isinstance(plan, Plan):
+        if entry.repair is Repair.NEVER:
+            return Prepared(entry.name, spec.dataset, error=f"infeasible ({plan.status}): {plan.reason}; the suite "
+                            "does not repair it (repair: auto would)", plan_s=time.perf_counter() - t0)
+        repaired, plan = _repair(req, fenced, options, res, None, lambda *_: None)
+        if plan is None:
+            msg = (res.repair or {}).get("message") or "no repair keeps every safety constraint"
+            return Prepared(entry.name, spec.dataset, error=f"infeasible and not repaired: {msg}",
+                            plan_s=time.perf_counter() - t0)
+        spec = bind(repaired.formula, world, repaired.horizon)
+    compiled = compile_plan(plan, spec, CompileOptions())
+    if compiled.short_margin is not None or compiled.robustness < 0:
+        spec, plan, compiled = _time_robust(req, spec, fenced, plan, compiled, options, res, lambda *_: None)
+    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
+    return Prepared(entry.name, res.stl, spec, compiled, res.repaired_stl, plan_s=time.perf_counter() - t0)
