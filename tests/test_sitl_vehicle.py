@@ -251,3 +251,13 @@ def test_rtl_goes_to_the_closest_rally_point_and_lands_there():
     assert v.run_until(lambda v: not v.armed, 90)
     assert math.dist(v.truth.p[:2], (h[0] + 25.0, h[1])) < 0.5
     assert max(p[2] for _, p, _, m in v.track if m == "RTL") == pytest.approx(v.params["RTL_RETURN_ALT"], abs=0.5)
+
+
+def test_an_injected_link_drop_without_a_mavlink_peer_is_a_data_link_loss():
+    # lockstep (no endpoint): the station falls silent at the drop's start, on simulated time
+    v = airborne(Vehicle(seed=1))
+    v.env.link_drops.append((v.time, v.time + 30.0))
+    v.run_for(v.params["COM_DL_LOSS_T"] - 0.5)
+    assert v.mode == "HOLD"
+    v.run_for(1.0)
+    assert v.mode == "RTL"                          # NAV_DLL_ACT 2: return

@@ -18,15 +18,15 @@ def write(result: SuiteResult, out: Path) -> Path:
     import matplotlib.pyplot as plt
     out.mkdir(parents=True, exist_ok=True)
     missions = [p.name for p in result.prepared]
-    cells = [c.label() for c in result.suite.cells]
-    _margins(plt, result, missions, cells, out / "margins.png")
-    _fractions(plt, result, missions, cells, out / "pass_fraction.png")
+    cells, shared = result.suite.short_labels()
+    _margins(plt, result, missions, cells, shared, out / "margins.png")
+    _fractions(plt, result, missions, cells, shared, out / "pass_fraction.png")
     path = out / "report.md"
     path.write_text(_markdown(result))
     return path
 
 
-def _margins(plt, result: SuiteResult, missions: list[str], cells: list[str], path: Path) -> None:
+def _margins(plt, result: SuiteResult, missions: list[str], cells: list[str], shared: str, path: Path) -> None:
     """One panel per mission: the margin of every run, grouped by cell (a box over the seeds),
     the rule's minimum dashed; runs that did not meet the rule in red."""
     n = len(missions)
@@ -46,23 +46,25 @@ def _margins(plt, result: SuiteResult, missions: list[str], cells: list[str], pa
                     ax.plot(x, 0, "x", color=_BAD, ms=7)
                 else:
                     ax.plot(x, o.margin, "o", ms=4, color=_OK if c.rule.met(o.passed, o.margin) else _BAD)
-            ax.axhline(c.rule.min_margin, color="k", ls="--", lw=0.8) if i == 0 else None
+        if mine:
+            ax.axhline(mine[0].rule.min_margin, color="k", ls="--", lw=0.8)
         ax.set_xticks(range(len(mine)))
-        ax.set_xticklabels([c.cell.label() for c in mine], fontsize=7, rotation=15, ha="right")
+        ax.set_xticklabels(cells, fontsize=7, rotation=15, ha="right")
         ax.set_ylabel("margin (m)", fontsize=8)
         ax.grid(axis="y", alpha=0.3)
-    fig.suptitle(f"{result.suite.name}: STL robustness of every flight (dashed: the rule's minimum; red: rule not met; "
-                 "x: nothing to judge)", fontsize=9)
+    fig.suptitle(f"{result.suite.name}: STL robustness of every flight" + (f" (every cell: {shared})" if shared else "")
+                 + "\ndashed: the rule's minimum; red: rule not met; x: nothing to judge", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def _fractions(plt, result: SuiteResult, missions: list[str], cells: list[str], path: Path) -> None:
+def _fractions(plt, result: SuiteResult, missions: list[str], cells: list[str], shared: str, path: Path) -> None:
     grid = np.full((len(missions), len(cells)), np.nan)
     status = {}
+    index = {cell: j for j, cell in enumerate(result.suite.cells)}
     for c in result.cases:
-        i, j = missions.index(c.mission), cells.index(c.cell.label())
+        i, j = missions.index(c.mission), index[c.cell]
         status[i, j] = c.status
         if c.status is not Status.ERROR:
             grid[i, j] = c.fraction
@@ -75,7 +77,8 @@ def _fractions(plt, result: SuiteResult, missions: list[str], cells: list[str], 
     ax.set_xticklabels(cells, fontsize=7, rotation=15, ha="right")
     ax.set_yticks(range(len(missions)))
     ax.set_yticklabels(missions, fontsize=8)
-    ax.set_title(f"{result.suite.name}: fraction of runs that met the rule, per disturbance", fontsize=9)
+    ax.set_title(f"{result.suite.name}: fraction of runs that met the rule, per disturbance"
+                 + (f"\n(every cell: {shared})" if shared else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

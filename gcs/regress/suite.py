@@ -63,7 +63,7 @@ class Wind:
     def toward(self) -> tuple[float, float]:
         """(east, north) m/s: the direction the air moves, as the SITL takes it."""
         a = math.radians(self.from_deg)
-        return (-self.speed * math.sin(a) + 0.0, -self.speed * math.cos(a) + 0.0)
+        return (round(-self.speed * math.sin(a), 9) + 0.0, round(-self.speed * math.cos(a), 9) + 0.0)
 
     def label(self) -> str:
         return "calm" if self.speed == 0 else f"wind {self.speed:g} m/s from {self.from_deg:g} deg"
@@ -179,6 +179,12 @@ class Suite:
     @property
     def flights(self) -> int:
         return len(self.missions) * len(self.cells) * len(self.seeds)
+
+    def short_labels(self) -> tuple[list[str], str]:
+        """Per cell, only what differs between cells; and what every cell shares."""
+        parts = [c.label().split(", ") for c in self.cells]
+        shared = [p for p in parts[0] if all(p in q for q in parts)] if len(parts) > 1 else []
+        return [", ".join(p for p in q if p not in shared) or q[0] for q in parts], ", ".join(shared)
 
 
 # --------------------------------------------------------------------------- loading

@@ -1,0 +1,103 @@
+"""Regression suites flown: the local and Ray engines against flights flown in the test's own
+process (the independent answer: a flight's result depends only on mission, cell and seed), a
+worker killed mid-flight, and the CLI's exit code, JUnit, report and logs for a failing suite."""
+import json
+import os
+import signal
+import threading
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from gcs.cli import main
+from gcs.regress.engines import LocalEngine, RayEngine
+from gcs.regress.flights import fly_task
+from gcs.regress.prepare import prepare
+from gcs.regress.runner import tasks_of
+from gcs.regress.suite import load_suite
+
+from conftest import EXAMPLES
+
+pytestmark = [pytest.mark.sitl, pytest.mark.slow]
+
+SUITE = f"""
+name: small
+missions: [{{mission: {EXAMPLES}/task1.mission.yaml}}]
+grid:
+  wind: [{{speed: 0}}, {{speed: 4, from: 90}}]
+  gps_noise: 0.3
+  fault: [none, {{link_drop: {{at: 12, for: 30}}}}]
+runs: 1
+seed: 3
+"""
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    path = tmp_path_factory.mktemp("suite") / "small.suite.yaml"
+    path.write_text(SUITE)
+    suite = load_suite(path)
+    prepared = [prepare(m) for m in suite.missions]
+    tasks = tasks_of(suite, prepared)
+    # flown here, one after another, in this process
+    reference = {t: fly_task(prepared[t.mission], suite.cells[t.cell], t) for t in tasks}
+    return path, suite, prepared, tasks, reference
+
+
+def run(engine, suite, prepared, tasks):
+    got = []
+    engine.run(prepared, list(suite.cells), tasks, False, got.append)
+    return got
+
+
+def test_local_and_ray_engines_give_the_flights_flown_here_exactly(small):
+    _, suite, prepared, tasks, reference = small
+    assert len(tasks) == 4
+    # the link drop makes the vehicle return (NAV_DLL_ACT) before the goal: the suite sees both verdicts
+    assert {o.passed for o in reference.values()} == {True, False}
+    local = run(LocalEngine(2), suite, prepared, tasks)
+    ray = run(RayEngine("local", cpus=2), suite, prepared, tasks)
+    for got in (local, ray):
+        assert sorted(o.task for o in got) == sorted(tasks)
+        for o in got:
+            assert o.result() == reference[o.task].result() and o.attempts == 1
+
+
+def test_a_worker_killed_mid_flight_is_replaced_and_its_flight_flown_again(small):
+    _, suite, prepared, tasks, reference = small
+    engine = LocalEngine(2)
+    killed = []
+
+    def kill_the_first(task, pid):
+        if not killed:
+            killed.append(task)
+            threading.Timer(0.3, os.kill, (pid, signal.SIGKILL)).start()   # while it flies
+    engine.on_start = kill_the_first
+    got = run(engine, suite, prepared, tasks)
+    assert sorted(o.task for o in got) == sorted(tasks), "every flight accounted for"
+    again = {o.task: o for o in got}[killed[0]]
+    assert again.attempts == 2 and again.error is None
+    assert all(o.result() == reference[o.task].result() for o in got)
+
+
+def test_a_mission_that_fails_its_rule_exits_4_with_a_junit_failure_naming_it(small, tmp_path, capsys):
+    path, suite, _, _, reference = small
+    junit, out = tmp_path / "r.xml", tmp_path / "report"
+    code = main(["regress", str(path), "--workers", "2", "--junit", str(junit), "--out", str(out), "--mcap",
+                 "--json", "--no-progress"])
+    stdout = capsys.readouterr().out.strip().splitlines()
+    assert code == 4 and len(stdout) == 1
+    d = json.loads(stdout[0])
+    assert d["exit_code"] == 4 and d["flights"] == 4 and d["failed"] == 2 and d["passed"] == 2
+    cases = ET.parse(junit).getroot().findall(".//testcase")
+    assert len(cases) == 4
+    failures = {c.get("name"): c.find("failure") for c in cases if c.find("failure") is not None}
+    assert set(failures) == {c.label() for c in suite.cells if c.fault.link_drop}
+    for f in failures.values():
+        assert f.get("message").startswith("task1 in ") and "F[0:50](R_g) violated, margin" in f.get("message")
+    # the margins in the JSON are the flights flown here
+    flown = {(c["cell"]["label"], f["seed"]): f["margin"] for m in d["missions"] for c in m["cases"] for f in c["flights"]}
+    assert flown == {(suite.cells[t.cell].label(), t.seed): o.margin for t, o in reference.items()}
+    assert {p.name for p in out.iterdir()} >= {"report.md", "margins.png", "pass_fraction.png", "flights"}
+    assert len(list((out / "flights" / "task1").glob("*.mcap"))) == 4
+    assert "F[0:50](R_g) violated" in (out / "report.md").read_text()
