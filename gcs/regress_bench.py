@@ -1,0 +1,98 @@
+"""Regression-suite throughput (issue 19): `python -m gcs.regress_bench --out docs/benchmarks.md`.
+
+The same flights (the example suite's missions, planned once, in its first wind cells) flown by
+one local worker (the baseline), two local workers and Ray on a local 2-CPU instance, one after
+another in one run; flights per minute of engine wall time (worker or Ray start-up included,
+planning excluded: it is done once, before). The results of the three are compared flight by
+flight. Then the whole example suite (5 missions x 4 wind cells x 5 seeds), planning included,
+with 2 workers. The machine's load average is recorded around each measurement: the 2 cores
+are shared, and a busy neighbour takes what a second worker would have had.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+from missions.markdown import replace_section
+
+from .regress.engines import LocalEngine, RayEngine
+from .regress.prepare import prepare
+from .regress.runner import run_suite, tasks_of
+from .regress.suite import load_suite
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "missions" / "examples" / "examples.suite.yaml"
+HEADING = "## Regression suites (issue 19)"
+
+
+def _load() -> str:
+    return "/".join(f"{x:.1f}" for x in os.getloadavg())
+
+
+def throughput(engine, suite, prepared, tasks) -> dict:
+    load0 = _load()
+    got = []
+    t0 = time.perf_counter()
+    engine.run(prepared, list(suite.cells), tasks, False, got.append)
+    wall = time.perf_counter() - t0
+    return {"engine": engine, "wall_s": wall, "per_min": len(got) / wall * 60, "load": f"{load0} -> {_load()}",
+            "results": {o.task: o.result() for o in got}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m gcs.regress_bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", help="replace the regression section of this markdown file")
+    ap.add_argument("--cells", type=int, default=2, help="wind cells of the example suite in the throughput runs")
+    ap.add_argument("--seeds", type=int, default=3, help="seeds per cell in the throughput runs")
+    ap.add_argument("--no-suite", action="store_true", help="skip the whole example suite")
+    a = ap.parse_args(argv)
+    suite = load_suite(EXAMPLE)
+    small = dataclasses.replace(suite, cells=suite.cells[:a.cells], seeds=suite.seeds[:a.seeds])
+    prepared = [prepare(m) for m in small.missions]
+    tasks = tasks_of(small, prepared)
+    runs = [throughput(e, small, prepared, tasks) for e in (LocalEngine(1), LocalEngine(2), RayEngine("local", 2))]
+    base = runs[0]
+    same = all(r["results"] == base["results"] for r in runs)
+    whole = None
+    if not a.no_suite:
+        load0 = _load()
+        res = run_suite(suite, LocalEngine(2), progress=False)
+        whole = (res, f"{load0} -> {_load()}")
+    cmd = "nice -n 0 python -m gcs.regress_bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    lines = [HEADING, "",
+             f"Command: `{cmd.strip()}` ({time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC, "
+             f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
+             "1/5/15 min before -> after each row). "
+             f"{len(tasks)} flights: the example suite's {len(small.missions)} missions x its first {a.cells} wind "
+             f"cells x {a.seeds} seeds, planned once before; each flight a lockstep SITL flight of a ~50-60 s "
+             "mission, judged like a verification run. Engine wall time includes starting its workers.", "",
+             "| engine | wall s | flights/min | vs 1 worker | load before -> after |", "|---|---|---|---|---|"]
+    names = ["local, 1 worker (baseline)", "local, 2 workers", "Ray, local instance, 2 CPUs"]
+    for name, r in zip(names, runs):
+        lines.append(f"| {name} | {r['wall_s']:.1f} | {r['per_min']:.1f} | {r['per_min'] / base['per_min']:.2f}x "
+                     f"| {r['load']} |")
+    lines += ["", f"Results flight by flight (verdict, margin, every top-level subformula's margin): "
+              f"{'identical' if same else 'DIFFERENT'} across the three engines. Targets: 2 workers >= 1.8x one "
+              f"worker ({runs[1]['per_min'] / base['per_min']:.2f}x); Ray within 15 % of 2 local workers "
+              f"({runs[2]['per_min'] / runs[1]['per_min'] - 1:+.0%})."]
+    if whole is not None:
+        res, load = whole
+        d = res.to_dict()
+        plan_s = sum(p.plan_s for p in res.prepared)
+        lines += ["", f"The example suite `missions/examples/examples.suite.yaml` ({d['flights']} flights), what "
+                  f"`skyspec regress missions/examples/examples.suite.yaml --workers 2` runs: **{d['wall_s']:.0f} s** "
+                  f"wall ({plan_s:.0f} s of it planning the 5 missions), {d['passed']}/{d['cases']} cases passed, "
+                  f"load {load}. Target: at most 600 s."]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if a.out:
+        replace_section(Path(a.out), HEADING, text)
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
