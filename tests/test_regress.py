@@ -19,6 +19,7 @@ from gcs.regress.suite import load_suite
 from conftest import EXAMPLES
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
+PLAN_S = 600.0      # SCIP solves task1 in seconds; a loaded CI machine must not turn that into a time-out
 
 SUITE = f"""
 name: small
@@ -37,7 +38,8 @@ def small(tmp_path_factory):
     path = tmp_path_factory.mktemp("suite") / "small.suite.yaml"
     path.write_text(SUITE)
     suite = load_suite(path)
-    prepared = [prepare(m) for m in suite.missions]
+    prepared = [prepare(m, time_limit=PLAN_S) for m in suite.missions]
+    assert prepared[0].error is None, prepared[0].error
     tasks = tasks_of(suite, prepared)
     # flown here, one after another, in this process
     reference = {t: fly_task(prepared[t.mission], suite.cells[t.cell], t) for t in tasks}
@@ -84,7 +86,7 @@ def test_a_mission_that_fails_its_rule_exits_4_with_a_junit_failure_naming_it(sm
     path, suite, _, _, reference = small
     junit, out = tmp_path / "r.xml", tmp_path / "report"
     code = main(["regress", str(path), "--workers", "2", "--junit", str(junit), "--out", str(out), "--mcap",
-                 "--json", "--no-progress"])
+                 "--json", "--no-progress", "--time-limit", str(PLAN_S)])
     stdout = capsys.readouterr().out.strip().splitlines()
     assert code == 4 and len(stdout) == 1
     d = json.loads(stdout[0])
@@ -101,3 +103,23 @@ def test_a_mission_that_fails_its_rule_exits_4_with_a_junit_failure_naming_it(sm
     assert {p.name for p in out.iterdir()} >= {"report.md", "margins.png", "pass_fraction.png", "flights"}
     assert len(list((out / "flights" / "task1").glob("*.mcap"))) == 4
     assert "F[0:50](R_g) violated" in (out / "report.md").read_text()
+
+
+def test_the_lockstep_upload_is_what_the_mavlink_endpoint_stores(small):
+    from types import SimpleNamespace
+
+    from gcs.regress import lockstep
+    from gcs.verify import free_udp_port
+    from missions import mission_items as mi
+    from sitl.vehicle import Vehicle
+    p = small[2][0]
+    m = p.compiled.mission
+    assert m.geofence.polygons, "the example's workspace is a fence"
+    v = Vehicle(p.spec.world, listen=f"udpout:127.0.0.1:{free_udp_port()}")    # its endpoint, never started
+    try:
+        raw = [SimpleNamespace(**it.to_mavlink(i)) for i, it in enumerate(m.items)]
+        fence = [SimpleNamespace(**it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(m.geofence.items())]
+        assert list(map(repr, lockstep.sitl_items(v, m))) == [repr(v.endpoint._item(r)) for r in raw]   # NaN == NaN
+        assert lockstep.sitl_fence(v, m.geofence) == v.endpoint._fence(fence)
+    finally:
+        v.stop()

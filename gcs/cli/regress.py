@@ -30,7 +30,8 @@ def register(sub) -> None:
     p.add_argument("--junit", help="write JUnit XML here (one test case per mission x cell)")
     p.add_argument("--out", help="folder for the report (report.md, margins.png, pass_fraction.png) and logs")
     p.add_argument("--mcap", action="store_true", help="an MCAP log per flight, under OUT/flights/")
-    p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit per mission, s")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=120.0,
+                   help="planner time limit per mission, s (default 120: a CI machine is often loaded)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run)

@@ -12,11 +12,11 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from multiprocessing.connection import wait
 from typing import Callable
 
-from .flights import Outcome, Task, fly_task, lost
+from .flights import Outcome, Task, fly_task, unflown
 from .prepare import Prepared
 from .suite import Cell
 
@@ -33,7 +33,7 @@ def _worker(conn, prepared: list[Prepared], cells: list[Cell], keep_flights: boo
         try:
             out = fly_task(prepared[task.mission], cells[task.cell], task, keep_flights)
         except Exception as e:        # a bug in one flight is that flight's error, not the suite's end
-            out = lost(task, 1, f"{type(e).__name__}: {e}")
+            out = unflown(task, 1, f"the flight raised {type(e).__name__}: {e}")
         conn.send(("done", out, os.getpid()))
 
 
@@ -87,7 +87,8 @@ class LocalEngine:
                     if s.conn in ready:
                         try:
                             kind, payload, pid = s.conn.recv()
-                        except (EOFError, OSError):
+                        except (EOFError, OSError):     # the worker is gone: its sentinel follows
+                            s.proc.join(timeout=5)
                             kind = "died"
                         if kind == "start":
                             if self.on_start is not None:
@@ -121,12 +122,11 @@ class LocalEngine:
         if attempts[t] <= self.retries:
             todo.appendleft(t)                   # flown again first, by the replacement
         else:
-            on_done(lost(t, attempts[t], f"its worker process died every time (last exit code {code})"))
+            on_done(unflown(t, attempts[t], f"not flown: its worker process died every time (last exit code {code})"))
         slot.task = None
 
 
 def _with_attempts(out: Outcome, n: int) -> Outcome:
-    from dataclasses import replace
     return replace(out, attempts=n)
 
 
@@ -166,7 +166,8 @@ class RayEngine:
                     try:
                         on_done(ray.get(ref))
                     except RayError as e:
-                        on_done(lost(t, self.retries + 1, f"Ray: {type(e).__name__}: {str(e).splitlines()[0]}"))
+                        on_done(unflown(t, self.retries + 1,
+                                        f"not flown: Ray: {type(e).__name__}: {str(e).splitlines()[0]}"))
         finally:
             if started:
                 ray.shutdown()

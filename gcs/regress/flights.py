@@ -86,6 +86,6 @@ def fly_task(prepared: Prepared, cell: Cell, task: Task, keep_flight: bool = Fal
                    flight=run.flight if keep_flight else None)
 
 
-def lost(task: Task, attempts: int, why: str) -> Outcome:
+def unflown(task: Task, attempts: int, why: str) -> Outcome:
     """A flight that no worker could finish: accounted for, as an error."""
-    return Outcome(task, False, None, error=f"not flown: {why} ({attempts} attempts)", attempts=attempts)
+    return Outcome(task, False, None, error=f"{why} ({attempts} attempt{'s' * (attempts != 1)})", attempts=attempts)

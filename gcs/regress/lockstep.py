@@ -41,33 +41,37 @@ def _home_amsl(vehicle) -> float:
 
 
 def sitl_items(vehicle, mission: mi.WaypointMission) -> list:
-    """The mission as the endpoint stores an upload (sitl.mavlink_endpoint ``_item``): ENU
-    positions, None where an item leaves lat/lon (zero) or the altitude (NaN) open."""
+    """The mission as the endpoint stores an upload (sitl.mavlink_endpoint ``_item``): from the
+    MISSION_ITEM_INT fields (lat/lon in 1e-7 degrees), ENU positions, None where an item leaves
+    lat/lon (zero) or the altitude (NaN) open."""
     from sitl.mission import WITH_POSITION, Item
     home_amsl = _home_amsl(vehicle)
+    hlat, hlon, _ = (float(c) for c in vehicle.frame.from_enu(np.asarray(vehicle.home, dtype=float)))
     out = []
     for seq, it in enumerate(mission.items):
+        m = it.to_mavlink(seq)
         x = y = z = None
-        if it.command in WITH_POSITION:
-            alt = None if not np.isfinite(it.alt) else (home_amsl + it.alt if it.frame in _RELATIVE else it.alt)
-            if it.lat == 0 and it.lon == 0:
-                if alt is not None:
-                    hlat, hlon, _ = vehicle.frame.from_enu(np.asarray(vehicle.home, dtype=float))
-                    z = _enu(vehicle, float(hlat), float(hlon), alt)[2]
+        if m["command"] in WITH_POSITION:
+            alt = None if not np.isfinite(m["z"]) else (home_amsl + m["z"] if m["frame"] in _RELATIVE else m["z"])
+            if m["x"] == 0 and m["y"] == 0:
+                z = None if alt is None else _enu(vehicle, hlat, hlon, alt)[2]
             else:
-                e = _enu(vehicle, it.lat, it.lon, alt if alt is not None else home_amsl)
+                e = _enu(vehicle, m["x"] / 1e7, m["y"] / 1e7, alt if alt is not None else home_amsl)
                 x, y, z = e[0], e[1], (e[2] if alt is not None else None)
-        out.append(Item(seq, int(it.command), tuple(float(p) for p in it.params), x, y, z, bool(it.autocontinue)))
+        out.append(Item(seq, m["command"], (m["param1"], m["param2"], m["param3"], m["param4"]), x, y, z,
+                        bool(m["autocontinue"])))
     return out
 
 
 def sitl_fence(vehicle, fence: mi.Geofence):
+    """The fence as the endpoint stores it (``_fence``), from the FENCE items' 1e-7 degrees."""
     from sitl.geofence import FenceCircle, FencePolygon, Geofence
     alt = _home_amsl(vehicle)
-    polys = [FencePolygon(tuple(_enu(vehicle, lat, lon, alt)[:2] for lat, lon in p.vertices), p.inclusion)
-             for p in fence.polygons]
-    circles = [FenceCircle(_enu(vehicle, c.center[0], c.center[1], alt)[:2], float(c.radius), c.inclusion)
-               for c in fence.circles]
+
+    def local(lat: float, lon: float) -> tuple[float, float]:
+        return _enu(vehicle, round(lat * 1e7) / 1e7, round(lon * 1e7) / 1e7, alt)[:2]
+    polys = [FencePolygon(tuple(local(lat, lon) for lat, lon in p.vertices), p.inclusion) for p in fence.polygons]
+    circles = [FenceCircle(local(*c.center), float(c.radius), c.inclusion) for c in fence.circles]
     return Geofence(polys, circles)
 
 
@@ -92,8 +96,7 @@ def load(vehicle, mission: mi.WaypointMission) -> None:
         raise Refused(f"Mission rejected: {why}")
     vehicle.upload_mission(items)
     vehicle.commander.fence = sitl_fence(vehicle, mission.geofence)
-    rel = home_amsl
-    vehicle.commander.rally = [_enu(vehicle, r.lat, r.lon, rel + r.alt) for r in mission.rally]
+    vehicle.commander.rally = [_enu(vehicle, r.lat, r.lon, home_amsl + r.alt) for r in mission.rally]
 
 
 class _Telemetry:

@@ -33,7 +33,7 @@ class Prepared:
                 "mission_items": None if c is None else len(c.mission.items), "plan_s": round(self.plan_s, 2)}
 
 
-def prepare(entry: MissionEntry, time_limit: float = 30.0) -> Prepared:
+def prepare(entry: MissionEntry, time_limit: float = 120.0) -> Prepared:
     """Raises InputError (located) for a bad mission, world or STL; an infeasible mission is
     a Prepared with an error, so that the rest of the suite still flies."""
     import time
@@ -42,7 +42,7 @@ def prepare(entry: MissionEntry, time_limit: float = 30.0) -> Prepared:
     t0 = time.perf_counter()
     mission = load_mission(entry.mission) if entry.mission else None
     world = mission.world if mission else load_world(entry.world)
-    text, source = entry.stl, f"{entry.where}: stl"
+    text, source = entry.stl, f"{entry.stl_where}: stl"
     if text is None and entry.instruction is None and mission is not None:
         text, source = mission.stl, f"{mission.source}:stl"
     req = Request(world, instruction=entry.instruction or (mission.instruction if mission else None),
@@ -61,8 +61,10 @@ def prepare(entry: MissionEntry, time_limit: float = 30.0) -> Prepared:
     plan = planner.plan(fenced.world, fenced, options)
     if not isinstance(plan, Plan):
         if entry.repair is Repair.NEVER:
-            return Prepared(entry.name, spec.dataset, error=f"infeasible ({plan.status}): {plan.reason}; the suite "
-                            "does not repair it (repair: auto would)", plan_s=time.perf_counter() - t0)
+            hint = ("skyspec regress --time-limit raises the limit" if plan.status == "timeout"
+                    else "the suite does not repair it (repair: auto would)")
+            return Prepared(entry.name, spec.dataset, error=f"infeasible ({plan.status}): {plan.reason}; {hint}",
+                            plan_s=time.perf_counter() - t0)
         repaired, plan = _repair(req, fenced, options, res, None, lambda *_: None)
         if plan is None:
             msg = (res.repair or {}).get("message") or "no repair keeps every safety constraint"

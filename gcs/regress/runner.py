@@ -41,7 +41,7 @@ class _Progress:
 
 
 def run_suite(suite: Suite, engine, out: Path | None = None, mcap: bool = False, progress: bool = True,
-              time_limit: float = 30.0, say: Callable[[str], None] = lambda s: None) -> SuiteResult:
+              time_limit: float = 120.0, say: Callable[[str], None] = lambda s: None) -> SuiteResult:
     t0 = time.perf_counter()
     prepared = []
     for entry in suite.missions:

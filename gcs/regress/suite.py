@@ -165,6 +165,7 @@ class MissionEntry:
     instruction: str | None = None
     repair: Repair = Repair.NEVER
     rule: PassRule = PassRule()
+    stl_where: str = ""              # file:line:col of the stl field, when given
 
 
 @dataclass(frozen=True)
@@ -285,7 +286,8 @@ def _mission(r: _SuiteReader, path: tuple, folder: Path, rule: PassRule) -> Miss
                         r.text(path + ("stl",)) if "stl" in d else None,
                         r.text(path + ("instruction",)) if "instruction" in d else None,
                         r.choice(path + ("repair",), Repair) if "repair" in d else Repair.NEVER,
-                        _rule(r, path + ("pass",), rule) if "pass" in d else rule)
+                        _rule(r, path + ("pass",), rule) if "pass" in d else rule,
+                        r.doc.where(path + ("stl",)) if "stl" in d else "")
 
 
 def _grid(r: _SuiteReader, path: tuple) -> list[Cell]:
