@@ -56,7 +56,10 @@ def main(argv=None) -> int:
     tasks = tasks_of(small, prepared)
     runs = [throughput(e, small, prepared, tasks) for e in (LocalEngine(1), LocalEngine(2), RayEngine("local", 2))]
     base = runs[0]
-    same = all(r["results"] == base["results"] for r in runs)
+    differ = sorted({t for r in runs[1:] for t in tasks if r["results"].get(t) != base["results"].get(t)})
+    for t in differ:
+        print("differs:", t, [r["results"].get(t) for r in runs], file=sys.stderr)
+    same = not differ
     whole = None
     if not a.no_suite:
         load0 = _load()
@@ -76,7 +79,7 @@ def main(argv=None) -> int:
         lines.append(f"| {name} | {r['wall_s']:.1f} | {r['per_min']:.1f} | {r['per_min'] / base['per_min']:.2f}x "
                      f"| {r['load']} |")
     lines += ["", f"Results flight by flight (verdict, margin, every top-level subformula's margin): "
-              f"{'identical' if same else 'DIFFERENT'} across the three engines. Targets: 2 workers >= 1.8x one "
+              f"{'identical' if same else f'{len(differ)} of {len(tasks)} DIFFERENT'} across the three engines. Targets: 2 workers >= 1.8x one "
               f"worker ({runs[1]['per_min'] / base['per_min']:.2f}x); Ray within 15 % of 2 local workers "
               f"({runs[2]['per_min'] / runs[1]['per_min'] - 1:+.0%})."]
     if whole is not None:
