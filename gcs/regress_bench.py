@@ -49,6 +49,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cells", type=int, default=2, help="wind cells of the example suite in the throughput runs")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per cell in the throughput runs")
     ap.add_argument("--no-suite", action="store_true", help="skip the whole example suite")
+    ap.add_argument("--report", help="write the whole example suite's report (report.md, PNGs) into this folder")
     a = ap.parse_args(argv)
     suite = load_suite(EXAMPLE)
     small = dataclasses.replace(suite, cells=suite.cells[:a.cells], seeds=suite.seeds[:a.seeds])
@@ -65,11 +66,16 @@ def main(argv=None) -> int:
         load0 = _load()
         res = run_suite(suite, LocalEngine(2), progress=False)
         whole = (res, f"{load0} -> {_load()}")
-    cmd = "nice -n 0 python -m gcs.regress_bench " + " ".join(argv if argv is not None else sys.argv[1:])
+        if a.report:
+            from .regress import report
+            report.write(res, Path(a.report))
+    cmd = f"nice -n {os.nice(0)} python -m gcs.regress_bench " + " ".join(argv if argv is not None else sys.argv[1:])
     lines = [HEADING, "",
              f"Command: `{cmd.strip()}` ({time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC, "
              f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
-             "1/5/15 min before -> after each row). "
+             "1/5/15 min before -> after each row; the kernel's autogroup scheduler gives each login session an "
+             "equal share of the CPUs, so while other sessions are busy a second worker of ours mostly takes "
+             "the first one's time). "
              f"{len(tasks)} flights: the example suite's {len(small.missions)} missions x its first {a.cells} wind "
              f"cells x {a.seeds} seeds, planned once before; each flight a lockstep SITL flight of a ~50-60 s "
              "mission, judged like a verification run. Engine wall time includes starting its workers.", "",
