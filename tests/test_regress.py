@@ -5,6 +5,7 @@ import json
 import os
 import signal
 import threading
+import time
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -79,6 +80,43 @@ def test_a_worker_killed_mid_flight_is_replaced_and_its_flight_flown_again(small
     assert sorted(o.task for o in got) == sorted(tasks), "every flight accounted for"
     again = {o.task: o for o in got}[killed[0]]
     assert again.attempts == 2 and again.error is None
+    assert all(o.result() == reference[o.task].result() for o in got)
+
+
+def _ray_flying_worker() -> int | None:
+    """The pid of a Ray worker running a flight (Ray names the process after its task)."""
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/cmdline", "rb") as f:
+                    if f.read().startswith(b"ray::_fly_indexed"):
+                        return int(d)
+            except OSError:
+                pass
+    return None
+
+
+def test_a_ray_worker_killed_mid_flight_is_retried_by_ray(small):
+    _, suite, prepared, tasks, reference = small
+    killed, stop = [], threading.Event()
+
+    def killer():
+        while not stop.wait(0.05):
+            pid = _ray_flying_worker()
+            if pid is not None:
+                time.sleep(0.3)                      # while it flies
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+                return
+    t = threading.Thread(target=killer, daemon=True)
+    t.start()
+    try:
+        got = run(RayEngine("local", cpus=2), suite, prepared, tasks)
+    finally:
+        stop.set()
+        t.join()
+    assert killed, "no Ray worker was seen flying"
+    assert sorted(o.task for o in got) == sorted(tasks), "every flight accounted for"
     assert all(o.result() == reference[o.task].result() for o in got)
 
 
