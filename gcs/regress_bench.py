@@ -2,9 +2,9 @@
 
 The same flights (the example suite's missions, planned once, in its first wind cells) flown by
 one local worker (the baseline), two local workers and Ray on a local 2-CPU instance, one after
-another in one run; flights per minute of engine wall time (worker or Ray start-up included,
-planning excluded: it is done once, before). The results of the three are compared flight by
-flight. Then the whole example suite (5 missions x 4 wind cells x 5 seeds), planning included,
+another, in rounds (the best round of each is reported, and every round); flights per minute of
+engine wall time (worker or Ray start-up included, and also shown without it; planning excluded:
+it is done once, before). The results of every run are compared flight by flight. Then the whole example suite (5 missions x 4 wind cells x 5 seeds), planning included,
 with 2 workers. The machine's load average is recorded around each measurement: the 2 cores
 are shared, and a busy neighbour takes what a second worker would have had.
 """
@@ -39,15 +39,17 @@ def throughput(engine, suite, prepared, tasks) -> dict:
     t0 = time.perf_counter()
     engine.run(prepared, list(suite.cells), tasks, False, got.append)
     wall = time.perf_counter() - t0
-    return {"engine": engine, "wall_s": wall, "per_min": len(got) / wall * 60, "load": f"{load0} -> {_load()}",
+    return {"wall_s": wall, "per_min": len(got) / wall * 60, "startup_s": engine.startup_s,
+            "after_startup_per_min": len(got) / (wall - engine.startup_s) * 60, "load": f"{load0} -> {_load()}",
             "results": {o.task: o.result() for o in got}}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m gcs.regress_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="replace the regression section of this markdown file")
-    ap.add_argument("--cells", type=int, default=2, help="wind cells of the example suite in the throughput runs")
+    ap.add_argument("--cells", type=int, default=4, help="wind cells of the example suite in the throughput runs")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per cell in the throughput runs")
+    ap.add_argument("--repeat", type=int, default=2, help="rounds of the three engines (the best of each is shown)")
     ap.add_argument("--no-suite", action="store_true", help="skip the whole example suite")
     ap.add_argument("--report", help="write the whole example suite's report (report.md, PNGs) into this folder")
     a = ap.parse_args(argv)
@@ -55,12 +57,17 @@ def main(argv=None) -> int:
     small = dataclasses.replace(suite, cells=suite.cells[:a.cells], seeds=suite.seeds[:a.seeds])
     prepared = [prepare(m) for m in small.missions]
     tasks = tasks_of(small, prepared)
-    runs = [throughput(e, small, prepared, tasks) for e in (LocalEngine(1), LocalEngine(2), RayEngine("local", 2))]
-    base = runs[0]
-    differ = sorted({t for r in runs[1:] for t in tasks if r["results"].get(t) != base["results"].get(t)})
+    engines = (lambda: LocalEngine(1), lambda: LocalEngine(2), lambda: RayEngine("local", 2))
+    # rounds of the three, one after another: the best round of each is the least disturbed by the neighbours
+    rounds = [[throughput(make(), small, prepared, tasks) for make in engines] for _ in range(a.repeat)]
+    every = [r for rnd in rounds for r in rnd]
+    first = every[0]["results"]
+    differ = sorted({t for r in every for t in tasks if r["results"].get(t) != first.get(t)})
     for t in differ:
-        print("differs:", t, [r["results"].get(t) for r in runs], file=sys.stderr)
+        print("differs:", t, [r["results"].get(t) for r in every], file=sys.stderr)
     same = not differ
+    runs = [max((rnd[i] for rnd in rounds), key=lambda r: r["per_min"]) for i in range(len(engines))]
+    base = runs[0]
     whole = None
     if not a.no_suite:
         load0 = _load()
@@ -79,13 +86,17 @@ def main(argv=None) -> int:
              f"{len(tasks)} flights: the example suite's {len(small.missions)} missions x its first {a.cells} wind "
              f"cells x {a.seeds} seeds, planned once before; each flight a lockstep SITL flight of a ~50-60 s "
              "mission, judged like a verification run. Engine wall time includes starting its workers.", "",
-             "| engine | wall s | flights/min | vs 1 worker | load before -> after |", "|---|---|---|---|---|"]
+             f"Best of {a.repeat} rounds per engine (every round: flights/min in the last column); start-up: local, "
+             "until the first worker began its first flight; Ray, starting the local instance (ray.init).", "",
+             "| engine | wall s | of it start-up s | flights/min | vs 1 worker | flights/min after start-up "
+             "| load before -> after | every round, flights/min |", "|---|---|---|---|---|---|---|---|"]
     names = ["local, 1 worker (baseline)", "local, 2 workers", "Ray, local instance, 2 CPUs"]
-    for name, r in zip(names, runs):
-        lines.append(f"| {name} | {r['wall_s']:.1f} | {r['per_min']:.1f} | {r['per_min'] / base['per_min']:.2f}x "
-                     f"| {r['load']} |")
+    for i, (name, r) in enumerate(zip(names, runs)):
+        each = ", ".join(f"{rnd[i]['per_min']:.1f}" for rnd in rounds)
+        lines.append(f"| {name} | {r['wall_s']:.1f} | {r['startup_s']:.1f} | {r['per_min']:.1f} "
+                     f"| {r['per_min'] / base['per_min']:.2f}x | {r['after_startup_per_min']:.1f} | {r['load']} | {each} |")
     lines += ["", f"Results flight by flight (verdict, margin, every top-level subformula's margin): "
-              f"{'identical' if same else f'{len(differ)} of {len(tasks)} DIFFERENT'} across the three engines. Targets: 2 workers >= 1.8x one "
+              f"{'identical' if same else f'{len(differ)} of {len(tasks)} DIFFERENT'} across the three engines and every round. Targets: 2 workers >= 1.8x one "
               f"worker ({runs[1]['per_min'] / base['per_min']:.2f}x); Ray within 15 % of 2 local workers "
               f"({runs[2]['per_min'] / runs[1]['per_min'] - 1:+.0%})."]
     if whole is not None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import time
 from collections import deque
 from dataclasses import dataclass, replace
 from multiprocessing.connection import wait
@@ -50,6 +51,7 @@ class LocalEngine:
     def __init__(self, workers: int, retries: int = RETRIES):
         self.workers = workers
         self.retries = retries
+        self.startup_s: float | None = None     # the last run's: until the first flight began
         # test hook: called with (task, pid) when a worker starts a flight
         self.on_start: Callable[[Task, int], None] | None = None
 
@@ -59,6 +61,8 @@ class LocalEngine:
     def run(self, prepared: list[Prepared], cells: list[Cell], tasks: list[Task], keep_flights: bool,
             on_done: Callable[[Outcome], None]) -> None:
         ctx = mp.get_context("spawn")
+        t0 = time.perf_counter()
+        self.startup_s = None
         todo = deque(tasks)
         attempts = {t: 0 for t in tasks}
         slots: list[_Slot] = []
@@ -91,6 +95,8 @@ class LocalEngine:
                             s.proc.join(timeout=5)
                             kind = "died"
                         if kind == "start":
+                            if self.startup_s is None:
+                                self.startup_s = time.perf_counter() - t0
                             if self.on_start is not None:
                                 self.on_start(payload, pid)
                             continue
@@ -141,6 +147,7 @@ class RayEngine:
         self.address = address
         self.cpus = cpus
         self.retries = retries
+        self.startup_s: float | None = None     # the last run's: connecting to (or starting) Ray
 
     def describe(self) -> dict:
         return {"kind": self.kind, "address": self.address, "cpus": self.cpus, "retries": self.retries}
@@ -149,12 +156,14 @@ class RayEngine:
             on_done: Callable[[Outcome], None]) -> None:
         import ray
         from ray.exceptions import RayError
+        t0 = time.perf_counter()
         started = not ray.is_initialized()
         if started:
             if self.address == "local":
                 ray.init(num_cpus=self.cpus, include_dashboard=False, log_to_driver=False, configure_logging=False)
             else:
                 ray.init(address=self.address, log_to_driver=False, configure_logging=False)
+        self.startup_s = time.perf_counter() - t0
         try:
             remote = ray.remote(num_cpus=1, max_retries=self.retries)(_fly_indexed)
             p_ref, c_ref = ray.put(prepared), ray.put(cells)      # once to the object store, not per task

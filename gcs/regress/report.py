@@ -103,5 +103,6 @@ def _markdown(result: SuiteResult) -> str:
         margins = [o.margin for c in result.cases if c.mission == p.name for o in c.outcomes if o.margin is not None]
         pred = "-" if p.compiled is None else f"{p.compiled.robustness:+.2f}"
         worst = f"{min(margins):+.2f}" if margins else "-"
-        lines.append(f"| {p.name} | `{p.repaired_stl or p.stl}` | {pred} | {worst} |")
+        flown = (p.repaired_stl or p.stl).replace("|", "\\|")          # a table cell: | escaped
+        lines.append(f"| {p.name}{' (repaired)' if p.repaired_stl else ''} | `{flown}` | {pred} | {worst} |")
     return "\n".join(lines) + "\n"
