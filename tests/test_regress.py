@@ -83,15 +83,29 @@ def test_a_worker_killed_mid_flight_is_replaced_and_its_flight_flown_again(small
     assert all(o.result() == reference[o.task].result() for o in got)
 
 
+def _parent(pid: int) -> int:
+    with open(f"/proc/{pid}/stat") as f:
+        return int(f.read().rsplit(")", 1)[1].split()[1])
+
+
+def _ours(pid: int) -> bool:
+    """A descendant of this test process (the local Ray instance's worker), nobody else's."""
+    while pid > 1:
+        pid = _parent(pid)
+        if pid == os.getpid():
+            return True
+    return False
+
+
 def _ray_flying_worker() -> int | None:
-    """The pid of a Ray worker running a flight (Ray names the process after its task)."""
+    """The pid of one of our Ray workers running a flight (Ray names the process after its task)."""
     for d in os.listdir("/proc"):
         if d.isdigit():
             try:
                 with open(f"/proc/{d}/cmdline", "rb") as f:
-                    if f.read().startswith(b"ray::_fly_indexed"):
+                    if f.read().startswith(b"ray::_fly_indexed") and _ours(int(d)):
                         return int(d)
-            except OSError:
+            except (OSError, ValueError, IndexError):
                 pass
     return None
 

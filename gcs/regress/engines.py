@@ -160,6 +160,7 @@ class RayEngine:
         started = not ray.is_initialized()
         if started:
             if self.address == "local":
+                os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")     # a CI machine reports nothing anywhere
                 ray.init(num_cpus=self.cpus, include_dashboard=False, log_to_driver=False, configure_logging=False)
             else:
                 ray.init(address=self.address, log_to_driver=False, configure_logging=False)
