@@ -133,6 +133,8 @@ def run_cli(*args):
 
 def test_cli_world_check_accepts_examples_and_rejects_bad(tmp_path):
     for f in EXAMPLES.glob("*.yaml"):
+        if f.name.endswith(".suite.yaml"):       # a regression suite, not a world (tests/test_regress_suite.py)
+            continue
         r = run_cli("world", "check", str(f))
         assert r.returncode == 0, r.stderr
     bad = write(tmp_path, GOOD.replace("kind: target", "kind: lake"))
