@@ -13,6 +13,7 @@ judged by gcs.verify exactly as a MAVSDK verification flight is. The MAVLink pat
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -32,71 +33,58 @@ class Refused(Exception):
     """The vehicle refused the mission or the arming (what PX4 would say)."""
 
 
-def _enu(vehicle, lat: float, lon: float, alt: float) -> tuple[float, float, float]:
-    return tuple(float(c) for c in vehicle.frame.to_enu(lat, lon, alt))
+class _Upload:
+    """The MAVLink endpoint's own conversion of an upload (sitl.mavlink_endpoint.Endpoint: lat/lon
+    in 1e-7 degrees, altitudes above mean sea level, the fence), without its socket: what the
+    vehicle stores is exactly what a MAVSDK upload would leave it with."""
 
+    from sitl.mavlink_endpoint import Endpoint as _E
+    _geo, _enu, home_amsl, _position, _item, _height, _fence = (
+        _E._geo, _E._enu, _E.home_amsl, _E._position, _E._item, _E._height, _E._fence)
+    del _E
 
-def _home_amsl(vehicle) -> float:
-    return float(vehicle.frame.from_enu(np.asarray(vehicle.home, dtype=float))[2])
+    def __init__(self, vehicle):
+        self.v = vehicle
+
+    def items(self, mission: mi.WaypointMission) -> list:
+        return [self._item(SimpleNamespace(**it.to_mavlink(i))) for i, it in enumerate(mission.items)]
+
+    def fence(self, fence: mi.Geofence):
+        return self._fence([SimpleNamespace(**it.to_mavlink(i, mi.MissionType.FENCE))
+                            for i, it in enumerate(fence.items())])
+
+    def rally(self, mission: mi.WaypointMission) -> list:
+        raw = [SimpleNamespace(**it.to_mavlink(i, mi.MissionType.RALLY)) for i, it in enumerate(mission.rally_items())]
+        return [self._enu(m.x / 1e7, m.y / 1e7, self.home_amsl + m.z if m.frame in _RELATIVE else m.z) for m in raw]
 
 
 def sitl_items(vehicle, mission: mi.WaypointMission) -> list:
-    """The mission as the endpoint stores an upload (sitl.mavlink_endpoint ``_item``): from the
-    MISSION_ITEM_INT fields (lat/lon in 1e-7 degrees), ENU positions, None where an item leaves
-    lat/lon (zero) or the altitude (NaN) open."""
-    from sitl.mission import WITH_POSITION, Item
-    home_amsl = _home_amsl(vehicle)
-    hlat, hlon, _ = (float(c) for c in vehicle.frame.from_enu(np.asarray(vehicle.home, dtype=float)))
-    out = []
-    for seq, it in enumerate(mission.items):
-        m = it.to_mavlink(seq)
-        x = y = z = None
-        if m["command"] in WITH_POSITION:
-            alt = None if not np.isfinite(m["z"]) else (home_amsl + m["z"] if m["frame"] in _RELATIVE else m["z"])
-            if m["x"] == 0 and m["y"] == 0:
-                z = None if alt is None else _enu(vehicle, hlat, hlon, alt)[2]
-            else:
-                e = _enu(vehicle, m["x"] / 1e7, m["y"] / 1e7, alt if alt is not None else home_amsl)
-                x, y, z = e[0], e[1], (e[2] if alt is not None else None)
-        out.append(Item(seq, m["command"], (m["param1"], m["param2"], m["param3"], m["param4"]), x, y, z,
-                        bool(m["autocontinue"])))
-    return out
+    return _Upload(vehicle).items(mission)
 
 
 def sitl_fence(vehicle, fence: mi.Geofence):
-    """The fence as the endpoint stores it (``_fence``), from the FENCE items' 1e-7 degrees."""
-    from sitl.geofence import FenceCircle, FencePolygon, Geofence
-    alt = _home_amsl(vehicle)
-
-    def local(lat: float, lon: float) -> tuple[float, float]:
-        return _enu(vehicle, round(lat * 1e7) / 1e7, round(lon * 1e7) / 1e7, alt)[:2]
-    polys = [FencePolygon(tuple(local(lat, lon) for lat, lon in p.vertices), p.inclusion) for p in fence.polygons]
-    circles = [FenceCircle(local(*c.center), float(c.radius), c.inclusion) for c in fence.circles]
-    return Geofence(polys, circles)
+    return _Upload(vehicle).fence(fence)
 
 
 def load(vehicle, mission: mi.WaypointMission) -> None:
     """Mission, fence and rally points into the vehicle, refused as PX4 refuses an upload."""
     from sitl.mission import check, feasible
-    items = sitl_items(vehicle, mission)
+    up = _Upload(vehicle)
+    items = up.items(mission)
     for it in items:
         why = check(it)
         if why is not None:
             raise Refused(f"mission item {it.seq}: {why}")
-    home_amsl = _home_amsl(vehicle)
-
-    def height(it) -> float:
-        x = it.x if it.x is not None else vehicle.home[0]
-        y = it.y if it.y is not None else vehicle.home[1]
-        return float(vehicle.frame.from_enu(np.array([x, y, it.z]))[2]) - home_amsl
-
     p = vehicle.params
-    why = feasible(items, vehicle.home, height, p["MIS_DIST_1WP"], p["MIS_DIST_WPS"], p["GF_MAX_VER_DIST"])
+    why = feasible(items, vehicle.home, up._height, p["MIS_DIST_1WP"], p["MIS_DIST_WPS"], p["GF_MAX_VER_DIST"])
     if why is not None:
         raise Refused(f"Mission rejected: {why}")
+    fence = up.fence(mission.geofence)
+    if fence is None:
+        raise Refused("geofence rejected")
     vehicle.upload_mission(items)
-    vehicle.commander.fence = sitl_fence(vehicle, mission.geofence)
-    vehicle.commander.rally = [_enu(vehicle, r.lat, r.lon, home_amsl + r.alt) for r in mission.rally]
+    vehicle.commander.fence = fence
+    vehicle.commander.rally = up.rally(mission)
 
 
 class _Telemetry:
@@ -104,18 +92,19 @@ class _Telemetry:
 
     def __init__(self, vehicle):
         self.v = vehicle
-        self.home_amsl = _home_amsl(vehicle)
-        lat, lon, _ = vehicle.frame.from_enu(np.asarray(vehicle.home, dtype=float))
-        self.home = GeoPoint(float(lat), float(lon), self.home_amsl)
+        self.geo = _Upload(vehicle)._geo              # the endpoint's: altitudes above mean sea level
+        lat, lon, amsl = self.geo(vehicle.home)
+        self.home = GeoPoint.from_amsl(lat, lon, amsl)   # as gcs.link reads HOME_POSITION
         self.rows: list[tuple] = []
         self.modes: list[tuple] = []
         self.status: list[tuple] = []
 
     def sample(self) -> None:
         s, c = self.v.state, self.v.commander
-        lat, lon, alt = self.v.frame.from_enu(np.asarray(s.p, dtype=float))
+        lat, lon, _ = self.geo(s.p)
         ve, vn, vu = (float(x) for x in s.v)
-        self.rows.append((float(s.t), float(lat), float(lon), float(alt) - self.home_amsl, vn, ve, -vu))
+        rel_alt = float(s.p[2] - self.v.home[2])       # GLOBAL_POSITION_INT.relative_alt, as the endpoint sends it
+        self.rows.append((float(s.t), lat, lon, rel_alt, vn, ve, -vu))
         if not self.modes or self.modes[-1][1] != c.mode:
             self.modes.append((float(s.t), c.mode))
         for ev in c.events:
