@@ -76,6 +76,7 @@ TOPICS: dict[str, dict] = {
     "/preflight": _obj({}, {"refused": STR, "type": STR, "autopilot": STR, "home_offset_m": NUM,
                             "home_alt_offset_m": NUM}),
     "/station/interrupted": _obj({"signal": STR, "action": STR, "stage": STR}),
+    "/station/repair_accepted": _obj({"before": STR, "after": STR, "vehicle": STR}),
 }
 
 

@@ -155,7 +155,29 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
             log.close()
 
 
+def fenced(spec: Spec) -> Spec:
+    """The STL on its world shrunk by the fence margin: what the planner is asked to meet."""
+    return bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
+
+
+def prepare(req: Request, say: Callable[[str, str], None] = lambda stage, text: None) -> Result:
+    """The mission ``run`` would fly, without flying it: translate, plan, repair, compile and check
+    (``res.plan``, ``res.spec``, ``res.compiled``; exit code 3 when nothing can be planned)."""
+    res = Result()
+    _prepare(req, res, None, say, lambda name: None, None)
+    return res
+
+
 def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
+    prepared = _prepare(req, res, log, say, lap, translation)
+    if prepared is None:
+        return res
+    return _fly_verify(req, res, log, say, lap, *prepared)
+
+
+def _prepare(req: Request, res: Result, log, say, lap, translation):
+    """Up to the compiled, checked mission (on disk and in the log before anything flies).
+    Returns (spec, plan, compiled), or None with ``res.exit_code`` set."""
     import planner
     world = req.world
     if log:
@@ -177,17 +199,17 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
         log.stl(res.stl, None, spec.paper)
     # -- plan inside the fence margin, and repair when infeasible
     options = planner.PlanOptions(time_limit=req.time_limit)
-    fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
-    plan = planner.plan(fenced.world, fenced, options)
+    asked = fenced(spec)
+    plan = planner.plan(asked.world, asked, options)
     lap("plan")
     if not isinstance(plan, Plan):
         say("plan", f"infeasible ({plan.status}): {plan.reason}")
-        repaired, plan = _repair(req, fenced, options, res, log, say)
+        repaired, plan = _repair(req, asked, options, res, log, say)
         spec = bind(repaired.formula, world, repaired.horizon)
         lap("repair")
         if plan is None:
             res.exit_code = EXIT_INFEASIBLE
-            return res
+            return None
     res.plan, res.spec = plan, spec
     say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
     if log:
@@ -195,12 +217,13 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
             log.stl(res.stl, res.repaired_stl, spec.paper)
         log.plan(plan.to_dict(), world)
     # -- compile and check
-    compiled = compile_plan(plan, spec, CompileOptions())
-    if compiled.short_margin is not None or compiled.robustness < 0:
-        spec, plan, compiled = _time_robust(req, spec, fenced, plan, compiled, options, res, say)
-        res.plan, res.spec = plan, spec
-    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
-    res.compiled = compiled
+    spec, plan, compiled, widened = compile_mission(plan, spec, asked, options, res.repaired_stl is not None,
+                                                    _asker(req), say)
+    res.plan, res.spec, res.compiled = plan, spec, compiled
+    if widened is not None:
+        res.repaired_stl = spec.dataset
+        if res.repair is not None:
+            res.repair["timing_margin"] = widened
     plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
     res.plan_file = qgc.write_plan(compiled.mission, plan_file)
     if log:
@@ -209,6 +232,11 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
     say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
         f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
         f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
+    return spec, plan, compiled
+
+
+def _fly_verify(req: Request, res: Result, log, say, lap, spec: Spec, plan: Plan, compiled: Compiled) -> Result:
+    world = req.world
     # -- fly in the SITL (the verification), then the real vehicle if asked
     stream = offboard_stream(plan, world) if req.offboard else None
     n = len(req.disturbances)
@@ -254,15 +282,39 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
     return res
 
 
-def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled: Compiled, options, res: Result,
-                 say):
+def _asker(req: Request) -> Callable[[str], bool] | None:
+    """Who accepts a widened repair: nobody asked (auto), or the operator (ask; no answer is no)."""
+    if req.repair != "ask":
+        return None
+    return req.confirm or (lambda question: False)
+
+
+def compile_mission(plan: Plan, spec: Spec, asked: Spec, options, repaired: bool,
+                    accept: Callable[[str], bool] | None = None,
+                    say: Callable[[str, str], None] = lambda stage, text: None):
+    """The plan as a checked waypoint mission that keeps its margin once flown: compiled, re-planned
+    for timing when the PX4 model predicts a short deadline margin (``_time_robust``), then checked
+    against the vehicle's limits. ``asked``: the fenced STL that was planned before any repair;
+    ``repaired``: ``spec`` is a repair of it; ``accept``: asked before a repair is widened (None:
+    widen without asking). Returns (spec, plan, compiled, widened): ``widened`` says how the repair
+    was widened (``spec`` is then the widened STL), else None."""
+    compiled = compile_plan(plan, spec, CompileOptions())
+    widened = None
+    if compiled.short_margin is not None or compiled.robustness < 0:
+        spec, plan, compiled, widened = _time_robust(spec, asked, plan, compiled, options, repaired, accept, say)
+    require(compiled.mission, Limits(max_speed=spec.world.vehicle.v_max))
+    return spec, plan, compiled, widened
+
+
+def _time_robust(spec: Spec, original: Spec, plan: Plan, compiled: Compiled, options, repaired: bool,
+                 accept: Callable[[str], bool] | None, say):
     """The PX4 model says the waypoint mission keeps too little time on a deadline. Ask the
     planner for a time-robust plan: every deadline m steps earlier (a strengthening of the STL,
     m from the predicted lag plus the margin wanted). A repaired mission whose repair already
     took the least feasible deadline has no earlier plan: there the repair leaves the waypoint
     vehicle its m steps instead (the same plan, each deadline the repair moved m steps later, a
     task deadline only, said to the operator and, with --repair ask, asked of them).
-    Returns (spec, plan, compiled)."""
+    Returns (spec, plan, compiled, widened) as ``compile_mission``."""
     import planner
     lag = max([pred - t for _, t, pred in compiled.arrivals] + [0.0])
     m = int(np.ceil((lag + compiled.min_margin_s) / spec.world.dt))
@@ -276,8 +328,8 @@ def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled:
         c = compile_plan(early, spec, CompileOptions())
         if c.robustness >= 0:
             say("compile", f"time-robust plan for {strict.dataset}: predicted robustness {c.robustness:.2f} m")
-            return spec, early, c
-    if res.repaired_stl is not None:
+            return spec, early, c, None
+    if repaired:
         wide = _widen_repair(original, spec, m)
         strict = tighten_deadlines(wide, m) if wide is not None else None
         # the time-robust plan of the widened repair: the repaired deadlines, on its longer horizon
@@ -286,15 +338,12 @@ def _time_robust(req: Request, spec: Spec, original: Spec, plan: Plan, compiled:
         if isinstance(again, Plan):
             c = compile_plan(again, wide, CompileOptions())
             asked = f"Give the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}?"
-            if c.robustness >= 0 and (req.repair != "ask" or (req.confirm is not None and req.confirm(asked))):
+            if c.robustness >= 0 and (accept is None or accept(asked)):
                 note = f"the repair leaves the waypoint vehicle {m * spec.world.dt:g} s more: {wide.dataset}"
                 say("repair", note)
-                res.repaired_stl = wide.dataset
-                if res.repair is not None:
-                    res.repair["timing_margin"] = note
-                return wide, again, c
+                return wide, again, c, note
     say("compile", "no time-robust plan: the mission flies with the margin it has")
-    return spec, plan, compiled
+    return spec, plan, compiled, None
 
 
 def _widen_repair(original: Spec, repaired: Spec, steps: int) -> Spec | None:

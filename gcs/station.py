@@ -13,7 +13,10 @@ Events are emitted from those threads; a face that needs its own thread marshals
 
 Guards, as QGroundControl guards them: Upload only for the mission that passed verification
 (same items, same STL), Arm + Start only for that mission once uploaded, and every vehicle
-command only while the link is up.
+command only while the link is up. A vehicle at a MAVLink URL (not the embedded SITL) gets the
+gates of ``skyspec fly --connect``: the link signed with the operator's key when one is given,
+the pre-flight identity checks before anything is sent, and a repaired STL uploaded only once
+the operator accepted it (``accept_repair``).
 """
 from __future__ import annotations
 
@@ -42,8 +45,8 @@ from missions.world import World
 from . import worker as work
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
-from .pipeline import FENCE_MARGIN_M, inside_fence
-from .preflight import check_vehicle
+from .pipeline import FENCE_MARGIN_M, fenced, inside_fence
+from .preflight import PreflightError, check_vehicle
 from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl
 
 
@@ -225,6 +228,8 @@ class Station:
         self.stream: SetpointStream | None = None   # set when the plan is flown as an offboard stream instead
         self.proposal = None                  # planner RepairResult while one awaits Apply
         self.applied = None                   # the repair that made the current STL
+        self.repaired_from: str | None = None   # the STL it repaired (dataset notation)
+        self._accepted_key: str | None = None   # the repaired mission the operator accepted for a real vehicle
         self.verification: Verification | None = None
         self._verified_key: str | None = None
         self._uploaded_key: str | None = None
@@ -234,6 +239,9 @@ class Station:
         self.flight_outcome: str | None = None
         self._listeners: list[Callable[[object], None]] = []
         self._sitl = None
+        self._relay = None                    # sitl.signing.SigningRelay of a signed link
+        self._embedded = False                # the link is to the embedded SITL
+        self.link_name = ""                   # the vehicle's URL as the operator gave it
         self._gps = ("-", 0)
         self._home = None
         self._closing = threading.Event()
@@ -299,21 +307,24 @@ class Station:
         text = text.strip()
         if text == self.stl_text and (self.spec is not None or not text):
             return self.spec
-        self.stl_text = text
-        self.spec = self.plan_result = self.compiled = self.stream = self.proposal = self.verification = None
-        self.applied = None
-        self._verified_key = None
-        self._spec_error = None
         try:
-            self.spec = bind(text, self.world) if text else None
+            spec, error = (bind(text, self.world) if text else None), None
         except SkyspecError as e:
-            self._spec_error = str(e)
-            self.emit(SpecChanged(text, None, str(e)))
+            spec, error = None, str(e)
+        return self._adopt_spec(text, spec, error)
+
+    def _adopt_spec(self, text: str, spec: Spec | None, error: str | None = None) -> Spec | None:
+        self.stl_text = text
+        self.plan_result = self.compiled = self.stream = self.proposal = self.verification = None
+        self.applied = self.repaired_from = None
+        self._verified_key = self._accepted_key = None
+        self.spec, self._spec_error = spec, error
+        if error is not None:
+            self.emit(SpecChanged(text, None, error))
         else:
-            self.emit(SpecChanged(text, self.spec, None if text else "empty specification",
-                                  regions_of(self.spec) if self.spec else ()))
+            self.emit(SpecChanged(text, spec, None if text else "empty specification", regions_of(spec) if spec else ()))
         self._guards()
-        return self.spec
+        return spec
 
     def _require_spec(self) -> Spec:
         if self.spec is None:
@@ -322,26 +333,43 @@ class Station:
                              expected="an instruction to translate, or STL such as F[0:60](R_s1)")
         return self.spec
 
-    def _fenced(self, spec: Spec) -> Spec:
-        return bind(spec.formula, inside_fence(self.world, FENCE_MARGIN_M), spec.horizon)
-
     def plan(self) -> Plan | None:
-        """Plan inside the fence margin (as ``skyspec fly`` does); infeasible: the repair proposal."""
+        """Plan inside the fence margin and compile for timing robustness (``skyspec fly``'s own
+        stage functions); infeasible: the repair proposal."""
         spec = self._require_spec()
         self._logged("stl", spec.dataset, None, spec.paper)
-        result = self._worker.call(work.plan, self._fenced(spec), self.time_limit)
+        result = self._worker.call(work.plan, fenced(spec), self.time_limit)
         if spec is not self.spec:        # the operator typed another STL meanwhile
             return None
         if isinstance(result, Plan):
-            self._adopt_plan(result)
-            return result
+            compiled = self._compile(result, fenced(spec), repaired=False)
+            if compiled is None:
+                return None
+            self._adopt_plan(*compiled[:3])
+            return self.plan_result
         self.emit(Planned(None, result.status, result.reason))
         self.propose_repair()
         return None
 
-    def _adopt_plan(self, plan: Plan, compiled: Compiled | None = None, stream: SetpointStream | None = None,
+    def _compile(self, plan: Plan, asked: Spec, repaired: bool):
+        """``gcs.pipeline.compile_mission`` in the worker: (spec, plan, compiled, widened), the spec
+        widened only for a repair (as ``skyspec fly --repair auto``: Apply was the operator's
+        choice, and a real vehicle flies a repaired STL only once it is accepted, see ``upload``);
+        None when the operator changed the STL meanwhile."""
+        spec = self.spec
+        out = self._worker.call(work.compile_mission, plan, spec, asked, self.time_limit, repaired)
+        if spec is not self.spec:
+            return None
+        for note in out[4]:
+            self.emit(Note(note))
+        return out[:4]
+
+    def _adopt_plan(self, spec: Spec, plan: Plan, compiled: Compiled, stream: SetpointStream | None = None,
                     how: str = "") -> None:
-        compiled = compiled or self._worker.call(work.compile_checked, plan, self.spec)
+        if spec is not self.spec:         # a widened repair: the STL that flies
+            applied, before = self.applied, self.repaired_from
+            self._adopt_spec(spec.dataset, spec)
+            self.applied, self.repaired_from = applied, before
         self.plan_result, self.compiled, self.stream = plan, compiled, stream
         self._logged("plan", plan.to_dict(), self.world)
         self.emit(Planned(plan, plan.status, how, compiled))
@@ -352,7 +380,7 @@ class Station:
         ``overrides``: the operator's choice per event node id, in place of the advisor's."""
         spec = self._require_spec()
         safety = self.proposal.diagnosis.safety if overrides and self.proposal and self.proposal.diagnosis else ()
-        result = self._worker.call(work.repair, self._fenced(spec), self.instruction, overrides or None, safety,
+        result = self._worker.call(work.repair, fenced(spec), self.instruction, overrides or None, safety,
                                    self.time_limit)
         if spec is not self.spec:
             return None
@@ -372,14 +400,20 @@ class Station:
         if rep.status != "repaired":
             raise InputError(f"nothing to apply: {rep.message}", where="repair",
                              expected="another choice, or a changed instruction")
-        before = self.spec.dataset if self.spec is not None else self.stl_text   # same notation as the repair
+        original = self._require_spec()
+        before = original.dataset                       # same notation as the repair
         self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
-        self.set_stl(rep.repaired.dataset)
-        self.applied = rep
-        self._logged("stl", before, self.stl_text, self.spec.paper)
-        self.emit(RepairApplied(before, self.stl_text, tuple(c.text for c in rep.changes)))
-        self._adopt_plan(rep.plan)
-        return rep.plan
+        # the repaired STL on the whole world, as ``skyspec fly`` binds it
+        repaired = self._adopt_spec(rep.repaired.dataset, bind(rep.repaired.formula, self.world, rep.repaired.horizon))
+        self.applied, self.repaired_from = rep, before
+        compiled = self._compile(rep.plan, fenced(original), repaired=True)
+        if compiled is None:
+            return None
+        spec, plan, compiled, widened = compiled
+        self._logged("stl", before, spec.dataset, spec.paper)
+        self.emit(RepairApplied(before, spec.dataset, tuple(c.text for c in rep.changes) + ((widened,) if widened else ())))
+        self._adopt_plan(spec, plan, compiled)
+        return plan
 
     def cancel(self) -> None:
         """Stop a verification after the run in flight."""
@@ -438,7 +472,7 @@ class Station:
             v = self._worker.call(work.verify, spec, compiled, stream, disturbances, self.sitl_speed_for_verify, p)
             self.emit(Note(f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m"))
             if v.verdict == "PASS" and len(v.runs) == len(disturbances):
-                self._adopt_plan(p, compiled, stream, f"{name}, verified")
+                self._adopt_plan(self.spec, p, compiled, stream, f"{name}, verified")
                 return v
         return failed
 
@@ -459,6 +493,26 @@ class Station:
     def connected(self) -> bool:
         return self.link_state is LinkState.CONNECTED
 
+    @property
+    def real_vehicle(self) -> bool:
+        """Connected to a vehicle at a MAVLink URL, not the embedded SITL."""
+        return self.link is not None and not self._embedded
+
+    @property
+    def needs_acceptance(self) -> bool:
+        """A repaired STL about to go to a real vehicle that the operator has not accepted yet."""
+        return self.real_vehicle and self.repaired_from is not None and self._accepted_key != self._key()
+
+    def accept_repair(self) -> None:
+        """The operator accepts the repaired STL (shown with its diff) for the real vehicle:
+        ``skyspec fly --connect``'s question, answered for this exact mission."""
+        if self.repaired_from is None or self.compiled is None:
+            raise InputError("no repaired mission to accept", where="repair", expected="Apply a repair first")
+        self._accepted_key = self._key()
+        self._logged("record", "/station/repair_accepted", {"before": self.repaired_from, "after": self.stl_text,
+                                                            "vehicle": self.link_name})
+        self._guards()
+
     def guards(self) -> Guards:
         up = self.connected and self.verified and not self._flying
         start = up and self._uploaded_key == self._verified_key
@@ -470,6 +524,8 @@ class Station:
             why = "this mission has not passed verification"
         elif self._flying:
             why = "flying"
+        elif not start and self.needs_acceptance:
+            why = "verified, but repaired: accept the repaired STL on Upload"
         elif not start:
             why = "verified: upload before start"
         else:
@@ -485,16 +541,27 @@ class Station:
 
     # ------------------------------------------------------------------ vehicle
 
-    def connect(self, url: str | None = None) -> None:
-        """A MAVLink URL, or (None) the embedded SITL that the station starts at the world's home."""
+    def connect(self, url: str | None = None, signing_key: bytes | None = None) -> None:
+        """A MAVLink URL, or (None) the embedded SITL that the station starts at the world's home.
+        ``signing_key``: the link to the URL is MAVLink 2 signed (``skyspec fly --signing-key``);
+        the key is never shown or logged."""
+        if signing_key is not None and url is None:
+            raise InputError("a signing key signs the link to a vehicle at a MAVLink URL", where="signing key",
+                             expected="a vehicle URL with it")
         if self.link is not None:
             self.disconnect()
         self._set_link(LinkState.CONNECTING, url or "embedded SITL")
+        shown = url
         try:
+            self._embedded = url is None
             if url is None:
                 port = free_udp_port()
                 self._sitl = start_sitl(self.world, port, Disturbance(), self.sitl_speed)
-                url = f"udpin://127.0.0.1:{port}"
+                url = shown = f"udpin://127.0.0.1:{port}"
+            elif signing_key is not None:
+                from sitl.signing import SigningRelay
+                self._relay = SigningRelay(url, signing_key).__enter__()
+                url, shown = self._relay.url, f"{url} (signed)"
             link = VehicleLink(url, self.timeouts, self._vehicle_said)
             link.connect()
             self.link = link
@@ -502,10 +569,11 @@ class Station:
             self._home = link.wait_healthy()
         except Exception:
             self._teardown()
-            self._set_link(LinkState.DISCONNECTED, url, "connection failed")
+            self._set_link(LinkState.DISCONNECTED, shown, "connection failed")
             raise
         self._uploaded_key = None
-        self._set_link(LinkState.CONNECTED, url)
+        self.link_name = shown
+        self._set_link(LinkState.CONNECTED, shown)
         self._closing.clear()
         self._watch = threading.Thread(target=self._watch_link, name="station-telemetry", daemon=True)
         self._watch.start()
@@ -530,10 +598,12 @@ class Station:
             self.emit(self.telemetry)
             silent = link.silence_s > self.timeouts.silence
             if silent and self.link_state is LinkState.CONNECTED:
-                self._set_link(LinkState.LOST, link.url, f"no telemetry for {link.silence_s:.1f} s")
+                self._set_link(LinkState.LOST, self.link_name, f"no telemetry for {link.silence_s:.1f} s")
                 self._logged("note", f"link lost: no telemetry for {link.silence_s:.1f} s", 4)
             elif not silent and self.link_state is LinkState.LOST:
-                self._set_link(LinkState.CONNECTED, link.url, "link regained")
+                self._set_link(LinkState.CONNECTED, self.link_name, "link regained")
+
+
 
     def _snapshot(self, link: VehicleLink) -> Telemetry:
         rec = link.rec
@@ -551,6 +621,9 @@ class Station:
 
     def upload(self) -> None:
         self._refuse(self.guards().upload, "upload")
+        if self.needs_acceptance:
+            raise InputError(f"upload refused: the repaired STL {self.stl_text} (from {self.repaired_from}) is not "
+                             "accepted for the real vehicle", where="upload", expected="the operator's acceptance")
         mission = self.compiled.mission
         # the vehicle must be the one the mission was verified for (type, autopilot, home): the
         # same gate `skyspec fly --connect` passes before it sends anything
@@ -558,8 +631,13 @@ class Station:
             if self.link.heartbeat is not None:
                 break
             self._closing.wait(0.1)
-        checked = check_vehicle(self._home, mission.home or home_of(self.world), self.link.heartbeat, self.link.url)
-        self._logged("note", f"pre-flight identity: {checked}")
+        try:
+            checked = check_vehicle(self._home, mission.home or home_of(self.world), self.link.heartbeat,
+                                    self.link_name)
+        except PreflightError as e:
+            self._logged("record", "/preflight", {"refused": str(e)})
+            raise
+        self._logged("record", "/preflight", checked)
         if self.stream is None:
             self.link.upload(mission)
         # else: the plan flies as an offboard stream (what was verified); the mission items stay
@@ -629,6 +707,9 @@ class Station:
         sitl, self._sitl = self._sitl, None
         if sitl is not None:
             sitl.stop()
+        relay, self._relay = self._relay, None
+        if relay is not None:
+            relay.__exit__()
 
     def stop_sitl(self) -> None:
         """The embedded vehicle goes away as a real one would (power, radio): the link notices."""

@@ -43,6 +43,17 @@ def compile_checked(plan, spec):
     return compiled
 
 
+def compile_mission(plan, spec, asked, time_limit: float, repaired: bool):
+    """``gcs.pipeline.compile_mission`` (a repair widened without asking), and what it said."""
+    import planner
+
+    from .pipeline import compile_mission as _compile
+    notes = []
+    out = _compile(plan, spec, asked, planner.PlanOptions(time_limit=time_limit), repaired, None,
+                   lambda stage, text: notes.append(text))
+    return (*out, notes)
+
+
 def repair(spec, instruction, overrides: dict | None, safety, time_limit: float):
     import planner
     from planner.advisor import OverrideAdvisor, RuleAdvisor

@@ -21,7 +21,7 @@ from missions.spec import bind
 from .. import replay as replay_log
 from .. import station as st
 from .map_view import MapView
-from .mission_panel import MissionPanel
+from .mission_panel import MissionPanel, diff_html
 from .vehicle_panel import VehiclePanel
 from .verify_panel import VerifyPanel
 
@@ -94,9 +94,9 @@ class StationWindow(QMainWindow):
         m.apply_button.clicked.connect(self.apply_repair)
         self.verify.verify_button.clicked.connect(self.start_verify)
         self.verify.cancel_button.clicked.connect(self.station.cancel)
-        v.connect_button.clicked.connect(lambda: self.submit("connect", v.url.text().strip() or None))
+        v.connect_button.clicked.connect(self.connect_vehicle)
         v.disconnect_button.clicked.connect(lambda: self.submit("disconnect"))
-        v.upload_button.clicked.connect(lambda: self.submit("upload"))
+        v.upload_button.clicked.connect(self.upload)
         v.start_button.clicked.connect(self.arm_and_start)
         v.hold_button.clicked.connect(lambda: self._command("hold", "Pause / Hold", "The vehicle stops and hovers "
                                                             "where it is (HOLD)."))
@@ -176,6 +176,33 @@ class StationWindow(QMainWindow):
             return
         self.verify.started(settings.runs)
         self.submit("verify", settings)
+
+    def connect_vehicle(self) -> None:
+        """The URL typed (empty: the embedded SITL), signed with the key file's key when one is named."""
+        url, key_file = self.vehicle.url.text().strip() or None, self.vehicle.signing_key.text().strip()
+        key = None
+        if key_file:
+            from sitl.signing import load_key
+            try:
+                key = load_key(key_file)
+            except SkyspecError as e:
+                self.say(f"connect refused: {e}")
+                return
+        self.submit("connect", url, key)
+
+    def upload(self) -> None:
+        """A repaired STL goes to a real vehicle only once the operator accepted it, seeing what changed."""
+        s = self.station
+        if s.needs_acceptance:
+            changes = "<br>".join(html.escape(c.text) for c in s.applied.changes)
+            text = (f"The mission as given was infeasible; the station repaired it. Fly the <b>repaired</b> STL on "
+                    f"the vehicle at {html.escape(s.link_name)}?<br><br><tt>{diff_html(s.repaired_from, s.stl_text)}"
+                    f"</tt><br><br>{changes}")
+            if not self.confirm("Accept the repaired STL", text):
+                self.say("the repaired STL was declined by the operator: nothing uploaded")
+                return
+            s.accept_repair()
+        self.submit("upload")
 
     def confirm(self, title: str, text: str) -> bool:
         """A guarded action's confirmation: says what will happen; No is the default."""

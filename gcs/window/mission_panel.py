@@ -217,17 +217,7 @@ class MissionPanel(QWidget):
         self.apply_button.setEnabled(False)
 
     def show_diff(self, before: str, after: str, changes: Sequence[str]) -> None:
-        a, b = re.findall(r"\w+|[^\w\s]", before), re.findall(r"\w+|[^\w\s]", after)
-        out = []
-        for op, i1, i2, j1, j2 in difflib.SequenceMatcher(a=a, b=b).get_opcodes():
-            if op == "equal":
-                out.append(html.escape("".join(a[i1:i2])))
-                continue
-            if i2 > i1:
-                out.append(f"<span style='color:#c0392b;text-decoration:line-through'>{html.escape(''.join(a[i1:i2]))}</span>")
-            if j2 > j1:
-                out.append(f"<span style='color:#1e8449;font-weight:bold'>{html.escape(''.join(b[j1:j2]))}</span>")
-        self.diff.setText("Repaired STL: <tt>" + "".join(out) + "</tt><br>" +
+        self.diff.setText("Repaired STL: <tt>" + diff_html(before, after) + "</tt><br>" +
                           "<br>".join(html.escape(c) for c in changes))
 
     def set_busy(self, busy: bool) -> None:
@@ -235,3 +225,19 @@ class MissionPanel(QWidget):
             w.setEnabled(not busy)
         if busy:
             self.apply_button.setEnabled(False)
+
+
+def diff_html(before: str, after: str) -> str:
+    """The repaired STL against the one it repaired, token by token: removed struck through in
+    red, added in bold green."""
+    a, b = re.findall(r"\w+|[^\w\s]", before), re.findall(r"\w+|[^\w\s]", after)
+    out = []
+    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(a=a, b=b).get_opcodes():
+        if op == "equal":
+            out.append(html.escape("".join(a[i1:i2])))
+            continue
+        if i2 > i1:
+            out.append(f"<span style='color:#c0392b;text-decoration:line-through'>{html.escape(''.join(a[i1:i2]))}</span>")
+        if j2 > j1:
+            out.append(f"<span style='color:#1e8449;font-weight:bold'>{html.escape(''.join(b[j1:j2]))}</span>")
+    return "".join(out)

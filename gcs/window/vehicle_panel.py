@@ -20,6 +20,8 @@ class VehiclePanel(QWidget):
         super().__init__(parent)
         self.url = QLineEdit()
         self.url.setPlaceholderText("empty: the embedded SITL; or udpin://0.0.0.0:14540, tcpout://HOST:PORT")
+        self.signing_key = QLineEdit()
+        self.signing_key.setPlaceholderText("signing key file (MAVLink 2), for a vehicle URL; optional")
         self.connect_button = QPushButton("Connect")
         self.disconnect_button = QPushButton("Disconnect")
         self.disconnect_button.setEnabled(False)
@@ -51,6 +53,7 @@ class VehiclePanel(QWidget):
         box = QGroupBox("Vehicle link")
         b = QVBoxLayout(box)
         b.addWidget(self.url)
+        b.addWidget(self.signing_key)
         row = QHBoxLayout()
         row.addWidget(self.connect_button)
         row.addWidget(self.disconnect_button)
@@ -83,6 +86,7 @@ class VehiclePanel(QWidget):
         self.connect_button.setEnabled(not linked)
         self.disconnect_button.setEnabled(linked)
         self.url.setEnabled(not linked)
+        self.signing_key.setEnabled(not linked)
 
     def render_telemetry(self, t: Telemetry) -> None:
         f = self.fields
