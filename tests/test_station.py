@@ -115,10 +115,23 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
 
 
 @pytest.mark.slow
-def test_task3_infeasible_diagnosed_repaired_and_verified(qtbot):
+def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed_vehicle(qtbot, tmp_path):
+    """Plan -> infeasible -> Apply gives what `skyspec fly --repair auto` would fly (the same STL,
+    margins and mission items); the 'real' vehicle is a separate signing `skyspec sitl` at a URL,
+    and the repaired STL goes to it only once the operator accepted it, seeing the diff."""
+    import subprocess
+    import sys
+
+    from gcs.pipeline import Request, prepare
+    from gcs.station import fingerprint
+    from gcs.verify import free_udp_port
     t3 = load_mission(EXAMPLES / "task3.mission.yaml")
-    win = window(qtbot, t3.world, sitl_speed=10.0)
-    m = win.mission
+    cli = prepare(Request(t3.world, t3.instruction, t3.stl))        # fly's own path up to the flight
+    assert cli.exit_code == 0 and cli.repaired_stl
+
+    log = tmp_path / "t3.mcap"
+    win = window(qtbot, t3.world, sitl_speed=10.0, log=log)
+    m, v = win.mission, win.vehicle
     win.station.instruction = t3.instruction
     qtbot.keyClicks(m.stl, t3.stl)
     assert "checked" in m.check.text()
@@ -134,13 +147,48 @@ def test_task3_infeasible_diagnosed_repaired_and_verified(qtbot):
     assert m.apply_button.isEnabled()
 
     click_and_wait(qtbot, win, m.apply_button)
-    assert "F[0:20]" not in m.stl.text() and "G[0:40](~R_o)" in m.stl.text()
-    assert "line-through" in m.diff.text() and "extended" in m.diff.text()
-    assert "robustness margin" in m.plan_result.text()
+    s = win.station
+    assert m.stl.text() == s.stl_text == cli.repaired_stl, win.session_log.toPlainText()
+    assert "G[0:40](~R_o)" in m.stl.text() and "line-through" in m.diff.text() and "extended" in m.diff.text()
+    assert s.plan_result.robustness == pytest.approx(cli.plan.robustness, abs=1e-6)
+    assert s.compiled.robustness == pytest.approx(cli.compiled.robustness, abs=1e-6) and s.compiled.robustness > 0
+    assert fingerprint(s.compiled.mission, s.spec) == fingerprint(cli.compiled.mission, cli.spec)
+    assert f"predicted margin {cli.compiled.robustness:.2f} m" in m.plan_result.text()
     click_and_wait(qtbot, win, win.verify.verify_button)
     assert "PASS" in win.verify.verdict.text(), win.verify.verdict.text()
-    assert win.station.verified
-    win.close()
+    assert s.verified
+
+    key = tmp_path / "link.key"
+    key.write_text("5a" * 32)
+    port = free_udp_port()
+    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", str(EXAMPLES / "task3.mission.yaml"),
+                                "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300",
+                                "--signing-key", str(key)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
+    try:
+        qtbot.keyClicks(v.url, f"udpin://127.0.0.1:{port}")
+        qtbot.keyClicks(v.signing_key, str(key))
+        connect(qtbot, win)                                                  # only a signed link hears it
+        assert "(signed)" in v.link.text() and s.real_vehicle and s.needs_acceptance
+        assert v.upload_button.isEnabled() and "accept the repaired STL" in v.guard.text()
+
+        seen = []
+        answer_confirmation(False, seen)                                      # declined: nothing goes up
+        qtbot.mouseClick(v.upload_button, Qt.LeftButton)
+        assert seen and "line-through" in seen[0] and "repaired" in seen[0]
+        assert not win.busy and not v.start_button.isEnabled() and s.needs_acceptance
+
+        answer_confirmation(True, seen)
+        click_and_wait(qtbot, win, v.upload_button)
+        assert len(seen) == 2 and not s.needs_acceptance
+        assert v.start_button.isEnabled(), win.session_log.toPlainText()[-1500:]
+    finally:
+        win.close()
+        vehicle.terminate()
+        vehicle.wait(timeout=10)
+    counts = validate(log)["messages"]
+    assert counts.get("/station/repair_accepted") == 1 and counts.get("/preflight") == 1
+    assert_clean(log)
 
 
 @pytest.mark.sitl

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+import threading
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
@@ -30,18 +32,54 @@ PERIOD_MS = 10
 
 
 class StallMeter:
-    def __init__(self):
+    """``trace``: a watchdog thread samples what the GUI thread and the process's other threads
+    are doing whenever a tick is more than TRACE_MS late (a sampling profile of the stalls)."""
+
+    TRACE_MS = 50
+
+    def __init__(self, trace: bool = False):
         self.stamps: list[float] = []
         self.timer = QTimer()
         self.timer.setInterval(PERIOD_MS)
         self.timer.timeout.connect(lambda: self.stamps.append(time.perf_counter()))
+        self.samples: list[tuple[float, str]] = []     # (time, stacks) taken inside a stall
+        self._trace = trace
+        self._stop = threading.Event()
+        self._gui = threading.get_ident()
 
     def __enter__(self):
         self.timer.start()
+        if self._trace:
+            threading.Thread(target=self._watch, name="stall-watchdog", daemon=True).start()
         return self
 
     def __exit__(self, *exc):
         self.timer.stop()
+        self._stop.set()
+
+    def _watch(self) -> None:
+        while not self._stop.wait(0.02):
+            if self.stamps and (time.perf_counter() - self.stamps[-1]) * 1e3 > PERIOD_MS + self.TRACE_MS:
+                frames = sys._current_frames()
+                names = {t.ident: t.name for t in threading.enumerate()}
+                text = []
+                for ident, frame in frames.items():
+                    if ident == threading.get_ident():
+                        continue
+                    who = "GUI" if ident == self._gui else names.get(ident, str(ident))
+                    stack = traceback.extract_stack(frame)[-4:]
+                    text.append(f"  [{who}] " + " <- ".join(f"{Path(f.filename).name}:{f.lineno} {f.name}"
+                                                           for f in reversed(stack)))
+                self.samples.append((time.perf_counter(), "\n".join(text)))
+
+    def worst(self, n: int = 3) -> list[tuple[float, list[str]]]:
+        """The n longest stalls (ms) with the samples taken during each."""
+        t = np.array(self.stamps)
+        gaps = np.diff(t) * 1e3 - PERIOD_MS
+        out = []
+        for i in np.argsort(gaps)[::-1][:n]:
+            out.append((float(gaps[i]), [s for ts, s in self.samples if t[i] <= ts <= t[i + 1]]))
+        return out
 
     def stats(self) -> dict:
         gaps = np.diff(self.stamps) * 1e3 - PERIOD_MS
@@ -49,7 +87,7 @@ class StallMeter:
                 "stalls_over_100ms": int((gaps > 100).sum())}
 
 
-def flow(app: QApplication, off_thread: bool, sitl_speed: float) -> dict:
+def flow(app: QApplication, off_thread: bool, sitl_speed: float, trace: bool = False) -> dict:
     sar = load_mission(EXAMPLES / "sar.mission.yaml")
     win = StationWindow(Station(sar.world, sitl_speed=sitl_speed))
     win.resize(1600, 1000)
@@ -57,7 +95,7 @@ def flow(app: QApplication, off_thread: bool, sitl_speed: float) -> dict:
     steps = [("translate", (sar.instruction,)), ("plan", ()), ("verify", (VerifySettings(1),)), ("connect", (None,)),
              ("upload", ()), ("arm_and_start", ())]
     t0 = time.perf_counter()
-    with StallMeter() as meter:
+    with StallMeter(trace) as meter:
         for job, args in steps:
             if off_thread:
                 win.submit(job, *args)
@@ -70,6 +108,7 @@ def flow(app: QApplication, off_thread: bool, sitl_speed: float) -> dict:
     out = meter.stats()
     out["wall_s"] = time.perf_counter() - t0
     out["outcome"] = win.station.flight_outcome
+    out["worst"] = meter.worst() if trace else []
     win.close()
     return out
 
@@ -77,10 +116,15 @@ def flow(app: QApplication, off_thread: bool, sitl_speed: float) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m gcs.window.stall_bench")
     ap.add_argument("--sitl-speed", type=float, default=10.0)
+    ap.add_argument("--trace", action="store_true", help="print what the threads did during the worst stalls")
     args = ap.parse_args(argv)
     app = QApplication.instance() or QApplication(sys.argv[:1])
     flow(app, True, args.sitl_speed)             # warm-up: the translator model loads once per process
-    window = flow(app, True, args.sitl_speed)
+    window = flow(app, True, args.sitl_speed, args.trace)
+    for ms, samples in window["worst"]:
+        print(f"stall of {ms:.0f} ms; {len(samples)} samples of the threads during it:")
+        for sample in samples[:2]:
+            print(sample)
     baseline = flow(app, False, args.sitl_speed)
     print("| way | max stall (ms) | p99 stall (ms) | stalls > 100 ms | flow wall (s) |")
     print("| --- | ---: | ---: | ---: | ---: |")
