@@ -142,7 +142,18 @@ class PushToTalk(QWidget):
     def bind_space(self, host: QWidget) -> None:
         """Space held anywhere in ``host`` (the station window) talks, except while typing in a text field."""
         self._host = host
-        QApplication.instance().installEventFilter(self)
+        # A filter on the host and on the widget that has the focus (key events go there first),
+        # not on the whole application: an application-wide Python filter is called for every
+        # event of every object, paint and layout included (a sixth more GUI-thread time for
+        # a plot's redraw; docs/benchmarks.md, the station's event loop).
+        host.installEventFilter(self)
+        QApplication.instance().focusChanged.connect(self._follow_focus)
+
+    def _follow_focus(self, old, new) -> None:
+        if old is not None and old is not self._host:
+            old.removeEventFilter(self)
+        if new is not None and new is not self._host and self._host.isAncestorOf(new):
+            new.installEventFilter(self)
 
     # ----------------------------------------------------------------- recording
     def start(self) -> None:

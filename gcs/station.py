@@ -46,6 +46,7 @@ from . import worker as work
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
 from .pipeline import FENCE_MARGIN_M, fenced, inside_fence
+from .interrupt import safe_stop
 from .preflight import PreflightError, check_vehicle
 from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl
 
@@ -717,8 +718,13 @@ class Station:
         if sitl is not None:
             sitl.stop()
 
-    def close(self) -> Path | None:
-        """End the session: the vehicle link, the embedded SITL, the log (then readable)."""
+    def close(self, why: str = "window closed") -> Path | None:
+        """End the session: the vehicle link, the embedded SITL, the log (then readable). A real
+        vehicle still flying is first commanded to return from a mission or hold from an offboard
+        stream, as ``skyspec fly --connect`` does on SIGINT/SIGTERM (``why``: what ended it)."""
+        if self._flying and self.real_vehicle and self.link is not None:
+            action = safe_stop(self.link, "auto", self.stream is None)
+            self._logged("record", "/station/interrupted", {"signal": why, "action": action, "stage": "flight"})
         self._worker.cancel()
         self._closing.set()
         self._work.shutdown(wait=True, cancel_futures=True)

@@ -182,13 +182,27 @@ def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed
         click_and_wait(qtbot, win, v.upload_button)
         assert len(seen) == 2 and not s.needs_acceptance
         assert v.start_button.isEnabled(), win.session_log.toPlainText()[-1500:]
+
+        answer_confirmation(True, seen)
+        qtbot.mouseClick(v.start_button, Qt.LeftButton)
+        qtbot.waitUntil(lambda: s.telemetry.mode == "MISSION" and s.telemetry.item[0] >= 2, timeout=FLIGHT_S * 1000)
+        win.close()                       # the operator quits mid-flight: the vehicle is sent home first
     finally:
         win.close()
         vehicle.terminate()
         vehicle.wait(timeout=10)
     counts = validate(log)["messages"]
     assert counts.get("/station/repair_accepted") == 1 and counts.get("/preflight") == 1
+    assert [r["action"] for r in records(log, "/station/interrupted")] == ["return"]
     assert_clean(log)
+
+
+def records(log, topic: str) -> list[dict]:
+    import json
+
+    from mcap.reader import make_reader
+    with open(log, "rb") as f:
+        return [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=[topic])]
 
 
 @pytest.mark.sitl

@@ -20,6 +20,8 @@ def register(sub) -> None:
     p.add_argument("--spec", help="STL text to start from (overrides the mission's)")
     p.add_argument("--connect", help="a vehicle's MAVLink URL (default: the embedded SITL, started by the station)")
     p.add_argument("--no-connect", action="store_true", help="start without a vehicle link")
+    p.add_argument("--signing-key", help="with --connect: sign the link (MAVLink 2) with the 32-byte key in this "
+                                         "file (raw or 64 hex digits), as skyspec fly does; never shown or logged")
     p.add_argument("--log", help="record the session here (default: skyspec-station-<time>.mcap)")
     p.add_argument("--sitl-speed", type=float, default=1.0, help="the embedded SITL's real-time factor (default 1)")
     p.set_defaults(handler=run)
@@ -49,6 +51,13 @@ def run(args) -> int:
         raise InputError(f"--sitl-speed {args.sitl_speed} is not positive", where="--sitl-speed", expected="> 0")
     if args.connect:
         check_url(args.connect)
+    if args.signing_key and not args.connect:
+        raise InputError("--signing-key signs the link to a vehicle at a URL", where="--signing-key",
+                         expected="--connect URL with it")
+    key = None
+    if args.signing_key:
+        from sitl.signing import load_key
+        key = load_key(args.signing_key)
     if args.world:
         world, instruction, stl = load_world(args.world), "", ""
     else:
@@ -56,4 +65,4 @@ def run(args) -> int:
     log = args.log or f"skyspec-station-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     from gcs import window
     return window.run(world, instruction, args.spec or stl, log, False if args.no_connect else args.connect,
-                      args.sitl_speed)
+                      args.sitl_speed, key)

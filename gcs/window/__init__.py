@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def run(world, instruction: str = "", stl: str = "", log: str | Path | None = None, connect: str | None = None,
-        sitl_speed: float = 1.0) -> int:
+        sitl_speed: float = 1.0, signing_key: bytes | None = None) -> int:
     from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication
 
@@ -24,10 +24,15 @@ def run(world, instruction: str = "", stl: str = "", log: str | Path | None = No
     win.resize(1500, 950)
     win.show()
     if connect is not False:
-        station.submit("connect", connect)
+        station.submit("connect", connect, signing_key)
     # Ctrl+C in the terminal closes the window as File > Quit does (the session log is closed,
     # the SITL stopped); the timer lets Python see the signal while Qt's loop runs.
-    signal.signal(signal.SIGINT, lambda *_: win.close())
+    # A real vehicle still flying is commanded to return (or hold) first, as `skyspec fly` does.
+    def closed_by(signum, _frame):
+        win.close_reason = signal.Signals(signum).name
+        win.close()
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, closed_by)
     tick = QTimer()
     tick.timeout.connect(lambda: None)
     tick.start(200)

@@ -263,8 +263,10 @@ class StationWindow(QMainWindow):
         self.session_log.appendPlainText(text)
         self.statusBar().showMessage(text.splitlines()[0] if text else "", 10000)
 
+    close_reason = "window closed"      # or the signal that closed it (gcs.window.run)
+
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt's name
-        self.station.close()
+        self.station.close(self.close_reason)
         super().closeEvent(event)
 
     # ------------------------------------------------------------------ events

@@ -40,10 +40,12 @@ class MapView(QWidget):
         self.trail: list[tuple[float, float]] = []
         self._region_items: dict[str, QGraphicsPolygonItem] = {}
         self.planned = pg.PlotDataItem(pen=pg.mkPen("#2c3e50", width=2))
-        self.flown = pg.PlotDataItem(pen=pg.mkPen("#e74c3c", width=2, style=Qt.DashLine))
+        # the long polylines (a flight of hundreds of samples, redrawn at 10 Hz) paint without
+        # antialiasing: it triples their paint time on the GUI thread
+        self.flown = pg.PlotDataItem(pen=pg.mkPen("#e74c3c", width=2, style=Qt.DashLine), antialias=False)
         self.waypoints = pg.ScatterPlotItem(symbol="s", size=9, brush=pg.mkBrush("#ffffff"),
                                             pen=pg.mkPen("#2c3e50", width=1.5))
-        self.trail_item = pg.PlotDataItem(pen=pg.mkPen("#8e44ad", width=2.5))
+        self.trail_item = pg.PlotDataItem(pen=pg.mkPen("#8e44ad", width=2.5), antialias=False)
         self.vehicle = pg.ArrowItem(angle=90, headLen=18, tipAngle=35, brush="#8e44ad", pen=None)
         self.vehicle.setVisible(False)
         self._ticks: list[pg.TextItem] = []

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (QDoubleSpinBox, QFormLayout, QHBoxLayout, QLabel, QProgressBar, QPushButton,
                                QSpinBox, QTableWidget, QTableWidgetItem, QVBoxLayout, QWidget)
 
@@ -14,6 +15,10 @@ from missions.world import World
 from ..station import VerifySettings
 
 PALETTE = ("#2980b9", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#16a085", "#7f8c8d", "#f1c40f", "#2c3e50")
+# The result arrives in one GUI-thread slot: the curves are drawn without antialiasing (a third of
+# its paint time for 600-sample signals), the robustness curves are named by their table row's
+# colour instead of a legend entry each, and the kinematic curves exist once and only take data
+# (docs/benchmarks.md, the station's event loop).
 
 
 class VerifyPanel(QWidget):
@@ -47,11 +52,16 @@ class VerifyPanel(QWidget):
         self.rho_plot = pg.PlotWidget(background="w", title="robustness over time (worst run)")
         self.rho_plot.setLabel("bottom", "t", units="s")
         self.rho_plot.setLabel("left", "margin", units="m")
-        self.rho_plot.addLegend(offset=(5, 5))
         self.rho_plot.addItem(pg.InfiniteLine(0, angle=0, pen=pg.mkPen("k", style=Qt.DashLine)))
         self.kin_plot = pg.PlotWidget(background="w", title="altitude and ground speed against their bounds")
         self.kin_plot.setLabel("bottom", "t", units="s")
         self.kin_plot.addLegend(offset=(5, 5))
+        self._kin = {}
+        for name, color, style in (("altitude (m)", "#2980b9", Qt.SolidLine), ("ground speed (m/s)", "#27ae60", Qt.SolidLine),
+                                   ("ceiling", "#2980b9", Qt.DashLine), ("floor", "#2980b9", Qt.DashLine),
+                                   ("v_max", "#27ae60", Qt.DashLine)):
+            self._kin[name] = self.kin_plot.plot([], [], pen=pg.mkPen(color, width=1.5, style=style), name=name,
+                                                 antialias=False)
 
         form = QFormLayout()
         form.addRow("runs", self.runs)
@@ -92,9 +102,10 @@ class VerifyPanel(QWidget):
         self._clear_plots()
 
     def _clear_plots(self) -> None:
-        for plot in (self.rho_plot, self.kin_plot):
-            for item in list(plot.listDataItems()):
-                plot.removeItem(item)
+        for item in list(self.rho_plot.listDataItems()):
+            self.rho_plot.removeItem(item)
+        for item in self._kin.values():
+            item.setData([], [])
 
     def show_result(self, v, cancelled: bool, series: dict) -> None:
         if v is None:
@@ -118,7 +129,12 @@ class VerifyPanel(QWidget):
         top = [n for n in nodes if n.node_id != "0"] or nodes
         self.table.setRowCount(len(top))
         for i, n in enumerate(top):
-            self.table.setItem(i, 0, QTableWidgetItem(n.text))
+            cell = QTableWidgetItem(n.text)
+            k = _top_index(n.node_id)
+            if series and k is not None and k < len(series["bodies"]):
+                cell.setForeground(QColor(PALETTE[k % len(PALETTE)]))
+                cell.setToolTip("its robustness curve has this colour")
+            self.table.setItem(i, 0, cell)
             self.table.setItem(i, 1, QTableWidgetItem(f"{n.robustness:+.2f}"))
             self.table.setItem(i, 2, QTableWidgetItem("PASS" if n.robustness >= 0 else "FAIL"))
         self.table.resizeColumnsToContents()
@@ -126,15 +142,24 @@ class VerifyPanel(QWidget):
         if not series:
             return
         for i, (name, (t, rho)) in enumerate(series["bodies"].items()):
-            self.rho_plot.plot(t, np.clip(rho, -50, 50), pen=pg.mkPen(PALETTE[i % len(PALETTE)], width=1.5), name=name)
+            self.rho_plot.plot(t, np.clip(rho, -50, 50), pen=pg.mkPen(PALETTE[i % len(PALETTE)], width=1.5),
+                               antialias=False)
         t = series["t"]
-        self.kin_plot.plot(t, series["altitude"], pen=pg.mkPen("#2980b9", width=1.5), name="altitude (m)")
-        self.kin_plot.plot(t, series["speed"], pen=pg.mkPen("#27ae60", width=1.5), name="ground speed (m/s)")
-        bounds = (("ceiling", self.world.hi[2], "#2980b9"), ("floor", self.world.lo[2], "#2980b9"),
-                  ("v_max", self.world.vehicle.v_max, "#27ae60"))
-        for name, value, color in bounds:
-            self.kin_plot.plot([t[0], t[-1]], [value, value], pen=pg.mkPen(color, style=Qt.DashLine), name=name)
+        self._kin["altitude (m)"].setData(t, series["altitude"])
+        self._kin["ground speed (m/s)"].setData(t, series["speed"])
+        for name, value in (("ceiling", self.world.hi[2]), ("floor", self.world.lo[2]),
+                            ("v_max", self.world.vehicle.v_max)):
+            self._kin[name].setData([t[0], t[-1]], [value, value])
 
     def set_busy(self, busy: bool) -> None:
         self.verify_button.setEnabled(not busy)
         self.cancel_button.setEnabled(busy)
+
+
+def _top_index(node_id: str) -> int | None:
+    """Which top-level subformula a report node is ("0.k": the k-th conjunct; "0": the only one),
+    in the order ``gcs.station.series`` draws their curves."""
+    parts = node_id.split(".")
+    if len(parts) == 1:
+        return 0
+    return int(parts[1]) if len(parts) == 2 and parts[1].isdigit() else None
