@@ -48,7 +48,8 @@ from .logbook import Logbook
 from .pipeline import FENCE_MARGIN_M, fenced, inside_fence
 from .interrupt import safe_stop
 from .preflight import PreflightError, check_vehicle
-from .verify import Disturbance, Verification, free_udp_port, monte_carlo, start_sitl
+from .sitl_process import SitlProcess
+from .verify import Disturbance, Verification, free_udp_port, monte_carlo
 
 
 class LinkState(Enum):
@@ -557,7 +558,7 @@ class Station:
             self._embedded = url is None
             if url is None:
                 port = free_udp_port()
-                self._sitl = start_sitl(self.world, port, Disturbance(), self.sitl_speed)
+                self._sitl = SitlProcess(self.world, port, self.sitl_speed)
                 url = shown = f"udpin://127.0.0.1:{port}"
             elif signing_key is not None:
                 from sitl.signing import SigningRelay
