@@ -261,6 +261,9 @@ class Station:
     def subscribe(self, listener: Callable[[object], None]) -> None:
         self._listeners.append(listener)
 
+    def unsubscribe(self, listener: Callable[[object], None]) -> None:
+        self._listeners = [fn for fn in self._listeners if fn is not listener]
+
     def emit(self, event) -> None:
         for fn in list(self._listeners):
             fn(event)
@@ -736,7 +739,10 @@ class Station:
         self._teardown()
         self.link_state = LinkState.DISCONNECTED
         with self._log_lock:
+            path = self._log.path
             self._log.close()
+            self._log = _NoLog()        # a thread that outlives the session (a flight watcher) writes nothing
+            self._log.path = path
         return self.log_path
 
 

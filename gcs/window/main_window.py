@@ -78,7 +78,8 @@ class StationWindow(QMainWindow):
 
         self._bridge = _Bridge()
         self._bridge.event.connect(self.on_event)
-        station.subscribe(self._bridge.event.emit)
+        self._listener = self._bridge.event.emit
+        station.subscribe(self._listener)
         self._handlers = {st.Busy: self._busy, st.Failed: self._failed, st.Translated: self._translated,
                           st.SpecChanged: self._spec_changed, st.Planned: self._planned,
                           st.RepairProposed: self._repair_proposed, st.RepairApplied: self._repair_applied,
@@ -267,6 +268,10 @@ class StationWindow(QMainWindow):
 
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt's name
         self.station.close(self.close_reason)
+        # A station thread that outlives the window (a flight watcher on a closed link) may hold
+        # the last reference to the station: it must not hold this window's Qt objects too, or
+        # they are destroyed on that thread (a deadlock with the GUI thread's own deletions).
+        self.station.unsubscribe(self._listener)
         super().closeEvent(event)
 
     # ------------------------------------------------------------------ events
