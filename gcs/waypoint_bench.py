@@ -26,7 +26,6 @@ from missions.trajectory import Plan
 from missions.world import load_mission
 
 from .flight import Flight
-from .pipeline import FENCE_MARGIN_M, inside_fence
 from .verify import Disturbance, evaluate_flight, fly, monte_carlo, verify
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
@@ -37,20 +36,16 @@ def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
     """Planned and compiled as the station does (gcs.pipeline): inside the fence's margin,
     repaired when infeasible, a time-robust plan when the PX4 model's margin is short."""
     import planner
-    from .pipeline import Request, Result, _time_robust
-    fenced = bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
+    from .pipeline import compile_mission, fenced
+    asked = fenced(spec)
     options = planner.PlanOptions()
-    r, repaired = planner.plan(fenced.world, fenced, options), False
-    res = Result()
+    r, repaired = planner.plan(asked.world, asked, options), False
     if not isinstance(r, Plan):
-        rep = planner.repair(fenced)
+        rep = planner.repair(asked)
         if rep.plan is None:
             return spec, None, True
         spec, r, repaired = bind(rep.repaired.formula, spec.world, rep.repaired.horizon), rep.plan, True
-        res.repaired_stl = spec.dataset
-    c = compile_plan(r, spec)
-    if c.short_margin is not None or c.robustness < 0:
-        spec, r, c = _time_robust(Request(spec.world), spec, fenced, r, c, options, res, lambda *_: None)
+    spec, r, _, _ = compile_mission(r, spec, asked, options, repaired)
     return spec, r, repaired
 
 
