@@ -11,8 +11,8 @@ from translator import units
 from translator.lifting import lift
 from missions.errors import InputError
 from translator import lexicon
-from translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_nothing_invented,
-                                _check_order_and_choice, _check_shape, _check_whole_deadline)
+from translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_kinds,
+                                _check_nothing_invented, _check_order_and_choice, _check_shape, _check_whole_deadline)
 
 SAR = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
 
@@ -123,3 +123,21 @@ def test_radio_short_forms_are_spelt_out_and_said():
                                   "fly along corridor_1"])
 def test_staying_on_or_following_a_corridor_keeps_the_vehicle_in_it(text):
     assert lexicon.keeps_in(text) == {"corridor_1"}
+
+
+CAMPUS = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/campus.world.yaml")
+
+
+@pytest.mark.parametrize("reading", ["F[0:60](east corridor)&F[0:60](water tank)",       # a corridor visited
+                                     "G[0:60](water tank)&F[0:60](east corridor)"])     # a target stayed in
+def test_a_region_is_used_as_its_kind_says(reading):
+    with pytest.raises(Misreading):
+        _check_kinds(stl.parse(reading), stl.parse(reading), CAMPUS)
+    _check_kinds(stl.parse("F[0:60](water tank)&G[0:60](east corridor)"), stl.parse("x"), CAMPUS)
+
+
+def test_an_instruction_that_corrects_itself_is_asked_back():
+    from translator.station import translate
+    with pytest.raises(InputError, match="corrects itself"):
+        translate("reach R_g within 90 seconds... no, make it two minutes")
+    assert lexicon.CORRECTION.search("reach the gate, then the shed") is None

@@ -124,13 +124,14 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     """(region, its name or alias) for each region whose name or an alias begins or ends with the
     words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace), or keeps
     its first and last ('south breach' for south levee breach). Without
-    an article, words the mission phrasings use ('pad', 'deck') are not taken for a part of a name."""
+    an article, a word the mission phrasings use ('pad', 'deck') is not taken for a part of a name
+    on its own ('drop zone' is one)."""
     words = name_key(bare).split()
     if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
         return []
-    if not article:
+    if not article and len(words) == 1:
         from .coverage import _known      # (coverage reads the generator's phrasings, which need grounding)
-        if all(_known(w) for w in words):
+        if _known(words[0]):
             return []
     hits: dict[str, tuple] = {}
     for r in world.regions:

@@ -261,3 +261,9 @@ WHOLE_DEADLINE = re.compile(r"\b(?:(?:all|everything|the\s+whole\s+(?:thing|miss
                             r"completed|over|wrapped\s+up))?|finish(?:ing|ed)?(?:\s+everything)?|be\s+done|"
                             r"wrap(?:ping)?\s+(?:it\s+)?up|done)\s+(?:with)?(?:in|inside|by|before)\s+(?P<n>\d+)\s+"
                             r"(?:time[\s-]?)?steps?\b", re.IGNORECASE)
+
+
+# An operator correcting themselves mid-sentence ("within 90 s... no, make it two minutes"): which of
+# the two is meant is asked back, never picked.
+CORRECTION = re.compile(r"(?:\bno\s*,?\s+(?:make\s+(?:it|that)|i\s+mean|wait)|\bcorrection\b|\bi\s+mean\b|"
+                        r"\bscratch\s+that\b|\bsorry\s*,?\s+(?:make|i\s+mean))", re.IGNORECASE)

@@ -128,6 +128,10 @@ class _Reading:
 
 def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
     instruction = guard.check(text)      # refuse bad input before loading anything
+    fix = lexicon.CORRECTION.search(instruction)
+    if fix:
+        raise InputError(f"the instruction corrects itself ({fix.group()!r}): which is meant is not guessed",
+                         where=f"instruction:1:{fix.start() + 1}", expected="the instruction said once, as meant")
     loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
     t0 = time.perf_counter()
     spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
@@ -244,6 +248,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     if problems:
         raise _contradictory(problems, misread)
     _check_stays_in(formula, raw, model_text, lifted)
+    _check_kinds(formula, raw, world)
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
@@ -421,6 +426,26 @@ def _check_limits_kept(raw: stl.Formula, text: str, floors: dict[int, float]) ->
         if not any(op == want[0] and rhs in want[1] for op, rhs in heights):
             raise Misreading(f"the translation does not read {words!r} as a {way}", raw,
                              f"an instruction the translator reads whole; try rephrasing {words!r}")
+
+
+_KEEP_IN_KINDS = ("corridor", "geofence")
+
+
+def _check_kinds(formula: stl.Formula, raw: stl.Formula, world: World) -> None:
+    """What a region is for, by its kind: a corridor or geofence is stayed in, not visited, and
+    nothing else is stayed in from the start ('land at the helipad' read as always at the helipad)."""
+    kids = formula.children if isinstance(formula, stl.And) else (formula,)
+    for k in kids:
+        if isinstance(k, stl.Always) and isinstance(k.child, stl.Atom):
+            r = world.find(k.child.name)
+            if r is not None and r.kind not in _KEEP_IN_KINDS:
+                raise Misreading(f"the translation keeps the vehicle inside {r.name!r} all along, which is a "
+                                 f"{r.kind}, not a corridor", raw, "an instruction the translator reads whole; try rephrasing it")
+        if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom):
+            r = world.find(k.child.name)
+            if r is not None and r.kind in _KEEP_IN_KINDS:
+                raise Misreading(f"the translation reads the {r.kind} {r.name!r} as a place to visit", raw,
+                                 "an instruction the translator reads whole; try rephrasing the part about it")
 
 
 def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
