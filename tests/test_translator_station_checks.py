@@ -102,6 +102,7 @@ def test_nothing_lasts_past_the_deadline_for_the_whole_mission():
 
 @pytest.mark.parametrize("text", ["keep above the minimum height and reach a within 60 steps",
                                   "keep it slow round b, reach a within 60 steps",
+                                  "keep the speed down and reach a within 60 steps",
                                   "stay under the ceiling, reach a within 60 steps"])
 def test_a_limit_without_its_number_is_asked_back(text):
     with pytest.raises(InputError, match="gives no"):

@@ -236,6 +236,7 @@ HEIGHT_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|safe)\s+(?:height|al
                           r"(?:limit|cap|floor|ceiling|restriction)|the\s+(?:ceiling|floor|hard\s+deck)|"
                           r"too\s+(?:high|low))\b", re.IGNORECASE)
 SPEED_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|top|safe)\s+speed|speed\s+(?:limit|cap|restriction)|"
+                         r"(?:keep|hold|bring)\s+(?:the\s+|your\s+|its\s+)?speed\s+down|"
                          r"slow(?:ly)?|too\s+(?:fast|quick(?:ly)?))\b", re.IGNORECASE)
 HOLD = re.compile(r"\b(?:hover(?:s|ing)?|loiter(?:s|ing)?|orbit(?:s|ing)?|circl(?:e|es|ing)\s+(?:over|above|around|round)|"
                   r"linger(?:s|ing)?|dwell(?:s|ing)?|keep\s+station|hold(?:ing)?\s+(?:position|over|above|there)|"
