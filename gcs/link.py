@@ -62,6 +62,19 @@ def check_url(url: str) -> str:
     return url
 
 
+def link_options(connect: str | None, signing_key: str | None) -> bytes | None:
+    """The command line's --connect URL checked and its --signing-key read (the key, or None)."""
+    if connect:
+        check_url(connect)
+    if signing_key and not connect:
+        raise InputError("--signing-key signs the link to a vehicle at a URL", where="--signing-key",
+                         expected="--connect URL with it")
+    if not signing_key:
+        return None
+    from sitl.signing import load_key
+    return load_key(signing_key)
+
+
 @dataclass(frozen=True)
 class Timeouts:
     connect: float = 15.0       # wall seconds to discover the autopilot

@@ -203,6 +203,15 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
     raise AssertionError("unreachable")
 
 
+def grounds(mention: str, world: World) -> bool:
+    """Whether ``mention`` resolves to a region or a group of the world."""
+    try:
+        resolve(mention, world, suggest=False)
+        return True
+    except InputError:
+        return False
+
+
 def ground(f: stl.Formula, world: World, known: dict[str, Grounded] | None = None
            ) -> tuple[stl.Formula, dict[str, Grounded], list[str]]:
     """(grounded formula, mention -> grounding, added safety conjuncts in dataset notation);

@@ -24,7 +24,7 @@ from missions import stl
 from missions.errors import InputError
 from missions.world import World
 
-from .grounding import LEAD, Grounded, group_kind, resolve, singular
+from .grounding import LEAD, Grounded, group_kind, grounds, resolve, singular
 
 TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
        "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",
@@ -62,7 +62,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 g = resolve(name, world, suggest=False)
             except InputError:
                 continue
-            if lead and g.group and _resolves(" ".join(w for w, _ in words[i + 1:j]), world):
+            if lead and g.group and grounds(" ".join(w for w, _ in words[i + 1:j]), world):
                 continue      # "all the rescue areas": the group phrase is read from the words after
             # "the library": the article stays in the text (also where the world's alias has it, "the pit")
             s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
@@ -122,14 +122,6 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         last = e
     out.append(text[last:])
     return Lifted("".join(out), regions, phrases)
-
-
-def _resolves(name: str, world: World) -> bool:
-    try:
-        resolve(name, world, suggest=False)
-        return True
-    except InputError:
-        return False
 
 
 def _and_list(names: list[str], conjunction: str = "and") -> str:

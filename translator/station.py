@@ -18,7 +18,7 @@ from missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import ambiguous, contradictions, ground, mentions, resolve
+from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve
 from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
@@ -227,7 +227,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         # ('whichever is quicker' -> 'quicker'): decode again with atoms restricted to the
         # world's mentions in the text. Any other mention (a region the world lacks) stays an error.
         known = mentions(model_text, world)
-        bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not _grounds(a, world)]
+        bad = [a for a in stl.atoms(raw) if a not in lifted.regions and not grounds(a, world)]
         spans = [_span(model_text, a) for a in bad]
         overlaps = [s is not None and any(s < e2 and s2 < e for s2, e2 in known.values()) for s, e in spans]
         if not (known or lifted.regions) or not all(o or slip(a) for o, a in zip(overlaps, bad)):
@@ -537,10 +537,3 @@ def _check_nothing_dropped(formula: stl.Formula, raw: stl.Formula, left: list[tu
         if not set(g.regions) & used:
             raise LeftOutError(mention, raw)
 
-
-def _grounds(mention: str, world: World) -> bool:
-    try:
-        resolve(mention, world, suggest=False)
-        return True
-    except InputError:
-        return False

@@ -57,7 +57,7 @@ def register(sub) -> None:
 
 def request(args):
     """(the pipeline's Request, the transcript of --audio or None)."""
-    from gcs.link import check_url
+    from gcs.link import link_options
     from gcs.pipeline import Request
     if not args.world and not args.mission:
         raise InputError("no world", where="fly", expected="--world FILE or --mission FILE")
@@ -74,15 +74,7 @@ def request(args):
     if args.connect and repair == "auto" and not args.accept_repair:
         raise InputError("with --connect a repaired mission flies the real vehicle only once it is accepted",
                          where="--repair", expected="--repair ask (the default with --connect), or --accept-repair")
-    if args.connect:
-        check_url(args.connect)
-    if args.signing_key and not args.connect:
-        raise InputError("--signing-key signs the link to a real vehicle", where="--signing-key",
-                         expected="--connect URL with it")
-    key = None
-    if args.signing_key:
-        from sitl.signing import load_key
-        key = load_key(args.signing_key)
+    key = link_options(args.connect, args.signing_key)
     check_outputs(args, "log", "png", "plan-file")
     plan_file = args.plan_file or (str(Path(args.log).with_suffix(".plan")) if args.log else None)
     confirm = (lambda question: True) if args.accept_repair else _ask

@@ -43,21 +43,13 @@ def _load(path: str):
 
 
 def run(args) -> int:
-    from gcs.link import check_url
+    from gcs.link import link_options
     given = [x for x in (args.file, args.world, args.mission) if x]
     if len(given) > 1:
         raise InputError("more than one file given", where="station", expected="one world or mission file")
     if args.sitl_speed <= 0:
         raise InputError(f"--sitl-speed {args.sitl_speed} is not positive", where="--sitl-speed", expected="> 0")
-    if args.connect:
-        check_url(args.connect)
-    if args.signing_key and not args.connect:
-        raise InputError("--signing-key signs the link to a vehicle at a URL", where="--signing-key",
-                         expected="--connect URL with it")
-    key = None
-    if args.signing_key:
-        from sitl.signing import load_key
-        key = load_key(args.signing_key)
+    key = link_options(args.connect, args.signing_key)
     if args.world:
         world, instruction, stl = load_world(args.world), "", ""
     else:
