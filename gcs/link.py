@@ -147,21 +147,28 @@ class VehicleLink:
     # ------------------------------------------------------------------ connect
 
     def connect(self) -> "VehicleLink":
+        try:
+            return self._connect()
+        except BaseException:
+            self.close()      # an interrupt or a failure half-way: `with` never calls __exit__ for it
+            raise
+
+    def _connect(self) -> "VehicleLink":
         self._mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
         try:
             self._mavsdk.add_any_connection(self.url)
         except Exception as e:  # noqa: BLE001 - MAVSDK reports a bad port or device this way
             raise LinkError(f"cannot open {self.url}: {e}", where=self.url) from None
-        system = self._mavsdk.first_autopilot(self.t.connect)
-        if system is None:
+        # (no local keeps the System: a frame held by an exception's traceback would outlive close())
+        self._system = self._mavsdk.first_autopilot(self.t.connect)
+        if self._system is None:
             raise LinkError(f"no autopilot answered within {self.t.connect:.0f} s", where=self.url,
                             expected="a PX4 vehicle (or `skyspec sitl`) sending HEARTBEAT")
-        self._system = system
-        self.telemetry = Telemetry(system)
-        self.action = Action(system)
-        self.mission_raw = MissionRaw(system)
-        self.offboard = Offboard(system)
-        self.direct = MavlinkDirect(system)
+        self.telemetry = Telemetry(self._system)
+        self.action = Action(self._system)
+        self.mission_raw = MissionRaw(self._system)
+        self.offboard = Offboard(self._system)
+        self.direct = MavlinkDirect(self._system)
         self._subscribe()
         self._last_rx = time.monotonic()
         self._rates()
@@ -384,7 +391,8 @@ class VehicleLink:
     # ------------------------------------------------------------------ teardown
 
     def close(self) -> None:
-        self._system = None
+        # the plugins hold the System, and MAVSDK aborts the process if one outlives its Mavsdk
+        self._system = self.telemetry = self.action = self.mission_raw = self.offboard = self.direct = None
         if self._mavsdk is not None:
             self._mavsdk.destroy()           # releases the system and its plugins first
             self._mavsdk = None
