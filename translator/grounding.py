@@ -123,9 +123,8 @@ _QUALIFIERS = {"north", "south", "east", "west", "northern", "southern", "easter
 def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     """(region, its name or alias) for each region whose name or an alias begins or ends with the
     words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace), or keeps
-    its first and last ('south breach' for south levee breach). Without
-    an article, a word the mission phrasings use ('pad', 'deck') is not taken for a part of a name
-    on its own ('drop zone' is one)."""
+    its first and last ('south breach' for south levee breach). Without an article, a word the mission
+    phrasings use ('pad', 'deck') is not taken for a part of a name on its own ('drop zone' is one)."""
     words = name_key(bare).split()
     if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
         return []
