@@ -43,7 +43,8 @@ _LEADERS = {w for w in slot_leaders() if " " in w} | {
 _ARTICLES = {"the", "a", "an"}
 
 
-def _known(word: str) -> bool:
+def phrasing_word(word: str) -> bool:
+    """A word the phrasings put around names (a verb, a time word, a unit, a kind), a number or a placeholder."""
     parts = [p for p in word.lower().split("-") if p]
     return is_placeholder(word) or all(p.isdigit() or p in _KNOWN or p.rstrip("s") in _KNOWN or _contraction(p)
                                        for p in parts)
@@ -75,7 +76,7 @@ def left_over(text: str, atoms: list[str]) -> list[tuple[str, bool]]:
     words = list(_WORD.finditer(text))
     out = []
     for i, m in enumerate(words):
-        if any(s <= m.start() < e for s, e in covered) or _known(m.group()):
+        if any(s <= m.start() < e for s, e in covered) or phrasing_word(m.group()):
             continue
         k = i - 1
         if k >= 0 and words[k].group().lower() in _ARTICLES and _same_clause(text, words[k], m):
