@@ -175,3 +175,16 @@ def test_the_lockstep_upload_is_what_the_mavlink_endpoint_stores(small):
         assert lockstep.sitl_fence(v, m.geofence) == v.endpoint._fence(fence)
     finally:
         v.stop()
+
+
+def test_a_repaired_mission_is_prepared_as_fly_repair_auto_prepares_it():
+    # Task 3 is infeasible as written: repaired, then re-planned (or the repair widened) for the
+    # waypoint vehicle's timing, by the pipeline's own stages
+    from gcs import pipeline
+    from missions.world import load_mission
+    entry = next(e for e in load_suite(f"{EXAMPLES}/examples.suite.yaml").missions if e.name == "task3")
+    got = prepare(entry)
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    want = pipeline.prepare(pipeline.Request(m.world, stl=m.stl, repair="auto"))
+    assert got.error is None and got.repaired_stl == want.repaired_stl
+    assert got.compiled.robustness == pytest.approx(want.compiled.robustness)

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from missions.compile import CompileOptions, Compiled, compile_plan
-from missions.feasibility import Limits, require
+from missions.compile import Compiled
 from missions.spec import Spec, bind
 from missions.trajectory import Plan
 from missions.world import load_mission, load_world
 
-from ..pipeline import FENCE_MARGIN_M, Request, Result, _repair, _time_robust, inside_fence, translate
+from ..pipeline import Request, Result, _repair, compile_mission, fenced, translate
 from .suite import MissionEntry, Repair
 
 
@@ -57,22 +56,21 @@ def prepare(entry: MissionEntry, time_limit: float = 120.0) -> Prepared:
     spec = bind(text, world, source=source)
     res = Result(stl=spec.dataset)
     options = planner.PlanOptions(time_limit=time_limit)
-    fenced = bind(spec.formula, inside_fence(world, FENCE_MARGIN_M), spec.horizon)
-    plan = planner.plan(fenced.world, fenced, options)
+    asked = fenced(spec)
+    plan = planner.plan(asked.world, asked, options)
     if not isinstance(plan, Plan):
         if entry.repair is Repair.NEVER:
             hint = ("skyspec regress --time-limit raises the limit" if plan.status == "timeout"
                     else "the suite does not repair it (repair: auto would)")
             return Prepared(entry.name, spec.dataset, error=f"infeasible ({plan.status}): {plan.reason}; {hint}",
                             plan_s=time.perf_counter() - t0)
-        repaired, plan = _repair(req, fenced, options, res, None, lambda *_: None)
+        repaired, plan = _repair(req, asked, options, res, None, lambda *_: None)
         if plan is None:
             msg = (res.repair or {}).get("message") or "no repair keeps every safety constraint"
             return Prepared(entry.name, spec.dataset, error=f"infeasible and not repaired: {msg}",
                             plan_s=time.perf_counter() - t0)
         spec = bind(repaired.formula, world, repaired.horizon)
-    compiled = compile_plan(plan, spec, CompileOptions())
-    if compiled.short_margin is not None or compiled.robustness < 0:
-        spec, plan, compiled = _time_robust(req, spec, fenced, plan, compiled, options, res, lambda *_: None)
-    require(compiled.mission, Limits(max_speed=world.vehicle.v_max))
-    return Prepared(entry.name, res.stl, spec, compiled, res.repaired_stl, plan_s=time.perf_counter() - t0)
+    # the suite widens a repair without asking, as `fly --repair auto` does
+    spec, plan, compiled, widened = compile_mission(plan, spec, asked, options, res.repaired_stl is not None)
+    repaired_stl = spec.dataset if widened is not None else res.repaired_stl
+    return Prepared(entry.name, res.stl, spec, compiled, repaired_stl, plan_s=time.perf_counter() - t0)
