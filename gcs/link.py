@@ -149,9 +149,12 @@ class VehicleLink:
     def connect(self) -> "VehicleLink":
         try:
             return self._connect()
-        except BaseException:
-            self.close()      # an interrupt or a failure half-way: `with` never calls __exit__ for it
-            raise
+        except BaseException as e:
+            # an interrupt or a failure half-way: `with` never calls __exit__ for it. The frames the
+            # traceback keeps hold plugins (a bound set_rate_...), which must go before Mavsdk does.
+            e.__traceback__ = None
+            self.close()
+            raise e
 
     def _connect(self) -> "VehicleLink":
         self._mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
