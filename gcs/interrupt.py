@@ -22,6 +22,23 @@ class Interrupted(SkyspecError):
         super().__init__(f"interrupted by {signame}", where="station")
 
 
+_holding = [0]     # inside held(): a signal waits for the block's end
+_waiting: list[str] = []
+
+
+@contextmanager
+def held():
+    """A block a signal may not cut half-way (MAVSDK aborts the process when a connect is cut
+    short); the signal is raised once the block ends."""
+    _holding[0] += 1
+    try:
+        yield
+    finally:
+        _holding[0] -= 1
+        if not _holding[0] and _waiting:
+            raise Interrupted(_waiting.pop())
+
+
 @contextmanager
 def signals_raise():
     fired = []
@@ -29,6 +46,9 @@ def signals_raise():
     def handler(signum, _frame):
         if not fired:
             fired.append(signum)
+            if _holding[0]:
+                _waiting.append(signal.Signals(signum).name)
+                return
             raise Interrupted(signal.Signals(signum).name)
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}

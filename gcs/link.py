@@ -147,8 +147,10 @@ class VehicleLink:
     # ------------------------------------------------------------------ connect
 
     def connect(self) -> "VehicleLink":
+        from .interrupt import held
         try:
-            return self._connect()
+            with held():
+                return self._connect()
         except BaseException as e:
             # an interrupt or a failure half-way: `with` never calls __exit__ for it. The frames the
             # traceback keeps hold plugins (a bound set_rate_...), which must go before Mavsdk does.
