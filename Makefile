@@ -28,13 +28,13 @@ test: $(STAMP_DEV) system-deps
 	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest -q
 
 bench: $(STAMP_DEV)
-	$(BIN)/python -m planner.bench --out docs/benchmarks.md
+	$(BIN)/python -m skyspec.planner.bench --out docs/benchmarks.md
 
 bench-speech: $(STAMP_DEV) system-deps
-	nice -n 5 $(BIN)/python -m gcs.speech_bench --out docs/benchmarks.md
+	nice -n 5 $(BIN)/python -m skyspec.gcs.speech_bench --out docs/benchmarks.md
 
 train-translator: $(STAMP_MAIN)
-	nice -n 10 $(BIN)/python -m translator.train
+	nice -n 10 $(BIN)/python -m skyspec.translator.train
 
 clean:
 	rm -rf $(VENV) build *.egg-info
@@ -62,4 +62,4 @@ station: $(STAMP_MAIN) system-deps
 	$(BIN)/skyspec station
 
 screenshots: $(STAMP_DEV) system-deps
-	xvfb-run -a -s "-screen 0 1600x1000x24" $(BIN)/python -m gcs.window.screenshots docs/screenshots
+	xvfb-run -a -s "-screen 0 1600x1000x24" $(BIN)/python -m skyspec.gcs.window.screenshots docs/screenshots

@@ -1,5 +1,5 @@
 import sys
 
-from gcs.cli import main
+from skyspec.gcs.cli import main
 
 sys.exit(main())

@@ -1,6 +1,6 @@
 """End-to-end measurements for docs/benchmarks.md ("## End to end"):
 
-    python -m gcs.bench [--runs 20] [--wind 5] [--out DIR]
+    python -m skyspec.gcs.bench [--runs 20] [--wind 5] [--out DIR]
 
 1. Search and rescue through the whole station (`gcs.pipeline.run` on the SAR mission:
    translate when a model is installed, else the mission's STL; plan, compile, upload, fly in
@@ -15,7 +15,7 @@ import argparse
 import time
 from pathlib import Path
 
-from missions.world import load_mission
+from skyspec.missions.world import load_mission
 
 from .pipeline import Request, run
 from .plot import result_png
@@ -25,7 +25,7 @@ SAR = Path(__file__).resolve().parent.parent / "missions" / "examples" / "sar.mi
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m gcs.bench")
+    ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.bench")
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--wind", type=float, default=5.0)
     ap.add_argument("--time-limit", type=float, default=30.0)
@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     m = load_mission(SAR)
     translated = True
     try:
-        import translator
+        from skyspec import translator
         translator.translate(m.instruction, m.world)
     except Exception as e:  # noqa: BLE001 - reported in the table, the rest still measured
         translated, why = False, str(e).split("(")[0].strip()
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
               f"the {mission_s:.0f} s mission took {wall:.1f} s wall = {wall / mission_s:.2f} x its own duration.",
               ""]
     # Monte-Carlo on the compiled mission (or the stream the pipeline settled on).
-    from missions.compile import offboard_stream
+    from skyspec.missions.compile import offboard_stream
     stream = offboard_stream(res.plan, res.spec.world) if v.mode == "offboard" else None
     dist = monte_carlo(a.runs, a.wind, seed=1)
     t1 = time.perf_counter()

@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from missions.geodesy import GeoPoint, ned_to_enu
-from missions.trajectory import Trajectory
-from missions.world import World
+from skyspec.missions.geodesy import GeoPoint, ned_to_enu
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import World
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import signal
 from contextlib import contextmanager
 
-from missions.errors import SkyspecError
+from skyspec.missions.errors import SkyspecError
 
 ACTIONS = ("auto", "hold", "return")   # auto: return when flying a mission, else hold
 

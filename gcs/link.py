@@ -26,10 +26,10 @@ from mavsdk.plugins.mission_raw import MissionRaw
 from mavsdk.plugins.offboard import Offboard, PositionNedYaw, VelocityNedYaw
 from mavsdk.plugins.telemetry import Telemetry
 
-from missions import mission_items as mi
-from missions.compile import SetpointStream
-from missions.errors import InputError, SkyspecError
-from missions.geodesy import GeoPoint
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import SetpointStream
+from skyspec.missions.errors import InputError, SkyspecError
+from skyspec.missions.geodesy import GeoPoint
 
 from .flight import Recorder
 
@@ -71,7 +71,7 @@ def link_options(connect: str | None, signing_key: str | None) -> bytes | None:
                          expected="--connect URL with it")
     if not signing_key:
         return None
-    from sitl.signing import load_key
+    from skyspec.sitl.signing import load_key
     return load_key(signing_key)
 
 

@@ -44,8 +44,8 @@ from google.protobuf.timestamp_pb2 import Timestamp
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import register_schema
 
-from missions import mission_items as mi
-from missions.world import World
+from skyspec.missions import mission_items as mi
+from skyspec.missions.world import World
 
 from .flight import Flight
 from .log_schemas import CONVENTIONS, schema_of

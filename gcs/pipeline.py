@@ -16,13 +16,13 @@ from typing import Callable
 
 import numpy as np
 
-from missions import qgc
-from missions.compile import CompileOptions, Compiled, compile_plan, home_of, offboard_stream
-from missions.errors import InputError
-from missions.feasibility import Limits, require
-from missions.spec import Spec, bind
-from missions.trajectory import Plan
-from missions.world import World
+from skyspec.missions import qgc
+from skyspec.missions.compile import CompileOptions, Compiled, compile_plan, home_of, offboard_stream
+from skyspec.missions.errors import InputError
+from skyspec.missions.feasibility import Limits, require
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import World
 
 from .interrupt import Interrupted
 from .preflight import PreflightError, check_vehicle
@@ -107,7 +107,7 @@ def inside_fence(world: World, margin: float) -> World:
 
 def translate(instruction: str, world: World) -> dict:
     try:
-        from translator import translate as _translate
+        from skyspec.translator import translate as _translate
     except ImportError:
         raise InputError("the translator is not available in this installation", where="instruction",
                          expected="--mission FILE or --stl TEXT") from None
@@ -178,7 +178,7 @@ def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
 def _prepare(req: Request, res: Result, log, say, lap, translation):
     """Up to the compiled, checked mission (on disk and in the log before anything flies).
     Returns (spec, plan, compiled), or None with ``res.exit_code`` set."""
-    import planner
+    from skyspec import planner
     world = req.world
     if log:
         log.instruction(req.instruction)
@@ -315,7 +315,7 @@ def _time_robust(spec: Spec, original: Spec, plan: Plan, compiled: Compiled, opt
     vehicle its m steps instead (the same plan, each deadline the repair moved m steps later, a
     task deadline only, said to the operator and, with --repair ask, asked of them).
     Returns (spec, plan, compiled, widened) as ``compile_mission``."""
-    import planner
+    from skyspec import planner
     lag = max([pred - t for _, t, pred in compiled.arrivals] + [0.0])
     m = int(np.ceil((lag + compiled.min_margin_s) / spec.world.dt))
     short = compiled.short_margin if compiled.short_margin is not None else 0.0
@@ -349,7 +349,7 @@ def _time_robust(spec: Spec, original: Spec, plan: Plan, compiled: Compiled, opt
 def _widen_repair(original: Spec, repaired: Spec, steps: int) -> Spec | None:
     """The repaired STL with each deadline that the repair moved later (an F or U bound) moved
     ``steps`` later still; None when the repair moved none."""
-    from missions import stl
+    from skyspec.missions import stl
     orig = dict(stl.walk(original.formula))
     f, moved = repaired.formula, False
     for nid, node in list(stl.walk(repaired.formula)):
@@ -368,7 +368,7 @@ def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Ve
     against the same STL: the refined mission (more points, for a cut corner); for timing, a
     re-plan whose deadlines are earlier by the lag (a strengthening: it implies the STL); and
     the plan as an offboard stream. Returns (verification, compiled, stream, plan, which)."""
-    import planner
+    from skyspec import planner
     say("refine", f"{failed.diagnosis.text}; trying: {failed.suggestion}")
     tries = []
     if failed.refined is not None:
@@ -392,7 +392,7 @@ def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Ve
 
 
 def _repair(req: Request, spec: Spec, options, res: Result, log, say):
-    import planner
+    from skyspec import planner
     if req.repair == "never":
         diag = planner.diagnose(spec, options)
         res.repair = {"status": "infeasible", "diagnosis": diag.to_dict()}

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.trajectory import Trajectory
-from missions.world import World
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import World
 
 
 def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown: list[Trajectory],
@@ -15,7 +15,7 @@ def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from planner.plot import draw_world
+    from skyspec.planner.plot import draw_world
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})
     draw_world(ax, world)
@@ -45,8 +45,8 @@ def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown:
 
 def result_png(path: str | Path, res) -> Path:
     """The PNG for a ``gcs.pipeline.Result`` (what `skyspec fly --png` and the demo write)."""
-    from missions import mission_items as mi
-    from missions.compile import item_local
+    from skyspec.missions import mission_items as mi
+    from skyspec.missions.compile import item_local
     m = res.compiled.mission
     wps = np.array([item_local(res.spec.world, m.home, it) for it in m.items
                     if it.command == mi.Cmd.NAV_WAYPOINT]).reshape(-1, 3)

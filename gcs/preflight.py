@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from missions.errors import SkyspecError
-from missions.geodesy import GeoPoint, LocalFrame
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.geodesy import GeoPoint, LocalFrame
 
 HOME_TOLERANCE_M = 10.0      # horizontal: consumer GNSS (a few m) plus where the vehicle was set down
 HOME_ALT_TOLERANCE_M = 30.0  # vertical: GNSS altitude and the world's origin altitude disagree more

@@ -13,8 +13,8 @@ from PySide6.QtCore import QEvent, QObject, QRunnable, Qt, QThreadPool, QTimer, 
 from PySide6.QtWidgets import (QApplication, QHBoxLayout, QLabel, QLineEdit, QPlainTextEdit, QProgressBar, QPushButton,
                                QTextEdit, QVBoxLayout, QWidget)
 
-from missions.errors import SkyspecError
-from missions.world import World
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.world import World
 
 from . import speech
 

@@ -1,4 +1,4 @@
-"""Regression-suite throughput (issue 19): `python -m gcs.regress_bench --out docs/benchmarks.md`.
+"""Regression-suite throughput (issue 19): `python -m skyspec.gcs.regress_bench --out docs/benchmarks.md`.
 
 The same flights (the example suite's missions, planned once, in its first wind cells) flown by
 one local worker (the baseline), two local workers and Ray on a local 2-CPU instance, one after
@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from missions.markdown import replace_section
+from skyspec.missions.markdown import replace_section
 
 from .regress.engines import LocalEngine, RayEngine
 from .regress.prepare import prepare
@@ -45,7 +45,7 @@ def throughput(engine, suite, prepared, tasks) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m gcs.regress_bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.regress_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="replace the regression section of this markdown file")
     ap.add_argument("--cells", type=int, default=4, help="wind cells of the example suite in the throughput runs")
     ap.add_argument("--seeds", type=int, default=3, help="seeds per cell in the throughput runs")
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         if a.report:
             from .regress import report
             report.write(res, Path(a.report))
-    cmd = f"nice -n {os.nice(0)} python -m gcs.regress_bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    cmd = f"nice -n {os.nice(0)} python -m skyspec.gcs.regress_bench " + " ".join(argv if argv is not None else sys.argv[1:])
     lines = [HEADING, "",
              f"Command: `{cmd.strip()}` ({time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC, "
              f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "

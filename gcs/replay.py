@@ -12,7 +12,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 
 PROTO_TOPICS = ("/telemetry/pose", "/statustext", "/station/log")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 
-from missions.world import World
+from skyspec.missions.world import World
 
 STOP_S = 5.0
 

@@ -28,8 +28,8 @@ from typing import Literal
 
 import numpy as np
 
-from missions.errors import InputError
-from missions.world import World
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import World
 
 SAMPLE_RATE = 16000
 FRAME_S = 0.01                 # pocketsphinx's frame rate is 100 per second
@@ -39,7 +39,7 @@ SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech s
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 VERSION = 1                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
-DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m gcs.speech_bench --tune 24`
+DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m skyspec.gcs.speech_bench --tune 24`
 
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files
@@ -300,9 +300,9 @@ def _clauses(text: str, said) -> Sentence:
 def corpus() -> tuple[Sentence, ...]:
     """The translator's training sentences as said, in clauses, each region mention a slot (filled
     with a region of the recognizer's world drawn at random)."""
-    from missions import stl
-    from missions.world import load_world
-    from translator import generator
+    from skyspec.missions import stl
+    from skyspec.missions.world import load_world
+    from skyspec.translator import generator
     out: list[Sentence] = []
     speakers: dict[str, object] = {}
     for name in CORPUS_FILES:

@@ -1,7 +1,7 @@
 """Spoken-mission benchmark: espeak-ng speaks held-out missions over the example worlds, sox makes
 them 16 kHz mono (and noisy at 20 dB SNR for half), and each recognizer transcribes them.
 
-    python -m gcs.speech_bench [--n 64] [--out docs/benchmarks.md]
+    python -m skyspec.gcs.speech_bench [--n 64] [--out docs/benchmarks.md]
 
 Figures: word error rate (jiwer), region names heard right, the share of missions whose spoken
 translation equals the typed one (asked back / silently different counted apart), real-time factor;
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.errors import InputError
-from missions.world import World, load_mission, load_world
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import World, load_mission, load_world
 
 from . import speech
 
@@ -113,7 +113,7 @@ def _said(t: speech.Transcript) -> list[str]:
 
 
 def _canonical(text: str, world: World) -> str:
-    from translator import translate
+    from skyspec.translator import translate
     try:
         return translate(text, world).canonical
     except InputError as e:
@@ -274,7 +274,7 @@ def main(argv=None) -> int:
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)
-    command = "python -m gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \
+    command = "python -m skyspec.gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \
               (" --grammar" if args.grammar else "") + (f" --out {args.out}" if args.out else "")
     text = report(res, command)
     print(text)

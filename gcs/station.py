@@ -33,14 +33,14 @@ from typing import Callable
 
 import numpy as np
 
-from missions import mission_items as mi
-from missions import qgc, stl
-from missions.compile import Compiled, SetpointStream, home_of
-from missions.errors import InputError, SkyspecError
-from missions.robustness import signal, trajectory_leaves
-from missions.spec import Spec, bind
-from missions.trajectory import Plan
-from missions.world import World
+from skyspec.missions import mission_items as mi
+from skyspec.missions import qgc, stl
+from skyspec.missions.compile import Compiled, SetpointStream, home_of
+from skyspec.missions.errors import InputError, SkyspecError
+from skyspec.missions.robustness import signal, trajectory_leaves
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import World
 
 from . import worker as work
 from .link import LinkError, Timeouts, VehicleLink
@@ -564,7 +564,7 @@ class Station:
                 self._sitl = SitlProcess(self.world, port, self.sitl_speed)
                 url = shown = f"udpin://127.0.0.1:{port}"
             elif signing_key is not None:
-                from sitl.signing import SigningRelay
+                from skyspec.sitl.signing import SigningRelay
                 self._relay = SigningRelay(url, signing_key).__enter__()
                 url, shown = self._relay.url, f"{url} (signed)"
             link = VehicleLink(url, self.timeouts, self._vehicle_said)

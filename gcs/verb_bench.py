@@ -1,6 +1,6 @@
 """Interactive planning speed (issue 21), this checkout side by side with a baseline checkout:
 
-    python -m gcs.verb_bench --baseline ../wt-base --out docs/benchmarks.md
+    python -m skyspec.gcs.verb_bench --baseline ../wt-base --out docs/benchmarks.md
 
 1. The CLI verbs the operator waits for (`plan --help`, `plan` and `repair` of Task 3, `plan` of
    the feasible examples): each run in a fresh process, baseline and this checkout alternating,
@@ -29,7 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-from missions.markdown import replace_section
+from skyspec.missions.markdown import replace_section
 
 HEADING = "## Interactive planning speed (issue 21)"
 VERBS = [("plan --help", ["plan", "--help"]),
@@ -43,9 +43,9 @@ VERBS = [("plan --help", ["plan", "--help"]),
 # Runs inside each checkout (so only APIs both have): diagnosis and repair of the repair cases.
 _WORKER = r"""
 import json, resource, sys, time
-from planner.repair_cases import cases
-from planner.diagnosis import diagnose
-from planner.repair import repair
+from skyspec.planner.repair_cases import cases
+from skyspec.planner.diagnosis import diagnose
+from skyspec.planner.repair import repair
 runs, do_repair, names = int(sys.argv[1]), sys.argv[2] == "1", sys.argv[3:]
 out = {}
 for c in cases():
@@ -94,7 +94,7 @@ def verbs(base: Path, this: Path, runs: int) -> list[dict]:
         got = {"baseline": [], "this": []}
         for _ in range(runs):
             for side, checkout in (("baseline", base), ("this", this)):
-                got[side].append(_timed([sys.executable, "-m", "gcs", *args], checkout))
+                got[side].append(_timed([sys.executable, "-m", "skyspec.gcs", *args], checkout))
         row = {"verb": label, "command": "skyspec " + " ".join(args)}
         for side, res in got.items():
             row[side] = {"wall": statistics.median(r[0] for r in res), "cpu": statistics.median(r[1] for r in res),
@@ -112,7 +112,7 @@ def _worker(checkout: Path, runs: int, do_repair: bool, name: str) -> dict:
 
 def cases(base: Path, this: Path, runs: int, do_repair: bool) -> tuple[dict, dict]:
     """Each case in a fresh process per checkout, the two checkouts one after the other."""
-    from planner.repair_cases import cases as all_cases
+    from skyspec.planner.repair_cases import cases as all_cases
     b, t = {}, {}
     for c in all_cases():
         b[c.name] = _worker(base, runs, do_repair, c.name)
@@ -125,11 +125,11 @@ def ablation(runs: int) -> list[dict]:
     """Each idea of this checkout measured alone against its flag, in this process."""
     import dataclasses
 
-    from missions.trajectory import Plan
-    from planner import PlanOptions, plan
-    from planner import diagnosis as D
-    from planner.deadlines import prove_unreachable
-    from planner.repair_cases import cases as all_cases
+    from skyspec.missions.trajectory import Plan
+    from skyspec.planner import PlanOptions, plan
+    from skyspec.planner import diagnosis as D
+    from skyspec.planner.deadlines import prove_unreachable
+    from skyspec.planner.repair_cases import cases as all_cases
 
     def cpu(fn):
         c = time.process_time()
@@ -225,7 +225,7 @@ def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m gcs.verb_bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.verb_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", required=True, help="checkout of the planner to compare against")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--no-repair", action="store_true", help="leave out the repair loop of the 22 cases")
@@ -243,7 +243,7 @@ def main(argv=None) -> int:
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "ablation": abl,
                                          "loads": loads}, indent=1))
-    cmd = "python -m gcs.verb_bench " + " ".join(x for x in (argv if argv is not None else sys.argv[1:]))
+    cmd = "python -m skyspec.gcs.verb_bench " + " ".join(x for x in (argv if argv is not None else sys.argv[1:]))
     body = report(v, bc, tc, a.runs, cmd, loads, abl)
     if a.out:
         replace_section(Path(a.out), HEADING, body)

@@ -15,13 +15,13 @@ from typing import Callable
 
 import numpy as np
 
-from missions import stl
-from missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
-from missions.geodesy import GeoPoint
-from missions.robustness import Report, evaluate
-from missions.spec import Spec
-from missions.trajectory import Plan, Trajectory
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.robustness import Report, evaluate
+from skyspec.missions.spec import Spec
+from skyspec.missions.trajectory import Plan, Trajectory
+from skyspec.missions.world import World
 
 from .flight import Flight
 from .interrupt import Interrupted, safe_stop
@@ -198,8 +198,8 @@ def free_udp_port() -> int:
 
 def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
     """The project's SITL vehicle at the world's home, sending MAVLink to 127.0.0.1:port."""
-    from sitl.environment import Environment
-    from sitl.vehicle import Vehicle
+    from skyspec.sitl.environment import Environment
+    from skyspec.sitl.vehicle import Vehicle
     env = Environment(wind=tuple(d.wind), turbulence=d.turbulence, gps_noise=d.gps_noise)
     return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=speed, env=env, seed=d.seed).start()
 
@@ -223,7 +223,7 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
         url = f"udpin://127.0.0.1:{port}"
     relay = None
     if signing_key is not None and vehicle is None:
-        from sitl.signing import SigningRelay
+        from skyspec.sitl.signing import SigningRelay
         relay = SigningRelay(url, signing_key).__enter__()
         url = relay.url
     try:

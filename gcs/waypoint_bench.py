@@ -1,5 +1,5 @@
 """Waypoint missions flown in the SITL against the PX4 model's prediction (issue 18):
-`python -m gcs.waypoint_bench --out docs/benchmarks.md`.
+`python -m skyspec.gcs.waypoint_bench --out docs/benchmarks.md`.
 
 Each mission (the examples sar, task1, task2, the repaired task3, sar3 and random planner
 instances) is planned, compiled (re-timed on missions.px4) and flown once as a waypoint mission
@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from missions import mission_items as mi
-from missions.compile import Compiled, compile_plan, item_local, model_track
-from missions.markdown import replace_section
-from missions.spec import Spec, bind
-from missions.trajectory import Plan
-from missions.world import load_mission
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import Compiled, compile_plan, item_local, model_track
+from skyspec.missions.markdown import replace_section
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import load_mission
 
 from .flight import Flight
 from .verify import Disturbance, evaluate_flight, fly, monte_carlo, verify
@@ -35,7 +35,7 @@ WINDOW_S = 5.0
 def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
     """Planned and compiled as the station does (gcs.pipeline): inside the fence's margin,
     repaired when infeasible, a time-robust plan when the PX4 model's margin is short."""
-    import planner
+    from skyspec import planner
     from .pipeline import compile_mission, fenced
     asked = fenced(spec)
     options = planner.PlanOptions()
@@ -50,7 +50,7 @@ def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
 
 
 def instances(randoms: int, only: str | None = None) -> list[tuple[str, Spec, Plan | None]]:
-    from planner import instances as I
+    from skyspec.planner import instances as I
     out = []
     for name in ("sar", "task1", "task2", "task3"):
         if only and not re.search(only, name):
@@ -175,7 +175,7 @@ def main(argv=None) -> int:
             log.write(json.dumps(row) + "\n")
             log.flush()
             print(json.dumps(row), flush=True)
-    body = report(rows, "python -m gcs.waypoint_bench " + " ".join(argv or []), a.runs, a.wind)
+    body = report(rows, "python -m skyspec.gcs.waypoint_bench " + " ".join(argv or []), a.runs, a.wind)
     if a.out:
         write_section(Path(a.out), body)
     else:

@@ -31,13 +31,13 @@ def translate(instruction, world) -> dict:
 
 
 def plan(spec, time_limit: float):
-    import planner
+    from skyspec import planner
     return planner.plan(spec.world, spec, planner.PlanOptions(time_limit=time_limit))
 
 
 def compile_checked(plan, spec):
-    from missions.compile import CompileOptions, compile_plan
-    from missions.feasibility import Limits, require
+    from skyspec.missions.compile import CompileOptions, compile_plan
+    from skyspec.missions.feasibility import Limits, require
     compiled = compile_plan(plan, spec, CompileOptions())
     require(compiled.mission, Limits(max_speed=spec.world.vehicle.v_max))
     return compiled
@@ -45,8 +45,7 @@ def compile_checked(plan, spec):
 
 def compile_mission(plan, spec, asked, time_limit: float, repaired: bool):
     """``gcs.pipeline.compile_mission`` (a repair widened without asking), and what it said."""
-    import planner
-
+    from skyspec import planner
     from .pipeline import compile_mission as _compile
     notes = []
     out = _compile(plan, spec, asked, planner.PlanOptions(time_limit=time_limit), repaired, None,
@@ -55,8 +54,8 @@ def compile_mission(plan, spec, asked, time_limit: float, repaired: bool):
 
 
 def repair(spec, instruction, overrides: dict | None, safety, time_limit: float):
-    import planner
-    from planner.advisor import OverrideAdvisor, RuleAdvisor
+    from skyspec import planner
+    from skyspec.planner.advisor import OverrideAdvisor, RuleAdvisor
     advisor = OverrideAdvisor(overrides, RuleAdvisor(), safety=safety) if overrides else RuleAdvisor()
     return planner.repair(spec, instruction, advisor=advisor, options=planner.PlanOptions(time_limit=time_limit),
                           time_limit=time_limit)
@@ -74,19 +73,19 @@ def verify(spec, compiled, stream, disturbances, speed, plan):
 
 def early_plan(spec, diagnosis, fenced_world, time_limit: float):
     """A re-plan whose deadlines are earlier by the lag seen (a strengthening), compiled; or None."""
-    from missions.spec import bind
+    from skyspec.missions.spec import bind
 
     from .verify import margin_steps, tighten_deadlines
     strict = tighten_deadlines(spec, margin_steps(spec, diagnosis))
     if strict is None:
         return None, None
     p = plan(bind(strict.formula, fenced_world, strict.horizon), time_limit)
-    from missions.trajectory import Plan
+    from skyspec.missions.trajectory import Plan
     return (p, compile_checked(p, strict)) if isinstance(p, Plan) else (None, None)
 
 
 def offboard(plan, world):
-    from missions.compile import offboard_stream
+    from skyspec.missions.compile import offboard_stream
     return offboard_stream(plan, world)
 
 

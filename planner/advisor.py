@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass
 from typing import Callable, Protocol
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 from .diagnosis import Conflict
 

@@ -1,4 +1,4 @@
-"""Planner benchmarks: `python -m planner.bench --out docs/benchmarks.md` (what `make bench` runs).
+"""Planner benchmarks: `python -m skyspec.planner.bench --out docs/benchmarks.md` (what `make bench` runs).
 
 Every instance of shared/benchmarks/planning.md (parts A and B), the example missions and the
 scaling families, each solved in the same run by the baseline (standard encoding: a binary per
@@ -20,7 +20,7 @@ import resource
 import time
 from pathlib import Path
 
-from missions.markdown import replace_section
+from skyspec.missions.markdown import replace_section
 
 BASELINE = {"encoding": "standard", "prune": False, "warm_start": False, "continuous": False}   # the paper: samples only
 BEST = {"encoding": "compact", "prune": True, "warm_start": True}
@@ -37,8 +37,8 @@ ABLATION_SET = [("A", "sar3"), ("A", "reach_avoid_disj"), ("A", "until_auth"), (
 
 
 def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: float) -> None:
-    from missions.trajectory import Plan
-    from planner import PlanOptions, plan
+    from skyspec.missions.trajectory import Plan
+    from skyspec.planner import PlanOptions, plan
     inst = _instance(group, name)
     kw = {**inst.options, **config, "objective": objective, "time_limit": time_limit,
           "scip_params": {"timing/clocktype": 1}}
@@ -54,7 +54,7 @@ def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: 
 
 
 def _instance(group: str, name: str):
-    from planner import instances as I
+    from skyspec.planner import instances as I
     return {i.name: i for i in _all(I)[group]}[name]
 
 
@@ -107,7 +107,7 @@ HEADER = ("| instance | baseline status | first feasible s | optimal s | gamma |
 
 
 def run(groups: list[str], objectives: list[str], limit: float, only: str | None, log) -> dict:
-    from planner import instances as I
+    from skyspec.planner import instances as I
     table: dict = {}
     for group in groups:
         for inst in _all(I)[group]:
@@ -144,7 +144,7 @@ def ablation(limit: float, only: str | None, log) -> dict:
 def continuous_cost(limit: float, only: str | None, log) -> dict:
     """Each Part A and example instance solved by the best configuration with the samples-only
     encoding and with continuous-time safety, in the same run (objective P1)."""
-    from planner import instances as I
+    from skyspec.planner import instances as I
     out: dict = {}
     for group in CONTINUOUS_GROUPS:
         for inst in _all(I)[group]:
@@ -241,7 +241,7 @@ def main(argv=None) -> int:
         abl = ablation(a.time_limit, a.only, log) if "ablation" in groups else {}
         cont = continuous_cost(a.time_limit, a.only, log) if "continuous" in groups else {}
     cmd = "make bench" if argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation,continuous" \
-        else "python -m planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(a).items() if v)
+        else "python -m skyspec.planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(a).items() if v)
     body = report(table, a.time_limit, cmd, abl, cont)
     if a.out:
         write_section(Path(a.out), body)

@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from missions import stl
-from missions.robustness import signal, trajectory_leaves
-from missions.spec import Spec
-from missions.trajectory import Trajectory
+from skyspec.missions import stl
+from skyspec.missions.robustness import signal, trajectory_leaves
+from skyspec.missions.spec import Spec
+from skyspec.missions.trajectory import Trajectory
 
 
 def relaxed_formula(formula: stl.Formula, relaxation: dict) -> tuple[stl.Formula, dict]:

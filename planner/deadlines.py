@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from missions import stl
-from missions.spec import Spec
+from skyspec.missions import stl
+from skyspec.missions.spec import Spec
 
 from .envelope import Envelope
 from .predicates import linear_pred

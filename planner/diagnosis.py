@@ -21,11 +21,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from missions import stl
-from missions.errors import SkyspecError
-from missions.spec import Spec
-from missions.trajectory import Plan
-from missions.world import VehicleProfile
+from skyspec.missions import stl
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.spec import Spec
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import VehicleProfile
 
 VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acceleration)
 START = "start"              # pseudo node id of the initial state
@@ -698,7 +698,7 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
     IIS and filter), 'iis', 'filter'."""
     methods = {"auto": ("iis", "filter"), "iis": ("iis",), "filter": ("filter",)}.get(method)
     if methods is None:
-        from missions.errors import InputError
+        from skyspec.missions.errors import InputError
         raise InputError(f"unknown diagnosis method {method!r}", where="diagnosis", expected="auto, iis or filter")
     if method == "auto":
         geo = geometric_diagnosis(spec)

@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from pyscipopt import Model, quicksum
 
-from missions import stl
-from missions.errors import InputError
-from missions.spec import Spec
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.spec import Spec
 
 from .check import with_bound
 from .envelope import Envelope, Reach

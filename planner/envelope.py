@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 
-from missions.world import World
+from skyspec.missions.world import World
 
 
 @dataclass(frozen=True)

@@ -5,10 +5,10 @@ import math
 
 import numpy as np
 
-from missions import stl
-from missions.errors import HorizonError, InputError
-from missions.spec import Spec, bind
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.errors import HorizonError, InputError
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.world import World
 
 from .options import PlanOptions
 

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.geodesy import GeoPoint
-from missions.regions import Prism, Region
-from missions.world import PROFILES, State, VehicleProfile, World, load_mission, load_world
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.regions import Prism, Region
+from skyspec.missions.world import PROFILES, State, VehicleProfile, World, load_mission, load_world
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
 ORIGIN = GeoPoint(22.5886, 113.9706, 30.0)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 ENCODINGS = ("standard", "compact")
 OBJECTIVES = ("quadratic", "l1", "gamma")

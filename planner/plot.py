@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from missions.trajectory import Plan
-from missions.world import World
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import World
 
 COLOURS = {"obstacle": "#c0392b", "no_fly": "#e74c3c", "geofence": "#8e44ad", "target": "#27ae60", "goal": "#2ecc71",
            "search": "#16a085", "authorization": "#2980b9", "corridor": "#f39c12", "home": "#7f8c8d"}

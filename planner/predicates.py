@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from missions import stl
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.world import World
 
 from .envelope import Envelope, Reach
 

@@ -22,11 +22,11 @@ import time
 from dataclasses import dataclass, field
 
 
-from missions import stl
-from missions.errors import InputError, SkyspecError
-from missions.robustness import Report, evaluate
-from missions.spec import Spec, bind
-from missions.trajectory import Plan
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError, SkyspecError
+from skyspec.missions.robustness import Report, evaluate
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.trajectory import Plan
 
 from .advisor import AdviceRequest, Advisor, Choice, RuleAdvisor
 from .diagnosis import (Diagnosis, diagnose, extends, geometric_diagnosis, is_feasible, min_relaxation,
@@ -362,7 +362,7 @@ def _blocked(spec: Spec, diag: Diagnosis, timings: dict, t0: float) -> RepairRes
 def _safety_robustness(spec: Spec, plan: Plan) -> dict:
     """Every original safety conjunct on the new plan: never weakened, so each must be >= 0."""
     from .diagnosis import conjuncts
-    from missions.robustness import robustness
+    from skyspec.missions.robustness import robustness
     out = {}
     for nid in conjuncts(spec.formula):
         node = stl.node_at(spec.formula, nid)

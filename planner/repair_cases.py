@@ -7,7 +7,7 @@ force does not use the encoder's slack: it re-plans the reconstructed specificat
 the bound or threshold moved, bisecting (one node) or scanning one node and bisecting the
 other (two nodes, minimal total), and so gives the reference minimum the repair must match.
 
-    python -m planner.repair_cases [--cases a,b] [--out FILE]   (the benchmark, docs/benchmarks.md)
+    python -m skyspec.planner.repair_cases [--cases a,b] [--out FILE]   (the benchmark, docs/benchmarks.md)
 """
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ import sys
 import time
 from dataclasses import dataclass
 
-from missions.geodesy import GeoPoint
-from missions.regions import Prism, Region
-from missions.spec import Spec, bind
-from missions.world import PROFILES, State, World
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.regions import Prism, Region
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.world import PROFILES, State, World
 
 ORIGIN = GeoPoint(22.5886, 113.9706, 30.0)
 ALT = 10.0
@@ -263,7 +263,7 @@ def run_case(case: Case, brute: bool = True) -> dict:
 
 def _safety_untouched(spec: Spec, r) -> bool:
     """Every original safety conjunct is in the repaired spec unchanged or with a longer window."""
-    from missions import stl
+    from skyspec.missions import stl
     from .diagnosis import conjuncts
     if r.repaired is None:
         return True

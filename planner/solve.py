@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
-from missions import stl
-from missions.errors import SkyspecError
-from missions.trajectory import Infeasible, Plan, Trajectory
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.trajectory import Infeasible, Plan, Trajectory
+from skyspec.missions.world import World
 
 from . import check
 from .deadlines import prove_unreachable

@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
-from missions import stl
-from missions.spec import Spec
-from missions.trajectory import Plan, Trajectory
-from missions.world import State
+from skyspec.missions import stl
+from skyspec.missions.spec import Spec
+from skyspec.missions.trajectory import Plan, Trajectory
+from skyspec.missions.world import State
 
 MIN_TARGETS = 3
 LEG_MARGIN = 1.0      # metres: legs pass through targets rather than stop at their centres

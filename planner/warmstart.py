@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
-from missions import stl
-from missions.robustness import signal, trajectory_leaves
-from missions.spec import Spec
-from missions.trajectory import Plan, Trajectory
+from skyspec.missions import stl
+from skyspec.missions.robustness import signal, trajectory_leaves
+from skyspec.missions.spec import Spec
+from skyspec.missions.trajectory import Plan, Trajectory
 
 from .tour import stitched
 

@@ -1,15 +1,15 @@
-"""`python -m sitl ...`: the same vehicle as `skyspec sitl`, without the gcs package."""
+"""`python -m skyspec.sitl ...`: the same vehicle as `skyspec sitl`, without the gcs package."""
 import argparse
 import json
 import sys
 
-from missions.errors import SkyspecError
+from skyspec.missions.errors import SkyspecError
 
 from .serve import add_arguments, build, serve, system_address
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m sitl", description="JSBSim SITL vehicle speaking PX4's MAVLink")
+    p = argparse.ArgumentParser(prog="python -m skyspec.sitl", description="JSBSim SITL vehicle speaking PX4's MAVLink")
     add_arguments(p)
     args = p.parse_args(argv)
     try:

@@ -1,4 +1,4 @@
-"""SITL benchmarks: `python -m sitl.bench [--out docs/benchmarks.md]`.
+"""SITL benchmarks: `python -m skyspec.sitl.bench [--out docs/benchmarks.md]`.
 
 1. Real-time factor with the controller in the loop (a waypoint mission, as fast as possible),
    against the bare JSBSim airframe stepped with fixed throttle (the engine's own cost).
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.markdown import replace_section
+from skyspec.missions.markdown import replace_section
 
 from .environment import Environment
 from .mission import NAV_TAKEOFF, NAV_WAYPOINT, Item
@@ -118,7 +118,7 @@ def api_mission() -> dict:
 def report() -> str:
     r = rtf()
     lines = ["## SITL", "",
-             f"Measured with `nice -n 10 .venv/bin/python -m sitl.bench --out docs/benchmarks.md` "
+             f"Measured with `nice -n 10 .venv/bin/python -m skyspec.sitl.bench --out docs/benchmarks.md` "
              f"({platform.processor() or platform.machine()}, shared 2-core machine, "
              f"{time.strftime('%Y-%m-%d', time.gmtime())}). Vehicle: sitl/aircraft/m300 (6.3 kg), 100 Hz lockstep.", "",
              "**Real-time factor**, a 4-waypoint mission (60 m square at 10 m, 5 m/s) flown as fast as possible "
@@ -160,7 +160,7 @@ def write_section(path: Path, text: str) -> None:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(prog="python -m sitl.bench")
+    p = argparse.ArgumentParser(prog="python -m skyspec.sitl.bench")
     p.add_argument("--out", default=None, help="replace the '## SITL' section of this markdown file")
     args = p.parse_args()
     text = report()

@@ -13,7 +13,7 @@ from .controller import Setpoint
 from .geofence import Geofence
 from .mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH,
                       NAV_TAKEOFF, NAV_WAYPOINT, Item)
-from missions.px4 import Leg, Limits, speed_at_waypoint
+from skyspec.missions.px4 import Leg, Limits, speed_at_waypoint
 
 from .params import Params
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from missions.px4 import Setpoint  # noqa: F401  (the auto modes' setpoint, shared with the mission model)
+from skyspec.missions.px4 import Setpoint  # noqa: F401  (the auto modes' setpoint, shared with the mission model)
 
 from .airframe import Airframe
 

@@ -19,9 +19,9 @@ import time
 import numpy as np
 from pymavlink.dialects.v20 import common as mav
 
-from missions.errors import InputError
-from missions.geodesy import enu_to_ned, ned_to_enu
-from missions.geoid import amsl_to_ellipsoid, undulation
+from skyspec.missions.errors import InputError
+from skyspec.missions.geodesy import enu_to_ned, ned_to_enu
+from skyspec.missions.geoid import amsl_to_ellipsoid, undulation
 
 from .controller import Setpoint
 from .geofence import FenceCircle, FencePolygon, Geofence

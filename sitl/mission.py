@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from missions.mission_items import Cmd
+from skyspec.missions.mission_items import Cmd
 
 # The ids are missions.mission_items.Cmd's; the short names are how the executor reads them.
 NAV_WAYPOINT = Cmd.NAV_WAYPOINT

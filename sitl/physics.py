@@ -12,7 +12,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
-from missions.geodesy import LocalFrame, geodetic_to_ecef
+from skyspec.missions.geodesy import LocalFrame, geodetic_to_ecef
 
 from .airframe import Airframe
 from .units import FT, ft_from_m

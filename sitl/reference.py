@@ -11,7 +11,7 @@ import bisect
 
 import numpy as np
 
-from missions.trajectory import Trajectory
+from skyspec.missions.trajectory import Trajectory
 
 from .controller import Setpoint
 

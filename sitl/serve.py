@@ -1,4 +1,4 @@
-"""Run a vehicle until stopped: the body of `skyspec sitl` and `python -m sitl`, and
+"""Run a vehicle until stopped: the body of `skyspec sitl` and `python -m skyspec.sitl`, and
 ``spawn`` to start one as a subprocess (what a GCS test harness or the desktop UI uses)."""
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import threading
 import time
 from pathlib import Path
 
-from missions.errors import InputError
-from missions.world import load_world
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import load_world
 
 from .mavlink_endpoint import parse_listen
 from .physics import AIRCRAFT_ROOT
@@ -112,8 +112,8 @@ def serve(vehicle: Vehicle, duration: float | None = None) -> dict:
 def spawn(world: str | Path | None = None, listen: str = DEFAULT_LISTEN, speed: float | str = 1,
           wind: tuple[float, float] = (0.0, 0.0), seed: int = 0, log: str | Path | None = None,
           duration: float | None = None, aircraft: str = "m300") -> subprocess.Popen:
-    """Start a vehicle in a subprocess (`python -m sitl ...`); stop it with ``.terminate()``."""
-    cmd = [sys.executable, "-m", "sitl", "--world", str(world or DEFAULT_WORLD), "--listen", listen,
+    """Start a vehicle in a subprocess (`python -m skyspec.sitl ...`); stop it with ``.terminate()``."""
+    cmd = [sys.executable, "-m", "skyspec.sitl", "--world", str(world or DEFAULT_WORLD), "--listen", listen,
            "--speed", str(speed), "--wind", f"{wind[0]},{wind[1]}", "--seed", str(seed), "--aircraft", aircraft]
     if log:
         cmd += ["--log", str(log)]

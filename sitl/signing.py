@@ -9,7 +9,7 @@ import re
 import time
 from pathlib import Path
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 KEY_BYTES = 32
 _EPOCH_2015 = 1420070400   # the signing timestamp counts 10 us units since 2015-01-01 UTC

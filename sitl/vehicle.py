@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.trajectory import Trajectory
-from missions.world import World, load_world
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import World, load_world
 
 from .battery import Battery
 from .commander import Commander

@@ -1,7 +1,7 @@
 """Hypothesis strategies shared by the STL suites."""
 from hypothesis import strategies as st
 
-from missions import stl
+from skyspec.missions import stl
 
 bounds = st.tuples(st.integers(0, 4), st.integers(0, 4)).map(lambda t: (min(t), max(t)))
 

@@ -5,12 +5,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from missions import mission_items as mi
-from missions.compile import CompileOptions, compile_plan, geofence, home_of, offboard_stream, predict, to_local
-from missions.robustness import robustness
-from missions.spec import bind
-from missions.trajectory import Plan, Trajectory
-from missions.world import load_mission
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import CompileOptions, compile_plan, geofence, home_of, offboard_stream, predict, to_local
+from skyspec.missions.robustness import robustness
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Plan, Trajectory
+from skyspec.missions.world import load_mission
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
 
@@ -100,13 +100,13 @@ def test_predict_follows_commanded_speeds_and_holds():
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     w = m.world
     home = home_of(w)
-    from missions.compile import to_global
+    from skyspec.missions.compile import to_global
     a = to_global(w, home, (5, 50, 10))
     b = to_global(w, home, (25, 50, 10))
     mission = mi.WaypointMission((mi.takeoff(*a), mi.change_speed(4.0), mi.waypoint(*b, hold=3.0),
                                   mi.change_speed(2.0), mi.waypoint(*a)), home)
     tr = predict(mission, w, np.arange(0, 30.0, 0.05))
-    from missions.compile import arrivals
+    from skyspec.missions.compile import arrivals
     (i1, _, t1), (i2, _, t2) = [(i, a, b) for i, a, b in arrivals(mission.with_items(
         [dataclasses.replace(it, t=0.0) for it in mission.items]), w)]
     # 20 m from rest to rest at 4 m/s, MPC_ACC_HOR 2, MPC_JERK_AUTO 4: a jerk-limited trapezoid
@@ -120,7 +120,7 @@ def test_predict_follows_commanded_speeds_and_holds():
 
 
 def test_the_px4_leg_is_a_jerk_limited_trapezoid():
-    from missions import px4
+    from skyspec.missions import px4
     for length, v, a, j in ((20.0, 4.0, 2.0, 4.0), (60.0, 5.0, 3.0, 8.0), (100.0, 12.0, 2.0, 4.0)):
         leg, t = px4.Leg((0, 0, 10), (length, 0, 10), v, a, 3.0, 1.5, jerk=j), 0.0
         while not leg.done:
@@ -132,7 +132,7 @@ def test_the_px4_leg_is_a_jerk_limited_trapezoid():
 
 
 def test_px4_speed_at_a_waypoint():
-    from missions import px4
+    from skyspec.missions import px4
     lim = px4.Limits(cruise=5.0, accel=2.0, jerk=4.0, traj_p=0.5)
     # straight on: the cruise speed; a 90 degree turn through radius R: sqrt(MPC_XY_TRAJ_P A R tan 45)
     assert px4.speed_at_waypoint((0, 0), (50, 0), (100, 0), 5.0, lim, 2.0) == pytest.approx(5.0)
@@ -192,7 +192,7 @@ def test_geofence_has_the_workspace_and_every_no_fly_zone():
 
 def test_geofence_leaves_out_an_obstacle_the_plan_flies_over():
     import dataclasses
-    from missions.regions import Prism, Region
+    from skyspec.missions.regions import Prism, Region
     spec, plan = sar()
     w = spec.world
     low = Region("low_block", "obstacle", Prism.box(40, 50, 0, 10, 0, 5))
@@ -208,7 +208,7 @@ def test_timing_slack_is_how_late_the_mission_may_run():
     traj = polyline([(5, 50, z), (34, 78, z), (66, 78, z), (90, 50, z)], 4.0, 40)
     goal = m.world.region("R_g").shape
     t_in = float(traj.t[np.argmax(goal.depth(traj.p, 2) >= 0)])
-    from missions.compile import timing_slack
+    from skyspec.missions.compile import timing_slack
     spec = bind("G[0,40](~R_o) & F[0,27](R_g)", m.world)
     assert 27 - t_in - 1.0 <= timing_slack(spec, traj) <= 27 - t_in + 0.25
     assert timing_slack(bind("F[0,40](R_g)", m.world), traj, longest=3.0) == 3.0
@@ -231,5 +231,5 @@ def test_three_dimensional_plan_keeps_its_altitudes():
     assert max(alts) == pytest.approx(25.0, abs=0.05)
     assert alts[-1] == pytest.approx(12.0, abs=0.5)           # within the hold radius of the end
     assert c.deviation <= 1.0                                   # the mission's path, altitudes included
-    from missions.feasibility import check
+    from skyspec.missions.feasibility import check
     assert check(c.mission) == []

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from missions.spec import bind
-from missions.trajectory import Infeasible, Plan
-from planner import PlanOptions, plan
-from planner.deadlines import _reach, _shortest, prove_unreachable
-from planner.repair_cases import cases, world
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Infeasible, Plan
+from skyspec.planner import PlanOptions, plan
+from skyspec.planner.deadlines import _reach, _shortest, prove_unreachable
+from skyspec.planner.repair_cases import cases, world
 
 # Brute-force minimal deadlines of the repair cases (docs/benchmarks.md, "Diagnosis and repair").
 MINIMAL = {"task3": "G[0:40](~R_o)&F[0:23](R_g)", "deadline_20": "F[0:21](x >= 90)", "far_goal": "F[0:19](T)", "wall_top": "G[0:40](~W)&F[0:21](G)",
@@ -141,8 +141,8 @@ def test_samples_only_missions_and_relaxations_are_left_to_scip():
 
 def test_silent_on_every_feasible_benchmark_instance():
     """make bench plans all of these (docs/benchmarks.md); only deadline_20 and task3 are infeasible."""
-    from planner import instances as I
-    from planner.inputs import as_spec
+    from skyspec.planner import instances as I
+    from skyspec.planner.inputs import as_spec
     for inst in I.part_a() + I.part_b() + I.example_missions() + I.scaling():
         o = PlanOptions(**inst.options)
         proof = prove_unreachable(as_spec(inst.world, inst.stl, o), o)

@@ -5,10 +5,10 @@ import sys
 
 import pytest
 
-from gcs.logbook import validate
-from gcs.pipeline import inside_fence
-from missions import stl
-from missions.world import load_world
+from skyspec.gcs.logbook import validate
+from skyspec.gcs.pipeline import inside_fence
+from skyspec.missions import stl
+from skyspec.missions.world import load_world
 
 from conftest import EXAMPLES, ROOT
 from mcap_check import assert_clean
@@ -24,7 +24,7 @@ def test_fence_margin_shrinks_the_workspace_but_never_past_the_start():
 
 @pytest.mark.sitl
 def test_demo_flies_sar_and_the_repaired_task3(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "gcs", "demo", "--out", str(tmp_path), "--json"],
+    r = subprocess.run([sys.executable, "-m", "skyspec.gcs", "demo", "--out", str(tmp_path), "--json"],
                        capture_output=True, text=True, cwd=ROOT, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
     d = json.loads(r.stdout)["missions"]

@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import pytest
 
-from missions import stl
-from missions.spec import Spec, bind
-from missions.world import load_mission
-from planner.diagnosis import diagnose, events, geometric_diagnosis, is_feasible, with_bound
-from planner.repair_cases import unrepairable_cases, world
+from skyspec.missions import stl
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.world import load_mission
+from skyspec.planner.diagnosis import diagnose, events, geometric_diagnosis, is_feasible, with_bound
+from skyspec.planner.repair_cases import unrepairable_cases, world
 
 TASK3 = "missions/examples/task3.mission.yaml"
 

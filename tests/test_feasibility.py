@@ -4,9 +4,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from missions import mission_items as mi
-from missions.compile import compile_plan, to_global
-from missions.feasibility import Limits, MissionCheckError, check, require
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import compile_plan, to_global
+from skyspec.missions.feasibility import Limits, MissionCheckError, check, require
 
 from test_compile import sar
 
@@ -77,7 +77,7 @@ def test_relative_altitudes_without_home(compiled):
 
 def test_exclusion_polygons_need_not_be_convex():
     home = mi.GeoPoint(47.0, 8.0, 400.0)
-    from missions.geodesy import LocalFrame
+    from skyspec.missions.geodesy import LocalFrame
     f = LocalFrame(home)
     ring = np.array([(0, 0), (40, 0), (40, 40), (30, 40), (30, 10), (10, 10), (10, 40), (0, 40)], float)
     lat, lon, _ = f.from_enu(np.column_stack([ring, np.zeros(len(ring))]))

@@ -6,9 +6,9 @@ import sys
 import pytest
 from mcap.reader import make_reader
 
-from gcs.logbook import validate
-from missions import qgc
-from missions.compile import compile_plan
+from skyspec.gcs.logbook import validate
+from skyspec.missions import qgc
+from skyspec.missions.compile import compile_plan
 
 from mcap_check import assert_clean
 from test_compile import EXAMPLES, sar
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.sitl
 
 
 def skyspec(*args, timeout=300):
-    p = subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, timeout=timeout,
+    p = subprocess.run([sys.executable, "-m", "skyspec.gcs", *args], capture_output=True, text=True, timeout=timeout,
                        cwd=EXAMPLES.parent.parent)
     return p.returncode, p.stdout, p.stderr
 
@@ -84,9 +84,9 @@ def test_verify_a_qgroundcontrol_plan_file(tmp_path):
 
 def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
     """--connect: the 'real' vehicle here is a separate `skyspec sitl` process."""
-    from gcs.verify import free_udp_port
+    from skyspec.gcs.verify import free_udp_port
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", f"{EXAMPLES}/task3.mission.yaml",
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", f"{EXAMPLES}/task3.mission.yaml",
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "20", "--duration", "600"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
     try:
@@ -105,8 +105,8 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
 
 
 def test_repair_ask_declined_flies_nothing(tmp_path):
-    from gcs.pipeline import Request, run
-    from missions.world import load_mission
+    from skyspec.gcs.pipeline import Request, run
+    from skyspec.missions.world import load_mission
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     asked = []
     res = run(Request(m.world, m.instruction, m.stl, repair="ask", log=tmp_path / "ask.mcap",
@@ -131,8 +131,8 @@ def test_verify_refuses_a_plan_file_without_takeoff_naming_the_item(tmp_path):
 
 
 def test_a_late_waypoint_mission_is_replanned_with_earlier_deadlines():
-    from gcs.pipeline import Request, run
-    from missions.world import load_mission
+    from skyspec.gcs.pipeline import Request, run
+    from skyspec.missions.world import load_mission
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     res = run(Request(m.world, stl="G[0,30](~R_o) & F[0,30](R_g)"))
     assert res.exit_code == 0 and res.verification.verdict == "PASS"

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from missions.geodesy import (WGS84_A, WGS84_B, WGS84_E2, GeoPoint, LocalFrame, ecef_to_geodetic, enu_to_ned,
+from skyspec.missions.geodesy import (WGS84_A, WGS84_B, WGS84_E2, GeoPoint, LocalFrame, ecef_to_geodetic, enu_to_ned,
                               geodetic_to_ecef, ned_to_enu)
 
 

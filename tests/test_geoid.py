@@ -4,10 +4,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from missions import geoid
-from missions.compile import home_of
-from missions.geodesy import GeoPoint
-from missions.world import load_world
+from skyspec.missions import geoid
+from skyspec.missions.compile import home_of
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.world import load_world
 
 # NGA's check points for its EGM96 15' grid interpolation program (OUTINTPT.DAT of INTPT.F,
 # earth-info.nga.mil): latitude, longitude (0..360 east), geoid height in metres. NGA
@@ -47,7 +47,7 @@ def test_amsl_and_ellipsoid_heights_convert_both_ways():
 @pytest.mark.sitl
 def test_the_sitl_reports_altitudes_above_mean_sea_level():
     from test_sitl_protocol import Peer
-    from sitl import Vehicle
+    from skyspec.sitl import Vehicle
 
     world = load_world(Path(__file__).parents[1] / "missions" / "examples" / "sar.world.yaml")
     home = home_of(world)

@@ -6,11 +6,11 @@ import pytest
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from gcs.flight import Flight
-from gcs.log_schemas import schema_of
-from gcs.logbook import Logbook, LogbookError, validate
-from missions import qgc
-from missions.compile import compile_plan, to_global
+from skyspec.gcs.flight import Flight
+from skyspec.gcs.log_schemas import schema_of
+from skyspec.gcs.logbook import Logbook, LogbookError, validate
+from skyspec.missions import qgc
+from skyspec.missions.compile import compile_plan, to_global
 
 from mcap_check import assert_clean, doctor_errors, schema_errors
 from test_compile import sar
@@ -165,7 +165,7 @@ def _matrix(q):
 
 
 def test_attitude_goes_from_ned_frd_to_enu_flu():
-    from gcs.logbook import _enu_flu
+    from skyspec.gcs.logbook import _enu_flu
     ned_to_enu = np.array([[0, 1, 0], [1, 0, 0], [0, 0, -1.0]])
     flu_to_frd = np.diag([1.0, -1.0, -1.0])
     rng = np.random.default_rng(0)

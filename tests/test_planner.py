@@ -4,14 +4,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from missions import stl
-from missions.errors import HorizonError, InputError, UnknownRegionError
-from missions.robustness import robustness
-from missions.spec import bind
-from missions.trajectory import Infeasible, Plan
-from missions.world import State, VehicleProfile
-from planner import PlanOptions, plan
-from planner import instances as I
+from skyspec.missions import stl
+from skyspec.missions.errors import HorizonError, InputError, UnknownRegionError
+from skyspec.missions.robustness import robustness
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Infeasible, Plan
+from skyspec.missions.world import State, VehicleProfile
+from skyspec.planner import PlanOptions, plan
+from skyspec.planner import instances as I
 
 GAMMA = dict(objective="gamma", mip_gap=1e-4)
 

@@ -24,7 +24,7 @@ MISSION = textwrap.dedent("""\
 
 
 def skyspec(*args):
-    p = subprocess.run([sys.executable, "-m", "gcs", "plan", *args], capture_output=True, text=True, cwd=ROOT,
+    p = subprocess.run([sys.executable, "-m", "skyspec.gcs", "plan", *args], capture_output=True, text=True, cwd=ROOT,
                        timeout=300)
     return p.returncode, p.stdout, p.stderr
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from missions.trajectory import Plan
-from planner import PlanOptions, plan
-from planner import instances as I
+from skyspec.missions.trajectory import Plan
+from skyspec.planner import PlanOptions, plan
+from skyspec.planner import instances as I
 
 FACTOR = 100
 

@@ -1,12 +1,12 @@
 """planner.build: traceability records for every row; repair relaxations (temporal, predicate)."""
 import pytest
 
-from missions import stl
-from missions.errors import InputError
-from missions.trajectory import Infeasible, Plan
-from missions.world import load_mission
-from planner import PlanOptions, TraceRecord, build, plan
-from planner import instances as I
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.trajectory import Infeasible, Plan
+from skyspec.missions.world import load_mission
+from skyspec.planner import PlanOptions, TraceRecord, build, plan
+from skyspec.planner import instances as I
 
 from conftest import EXAMPLES
 

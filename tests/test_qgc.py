@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from missions import mission_items as mi
-from missions import qgc
-from missions.compile import compile_plan
-from missions.errors import InputError
+from skyspec.missions import mission_items as mi
+from skyspec.missions import qgc
+from skyspec.missions.compile import compile_plan
+from skyspec.missions.errors import InputError
 
 from test_compile import sar
 

@@ -16,11 +16,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from missions import mission_items as mi
-from missions import qgc
-from missions.errors import InputError
-from missions.geodesy import GeoPoint
-from missions.geoid import undulation
+from skyspec.missions import mission_items as mi
+from skyspec.missions import qgc
+from skyspec.missions.errors import InputError
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.geoid import undulation
 
 HOME = [47.3969, 8.5461, 488.0]      # AMSL, as QGC writes plannedHomePosition
 

@@ -10,12 +10,12 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from gcs.cli import main
-from gcs.regress.engines import LocalEngine, RayEngine
-from gcs.regress.flights import fly_task
-from gcs.regress.prepare import prepare
-from gcs.regress.runner import tasks_of
-from gcs.regress.suite import load_suite
+from skyspec.gcs.cli import main
+from skyspec.gcs.regress.engines import LocalEngine, RayEngine
+from skyspec.gcs.regress.flights import fly_task
+from skyspec.gcs.regress.prepare import prepare
+from skyspec.gcs.regress.runner import tasks_of
+from skyspec.gcs.regress.suite import load_suite
 
 from conftest import EXAMPLES
 
@@ -160,10 +160,10 @@ def test_a_mission_that_fails_its_rule_exits_4_with_a_junit_failure_naming_it(sm
 def test_the_lockstep_upload_is_what_the_mavlink_endpoint_stores(small):
     from types import SimpleNamespace
 
-    from gcs.regress import lockstep
-    from gcs.verify import free_udp_port
-    from missions import mission_items as mi
-    from sitl.vehicle import Vehicle
+    from skyspec.gcs.regress import lockstep
+    from skyspec.gcs.verify import free_udp_port
+    from skyspec.missions import mission_items as mi
+    from skyspec.sitl.vehicle import Vehicle
     p = small[2][0]
     m = p.compiled.mission
     assert m.geofence.polygons, "the example's workspace is a fence"
@@ -180,8 +180,8 @@ def test_the_lockstep_upload_is_what_the_mavlink_endpoint_stores(small):
 def test_a_repaired_mission_is_prepared_as_fly_repair_auto_prepares_it():
     # Task 3 is infeasible as written: repaired, then re-planned (or the repair widened) for the
     # waypoint vehicle's timing, by the pipeline's own stages
-    from gcs import pipeline
-    from missions.world import load_mission
+    from skyspec.gcs import pipeline
+    from skyspec.missions.world import load_mission
     entry = next(e for e in load_suite(f"{EXAMPLES}/examples.suite.yaml").missions if e.name == "task3")
     got = prepare(entry)
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")

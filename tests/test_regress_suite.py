@@ -6,11 +6,11 @@ import re
 
 import pytest
 
-from gcs.cli import main
-from gcs.regress.flights import Node, Outcome, Task
-from gcs.regress.results import Case, Status
-from gcs.regress.suite import Cell, Fault, PassRule, Verdict, Wind, load_suite
-from missions.errors import InputError
+from skyspec.gcs.cli import main
+from skyspec.gcs.regress.flights import Node, Outcome, Task
+from skyspec.gcs.regress.results import Case, Status
+from skyspec.gcs.regress.suite import Cell, Fault, PassRule, Verdict, Wind, load_suite
+from skyspec.missions.errors import InputError
 
 from conftest import EXAMPLES
 

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import pytest
 
-from missions import stl
-from missions.errors import InputError
-from missions.robustness import evaluate
-from missions.spec import bind
-from missions.world import load_mission
-from planner import PlanOptions, plan
-from planner.advisor import OverrideAdvisor
-from planner.diagnosis import is_feasible
-from planner.repair import _Amounts, reconstruct, repair
-from planner.repair_cases import _match, brute_force, cases, unrepairable_cases
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.robustness import evaluate
+from skyspec.missions.spec import bind
+from skyspec.missions.world import load_mission
+from skyspec.planner import PlanOptions, plan
+from skyspec.planner.advisor import OverrideAdvisor
+from skyspec.planner.diagnosis import is_feasible
+from skyspec.planner.repair import _Amounts, reconstruct, repair
+from skyspec.planner.repair_cases import _match, brute_force, cases, unrepairable_cases
 
 TASK3 = "missions/examples/task3.mission.yaml"
 CASES = {c.name: c for c in cases() + unrepairable_cases()}
@@ -94,7 +94,7 @@ def test_safety_nodes_are_never_relaxed():
         plan(spec.world, spec, PlanOptions(relax={"0.0": "temporal"}))
     with pytest.raises(InputError, match="safety"):
         plan(spec.world, spec, PlanOptions(relax={"0.0.0.0": "predicate"}))
-    from planner.diagnosis import events
+    from skyspec.planner.diagnosis import events
     safety = tuple(e for e in events(spec).values() if e.role == "safety")
     with pytest.raises(InputError, match="safety"):
         repair(spec, m.instruction, advisor=OverrideAdvisor({"R_o": "predicate"}, safety=safety))

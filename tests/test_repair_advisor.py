@@ -6,12 +6,12 @@ import json
 
 import pytest
 
-from missions.errors import InputError
-from missions.spec import bind
-from planner.advisor import (AdviceRequest, ModelAdvisor, OverrideAdvisor, RuleAdvisor, model_prompt,
+from skyspec.missions.errors import InputError
+from skyspec.missions.spec import bind
+from skyspec.planner.advisor import (AdviceRequest, ModelAdvisor, OverrideAdvisor, RuleAdvisor, model_prompt,
                              parse_model_answer, parse_overrides)
-from planner.diagnosis import events
-from planner.repair_cases import world
+from skyspec.planner.diagnosis import events
+from skyspec.planner.repair_cases import world
 
 W = world("adv", [("R_o", "obstacle", (35, 65, 25, 75)), ("R_g", "goal", (85, 95, 45, 55)),
                   ("S", "search", (20, 30, 45, 55))])

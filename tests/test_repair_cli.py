@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from gcs.cli import main
-from missions import stl
+from skyspec.gcs.cli import main
+from skyspec.missions import stl
 
 TASK3 = "missions/examples/task3.mission.yaml"
 

@@ -1,12 +1,12 @@
 """A speed or altitude limit the operator gave is part of the flight envelope: safety, never relaxed."""
 import pytest
 
-from missions.errors import InputError
-from missions.spec import bind
-from missions.world import load_mission
-from planner import repair
-from planner.advisor import OverrideAdvisor
-from planner.diagnosis import events
+from skyspec.missions.errors import InputError
+from skyspec.missions.spec import bind
+from skyspec.missions.world import load_mission
+from skyspec.planner import repair
+from skyspec.planner.advisor import OverrideAdvisor
+from skyspec.planner.diagnosis import events
 
 from conftest import EXAMPLES
 

@@ -6,12 +6,12 @@ from hypothesis import strategies as st
 
 from strategies import formulas
 
-from missions import stl
-from missions.errors import HorizonError
-from missions.robustness import boolean, evaluate, robustness, signal
-from missions.spec import bind
-from missions.trajectory import Trajectory
-from missions.world import load_world
+from skyspec.missions import stl
+from skyspec.missions.errors import HorizonError
+from skyspec.missions.robustness import boolean, evaluate, robustness, signal
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import load_world
 
 from conftest import EXAMPLES
 

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from gcs.cli import main
-from missions.errors import InputError
+from skyspec.gcs.cli import main
+from skyspec.missions.errors import InputError
 
 from conftest import EXAMPLES
 
@@ -117,7 +117,7 @@ def test_non_utf8_trace_and_eval_files_are_located(tmp_path, capsys):
     lines.write_bytes(b'{"sentence": "\xff"}\n')
     code, d = cli(capsys, "stl", "robustness", "F[0:5](R_g)", "--trace", trace, "--world", EXAMPLES / "task3.mission.yaml")
     assert code == 2 and "UTF-8" in d["error"] and d["where"] == str(trace)
-    from translator.evaluate import read_jsonl
+    from skyspec.translator.evaluate import read_jsonl
     with pytest.raises(InputError, match="UTF-8"):
         read_jsonl(lines)
 
@@ -125,7 +125,7 @@ def test_non_utf8_trace_and_eval_files_are_located(tmp_path, capsys):
 @pytest.mark.parametrize("text", ["reach the goal within -5 seconds", "reach the goal within minus 5 s",
                                   "hold the goal for -3 steps", "reach the goal within \u22125 seconds"])
 def test_negative_durations_are_refused(text):
-    from translator.units import to_steps
+    from skyspec.translator.units import to_steps
     with pytest.raises(InputError, match="negative duration") as e:
         to_steps(text)
     assert e.value.where.startswith("instruction:1:")
@@ -133,7 +133,7 @@ def test_negative_durations_are_refused(text):
 
 @pytest.mark.parametrize("text", ["reach the goal in 5-10 seconds", "visit the goal - 130 sec later"])
 def test_ranges_and_dashes_are_not_negative(text):
-    from translator.units import to_steps
+    from skyspec.translator.units import to_steps
     assert "steps" in to_steps(text)[0]
 
 
@@ -157,11 +157,11 @@ def test_a_formula_too_large_for_the_time_limit_is_refused_up_front(capsys):
 
 
 def test_the_row_estimate_bounds_the_built_model():
-    from missions.spec import bind
-    from missions.world import load_mission
-    from planner import PlanOptions
-    from planner.encoding import build
-    from planner.inputs import estimate_rows
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_mission
+    from skyspec.planner import PlanOptions
+    from skyspec.planner.encoding import build
+    from skyspec.planner.inputs import estimate_rows
     for name in ("task1", "task3", "sar"):
         m = load_mission(EXAMPLES / f"{name}.mission.yaml")
         spec, o = bind(m.stl, m.world), PlanOptions(time_limit=20)
@@ -174,7 +174,7 @@ def test_the_row_estimate_bounds_the_built_model():
 def test_a_log_cut_anywhere_keeps_every_flushed_record(tmp_path):
     """The bytes on disk after each flush, cut at any later offset (a kill -9 mid-write), read
     back with every record flushed before the cut."""
-    from gcs.logbook import Logbook, readable
+    from skyspec.gcs.logbook import Logbook, readable
     path = tmp_path / "run.mcap"
     log = Logbook(path)
     sizes = []
@@ -196,8 +196,8 @@ def test_a_log_cut_anywhere_keeps_every_flushed_record(tmp_path):
 # --------------------------------------------------------------------------- clearance
 
 def _flight(world, truth_xy, samples_xy):
-    from gcs.flight import Flight
-    from missions.geodesy import GeoPoint
+    from skyspec.gcs.flight import Flight
+    from skyspec.missions.geodesy import GeoPoint
     z = world.planar_altitude
     lat, lon, alt = world.frame.from_enu(np.column_stack([samples_xy, np.full(len(samples_xy), z)]))
     n = len(samples_xy)
@@ -209,8 +209,8 @@ def _flight(world, truth_xy, samples_xy):
 
 def test_a_path_through_a_wall_between_samples_is_a_breach(tmp_path):
     """Samples once per second on either side of a 2 m wall; the SITL's 10 Hz track crosses it."""
-    from gcs.verify import clearance
-    from missions.world import load_mission
+    from skyspec.gcs.verify import clearance
+    from skyspec.missions.world import load_mission
     f = tmp_path / "wall.mission.yaml"
     f.write_text(TASK3.replace("x: [35, 65], y: [25, 75]", "x: [49, 51], y: [25, 75]"))
     world = load_mission(f).world
@@ -222,8 +222,8 @@ def test_a_path_through_a_wall_between_samples_is_a_breach(tmp_path):
 
 
 def test_a_breach_fails_the_run_even_when_the_stl_held():
-    from gcs.verify import Breach, Disturbance, Run
-    from missions.robustness import Report
+    from skyspec.gcs.verify import Breach, Disturbance, Run
+    from skyspec.missions.robustness import Report
     ok = Report(1.0, True, ())
     assert Run(Disturbance(), None, None, ok).passed
     r = Run(Disturbance(), None, None, ok, breach=Breach("R_o", 3.0, 0.8, 2))
@@ -231,9 +231,9 @@ def test_a_breach_fails_the_run_even_when_the_stl_held():
 
 
 def test_the_offboard_stream_carries_the_geofence():
-    from missions.compile import offboard_stream
-    from missions.world import load_mission
-    from planner import plan
+    from skyspec.missions.compile import offboard_stream
+    from skyspec.missions.world import load_mission
+    from skyspec.planner import plan
     m = load_mission(EXAMPLES / "task1.mission.yaml")
     s = offboard_stream(plan(m.world, m.stl), m.world)
     names = {p.name for p in s.fence.polygons}
@@ -243,8 +243,8 @@ def test_the_offboard_stream_carries_the_geofence():
 # --------------------------------------------------------------------------- identity
 
 def test_the_wrong_vehicle_or_place_is_refused():
-    from gcs.preflight import PreflightError, check_vehicle
-    from missions.geodesy import GeoPoint, LocalFrame
+    from skyspec.gcs.preflight import PreflightError, check_vehicle
+    from skyspec.missions.geodesy import GeoPoint, LocalFrame
     home = GeoPoint(22.5886, 113.9706, 30.0)
     quad = {"type": 2, "autopilot": 12}
     near = LocalFrame(home).from_enu(np.array([6.0, 6.0, 1.0]))

@@ -12,8 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from gcs.logbook import readable
-from gcs.verify import free_udp_port
+from skyspec.gcs.logbook import readable
+from skyspec.gcs.verify import free_udp_port
 
 from conftest import EXAMPLES, ROOT
 
@@ -24,7 +24,7 @@ STAGE_RECORDS = {"stl": "/stl", "plan": "/plan", "compile": "/mission/items"}
 
 
 def _station(*args, **kw):
-    return subprocess.Popen([sys.executable, "-m", "gcs", *args], cwd=ROOT, stdout=subprocess.PIPE,
+    return subprocess.Popen([sys.executable, "-m", "skyspec.gcs", *args], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True, **kw)
 
 
@@ -85,14 +85,14 @@ def test_sigterm_prints_the_json_with_the_reason_and_exits_1(tmp_path):
 
 
 def _real_vehicle(world, port, speed=20.0):
-    from sitl import Vehicle
+    from skyspec.sitl import Vehicle
     return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=speed, seed=5).start()
 
 
 def test_sigterm_during_a_real_flight_sends_the_vehicle_home(tmp_path):
-    from gcs.interrupt import signals_raise
-    from gcs.pipeline import Request, run
-    from missions.world import load_mission
+    from skyspec.gcs.interrupt import signals_raise
+    from skyspec.gcs.pipeline import Request, run
+    from skyspec.missions.world import load_mission
     m = load_mission(EXAMPLES / "task1.mission.yaml")
     port = free_udp_port()
     vehicle = _real_vehicle(m.world, port, speed=2.0)      # slow enough to be interrupted mid-mission
@@ -123,13 +123,13 @@ def test_a_vehicle_away_from_the_verified_home_is_refused_before_anything_is_sen
     """The "real" vehicle's world is the mission's moved 1.1 km east: same local plan, other home."""
     import dataclasses
 
-    from gcs.preflight import PreflightError, check_vehicle
-    from gcs.verify import fly
-    from missions.compile import compile_plan, home_of
-    from missions.geodesy import GeoPoint
-    from missions.spec import bind
-    from missions.world import load_mission
-    from planner import plan
+    from skyspec.gcs.preflight import PreflightError, check_vehicle
+    from skyspec.gcs.verify import fly
+    from skyspec.missions.compile import compile_plan, home_of
+    from skyspec.missions.geodesy import GeoPoint
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_mission
+    from skyspec.planner import plan
     m = load_mission(EXAMPLES / "task1.mission.yaml")
     spec = bind(m.stl, m.world)
     compiled = compile_plan(plan(m.world, spec), spec)
@@ -149,7 +149,7 @@ def test_a_vehicle_away_from_the_verified_home_is_refused_before_anything_is_sen
 
 
 def test_an_unaccepted_repair_flies_nothing_on_the_real_vehicle():
-    from missions.world import load_mission
+    from skyspec.missions.world import load_mission
     m = load_mission(EXAMPLES / "task3.mission.yaml")
     port = free_udp_port()
     vehicle = _real_vehicle(m.world, port)
@@ -168,13 +168,13 @@ def test_an_unaccepted_repair_flies_nothing_on_the_real_vehicle():
 def test_the_station_signs_through_mavsdk_and_an_unsigned_station_is_refused():
     """A signing "real" vehicle: MAVSDK (which cannot sign) flies it through the signing relay;
     the same station without the key gets nothing accepted, and the vehicle never arms."""
-    from gcs.link import LinkError, Timeouts
-    from gcs.verify import fly
-    from missions.compile import compile_plan
-    from missions.spec import bind
-    from missions.world import load_mission
-    from planner import plan
-    from sitl import Vehicle
+    from skyspec.gcs.link import LinkError, Timeouts
+    from skyspec.gcs.verify import fly
+    from skyspec.missions.compile import compile_plan
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_mission
+    from skyspec.planner import plan
+    from skyspec.sitl import Vehicle
     key = bytes(range(32))
     m = load_mission(EXAMPLES / "task1.mission.yaml")
     spec = bind(m.stl, m.world)

@@ -12,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from missions.world import load_mission
+from skyspec.missions.world import load_mission
 
 from conftest import ROOT
 
@@ -52,7 +52,7 @@ def enclosed(tmp_path):
 
 
 def test_the_enclosed_start_is_proven_infeasible(enclosed):
-    from planner import PlanOptions, plan
+    from skyspec.planner import PlanOptions, plan
     m = load_mission(enclosed)
     assert plan(m.world, m.stl, PlanOptions(time_limit=10)).status == "infeasible"
 
@@ -60,7 +60,7 @@ def test_the_enclosed_start_is_proven_infeasible(enclosed):
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(x=st.floats(30, 60), thick=st.floats(0.5, 2.0), gap=st.floats(10, 30))
 def test_no_plan_crosses_a_thin_wall_between_samples(tmp_path, x, thick, gap):
-    from planner import plan
+    from skyspec.planner import plan
     text = ENCLOSED.replace('G[0:40](~W1 & ~W2) & F[0:40](goal)', 'G[0:40](~W1) & F[0:40](goal)').replace(
         "start: {position: [5, 5]}", "start: {position: [5, 50]}").replace(
         "{x: [0, 12], y: [12, 14]}", f"{{x: [{x:.3f}, {x + thick:.3f}], y: [{gap:.3f}, 100]}}").replace(
@@ -76,7 +76,7 @@ def test_no_plan_crosses_a_thin_wall_between_samples(tmp_path, x, thick, gap):
 @pytest.mark.sitl
 def test_flying_the_enclosed_mission_never_passes(enclosed):
     """Whatever the planner says, the flown path through W2 is caught at the SITL's own rate."""
-    proc = subprocess.run([sys.executable, "-m", "gcs", "fly", "--mission", str(enclosed), "--time-limit", "10",
+    proc = subprocess.run([sys.executable, "-m", "skyspec.gcs", "fly", "--mission", str(enclosed), "--time-limit", "10",
                            "--json"],
                           capture_output=True, text=True, timeout=600, cwd=ROOT)
     d = json.loads(proc.stdout)

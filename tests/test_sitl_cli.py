@@ -11,13 +11,13 @@ import pytest
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 
-from sitl.serve import spawn, system_address
+from skyspec.sitl.serve import spawn, system_address
 
 pytestmark = pytest.mark.sitl
 
 
 def skyspec(*args):
-    return subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([sys.executable, "-m", "skyspec.gcs", *args], capture_output=True, text=True, timeout=120)
 
 
 def test_runs_for_a_duration_and_writes_a_telemetry_log(tmp_path):

@@ -26,8 +26,8 @@ from mavsdk.plugins.mission_raw import MissionRawError, MissionRawResult
 from mavsdk.plugins.offboard import AccelerationNed, PositionNedYaw, VelocityNedYaw
 from mavsdk.plugins.telemetry import FlightMode
 
-from sitl import Vehicle
-from sitl.reference import SampledReference, demo_plan
+from skyspec.sitl import Vehicle
+from skyspec.sitl.reference import SampledReference, demo_plan
 
 pytestmark = pytest.mark.sitl
 

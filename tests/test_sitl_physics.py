@@ -3,9 +3,9 @@ import math
 
 import pytest
 
-from missions.world import load_world
-from sitl.controller import Controller, Setpoint
-from sitl.physics import Physics
+from skyspec.missions.world import load_world
+from skyspec.sitl.controller import Controller, Setpoint
+from skyspec.sitl.physics import Physics
 
 WORLD = "missions/examples/sar3.world.yaml"
 

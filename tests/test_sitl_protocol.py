@@ -6,9 +6,9 @@ import time
 import pytest
 from pymavlink.dialects.v20 import common as mav
 
-from sitl import Vehicle
-from sitl.mavlink_endpoint import custom_mode, parse_listen
-from missions.errors import InputError
+from skyspec.sitl import Vehicle
+from skyspec.sitl.mavlink_endpoint import custom_mode, parse_listen
+from skyspec.missions.errors import InputError
 
 pytestmark = pytest.mark.sitl
 
@@ -159,7 +159,7 @@ def test_listen_strings_are_checked():
 
 
 def test_an_injected_link_drop_silences_both_directions():
-    from sitl import Environment
+    from skyspec.sitl import Environment
     peer = Peer()
     v = Vehicle(listen=f"udpout:127.0.0.1:{peer.port}", speed=10.0, seed=2,
                 env=Environment(link_drops=[(3.0, 1e9)])).start()

@@ -7,9 +7,9 @@ import time
 import pytest
 from pymavlink.dialects.v20 import common as mav
 
-from sitl import Vehicle
-from sitl.signing import load_key, sign, timestamp_now
-from missions.errors import InputError
+from skyspec.sitl import Vehicle
+from skyspec.sitl.signing import load_key, sign, timestamp_now
+from skyspec.missions.errors import InputError
 
 from test_sitl_protocol import Peer, ack
 

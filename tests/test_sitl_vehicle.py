@@ -5,14 +5,14 @@ import struct
 import numpy as np
 import pytest
 
-from sitl import Environment, Gust, MotorFailure, Vehicle
-from sitl.battery import Battery
-from sitl.controller import Setpoint
-from sitl.geofence import FenceCircle, FencePolygon, Geofence
-from sitl.mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_TAKEOFF, NAV_WAYPOINT, Item,
+from skyspec.sitl import Environment, Gust, MotorFailure, Vehicle
+from skyspec.sitl.battery import Battery
+from skyspec.sitl.controller import Setpoint
+from skyspec.sitl.geofence import FenceCircle, FencePolygon, Geofence
+from skyspec.sitl.mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_TAKEOFF, NAV_WAYPOINT, Item,
                           check)
-from sitl.params import Params
-from sitl.reference import demo_plan, fly_offboard
+from skyspec.sitl.params import Params
+from skyspec.sitl.reference import demo_plan, fly_offboard
 
 NAN = float("nan")
 
@@ -223,9 +223,9 @@ def test_pre_arm_checks_refuse_with_a_reason():
 
 
 def test_the_flown_truth_comes_back_as_a_missions_trajectory():
-    from missions.robustness import robustness
-    from missions.spec import bind
-    from missions.world import load_world
+    from skyspec.missions.robustness import robustness
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_world
     world = load_world("missions/examples/sar3.world.yaml")
     v = Vehicle(world, seed=1)
     airborne(v, z=world.planar_altitude)

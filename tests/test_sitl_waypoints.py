@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 from pymavlink.dialects.v20 import common as mav
 
-from gcs.verify import Disturbance, evaluate_flight, fly
-from gcs.waypoint_bench import arrival_errors
-from missions.compile import compile_plan
-from missions.spec import bind
-from missions.trajectory import Plan
-from missions.world import load_mission
-from planner import plan
-from sitl import Vehicle
+from skyspec.gcs.verify import Disturbance, evaluate_flight, fly
+from skyspec.gcs.waypoint_bench import arrival_errors
+from skyspec.missions.compile import compile_plan
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import load_mission
+from skyspec.planner import plan
+from skyspec.sitl import Vehicle
 from test_sitl_protocol import Peer
 
 from conftest import EXAMPLES

@@ -11,11 +11,11 @@ import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
-from gcs import speech  # noqa: E402
-from gcs.cli import main  # noqa: E402
-from missions import stl  # noqa: E402
-from missions.errors import InputError  # noqa: E402
-from missions.world import load_mission, load_world  # noqa: E402
+from skyspec.gcs import speech  # noqa: E402
+from skyspec.gcs.cli import main  # noqa: E402
+from skyspec.missions import stl  # noqa: E402
+from skyspec.missions.errors import InputError  # noqa: E402
+from skyspec.missions.world import load_mission, load_world  # noqa: E402
 
 from conftest import EXAMPLES  # noqa: E402
 
@@ -150,7 +150,7 @@ def test_a_region_name_heard_unsure_is_asked_back_not_guessed():
 
 def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
     from PySide6.QtCore import Qt
-    from gcs.push_to_talk import PushToTalk
+    from skyspec.gcs.push_to_talk import PushToTalk
     w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
     qtbot.addWidget(w)
     w.use_file(sar_wav)
@@ -167,7 +167,7 @@ def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
 
 
 def test_push_to_talk_without_a_microphone_says_why(qtbot):
-    from gcs.push_to_talk import PushToTalk
+    from skyspec.gcs.push_to_talk import PushToTalk
     w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"), device="no such microphone")
     qtbot.addWidget(w)
     assert not w.button.isEnabled()
@@ -176,7 +176,7 @@ def test_push_to_talk_without_a_microphone_says_why(qtbot):
 
 def test_push_to_talk_refuses_a_silent_recording(qtbot, tmp_path):
     import soundfile
-    from gcs.push_to_talk import PushToTalk
+    from skyspec.gcs.push_to_talk import PushToTalk
     w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
     qtbot.addWidget(w)
     soundfile.write(str(tmp_path / "quiet.wav"), np.zeros(8000, dtype=np.float32), 16000)
@@ -186,8 +186,8 @@ def test_push_to_talk_refuses_a_silent_recording(qtbot, tmp_path):
 
 def test_fly_takes_the_spoken_instruction(sar_wav, tmp_path, capsys):
     """`fly --audio`: the transcript is the instruction the pipeline translates (not flown here)."""
-    from gcs.cli import build_parser
-    from gcs.cli.fly import request
+    from skyspec.gcs.cli import build_parser
+    from skyspec.gcs.cli.fly import request
     args = build_parser().parse_args(["fly", "--audio", str(sar_wav), "--world", str(EXAMPLES / "sar.world.yaml")])
     req, heard = request(args)
     assert req.instruction == heard.text and heard.text.startswith("search rescue area 1, rescue area 2 and")
@@ -202,7 +202,7 @@ def test_fly_takes_the_spoken_instruction(sar_wav, tmp_path, capsys):
 def test_space_held_in_the_station_window_talks_but_not_while_typing(qtbot, sar_wav):
     from PySide6.QtCore import Qt
     from PySide6.QtWidgets import QLineEdit, QVBoxLayout, QWidget
-    from gcs.push_to_talk import PushToTalk
+    from skyspec.gcs.push_to_talk import PushToTalk
     host = QWidget()
     qtbot.addWidget(host)
     box, ptt = QLineEdit(host), PushToTalk(load_world(EXAMPLES / "sar.world.yaml"), host)

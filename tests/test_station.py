@@ -8,11 +8,11 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 from PySide6.QtCore import Qt, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication, QComboBox, QMessageBox  # noqa: E402
 
-from gcs.logbook import validate  # noqa: E402
-from gcs.station import LinkState, Station  # noqa: E402
-from gcs.window.main_window import StationWindow  # noqa: E402
-from gcs.window.mission_panel import LOCKED  # noqa: E402
-from missions.world import load_mission  # noqa: E402
+from skyspec.gcs.logbook import validate  # noqa: E402
+from skyspec.gcs.station import LinkState, Station  # noqa: E402
+from skyspec.gcs.window.main_window import StationWindow  # noqa: E402
+from skyspec.gcs.window.mission_panel import LOCKED  # noqa: E402
+from skyspec.missions.world import load_mission  # noqa: E402
 
 from conftest import EXAMPLES  # noqa: E402
 from mcap_check import assert_clean  # noqa: E402
@@ -122,9 +122,9 @@ def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed
     import subprocess
     import sys
 
-    from gcs.pipeline import Request, prepare
-    from gcs.station import fingerprint
-    from gcs.verify import free_udp_port
+    from skyspec.gcs.pipeline import Request, prepare
+    from skyspec.gcs.station import fingerprint
+    from skyspec.gcs.verify import free_udp_port
     t3 = load_mission(EXAMPLES / "task3.mission.yaml")
     cli = prepare(Request(t3.world, t3.instruction, t3.stl))        # fly's own path up to the flight
     assert cli.exit_code == 0 and cli.repaired_stl
@@ -161,7 +161,7 @@ def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed
     key = tmp_path / "link.key"
     key.write_text("5a" * 32)
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", str(EXAMPLES / "task3.mission.yaml"),
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", str(EXAMPLES / "task3.mission.yaml"),
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300",
                                 "--signing-key", str(key)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
@@ -300,9 +300,9 @@ def test_connect_to_a_vehicle_by_its_mavlink_url(qtbot, sar):
     import subprocess
     import sys
 
-    from gcs.verify import free_udp_port
+    from skyspec.gcs.verify import free_udp_port
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "gcs", "sitl", "--world", str(EXAMPLES / "sar.world.yaml"),
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", str(EXAMPLES / "sar.world.yaml"),
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
     try:

@@ -6,13 +6,13 @@ import sys
 
 import pytest
 
-from gcs import doctor
+from skyspec.gcs import doctor
 
 from conftest import ROOT
 
 
 def test_doctor_on_this_machine_is_one_json_object():
-    p = subprocess.run([sys.executable, "-m", "gcs", "doctor", "--json"], capture_output=True, text=True, cwd=ROOT)
+    p = subprocess.run([sys.executable, "-m", "skyspec.gcs", "doctor", "--json"], capture_output=True, text=True, cwd=ROOT)
     d = json.loads(p.stdout)
     assert p.returncode == (0 if d["ok"] else 1) and "Traceback" not in p.stderr
 

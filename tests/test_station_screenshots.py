@@ -1,4 +1,4 @@
-"""The README's screenshots come from `python -m gcs.window.screenshots` (under Xvfb for the
+"""The README's screenshots come from `python -m skyspec.gcs.window.screenshots` (under Xvfb for the
 committed ones): regenerated here offscreen through the whole flow, none of them blank."""
 import os
 
@@ -8,7 +8,7 @@ import pytest
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 from PySide6.QtGui import QImage  # noqa: E402
 
-from gcs.window.screenshots import shoot  # noqa: E402
+from skyspec.gcs.window.screenshots import shoot  # noqa: E402
 
 from conftest import ROOT  # noqa: E402
 

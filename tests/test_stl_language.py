@@ -6,9 +6,9 @@ from hypothesis import given, settings
 
 from strategies import formulas
 
-from missions import stl
-from missions.errors import STLSyntaxError
-from translator.data import dataset_path
+from skyspec.missions import stl
+from skyspec.missions.errors import STLSyntaxError
+from skyspec.translator.data import dataset_path
 
 
 def test_validation_split_round_trips_in_dataset_notation():

@@ -4,14 +4,14 @@ from pathlib import Path
 
 import pytest
 
-from missions import stl
-from missions.errors import InputError, UnknownRegionError
-from missions.world import load_world
-from translator import station, units
-from translator.coverage import left_over, slip
-from translator.decoding import Decoded
-from translator.lifting import lift
-from translator.station import LeftOutError, _check_nothing_dropped
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError, UnknownRegionError
+from skyspec.missions.world import load_world
+from skyspec.translator import station, units
+from skyspec.translator.coverage import left_over, slip
+from skyspec.translator.decoding import Decoded
+from skyspec.translator.lifting import lift
+from skyspec.translator.station import LeftOutError, _check_nothing_dropped
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -5,10 +5,10 @@ import re
 import pytest
 import torch
 
-from missions import stl
-from translator import data, decoding, engine
-from translator.model import generate, load
-from translator.vocab import END_THINK, STRUCTURAL, Vocab, build_tokenizer
+from skyspec.missions import stl
+from skyspec.translator import data, decoding, engine
+from skyspec.translator.model import generate, load
+from skyspec.translator.vocab import END_THINK, STRUCTURAL, Vocab, build_tokenizer
 
 SENTENCES = [
     "The UAV must avoid the zorblax pylon and reach the quide mast within 45 timesteps.",
@@ -150,7 +150,7 @@ def test_lora_adapter_path(qwen_dir, tmp_path):
 
 
 def test_lora_sft_on_a_local_pretrained_model(qwen_dir, tmp_path):
-    from translator.train import main
+    from skyspec.translator.train import main
     out = tmp_path / "run"
     assert main(["--model", str(qwen_dir), "--stage", "cot", "--sft-steps", "2", "--eval-every", "2", "--dev-n", "0",
                  "--batch", "2", "--n-template", "10", "--n-extended", "10", "--out", str(out)]) == 0

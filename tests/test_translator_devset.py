@@ -5,11 +5,11 @@ from collections import Counter
 
 import pytest
 
-from missions import stl
-from missions.world import load_world
-from translator import devset
-from translator.grounding import SAFETY_ENFORCED, resolve
-from translator.units import to_steps
+from skyspec.missions import stl
+from skyspec.missions.world import load_world
+from skyspec.translator import devset
+from skyspec.translator.grounding import SAFETY_ENFORCED, resolve
+from skyspec.translator.units import to_steps
 
 
 @pytest.fixture(scope="module")

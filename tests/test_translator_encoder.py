@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 import torch
 
-from translator import decoding
-from translator.encoder import Fusion, attach, base_path, fused_forward, fusion_of, prompt_states, shared_encoder
-from translator.incremental import FastLM, HFLM
-from translator.model import SHIPPED, load
-from translator.vocab import Vocab
+from skyspec.translator import decoding
+from skyspec.translator.encoder import Fusion, attach, base_path, fused_forward, fusion_of, prompt_states, shared_encoder
+from skyspec.translator.incremental import FastLM, HFLM
+from skyspec.translator.model import SHIPPED, load
+from skyspec.translator.vocab import Vocab
 
 
 @pytest.fixture(scope="module")
@@ -78,8 +78,8 @@ def test_a_zero_fusion_reads_exactly_as_the_decoder_alone(shipped):
 
 
 def test_a_training_step_moves_the_fusion_and_the_decoder(shipped, tmp_path):
-    from translator.engine import target_ids
-    from missions import stl
+    from skyspec.translator.engine import target_ids
+    from skyspec.missions import stl
     model = load().model
     v = shipped.vocab
     f = Fusion(384, model.config.hidden_size)

@@ -4,11 +4,11 @@ import random
 
 import pytest
 
-from missions import stl
-from missions.errors import InputError
-from translator import data, engine, generator, units
-from translator.decoding import Stepper, _Answer
-from translator.vocab import ANSWER, END_ANSWER, Vocab, build_tokenizer
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.translator import data, engine, generator, units
+from skyspec.translator.decoding import Stepper, _Answer
+from skyspec.translator.vocab import ANSWER, END_ANSWER, Vocab, build_tokenizer
 
 
 def test_hold_arithmetic_in_trace():

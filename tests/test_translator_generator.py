@@ -5,9 +5,9 @@ import re
 
 import pytest
 
-from missions import stl
-from translator import generator as g
-from translator.units import to_steps
+from skyspec.missions import stl
+from skyspec.translator import generator as g
+from skyspec.translator.units import to_steps
 
 POOL = ["red mailbox", "R_s3", "blue sofa", "T2"]
 SEEDS = range(40)
@@ -201,7 +201,7 @@ def test_ordered_new_forms_are_drawn_with_the_chain_label(names):
 
 
 def test_ordered_statements_lift_with_their_chain():
-    from translator.lifting import lift_pair
+    from skyspec.translator.lifting import lift_pair
     rng = random.Random(5)
     n = 0
     for c in _one(g.ordered, ["T2", "blue sofa", "R_s3"], 90, n=500):

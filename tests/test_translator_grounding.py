@@ -3,11 +3,11 @@ from pathlib import Path
 
 import pytest
 
-from missions import stl
-from missions.errors import InputError, UnknownRegionError
-from missions.world import load_world
-from translator import guard
-from translator.grounding import contradictions, ground, resolve
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError, UnknownRegionError
+from skyspec.missions.world import load_world
+from skyspec.translator import guard
+from skyspec.translator.grounding import contradictions, ground, resolve
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -99,7 +99,7 @@ def test_guard_accepts_missions():
 
 
 def test_a_one_letter_slip_in_a_region_name_is_read_as_that_region_and_said():
-    from translator.grounding import one_slip, resolve
+    from skyspec.translator.grounding import one_slip, resolve
     campus = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/campus.world.yaml")
     g = resolve("librray", campus)
     assert g.regions == ("library roof",) and g.typo_of == "library"
@@ -111,7 +111,7 @@ def test_a_one_letter_slip_in_a_region_name_is_read_as_that_region_and_said():
 
 
 def test_numbers_in_words_are_read_as_digits_but_region_names_keep_theirs():
-    from translator.units import spelled_numbers
+    from skyspec.translator.units import spelled_numbers
     text = "hold seventy-five seconds over area twelve, back in a hundred and twenty seconds"
     got, notes = spelled_numbers(text, [(text.index("area"), text.index("area") + len("area twelve"))])
     assert got == "hold 75 seconds over area twelve, back in 120 seconds" and len(notes) == 2
@@ -145,7 +145,7 @@ def town(tmp_path_factory):
 
 
 def test_a_part_of_one_regions_name_is_that_region_and_said(town):
-    from translator.grounding import resolve
+    from skyspec.translator.grounding import resolve
     g = resolve("memorial", town)
     assert g.regions == ("war_memorial",) and g.typo_of == "war_memorial"
     assert resolve("St Mary's", town).regions == ("st_marys_church",)     # first words, an apostrophe
@@ -159,7 +159,7 @@ def test_a_part_of_one_regions_name_is_that_region_and_said(town):
 
 
 def test_a_part_that_several_regions_share_is_asked_back(town):
-    from translator.grounding import AmbiguousRegionError, ambiguous, resolve
+    from skyspec.translator.grounding import AmbiguousRegionError, ambiguous, resolve
     with pytest.raises(AmbiguousRegionError, match="north_tower, south_tower"):
         resolve("the tower", town)
     assert ambiguous("fly to the tower within 60 steps", town).regions == ["north_tower", "south_tower"]
@@ -167,7 +167,7 @@ def test_a_part_that_several_regions_share_is_asked_back(town):
 
 
 def test_an_alias_with_its_article_is_lifted(town):
-    from translator.lifting import lift
+    from skyspec.translator.lifting import lift
     lifted = lift("check the pit first, then the memorial", town)
     assert lifted.text == "check the search_1 first, then the target_2"
     assert [g.regions for g in lifted.regions.values()] == [("quarry_pit",), ("war_memorial",)]

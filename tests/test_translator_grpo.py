@@ -5,13 +5,13 @@ on a toy task the expected reward rises."""
 import pytest
 import torch
 
-from missions import stl
-from translator import grpo
-from translator.corpus import Example
-from translator.decoding import TranslationError, decode
-from translator.incremental import FastLM
-from translator.model import load, tiny_llama_config
-from translator.rewards import spans_of, total_reward
+from skyspec.missions import stl
+from skyspec.translator import grpo
+from skyspec.translator.corpus import Example
+from skyspec.translator.decoding import TranslationError, decode
+from skyspec.translator.incremental import FastLM
+from skyspec.translator.model import load, tiny_llama_config
+from skyspec.translator.rewards import spans_of, total_reward
 
 TEXT = "reach the blue gate within 30 timesteps and avoid the red mailbox"
 FORMULA = stl.parse("F[0:30](blue gate)&G[0:30](~red mailbox)")

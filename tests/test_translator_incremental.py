@@ -4,9 +4,9 @@ Qwen2 with biases and grouped KV heads; and the same translations from the shipp
 import pytest
 import torch
 
-from translator import decoding
-from translator.incremental import FastLM, HFLM, open_lm
-from translator.model import load
+from skyspec.translator import decoding
+from skyspec.translator.incremental import FastLM, HFLM, open_lm
+from skyspec.translator.model import load
 
 
 def _llama():

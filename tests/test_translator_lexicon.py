@@ -2,7 +2,7 @@
 height limit is recognised by the station's checks, the right way round."""
 import pytest
 
-from translator import lexicon, units
+from skyspec.translator import lexicon, units
 
 SENTENCE = "Reach search_1 within 40 steps and {p}."
 

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from missions import stl
-from missions.world import load_world
-from translator.lifting import is_placeholder, lift, lift_pair, roles
+from skyspec.missions import stl
+from skyspec.missions.world import load_world
+from skyspec.translator.lifting import is_placeholder, lift, lift_pair, roles
 
 CAMPUS = Path(__file__).resolve().parents[1] / "translator" / "data" / "worlds" / "campus.world.yaml"
 
@@ -38,7 +38,7 @@ def test_unknown_regions_stay_as_written_and_group_phrases_are_normalised(campus
 
 
 def test_a_kind_word_and_a_name_of_one_region_are_one_mention():
-    from missions.world import load_mission
+    from skyspec.missions.world import load_mission
     task3 = load_mission(Path(__file__).resolve().parents[1] / "missions" / "examples" / "task3.mission.yaml")
     got = lift(task3.instruction, task3.world)
     assert got.text == "The UAV must always avoid the obstacle_1 and reach the goal_2 within 20 s."
@@ -46,8 +46,8 @@ def test_a_kind_word_and_a_name_of_one_region_are_one_mention():
 
 
 def test_placeholder_names():
-    from missions.regions import KINDS
-    from translator.lifting import TAG
+    from skyspec.missions.regions import KINDS
+    from skyspec.translator.lifting import TAG
     assert set(TAG) == set(KINDS)          # every region kind has its placeholder
     assert is_placeholder("nofly_3") and is_placeholder("target_12")
     assert not is_placeholder("target 1") and not is_placeholder("R_s1") and not is_placeholder("nofly_")
@@ -81,7 +81,7 @@ def test_lift_pair_refuses_atoms_not_in_the_sentence():
 
 
 def test_a_group_phrase_that_lists_its_regions_reads_as_the_list():
-    from missions.world import load_mission
+    from skyspec.missions.world import load_mission
     sar = load_mission(Path(__file__).resolve().parents[1] / "missions" / "examples" / "sar.mission.yaml")
     got = lift(sar.instruction, sar.world)
     assert got.text == "Search search_1, search_2, and search_3 within 60 seconds, while avoiding all no-fly zones."
@@ -97,7 +97,7 @@ def test_a_group_phrase_that_lists_its_regions_reads_as_the_list():
 
 
 def test_a_group_phrase_with_numbers_names_those_regions_only():
-    from missions.errors import InputError
+    from skyspec.missions.errors import InputError
     sar = load_world(Path(__file__).resolve().parents[1] / "missions" / "examples" / "sar.world.yaml")
     got = lift("Search areas 2 and 3 have to be checked by 120 steps", sar)
     assert got.text == "search_1 and search_2 have to be checked by 120 steps"
@@ -111,7 +111,7 @@ def test_a_group_phrase_with_numbers_names_those_regions_only():
 
 
 def test_every_one_of_a_kind_said_in_the_singular_is_the_group():
-    from missions.world import load_world
+    from skyspec.missions.world import load_world
     sar = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
     assert lift("Dodge every no-fly zone.", sar).text == "Dodge all no-fly zones."
     assert lift("visit any rescue area within 60 steps", sar).text == "visit either search_1, search_2 or search_3 within 60 steps"

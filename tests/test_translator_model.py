@@ -4,10 +4,10 @@ from pathlib import Path
 
 import pytest
 
-from missions import stl
-from missions.errors import InputError, UnknownRegionError
-from translator.station import Misreading
-from missions.world import load_world
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError, UnknownRegionError
+from skyspec.translator.station import Misreading
+from skyspec.missions.world import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
 SAR = str(ROOT / "missions/examples/sar.world.yaml")
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.skipif(not (ROOT / "translator/model/model.safetensors"
 
 @pytest.fixture(scope="session")
 def translate():
-    import translator
+    from skyspec import translator
     translator.get_model()          # load once
     return translator.translate
 
@@ -36,7 +36,7 @@ def test_shipped_model_is_small_and_documented():
 
 
 def test_held_out_rows(translate):
-    from translator.data import load_dataset, splits
+    from skyspec.translator.data import load_dataset, splits
     rows = splits(load_dataset())["test"][::6]
     hits = 0
     for p in rows:
@@ -85,13 +85,13 @@ def test_minutes_and_dt(translate):
 
 
 def test_generate_interface():
-    import translator
+    from skyspec import translator
     out = translator.generate("Reach the tower within 10 steps", max_new_tokens=8)
     assert isinstance(out, str)
 
 
 def _cli(capsys, *argv):
-    from gcs.cli import main
+    from skyspec.gcs.cli import main
     code = main(list(argv))
     out = capsys.readouterr().out.strip().splitlines()
     assert len(out) == 1            # exactly one JSON object on stdout
@@ -119,7 +119,7 @@ def test_cli_unknown_region_exit_2(capsys, translate):
 
 
 def test_cli_eval(capsys, tmp_path, translate):
-    from translator.data import load_dataset, splits
+    from skyspec.translator.data import load_dataset, splits
     rows = splits(load_dataset())["test"][:4]
     f = tmp_path / "few.jsonl"
     f.write_text("".join(json.dumps({"sentence": p.sentence, "stl": stl.to_dataset(p.formula)}) + "\n" for p in rows))
@@ -177,7 +177,7 @@ def test_a_height_or_speed_is_never_passed_over_in_silence_nor_loosened(translat
 
 
 def test_the_papers_search_and_rescue_mission(translate):
-    from missions.world import load_mission
+    from skyspec.missions.world import load_mission
     m = load_mission(ROOT / "missions/examples/sar.mission.yaml")
     t = translate(m.instruction, world=m.world)
     assert stl.canonical(t.formula) == stl.canonical(stl.parse(m.stl))

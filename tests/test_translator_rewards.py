@@ -1,7 +1,7 @@
 """The GRPO reward terms, each on its own (paper Sec. IV-C)."""
 import pytest
 
-from translator import rewards as R
+from skyspec.translator import rewards as R
 
 GOOD = "<think> reach a by 10 </think><answer>F[0:10](a)&G[0:10](~b)</answer>"
 

@@ -5,13 +5,13 @@ from pathlib import Path
 
 import pytest
 
-from missions import stl
-from missions.world import load_world
-from translator import units
-from translator.lifting import lift
-from missions.errors import InputError
-from translator import lexicon
-from translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_kinds,
+from skyspec.missions import stl
+from skyspec.missions.world import load_world
+from skyspec.translator import units
+from skyspec.translator.lifting import lift
+from skyspec.missions.errors import InputError
+from skyspec.translator import lexicon
+from skyspec.translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_kinds,
                                 _check_nothing_invented, _check_order_and_choice, _check_shape, _check_whole_deadline)
 
 SAR = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
@@ -138,7 +138,7 @@ def test_a_region_is_used_as_its_kind_says(reading):
 
 
 def test_an_instruction_that_corrects_itself_is_asked_back():
-    from translator.station import translate
+    from skyspec.translator.station import translate
     with pytest.raises(InputError, match="corrects itself"):
         translate("reach R_g within 90 seconds... no, make it two minutes")
     assert lexicon.CORRECTION.search("reach the gate, then the shed") is None

@@ -6,10 +6,10 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 from PySide6.QtCore import Qt  # noqa: E402
 from PySide6.QtWidgets import QComboBox  # noqa: E402
 
-from gcs.cli import build_parser  # noqa: E402
-from gcs.station import Station  # noqa: E402
-from gcs.window.main_window import StationWindow  # noqa: E402
-from missions.world import load_mission  # noqa: E402
+from skyspec.gcs.cli import build_parser  # noqa: E402
+from skyspec.gcs.station import Station  # noqa: E402
+from skyspec.gcs.window.main_window import StationWindow  # noqa: E402
+from skyspec.missions.world import load_mission  # noqa: E402
 
 from conftest import EXAMPLES  # noqa: E402
 

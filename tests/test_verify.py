@@ -6,13 +6,13 @@ import time
 import numpy as np
 import pytest
 
-from gcs.link import LinkError, LinkLost, Timeouts, VehicleLink
-from gcs.verify import OFFBOARD_SITL_SPEED, Disturbance, free_udp_port, monte_carlo, start_sitl, verify
-from missions import mission_items as mi
-from missions import qgc
-from missions.compile import compile_plan, offboard_stream
-from missions.spec import bind
-from missions.world import load_mission
+from skyspec.gcs.link import LinkError, LinkLost, Timeouts, VehicleLink
+from skyspec.gcs.verify import OFFBOARD_SITL_SPEED, Disturbance, free_udp_port, monte_carlo, start_sitl, verify
+from skyspec.missions import mission_items as mi
+from skyspec.missions import qgc
+from skyspec.missions.compile import compile_plan, offboard_stream
+from skyspec.missions.spec import bind
+from skyspec.missions.world import load_mission
 
 from test_compile import EXAMPLES, sar
 
@@ -43,7 +43,7 @@ def test_sar_mission_flown_in_sitl_passes_with_its_margin():
 
 
 def test_a_late_waypoint_mission_is_diagnosed_as_timing_and_offboard_holds_the_clock():
-    import planner
+    from skyspec import planner
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     spec = bind("G[0,40](~R_o) & F[0,23](R_g)", m.world)       # 23 s: the least feasible deadline
     plan = planner.plan(m.world, spec, planner.PlanOptions(time_limit=30))

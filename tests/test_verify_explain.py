@@ -2,12 +2,12 @@
 trajectories constructed to be late or off the path."""
 import numpy as np
 
-from gcs.verify import Disturbance, Run, explain, remedy
-from missions.compile import compile_plan
-from missions.robustness import evaluate
-from missions.spec import bind
-from missions.trajectory import Trajectory
-from missions.world import load_mission
+from skyspec.gcs.verify import Disturbance, Run, explain, remedy
+from skyspec.missions.compile import compile_plan
+from skyspec.missions.robustness import evaluate
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import load_mission
 
 from test_compile import EXAMPLES, as_plan, polyline
 
@@ -62,8 +62,8 @@ def test_no_recording_is_a_link_problem():
 
 
 def test_tightened_deadlines_imply_the_original_and_leave_safety_alone():
-    from gcs.verify import tighten_deadlines
-    from missions import stl
+    from skyspec.gcs.verify import tighten_deadlines
+    from skyspec.missions import stl
     m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
     spec = bind("G[0,40](~R_o) & F[0,30](R_g) & ~F[0,10](R_g) & ~G[5,20](R_o) & G[0,30](F[0,6](R_g) | ~R_g)",
                 m.world)

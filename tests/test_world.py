@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from missions import stl
-from missions.errors import HorizonError, UnknownRegionError, WorldError
-from missions.regions import Prism, convex_polygon
-from missions.spec import bind
-from missions.world import load_mission, load_world
+from skyspec.missions import stl
+from skyspec.missions.errors import HorizonError, UnknownRegionError, WorldError
+from skyspec.missions.regions import Prism, convex_polygon
+from skyspec.missions.spec import bind
+from skyspec.missions.world import load_mission, load_world
 
 from conftest import EXAMPLES, ROOT
 
@@ -116,7 +116,7 @@ def test_prism_depth_and_signed_distance():
 
 
 def test_latlon_polygon_is_converted_exactly(tmp_path):
-    from missions.geodesy import GeoPoint, LocalFrame
+    from skyspec.missions.geodesy import GeoPoint, LocalFrame
     f = LocalFrame(GeoPoint(22.5, 114.0, 10))
     pts = [f.from_enu([x, y, 0.0]) for x, y in [(30, 30), (40, 30), (40, 40), (30, 40)]]
     ll = ", ".join(f"[{lat:.10f}, {lon:.10f}]" for lat, lon, _ in pts)
@@ -128,7 +128,7 @@ def test_latlon_polygon_is_converted_exactly(tmp_path):
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "gcs", *args], capture_output=True, text=True, cwd=ROOT)
+    return subprocess.run([sys.executable, "-m", "skyspec.gcs", *args], capture_output=True, text=True, cwd=ROOT)
 
 
 def test_cli_world_check_accepts_examples_and_rejects_bad(tmp_path):

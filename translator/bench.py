@@ -1,4 +1,4 @@
-"""`python -m translator.bench`: latency and validity of the station's translation against two
+"""`python -m skyspec.translator.bench`: latency and validity of the station's translation against two
 baselines with the same model on the same instructions, one run: the same grammar-constrained
 decoding through the Hugging Face forward (instead of ``incremental.FastLM``), and plain greedy
 `generate` without the grammar."""
@@ -11,8 +11,8 @@ import time
 import numpy as np
 import torch
 
-from missions import stl
-from missions.errors import SkyspecError, STLSyntaxError
+from skyspec.missions import stl
+from skyspec.missions.errors import SkyspecError, STLSyntaxError
 
 from . import guard, units
 from .data import load_dataset, splits
@@ -22,7 +22,7 @@ from .station import get_model, translate
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m translator.bench")
+    ap = argparse.ArgumentParser(prog="python -m skyspec.translator.bench")
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--model")
     args = ap.parse_args(argv)

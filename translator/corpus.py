@@ -6,7 +6,7 @@ import random
 import re
 from dataclasses import dataclass
 
-from missions import stl
+from skyspec.missions import stl
 
 from . import data, generator
 from .lifting import lift_pair

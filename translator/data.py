@@ -9,7 +9,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from missions import stl
+from skyspec.missions import stl
 
 # The project's shared folder: $SKYSPEC_SHARED, else beside the checkout, else the workplace's.
 _SPLIT = Path("data") / "uav-nl2stl" / "validation.jsonl"

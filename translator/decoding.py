@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from missions import stl
-from missions.errors import InputError
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
 
 from .encoder import fusion_of
 from .engine import numbers_in

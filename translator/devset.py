@@ -6,7 +6,7 @@ mentions whose grounding is known here, so labels use world region names, group 
 expanded to every region of their kind, and every obstacle / no-fly zone not avoided already is
 appended as G[0:H](~R), as the station does. Durations are converted to steps with each world's dt.
 
-    python -m translator.devset      # writes translator/data/freeform_dev.jsonl
+    python -m skyspec.translator.devset      # writes translator/data/freeform_dev.jsonl
 """
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ import random
 from dataclasses import dataclass
 from pathlib import Path
 
-from missions import stl
-from missions.world import World, load_world
+from skyspec.missions import stl
+from skyspec.missions.world import World, load_world
 
 DATA = Path(__file__).parent / "data"
 OUT = DATA / "freeform_dev.jsonl"

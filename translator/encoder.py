@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 BASE_PACKAGE = "all_minilm_l6_v2"
 BASE_NAME = "all-MiniLM-L6-v2"

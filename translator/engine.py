@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-from missions import stl
+from skyspec.missions import stl
 
 from .units import NUMBER
 from .vocab import ANSWER, END_ANSWER, END_THINK, THINK, Vocab

@@ -6,8 +6,8 @@ from collections import defaultdict
 
 import numpy as np
 
-from missions import stl
-from missions.errors import STLSyntaxError
+from skyspec.missions import stl
+from skyspec.missions.errors import STLSyntaxError
 
 from .decoding import TranslationError, decode
 
@@ -48,7 +48,7 @@ def read_jsonl(path) -> list[dict]:
     import json
     from pathlib import Path
 
-    from missions.errors import InputError
+    from skyspec.missions.errors import InputError
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -84,8 +84,8 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     """Score a JSONL file through ``translate`` (guard, units, model, grounding, safety)."""
     from pathlib import Path
 
-    from missions.errors import SkyspecError
-    from missions.world import load_world
+    from skyspec.missions.errors import SkyspecError
+    from skyspec.missions.world import load_world
 
     from .data import family_of
     from .station import translate

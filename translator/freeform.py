@@ -1,4 +1,4 @@
-"""The free-form test set (`python -m translator.freeform`): missions of the families beyond the
+"""The free-form test set (`python -m skyspec.translator.freeform`): missions of the families beyond the
 dataset, written in operator phrasings that the training generator does not use, with worlds.
 
 Labels follow the project's conventions (see the model card): ordered visits as a chain of
@@ -13,8 +13,8 @@ import json
 import random
 from pathlib import Path
 
-from missions import stl
-from missions.world import load_world
+from skyspec.missions import stl
+from skyspec.missions.world import load_world
 
 A, E, G, N, U = stl.Atom, stl.Eventually, stl.Always, stl.Not, stl.Until
 HERE = Path(__file__).resolve().parent / "data"

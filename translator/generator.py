@@ -8,7 +8,7 @@ import random
 import re
 from dataclasses import dataclass
 
-from missions import stl
+from skyspec.missions import stl
 
 from . import lexicon as lex
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from missions import stl
-from missions.errors import InputError, UnknownRegionError
-from missions.world import World, name_key
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError, UnknownRegionError
+from skyspec.missions.world import World, name_key
 
 # Phrases (singular) that name a kind of region.
 KIND_WORDS = {

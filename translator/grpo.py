@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import torch
 
-from missions import stl
+from skyspec.missions import stl
 
 from .corpus import Example
 from .decoding import Decoded, TranslationError, decode

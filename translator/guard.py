@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 from .units import NUMBER, has_duration
 

@@ -20,9 +20,9 @@ import random
 import re
 from dataclasses import dataclass
 
-from missions import stl
-from missions.errors import InputError
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import World
 
 from .grounding import LEAD, Grounded, group_kind, grounds, resolve, singular
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import torch
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 from .encoder import Fusion, attach
 from .vocab import Vocab

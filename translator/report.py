@@ -94,7 +94,7 @@ tags: [signal-temporal-logic, nl2stl, uav]
 # skyspec translator: natural language -> STL
 
 A {r['params'] / 1e6:.2f}M-parameter Llama-architecture causal LM trained **from scratch** on CPU by
-`make train-translator` (`python -m translator.train`), Hugging Face format (config, model.safetensors,
+`make train-translator` (`python -m skyspec.translator.train`), Hugging Face format (config, model.safetensors,
 byte-level BPE tokenizer built with `tokenizers`). It writes `<think>reasoning</think><answer>STL</answer>`;
 skyspec decodes it under the STL grammar (atoms copied from the instruction), so every answer parses.
 
@@ -109,7 +109,7 @@ skyspec decodes it under the STL grammar (atoms copied from the instruction), so
 - Reasoning traces by skyspec's own data engine (`translator/engine.py`): regions, operators, bound arithmetic.
 
 ## Training
-`python -m translator.train` (stages: SFT without CoT for the ablation, cold-start SFT with CoT, then GRPO with the
+`python -m skyspec.translator.train` (stages: SFT without CoT for the ablation, cold-start SFT with CoT, then GRPO with the
 paper's composite reward: format k1/k2/k3, length k4*min(L, Lmax), syntax +-k5, BLEU k6; group-relative advantages,
 clipped ratio, KL to the cold-start reference). Steps: SFT {args.sft_steps}, no-CoT {args.nocot_steps}, GRPO {args.grpo_steps}.
 Curves: `metrics.csv`, `accuracy.png`.

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import re
 
-from missions import stl
-from missions.errors import STLSyntaxError
+from skyspec.missions import stl
+from skyspec.missions.errors import STLSyntaxError
 
 K1, K2, K3 = 1.0, 0.0, -1.0      # format: both tags / exactly one / neither
 K4, L_MAX = 0.01, 48             # length: k4 * min(L, Lmax), L in whitespace tokens of the <think> span

@@ -10,10 +10,10 @@ from dataclasses import dataclass, field, replace
 
 import torch
 
-from missions import stl
-from missions.errors import InputError
-from missions.spec import Spec, bind
-from missions.world import World
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.world import World
 
 from . import guard, lexicon, units
 from .coverage import left_over, slip

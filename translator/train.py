@@ -1,4 +1,4 @@
-"""`python -m translator.train`: the whole pipeline from scratch, as `make train-translator` runs it.
+"""`python -m skyspec.translator.train`: the whole pipeline from scratch, as `make train-translator` runs it.
 
 Stages (each resumable from its checkpoint under --out):
   nocot  SFT without reasoning (the ablation's first row, Fig. 4 "SFT")
@@ -186,7 +186,7 @@ def run_ship(out: Path, data: dict, args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m translator.train", description=__doc__,
+    ap = argparse.ArgumentParser(prog="python -m skyspec.translator.train", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--stage", choices=STAGES + ("all",), default="all")
     ap.add_argument("--out", default="build/translator", help="checkpoints, metrics.csv (resumable)")
@@ -220,7 +220,7 @@ def main(argv: list[str] | None = None) -> int:
         # The ablation's no-CoT model is independent of the others: train it on the second core.
         _tokenizer(out, data, args.model or args.init)     # one tokenizer for both, written before they start
         given = sys.argv[1:] if argv is None else argv
-        side = subprocess.Popen([sys.executable, "-m", "translator.train", *given, "--stage", "nocot"])
+        side = subprocess.Popen([sys.executable, "-m", "skyspec.translator.train", *given, "--stage", "nocot"])
         stages = tuple(s for s in stages if s != "nocot")
     for s in stages:
         if s == "grpo" and side is not None and side.wait() != 0:

@@ -7,8 +7,8 @@ import math
 import re
 from dataclasses import dataclass
 
-from missions import stl
-from missions.errors import InputError
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
 
 from . import lexicon
 

@@ -9,7 +9,7 @@ import json
 import re
 import sys
 
-from missions.errors import InputError, SkyspecError
+from skyspec.missions.errors import InputError, SkyspecError
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
 VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "regress", "sitl", "ui", "demo", "doctor"]
@@ -38,7 +38,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     first = argv[0] if argv else None
     verb = CALLED.get(first, first)
     for name in [verb] if verb in VERBS else VERBS:
-        importlib.import_module(f"gcs.cli.{name}").register(sub)
+        importlib.import_module(f"skyspec.gcs.cli.{name}").register(sub)
     return parser
 
 
@@ -53,8 +53,8 @@ def emit(args, payload: dict, text: str) -> None:
 def spec_inputs(args, verb: str, flag: str = "spec"):
     """(mission | None, world, Spec) from ``--mission FILE`` and/or ``--world FILE`` with
     ``--<flag> TEXT`` (which overrides the mission's STL); refused before any work when incomplete."""
-    from missions.spec import bind
-    from missions.world import load_mission, load_world
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_mission, load_world
     given = getattr(args, flag)
     if not args.mission and not (args.world and given):
         raise InputError(f"nothing to {verb}", where=verb, expected=f"--mission FILE, or --world FILE with --{flag} TEXT")

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from missions import stl
-from missions.errors import SkyspecError
-from missions.world import load_mission
+from skyspec.missions import stl
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.world import load_mission
 
 from . import emit
 from .fly import _progress
@@ -29,8 +29,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from gcs.pipeline import Request, run as run_pipeline, translate
-    from gcs.plot import result_png
+    from skyspec.gcs.pipeline import Request, run as run_pipeline, translate
+    from skyspec.gcs.plot import result_png
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results, worst = {}, 0

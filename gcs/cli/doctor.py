@@ -12,7 +12,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from gcs.doctor import check
+    from skyspec.gcs.doctor import check
     f = check()
     emit(args, f.to_dict(), f.text())
     return 0 if f.ok else 1

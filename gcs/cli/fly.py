@@ -14,11 +14,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from missions.errors import InputError
-from missions.world import load_mission, load_world
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import load_mission, load_world
 
 from . import emit
-from gcs.interrupt import ACTIONS
+from skyspec.gcs.interrupt import ACTIONS
 
 from .numbers import TIME_LIMIT
 from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
@@ -57,8 +57,8 @@ def register(sub) -> None:
 
 def request(args):
     """(the pipeline's Request, the transcript of --audio or None)."""
-    from gcs.link import link_options
-    from gcs.pipeline import Request
+    from skyspec.gcs.link import link_options
+    from skyspec.gcs.pipeline import Request
     if not args.world and not args.mission:
         raise InputError("no world", where="fly", expected="--world FILE or --mission FILE")
     mission = load_mission(args.mission) if args.mission else None
@@ -92,8 +92,8 @@ def _ask(question: str) -> bool:
 
 
 def run(args) -> int:
-    from gcs.interrupt import signals_raise
-    from gcs.pipeline import run as run_pipeline
+    from skyspec.gcs.interrupt import signals_raise
+    from skyspec.gcs.pipeline import run as run_pipeline
     req, heard = request(args)
     say = (lambda stage, text: None) if args.json else _progress
     if heard:
@@ -101,7 +101,7 @@ def run(args) -> int:
     with signals_raise():
         res = run_pipeline(req, say)
     if args.png and res.verification is not None and res.plan is not None:
-        from gcs.plot import result_png
+        from skyspec.gcs.plot import result_png
         result_png(args.png, res)
     emit(args, res.to_dict() | ({"speech": heard.to_dict()} if heard else {}), f"\n{res.summary}")
     return res.exit_code
@@ -109,7 +109,7 @@ def run(args) -> int:
 
 def _progress(stage: str, text: str) -> None:
     """One line per stage on stderr; mission progress overwrites itself on a terminal."""
-    from gcs.link import PROGRESS
+    from skyspec.gcs.link import PROGRESS
     if text.startswith(PROGRESS):
         if sys.stderr.isatty():
             print(f"\r[{stage:>9}] {text}  ", end="", file=sys.stderr, flush=True)

@@ -10,7 +10,7 @@ import dataclasses
 import json
 import math
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 from . import emit, spec_inputs
 from .numbers import SEED, TIME_LIMIT
@@ -35,8 +35,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from missions.trajectory import Plan
-    from planner import PlanOptions, plan
+    from skyspec.missions.trajectory import Plan
+    from skyspec.planner import PlanOptions, plan
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
         raise InputError(f"time limit {args.time_limit}", where="--time-limit", expected="seconds > 0")
     _, world, spec = spec_inputs(args, "plan")
@@ -49,7 +49,7 @@ def run(args) -> int:
     if isinstance(result, Plan):
         payload = result.to_dict()
         if args.plot:
-            from planner.plot import save_png
+            from skyspec.planner.plot import save_png
             save_png(world, result, args.plot)
         text = (f"plan {result.status}: gamma {result.gamma:.3f} m, robustness {result.robustness:.3f} m "
                 f"(independent check), {result.solve_time_s:.2f} s"
@@ -59,7 +59,7 @@ def run(args) -> int:
         code = 0
     else:
         if result.status == "infeasible":   # the diagnosis room's conflict tuples and explanation
-            from planner import diagnose
+            from skyspec.planner import diagnose
             result = dataclasses.replace(result, diagnosis=diagnose(spec, options, time_limit=args.time_limit))
         payload = result.to_dict()
         if result.status == "infeasible":

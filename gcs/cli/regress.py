@@ -11,7 +11,7 @@ import os
 import sys
 from pathlib import Path
 
-from missions.errors import InputError
+from skyspec.missions.errors import InputError
 
 from . import emit
 from .numbers import TIME_LIMIT, whole
@@ -38,7 +38,7 @@ def register(sub) -> None:
 
 
 def engine_of(args):
-    from gcs.regress.engines import LocalEngine, RayEngine
+    from skyspec.gcs.regress.engines import LocalEngine, RayEngine
     if args.ray_cpus is not None and args.ray != "local":
         raise InputError("--ray-cpus without --ray local", where="--ray-cpus",
                          expected="--ray local --ray-cpus N (a cluster has its own CPUs)")
@@ -52,10 +52,10 @@ def engine_of(args):
 
 
 def run(args) -> int:
-    from gcs.regress import report
-    from gcs.regress.results import junit
-    from gcs.regress.runner import run_suite
-    from gcs.regress.suite import load_suite
+    from skyspec.gcs.regress import report
+    from skyspec.gcs.regress.results import junit
+    from skyspec.gcs.regress.runner import run_suite
+    from skyspec.gcs.regress.suite import load_suite
     if args.mcap and not args.out:
         raise InputError("--mcap without --out", where="--mcap", expected="--out DIR (the logs go to DIR/flights/)")
     if args.junit and not Path(args.junit).resolve().parent.is_dir():
@@ -83,7 +83,7 @@ def run(args) -> int:
 
 
 def text(result, payload: dict) -> str:
-    from gcs.regress.results import Status
+    from skyspec.gcs.regress.results import Status
     lines = [f"{payload['verdict']}: suite {result.suite.name}, {payload['passed']}/{payload['cases']} cases passed, "
              f"{payload['flights']} flights in {payload['wall_s']:.0f} s ({payload['flights_per_min']} per min)"]
     lines += [f"  {c.status.value.upper()}: {c.message()}" for c in result.cases if c.status is not Status.PASSED]

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import inspect
 
-from missions import stl
-from missions.errors import InputError
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
 
 from . import emit, spec_inputs
 from .numbers import TIME_LIMIT
@@ -32,8 +32,8 @@ def register(sub) -> None:
 
 def make_advisor(value: str, spec=None, generate=None):
     """rules | model | NODE=MODE,... (the operator's choice on top of the rules)."""
-    from planner.advisor import ModelAdvisor, OverrideAdvisor, RuleAdvisor, parse_overrides
-    from planner.diagnosis import events
+    from skyspec.planner.advisor import ModelAdvisor, OverrideAdvisor, RuleAdvisor, parse_overrides
+    from skyspec.planner.diagnosis import events
     v = (value or "rules").strip()
     if v == "rules":
         return RuleAdvisor()
@@ -48,7 +48,7 @@ def translator_generate():
     """The translator room's text generator; if it is not there, a generator that says so
     (the model advisor then falls back to the rules and records why)."""
     try:
-        import translator
+        from skyspec import translator
         gen = getattr(translator, "chat", None) or getattr(translator, "generate", None)
     except ImportError as e:
         gen, why = None, str(e)
@@ -67,8 +67,8 @@ def translator_generate():
 
 
 def run(args) -> int:
-    from planner.options import PlanOptions
-    from planner.repair import repair
+    from skyspec.planner.options import PlanOptions
+    from skyspec.planner.repair import repair
     mission, world, spec = spec_inputs(args, "repair")
     instruction = args.instruction or (mission.instruction if mission else None)
     advisor = make_advisor(args.advisor, spec)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from sitl.serve import add_arguments, build, serve, system_address
+from skyspec.sitl.serve import add_arguments, build, serve, system_address
 
 from . import emit
 

@@ -5,12 +5,12 @@ import csv
 
 import numpy as np
 
-from missions import stl
-from missions.errors import HorizonError, InputError
-from missions.robustness import evaluate, linear_value, signal
-from missions.spec import bind
-from missions.trajectory import Trajectory
-from missions.world import load_world
+from skyspec.missions import stl
+from skyspec.missions.errors import HorizonError, InputError
+from skyspec.missions.robustness import evaluate, linear_value, signal
+from skyspec.missions.spec import bind
+from skyspec.missions.trajectory import Trajectory
+from skyspec.missions.world import load_world
 
 from . import emit
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from missions.errors import InputError
-from missions.world import load_world
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import load_world
 
 from . import emit
 from .numbers import whole
@@ -28,7 +28,7 @@ def register(sub) -> None:
 
 
 def handle(args) -> int:
-    from translator import translate
+    from skyspec.translator import translate
     if args.text == "eval" and args.file:
         return _eval(args)
     if args.file:
@@ -70,14 +70,14 @@ def spoken_instruction(args, world, strict: bool = False):
     if world is None:
         raise InputError("--audio needs the world", where="--audio",
                          expected="--world FILE (the recognizer listens for its region names)")
-    from gcs import speech
+    from skyspec.gcs import speech
     heard = speech.transcribe_file(args.audio, world)
     speech.ask_back(heard, args.audio, strict)
     return heard
 
 
 def _eval(args) -> int:
-    from translator.evaluate import station_eval
+    from skyspec.translator.evaluate import station_eval
     payload = station_eval(Path(args.file), model=args.model, adapter=args.adapter, limit=args.limit)
     text = [f"n={payload['n']} exact_match={100 * payload['exact_match']:.1f}% "
             f"syntax_valid={100 * payload['syntax_valid']:.1f}% refused={payload['errors']} "

@@ -5,8 +5,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from missions.errors import InputError
-from missions.world import load_mission, load_world
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import load_mission, load_world
 
 DEFAULT = Path(__file__).resolve().parents[2] / "missions" / "examples" / "sar.mission.yaml"
 
@@ -43,7 +43,7 @@ def _load(path: str):
 
 
 def run(args) -> int:
-    from gcs.link import link_options
+    from skyspec.gcs.link import link_options
     given = [x for x in (args.file, args.world, args.mission) if x]
     if len(given) > 1:
         raise InputError("more than one file given", where="station", expected="one world or mission file")
@@ -55,6 +55,6 @@ def run(args) -> int:
     else:
         world, instruction, stl = _load(args.mission or args.file or str(DEFAULT))
     log = args.log or f"skyspec-station-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
-    from gcs import window
+    from skyspec.gcs import window
     return window.run(world, instruction, args.spec or stl, log, False if args.no_connect else args.connect,
                       args.sitl_speed, key)

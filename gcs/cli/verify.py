@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from missions import mission_items as mi
-from missions import qgc
-from missions.compile import Compiled, compile_plan, offboard_stream, predict
-from missions.errors import InputError
-from missions.feasibility import Limits, require
-from missions.robustness import robustness
-from missions.trajectory import Infeasible, Plan
+from skyspec.missions import mission_items as mi
+from skyspec.missions import qgc
+from skyspec.missions.compile import Compiled, compile_plan, offboard_stream, predict
+from skyspec.missions.errors import InputError
+from skyspec.missions.feasibility import Limits, require
+from skyspec.missions.robustness import robustness
+from skyspec.missions.trajectory import Infeasible, Plan
 
 from . import emit, spec_inputs
 from .numbers import SEED, TIME_LIMIT, real, whole
@@ -54,7 +54,7 @@ def add_disturbance_args(p) -> None:
 
 
 def disturbances(args) -> list:
-    from gcs.verify import Disturbance, monte_carlo
+    from skyspec.gcs.verify import Disturbance, monte_carlo
     if args.runs < 1:
         raise InputError(f"--runs {args.runs}", where="--runs", expected="at least 1")
     if args.turbulence is not None and not 0 <= args.turbulence <= 7:
@@ -88,7 +88,7 @@ def check_outputs(args, *flags: str) -> None:
 
 
 def speed_of(args):
-    from gcs.verify import SITL_SPEED
+    from skyspec.gcs.verify import SITL_SPEED
     return args.speed if args.speed is not None else SITL_SPEED
 
 
@@ -107,9 +107,9 @@ def compiled_from_file(path: str, spec) -> Compiled:
 
 
 def run(args) -> int:
-    import planner
-    from gcs.logbook import Logbook
-    from gcs.verify import verify
+    from skyspec import planner
+    from skyspec.gcs.logbook import Logbook
+    from skyspec.gcs.verify import verify
     mission, world, spec = spec_inputs(args, "verify", flag="stl")
     check_outputs(args, "log", "png")
     dist = disturbances(args)
@@ -151,7 +151,7 @@ def run(args) -> int:
                 log.telemetry(v.worst.flight, world)
             log.verification(v.to_dict())
     if args.png:
-        from gcs.plot import planned_vs_flown
+        from skyspec.gcs.plot import planned_vs_flown
         ref = plan.trajectory if plan is not None else compiled.predicted
         planned_vs_flown(args.png, world, ref, [r.flown for r in v.runs if r.flown is not None],
                          title=f"{world.name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
@@ -160,7 +160,7 @@ def run(args) -> int:
 
 
 def text(v) -> str:
-    from gcs.verify import per_subformula_lines
+    from skyspec.gcs.verify import per_subformula_lines
     w = v.worst
     lines = [f"{v.verdict}: {v.spec_text}",
              f"  {v.mode}, {len(v.runs)} run(s), {v.pass_fraction:.0%} passed, worst margin "

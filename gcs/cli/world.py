@@ -1,7 +1,7 @@
 """skyspec world check FILE"""
 from __future__ import annotations
 
-from missions.world import load_world
+from skyspec.missions.world import load_world
 
 from . import emit
 

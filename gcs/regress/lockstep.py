@@ -17,10 +17,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from missions import mission_items as mi
-from missions.compile import Compiled
-from missions.geodesy import GeoPoint
-from missions.spec import Spec
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import Compiled
+from skyspec.missions.geodesy import GeoPoint
+from skyspec.missions.spec import Spec
 
 from ..flight import Flight
 from ..verify import START_ALT_TOL, Disturbance, Run, evaluate_flight, flight_clearance
@@ -38,7 +38,7 @@ class _Upload:
     in 1e-7 degrees, altitudes above mean sea level, the fence), without its socket: what the
     vehicle stores is exactly what a MAVSDK upload would leave it with."""
 
-    from sitl.mavlink_endpoint import Endpoint as _E
+    from skyspec.sitl.mavlink_endpoint import Endpoint as _E
     _geo, _enu, home_amsl, _position, _item, _height, _fence = (
         _E._geo, _E._enu, _E.home_amsl, _E._position, _E._item, _E._height, _E._fence)
     del _E
@@ -68,7 +68,7 @@ def sitl_fence(vehicle, fence: mi.Geofence):
 
 def load(vehicle, mission: mi.WaypointMission) -> None:
     """Mission, fence and rally points into the vehicle, refused as PX4 refuses an upload."""
-    from sitl.mission import check, feasible
+    from skyspec.sitl.mission import check, feasible
     up = _Upload(vehicle)
     items = up.items(mission)
     for it in items:
@@ -122,7 +122,7 @@ class _Telemetry:
 def fly(spec: Spec, compiled: Compiled, env, seed: int, max_vehicle_s: float | None = None) -> Flight:
     """Fly ``compiled`` in ``env`` (a sitl.environment.Environment) until the STL's horizon is
     recorded, a failsafe landed it, or the time limit passed (as gcs.verify does)."""
-    from sitl.vehicle import Vehicle
+    from skyspec.sitl.vehicle import Vehicle
     v = Vehicle(spec.world, env=env, seed=seed)
     tel = _Telemetry(v)
     load(v, compiled.mission)

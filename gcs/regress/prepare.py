@@ -6,10 +6,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from missions.compile import Compiled
-from missions.spec import Spec, bind
-from missions.trajectory import Plan
-from missions.world import load_mission, load_world
+from skyspec.missions.compile import Compiled
+from skyspec.missions.spec import Spec, bind
+from skyspec.missions.trajectory import Plan
+from skyspec.missions.world import load_mission, load_world
 
 from ..pipeline import Request, Result, _repair, compile_mission, fenced, translate
 from .suite import MissionEntry, Repair
@@ -37,7 +37,7 @@ def prepare(entry: MissionEntry, time_limit: float = 120.0) -> Prepared:
     a Prepared with an error, so that the rest of the suite still flies."""
     import time
 
-    import planner
+    from skyspec import planner
     t0 = time.perf_counter()
     mission = load_mission(entry.mission) if entry.mission else None
     world = mission.world if mission else load_world(entry.world)
@@ -48,7 +48,7 @@ def prepare(entry: MissionEntry, time_limit: float = 120.0) -> Prepared:
                   repair=entry.repair.value, time_limit=time_limit)
     if text is None:
         if req.instruction is None:
-            from missions.errors import InputError
+            from skyspec.missions.errors import InputError
             raise InputError(f"mission {entry.name!r} has no STL and no instruction", where=entry.where,
                              expected="stl: TEXT or instruction: TEXT")
         text = translate(req.instruction, world)["stl"]

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
-from missions.world import _Reader
-from missions.yamlfile import load_located
+from skyspec.missions.world import _Reader
+from skyspec.missions.yamlfile import load_located
 
 MAX_FLIGHTS = 100_000       # a suite beyond this is a typo, not a CI job
 MAX_RUNS = 10_000
@@ -126,7 +126,7 @@ class Cell:
 
     def environment(self):
         """The SITL's environment for this cell (a fresh one per flight: it is mutable)."""
-        from sitl.environment import Environment, Gust, MotorFailure
+        from skyspec.sitl.environment import Environment, Gust, MotorFailure
         gusts = []
         if self.gust:
             e, n = Wind(self.gust.speed, self.gust.from_deg).toward

@@ -15,8 +15,8 @@ from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (QDockWidget, QFileDialog, QHBoxLayout, QLabel, QMainWindow, QMessageBox,
                                QPlainTextEdit, QSlider, QTabWidget, QVBoxLayout, QWidget)
 
-from missions.errors import SkyspecError
-from missions.spec import bind
+from skyspec.missions.errors import SkyspecError
+from skyspec.missions.spec import bind
 
 from .. import replay as replay_log
 from .. import station as st
@@ -111,7 +111,7 @@ class StationWindow(QMainWindow):
         """Spoken missions fill the instruction box for the operator to read before Translate;
         words heard below the confidence threshold are marked there."""
         try:
-            from gcs.push_to_talk import PushToTalk
+            from skyspec.gcs.push_to_talk import PushToTalk
         except ImportError as e:       # the [speech] extra is not installed
             note = QLabel(f"speech input unavailable: {e.name or e} (pip install 'skyspec[speech]')")
             note.setWordWrap(True)
@@ -183,7 +183,7 @@ class StationWindow(QMainWindow):
         url, key_file = self.vehicle.url.text().strip() or None, self.vehicle.signing_key.text().strip()
         key = None
         if key_file:
-            from sitl.signing import load_key
+            from skyspec.sitl.signing import load_key
             try:
                 key = load_key(key_file)
             except SkyspecError as e:

@@ -12,9 +12,9 @@ from PySide6.QtCore import QPointF, Qt
 from PySide6.QtGui import QBrush, QColor, QPen, QPolygonF
 from PySide6.QtWidgets import QGraphicsPolygonItem, QLabel, QVBoxLayout, QWidget
 
-from missions import mission_items as mi
-from missions.compile import item_local
-from missions.world import World
+from skyspec.missions import mission_items as mi
+from skyspec.missions.compile import item_local
+from skyspec.missions.world import World
 
 KIND_COLORS = {"obstacle": "#c0392b", "no_fly": "#e67e22", "geofence": "#2c3e50", "home": "#27ae60",
                "goal": "#2980b9", "target": "#2980b9", "search": "#16a085", "waypoint": "#8e44ad",

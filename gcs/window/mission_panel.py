@@ -14,7 +14,7 @@ from PySide6.QtGui import QColor, QTextCharFormat, QTextCursor
 from PySide6.QtWidgets import (QComboBox, QGroupBox, QHBoxLayout, QLabel, QLineEdit, QPlainTextEdit, QPushButton,
                                QTableWidget, QTableWidgetItem, QTextEdit, QVBoxLayout, QWidget)
 
-from planner.advisor import MODES
+from skyspec.planner.advisor import MODES
 
 LOCKED = "never relaxed (safety)"
 UNCERTAIN = QColor("#f5b041")

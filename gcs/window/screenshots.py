@@ -1,7 +1,7 @@
 """Screenshots of the station window's main states, taken from the real window driven through
 the whole flow (real translator, planner, SITL, MAVSDK):
 
-    xvfb-run -a -s "-screen 0 1600x1000x24" python -m gcs.window.screenshots docs/screenshots
+    xvfb-run -a -s "-screen 0 1600x1000x24" python -m skyspec.gcs.window.screenshots docs/screenshots
 
 (`make screenshots`). The README shows them; tests/test_station_screenshots.py regenerates them
 offscreen and checks that none is blank."""
@@ -14,7 +14,7 @@ from pathlib import Path
 
 from PySide6.QtWidgets import QApplication
 
-from missions.world import load_mission
+from skyspec.missions.world import load_mission
 
 from ..station import LinkState, Station, VerifySettings
 from .main_window import StationWindow

@@ -9,7 +9,7 @@ GUI thread) is measured side by side with a baseline that calls the same stages 
 thread, in one run; ``--trace`` samples every thread's stack while a tick is late and prints
 those of the worst stalls:
 
-    QT_QPA_PLATFORM=offscreen python -m gcs.window.stall_bench [--sitl-speed 10] [--trace]
+    QT_QPA_PLATFORM=offscreen python -m skyspec.gcs.window.stall_bench [--sitl-speed 10] [--trace]
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ import numpy as np
 from PySide6.QtCore import QEventLoop, QTimer
 from PySide6.QtWidgets import QApplication
 
-from missions.world import load_mission
+from skyspec.missions.world import load_mission
 
 from ..station import Station, VerifySettings
 from .main_window import StationWindow
@@ -136,7 +136,7 @@ def flow(app: QApplication, off_thread: bool, sitl_speed: float, trace: bool = F
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m gcs.window.stall_bench")
+    ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.window.stall_bench")
     ap.add_argument("--sitl-speed", type=float, default=10.0)
     ap.add_argument("--trace", action="store_true", help="print what the threads did during the worst stalls")
     args = ap.parse_args(argv)
