@@ -20,15 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import mission_items as mi
-from . import px4
-from . import stl
+from . import mission_items as mi, px4, stl
 from .geodesy import GeoPoint, LocalFrame, enu_to_ned
 from .robustness import evaluate, robustness
 from .spec import Spec
 from .trajectory import Plan, Trajectory
 from .world import World
-
 
 
 @dataclass(frozen=True)
@@ -78,7 +75,8 @@ class Compiled:
                 "robustness": self.robustness, "plan_robustness": self.plan_robustness,
                 "required": self.required, "deviation_m": self.deviation, "timing_slack_s": self.slack_s,
                 "deadline_margins_s": [{"subformula": f, "margin_s": m} for f, m in self.margins],
-                "arrivals": [{"item": i, "plan_t": round(a, 3), "predicted_t": round(b, 3)} for i, a, b in self.arrivals],
+                "arrivals": [{"item": i, "plan_t": round(a, 3), "predicted_t": round(b, 3)}
+                             for i, a, b in self.arrivals],
                 **self.mission.summary()}
 
 
@@ -293,7 +291,8 @@ def turn_radius(prev, at, nxt, speed: float, o: CompileOptions) -> float:
     if turn > 1e-6:
         speed = min(speed, o.turn_dv / (2.0 * np.sin(turn / 2.0)))
     need = 1.1 * speed * speed / (lim.traj_p * lim.accel * max(np.tan(min(alpha, np.pi - 1e-6) / 2.0), 1e-9))
-    return float(np.clip(need, o.acceptance_radius, max(o.acceptance_radius, min(o.max_acceptance_radius, 0.5 * na, 0.5 * nb))))
+    cap = max(o.acceptance_radius, min(o.max_acceptance_radius, 0.5 * na, 0.5 * nb))
+    return float(np.clip(need, o.acceptance_radius, cap))
 
 
 def predict(mission: mi.WaypointMission, world: World, times: np.ndarray,

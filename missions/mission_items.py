@@ -193,7 +193,8 @@ class Geofence:
                                           it.command == Cmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION))
                 i += n
             elif it.command in (Cmd.NAV_FENCE_CIRCLE_INCLUSION, Cmd.NAV_FENCE_CIRCLE_EXCLUSION):
-                circles.append(FenceCircle((it.lat, it.lon), it.params[0], it.command == Cmd.NAV_FENCE_CIRCLE_INCLUSION))
+                circles.append(FenceCircle((it.lat, it.lon), it.params[0],
+                                           it.command == Cmd.NAV_FENCE_CIRCLE_INCLUSION))
                 i += 1
             else:
                 raise ValueError(f"fence item {i}: {it.name} is not a fence command")

@@ -222,7 +222,9 @@ def fly(steps: list[Step], ground_xy: tuple, ground_z: float, lim: Limits, dt: f
 
     sp = run(leg)
     ref, v = sp.p, 0.0
-    cruise = lambda s: min(s if s else lim.cruise, lim.vel_max)  # noqa: E731
+    def cruise(s: float | None) -> float:
+        return min(s if s else lim.cruise, lim.vel_max)
+
     for i, st in enumerate(steps[1:], start=1):
         if until is not None and t0 is not None and t > t0 + until:
             break

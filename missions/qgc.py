@@ -116,7 +116,8 @@ def read_plan(path: str | Path) -> mi.WaypointMission:
                                    expected=f"a .plan file under {MAX_MISSION_BYTES} bytes")
         doc = json.loads(path.read_text(encoding="utf-8"))
     except RecursionError:
-        raise MissionFileError("JSON nested too deeply", where=str(path), expected="a QGroundControl .plan file") from None
+        raise MissionFileError("JSON nested too deeply", where=str(path),
+                               expected="a QGroundControl .plan file") from None
     except OSError as e:
         raise MissionFileError(f"cannot read {path}: {e.strerror}", where=str(path)) from None
     except UnicodeDecodeError:
@@ -168,7 +169,9 @@ def _is_num(x) -> bool:
 
 def _params(d: dict, field: str, fail) -> list:
     """The 7 params of any of QGC's item layouts (null for NaN)."""
-    num = lambda p: p is None or _is_num(p)  # noqa: E731
+    def num(p) -> bool:
+        return p is None or _is_num(p)
+
     params = d.get("params")
     if params is None and "param1" in d:
         params = [d.get(f"param{k}") for k in range(1, 5)]
@@ -264,7 +267,8 @@ def _fence(g: dict, fail) -> mi.Geofence:
         # is not empty is refused rather than dropped.
         if any(v for k, v in g.items() if k != "version"):
             raise fail("geoFence", "a version-1 geofence is not read (QGroundControl ignores it too)",
-                       expected="a version-2 geoFence (open and save the plan in QGroundControl, then redraw the fence)")
+                       expected="a version-2 geoFence "
+                                "(open and save the plan in QGroundControl, then redraw the fence)")
         return mi.Geofence()
     if "breachReturn" in g:
         raise fail("geoFence.breachReturn", "a breach return point is not supported",
@@ -321,7 +325,8 @@ def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
         cols = line.split("\t") if "\t" in line else line.split()
         if len(cols) != 12:
             raise MissionFileError(f"{len(cols)} columns", where=f"{source}:{n}",
-                                   expected="12 tab-separated columns: index current frame command p1..p4 lat lon alt autocontinue")
+                                   expected="12 tab-separated columns: "
+                                            "index current frame command p1..p4 lat lon alt autocontinue")
         try:
             idx, current, frame, cmd = (int(c) for c in cols[:4])
             nums = [float(c) for c in cols[4:11]]

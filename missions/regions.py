@@ -15,7 +15,8 @@ from .errors import WorldError
 
 # Region kinds and the role they give to an atom. Safety atoms are never relaxed.
 SAFETY_KINDS = frozenset({"obstacle", "no_fly", "geofence"})
-TASK_KINDS = frozenset({"target", "goal", "authorization", "corridor", "home", "search", "waypoint", "restricted", "landing"})
+TASK_KINDS = frozenset({"target", "goal", "authorization", "corridor", "home", "search", "waypoint", "restricted",
+                        "landing"})
 KINDS = SAFETY_KINDS | TASK_KINDS
 
 

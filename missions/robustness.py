@@ -53,7 +53,9 @@ def signal(f: stl.Formula, leaf: Leaf, n: int, cache: dict | None = None, node_i
 
 
 def _rho(f, leaf, n, cache, nid) -> np.ndarray:
-    sub = lambda c, i: signal(c, leaf, n, cache, f"{nid}.{i}")  # noqa: E731
+    def sub(c, i: int) -> np.ndarray:
+        return signal(c, leaf, n, cache, f"{nid}.{i}")
+
     if isinstance(f, stl.TrueF):
         return np.full(n, np.inf)
     if isinstance(f, (stl.Atom, stl.Linear)):
@@ -92,7 +94,9 @@ def _rho(f, leaf, n, cache, nid) -> np.ndarray:
 
 def boolean(f: stl.Formula, sat: Callable[[stl.Formula], np.ndarray], n: int) -> np.ndarray:
     """Boolean semantics, evaluated on its own (not as robustness >= 0)."""
-    b = lambda c: boolean(c, sat, n)  # noqa: E731
+    def b(c: stl.Formula) -> np.ndarray:
+        return boolean(c, sat, n)
+
     if isinstance(f, stl.TrueF):
         return np.ones(n, bool)
     if isinstance(f, (stl.Atom, stl.Linear)):

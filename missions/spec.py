@@ -8,7 +8,6 @@ from .errors import HorizonError, UnknownRegionError
 from .regions import Region
 from .world import World
 
-
 ENVELOPE_VARS = frozenset({"z", "vx", "vy", "vz"})
 
 

@@ -475,7 +475,8 @@ class _Parser:
         if s.startswith("-"):
             raise self.err(f"negative {what} {s}", expected="a non-negative integer time step")
         if not re.fullmatch(r"\+?\d+", s):
-            raise self.err(f"non-integer {what} {s}", expected="an integer number of steps (convert seconds with the world's dt)")
+            raise self.err(f"non-integer {what} {s}",
+                           expected="an integer number of steps (convert seconds with the world's dt)")
         if len(s.lstrip("+")) > MAX_BOUND_DIGITS:
             raise self.err(f"{what} of {len(s.lstrip('+'))} digits", expected=f"at most {MAX_BOUND_DIGITS} digits")
         self.i = m.end()
@@ -517,7 +518,8 @@ class _Parser:
             terms = _parse_affine(lhs)
             const_r = _parse_affine(rhs)
         except ValueError as e:
-            raise self.err(f"bad predicate {text!r}: {e}", expected="an affine expression of x, y, z, vx, vy, vz", at=at)
+            raise self.err(f"bad predicate {text!r}: {e}", expected="an affine expression of x, y, z, vx, vy, vz",
+                           at=at)
         # move everything to the left: sum(c v) op rhs
         coeffs: dict[str, float] = {}
         const = 0.0

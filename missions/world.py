@@ -286,7 +286,8 @@ def _vehicle(r: _Reader, d: dict) -> VehicleProfile:
     m = r.mapping(("vehicle",), fields, set())
     base = PROFILES[m.get("base", "m300_sim")] if m.get("base", "m300_sim") in PROFILES else None
     if base is None:
-        raise r.fail(("vehicle", "base"), f"unknown base profile {m['base']!r}", expected="one of " + ", ".join(PROFILES))
+        raise r.fail(("vehicle", "base"), f"unknown base profile {m['base']!r}",
+                     expected="one of " + ", ".join(PROFILES))
     vals = {k: getattr(base, k) for k in ("v_max", "a_max", "v_up_max", "v_down_max", "a_z_max")}
     for k in vals:
         if k in m:
@@ -339,7 +340,8 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
             seen[k] = path
         shapes = [s for s in ("box", "polygon", "polygon_latlon") if s in m]
         if len(shapes) != 1:
-            raise r.fail(path, f"needs exactly one shape, got {shapes or 'none'}", expected="box, polygon or polygon_latlon")
+            raise r.fail(path, f"needs exactly one shape, got {shapes or 'none'}",
+                         expected="box, polygon or polygon_latlon")
         zr = r.interval(path + ("z",)) if "z" in m else (lo[2], hi[2])
         if shapes[0] == "box":
             r.mapping(path + ("box",), {"x", "y", "z"}, {"x", "y"})
@@ -360,11 +362,13 @@ def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
             try:
                 shape = Prism(convex_polygon(verts, where=r.doc.where(r.base + path + (shapes[0],))), *zr)
             except WorldError as e:
-                raise WorldError(f"{field_name(r.base + path + (shapes[0],))}: {e.message}", where=e.where, expected=e.expected) from None
+                raise WorldError(f"{field_name(r.base + path + (shapes[0],))}: {e.message}", where=e.where,
+                                 expected=e.expected) from None
         blo, bhi = shape.bounds()
         tol = 1e-6
         if np.any(blo < np.array(lo) - tol) or np.any(bhi > np.array(hi) + tol):
             raise r.fail(path, f"region {name!r} extends outside the workspace "
-                               f"({np.round(blo, 3).tolist()}..{np.round(bhi, 3).tolist()} not within {list(lo)}..{list(hi)})")
+                               f"({np.round(blo, 3).tolist()}..{np.round(bhi, 3).tolist()} "
+                               f"not within {list(lo)}..{list(hi)})")
         out.append(Region(name, kind, shape, tuple(aliases)))
     return tuple(out)

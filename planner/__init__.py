@@ -15,5 +15,5 @@ __all__ = ["plan", "build", "Built", "TraceRecord", "PlanOptions", "PlanCheckErr
 
 # Imported last and eagerly: the functions shadow their submodules' names on the package, so
 # ``planner.repair(...)`` stays the function however often planner.repair is imported.
-from .diagnosis import diagnose  # noqa: E402
-from .repair import repair  # noqa: E402
+from .diagnosis import diagnose
+from .repair import repair

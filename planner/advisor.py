@@ -122,7 +122,8 @@ class RuleAdvisor:
 
         if _FIRM_TIME.search(text) or (deadline and _MUST.search(text)):
             cue = (_FIRM_TIME.search(text) or _MUST.search(text)).group(0)
-            return predicate(f"the instruction makes the time bound firm ('{cue}'{', ' + deadline.group(0) if deadline else ''})"
+            bound = ", " + deadline.group(0) if deadline else ""
+            return predicate(f"the instruction makes the time bound firm ('{cue}'{bound})"
                              f"{said}; the time is kept and the boundary of {c.predicate} is relaxed")
         if firm_hold and not temporal_targets(c, keep_holds=True):
             return predicate(f"the hold is a minimum ('{_FIRM_HOLD.search(text).group(0)}'){said}; "
@@ -152,7 +153,8 @@ def model_prompt(request: AdviceRequest) -> str:
              "For each infeasible atomic event choose exactly one repair dimension:",
              "  temporal  - keep the region or threshold, move the time bound;",
              "  predicate - keep the time bound, relax the region boundary or threshold.",
-             "Safety constraints (obstacles, no-fly zones, geofence, vehicle limits) are never relaxed and are not listed.",
+             "Safety constraints (obstacles, no-fly zones, geofence, vehicle limits) are never relaxed "
+             "and are not listed.",
              f"Instruction: {request.instruction or '(none given)'}",
              f"STL: {request.stl}",
              "Events (mu, sigma, O, R):"]
@@ -217,7 +219,8 @@ class ModelAdvisor:
             targets = temporal_targets(c, keep_holds=False) if mode == "temporal" else (c.node_id,)
             if not targets:
                 out.append(Choice(c.node_id, rule.mode, rule.targets,
-                                  f"{rule.reason} [the model chose temporal but {c.predicate} has no time bound to move]",
+                                  f"{rule.reason} "
+                                  f"[the model chose temporal but {c.predicate} has no time bound to move]",
                                   "rules (model answer unusable)"))
                 continue
             out.append(Choice(c.node_id, mode, targets, reason or "chosen by the language model", "model"))

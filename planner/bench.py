@@ -22,7 +22,8 @@ from pathlib import Path
 
 from skyspec.missions.markdown import replace_section
 
-BASELINE = {"encoding": "standard", "prune": False, "warm_start": False, "continuous": False}   # the paper: samples only
+# the paper: samples only
+BASELINE = {"encoding": "standard", "prune": False, "warm_start": False, "continuous": False}
 BEST = {"encoding": "compact", "prune": True, "warm_start": True}
 # One idea added at a time (objective P1), on the instances where they matter.
 ABLATION = [("baseline", BASELINE), ("compact", {"encoding": "compact", "prune": False, "warm_start": False}),
@@ -54,12 +55,13 @@ def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: 
 
 
 def _instance(group: str, name: str):
-    from skyspec.planner import instances as I
-    return {i.name: i for i in _all(I)[group]}[name]
+    from skyspec.planner import instances
+    return {i.name: i for i in _all(instances)[group]}[name]
 
 
-def _all(I) -> dict:
-    return {"A": I.part_a(), "B": I.part_b(), "examples": I.example_missions(), "scaling": I.scaling()}
+def _all(instances) -> dict:
+    return {"A": instances.part_a(), "B": instances.part_b(), "examples": instances.example_missions(),
+            "scaling": instances.scaling()}
 
 
 def measure(group: str, name: str, config: dict, objective: str, time_limit: float) -> dict:
@@ -107,10 +109,10 @@ HEADER = ("| instance | baseline status | first feasible s | optimal s | gamma |
 
 
 def run(groups: list[str], objectives: list[str], limit: float, only: str | None, log) -> dict:
-    from skyspec.planner import instances as I
+    from skyspec.planner import instances
     table: dict = {}
     for group in groups:
-        for inst in _all(I)[group]:
+        for inst in _all(instances)[group]:
             if only and not re.search(only, inst.name):
                 continue
             for obj in objectives:
@@ -136,26 +138,27 @@ def ablation(limit: float, only: str | None, log) -> dict:
             out[(name, label)] = r
             log.write(json.dumps({"ablation": label, "instance": name, "result": r}) + "\n")
             log.flush()
-            print(f"ablation {name} {label}: {r['status']} first {_t(r, 'first_s', limit)} optimal {_t(r, 'opt', limit)}",
-                  flush=True)
+            print(f"ablation {name} {label}: {r['status']} "
+                  f"first {_t(r, 'first_s', limit)} optimal {_t(r, 'opt', limit)}", flush=True)
     return out
 
 
 def continuous_cost(limit: float, only: str | None, log) -> dict:
     """Each Part A and example instance solved by the best configuration with the samples-only
     encoding and with continuous-time safety, in the same run (objective P1)."""
-    from skyspec.planner import instances as I
+    from skyspec.planner import instances
     out: dict = {}
     for group in CONTINUOUS_GROUPS:
-        for inst in _all(I)[group]:
+        for inst in _all(instances)[group]:
             if only and not re.search(only, inst.name):
                 continue
-            pair = (measure(group, inst.name, SAMPLED, "quadratic", limit), measure(group, inst.name, BEST, "quadratic", limit))
+            pair = (measure(group, inst.name, SAMPLED, "quadratic", limit),
+                    measure(group, inst.name, BEST, "quadratic", limit))
             out[inst.name] = pair
             log.write(json.dumps({"continuous": inst.name, "sampled": pair[0], "continuous_time": pair[1]}) + "\n")
             log.flush()
-            print(f"continuous {inst.name}: sampled {_t(pair[0], 'opt', limit)} s, continuous {_t(pair[1], 'opt', limit)} s",
-                  flush=True)
+            print(f"continuous {inst.name}: sampled {_t(pair[0], 'opt', limit)} s, "
+                  f"continuous {_t(pair[1], 'opt', limit)} s", flush=True)
     return out
 
 
@@ -205,7 +208,8 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None, con
              "eq. bigm_predicate, tight per-predicate big-M from the workspace), SCIP defaults. Best: compact "
              "encoding (binaries only for disjunctions, flattened), reachability presolve (per-step bounds, "
              "unreachable disjuncts dropped), warm start from a visit-order tour (tour missions) or a 2*dt "
-             "grid solve, robustness-first seeding of (P1). 'optimal' = certified gap <= 1 %; infeasible = proven. Speed-up = baseline / best time "
+             "grid solve, robustness-first seeding of (P1). 'optimal' = certified gap <= 1 %; infeasible = proven. "
+             "Speed-up = baseline / best time "
              "to optimal (or to the proof of infeasibility); '>' when the baseline hit the limit.", ""]
     titles = {"gamma": "robustness-optimal (objective -gamma)",
               "quadratic": "(P1): -gamma + 1e-3 sum |u|^2 (the planner's default)"}
@@ -240,8 +244,10 @@ def main(argv=None) -> int:
                     a.time_limit, a.only, log)
         abl = ablation(a.time_limit, a.only, log) if "ablation" in groups else {}
         cont = continuous_cost(a.time_limit, a.only, log) if "continuous" in groups else {}
-    cmd = "make bench" if argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation,continuous" \
-        else "python -m skyspec.planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}" for k, v in vars(a).items() if v)
+    default = argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation,continuous"
+    cmd = "make bench" if default \
+        else "python -m skyspec.planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}"
+                                                            for k, v in vars(a).items() if v)
     body = report(table, a.time_limit, cmd, abl, cont)
     if a.out:
         write_section(Path(a.out), body)

@@ -327,7 +327,8 @@ def _conflicts_from_records(spec: Spec, records) -> tuple[list[Conflict], list[s
         if not any(e in steps for e in below):
             for e in below:
                 steps.setdefault(e, set())
-    out = [dataclasses.replace(evs[e], steps=tuple(sorted(s))) for e, s in sorted(steps.items(), key=lambda kv: _key(kv[0]))]
+    out = [dataclasses.replace(evs[e], steps=tuple(sorted(s)))
+           for e, s in sorted(steps.items(), key=lambda kv: _key(kv[0]))]
     if vehicle_steps:
         out.append(vehicle_conflict(spec.world.vehicle, spec.world.dims, spec.horizon, sorted(vehicle_steps)))
     if start:
@@ -335,7 +336,8 @@ def _conflicts_from_records(spec: Spec, records) -> tuple[list[Conflict], list[s
     if workspace_steps:
         lo, hi = spec.world.lo, spec.world.hi
         d = spec.world.dims
-        out.append(Conflict(WORKSPACE, "workspace", ", ".join(f"{_n(lo[i])} <= {'xyz'[i]} <= {_n(hi[i])}" for i in range(d)),
+        box = ", ".join(f"{_n(lo[i])} <= {'xyz'[i]} <= {_n(hi[i])}" for i in range(d))
+        out.append(Conflict(WORKSPACE, "workspace", box,
                             (0, spec.horizon), None, None, "safety", "workspace", steps=tuple(sorted(workspace_steps))))
     groups = sorted({c.conjunct for c in out if c.conjunct}, key=_key) + ([VEHICLE] if vehicle_steps else [])
     return out, groups
@@ -370,7 +372,8 @@ def _child(conn, method, spec, options, time_limit):
         conflicts, groups, note = _run_method(method, spec, options, time_limit)
         conn.send(("ok", method, conflicts, groups, time.perf_counter() - t0, note))
     except Exception as e:  # reported to the parent, which uses the other method
-        conn.send(("error", method, f"{type(e).__name__}: {e}", traceback.format_exc(limit=3), time.perf_counter() - t0))
+        conn.send(("error", method, f"{type(e).__name__}: {e}", traceback.format_exc(limit=3),
+                   time.perf_counter() - t0))
     finally:
         conn.close()
 
@@ -644,7 +647,8 @@ def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, 
     for c in task:
         if c.node_id in blocked:
             parts.append(f"{c.predicate} cannot be reached at any time: it lies inside or behind "
-                         f"{', '.join(blocked[c.node_id])}, which must be avoided; no relaxation of a task bound helps, "
+                         f"{', '.join(blocked[c.node_id])}, which must be avoided; "
+                         f"no relaxation of a task bound helps, "
                          f"and safety is never relaxed.")
     detour = [s.predicate for s in safety if s.negated and any(_crosses(spec, start, t.predicate, s.predicate)
                                                                for t in task if not t.negated and t.kind != "linear")]

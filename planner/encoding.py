@@ -26,7 +26,6 @@ from .inputs import as_spec, validate_input
 from .options import PlanOptions
 from .predicates import Bounds, Pred, linear_pred, region_preds
 
-
 MIN_MARGIN = 2e-4   # metres
 
 
@@ -501,7 +500,8 @@ class _Encoder:
         the truth of the node at k; binaries only for predicates. ``seg`` as in require."""
         if isinstance(node, stl.Not):
             return self.z(node.child, nid + ".0", not neg, k, seg)
-        seg = seg and self._safety[nid] and k + 1 <= self.steps and isinstance(node, (stl.Atom, stl.Linear, stl.And, stl.Or))
+        seg = seg and self._safety[nid] and k + 1 <= self.steps \
+            and isinstance(node, (stl.Atom, stl.Linear, stl.And, stl.Or))
         key = (nid, neg, k, seg)
         if key in self._zcache:
             return self._zcache[key]
@@ -586,7 +586,8 @@ class _Encoder:
         self.glo = max(float(o.gamma_min), MIN_MARGIN)
         ub = self.robust_ub(f, "0", False)
         diag = float(np.linalg.norm(np.subtract(self.world.hi, self.world.lo)[: self.d]))
-        self.ghi = max(self.glo, min(ub if math.isfinite(ub) else diag, o.gamma_max if o.gamma_max is not None else diag))
+        self.ghi = max(self.glo, min(ub if math.isfinite(ub) else diag,
+                                     o.gamma_max if o.gamma_max is not None else diag))
         self.gamma = m.addVar("gamma", lb=self.glo, ub=self.ghi, obj=-1.0)
         self.objective()
         if o.encoding == "standard":

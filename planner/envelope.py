@@ -3,6 +3,7 @@ set bounds they imply (the reachability presolve)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
 from skyspec.missions.world import World

@@ -115,7 +115,8 @@ def stlpy_world(name: str, regions, start, size=(10.0, 10.0), v_max: float = 1.0
 
 
 def reach_avoid_b() -> Instance:
-    w = stlpy_world("ReachAvoid", [box("goal", "goal", (7, 8, 8, 9), (0, 1)), box("obs", "obstacle", (3, 5, 4, 6), (0, 1))], (1, 2))
+    w = stlpy_world("ReachAvoid", [box("goal", "goal", (7, 8, 8, 9), (0, 1)),
+                                   box("obs", "obstacle", (3, 5, 4, 6), (0, 1))], (1, 2))
     return Instance("ReachAvoid", w, "F[0:10](goal)&G[0:10](~obs)", STLPY, "B")
 
 

@@ -21,7 +21,6 @@ import math
 import time
 from dataclasses import dataclass, field
 
-
 from skyspec.missions import stl
 from skyspec.missions.errors import InputError, SkyspecError
 from skyspec.missions.robustness import Report, evaluate
@@ -29,8 +28,16 @@ from skyspec.missions.spec import Spec, bind
 from skyspec.missions.trajectory import Plan
 
 from .advisor import AdviceRequest, Advisor, Choice, RuleAdvisor
-from .diagnosis import (Diagnosis, diagnose, extends, geometric_diagnosis, is_feasible, min_relaxation,
-                        stretch_safety, with_bound)
+from .diagnosis import (
+    Diagnosis,
+    diagnose,
+    extends,
+    geometric_diagnosis,
+    is_feasible,
+    min_relaxation,
+    stretch_safety,
+    with_bound,
+)
 
 SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before reconstruction
 SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
@@ -361,8 +368,9 @@ def _blocked(spec: Spec, diag: Diagnosis, timings: dict, t0: float) -> RepairRes
 
 def _safety_robustness(spec: Spec, plan: Plan) -> dict:
     """Every original safety conjunct on the new plan: never weakened, so each must be >= 0."""
-    from .diagnosis import conjuncts
     from skyspec.missions.robustness import robustness
+
+    from .diagnosis import conjuncts
     out = {}
     for nid in conjuncts(spec.formula):
         node = stl.node_at(spec.formula, nid)

@@ -222,8 +222,8 @@ def brute_force(case: Case, cap: int = 40, options=None) -> dict:
 # --------------------------------------------------------------------------- benchmark
 
 def run_case(case: Case, brute: bool = True) -> dict:
-    from .repair import repair
     from .diagnosis import diagnose
+    from .repair import repair
     spec = case.spec
     row: dict = {"case": case.name, "family": case.family, "stl": spec.dataset}
     for m in ("filter", "iis"):
@@ -264,6 +264,7 @@ def run_case(case: Case, brute: bool = True) -> dict:
 def _safety_untouched(spec: Spec, r) -> bool:
     """Every original safety conjunct is in the repaired spec unchanged or with a longer window."""
     from skyspec.missions import stl
+
     from .diagnosis import conjuncts
     if r.repaired is None:
         return True

@@ -99,7 +99,8 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
         m.setParam("nlpi/ipopt/optfile", str(IPOPT_OPTIONS))
     m.setParam("limits/gap", o.mip_gap)
     if o.time_limit is not None:   # what the build and the warm start used comes off the budget
-        m.setParam("limits/time", max(0.1, float(o.time_limit) - build_s - float((warm or {}).get("warm_start_s", 0.0))))
+        spent = build_s + float((warm or {}).get("warm_start_s", 0.0))
+        m.setParam("limits/time", max(0.1, float(o.time_limit) - spent))
     first = _FirstSolution()
     m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
     m.optimize()

@@ -32,7 +32,8 @@ def tour_parts(f: stl.Formula) -> tuple[list[stl.Eventually], list[str]] | None:
     for c in kids:
         if isinstance(c, stl.Eventually) and c.a == 0 and isinstance(c.child, stl.Atom):
             goals.append(c)
-        elif isinstance(c, stl.Always) and c.a == 0 and isinstance(c.child, stl.Not) and isinstance(c.child.child, stl.Atom):
+        elif isinstance(c, stl.Always) and c.a == 0 and isinstance(c.child, stl.Not) \
+                and isinstance(c.child.child, stl.Atom):
             avoid.append((c.b, c.child.child.name))
         else:
             return None

@@ -124,11 +124,14 @@ def report() -> str:
              "**Real-time factor**, a 4-waypoint mission (60 m square at 10 m, 5 m/s) flown as fast as possible "
              "through the Python API:", "",
              "| run | simulated | wall | real-time factor |", "|---|---|---|---|",
-             f"| vehicle: JSBSim + estimator + commander + cascaded controller | {r['sim_s']:.1f} s | {r['wall_s']:.2f} s "
+             f"| vehicle: JSBSim + estimator + commander + cascaded controller | {r['sim_s']:.1f} s "
+             f"| {r['wall_s']:.2f} s "
              f"| **{r['rtf']:.0f}x** |",
-             f"| baseline: bare JSBSim airframe, fixed throttle | {r['sim_s']:.1f} s | {r['sim_s'] / r['bare_rtf']:.2f} s "
+             f"| baseline: bare JSBSim airframe, fixed throttle | {r['sim_s']:.1f} s "
+             f"| {r['sim_s'] / r['bare_rtf']:.2f} s "
              f"| {r['bare_rtf']:.0f}x |", "",
-             f"The controller in the loop costs {r['bare_rtf'] / r['rtf']:.1f}x the bare engine; the target was >= 50x.", "",
+             f"The controller in the loop costs {r['bare_rtf'] / r['rtf']:.1f}x the bare engine; "
+             "the target was >= 50x.", "",
              "**Tracking a 1 s-sampled plan** (60 s, |v| <= 5 m/s, |a| <= 1 m/s^2, random turns; `sitl.reference."
              "demo_plan`, seeds 1-3) streamed as offboard setpoints at 100 Hz, horizontal error of the true position "
              "against the plan's continuous reference:", "",
@@ -138,7 +141,8 @@ def report() -> str:
     for wind, turb, label in air:
         for ff, name in ((True, "p + v + a feed-forward"), (False, "baseline: position only")):
             res = [tracking(wind, ff, seed, turb) for seed in (1, 2, 3)]
-            lines.append(f"| {label} | {name} | {np.mean([a for a, _ in res]):.3f} m | {max(b for _, b in res):.3f} m |")
+            rms, worst = np.mean([a for a, _ in res]), max(b for _, b in res)
+            lines.append(f"| {label} | {name} | {rms:.3f} m | {worst:.3f} m |")
     lines += ["", "Target: RMS <= 0.3 m horizontal in calm air.", ""]
     api = api_mission()
     runs = [(speed, asyncio.run(_mavsdk_mission(speed))) for speed in (10.0, 20.0, None)]
@@ -149,9 +153,10 @@ def report() -> str:
     for speed, m in runs:
         lines.append(f"| MAVSDK, speed {'max' if speed is None else f'{speed:g}x'} | {m['sim_s']:.1f} s | "
                      f"{m['upload_s']:.2f} s | **{m['wall_s']:.2f} s** |")
-    lines += [f"| baseline: Python API, no MAVLink, as fast as possible | {api['sim_s']:.1f} s | - | {api['wall_s']:.2f} s |",
-              "", "Target: <= 10 s wall. The vehicle's GCS-facing timers (telemetry rates, link loss) run on wall time, "
-              "so MAVSDK sees normal rates at any speed factor.", ""]
+    lines += [f"| baseline: Python API, no MAVLink, as fast as possible | {api['sim_s']:.1f} s | - "
+              f"| {api['wall_s']:.2f} s |",
+              "", "Target: <= 10 s wall. The vehicle's GCS-facing timers (telemetry rates, link loss) run on wall "
+              "time, so MAVSDK sees normal rates at any speed factor.", ""]
     return "\n".join(lines)
 
 

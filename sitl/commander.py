@@ -9,12 +9,20 @@ from __future__ import annotations
 import math
 from collections import deque
 
-from .controller import Setpoint
-from .geofence import Geofence
-from .mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH,
-                      NAV_TAKEOFF, NAV_WAYPOINT, Item)
 from skyspec.missions.px4 import Leg, Limits, speed_at_waypoint
 
+from .controller import Setpoint
+from .geofence import Geofence
+from .mission import (
+    DO_CHANGE_SPEED,
+    NAV_DELAY,
+    NAV_LAND,
+    NAV_LOITER_TIME,
+    NAV_RETURN_TO_LAUNCH,
+    NAV_TAKEOFF,
+    NAV_WAYPOINT,
+    Item,
+)
 from .params import Params
 
 MODES = ("HOLD", "TAKEOFF", "MISSION", "RTL", "LAND", "OFFBOARD")

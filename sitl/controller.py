@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from skyspec.missions.px4 import Setpoint  # noqa: F401  (the auto modes' setpoint, shared with the mission model)
+from skyspec.missions.px4 import Setpoint  # the auto modes' setpoint, shared with the mission model
 
 from .airframe import Airframe
 
@@ -161,7 +161,9 @@ def _unit(a):
 
 def _dcm(roll: float, pitch: float, yaw: float):
     """Body -> NED rotation matrix for ZYX Euler angles."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
     return ((cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy),
             (cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy),
             (-sp, sr * cp, cr * cp))

@@ -25,8 +25,17 @@ from skyspec.missions.geoid import amsl_to_ellipsoid, undulation
 
 from .controller import Setpoint
 from .geofence import FenceCircle, FencePolygon, Geofence
-from .mission import (FENCE_CIRCLE_EXCLUSION, FENCE_CIRCLE_INCLUSION, FENCE_POLYGON_EXCLUSION,
-                      FENCE_POLYGON_INCLUSION, NAV_RALLY_POINT, WITH_POSITION, Item, check, feasible)
+from .mission import (
+    FENCE_CIRCLE_EXCLUSION,
+    FENCE_CIRCLE_INCLUSION,
+    FENCE_POLYGON_EXCLUSION,
+    FENCE_POLYGON_INCLUSION,
+    NAV_RALLY_POINT,
+    WITH_POSITION,
+    Item,
+    check,
+    feasible,
+)
 from .params import INT32, REAL32
 from .signing import sign
 
@@ -374,7 +383,9 @@ class Endpoint:
     def _run_command(self, cmd: int, p, frame) -> int:
         M, v, c = mav, self.v, self.v.commander
         ok, denied = M.MAV_RESULT_ACCEPTED, M.MAV_RESULT_DENIED
-        res = lambda reason: ok if reason is None else self._deny(reason)   # noqa: E731
+        def res(reason: str | None) -> int:
+            return ok if reason is None else self._deny(reason)
+
         if cmd == M.MAV_CMD_REQUEST_MESSAGE:
             mid = p[0]
             if not _finite(mid) or int(mid) not in STREAMS and int(mid) != M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
@@ -484,7 +495,8 @@ class Endpoint:
             self.v.set_offboard(sp)
 
     def _on_set_position_target_global_int(self, m) -> None:
-        if not self._for_us(m) or m.coordinate_frame not in (mav.MAV_FRAME_GLOBAL_INT, mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
+        if not self._for_us(m) \
+                or m.coordinate_frame not in (mav.MAV_FRAME_GLOBAL_INT, mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
             return
         pos = None
         if not m.type_mask & 0b111:
@@ -805,6 +817,9 @@ def _setpoint(mask: int, p_ned, v_ned, a_ned, yaw) -> Setpoint | None:
     if not (use_p or use_v or use_a):
         return None
     use_yaw = not mask & (1 << 10) and _finite(yaw)
-    conv = lambda f: tuple(float(c) for c in ned_to_enu(f))    # noqa: E731
+    def conv(f) -> tuple[float, float, float]:
+        x, y, z = ned_to_enu(f)
+        return float(x), float(y), float(z)
+
     return Setpoint(p=conv(p_ned) if use_p else None, v=conv(v_ned) if use_v else None,
                     a=conv(a_ned) if use_a else None, yaw=float(yaw) if use_yaw else None)

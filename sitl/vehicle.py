@@ -147,7 +147,8 @@ class Vehicle:
         self.track.append((s.t, s.p, s.v, c.mode))
         if self._log_path is not None:
             self._log_rows.append([f"{s.t:.2f}", *(f"{x:.3f}" for x in s.p), *(f"{x:.3f}" for x in s.v),
-                                   *(f"{math.degrees(math.remainder(a, 2 * math.pi)):.2f}" for a in s.rpy), c.mode, int(c.armed),
+                                   *(f"{math.degrees(math.remainder(a, 2 * math.pi)):.2f}" for a in s.rpy),
+                                   c.mode, int(c.armed),
                                    int(c.landed), f"{self.battery.remaining:.4f}", c.current])
 
     def run_for(self, seconds: float) -> None:

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skyspec.sitl.path import Leg
+from skyspec.missions.px4 import Leg
 
 
 def run(leg, dt=0.01, limit=200000):
