@@ -214,26 +214,31 @@ def schedule(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tr
     """The mission's own clock: straight legs at the commanded speeds from plan time 0, waits
     for NAV_DELAY, holds and loiter times; no acceleration. Before ``retime`` each waypoint is
     reached at its plan time on it: the geometry that the keyframe reduction checks."""
-    home = mission.home
-    knots_t, knots_p = [], []
+    home = _home(mission)
+    knots_t: list[float] = []
+    knots_p: list[np.ndarray] = []
     t, pos, speed = 0.0, None, mission.cruise_speed
     for it in mission.items:
         if it.command == mi.Cmd.NAV_TAKEOFF:
             pos = item_local(world, home, it)
-            knots_t.append(t), knots_p.append(pos)
+            knots_t.append(t)
+            knots_p.append(pos)
         elif it.command == mi.Cmd.DO_CHANGE_SPEED and it.params[1] > 0:
             speed = it.params[1]
         elif it.command == mi.Cmd.NAV_DELAY and pos is not None:
             t += it.params[0]
-            knots_t.append(t), knots_p.append(pos)
+            knots_t.append(t)
+            knots_p.append(pos)
         elif it.command in (mi.Cmd.NAV_WAYPOINT, mi.Cmd.NAV_LOITER_TIME) and pos is not None:
             q = item_local(world, home, it)
             t += float(np.linalg.norm(q - pos)) / speed
-            knots_t.append(t), knots_p.append(q)
+            knots_t.append(t)
+            knots_p.append(q)
             pos = q
             if it.params[0] > 0:                  # hold time (waypoint) or loiter time
                 t += it.params[0]
-                knots_t.append(t), knots_p.append(q)
+                knots_t.append(t)
+                knots_p.append(q)
     if not knots_p:
         raise ValueError("the mission has no takeoff to start from")
     kt, kp = np.asarray(knots_t), np.asarray(knots_p)
@@ -249,8 +254,15 @@ def schedule(mission: mi.WaypointMission, world: World, times: np.ndarray) -> Tr
     return Trajectory(times, p, v)
 
 
+def _home(mission: mi.WaypointMission) -> GeoPoint:
+    """The home a mission's relative altitudes refer to; predicting a flight needs one."""
+    if mission.home is None:
+        raise ValueError("the mission has no home position to fly from")
+    return mission.home
+
+
 def _steps(mission: mi.WaypointMission, world: World) -> list[px4.Step]:
-    home, out = mission.home, []
+    home, out = _home(mission), []
     for it in mission.items:
         if it.command == mi.Cmd.NAV_TAKEOFF:
             out.append(px4.Step("takeoff", tuple(item_local(world, home, it))))
@@ -328,19 +340,19 @@ def retime(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.L
     faster, one that ran short slower, leg by leg in a few rounds; speeds stay in [0.2, cap]."""
     cap = cap if cap is not None else limits.vel_max
     items = list(mission.items)
-    legs = [(i - 1, i) for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT and i > 0
+    legs = [(i - 1, i, it.t) for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT and i > 0
             and items[i - 1].command == mi.Cmd.DO_CHANGE_SPEED and it.t is not None]
     if not legs:
         return mission
     for _ in range(rounds):
         tl = _fly(mission.with_items(items), world, limits)
         worst, prev = 0.0, 0.0
-        for s_idx, w_idx in legs:
+        for s_idx, w_idx, plan_t in legs:
             if w_idx not in tl.reached:
                 break
             got = tl.reached[w_idx] - tl.t0
-            want, took = items[w_idx].t - prev, got - prev     # from where this leg really began
-            worst = max(worst, abs(got - items[w_idx].t))
+            want, took = plan_t - prev, got - prev     # from where this leg really began
+            worst = max(worst, abs(got - plan_t))
             speed = items[s_idx].params[1]
             if took > 1e-3:
                 # duration ~ 1/speed on the cruise part; damped, as the ends do not scale

@@ -81,13 +81,13 @@ def check(mission: mi.WaypointMission, limits: Limits = Limits()) -> list[Proble
             problems.append(Problem(i, "delay", f"{it.name} of {it.params[0]} s is negative"))
         if it.positional and it.command != mi.Cmd.NAV_LAND and home is not None:
             positional.append((i, it))
-    if home is not None and positional:
+    if frame is not None and home is not None and positional:
         i, first = positional[0]
         d = float(np.linalg.norm(frame.to_enu(first.lat, first.lon, home.alt)[:2]))
         if d > limits.max_first_distance:
             problems.append(Problem(i, "first_too_far", f"first waypoint is {d:.0f} m from home "
                                     f"(at most {limits.max_first_distance:.0f} m, PX4 MIS_DIST_1WP)"))
-    if not mission.geofence.empty and home is not None:
+    if not mission.geofence.empty and frame is not None and home is not None:
         for i, it in positional:
             problems += _fence_problems(i, it, mission.geofence, frame, home.alt)
     return sorted(problems, key=lambda p: (-1 if p.item is None else p.item))

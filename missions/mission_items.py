@@ -9,6 +9,7 @@ station's link uploads.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
 
@@ -93,7 +94,7 @@ class MissionItem:
 
     @staticmethod
     def from_mavlink(m: dict) -> "MissionItem":
-        return MissionItem(int(m["command"]), tuple(float(m[f"param{i}"]) for i in range(1, 5)),
+        return MissionItem(int(m["command"]), params4(float(m[f"param{i}"]) for i in range(1, 5)),
                            m["x"] * 1e-7, m["y"] * 1e-7, float(m["z"]), _plain_frame(int(m["frame"])),
                            bool(m["autocontinue"]))
 
@@ -108,9 +109,19 @@ def alt_above_home(it: MissionItem, home: GeoPoint | None) -> float:
     return it.alt
 
 
+def params4(values: Iterable[float]) -> tuple[float, float, float, float]:
+    """param1..param4 of an item, from exactly four numbers."""
+    a, b, c, d = values
+    return a, b, c, d
+
+
+_PLAIN_FRAME: dict[int, int] = {Frame.GLOBAL_INT: Frame.GLOBAL,
+                               Frame.GLOBAL_RELATIVE_ALT_INT: Frame.GLOBAL_RELATIVE_ALT}
+
+
 def _plain_frame(frame: int) -> int:
     """GLOBAL_*_INT is how the frame travels on the wire; the value type keeps the plain one."""
-    return {Frame.GLOBAL_INT: Frame.GLOBAL, Frame.GLOBAL_RELATIVE_ALT_INT: Frame.GLOBAL_RELATIVE_ALT}.get(frame, frame)
+    return _PLAIN_FRAME.get(frame, frame)
 
 
 def takeoff(lat: float, lon: float, alt: float, t: float | None = None) -> MissionItem:

@@ -207,7 +207,9 @@ def fly(steps: list[Step], ground_xy: tuple, ground_z: float, lim: Limits, dt: f
         while True:
             sp = leg.step(dt)
             t += dt
-            ts.append(t), ps.append(sp.p), vs.append(sp.v)
+            ts.append(t)
+            ps.append(sp.p)
+            vs.append(sp.v)
             if t0 is None and sp.p[2] >= first[2] - START_ALT_TOL:
                 t0 = t
             if leg.done or (until is not None and t0 is not None and t > t0 + until):
@@ -218,7 +220,9 @@ def fly(steps: list[Step], ground_xy: tuple, ground_z: float, lim: Limits, dt: f
         end = t + seconds
         while t < end - 1e-9 and not (until is not None and t0 is not None and t > t0 + until):
             t += dt
-            ts.append(t), ps.append(p), vs.append((0.0, 0.0, 0.0))
+            ts.append(t)
+            ps.append(p)
+            vs.append((0.0, 0.0, 0.0))
 
     sp = run(leg)
     ref, v = sp.p, 0.0
@@ -248,6 +252,7 @@ def fly(steps: list[Step], ground_xy: tuple, ground_z: float, lim: Limits, dt: f
         v_end = min(speed_at_waypoint(ref, st.p, nxt, cruise(speed), lim, st.radius), cruise(nxt_speed))
         sp = run(Leg(ref, st.p, cruise(speed), **kw, v_start=v, v_end=v_end))
         ref = sp.p
+        assert sp.v is not None                  # a leg always commands a velocity
         v = math.sqrt(sum(c * c for c in sp.v))
         reached[i] = t
         if v_end <= 0:                      # the executor's wait phase: the hold, one tick at least

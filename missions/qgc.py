@@ -36,7 +36,7 @@ class AltMode(IntEnum):
 
 _FRAME_OF_MODE = {AltMode.RELATIVE: mi.Frame.GLOBAL_RELATIVE_ALT, AltMode.AMSL: mi.Frame.GLOBAL,
                   AltMode.CALC_ABOVE_TERRAIN: mi.Frame.GLOBAL, AltMode.TERRAIN_FRAME: mi.Frame.GLOBAL_TERRAIN_ALT}
-_MODE_OF_FRAME = {mi.Frame.GLOBAL_RELATIVE_ALT: AltMode.RELATIVE, mi.Frame.GLOBAL: AltMode.AMSL,
+_MODE_OF_FRAME: dict[int, AltMode] = {mi.Frame.GLOBAL_RELATIVE_ALT: AltMode.RELATIVE, mi.Frame.GLOBAL: AltMode.AMSL,
                   mi.Frame.GLOBAL_TERRAIN_ALT: AltMode.TERRAIN_FRAME}
 
 
@@ -203,7 +203,8 @@ def _from_simple(d: dict, field: str, fail) -> tuple[mi.MissionItem, int | None]
     jump_id = d.get("doJumpId")
     if jump_id is not None and not (_is_num(jump_id) and jump_id == int(jump_id)):
         raise fail(field + ".doJumpId", f"got {jump_id!r}", expected="an integer")
-    item = mi.MissionItem(int(d["command"]), tuple(p[:4]), *p[4:], int(d["frame"]), bool(d.get("autoContinue", True)))
+    item = mi.MissionItem(int(d["command"]), mi.params4(p[:4]), p[4], p[5], p[6], int(d["frame"]),
+                          bool(d.get("autoContinue", True)))
     if item.positional:
         if any(math.isnan(x) for x in p[4:]) and d.get("AltitudeMode") != AltMode.CALC_ABOVE_TERRAIN:
             raise fail(field + ".params", f"{item.name} at {[None if math.isnan(x) else x for x in p[4:]]}",
@@ -288,7 +289,8 @@ def _fence(g: dict, fail) -> mi.Geofence:
         if not (isinstance(circ, dict) and isinstance(circ.get("center"), list) and len(circ["center"]) == 2
                 and _is_num(circ.get("radius"))):
             raise fail(f"geoFence.circles[{i}]", "bad circle", expected="{circle: {center: [lat, lon], radius}}")
-        circles.append(mi.FenceCircle(tuple(map(float, circ["center"])), float(circ["radius"]),
+        lat, lon = map(float, circ["center"])
+        circles.append(mi.FenceCircle((lat, lon), float(circ["radius"]),
                                       bool(c.get("inclusion", True))))
     return mi.Geofence(tuple(polys), tuple(circles))
 
@@ -318,7 +320,8 @@ def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
     if not lines or lines[0].strip() != WPL_HEADER:
         raise MissionFileError(f"first line is {lines[0].strip() if lines else ''!r}", where=f"{source}:1",
                                expected=WPL_HEADER)
-    home, items = None, []
+    home: GeoPoint | None = None
+    items: list[mi.MissionItem] = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
@@ -336,7 +339,7 @@ def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
         if idx != len(items) + (home is not None):
             raise MissionFileError(f"row index {idx} out of order", where=f"{source}:{n}",
                                    expected=f"index {len(items) + (home is not None)}")
-        item = mi.MissionItem(cmd, tuple(nums[:4]), nums[4], nums[5], nums[6], frame, bool(auto))
+        item = mi.MissionItem(cmd, mi.params4(nums[:4]), nums[4], nums[5], nums[6], frame, bool(auto))
         if idx == 0:
             if not (-90 <= item.lat <= 90 and -180 <= item.lon <= 180):
                 raise MissionFileError(f"home at lat {item.lat}, lon {item.lon}", where=f"{source}:{n}",

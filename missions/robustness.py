@@ -107,14 +107,14 @@ def boolean(f: stl.Formula, sat: Callable[[stl.Formula], np.ndarray], n: int) ->
         kids = [b(c) for c in f.children]
         m = min(len(k) for k in kids)
         stack = np.stack([k[:m] for k in kids])
-        return stack.all(axis=0) if isinstance(f, stl.And) else stack.any(axis=0)
+        return np.asarray(stack.all(axis=0) if isinstance(f, stl.And) else stack.any(axis=0))
     if isinstance(f, (stl.Always, stl.Eventually)):
         r = b(f.child)
         m = len(r) - f.b
         if m <= 0:
             return np.empty(0, bool)
         win = sliding_window_view(r, f.b - f.a + 1)[f.a:f.a + m]
-        return win.all(axis=1) if isinstance(f, stl.Always) else win.any(axis=1)
+        return np.asarray(win.all(axis=1) if isinstance(f, stl.Always) else win.any(axis=1))
     if isinstance(f, stl.Until):
         r1, r2 = b(f.left), b(f.right)
         m = min(len(r1), len(r2)) - f.b

@@ -420,7 +420,8 @@ class _Parser:
             self.i = m.end() - 1
             a, b = self.interval("U")
             right = self.unary()
-            if self.at_op() and self.at_op().group(1) == "U":
+            nxt = self.at_op()
+            if nxt and nxt.group(1) == "U":
                 raise self.err("chained 'U' is ambiguous; add parentheses", expected="'&', '|' or ')'")
             return Until(a, b, left, right)
         return left

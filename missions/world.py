@@ -309,7 +309,7 @@ def _start(r: _Reader, d: dict, lo, hi, planar) -> State:
         v = v + [0.0]
     if not all(lo[i] <= p[i] <= hi[i] for i in range(3)):
         raise r.fail(("start", "position"), f"start {p} is outside the workspace {list(lo)}..{list(hi)}")
-    return State(tuple(p), tuple(v))
+    return State((p[0], p[1], p[2]), (v[0], v[1], v[2]))
 
 
 def _regions(r: _Reader, lo, hi, origin: GeoPoint) -> tuple[Region, ...]:
