@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP_MAIN := $(VENV)/.stamp-main
 STAMP_DEV := $(VENV)/.stamp-dev
 
-.PHONY: demo test bench bench-speech train-translator clean system-deps station screenshots
+.PHONY: demo test lint install-desktop bench bench-speech train-translator clean system-deps station screenshots
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -26,6 +26,10 @@ demo: $(STAMP_MAIN)
 
 test: $(STAMP_DEV) system-deps
 	QT_QPA_PLATFORM=offscreen $(BIN)/python -m pytest -q
+
+# ruff on everything, mypy on missions/ and planner/ (also part of `make test`)
+lint: $(STAMP_DEV)
+	$(BIN)/python -m pytest -q tests/test_static.py
 
 bench: $(STAMP_DEV)
 	$(BIN)/python -m skyspec.planner.bench --out docs/benchmarks.md

@@ -114,6 +114,17 @@ def node_at(f: Formula, node_id: str) -> Formula:
     return f
 
 
+TemporalOp = Union[Always, Eventually, Until]   # the type of what Temporal (the tuple) matches
+
+
+def temporal_at(f: Formula, node_id: str) -> TemporalOp:
+    """The temporal operator at ``node_id`` (its bound is what a repair moves); TypeError for any other node."""
+    node = node_at(f, node_id)
+    if not isinstance(node, (Always, Eventually, Until)):
+        raise TypeError(f"node {node_id} is {type(node).__name__}, not a temporal operator")
+    return node
+
+
 def replace_at(f: Formula, node_id: str, new: Formula) -> Formula:
     """A copy of ``f`` with the node at ``node_id`` replaced by ``new``."""
     parts = [int(p) for p in node_id.split(".")[1:]]

@@ -79,7 +79,7 @@ class Plan:
     solve_time_s: float
     first_feasible_s: float | None
     nodes: int
-    gap: float
+    gap: float | None                  # None when SCIP reports no finite gap
     binaries: int
     rows: int
     encoding: str

@@ -108,7 +108,8 @@ class RuleAdvisor:
         said = f" ('{clause}')" if clause else ""
         text = clause or ""
         deadline = _DEADLINE.search(text)
-        firm_hold = bool(_FIRM_HOLD.search(text))
+        hold_cue = _FIRM_HOLD.search(text)
+        firm_hold = bool(hold_cue)
         holds = firm_hold or bool(_HOLD.search(text))
 
         def temporal(why: str, keep_holds: bool = holds) -> Choice | None:
@@ -120,16 +121,18 @@ class RuleAdvisor:
         def predicate(why: str) -> Choice:
             return Choice(c.node_id, "predicate", (c.node_id,), why, "rules")
 
-        if _FIRM_TIME.search(text) or (deadline and _MUST.search(text)):
-            cue = (_FIRM_TIME.search(text) or _MUST.search(text)).group(0)
+        firm = _FIRM_TIME.search(text) or (_MUST.search(text) if deadline else None)
+        if firm:
+            cue = firm.group(0)
             bound = ", " + deadline.group(0) if deadline else ""
             return predicate(f"the instruction makes the time bound firm ('{cue}'{bound})"
                              f"{said}; the time is kept and the boundary of {c.predicate} is relaxed")
-        if firm_hold and not temporal_targets(c, keep_holds=True):
-            return predicate(f"the hold is a minimum ('{_FIRM_HOLD.search(text).group(0)}'){said}; "
+        if hold_cue and not temporal_targets(c, keep_holds=True):
+            return predicate(f"the hold is a minimum ('{hold_cue.group(0)}'){said}; "
                              f"its duration is kept and the boundary of {c.predicate} is relaxed")
-        if _SOFT_TIME.search(text):
-            ch = temporal(f"the instruction treats the timing as soft ('{_SOFT_TIME.search(text).group(0)}'){said}; "
+        soft = _SOFT_TIME.search(text)
+        if soft:
+            ch = temporal(f"the instruction treats the timing as soft ('{soft.group(0)}'){said}; "
                           f"{c.predicate} is kept as it is and the time bound moves", keep_holds=firm_hold)
             if ch:
                 return ch
@@ -160,7 +163,8 @@ def model_prompt(request: AdviceRequest) -> str:
              "Events (mu, sigma, O, R):"]
     for i, c in enumerate(request.conflicts, 1):
         mu, sigma, op, role = c.tuple
-        lines.append(f"  E{i}: mu={mu}; sigma=[{sigma[0]},{sigma[1]}]; O={op}; R={role}")
+        steps = f"[{sigma[0]},{sigma[1]}]" if sigma else "-"
+        lines.append(f"  E{i}: mu={mu}; sigma={steps}; O={op}; R={role}")
     lines.append('Answer with one JSON object only, e.g. {"E1": {"mode": "temporal", "reason": "..."}}.')
     return "\n".join(lines)
 
@@ -289,16 +293,16 @@ class OverrideAdvisor:
         base = {ch.node_id: ch for ch in self.base.choose(request)}
         out = []
         for c in request.conflicts:
-            key = next((k for k in self.overrides if self._matches(k, c)), None)
-            if key is None:
+            match = next((k for k in self.overrides if self._matches(k, c)), None)
+            if match is None:
                 out.append(base[c.node_id])
                 continue
-            mode = self.overrides[key]
+            mode = self.overrides[match]
             targets = temporal_targets(c, keep_holds=False) if mode == "temporal" else (c.node_id,)
             if not targets:
                 raise InputError(f"{c.predicate} (node {c.node_id}) has no time bound to relax", where="--advisor",
-                                 expected=f"{key}=predicate")
-            out.append(Choice(c.node_id, mode, targets, f"operator override {key}={mode}", "operator"))
+                                 expected=f"{match}=predicate")
+            out.append(Choice(c.node_id, mode, targets, f"operator override {match}={mode}", "operator"))
         return out
 
 

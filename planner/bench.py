@@ -216,7 +216,8 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None, con
     for group, title in (("A", "Part A: UAV instances"), ("B", "Part B: stlpy scenarios"),
                          ("examples", "Example missions"), ("scaling", "Scaling (P1 objective)")):
         for obj in ("gamma", "quadratic"):
-            rows = [_row(n, *v, limit) for (g, n, o), v in table.items() if g == group and o == obj]
+            rows = [_row(n, base, best, limit) for (g, n, o), (base, best) in table.items()
+                    if g == group and o == obj]
             if rows:
                 lines += [f"### {title}, {titles[obj]}", "", HEADER, *rows, ""]
     lines += ablation_report(abl or {}, limit)

@@ -76,7 +76,7 @@ class Diagnosis:
     timings: dict = field(default_factory=dict)   # method -> seconds or a note (stopped, failed)
     earliest: dict = field(default_factory=dict)  # temporal node id -> smallest feasible upper bound (steps)
     blocked: dict = field(default_factory=dict)   # task event id -> safety regions that make it unreachable
-    earliest_plan: object | None = None  # the relaxed plan behind ``earliest`` (reused by the repair)
+    earliest_plan: Plan | None = None  # the relaxed plan behind ``earliest`` (reused by the repair)
     explain_seconds: float = 0.0
 
     @property
@@ -130,7 +130,7 @@ def events(spec: Spec) -> dict[str, Conflict]:
         if isinstance(node, (stl.Atom, stl.Linear)):
             top = next((t for t in tops if nid == t or nid.startswith(t + ".")), None)
             op_id = encl[0][0] if encl else None
-            op = _op_text(stl.node_at(spec.formula, op_id)) if op_id else None
+            op = _op_text(stl.temporal_at(spec.formula, op_id)) if op_id else None
             relaxable = tuple((i, t) for i, t in encl if task_op[i])
             if isinstance(node, stl.Atom):
                 reg = spec.region(node.name)
@@ -158,7 +158,7 @@ def events(spec: Spec) -> dict[str, Conflict]:
     return out
 
 
-def _op_text(node: stl.Formula) -> str:
+def _op_text(node: stl.TemporalOp) -> str:
     if isinstance(node, stl.Always):
         return f"G[{node.a}:{node.b}]"
     if isinstance(node, stl.Eventually):
@@ -410,16 +410,16 @@ def race(spec: Spec, options=None, time_limit: float = 20.0, methods=("iis", "fi
         p.start()
         send.close()
         procs[m], conns[m] = p, recv
-    timings: dict = {}
+    timings = {}
     winner = None
     pending = dict(conns)
     while pending and winner is None:
         ready = multiprocessing.connection.wait(list(pending.values()), timeout=time_limit + 5)
         if not ready:
             break
-        for conn in ready:
-            m = next(k for k, c in pending.items() if c is conn)
-            del pending[m]
+        for answered in ready:
+            m = next(k for k, c in pending.items() if c is answered)
+            conn = pending.pop(m)
             try:
                 msg = conn.recv()
             except EOFError:
@@ -456,7 +456,7 @@ def extends(f: stl.Formula, nid: str) -> bool:
     return isinstance(node, stl.Until) or (isinstance(node, stl.Eventually) != neg)
 
 
-def with_bound(node: stl.Formula, b: int) -> stl.Formula:
+def with_bound(node: stl.TemporalOp, b: int) -> stl.TemporalOp:
     if isinstance(node, stl.Always):
         return stl.Always(node.a, b, node.child)
     if isinstance(node, stl.Eventually):
@@ -467,7 +467,7 @@ def with_bound(node: stl.Formula, b: int) -> stl.Formula:
 def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.Formula, list[str]]:
     """Safety G conjuncts of ``formula`` that end at the spec's horizon ("always"), made to end
     at ``horizon`` when the mission grows longer: a strengthening, never a relaxation."""
-    moved = []
+    moved: list[str] = []
     if horizon <= spec.horizon:
         return formula, moved
     for nid in conjuncts(formula):
@@ -499,7 +499,7 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
         longest = spec.formula
         for n in temporal:
             if extends(spec.formula, n):
-                node = stl.node_at(longest, n)
+                node = stl.temporal_at(longest, n)
                 longest = stl.replace_at(longest, n, with_bound(node, node.b + t))
         wide_f, _ = stretch_safety(spec, spec.formula, stl.horizon(longest))
         wide = Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f)))
@@ -553,10 +553,15 @@ def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> di
     p3[:, :dims] = pts
     half = h * np.sqrt(dims) / 2
     out: dict[str, list[str]] = {}
+    def spans(e: Conflict, end: int) -> bool:
+        return e.support is not None and e.support[0] == 0 and e.support[1] >= end
+
     for c in tasks:
+        if c.support is None:
+            continue
         end = c.support[1]
-        walls = [e for e in avoid if e.support[0] == 0 and e.support[1] >= end]
-        fences = [e for e in stay if e.support[0] == 0 and e.support[1] >= end]
+        walls = [e for e in avoid if spans(e, end)]
+        fences = [e for e in stay if spans(e, end)]
         blocked = np.zeros(len(pts), bool)
         culprit = np.full(len(pts), -1)
         for i, e in enumerate(walls):
@@ -655,7 +660,7 @@ def explain(spec: Spec, conflicts, earliest: dict[str, int], blocked: dict[str, 
     if detour and not blocked:
         parts.append(f"{', '.join(sorted(set(detour)))} lies between the start and the target and forces a detour.")
     for nid, b in earliest.items():
-        node = stl.node_at(spec.formula, nid)
+        node = stl.temporal_at(spec.formula, nid)
         what = ("the hold can last only until" if isinstance(node, stl.Always) else
                 "the earliest time the requirement can be met is")
         parts.append(f"With only the time bound of {_op_text(node)} relaxed, {what} "

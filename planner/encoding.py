@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 from pyscipopt import Model, quicksum
@@ -51,24 +52,55 @@ class TraceRecord:
     kind: str
 
 
+@dataclass(frozen=True)
+class Alternative:
+    """One way a disjunction can hold, chosen by one binary.
+
+    kind   'pred': ``obj`` is a Pred that must hold at step k; 'segment': ``obj`` is ((Pred, step), ...),
+           one keep-out face held over the flight from k to k+1; 'node': ``obj`` is an STL node required
+           at step k; 'until': ``obj`` is the Until node, its right operand holding at step k + j
+    gates  tau binaries that must be on for this alternative (the extra steps of a relaxed bound)
+    """
+
+    kind: Literal["pred", "segment", "node", "until"]
+    obj: Any
+    nid: str
+    neg: bool
+    k: int
+    gates: tuple = ()
+    j: int = 0
+
+
+@dataclass(frozen=True)
+class Disjunction:
+    """One choice in the model: a binary per alternative, their sum switched on by ``activation``
+    (the constant 1 or the parent's binary)."""
+
+    binaries: list
+    alternatives: list[Alternative]
+    activation: Any
+
+
 @dataclass(eq=False)
 class Built:
+    """A built (P1) model and what solving, diagnosis and warm starts read back from it."""
+
     model: Model
     records: dict[str, TraceRecord]
     spec: Spec
-    options: object
+    options: PlanOptions
     steps: int
-    p: list
-    v: list
-    u: list
-    gamma: object
+    p: list                                         # per step: the position variables
+    v: list                                         # per step: the velocity variables
+    u: list                                         # per step: the acceleration (input) variables
+    gamma: Any                                      # the robustness variable (SCIP Variable)
     binaries: int
-    taus: dict = field(default_factory=dict)        # node_id -> [d_1..d_T] monotone binaries, tau = sum
-    tau_sign: dict = field(default_factory=dict)    # node_id -> +1 (bound extended) | -1 (window shortened)
-    slacks: dict = field(default_factory=dict)      # atom node_id -> slack variable (metres)
-    polarity: dict = field(default_factory=dict)    # atom node_id -> +1 | -1 (under an odd number of negations)
+    taus: dict[str, list] = field(default_factory=dict)    # node_id -> [d_1..d_T] monotone binaries, tau = sum
+    tau_sign: dict[str, int] = field(default_factory=dict)  # node_id -> +1 (bound extended) | -1 (window shortened)
+    slacks: dict[str, Any] = field(default_factory=dict)    # atom node_id -> slack variable (metres)
+    polarity: dict[str, int] = field(default_factory=dict)  # atom node_id -> +1 | -1 (under an odd number of negations)
     stats: dict = field(default_factory=dict)
-    choices: list = field(default_factory=list)     # (binaries, alternatives, activation), parents first
+    choices: list[Disjunction] = field(default_factory=list)   # parents first
     bins: list = field(default_factory=list)        # every binary, in creation order
     incumbent: dict | None = None                   # binary name -> value of the solution found by solve()
 
@@ -96,8 +128,11 @@ class _Encoder:
         self.nbin = 0
         self.d = world.dims
         self.env = Envelope.of(world, opts.limits, opts.facets)
-        self.taus, self.tau_sign, self.slacks, self.polarity = {}, {}, {}, {}
-        self.choices: list[tuple[list, list]] = []
+        self.taus: dict[str, list] = {}
+        self.tau_sign: dict[str, int] = {}
+        self.slacks: dict[str, Any] = {}
+        self.polarity: dict[str, int] = {}
+        self.choices: list[Disjunction] = []
         self.bins: list = []
         self._safety = {nid: spec.has_safety(node)
                         for nid, node in stl.walk(spec.formula)}
@@ -169,7 +204,7 @@ class _Encoder:
             node = stl.node_at(self.spec.formula, nid)
             if mode == "temporal" and (_is_disjunctive(node, self._negated(nid)) or isinstance(node, stl.Until)):
                 t = self._tau_steps(nid, node)
-                f = stl.replace_at(f, nid, with_bound(stl.node_at(f, nid), node.b + t))
+                f = stl.replace_at(f, nid, with_bound(stl.temporal_at(f, nid), stl.temporal_at(f, nid).b + t))
         return stl.horizon(f)
 
     def tau_vars(self, nid: str, node) -> list:
@@ -237,7 +272,7 @@ class _Encoder:
                 self.cons(t >= e, "effort", k=k)
             else:
                 terms = [(o.r, self.u[k]), (o.q_p, self.p[k]), (o.q_v, self.v[k])]
-                parts = []
+                parts: list = []
                 for wgt, xs in terms:
                     if not wgt:
                         continue
@@ -377,23 +412,23 @@ class _Encoder:
             self._pcache[key] = [Pred(pred.cp, 0.5 * self.world.dt * pred.cp, pred.c0, pred.facet)]
         return self._pcache[key][0]
 
-    def segment_alternatives(self, node, nid: str, k: int) -> list[tuple]:
+    def segment_alternatives(self, node, nid: str, k: int) -> list[Alternative]:
         """A keep-out atom on the segment k..k+1: one alternative per face, each holding at
         both ends (and at the control point with exact dynamics): the same side of one face for
         the whole flight, so no point between the samples enters the convex region."""
         mid = self.o.dynamics == "exact"
-        return [("segment", ((p, k), (p, k + 1)) + (((self._midpoint(p), k),) if mid else ()), nid, True, k, ())
+        return [Alternative("segment", ((p, k), (p, k + 1)) + (((self._midpoint(p), k),) if mid else ()), nid, True, k)
                 for p in self.preds(node, nid, True)]
 
-    def alternatives(self, node, nid: str, neg: bool, k: int, gates: tuple) -> list[tuple]:
-        """Flatten nested disjunctions into one list of (kind, node|pred, nid, neg, k, gates)."""
+    def alternatives(self, node, nid: str, neg: bool, k: int, gates: tuple) -> list[Alternative]:
+        """Flatten nested disjunctions into one list of alternatives."""
         if isinstance(node, stl.Not):
             return self.alternatives(node.child, nid + ".0", not neg, k, gates)
         if isinstance(node, stl.Atom) and neg:
-            return [("pred", p, nid, neg, k, gates) for p in self.preds(node, nid, neg)]
+            return [Alternative("pred", p, nid, neg, k, gates) for p in self.preds(node, nid, neg)]
         if not _is_disjunctive(node, neg):
-            return [("node", node, nid, neg, k, gates)]
-        out: list[tuple] = []
+            return [Alternative("node", node, nid, neg, k, gates)]
+        out: list[Alternative] = []
         if isinstance(node, (stl.And, stl.Or)):
             for i, c in enumerate(node.children):
                 out += self.alternatives(c, f"{nid}.{i}", neg, k, gates)
@@ -404,38 +439,38 @@ class _Encoder:
             out += self.alternatives(node.child, nid + ".0", neg, k + j, g)
         return out
 
-    def _alt_possible(self, alt) -> bool:
-        kind, obj, nid, neg, k, _ = alt
+    def _alt_possible(self, alt: Alternative) -> bool:
+        kind, obj, nid, neg, k = alt.kind, alt.obj, alt.nid, alt.neg, alt.k
         if kind == "pred":
             return not self.o.prune or self.gbounds(obj)[1][k] + self.smax(nid) >= self.glo
         if kind == "segment":
             return not self.o.prune or all(self.gbounds(p)[1][j] >= self.glo for p, j in obj)
         return self.possible(obj, nid, neg, k)
 
-    def _alt_trivial(self, alt) -> bool:
-        kind, obj, nid, _, k, gates = alt
+    def _alt_trivial(self, alt: Alternative) -> bool:
+        kind, obj, k = alt.kind, alt.obj, alt.k
         if kind == "segment":
             return self.gbounds(obj[0][0])[0][k] >= self.ghi and all(self.gbounds(p)[0][j] >= self.glo for p, j in obj)
-        return kind == "pred" and not gates and self.gbounds(obj)[0][k] >= self.ghi
+        return kind == "pred" and not alt.gates and self.gbounds(obj)[0][k] >= self.ghi
 
-    def disjunction(self, alts: list[tuple], nid: str, k: int, act) -> None:
+    def disjunction(self, alts: list[Alternative], nid: str, k: int, act) -> None:
         if any(self._alt_trivial(a) for a in alts):
             return
         alts = [a for a in alts if self._alt_possible(a)]
         if not alts:
             return self.force_zero(act, nid, k)
-        if len(alts) == 1 and not alts[0][5]:
+        if len(alts) == 1 and not alts[0].gates:
             return self.encode_alt(alts[0], act)
-        zs = [self.binary(f"z[{a[2]}@{a[4]}]") for a in alts]
-        self.choices.append((zs, alts, act))
+        zs = [self.binary(f"z[{a.nid}@{a.k}]") for a in alts]
+        self.choices.append(Disjunction(zs, alts, act))
         self.cons(quicksum(zs) >= act, "or", nid, k)
         for z, a in zip(zs, alts):
-            for g in a[5]:
+            for g in a.gates:
                 self.cons(z <= g, "tau_gate", nid, k)
             self.encode_alt(a, z)
 
-    def encode_alt(self, alt, act) -> None:
-        kind, obj, nid, neg, k, _ = alt
+    def encode_alt(self, alt: Alternative, act) -> None:
+        kind, obj, nid, neg, k = alt.kind, alt.obj, alt.nid, alt.neg, alt.k
         if kind == "pred":
             self.bigm_upper(obj, nid, k, act)
         elif kind == "segment":
@@ -464,7 +499,8 @@ class _Encoder:
             w = {js[0]: act}
         else:
             w = {j: self.binary(f"w[{nid}@{k}+{j}]") for j in js}
-            self.choices.append((list(w.values()), [("until", node, nid, False, k, j) for j in js], act))
+            self.choices.append(Disjunction(list(w.values()), [Alternative("until", node, nid, False, k, j=j)
+                                                                for j in js], act))
             self.cons(quicksum(w.values()) == act, "until", nid, k)
             for j in js:
                 if j > node.b:
@@ -591,16 +627,17 @@ class _Encoder:
         self.gamma = m.addVar("gamma", lb=self.glo, ub=self.ghi, obj=-1.0)
         self.objective()
         if o.encoding == "standard":
-            self._zcache = {}
+            self._zcache: dict[tuple, Any] = {}
             root = self.z(f, "0", False, 0)
             self.cons(root >= 1, "root", "0", 0)
         else:
             self.require(f, "0", False, 0, 1)
         for key, val in o.scip_params.items():
             m.setParam(key, val)
-        return Built(m, self.records, self.spec, o, self.steps, self.p, self.v, self.u, self.gamma, self.nbin,
-                     self.taus, self.tau_sign, self.slacks, self.polarity,
-                     {"gamma_max": self.ghi, "rows": len(self.records)}, self.choices, self.bins)
+        return Built(model=m, records=self.records, spec=self.spec, options=o, steps=self.steps,
+                     p=self.p, v=self.v, u=self.u, gamma=self.gamma, binaries=self.nbin,
+                     taus=self.taus, tau_sign=self.tau_sign, slacks=self.slacks, polarity=self.polarity,
+                     stats={"gamma_max": self.ghi, "rows": len(self.records)}, choices=self.choices, bins=self.bins)
 
 
 def _is_one(act) -> bool:

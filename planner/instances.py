@@ -99,6 +99,8 @@ def example_missions() -> list[Instance]:
     out = []
     for name in ("task1", "task2", "task3", "sar"):
         m = load_mission(EXAMPLES / f"{name}.mission.yaml")
+        if m.stl is None:
+            raise ValueError(f"example {name} has no STL")
         out.append(Instance(name, m.world, m.stl, group="examples"))
     return out
 

@@ -34,21 +34,21 @@ def save_png(world: World, plan: Plan, path: str, title: str | None = None) -> N
 
     tr = plan.trajectory
     fig = plt.figure(figsize=(11, 6))
-    ax = fig.add_axes([0.05, 0.08, 0.5, 0.84])
+    ax = fig.add_axes((0.05, 0.08, 0.5, 0.84))
     draw_world(ax, world)
     ax.plot(tr.p[:, 0], tr.p[:, 1], "-o", ms=2.5, lw=1.2, color="#2c3e50")
     every = max(1, len(tr.t) // 12)
     for k in range(0, len(tr.t), every):
-        ax.annotate(f"{tr.t[k]:g}s", tr.p[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.annotate(f"{tr.t[k]:g}s", (tr.p[k, 0], tr.p[k, 1]), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_title(title or f"{world.name}: {plan.status}, gamma {plan.gamma:.2f} m, robustness {plan.robustness:.2f} m",
                  fontsize=9)
     veh = world.vehicle
-    sp = fig.add_axes([0.62, 0.56, 0.35, 0.36])
+    sp = fig.add_axes((0.62, 0.56, 0.35, 0.36))
     sp.plot(tr.t, np.linalg.norm(tr.v[:, :2], axis=1), label="|v| horizontal")
     sp.axhline(veh.v_max, color="r", ls="--", lw=1, label="v_max")
     sp.set_ylabel("m/s")
     sp.legend(fontsize=7)
-    ac = fig.add_axes([0.62, 0.1, 0.35, 0.36])
+    ac = fig.add_axes((0.62, 0.1, 0.35, 0.36))
     if tr.u is not None:
         ac.step(tr.t[:-1], np.linalg.norm(tr.u[:, :2], axis=1), where="post", label="|a| horizontal")
     ac.axhline(veh.a_max, color="r", ls="--", lw=1, label="a_max")

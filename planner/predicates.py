@@ -44,6 +44,7 @@ def linear_pred(world: World, node: stl.Linear, negated: bool) -> Pred:
     for var, c in node.terms:
         kind, i = _VAR_INDEX[var]
         if i >= d:  # planar mode: z is the fixed altitude, vz is zero
+            assert world.planar_altitude is not None   # a planar world has one
             c0 += c * world.planar_altitude if kind == "p" else 0.0
         elif kind == "p":
             cp[i] += c

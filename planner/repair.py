@@ -124,7 +124,7 @@ def negated_at(f: stl.Formula, nid: str) -> bool:
 def region_rows(spec: Spec, name: str, grow: float) -> stl.Formula:
     """The region grown by ``grow`` metres (shrunk when negative) as facet inequalities."""
     A, b = spec.region(name).shape.halfspaces(spec.world.dims)
-    rows = []
+    rows: list[stl.Linear] = []
     for a, bi in zip(A, b):
         rhs = bi + grow
         nz = [(v, float(c)) for v, c in zip("xyz", a) if abs(c) > 1e-12]
@@ -135,7 +135,8 @@ def region_rows(spec: Spec, name: str, grow: float) -> stl.Formula:
         else:
             rows.append(stl.Linear(tuple(nz), "<=", _clean(rhs)))
     # x before y before z, lower bound first: '77.7 <= x <= 102.3' reads as two neighbours
-    return stl.And(tuple(sorted(rows, key=lambda r: (r.terms[0][0], len(r.terms), r.op != ">="))))
+    rows.sort(key=lambda r: (r.terms[0][0], len(r.terms), r.op != ">="))
+    return stl.And(tuple(rows))
 
 
 def _clean(x: float) -> float:
@@ -162,15 +163,15 @@ def reconstruct(spec: Spec, amounts: _Amounts) -> tuple[Spec, list[Change]]:
     for nid, tau in sorted(amounts.taus.items()):
         if tau <= 0:
             continue
-        node = stl.node_at(f, nid)
+        op = stl.temporal_at(f, nid)
         ext = extends(spec.formula, nid)
-        new = with_bound(node, node.b + tau if ext else node.b - tau)
-        f = stl.replace_at(f, nid, new)
+        new_op = with_bound(op, op.b + tau if ext else op.b - tau)
+        f = stl.replace_at(f, nid, new_op)
         what = "deadline" if ext else "window"
         verb = "extended" if ext else "shortened"
-        changes.append(Change(nid, what, stl.to_dataset(node), stl.to_dataset(new), w.seconds(tau), "s", tau,
-                              f"{'upper bound' if ext else 'hold window'} of {stl.to_dataset(node)} {verb} from "
-                              f"{_s(w.seconds(node.b))} s to {_s(w.seconds(new.b))} s "
+        changes.append(Change(nid, what, stl.to_dataset(op), stl.to_dataset(new_op), w.seconds(tau), "s", tau,
+                              f"{'upper bound' if ext else 'hold window'} of {stl.to_dataset(op)} {verb} from "
+                              f"{_s(w.seconds(op.b))} s to {_s(w.seconds(new_op.b))} s "
                               f"({'+' if ext else '-'}{_s(w.seconds(tau))} s)"))
     for nid, s in sorted(amounts.slacks.items()):
         if s <= 0:
@@ -182,15 +183,17 @@ def reconstruct(spec: Spec, amounts: _Amounts) -> tuple[Spec, list[Change]]:
             unit, what = "m", "region"
             desc = (f"region {node.name} {'shrunk' if neg else 'grown'} by {_s(s)} m on every side "
                     f"(written as {stl.to_dataset(new)})")
-        else:
+        elif isinstance(node, stl.Linear):
             new = move_threshold(node, s, neg)
             unit, what = ("m" if _metric(node) else "units of the predicate"), "threshold"
             desc = f"threshold of {stl.linear_text(node)} moved by {_s(s)} {unit} to {stl.linear_text(new)}"
+        else:
+            raise TypeError(f"slack on node {nid}: {type(node).__name__} has no region or threshold to move")
         f = stl.replace_at(f, nid, new)
         changes.append(Change(nid, what, stl.to_dataset(node), stl.to_dataset(new), s, unit, None, desc))
     moved_f, moved = stretch_safety(spec, f, stl.horizon(f))
     for nid in moved:
-        before, after = stl.node_at(f, nid), stl.node_at(moved_f, nid)
+        before, after = stl.temporal_at(f, nid), stl.temporal_at(moved_f, nid)
         changes.append(Change(nid, "safety_window", stl.to_dataset(before), stl.to_dataset(after),
                               w.seconds(after.b - before.b), "s", after.b - before.b,
                               f"safety window {stl.to_dataset(before)} follows the longer mission to "
@@ -253,26 +256,26 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> 
                     lo = mid
         taus[nid] = t
         probe_ok = None if t == 0 else False
-        node = stl.node_at(spec.formula, nid)
+        node = stl.temporal_at(spec.formula, nid)
         bound = node.b + t if extends(spec.formula, nid) else node.b - t
         out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0, bound))
     for nid in sorted(slacks):
         s0 = slacks[nid]
-        probe = max(0.0, s0 - SLACK_PROBE)
+        probe: float = max(0.0, s0 - SLACK_PROBE)
         trial = reconstruct(spec, _Amounts(taus, {**slacks, nid: probe}))[0]
         feas = is_feasible(trial, options, time_limit)
-        s = s0
+        s: float = s0
         if feas:
-            lo, hi = 0.0, probe          # hi feasible; find the smallest feasible to SLACK_PROBE / 2
+            low, high = 0.0, probe          # high feasible; find the smallest feasible to SLACK_PROBE / 2
             if is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: 0.0}))[0], options, time_limit):
-                hi = 0.0
-            while hi - lo > SLACK_PROBE / 2:
-                mid = round((lo + hi) / 2, 4)
-                if is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: mid}))[0], options, time_limit):
-                    hi = mid
+                high = 0.0
+            while high - low > SLACK_PROBE / 2:
+                half = round((low + high) / 2, 4)
+                if is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: half}))[0], options, time_limit):
+                    high = half
                 else:
-                    lo = mid
-            s = hi
+                    low = half
+            s = high
             slacks[nid] = s
             probe = max(0.0, s - SLACK_PROBE)
             feas = None if s == 0 else is_feasible(reconstruct(spec, _Amounts(taus, {**slacks, nid: probe}))[0],

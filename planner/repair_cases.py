@@ -16,6 +16,7 @@ import json
 import math
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from skyspec.missions.geodesy import GeoPoint
@@ -29,7 +30,8 @@ SLACK_TOL = 0.005        # metres: bisection tolerance of the brute force
 MATCH_TOL = 0.011        # metres: repair and brute force agree within this (probe + rounding)
 
 
-def world(name: str, regions, start=(5.0, 50.0), v0=(0.0, 0.0)) -> World:
+def world(name: str, regions: Sequence[tuple[str, str, tuple[float, float, float, float]]],
+          start=(5.0, 50.0), v0=(0.0, 0.0)) -> World:
     regs = tuple(Region(n, kind, Prism.box(*box, 0.0, 50.0)) for n, kind, box in regions)
     return World(name, ORIGIN, (0.0, 0.0, 0.0), (100.0, 100.0, 50.0), 1.0, State((*start, ALT), (*v0, 0.0)),
                  PROFILES["m300_sim"], regs, ALT, source=f"<repair case {name}>")
@@ -56,7 +58,7 @@ _CORR = [("O1", "obstacle", (30, 70, 0, 45)), ("O2", "obstacle", (30, 70, 55, 10
 
 
 def cases() -> list[Case]:
-    c = []
+    c: list[Case] = []
     add = c.append
     # -- deadlines too tight (temporal: the goal is a place to reach)
     add(Case("task3", "deadline", world("task3", _T3), "G[0:40](~R_o) & F[0:20](R_g)",
@@ -209,7 +211,8 @@ def brute_force(case: Case, cap: int = 40, options=None) -> dict:
     if len(nodes) == 1:
         return {nodes[0]: _min_tau(spec, nodes[0], {}, cap, options)}
     a, b = nodes
-    best, best_at = math.inf, None
+    best: float = math.inf
+    best_at: dict[str, int | None] | None = None
     t1 = 0
     while t1 <= cap and t1 < best:
         t2 = _min_tau(spec, b, {a: t1}, cap, options)
@@ -242,7 +245,7 @@ def run_case(case: Case, brute: bool = True) -> dict:
     row["timings"] = r.timings
     row["repaired_stl"] = r.repaired.dataset if r.repaired else None
     row["choices"] = {t: ch.mode for ch in r.choices for t in ch.targets}
-    amounts = {}
+    amounts: dict[str, float | None] = {}
     for ch in r.changes:
         if ch.what in ("deadline", "window"):
             amounts[ch.node_id] = ch.steps

@@ -61,8 +61,10 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     if isinstance(pre, Infeasible):
         return pre
     sol = built.model.createPartialSol()
+    incumbent = first.incumbent
+    assert incumbent is not None              # solve() keeps the binaries of the plan it returned
     for z in built.bins:
-        built.model.setSolVal(sol, z, first.incumbent[z.name])
+        built.model.setSolVal(sol, z, incumbent[z.name])
     built.model.addSol(sol)
     warm = {"warm_start": "gamma first (" + pre.extra.get("warm_start", "") + ")",
             "warm_start_s": pre.solve_time_s + pre.extra.get("build_s", 0.0), "warm_start_gamma": pre.gamma,
@@ -138,7 +140,7 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
         extra["relaxation"] = {nid: ({"tau": r["tau"], "bound": r["bound"]} if "tau" in r else {"slack": r["slack"]})
                                for nid, r in relaxation.items()}
     first_s = None if first.time is None else pre + first.time
-    if (warm or {}).get("first_feasible_s") is not None:   # the seeding solve's trajectory is feasible for (P1)
+    if warm and warm.get("first_feasible_s") is not None:   # the seeding solve's trajectory is feasible for (P1)
         first_s = warm["first_feasible_s"]
     return Plan(traj, text, gamma, rho, kind, secs, first_s, int(m.getNNodes()), gap if math.isfinite(gap) else None,
                 built.binaries, len(built.records), o.encoding, float(m.getSolObjVal(sol)), extra)
@@ -162,10 +164,11 @@ def _trajectory(built: Built, sol) -> Trajectory:
 
 
 def _relaxation(built: Built, sol) -> dict:
-    m, out = built.model, {}
+    m = built.model
+    out: dict[str, dict[str, float]] = {}
     for nid, ds in built.taus.items():
         tau = int(round(sum(m.getSolVal(sol, d) for d in ds)))
-        node = stl.node_at(built.spec.formula, nid)
+        node = stl.temporal_at(built.spec.formula, nid)
         out[nid] = {"tau": tau, "bound": node.b + built.tau_sign[nid] * tau}
     for nid, s in built.slacks.items():
         val = max(0.0, float(m.getSolVal(sol, s)))

@@ -24,14 +24,15 @@ LEG_MARGIN = 1.0      # metres: legs pass through targets rather than stop at th
 ARRIVAL_SPEED = 0.6   # of v_max, per axis
 
 
-def tour_parts(f: stl.Formula) -> tuple[list[stl.Eventually], list[str]] | None:
-    """(F-of-atom conjuncts, safety atoms avoided from step 0 over the whole horizon), or None
-    when the formula is not such a tour."""
+def tour_parts(f: stl.Formula) -> tuple[list[str], list[str]] | None:
+    """(the atoms of the F-of-atom conjuncts, safety atoms avoided from step 0 over the whole
+    horizon), or None when the formula is not such a tour."""
     kids = f.children if isinstance(f, stl.And) else (f,)
-    goals, avoid = [], []
+    goals: list[str] = []
+    avoid: list[tuple[int, str]] = []
     for c in kids:
         if isinstance(c, stl.Eventually) and c.a == 0 and isinstance(c.child, stl.Atom):
-            goals.append(c)
+            goals.append(c.child.name)
         elif isinstance(c, stl.Always) and c.a == 0 and isinstance(c.child, stl.Not) \
                 and isinstance(c.child.child, stl.Atom):
             avoid.append((c.b, c.child.child.name))
@@ -72,11 +73,11 @@ def stitched(spec: Spec, steps: int, plan_fn, options) -> Trajectory | None:
         return None
     goals, zones = parts
     world, dims = spec.world, spec.world.dims
-    centres = [np.mean(np.asarray(world.region(g.child.name).shape.vertices), axis=0) for g in goals]
+    centres = [np.mean(np.asarray(world.region(g).shape.vertices), axis=0) for g in goals]
     p, v = np.asarray(world.start.p, float), np.asarray(world.start.v, float)
     pieces_p, pieces_v, pieces_u = [p[None]], [v[None]], []
     t = 0
-    last = None
+    last: tuple[Trajectory, int] | None = None
     for i in order(p[:2], centres):
         g = goals[i]
         est = np.linalg.norm(centres[i] - p[:2]) / world.vehicle.v_max + world.vehicle.v_max / world.vehicle.a_max
@@ -84,19 +85,22 @@ def stitched(spec: Spec, steps: int, plan_fn, options) -> Trajectory | None:
         # the earliest arrival first (from the straight-line bound up), then a generous leg
         low = int(math.ceil(np.linalg.norm(centres[i] - p[:2]) / world.vehicle.v_max / world.dt))
         for horizon in (low + 1, low + 3, low + 6, low + 10, int(math.ceil(1.5 * est / world.dt)) + 6):
-            res = _leg(plan_fn, world, options, p, v, g.child.name, zones, horizon)
+            res = _leg(plan_fn, world, options, p, v, g, zones, horizon)
             if isinstance(res, Plan):
                 break
         if not isinstance(res, Plan):
             return None
         tr = res.trajectory
-        depth = world.region(g.child.name).shape.depth(tr.p, dims)
+        assert tr.u is not None                  # a planned trajectory carries its inputs
+        depth = world.region(g).shape.depth(tr.p, dims)
         k = int(np.argmax(depth >= res.gamma - 1e-6))
         pieces_p.append(tr.p[1:k + 1])
         pieces_v.append(tr.v[1:k + 1])
         pieces_u.append(tr.u[:k])
         p, v, t, last = tr.p[k], tr.v[k], t + k, (tr, k)
+    assert last is not None                       # goals is never empty (MIN_TARGETS)
     tr, k = last          # after the last arrival, the last leg's own (safe) continuation
+    assert tr.u is not None
     pieces_p.append(tr.p[k + 1:])
     pieces_v.append(tr.v[k + 1:])
     pieces_u.append(tr.u[k:])

@@ -19,6 +19,7 @@ from skyspec.missions.robustness import signal, trajectory_leaves
 from skyspec.missions.spec import Spec
 from skyspec.missions.trajectory import Plan, Trajectory
 
+from .encoding import Alternative
 from .tour import stitched
 
 FACTOR = 2
@@ -27,8 +28,9 @@ MIN_BINARIES = 60         # below this SCIP finds an incumbent faster than the c
 
 def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
     """Bounds [a, b] -> [ceil(a/f), floor(b/f)]; None when a window vanishes."""
-    kids = [coarse_formula(c, factor) for c in stl.children(f)]
-    if any(k is None for k in kids):
+    coarse = [coarse_formula(c, factor) for c in stl.children(f)]
+    kids = [k for k in coarse if k is not None]
+    if len(kids) < len(coarse):
         return None
     if isinstance(f, stl.Temporal):
         a, b = -(-f.a // factor), f.b // factor
@@ -79,6 +81,7 @@ def refine(tr: Trajectory, factor: int, steps: int, dt: float, dynamics: str) ->
     p, v = np.zeros((steps + 1, 3)), np.zeros((steps + 1, 3))
     u = np.zeros((steps, 3))
     last = len(tr.t) - 1
+    assert tr.u is not None                      # a planned trajectory carries its inputs
     for k in range(steps + 1):
         j, r = divmod(k, factor)
         if j >= last:
@@ -112,20 +115,21 @@ def choose(built, traj: Trajectory):
             return -math.inf
         return -float(s[k]) if neg else float(s[k])
 
-    def score(alt) -> float:
-        kind, obj, nid, neg, k = alt[:5]
+    def score(alt: Alternative) -> float:
+        kind, obj, nid, neg, k = alt.kind, alt.obj, alt.nid, alt.neg, alt.k
         if kind == "pred":
             return float(obj.cp @ traj.p[k, :d] + obj.cv @ traj.v[k, :d] + obj.c0)
         if kind == "segment":
             return min(float(p.cp @ traj.p[j, :d] + p.cv @ traj.v[j, :d] + p.c0) for p, j in obj)
         if kind == "until":
-            j = alt[5]
+            j = alt.j
             hold = min(rho(obj.left, nid + ".0", False, k + i) for i in range(j + 1))
             return min(rho(obj.right, nid + ".1", False, k + j), hold)
         return rho(obj, nid, neg, k)
 
-    for zs, alts, act in built.choices:
-        a = activation(act, values)
+    for choice in built.choices:
+        zs, alts = choice.binaries, choice.alternatives
+        a = activation(choice.activation, values)
         if a is not None and a < 0.5:
             chosen = None
         else:
