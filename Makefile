@@ -52,10 +52,12 @@ QT_DEBS := libegl1 libgl1 libfontconfig1 libfreetype6 libglib2.0-0 libdbus-1-3 l
 	xvfb xauth
 # The spoken-mission tests make their audio: espeak-ng speaks, sox converts; PortAudio for the microphone.
 SPEECH_DEBS := espeak-ng sox libportaudio2
+# tests/test_desktop.py validates the station's desktop entry with desktop-file-validate.
+PACKAGING_DEBS := desktop-file-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 system-deps:
-	@missing=$$(for p in $(QT_DEBS) $(SPEECH_DEBS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	@missing=$$(for p in $(QT_DEBS) $(SPEECH_DEBS) $(PACKAGING_DEBS); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 		if command -v apt-get >/dev/null; then \
 			$(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
@@ -64,6 +66,18 @@ system-deps:
 
 station: $(STAMP_MAIN) system-deps
 	$(BIN)/skyspec station
+
+# The station in the desktop's application menu (freedesktop.org: ~/.local/share/applications and the
+# hicolor icon theme). Exec names this checkout's skyspec; `make install-desktop BIN=...` another one.
+DESKTOP_DIR ?= $(HOME)/.local/share/applications
+ICON_DIR ?= $(HOME)/.local/share/icons/hicolor/scalable/apps
+install-desktop:
+	@test -x $(BIN)/skyspec || { echo "no $(BIN)/skyspec: run 'make demo' first, or give BIN=the folder of skyspec"; exit 2; }
+	install -d $(DESKTOP_DIR) $(ICON_DIR)
+	install -m 644 packaging/skyspec-station.svg $(ICON_DIR)/skyspec-station.svg
+	sed 's|^Exec=skyspec |Exec=$(abspath $(BIN))/skyspec |' packaging/skyspec-station.desktop \
+		> $(DESKTOP_DIR)/skyspec-station.desktop
+	update-desktop-database -q $(DESKTOP_DIR) 2>/dev/null || true
 
 screenshots: $(STAMP_DEV) system-deps
 	xvfb-run -a -s "-screen 0 1600x1000x24" $(BIN)/python -m skyspec.gcs.window.screenshots docs/screenshots
