@@ -2,8 +2,20 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
 
 import numpy as np
+
+PlanStatus = Literal["optimal", "feasible", "timeout"]            # timeout: the time ran out, an incumbent exists
+# infeasible: proven (solver or deadline bound); timeout: no incumbent; unrepairable: a repair found none
+NoPlanStatus = Literal["infeasible", "timeout", "unrepairable"]
+
+
+def check_status(value: str, statuses: Any, what: str) -> None:
+    """Raise ValueError unless ``value`` is one of the Literal ``statuses``."""
+    allowed = get_args(statuses)
+    if value not in allowed:
+        raise ValueError(f"{what} status {value!r}: expected one of {', '.join(allowed)}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,7 +87,7 @@ class Plan:
     spec_text: str                 # the STL planned for, dataset notation
     gamma: float                   # the solver's margin
     robustness: float              # independent check on the trajectory
-    status: str                    # "optimal" | "feasible" | "timeout" (timeout: an incumbent exists)
+    status: PlanStatus
     solve_time_s: float
     first_feasible_s: float | None
     nodes: int
@@ -85,6 +97,9 @@ class Plan:
     encoding: str
     objective: float | None = None
     extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_status(self.status, PlanStatus, "plan")
 
     def to_dict(self) -> dict:
         return {
@@ -98,14 +113,17 @@ class Plan:
 @dataclass(frozen=True, eq=False)
 class Infeasible:
     """No plan: ``status`` is "infeasible" (proven by the solver, or by the planner's deadline bound
-    before any solve: ``proof``) or "timeout" (no incumbent)."""
+    before any solve: ``proof``), "timeout" (no incumbent) or "unrepairable" (a repair found none)."""
 
     spec_text: str
-    status: str
+    status: NoPlanStatus
     solve_time_s: float
     reason: str
     diagnosis: object | None = None    # planner.diagnose fills it; see planner/diagnosis.py
     proof: object | None = None        # planner.deadlines.DeadlineProof when no solve was needed
+
+    def __post_init__(self) -> None:
+        check_status(self.status, NoPlanStatus, "no-plan")
 
     def to_dict(self) -> dict:
         d = {"status": self.status, "stl": self.spec_text, "solve_time_s": self.solve_time_s, "reason": self.reason}

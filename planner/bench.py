@@ -46,7 +46,7 @@ def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: 
     c0, w0 = time.process_time(), time.perf_counter()
     r = plan(inst.world, inst.stl, PlanOptions(**kw))
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-    out = {"status": r.status, "cpu_s": cpu, "wall_s": wall, "solve_s": r.solve_time_s,
+    out: dict[str, object] = {"status": r.status, "cpu_s": cpu, "wall_s": wall, "solve_s": r.solve_time_s,
            "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
     if isinstance(r, Plan):
         out.update(gamma=r.gamma, robustness=r.robustness, first_s=r.first_feasible_s, gap=r.gap,

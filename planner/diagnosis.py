@@ -18,13 +18,14 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
 from skyspec.missions import stl
 from skyspec.missions.errors import SkyspecError
 from skyspec.missions.spec import Spec
-from skyspec.missions.trajectory import Plan
+from skyspec.missions.trajectory import Plan, check_status
 from skyspec.missions.world import VehicleProfile
 
 VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acceleration)
@@ -65,10 +66,17 @@ class Conflict:
                 "steps": _ranges(self.steps) if self.steps else None}
 
 
+# geometry: a task region unreachable behind keep-outs, found before any solve; otherwise the method
+# of the race (IIS or deletion filter) that answered first
+DiagnosisMethod = Literal["geometry", "iis", "filter"]
+
+
 @dataclass(frozen=True)
 class Diagnosis:
+    """Why a spec is infeasible: the conflicting events, and how they were found."""
+
     spec_text: str
-    method: str                          # 'iis' | 'filter': the one that answered first
+    method: DiagnosisMethod
     conflicts: tuple[Conflict, ...]
     groups: tuple[str, ...]              # conflicting top-level conjunct ids (+ VEHICLE ...)
     explanation: str
@@ -78,6 +86,9 @@ class Diagnosis:
     blocked: dict = field(default_factory=dict)   # task event id -> safety regions that make it unreachable
     earliest_plan: Plan | None = None  # the relaxed plan behind ``earliest`` (reused by the repair)
     explain_seconds: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_status(self.method, DiagnosisMethod, "diagnosis method")
 
     @property
     def safety_only(self) -> bool:

@@ -20,12 +20,13 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Literal
 
 from skyspec.missions import stl
 from skyspec.missions.errors import InputError, SkyspecError
 from skyspec.missions.robustness import Report, evaluate
 from skyspec.missions.spec import Spec, bind
-from skyspec.missions.trajectory import Plan
+from skyspec.missions.trajectory import Plan, check_status
 
 from .advisor import AdviceRequest, Advisor, Choice, RuleAdvisor
 from .diagnosis import (
@@ -72,9 +73,15 @@ class Minimality:
         return dataclasses.asdict(self)
 
 
+# feasible: nothing to repair; repaired: a relaxed spec with a plan; unrepairable: no repair (exit 3)
+RepairStatus = Literal["feasible", "repaired", "unrepairable"]
+
+
 @dataclass(frozen=True)
 class RepairResult:
-    status: str                     # 'feasible' | 'repaired' | 'unrepairable'
+    """What a repair did: the original and repaired spec, the changes and the plan that flies."""
+
+    status: RepairStatus
     original: Spec
     diagnosis: Diagnosis | None
     choices: tuple[Choice, ...]
@@ -86,6 +93,9 @@ class RepairResult:
     minimality: tuple[Minimality, ...]
     message: str
     timings: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_status(self.status, RepairStatus, "repair")
 
     @property
     def exit_code(self) -> int:

@@ -11,7 +11,7 @@ from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
 from skyspec.missions import stl
 from skyspec.missions.errors import SkyspecError
-from skyspec.missions.trajectory import Infeasible, Plan, Trajectory
+from skyspec.missions.trajectory import Infeasible, Plan, PlanStatus, Trajectory
 from skyspec.missions.world import World
 
 from . import check
@@ -25,6 +25,8 @@ CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the inde
 FEASTOL = 1e-7
 IPOPT_OPTIONS = Path(__file__).with_name("ipopt.opt")
 SEED_MIN_BINARIES = 50    # smaller models solve (P1) directly faster than with a robustness-first solve
+# SCIP status -> the plan's; any other status with a solution is "feasible"
+_PLAN_STATUS: dict[str, PlanStatus] = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}
 
 
 class PlanCheckError(SkyspecError):
@@ -133,7 +135,7 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
             raise PlanCheckError(f"planner bug: the flight between the samples enters {region} by {depth:.3g} m "
                                  f"at t = {at:.2f} s")
     gap = float(m.getGap())
-    kind = {"optimal": "optimal", "gaplimit": "optimal", "timelimit": "timeout"}.get(status, "feasible")
+    kind = _PLAN_STATUS.get(status, "feasible")
     extra = {"build_s": build_s, "steps": built.steps, "scip_status": status,
              **{k: v for k, v in (warm or {}).items() if k != "first_feasible_s"}}
     if relaxation:
