@@ -1,6 +1,5 @@
 """Plan -> waypoint mission, offboard stream and geofence (missions.compile)."""
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,39 +8,11 @@ from skyspec.missions import mission_items as mi
 from skyspec.missions.compile import CompileOptions, compile_plan, geofence, home_of, offboard_stream, predict, to_local
 from skyspec.missions.robustness import robustness
 from skyspec.missions.spec import bind
-from skyspec.missions.trajectory import Plan, Trajectory
+from skyspec.missions.trajectory import Trajectory
 from skyspec.missions.world import load_mission
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
-
-
-def polyline(points, speed, horizon, dt=1.0, waits=None):
-    """Constant-speed flight through ``points`` sampled every dt, hovering at the end;
-    ``waits`` = {point index: seconds} hovers at a point."""
-    waits = waits or {}
-    t_knots, p_knots, t = [0.0], [points[0]], 0.0
-    for i in range(1, len(points)):
-        t += np.linalg.norm(np.subtract(points[i], points[i - 1])) / speed
-        t_knots.append(t), p_knots.append(points[i])
-        if i in waits:
-            t += waits[i]
-            t_knots.append(t), p_knots.append(points[i])
-    ts = np.arange(0.0, horizon + 1e-9, dt)
-    pk = np.asarray(p_knots, float)
-    p = np.stack([np.interp(ts, t_knots, pk[:, j]) for j in range(3)], axis=1)
-    return Trajectory(ts, p, np.gradient(p, dt, axis=0))
-
-
-def as_plan(spec, traj) -> Plan:
-    return Plan(traj, spec.dataset, 0.0, robustness(spec, traj), "feasible", 0.0, 0.0, 0, 0.0, 0, 0, "test")
-
-
-def sar():
-    m = load_mission(f"{EXAMPLES}/sar.mission.yaml")
-    spec = bind(m.stl, m.world)
-    z = m.world.planar_altitude
-    route = [(5, 5, z), (40, 5, z), (88, 43, z), (62, 58, z), (53, 88, z), (13, 88, z)]
-    return spec, as_plan(spec, polyline(route, 4.0, 60))
+from locations import EXAMPLES
+from sample_plans import as_plan, polyline, sar
 
 
 def test_reduced_mission_keeps_the_stl_and_the_timing():
@@ -192,6 +163,7 @@ def test_geofence_has_the_workspace_and_every_no_fly_zone():
 
 def test_geofence_leaves_out_an_obstacle_the_plan_flies_over():
     import dataclasses
+
     from skyspec.missions.regions import Prism, Region
     spec, plan = sar()
     w = spec.world

@@ -20,7 +20,8 @@ from skyspec.planner.deadlines import _reach, _shortest, prove_unreachable
 from skyspec.planner.repair_cases import cases, world
 
 # Brute-force minimal deadlines of the repair cases (docs/benchmarks.md, "Diagnosis and repair").
-MINIMAL = {"task3": "G[0:40](~R_o)&F[0:23](R_g)", "deadline_20": "F[0:21](x >= 90)", "far_goal": "F[0:19](T)", "wall_top": "G[0:40](~W)&F[0:21](G)",
+MINIMAL = {"task3": "G[0:40](~R_o)&F[0:23](R_g)", "deadline_20": "F[0:21](x >= 90)", "far_goal": "F[0:19](T)",
+           "wall_top": "G[0:40](~W)&F[0:21](G)",
            "slalom": "G[0:50](~O1)&G[0:50](~O2)&F[0:37](G)", "corridor": "G[0:30](~O1)&G[0:30](~O2)&F[0:19](G)",
            "l_detour": "G[0:40](~W)&F[0:35](G)", "diagonal_nfz": "G[0:40](~N1)&G[0:40](~N2)&F[0:28](G)",
            "partial_nfz_east": "G[0:40](~N)&F[0:21](T)", "partial_nfz_north": "G[0:40](~N)&F[0:13](T)"}

@@ -10,7 +10,7 @@ from skyspec.gcs.pipeline import inside_fence
 from skyspec.missions import stl
 from skyspec.missions.world import load_world
 
-from conftest import EXAMPLES, ROOT
+from locations import EXAMPLES, ROOT
 from mcap_check import assert_clean
 
 

@@ -8,7 +8,7 @@ from skyspec.missions import mission_items as mi
 from skyspec.missions.compile import compile_plan, to_global
 from skyspec.missions.feasibility import Limits, MissionCheckError, check, require
 
-from test_compile import sar
+from sample_plans import sar
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +95,8 @@ def _ll(f, home, x, y):
 
 def test_waypoints_on_the_fence_edges_pass(compiled):
     world, m = compiled
-    on_edge = [mi.waypoint(*to_global(world, m.home, xy + (10.0,))) for xy in [(100.0, 50.0), (0.0, 30.0), (20.0, 25.0)]]
+    on_edge = [mi.waypoint(*to_global(world, m.home, xy + (10.0,)))
+               for xy in [(100.0, 50.0), (0.0, 30.0), (20.0, 25.0)]]
     # (100, 50) and (0, 30) lie on the workspace fence, (20, 25) on the edge of the no-fly zone R_nf1.
     probs = check(m.with_items(list(m.items[:1]) + on_edge + list(m.items[-1:])))
     assert probs == []

@@ -10,8 +10,9 @@ from skyspec.gcs.logbook import validate
 from skyspec.missions import qgc
 from skyspec.missions.compile import compile_plan
 
+from locations import EXAMPLES
 from mcap_check import assert_clean
-from test_compile import EXAMPLES, sar
+from sample_plans import sar
 
 pytestmark = pytest.mark.sitl
 
@@ -86,7 +87,8 @@ def test_fly_connect_verifies_in_sitl_first_then_flies_the_vehicle(tmp_path):
     """--connect: the 'real' vehicle here is a separate `skyspec sitl` process."""
     from skyspec.gcs.verify import free_udp_port
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", f"{EXAMPLES}/task3.mission.yaml",
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl",
+                                "--world", f"{EXAMPLES}/task3.mission.yaml",
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "20", "--duration", "600"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
     try:

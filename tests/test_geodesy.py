@@ -1,8 +1,17 @@
 import numpy as np
 import pytest
 
-from skyspec.missions.geodesy import (WGS84_A, WGS84_B, WGS84_E2, GeoPoint, LocalFrame, ecef_to_geodetic, enu_to_ned,
-                              geodetic_to_ecef, ned_to_enu)
+from skyspec.missions.geodesy import (
+    WGS84_A,
+    WGS84_B,
+    WGS84_E2,
+    GeoPoint,
+    LocalFrame,
+    ecef_to_geodetic,
+    enu_to_ned,
+    geodetic_to_ecef,
+    ned_to_enu,
+)
 
 
 @pytest.mark.parametrize("lat,lon,alt,xyz", [

@@ -46,8 +46,9 @@ def test_amsl_and_ellipsoid_heights_convert_both_ways():
 
 @pytest.mark.sitl
 def test_the_sitl_reports_altitudes_above_mean_sea_level():
-    from test_sitl_protocol import Peer
     from skyspec.sitl import Vehicle
+
+    from mavlink_peer import Peer
 
     world = load_world(Path(__file__).parents[1] / "missions" / "examples" / "sar.world.yaml")
     home = home_of(world)

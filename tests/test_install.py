@@ -16,17 +16,19 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
-    """The wheel built from the files git keeps (not the ignored build outputs), installed into a fresh virtualenv whose third-party packages
-    are the dev environment's (added as a plain path, so its editable skyspec finder is not activated)."""
+    """The wheel built from the files git keeps (not the ignored build outputs), installed into a fresh
+    virtualenv whose third-party packages are the dev environment's (added as a plain path, so its editable
+    skyspec finder is not activated)."""
     tmp = tmp_path_factory.mktemp("install")
     src = tmp / "src"
-    tracked = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT, capture_output=True, check=True).stdout
+    tracked = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                             capture_output=True, check=True).stdout
     for name in tracked.decode().split("\0"):
         if name and (ROOT / name).is_file():
             (src / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, src / name)
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", str(tmp), str(src)],
-                   check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
+                    "-w", str(tmp), str(src)], check=True, capture_output=True)
     wheel, = tmp.glob("skyspec-*.whl")
     venv = tmp / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
@@ -52,7 +54,8 @@ def test_the_wheel_holds_only_the_skyspec_package(installed):
 def test_commands_run_from_the_installed_package_alone(installed, tmp_path):
     _, venv, site = installed
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    run = lambda *a: subprocess.run(a, capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    def run(*a):
+        return subprocess.run(a, capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     probe = run(str(venv / "bin" / "python"), "-c",
                 "import sys, skyspec.gcs.cli, skyspec.planner, skyspec.translator, skyspec.sitl, skyspec.missions;"
                 "print(skyspec.planner.__file__);"

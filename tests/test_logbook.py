@@ -13,7 +13,7 @@ from skyspec.missions import qgc
 from skyspec.missions.compile import compile_plan, to_global
 
 from mcap_check import assert_clean, doctor_errors, schema_errors
-from test_compile import sar
+from sample_plans import sar
 
 
 def synthetic_flight(world, mission, plan):
@@ -68,7 +68,8 @@ def test_logbook_reads_back_with_foxglove_schemas(logfile):
             decoded.setdefault(ch.topic, []).append(proto)
         f.seek(0)
         records = {}
-        for _, ch, msg in make_reader(f).iter_messages(topics=[t for t, s in schemas.items() if s.startswith("skyspec")]):
+        ours = [t for t, s in schemas.items() if s.startswith("skyspec")]
+        for _, ch, msg in make_reader(f).iter_messages(topics=ours):
             records.setdefault(ch.topic, []).append(json.loads(msg.data))
         f.seek(0)
         atts = list(make_reader(f).iter_attachments())
@@ -93,7 +94,8 @@ def test_logbook_reads_back_with_foxglove_schemas(logfile):
     assert records["/verification"][0]["verdict"] == "PASS"
     assert [r["mode"] for r in records["/telemetry/mode"]] == ["TAKEOFF", "MISSION", "LAND"]
     assert [a.name for a in atts] == ["conventions.md", "sar.plan"]
-    assert [it.command for it in qgc.from_plan(json.loads(atts[1].data)).items] == [it.command for it in c.mission.items]
+    attached = qgc.from_plan(json.loads(atts[1].data))
+    assert [it.command for it in attached.items] == [it.command for it in c.mission.items]
 
 
 def records_plan_p(records, k):
@@ -149,7 +151,8 @@ def validate_truncated(path, tmp_path):
         ids = {}
         for sid, sc in s.schemas.items():
             ids[sid] = w.register_schema(sc.name, sc.encoding, sc.data)
-        chans = {cid: w.register_channel(ch.topic, ch.message_encoding, ids[ch.schema_id]) for cid, ch in s.channels.items()}
+        chans = {cid: w.register_channel(ch.topic, ch.message_encoding, ids[ch.schema_id])
+                 for cid, ch in s.channels.items()}
         for _, ch, msg in r.iter_messages(log_time_order=False):
             w.add_message(chans[ch.id], msg.log_time, msg.data, msg.publish_time)
             w.add_message(chans[ch.id], msg.log_time, msg.data, msg.publish_time)   # a repeated time

@@ -10,8 +10,7 @@ from skyspec.missions.robustness import robustness
 from skyspec.missions.spec import bind
 from skyspec.missions.trajectory import Infeasible, Plan
 from skyspec.missions.world import State, VehicleProfile
-from skyspec.planner import PlanOptions, plan
-from skyspec.planner import instances as I
+from skyspec.planner import PlanOptions, instances as I, plan
 
 GAMMA = dict(objective="gamma", mip_gap=1e-4)
 
@@ -98,7 +97,8 @@ def test_until_waits_for_authorisation():
     neg = plan(w, "(~((~Goal)U[0:45](Auth)))&F[0:45](Auth)&F[0:45](Goal)", PlanOptions(**GAMMA))
     assert isinstance(neg, Plan)
     p = neg.trajectory.p
-    assert int(np.argmax(w.region("Goal").shape.contains(p, 2))) <= int(np.argmax(w.region("Auth").shape.contains(p, 2)))
+    first_in = {name: int(np.argmax(w.region(name).shape.contains(p, 2))) for name in ("Goal", "Auth")}
+    assert first_in["Goal"] <= first_in["Auth"]
 
 
 @pytest.mark.parametrize("encoding", ["compact", "standard"])

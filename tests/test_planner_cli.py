@@ -6,7 +6,7 @@ import textwrap
 
 import pytest
 
-from conftest import EXAMPLES, ROOT
+from locations import EXAMPLES, ROOT
 
 MISSION = textwrap.dedent("""\
     name: hop

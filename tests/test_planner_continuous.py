@@ -8,8 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from skyspec.missions.trajectory import Plan
-from skyspec.planner import PlanOptions, plan
-from skyspec.planner import instances as I
+from skyspec.planner import PlanOptions, instances as I, plan
 
 FACTOR = 100
 

@@ -5,12 +5,12 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.trajectory import Infeasible, Plan
 from skyspec.missions.world import load_mission
-from skyspec.planner import PlanOptions, TraceRecord, build, plan
-from skyspec.planner import instances as I
+from skyspec.planner import PlanOptions, TraceRecord, build, instances as I, plan
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
 
-STL_KINDS = {"bigm_upper", "bigm_lower", "segment", "and", "or", "until", "until_hold", "root", "unreachable", "tau_order", "tau_gate"}
+STL_KINDS = {"bigm_upper", "bigm_lower", "segment", "and", "or", "until", "until_hold", "root", "unreachable",
+             "tau_order", "tau_gate"}
 VEHICLE_KINDS = {"dynamics", "speed_limit", "accel_limit", "workspace", "init", "effort"}
 
 
@@ -96,7 +96,8 @@ def test_predicate_repair_grows_the_goal_by_its_slack():
     assert depth < 0 and depth + rel["0.1.0"]["slack"] >= -1e-4
 
 
-@pytest.mark.parametrize("relax", [{"0.0": "temporal"}, {"0.0": "predicate"}, {"0.0.0.0": "predicate"}, {"0": "temporal"}])
+@pytest.mark.parametrize("relax", [{"0.0": "temporal"}, {"0.0": "predicate"}, {"0.0.0.0": "predicate"},
+                                   {"0": "temporal"}])
 def test_safety_is_never_relaxed(relax):
     m = task3()
     with pytest.raises(InputError) as e:

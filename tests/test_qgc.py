@@ -4,15 +4,13 @@ import json
 import math
 
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from skyspec.missions import mission_items as mi
-from skyspec.missions import qgc
+from skyspec.missions import mission_items as mi, qgc
 from skyspec.missions.compile import compile_plan
 from skyspec.missions.errors import InputError
 
-from test_compile import sar
+from sample_plans import sar
 
 # A plan as QGroundControl 4.x saves it (PX4 multirotor): takeoff, a speed change, waypoints
 # with hold and acceptance radius, RTL; an inclusion polygon, an exclusion circle, a rally point.

@@ -13,11 +13,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from skyspec.missions import mission_items as mi
-from skyspec.missions import qgc
+from skyspec.missions import mission_items as mi, qgc
 from skyspec.missions.errors import InputError
 from skyspec.missions.geodesy import GeoPoint
 from skyspec.missions.geoid import undulation
@@ -185,7 +183,8 @@ def missions(draw):
             items.append(mi.delay(draw(st.floats(0, 600))))
         elif kind == "jump":
             target, repeat = draw(st.integers(0, n - 1)), draw(st.integers(0, 5))
-            items.append(mi.MissionItem(mi.Cmd.DO_JUMP, (float(target), float(repeat), 0.0, 0.0), frame=mi.Frame.MISSION))
+            items.append(mi.MissionItem(mi.Cmd.DO_JUMP, (float(target), float(repeat), 0.0, 0.0),
+                                        frame=mi.Frame.MISSION))
         else:
             items.append(mi.return_to_launch())
     vertex = st.tuples(_lat, _lon)

@@ -17,7 +17,7 @@ from skyspec.gcs.regress.prepare import prepare
 from skyspec.gcs.regress.runner import tasks_of
 from skyspec.gcs.regress.suite import load_suite
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
 
 pytestmark = [pytest.mark.sitl, pytest.mark.slow]
 PLAN_S = 600.0      # SCIP solves task1 in seconds; a loaded CI machine must not turn that into a time-out
@@ -150,7 +150,8 @@ def test_a_mission_that_fails_its_rule_exits_4_with_a_junit_failure_naming_it(sm
     for f in failures.values():
         assert f.get("message").startswith("task1 in ") and "F[0:50](R_g) violated, margin" in f.get("message")
     # the margins in the JSON are the flights flown here
-    flown = {(c["cell"]["label"], f["seed"]): f["margin"] for m in d["missions"] for c in m["cases"] for f in c["flights"]}
+    flown = {(c["cell"]["label"], f["seed"]): f["margin"]
+             for m in d["missions"] for c in m["cases"] for f in c["flights"]}
     assert flown == {(suite.cells[t.cell].label(), t.seed): o.margin for t, o in reference.items()}
     assert {p.name for p in out.iterdir()} >= {"report.md", "margins.png", "pass_fraction.png", "flights"}
     assert len(list((out / "flights" / "task1").glob("*.mcap"))) == 4

@@ -12,7 +12,7 @@ from skyspec.gcs.regress.results import Case, Status
 from skyspec.gcs.regress.suite import Cell, Fault, PassRule, Verdict, Wind, load_suite
 from skyspec.missions.errors import InputError
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
 
 
 def write(tmp_path, text: str):
@@ -35,7 +35,8 @@ missions: [{mission: EX/task1.mission.yaml}]
 grid:
   wind: [{speed: 0}, {speed: 4, from: 270}]
   gust: [none, {at: 15, speed: 6, from: 0, steady: 3}]
-  fault: [none, {motor: {rotor: 2, efficiency: 0.8, at: 10}, link_drop: {at: 20, for: 15}}, {gps_dropout: {at: 5, for: 2}}]
+  fault: [none, {motor: {rotor: 2, efficiency: 0.8, at: 10}, link_drop: {at: 20, for: 15}},
+          {gps_dropout: {at: 5, for: 2}}]
 runs: 3
 seed: 7
 pass: {min_margin: 0.5, pass_fraction: 0.8}

@@ -40,7 +40,8 @@ def test_task3_is_repaired_by_the_deadline_only(task3_result):
 def test_task3_repair_is_minimal_and_checked_independently(task3_result):
     r = task3_result
     b = r.repaired.formula.children[1].b
-    tighter = bind(stl.replace_at(r.repaired.formula, "0.1", stl.Eventually(0, b - 1, stl.Atom("R_g"))), r.original.world)
+    one_less = stl.replace_at(r.repaired.formula, "0.1", stl.Eventually(0, b - 1, stl.Atom("R_g")))
+    tighter = bind(one_less, r.original.world)
     assert is_feasible(tighter) is False, "one step less must be infeasible"
     assert r.minimality[0].probe_feasible is False
     rep = evaluate(r.repaired, r.plan.trajectory)

@@ -8,8 +8,15 @@ import pytest
 
 from skyspec.missions.errors import InputError
 from skyspec.missions.spec import bind
-from skyspec.planner.advisor import (AdviceRequest, ModelAdvisor, OverrideAdvisor, RuleAdvisor, model_prompt,
-                             parse_model_answer, parse_overrides)
+from skyspec.planner.advisor import (
+    AdviceRequest,
+    ModelAdvisor,
+    OverrideAdvisor,
+    RuleAdvisor,
+    model_prompt,
+    parse_model_answer,
+    parse_overrides,
+)
 from skyspec.planner.diagnosis import events
 from skyspec.planner.repair_cases import world
 

@@ -8,7 +8,7 @@ from skyspec.planner import repair
 from skyspec.planner.advisor import OverrideAdvisor
 from skyspec.planner.diagnosis import events
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
 
 SPEC = "G[0:30](vx <= 3) & F[0:25](x >= 85)"   # 80 m east at <= 3 m/s does not fit in 25 s
 

@@ -1,10 +1,7 @@
 import numpy as np
 import pytest
 import rtamt
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-from strategies import formulas
+from hypothesis import given, settings, strategies as st
 
 from skyspec.missions import stl
 from skyspec.missions.errors import HorizonError
@@ -13,8 +10,8 @@ from skyspec.missions.spec import bind
 from skyspec.missions.trajectory import Trajectory
 from skyspec.missions.world import load_world
 
-from conftest import EXAMPLES
-
+from locations import EXAMPLES
+from strategies import formulas
 
 
 def to_rtamt(f) -> str:

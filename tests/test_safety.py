@@ -10,7 +10,7 @@ import pytest
 from skyspec.gcs.cli import main
 from skyspec.missions.errors import InputError
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
 
 TASK3 = (EXAMPLES / "task3.mission.yaml").read_text()
 STL3 = 'stl: "G_[0,40] !R_o & F_[0,20] R_g"'
@@ -115,7 +115,8 @@ def test_non_utf8_trace_and_eval_files_are_located(tmp_path, capsys):
     trace, lines = tmp_path / "t.csv", tmp_path / "e.jsonl"
     trace.write_bytes(b"t,x,y,z\n0,\xff\xfe,1,1\n")
     lines.write_bytes(b'{"sentence": "\xff"}\n')
-    code, d = cli(capsys, "stl", "robustness", "F[0:5](R_g)", "--trace", trace, "--world", EXAMPLES / "task3.mission.yaml")
+    code, d = cli(capsys, "stl", "robustness", "F[0:5](R_g)", "--trace", trace,
+                  "--world", EXAMPLES / "task3.mission.yaml")
     assert code == 2 and "UTF-8" in d["error"] and d["where"] == str(trace)
     from skyspec.translator.evaluate import read_jsonl
     with pytest.raises(InputError, match="UTF-8"):
@@ -248,7 +249,8 @@ def test_the_wrong_vehicle_or_place_is_refused():
     home = GeoPoint(22.5886, 113.9706, 30.0)
     quad = {"type": 2, "autopilot": 12}
     near = LocalFrame(home).from_enu(np.array([6.0, 6.0, 1.0]))
-    assert check_vehicle(GeoPoint(*map(float, near)), home, quad, "udp")["home_offset_m"] == pytest.approx(8.49, abs=0.01)
+    offset = check_vehicle(GeoPoint(*map(float, near)), home, quad, "udp")["home_offset_m"]
+    assert offset == pytest.approx(8.49, abs=0.01)
     far = LocalFrame(home).from_enu(np.array([1100.0, 0.0, 0.0]))
     with pytest.raises(PreflightError, match="1100.0 m horizontally"):
         check_vehicle(GeoPoint(*map(float, far)), home, quad, "udp")

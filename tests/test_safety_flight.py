@@ -15,7 +15,7 @@ import pytest
 from skyspec.gcs.logbook import readable
 from skyspec.gcs.verify import free_udp_port
 
-from conftest import EXAMPLES, ROOT
+from locations import EXAMPLES, ROOT
 
 pytestmark = pytest.mark.sitl
 

@@ -9,12 +9,11 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from skyspec.missions.world import load_mission
 
-from conftest import ROOT
+from locations import ROOT
 
 ENCLOSED = """name: enclosed
 stl: "G[0:40](~W1 & ~W2) & F[0:40](goal)"

@@ -7,7 +7,6 @@ import subprocess
 import sys
 
 import pytest
-
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 

@@ -10,7 +10,6 @@ import time
 
 import numpy as np
 import pytest
-
 from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.action import ActionAsync
 from mavsdk.asyncio.plugins.geofence import GeofenceAsync
@@ -21,8 +20,7 @@ from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 from mavsdk.plugins.geofence import Circle, FenceType, GeofenceData, Point, Polygon
 from mavsdk.plugins.mission import MissionItem, MissionPlan
-from mavsdk.plugins.mission_raw import MissionItem as RawItem
-from mavsdk.plugins.mission_raw import MissionRawError, MissionRawResult
+from mavsdk.plugins.mission_raw import MissionItem as RawItem, MissionRawError, MissionRawResult
 from mavsdk.plugins.offboard import AccelerationNed, PositionNedYaw, VelocityNedYaw
 from mavsdk.plugins.telemetry import FlightMode
 

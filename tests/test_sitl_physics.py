@@ -68,7 +68,8 @@ def test_motor_lag_limits_thrust_rise(craft):
 def test_a_second_airframe_is_a_second_file():
     w = load_world(WORLD)
     heavy = Physics(w.frame, w.start.p, aircraft="m300_mtow")
-    assert heavy.airframe.mass == pytest.approx(9.0, rel=1e-6) and heavy.airframe.inertia[0] == pytest.approx(0.26, rel=1e-3)
+    assert heavy.airframe.mass == pytest.approx(9.0, rel=1e-6)
+    assert heavy.airframe.inertia[0] == pytest.approx(0.26, rel=1e-3)
     c = Controller(heavy.airframe)
     x0, y0, _ = heavy.state().p
     s = fly(heavy, c, Setpoint(p=(x0 + 10.0, y0, 8.0)), 20.0)

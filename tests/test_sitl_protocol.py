@@ -1,47 +1,17 @@
 """The MAVLink endpoint against a raw pymavlink peer: result codes for bad input, never a crash."""
-import socket
 import struct
 import time
 
 import pytest
 from pymavlink.dialects.v20 import common as mav
 
+from skyspec.missions.errors import InputError
 from skyspec.sitl import Vehicle
 from skyspec.sitl.mavlink_endpoint import custom_mode, parse_listen
-from skyspec.missions.errors import InputError
+
+from mavlink_peer import Peer, ack
 
 pytestmark = pytest.mark.sitl
-
-
-class Peer:
-    """A bare GCS: a UDP socket listening where the vehicle sends, speaking MAVLink 2."""
-
-    def __init__(self):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.settimeout(0.05)
-        self.port = self.sock.getsockname()[1]
-        self.mav = mav.MAVLink(self, srcSystem=255, srcComponent=190)
-        self.addr = None
-
-    def write(self, buf):
-        self.sock.sendto(buf, self.addr)
-
-    def raw(self, data: bytes):
-        self.sock.sendto(data, self.addr)
-
-    def recv(self, kind: str, timeout: float = 3.0, where=lambda m: True):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            try:
-                data, addr = self.sock.recvfrom(65535)
-            except socket.timeout:
-                continue
-            self.addr = addr
-            for m in self.mav.parse_buffer(data) or []:
-                if m.get_type() == kind and where(m):
-                    return m
-        raise AssertionError(f"no {kind} within {timeout} s")
 
 
 @pytest.fixture
@@ -53,10 +23,6 @@ def link():
     v.stop()
     peer.sock.close()
     assert v.error is None
-
-
-def ack(peer, command):
-    return peer.recv("COMMAND_ACK", where=lambda m: m.command == command).result
 
 
 def test_heartbeat_is_a_px4_quadrotor_in_hold(link):
@@ -100,7 +66,8 @@ def test_bad_commands_get_the_right_result_codes(link):
     assert ack(peer, mav.MAV_CMD_NAV_TAKEOFF) == mav.MAV_RESULT_ACCEPTED
     assert peer.recv("GLOBAL_POSITION_INT", where=lambda m: m.relative_alt > 2000) is not None
     hb = peer.recv("HEARTBEAT")
-    assert hb.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED and hb.custom_mode in (custom_mode("TAKEOFF"), custom_mode("HOLD"))
+    assert hb.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
+    assert hb.custom_mode in (custom_mode("TAKEOFF"), custom_mode("HOLD"))
 
 
 def test_malformed_frames_and_bad_mission_items_never_crash_it(link):

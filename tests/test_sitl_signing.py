@@ -7,11 +7,11 @@ import time
 import pytest
 from pymavlink.dialects.v20 import common as mav
 
+from skyspec.missions.errors import InputError
 from skyspec.sitl import Vehicle
 from skyspec.sitl.signing import load_key, sign, timestamp_now
-from skyspec.missions.errors import InputError
 
-from test_sitl_protocol import Peer, ack
+from mavlink_peer import Peer, ack
 
 pytestmark = pytest.mark.sitl
 

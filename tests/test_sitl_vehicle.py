@@ -9,8 +9,16 @@ from skyspec.sitl import Environment, Gust, MotorFailure, Vehicle
 from skyspec.sitl.battery import Battery
 from skyspec.sitl.controller import Setpoint
 from skyspec.sitl.geofence import FenceCircle, FencePolygon, Geofence
-from skyspec.sitl.mission import (DO_CHANGE_SPEED, NAV_DELAY, NAV_LAND, NAV_LOITER_TIME, NAV_TAKEOFF, NAV_WAYPOINT, Item,
-                          check)
+from skyspec.sitl.mission import (
+    DO_CHANGE_SPEED,
+    NAV_DELAY,
+    NAV_LAND,
+    NAV_LOITER_TIME,
+    NAV_TAKEOFF,
+    NAV_WAYPOINT,
+    Item,
+    check,
+)
 from skyspec.sitl.params import Params
 from skyspec.sitl.reference import demo_plan, fly_offboard
 

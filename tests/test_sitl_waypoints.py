@@ -13,9 +13,9 @@ from skyspec.missions.trajectory import Plan
 from skyspec.missions.world import load_mission
 from skyspec.planner import plan
 from skyspec.sitl import Vehicle
-from test_sitl_protocol import Peer
 
-from conftest import EXAMPLES
+from locations import EXAMPLES
+from mavlink_peer import Peer
 
 pytestmark = pytest.mark.sitl
 

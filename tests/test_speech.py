@@ -11,13 +11,13 @@ import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
-from skyspec.gcs import speech  # noqa: E402
-from skyspec.gcs.cli import main  # noqa: E402
-from skyspec.missions import stl  # noqa: E402
-from skyspec.missions.errors import InputError  # noqa: E402
-from skyspec.missions.world import load_mission, load_world  # noqa: E402
+from skyspec.gcs import speech
+from skyspec.gcs.cli import main
+from skyspec.missions import stl
+from skyspec.missions.errors import InputError
+from skyspec.missions.world import load_mission, load_world
 
-from conftest import EXAMPLES  # noqa: E402
+from locations import EXAMPLES
 
 pytestmark = pytest.mark.skipif(not (shutil.which("espeak-ng") and shutil.which("sox")),
                                 reason="espeak-ng and sox make the test audio (make test installs them)")
@@ -66,7 +66,8 @@ def test_numbers_are_said_and_read_back():
 
 def test_region_names_are_said_the_ways_operators_say_them():
     sar, sar3 = load_world(EXAMPLES / "sar.world.yaml"), load_world(EXAMPLES / "sar3.world.yaml")
-    said = lambda w: {(f.region, " ".join(f.words)) for f in speech.region_forms(w)}
+    def said(w):
+        return {(f.region, " ".join(f.words)) for f in speech.region_forms(w)}
     assert {("R_nf1", "no fly zone one"), ("R_nf1", "r n f one"), ("R_s2", "area two"),
             ("H", "launch point")} <= said(sar)
     assert {("NFZ3", "n f z three"), ("NFZ3", "no fly zone three"), ("T2", "t two"), ("T2", "target two")} <= said(sar3)
@@ -150,6 +151,7 @@ def test_a_region_name_heard_unsure_is_asked_back_not_guessed():
 
 def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
     from PySide6.QtCore import Qt
+
     from skyspec.gcs.push_to_talk import PushToTalk
     w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
     qtbot.addWidget(w)
@@ -176,6 +178,7 @@ def test_push_to_talk_without_a_microphone_says_why(qtbot):
 
 def test_push_to_talk_refuses_a_silent_recording(qtbot, tmp_path):
     import soundfile
+
     from skyspec.gcs.push_to_talk import PushToTalk
     w = PushToTalk(load_world(EXAMPLES / "sar.world.yaml"))
     qtbot.addWidget(w)
@@ -202,6 +205,7 @@ def test_fly_takes_the_spoken_instruction(sar_wav, tmp_path, capsys):
 def test_space_held_in_the_station_window_talks_but_not_while_typing(qtbot, sar_wav):
     from PySide6.QtCore import Qt
     from PySide6.QtWidgets import QLineEdit, QVBoxLayout, QWidget
+
     from skyspec.gcs.push_to_talk import PushToTalk
     host = QWidget()
     qtbot.addWidget(host)

@@ -5,17 +5,17 @@ import os
 import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-from PySide6.QtCore import Qt, QTimer  # noqa: E402
-from PySide6.QtWidgets import QApplication, QComboBox, QMessageBox  # noqa: E402
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtWidgets import QApplication, QComboBox, QMessageBox
 
-from skyspec.gcs.logbook import validate  # noqa: E402
-from skyspec.gcs.station import LinkState, Station  # noqa: E402
-from skyspec.gcs.window.main_window import StationWindow  # noqa: E402
-from skyspec.gcs.window.mission_panel import LOCKED  # noqa: E402
-from skyspec.missions.world import load_mission  # noqa: E402
+from skyspec.gcs.logbook import validate
+from skyspec.gcs.station import LinkState, Station
+from skyspec.gcs.window.main_window import StationWindow
+from skyspec.gcs.window.mission_panel import LOCKED
+from skyspec.missions.world import load_mission
 
-from conftest import EXAMPLES  # noqa: E402
-from mcap_check import assert_clean  # noqa: E402
+from locations import EXAMPLES
+from mcap_check import assert_clean
 
 # Only guards against a hung worker or vehicle; a loaded 2-core machine is slow, never this slow.
 WORK_S = 300
@@ -161,7 +161,8 @@ def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed
     key = tmp_path / "link.key"
     key.write_text("5a" * 32)
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", str(EXAMPLES / "task3.mission.yaml"),
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl",
+                                "--world", str(EXAMPLES / "task3.mission.yaml"),
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300",
                                 "--signing-key", str(key)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
@@ -302,7 +303,8 @@ def test_connect_to_a_vehicle_by_its_mavlink_url(qtbot, sar):
 
     from skyspec.gcs.verify import free_udp_port
     port = free_udp_port()
-    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl", "--world", str(EXAMPLES / "sar.world.yaml"),
+    vehicle = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "sitl",
+                                "--world", str(EXAMPLES / "sar.world.yaml"),
                                 "--listen", f"udpout:127.0.0.1:{port}", "--speed", "5", "--duration", "300"],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=EXAMPLES.parent.parent)
     try:

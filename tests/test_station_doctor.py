@@ -8,16 +8,18 @@ import pytest
 
 from skyspec.gcs import doctor
 
-from conftest import ROOT
+from locations import ROOT
 
 
 def test_doctor_on_this_machine_is_one_json_object():
-    p = subprocess.run([sys.executable, "-m", "skyspec.gcs", "doctor", "--json"], capture_output=True, text=True, cwd=ROOT)
+    p = subprocess.run([sys.executable, "-m", "skyspec.gcs", "doctor", "--json"], capture_output=True, text=True,
+                       cwd=ROOT)
     d = json.loads(p.stdout)
     assert p.returncode == (0 if d["ok"] else 1) and "Traceback" not in p.stderr
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler to build a library with a missing dependency")
+@pytest.mark.skipif(shutil.which("cc") is None,
+                    reason="needs a C compiler to build a library with a missing dependency")
 def test_a_missing_library_is_named_with_its_package(tmp_path, monkeypatch):
     # A stand-in platform plugin linked against a library that then disappears: what ldd reports
     # for the real plugin on a fresh Debian machine (this one has the real libraries installed).

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-from PySide6.QtGui import QImage  # noqa: E402
+from PySide6.QtGui import QImage
 
-from skyspec.gcs.window.screenshots import shoot  # noqa: E402
+from skyspec.gcs.window.screenshots import shoot
 
-from conftest import ROOT  # noqa: E402
+from locations import ROOT
 
 pytestmark = pytest.mark.sitl
 

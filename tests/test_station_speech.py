@@ -7,13 +7,13 @@ import subprocess
 import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-from PySide6.QtCore import Qt  # noqa: E402
+from PySide6.QtCore import Qt
 
-from skyspec.gcs.station import Station  # noqa: E402
-from skyspec.gcs.window.main_window import StationWindow  # noqa: E402
-from skyspec.missions.world import load_world  # noqa: E402
+from skyspec.gcs.station import Station
+from skyspec.gcs.window.main_window import StationWindow
+from skyspec.missions.world import load_world
 
-from conftest import EXAMPLES  # noqa: E402
+from locations import EXAMPLES
 
 SPOKEN = "Search rescue area 1, rescue area 2 and rescue area 3 within 60 seconds, avoiding all no-fly zones."
 

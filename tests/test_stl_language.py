@@ -4,11 +4,11 @@ import time
 import pytest
 from hypothesis import given, settings
 
-from strategies import formulas
-
 from skyspec.missions import stl
 from skyspec.missions.errors import STLSyntaxError
 from skyspec.translator.data import dataset_path
+
+from strategies import formulas
 
 
 def test_validation_split_round_trips_in_dataset_notation():
@@ -122,3 +122,13 @@ def test_huge_inputs_end_in_bounded_time():
 def test_printers_and_parser_round_trip(f):
     for text in (stl.to_dataset(f), stl.to_paper(f), stl.to_paper(f, unicode=False)):
         assert stl.canonical(stl.parse(text)) == stl.canonical(f), text
+
+
+def test_under_negation_counts_the_negations_above_a_node():
+    f = stl.parse("~(F[0:5](a) & G[0:3](~b))")
+    nots_above = {}
+    for nid, _ in stl.walk(f):      # independent count: the Not nodes among the proper ancestors
+        ancestors = [nid[:i] for i in range(1, len(nid)) if nid[i] == "."]
+        nots_above[nid] = sum(isinstance(stl.node_at(f, a), stl.Not) for a in ancestors)
+    assert {nid: stl.under_negation(f, nid) for nid in nots_above} == {n: k % 2 == 1 for n, k in nots_above.items()}
+    assert stl.under_negation(f, "0.0.0.0") and not stl.under_negation(f, "0.0.1.0.0")

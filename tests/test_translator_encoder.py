@@ -9,8 +9,16 @@ import pytest
 import torch
 
 from skyspec.translator import decoding
-from skyspec.translator.encoder import Fusion, attach, base_path, fused_forward, fusion_of, prompt_states, shared_encoder
-from skyspec.translator.incremental import FastLM, HFLM
+from skyspec.translator.encoder import (
+    Fusion,
+    attach,
+    base_path,
+    fused_forward,
+    fusion_of,
+    prompt_states,
+    shared_encoder,
+)
+from skyspec.translator.incremental import HFLM, FastLM
 from skyspec.translator.model import SHIPPED, load
 from skyspec.translator.vocab import Vocab
 
@@ -78,8 +86,8 @@ def test_a_zero_fusion_reads_exactly_as_the_decoder_alone(shipped):
 
 
 def test_a_training_step_moves_the_fusion_and_the_decoder(shipped, tmp_path):
-    from skyspec.translator.engine import target_ids
     from skyspec.missions import stl
+    from skyspec.translator.engine import target_ids
     model = load().model
     v = shipped.vocab
     f = Fusion(384, model.config.hidden_size)

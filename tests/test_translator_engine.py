@@ -132,7 +132,8 @@ def test_where_a_copied_name_may_end(vocab_and_pairs):
     # the longest copy stops before a full stop that ends a word, goes through one inside a word, and
     # never runs on from a lifted region
     for text, name, longest in (("Steer clear of nofly_1. Then reach R_s2 in 30 steps.", "nofly_1", "nofly_1"),
-                                ("Visit target_2 and target_3 in 30 steps", "target_2", "target_2"),   # one lifted region
+                                # one lifted region
+                                ("Visit target_2 and target_3 in 30 steps", "target_2", "target_2"),
                                 ("Go to St.John within 5 steps", "St.John", "St.John within 5 steps")):
         _, sent, _ = v.prompt(text)
         cont = {v.id[END_ANSWER], v.id["@&"]}

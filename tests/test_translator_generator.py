@@ -168,10 +168,6 @@ def test_safety_and_envelope_examples():
             assert got[0].endswith(f" {nums[0]})"), c.text
 
 
-def _texts(builder, *args, n=3000):
-    return [c.text for c in _one(builder, *args, n=n)]
-
-
 def test_seq_states_every_name_in_visiting_order():
     rng = random.Random(3)
     for _ in range(2000):
@@ -184,7 +180,8 @@ def test_seq_states_every_name_in_visiting_order():
 def test_ordered_new_forms_are_drawn_with_the_chain_label(names):
     """Order markers over a plain list, verbless sequences after a deadline sentence, 'A to B to C'
     routes, 'A and only after that B' and ordinals: all labelled as the same Until chain."""
-    want = "&".join([f"(~{names[i + 1]})U[0:240]({names[i]})" for i in range(len(names) - 1)] + [f"F[0:240]({names[-1]})"])
+    want = "&".join([f"(~{names[i + 1]})U[0:240]({names[i]})" for i in range(len(names) - 1)]
+                    + [f"F[0:240]({names[-1]})"])
     texts = []
     for c in _one(g.ordered, names, 240, n=3000):
         assert stl.to_dataset(stl.And(tuple(c.formula))) == want, c.text

@@ -51,7 +51,8 @@ def _expected_reward(model, v, n=16) -> float:
             texts.append(v.render(d.completion_ids))
         except TranslationError:
             continue      # a run-away sample is refused and, as in training, scores nothing
-    r = total_reward(texts, reference=[stl.to_dataset(FORMULA)] * len(texts), allowed_atoms=[spans_of(TEXT)] * len(texts))
+    r = total_reward(texts, reference=[stl.to_dataset(FORMULA)] * len(texts),
+                     allowed_atoms=[spans_of(TEXT)] * len(texts))
     return sum(r) / len(r)
 
 

@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from skyspec.translator import decoding
-from skyspec.translator.incremental import FastLM, HFLM, open_lm
+from skyspec.translator.incremental import HFLM, FastLM, open_lm
 from skyspec.translator.model import load
 
 

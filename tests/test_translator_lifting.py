@@ -114,4 +114,5 @@ def test_every_one_of_a_kind_said_in_the_singular_is_the_group():
     from skyspec.missions.world import load_world
     sar = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
     assert lift("Dodge every no-fly zone.", sar).text == "Dodge all no-fly zones."
-    assert lift("visit any rescue area within 60 steps", sar).text == "visit either search_1, search_2 or search_3 within 60 steps"
+    assert lift("visit any rescue area within 60 steps", sar).text == \
+        "visit either search_1, search_2 or search_3 within 60 steps"

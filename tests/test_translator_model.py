@@ -6,8 +6,8 @@ import pytest
 
 from skyspec.missions import stl
 from skyspec.missions.errors import InputError, UnknownRegionError
-from skyspec.translator.station import Misreading
 from skyspec.missions.world import load_world
+from skyspec.translator.station import Misreading
 
 ROOT = Path(__file__).resolve().parents[1]
 SAR = str(ROOT / "missions/examples/sar.world.yaml")
@@ -101,7 +101,8 @@ def _cli(capsys, *argv):
 def test_cli_translate_json(capsys, translate):
     code, obj = _cli(capsys, "translate", "Reach R_s3 within 40 s and avoid no-fly zone 2.", "--world", SAR, "--json")
     assert code == 0
-    assert {"stl", "paper", "canonical", "think", "atoms", "added_safety", "latency_ms", "unused_words", "reread"} <= set(obj)
+    assert {"stl", "paper", "canonical", "think", "atoms", "added_safety", "latency_ms", "unused_words",
+            "reread"} <= set(obj)
     assert "R_s3" in obj["stl"] and len(obj["added_safety"]) == 4
     assert obj["reread"] is None and obj["timings_ms"]["samples"] == 0     # the greedy reading passed every check
 
@@ -158,15 +159,17 @@ def test_a_region_is_never_passed_over_in_silence(translate, text):
     try:
         t = translate(text)
     except InputError as e:
-        assert "leaves out" in str(e) or "contradictory" in str(e) or isinstance(e, Misreading)   # refused, never silent
+        # refused, never silent
+        assert "leaves out" in str(e) or "contradictory" in str(e) or isinstance(e, Misreading)
         return
     for region in ("pond", "tower", "rock", "gate", "shed"):
         assert region not in text or region in stl.atoms(t.formula), region
 
 
-@pytest.mark.parametrize("text, limit", [("Reach the gate within 20 seconds and stay below 400 ft.", "G[0:20](z <= 121)"),
-                                         ("Reach the gate within 20 seconds, at most 10 knots.", "G[0:20](vx <= 5)"),
-                                         ("Reach the gate within 20 seconds and stay above 12.5 m.", "G[0:20](z >= 13)")])
+@pytest.mark.parametrize("text, limit", [
+    ("Reach the gate within 20 seconds and stay below 400 ft.", "G[0:20](z <= 121)"),
+    ("Reach the gate within 20 seconds, at most 10 knots.", "G[0:20](vx <= 5)"),
+    ("Reach the gate within 20 seconds and stay above 12.5 m.", "G[0:20](z >= 13)")])
 def test_a_height_or_speed_is_never_passed_over_in_silence_nor_loosened(translate, text, limit):
     try:
         t = translate(text)

@@ -30,7 +30,8 @@ def test_syntax_reward_rejects_incomplete_operator():
 
 def test_bleu_reward_orders_by_similarity():
     ref = "F[0:10](red mailbox)&G[0:10](~blue sofa)"
-    exact, close, far = R.bleu_reward([f"<answer>{ref}</answer>", "<answer>F[0:10](red mailbox)&G[0:20](~blue sofa)</answer>",
+    exact, close, far = R.bleu_reward([f"<answer>{ref}</answer>",
+                                       "<answer>F[0:10](red mailbox)&G[0:20](~blue sofa)</answer>",
                                        "<answer>G[0:3](x)</answer>"], reference=[ref] * 3)
     assert exact == pytest.approx(R.K6)
     assert exact > close > far >= 0.0

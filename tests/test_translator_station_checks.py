@@ -6,13 +6,20 @@ from pathlib import Path
 import pytest
 
 from skyspec.missions import stl
-from skyspec.missions.world import load_world
-from skyspec.translator import units
-from skyspec.translator.lifting import lift
 from skyspec.missions.errors import InputError
-from skyspec.translator import lexicon
-from skyspec.translator.station import (Misreading, _ask_for_missing_limits, _check_hold_kept, _check_kinds,
-                                _check_nothing_invented, _check_order_and_choice, _check_shape, _check_whole_deadline)
+from skyspec.missions.world import load_world
+from skyspec.translator import lexicon, units
+from skyspec.translator.lifting import lift
+from skyspec.translator.station import (
+    Misreading,
+    _ask_for_missing_limits,
+    _check_hold_kept,
+    _check_kinds,
+    _check_nothing_invented,
+    _check_order_and_choice,
+    _check_shape,
+    _check_whole_deadline,
+)
 
 SAR = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
 
@@ -97,7 +104,8 @@ def test_a_hold_asked_for_is_a_hold_in_the_reading():
 def test_nothing_lasts_past_the_deadline_for_the_whole_mission():
     _check_whole_deadline(stl.parse("F[0:50](G[0:10](a))"), "hover over a for 10 steps, all done within 60 steps")
     with pytest.raises(Misreading, match="past"):
-        _check_whole_deadline(stl.parse("F[0:180](G[0:300](a))"), "hold over a for 300 steps, all done within 180 steps")
+        _check_whole_deadline(stl.parse("F[0:180](G[0:300](a))"),
+                              "hold over a for 300 steps, all done within 180 steps")
 
 
 @pytest.mark.parametrize("text", ["keep above the minimum height and reach a within 60 steps",
@@ -117,7 +125,8 @@ def test_a_limit_with_its_number_passes():
 
 def test_radio_short_forms_are_spelt_out_and_said():
     text, notes = lexicon.spell_out("search area 1 within 5 minutes then RTB by 9 minutes")
-    assert text == "search area 1 within 5 minutes then return to base by 9 minutes" and notes == ["read 'RTB' as 'return to base'"]
+    assert text == "search area 1 within 5 minutes then return to base by 9 minutes"
+    assert notes == ["read 'RTB' as 'return to base'"]
 
 
 @pytest.mark.parametrize("text", ["stay on corridor_1 the whole way", "follow corridor_1 to the target",

@@ -3,15 +3,15 @@ the diagnosis table (real planner and repair behind real Qt widgets, offscreen).
 import os
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-from PySide6.QtCore import Qt  # noqa: E402
-from PySide6.QtWidgets import QComboBox  # noqa: E402
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import QComboBox
 
-from skyspec.gcs.cli import build_parser  # noqa: E402
-from skyspec.gcs.station import Station  # noqa: E402
-from skyspec.gcs.window.main_window import StationWindow  # noqa: E402
-from skyspec.missions.world import load_mission  # noqa: E402
+from skyspec.gcs.cli import build_parser
+from skyspec.gcs.station import Station
+from skyspec.gcs.window.main_window import StationWindow
+from skyspec.missions.world import load_mission
 
-from conftest import EXAMPLES  # noqa: E402
+from locations import EXAMPLES
 
 
 def click_and_wait(qtbot, win, button, timeout_s=600):

@@ -8,13 +8,13 @@ import pytest
 
 from skyspec.gcs.link import LinkError, LinkLost, Timeouts, VehicleLink
 from skyspec.gcs.verify import OFFBOARD_SITL_SPEED, Disturbance, free_udp_port, monte_carlo, start_sitl, verify
-from skyspec.missions import mission_items as mi
-from skyspec.missions import qgc
+from skyspec.missions import mission_items as mi, qgc
 from skyspec.missions.compile import compile_plan, offboard_stream
 from skyspec.missions.spec import bind
 from skyspec.missions.world import load_mission
 
-from test_compile import EXAMPLES, sar
+from locations import EXAMPLES
+from sample_plans import sar
 
 pytestmark = pytest.mark.sitl
 

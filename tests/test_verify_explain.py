@@ -9,7 +9,8 @@ from skyspec.missions.spec import bind
 from skyspec.missions.trajectory import Trajectory
 from skyspec.missions.world import load_mission
 
-from test_compile import EXAMPLES, as_plan, polyline
+from locations import EXAMPLES
+from sample_plans import as_plan, polyline
 
 
 def task3_plan(stl):

@@ -13,7 +13,7 @@ from skyspec.missions.regions import Prism, convex_polygon
 from skyspec.missions.spec import bind
 from skyspec.missions.world import load_mission, load_world
 
-from conftest import EXAMPLES, ROOT
+from locations import EXAMPLES, ROOT
 
 GOOD = textwrap.dedent("""\
     name: t
@@ -61,13 +61,15 @@ def test_good_world_and_polygon_orientation(tmp_path):
 
 @pytest.mark.parametrize("edit,line,fragment", [
     (lambda s: s.replace("name: t\n", ""), 1, "missing field 'name'"),
-    (lambda s: s.replace("workspace: {x: [0, 100], y: [0, 100], z: [0, 50]}", "workspace: {x: [0, 100], y: [0, 100]}"), 3, "missing field 'z'"),
+    (lambda s: s.replace("workspace: {x: [0, 100], y: [0, 100], z: [0, 50]}", "workspace: {x: [0, 100], y: [0, 100]}"),
+     3, "missing field 'z'"),
     (lambda s: s.replace("lat: 22.5", "lat: north"), 2, "origin.lat: expected a number"),
     (lambda s: s.replace("lat: 22.5", "lat: 122.5"), 2, "latitude 122.5 out of range"),
     (lambda s: s.replace("name: B,", "name: alpha,"), 8, "already used by region"),
     (lambda s: s.replace("x: [10, 20]", "x: [90, 120]"), 7, "extends outside the workspace"),
     (lambda s: s.replace("kind: target", "kind: lake"), 7, "unknown kind 'lake'"),
-    (lambda s: s.replace("[[50, 50], [60, 50], [55, 60]]", "[[50, 50], [60, 60], [60, 50], [50, 60]]"), 8, "not convex"),
+    (lambda s: s.replace("[[50, 50], [60, 50], [55, 60]]", "[[50, 50], [60, 60], [60, 50], [50, 60]]"),
+     8, "not convex"),
     (lambda s: s + "colour: red\n", 9, "unknown field 'colour'"),
     (lambda s: s.replace("start: {position: [5, 5]}", "start: {position: [500, 5]}"), 5, "outside the workspace"),
     (lambda s: s.replace("x: [10, 20]", "x: [20, 10]"), 7, "empty interval"),
@@ -163,7 +165,8 @@ def test_cli_stl_robustness_of_a_trace(tmp_path):
     assert d["robustness"] < 0 and not d["satisfied"]  # the straight line crosses the obstacle
     bad = tmp_path / "b.csv"
     bad.write_text("t,x,y\n0,1,2\n")
-    r = run_cli("stl", "robustness", "F_[0,0] R_g", "--trace", str(bad), "--world", str(EXAMPLES / "task3.mission.yaml"))
+    r = run_cli("stl", "robustness", "F_[0,0] R_g", "--trace", str(bad),
+                "--world", str(EXAMPLES / "task3.mission.yaml"))
     assert r.returncode == 2 and "missing columns" in r.stderr
 
 
