@@ -62,6 +62,7 @@ class Compiled:
 
     @property
     def holds_margin(self) -> bool:
+        """Whether the predicted flight keeps the robustness the compile options require."""
         return self.robustness >= self.required
 
     @property
@@ -71,6 +72,7 @@ class Compiled:
         return m if m is not None and m < self.min_margin_s else None
 
     def to_dict(self) -> dict:
+        """The compile result as plain JSON values (predictions, margins, arrivals, the mission's summary)."""
         return {"items": len(self.mission.items), "keyframes": list(self.keyframes),
                 "robustness": self.robustness, "plan_robustness": self.plan_robustness,
                 "required": self.required, "deviation_m": self.deviation, "timing_slack_s": self.slack_s,
@@ -93,6 +95,7 @@ def to_global(world: World, home: GeoPoint, p: np.ndarray) -> tuple[float, float
 
 
 def to_local(world: World, home: GeoPoint, lat, lon, rel_alt) -> np.ndarray:
+    """A geodetic point with its altitude relative to ``home`` in the world's local ENU frame."""
     return world.frame.to_enu(lat, lon, np.asarray(rel_alt, dtype=float) + home.alt)
 
 
@@ -104,6 +107,8 @@ def item_local(world: World, home: GeoPoint, it: mi.MissionItem) -> np.ndarray:
 # --------------------------------------------------------------------------- waypoint mission
 
 def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOptions()) -> Compiled:
+    """The plan as a PX4 waypoint mission: the fewest keyframes whose flight keeps the plan's robustness
+    margin and path tolerance, legs re-timed on the PX4 model, with the geofence and the predicted flight."""
     world = spec.world
     traj = plan.trajectory
     home = home_of(world)
@@ -378,6 +383,7 @@ class SetpointStream:
 
     @property
     def rate_hz(self) -> float:
+        """The stream's setpoint rate (from the median spacing of its times; 0 for a single setpoint)."""
         return 1.0 / float(np.median(np.diff(self.t))) if len(self.t) > 1 else 0.0
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:

@@ -61,11 +61,13 @@ def _enu_rotation(lat_deg: float, lon_deg: float) -> np.ndarray:
 
 
 def enu_to_ned(enu) -> np.ndarray:
+    """ENU (x east, y north, z up) -> NED; works on any leading shape."""
     enu = np.asarray(enu, dtype=float)
     return np.stack([enu[..., 1], enu[..., 0], -enu[..., 2]], axis=-1)
 
 
 def ned_to_enu(ned) -> np.ndarray:
+    """NED (x north, y east, z down) -> ENU; works on any leading shape."""
     ned = np.asarray(ned, dtype=float)
     return np.stack([ned[..., 1], ned[..., 0], -ned[..., 2]], axis=-1)
 
@@ -103,15 +105,15 @@ class LocalFrame:
         return geodetic_to_ecef(self.origin.lat, self.origin.lon, self.origin.alt)
 
     def to_enu(self, lat_deg, lon_deg, alt_m) -> np.ndarray:
+        """WGS84 latitude, longitude (degrees) and ellipsoidal altitude -> local ENU metres."""
         d = geodetic_to_ecef(lat_deg, lon_deg, alt_m) - self._origin_ecef
         return d @ self._rot.T
 
     def from_enu(self, enu) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Local ENU metres -> (latitude, longitude, ellipsoidal altitude)."""
         ecef = np.asarray(enu, dtype=float) @ self._rot + self._origin_ecef
         return ecef_to_geodetic(ecef)
 
     def to_ned(self, lat_deg, lon_deg, alt_m) -> np.ndarray:
+        """WGS84 latitude, longitude and ellipsoidal altitude -> local NED metres."""
         return enu_to_ned(self.to_enu(lat_deg, lon_deg, alt_m))
-
-    def from_ned(self, ned) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.from_enu(ned_to_enu(ned))

@@ -76,6 +76,7 @@ class MissionItem:
 
     @property
     def name(self) -> str:
+        """The MAV_CMD name of the command ('MAV_CMD <number>' when skyspec has no name for it)."""
         try:
             return Cmd(self.command).name
         except ValueError:
@@ -83,6 +84,7 @@ class MissionItem:
 
     @property
     def positional(self) -> bool:
+        """Whether the item has a place (lat, lon, alt) that the vehicle flies to."""
         return self.command in POSITIONAL
 
     def to_mavlink(self, seq: int, mission_type: int = MissionType.MISSION) -> dict:
@@ -94,6 +96,7 @@ class MissionItem:
 
     @staticmethod
     def from_mavlink(m: dict) -> "MissionItem":
+        """The item of a MISSION_ITEM_INT message given as a dict of its fields."""
         return MissionItem(int(m["command"]), params4(float(m[f"param{i}"]) for i in range(1, 5)),
                            m["x"] * 1e-7, m["y"] * 1e-7, float(m["z"]), _plain_frame(int(m["frame"])),
                            bool(m["autocontinue"]))
@@ -125,6 +128,7 @@ def _plain_frame(frame: int) -> int:
 
 
 def takeoff(lat: float, lon: float, alt: float, t: float | None = None) -> MissionItem:
+    """NAV_TAKEOFF to ``alt`` metres above home, at (lat, lon)."""
     return MissionItem(Cmd.NAV_TAKEOFF, (0.0, 0.0, 0.0, math.nan), lat, lon, alt, t=t)
 
 
@@ -136,6 +140,7 @@ def waypoint(lat: float, lon: float, alt: float, hold: float = 0.0, acceptance: 
 
 
 def change_speed(speed: float) -> MissionItem:
+    """DO_CHANGE_SPEED: ground speed ``speed`` m/s from here on."""
     return MissionItem(Cmd.DO_CHANGE_SPEED, (SPEED_TYPE_GROUND, float(speed), -1.0, 0.0), frame=Frame.MISSION)
 
 
@@ -145,10 +150,12 @@ def delay(seconds: float, t: float | None = None) -> MissionItem:
 
 
 def land(lat: float, lon: float, t: float | None = None) -> MissionItem:
+    """NAV_LAND at (lat, lon)."""
     return MissionItem(Cmd.NAV_LAND, (0.0, 0.0, 0.0, math.nan), lat, lon, 0.0, t=t)
 
 
 def return_to_launch() -> MissionItem:
+    """NAV_RETURN_TO_LAUNCH: fly home and land."""
     return MissionItem(Cmd.NAV_RETURN_TO_LAUNCH, frame=Frame.MISSION)
 
 
@@ -175,6 +182,7 @@ class Geofence:
 
     @property
     def empty(self) -> bool:
+        """Whether the fence has no polygon and no circle."""
         return not self.polygons and not self.circles
 
     def items(self) -> list[MissionItem]:
@@ -192,6 +200,8 @@ class Geofence:
 
     @staticmethod
     def from_items(items: list[MissionItem]) -> "Geofence":
+        """The fence of MAV_MISSION_TYPE_FENCE items (each polygon: its run of vertex items, param1 = count);
+        ValueError for an incomplete polygon."""
         polys, circles, i = [], [], 0
         vertex = (Cmd.NAV_FENCE_POLYGON_VERTEX_INCLUSION, Cmd.NAV_FENCE_POLYGON_VERTEX_EXCLUSION)
         while i < len(items):
@@ -231,12 +241,15 @@ class WaypointMission:
     hover_speed: float = 5.0
 
     def with_items(self, items) -> "WaypointMission":
+        """The same mission with other items."""
         return replace(self, items=tuple(items))
 
     def rally_items(self) -> list[MissionItem]:
+        """The rally points as NAV_RALLY_POINT items (MAV_MISSION_TYPE_RALLY)."""
         return [MissionItem(Cmd.NAV_RALLY_POINT, lat=r.lat, lon=r.lon, alt=r.alt) for r in self.rally]
 
     def summary(self) -> dict:
+        """Counts and commands of the mission, for reports and --json."""
         return {"items": len(self.items),
                 "commands": [it.name for it in self.items],
                 "fence_polygons": len(self.geofence.polygons), "fence_circles": len(self.geofence.circles),

@@ -112,6 +112,7 @@ class Leg:
 
     @property
     def done(self) -> bool:
+        """Whether the carrot has reached the end of the leg."""
         return self.s >= self.length - 1e-9
 
     def _brake_distance(self) -> float:
@@ -127,6 +128,7 @@ class Leg:
         return d0 + 0.5 * (v0 + self.v_end) * t
 
     def step(self, dt: float) -> Setpoint:
+        """Advance the carrot by ``dt`` seconds along the speed profile; the setpoint there."""
         if self.done:
             self.s, self.v, self.a = self.length, self.v_end, 0.0
         else:
@@ -154,6 +156,7 @@ class Leg:
                         v=tuple(c * self.v for c in d), a=tuple(c * self.a for c in d), yaw=self.yaw)
 
     def hold(self) -> Setpoint:
+        """The setpoint that holds the end of the leg."""
         return Setpoint(p=self.end, v=(0.0, 0.0, 0.0), a=(0.0, 0.0, 0.0), yaw=self.yaw)
 
 

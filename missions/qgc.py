@@ -103,12 +103,14 @@ MAX_MISSION_BYTES = 16 << 20   # a .plan of the largest mission PX4 holds is a f
 
 
 def write_plan(mission: mi.WaypointMission, path: str | Path) -> Path:
+    """Write the mission as a QGroundControl .plan file; returns its path."""
     path = Path(path)
     path.write_text(json.dumps(to_plan(mission), indent=4) + "\n")
     return path
 
 
 def read_plan(path: str | Path) -> mi.WaypointMission:
+    """Read a QGroundControl .plan file (MissionFileError names the field when it is not one)."""
     path = Path(path)
     try:
         if path.stat().st_size > MAX_MISSION_BYTES:
@@ -316,6 +318,7 @@ def _row(i: int, current: int, it: mi.MissionItem) -> str:
 
 
 def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
+    """The mission of a QGC WPL 110 text (.waypoints): row 0 is home, the rest are the items."""
     lines = [ln for ln in text.splitlines()]
     if not lines or lines[0].strip() != WPL_HEADER:
         raise MissionFileError(f"first line is {lines[0].strip() if lines else ''!r}", where=f"{source}:1",
@@ -351,12 +354,14 @@ def from_wpl(text: str, source: str = "<waypoints>") -> mi.WaypointMission:
 
 
 def write_wpl(mission: mi.WaypointMission, path: str | Path) -> Path:
+    """Write the mission as a QGC WPL 110 .waypoints file; returns its path."""
     path = Path(path)
     path.write_text(to_wpl(mission))
     return path
 
 
 def read_wpl(path: str | Path) -> mi.WaypointMission:
+    """Read a QGC WPL 110 .waypoints file."""
     path = Path(path)
     try:
         return from_wpl(path.read_text(), str(path))

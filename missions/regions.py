@@ -21,6 +21,7 @@ KINDS = SAFETY_KINDS | TASK_KINDS
 
 
 def role_of_kind(kind: str) -> str:
+    """'safety' for obstacle, no_fly and geofence kinds (never relaxed), else 'task'."""
     return "safety" if kind in SAFETY_KINDS else "task"
 
 
@@ -34,14 +35,17 @@ class Prism:
 
     @staticmethod
     def box(xmin: float, xmax: float, ymin: float, ymax: float, zmin: float, zmax: float) -> "Prism":
+        """The axis-aligned box [xmin, xmax] x [ymin, ymax] x [zmin, zmax]."""
         return Prism(((xmin, ymin), (xmax, ymin), (xmax, ymax), (xmin, ymax)), zmin, zmax)
 
     @property
     def is_box(self) -> bool:
+        """Whether the footprint is an axis-aligned rectangle."""
         v = np.asarray(self.vertices)
         return len(v) == 4 and len(set(v[:, 0])) == 2 and len(set(v[:, 1])) == 2
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) corners of the prism's bounding box."""
         v = np.asarray(self.vertices)
         return (np.array([v[:, 0].min(), v[:, 1].min(), self.zmin]),
                 np.array([v[:, 0].max(), v[:, 1].max(), self.zmax]))
@@ -70,6 +74,7 @@ class Prism:
         return np.min(b - p @ A.T, axis=-1)
 
     def contains(self, p: np.ndarray, dims: int = 3) -> np.ndarray:
+        """Whether each point of ``p`` lies inside (boundary included), in the first ``dims`` coordinates."""
         return self.depth(p, dims) >= 0
 
     def signed_distance(self, p: np.ndarray, dims: int = 3) -> np.ndarray:
@@ -140,4 +145,5 @@ class Region:
 
     @property
     def role(self) -> str:
+        """'safety' or 'task', from the region's kind."""
         return role_of_kind(self.kind)

@@ -32,6 +32,7 @@ def linear_value(pred: stl.Linear, p: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def trajectory_leaves(spec: Spec, traj: Trajectory) -> Leaf:
+    """The leaf function of ``spec`` on ``traj``: each atom or predicate's signed distance at every sample."""
     dims = spec.world.dims
 
     def leaf(node: stl.Formula) -> np.ndarray:
@@ -147,6 +148,7 @@ class Report:
     nodes: tuple[NodeMargin, ...]
 
     def to_dict(self) -> dict:
+        """The report as plain JSON values."""
         return {"robustness": self.robustness, "satisfied": self.satisfied,
                 "per_subformula": [vars(n) for n in self.nodes]}
 
@@ -175,6 +177,7 @@ def evaluate(spec: Spec, traj: Trajectory) -> Report:
 
 
 def robustness(spec: Spec, traj: Trajectory) -> float:
+    """The spatial robustness of ``spec`` at time 0 on ``traj`` (>= 0: satisfied)."""
     n = len(traj)
     if n < stl.horizon(spec.formula) + 1:
         raise HorizonError(f"trajectory has {n} samples but the formula needs {stl.horizon(spec.formula) + 1}")

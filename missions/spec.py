@@ -21,6 +21,7 @@ class Spec:
     horizon: int                   # planning horizon H in steps (>= the formula's own)
 
     def region(self, atom: str) -> Region:
+        """The world region an atom of the formula names."""
         return self.world.region(atom)
 
     def role(self, leaf: stl.Formula) -> str:
@@ -44,10 +45,12 @@ class Spec:
 
     @property
     def dataset(self) -> str:
+        """The formula in the UAV-NL2STL dataset notation."""
         return stl.to_dataset(self.formula)
 
     @property
     def paper(self) -> str:
+        """The formula in the paper's notation."""
         return stl.to_paper(self.formula)
 
 

@@ -85,6 +85,7 @@ Temporal = (Always, Eventually, Until)
 
 
 def children(f: Formula) -> tuple[Formula, ...]:
+    """The direct subformulas of ``f``, in order (node ids number them)."""
     if isinstance(f, (And, Or)):
         return f.children
     if isinstance(f, (Not, Always, Eventually)):
@@ -106,12 +107,23 @@ def walk(f: Formula, node_id: str = "0") -> Iterator[tuple[str, Formula]]:
 
 
 def node_at(f: Formula, node_id: str) -> Formula:
+    """The subformula at ``node_id`` ('0' is the root, '0.1' its second child)."""
     parts = node_id.split(".")
     if parts[0] != "0":
         raise KeyError(node_id)
     for p in parts[1:]:
         f = children(f)[int(p)]
     return f
+
+
+def under_negation(f: Formula, node_id: str) -> bool:
+    """Whether the node at ``node_id`` lies under an odd number of negations (its polarity in
+    negation normal form: what relaxing it means)."""
+    node, neg = f, False
+    for p in node_id.split(".")[1:]:
+        neg ^= isinstance(node, Not)
+        node = children(node)[int(p)]
+    return neg
 
 
 TemporalOp = Union[Always, Eventually, Until]   # the type of what Temporal (the tuple) matches
@@ -257,6 +269,7 @@ def _num(x: float) -> str:
 
 
 def linear_text(p: Linear) -> str:
+    """A linear predicate as text, e.g. 'x + 2 y >= 3'."""
     parts = []
     for i, (v, c) in enumerate(p.terms):
         if c == 1:
@@ -378,10 +391,6 @@ class _Parser:
     def ws(self) -> None:
         while self.i < len(self.text) and self.text[self.i].isspace():
             self.i += 1
-
-    def peek(self, s: str) -> bool:
-        self.ws()
-        return self.text.startswith(s, self.i)
 
     def eat(self, *options: str) -> str | None:
         self.ws()

@@ -67,16 +67,11 @@ class Trajectory:
                           np.r_[v.reshape(-1, 3), self.v[-1:]])
 
     def to_dict(self) -> dict:
+        """The samples as lists (JSON)."""
         d = {"t": self.t.tolist(), "p": self.p.tolist(), "v": self.v.tolist()}
         if self.u is not None:
             d["u"] = self.u.tolist()
         return d
-
-    @staticmethod
-    def from_dict(d: dict) -> "Trajectory":
-        u = np.asarray(d["u"], dtype=float).reshape(-1, 3) if d.get("u") is not None else None
-        return Trajectory(np.asarray(d["t"], dtype=float), np.asarray(d["p"], dtype=float).reshape(-1, 3),
-                          np.asarray(d["v"], dtype=float).reshape(-1, 3), u)
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +97,7 @@ class Plan:
         check_status(self.status, PlanStatus, "plan")
 
     def to_dict(self) -> dict:
+        """The plan as plain JSON values (trajectory included)."""
         return {
             "status": self.status, "stl": self.spec_text, "gamma": self.gamma, "robustness": self.robustness,
             "solve_time_s": self.solve_time_s, "first_feasible_s": self.first_feasible_s, "nodes": self.nodes,
@@ -126,6 +122,7 @@ class Infeasible:
         check_status(self.status, NoPlanStatus, "no-plan")
 
     def to_dict(self) -> dict:
+        """The outcome as plain JSON values (with its proof or diagnosis when it has one)."""
         d = {"status": self.status, "stl": self.spec_text, "solve_time_s": self.solve_time_s, "reason": self.reason}
         if self.proof is not None and hasattr(self.proof, "to_dict"):
             d["proof"] = self.proof.to_dict()

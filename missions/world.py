@@ -58,14 +58,17 @@ class World:
 
     @property
     def planar(self) -> bool:
+        """Whether the world is planar (2-D, at a fixed altitude)."""
         return self.planar_altitude is not None
 
     @property
     def dims(self) -> int:
+        """2 for a planar world, else 3."""
         return 2 if self.planar else 3
 
     @property
     def frame(self) -> LocalFrame:
+        """The local ENU frame about the world's WGS84 origin."""
         return LocalFrame(self.origin)
 
     def steps(self, seconds: float) -> int:
@@ -76,9 +79,11 @@ class World:
         return int(round(k))
 
     def seconds(self, steps: int) -> float:
+        """Steps of dt -> seconds."""
         return steps * self.dt
 
     def of_kind(self, *kinds: str) -> list[Region]:
+        """The regions of the given kinds."""
         return [r for r in self.regions if r.kind in kinds]
 
     @cached_property
@@ -107,6 +112,7 @@ class World:
         raise UnknownRegionError(name, close, where=where)
 
     def summary(self) -> dict[str, Any]:
+        """Name, frame, dt and regions of the world, for reports and --json."""
         kinds: dict[str, list[str]] = {}
         for r in self.regions:
             kinds.setdefault(r.kind, []).append(r.name)
@@ -219,6 +225,7 @@ def load_world(path: str | Path) -> World:
 
 
 def load_mission(path: str | Path) -> Mission:
+    """A mission file: a world (inline or by path) with its instruction and STL."""
     return _load_mission(path, load_located(path))
 
 

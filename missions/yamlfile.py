@@ -20,6 +20,7 @@ class Located:
     source: str
 
     def where(self, path: tuple) -> str:
+        """'file:line:col' of the value at ``path`` (or of its closest located parent)."""
         p = path
         while p and p not in self.marks:
             p = p[:-1]
@@ -28,6 +29,7 @@ class Located:
 
 
 def field_name(path: tuple) -> str:
+    """A path of keys and indices as a field name: ('regions', 2, 'box') -> 'regions[2].box'."""
     out = ""
     for p in path:
         out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
@@ -111,6 +113,7 @@ class _Converter:
 
 
 def load_located(path: str | Path) -> Located:
+    """Read a YAML file with the line and column of every value (InputError for a bad file)."""
     path = Path(path)
     source = str(path)
     try:
@@ -129,6 +132,7 @@ def load_located(path: str | Path) -> Located:
 
 
 def loads_located(text: str, source: str) -> Located:
+    """Parse YAML text with the line and column of every value; ``source`` names it in errors."""
     if len(text) > MAX_FILE_BYTES:
         raise InputError(f"text of {len(text)} characters is longer than {MAX_FILE_BYTES}", where=source)
     try:

@@ -38,6 +38,7 @@ class Choice:
     source: str          # "rules" | "model" | "operator" | "rules (model answer unusable)"
 
     def to_dict(self) -> dict:
+        """The choice as plain JSON values."""
         return {"node_id": self.node_id, "mode": self.mode, "targets": list(self.targets),
                 "reason": self.reason, "source": self.source}
 
@@ -52,7 +53,9 @@ class AdviceRequest:
 class Advisor(Protocol):
     name: str
 
-    def choose(self, request: AdviceRequest) -> list[Choice]: ...
+    def choose(self, request: AdviceRequest) -> list[Choice]:
+        """One choice (temporal or predicate relaxation) per infeasible task event of the request."""
+        ...
 
 
 def temporal_targets(c: Conflict, keep_holds: bool) -> tuple[str, ...]:
@@ -101,9 +104,11 @@ class RuleAdvisor:
     name = "rules"
 
     def choose(self, request: AdviceRequest) -> list[Choice]:
+        """The rules' choice for each infeasible task event."""
         return [self.choose_one(request.instruction, c) for c in request.conflicts]
 
     def choose_one(self, instruction: str | None, c: Conflict) -> Choice:
+        """The rules' choice for one event, read from the clause of the instruction that names it."""
         clause = clause_about(instruction, c.names)
         said = f" ('{clause}')" if clause else ""
         text = clause or ""
@@ -204,6 +209,7 @@ class ModelAdvisor:
         self.fallback = fallback or RuleAdvisor()
 
     def choose(self, request: AdviceRequest) -> list[Choice]:
+        """The model's choices, each checked; the rules decide any event the answer leaves unusable."""
         try:
             answer = self.generate(model_prompt(request))
             why_not = "no event could be read from the answer"
@@ -281,6 +287,8 @@ class OverrideAdvisor:
         return (k == c.node_id or c.node_id.startswith(k + ".") or any(k == n.lower() for n in c.names))
 
     def choose(self, request: AdviceRequest) -> list[Choice]:
+        """The operator's overrides where they name an event (InputError for a safety or unknown one), the
+        base advisor's choices elsewhere."""
         for key in self.overrides:
             hit_safety = [c for c in self.safety if self._matches(key, c)]
             if not any(self._matches(key, c) for c in request.conflicts):

@@ -65,6 +65,7 @@ def _all(instances) -> dict:
 
 
 def measure(group: str, name: str, config: dict, objective: str, time_limit: float) -> dict:
+    """One plan of the named instance in a fresh process: status, CPU and wall seconds, peak memory, gamma."""
     ctx = mp.get_context("spawn")
     a, b = ctx.Pipe(duplex=False)
     p = ctx.Process(target=_run, args=(b, group, name, config, objective, time_limit))
@@ -109,6 +110,7 @@ HEADER = ("| instance | baseline status | first feasible s | optimal s | gamma |
 
 
 def run(groups: list[str], objectives: list[str], limit: float, only: str | None, log) -> dict:
+    """Every instance of the groups under each objective, baseline and best configuration."""
     from skyspec.planner import instances
     table: dict = {}
     for group in groups:
@@ -129,6 +131,7 @@ def run(groups: list[str], objectives: list[str], limit: float, only: str | None
 
 
 def ablation(limit: float, only: str | None, log) -> dict:
+    """The ablation: one idea added at a time on the instances where it matters."""
     out: dict = {}
     for group, name in ABLATION_SET:
         if only and not re.search(only, name):
@@ -163,6 +166,7 @@ def continuous_cost(limit: float, only: str | None, log) -> dict:
 
 
 def continuous_report(res: dict, limit: float) -> list[str]:
+    """The markdown table of the continuous-time safety cost (empty when not measured)."""
     if not res:
         return []
     lines = ["### Continuous-time safety: cost against the samples-only encoding (best configuration, (P1))", "",
@@ -186,6 +190,7 @@ def continuous_report(res: dict, limit: float) -> list[str]:
 
 
 def ablation_report(res: dict, limit: float) -> list[str]:
+    """The markdown table of the ablation (empty when not measured)."""
     if not res:
         return []
     names = list(dict.fromkeys(n for n, _ in res))
@@ -200,6 +205,7 @@ def ablation_report(res: dict, limit: float) -> list[str]:
 
 
 def report(table: dict, limit: float, command: str, abl: dict | None = None, cont: dict | None = None) -> str:
+    """The planner section of docs/benchmarks.md: the command, the tables and what they measure."""
     lines = [f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, {platform.machine()}, "
              f"{mp.cpu_count()} cores shared with other jobs; times are CPU seconds of one core for the whole "
              f"`planner.plan` call, SCIP's clock set to CPU time, limit {limit:g} s per solve).",
@@ -226,10 +232,12 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None, con
 
 
 def write_section(path: Path, body: str) -> None:
+    """Replace the '## Planner' section of the markdown file at ``path`` with ``body``."""
     replace_section(path, "## Planner\n", f"## Planner\n\n{body}")
 
 
 def main(argv=None) -> int:
+    """``python -m skyspec.planner.bench``: measure, print and write the planner benchmarks."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="markdown file whose '## Planner' section is replaced with the results")
     ap.add_argument("--time-limit", type=float, default=60.0)

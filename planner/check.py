@@ -19,7 +19,7 @@ def relaxed_formula(formula: stl.Formula, relaxation: dict) -> tuple[stl.Formula
     for nid, r in relaxation.items():
         node = stl.node_at(f, nid)
         if "bound" in r:
-            f = stl.replace_at(f, nid, with_bound(node, r["bound"]))
+            f = stl.replace_at(f, nid, with_bound(stl.temporal_at(f, nid), r["bound"]))
         elif "slack" in r:
             name = f"\x00relaxed:{nid}"
             shifted[name] = (node, r["shift"])
@@ -28,6 +28,7 @@ def relaxed_formula(formula: stl.Formula, relaxation: dict) -> tuple[stl.Formula
 
 
 def robustness(spec: Spec, traj: Trajectory, relaxation: dict | None = None) -> float:
+    """The robustness of ``spec`` on ``traj`` with a solver's relaxation applied (moved bounds, shifted atoms)."""
     f, shifted = relaxed_formula(spec.formula, relaxation or {})
     base = trajectory_leaves(spec, traj)
 
@@ -43,7 +44,8 @@ def robustness(spec: Spec, traj: Trajectory, relaxation: dict | None = None) -> 
     return float(signal(f, leaf, len(traj))[0])
 
 
-def with_bound(node, b: int):
+def with_bound(node: stl.TemporalOp, b: int) -> stl.TemporalOp:
+    """The temporal operator with its upper bound set to ``b``."""
     if isinstance(node, stl.Always):
         return stl.Always(node.a, b, node.child)
     if isinstance(node, stl.Eventually):

@@ -40,11 +40,13 @@ class DeadlineProof:
     limits: str
 
     def to_dict(self) -> dict:
+        """The proof as plain JSON values."""
         return {"kind": "deadline", "node_id": self.node_id, "region": self.region, "deadline_s": self.deadline_s,
                 "path_m": round(self.path_m, 3), "reach_m": round(self.reach_m, 3),
                 "keep_outs": list(self.keep_outs), "keep_out_regions": list(self.keep_out_regions)}
 
     def reason(self, spec: Spec) -> str:
+        """Why the deadline cannot be met, in words, with the distances that prove it."""
         node = stl.to_dataset(stl.node_at(spec.formula, self.node_id))
         around = f" around {', '.join(self.keep_out_regions)}" if self.keep_out_regions else ""
         start = tuple(round(float(x), 3) for x in spec.world.start.p[:spec.world.dims])

@@ -28,6 +28,8 @@ from skyspec.missions.spec import Spec
 from skyspec.missions.trajectory import Plan, check_status
 from skyspec.missions.world import VehicleProfile
 
+from .check import with_bound
+
 VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acceleration)
 START = "start"              # pseudo node id of the initial state
 WORKSPACE = "workspace"      # pseudo node id of the workspace box
@@ -55,10 +57,12 @@ class Conflict:
 
     @property
     def tuple(self) -> tuple[str, tuple[int, int] | None, str | None, str]:
+        """The paper's conflict tuple (mu, sigma, O, R)."""
         mu = ("not " if self.negated else "") + self.predicate
         return mu, self.support, self.operator, f"{self.role} ({self.kind})"
 
     def to_dict(self) -> dict:
+        """The conflict as plain JSON values."""
         mu, sigma, op, role = self.tuple
         return {"node_id": self.node_id, "mu": mu, "inequality": self.inequality,
                 "sigma": list(sigma) if sigma else None, "operator": op, "operator_id": self.operator_id,
@@ -92,17 +96,21 @@ class Diagnosis:
 
     @property
     def safety_only(self) -> bool:
+        """Whether only safety and vehicle constraints conflict (nothing a repair may relax)."""
         return not any(c.role == "task" for c in self.conflicts)
 
     @property
     def task(self) -> tuple[Conflict, ...]:
+        """The conflicting task events (what a repair may relax)."""
         return tuple(c for c in self.conflicts if c.role == "task")
 
     @property
     def safety(self) -> tuple[Conflict, ...]:
+        """The conflicting safety and vehicle constraints (never relaxed)."""
         return tuple(c for c in self.conflicts if c.role != "task")
 
     def to_dict(self) -> dict:
+        """The diagnosis as plain JSON values."""
         return {"method": self.method, "seconds": self.seconds, "timings": self.timings,
                 "groups": list(self.groups), "conflicts": [c.to_dict() for c in self.conflicts],
                 "earliest_steps": self.earliest, "blocked": self.blocked,
@@ -196,6 +204,7 @@ def _n(v: float) -> str:
 
 
 def vehicle_conflict(vehicle: VehicleProfile, dims: int, horizon: int, steps=()) -> Conflict:
+    """The vehicle's speed and acceleration limits as one conflict."""
     text = f"|v| <= {_n(vehicle.v_max)} m/s, |a| <= {_n(vehicle.a_max)} m/s^2"
     if dims == 3:
         text += (f", climb <= {_n(vehicle.v_up_max)} m/s, descent <= {_n(vehicle.v_down_max)} m/s, "
@@ -205,6 +214,7 @@ def vehicle_conflict(vehicle: VehicleProfile, dims: int, horizon: int, steps=())
 
 
 def start_conflict(spec: Spec) -> Conflict:
+    """The initial state as one conflict."""
     s = spec.world.start
     d = spec.world.dims
     text = f"p(0) = {tuple(_r(x) for x in s.p[:d])}, v(0) = {tuple(_r(x) for x in s.v[:d])}"
@@ -460,19 +470,8 @@ def race(spec: Spec, options=None, time_limit: float = 20.0, methods=("iis", "fi
 def extends(f: stl.Formula, nid: str) -> bool:
     """Temporal relaxation extends the upper bound (F, U; G under negation) or shortens the
     window (G; F under negation) - the encoder's convention."""
-    node, neg = f, False
-    for p in nid.split(".")[1:]:
-        neg ^= isinstance(node, stl.Not)
-        node = stl.children(node)[int(p)]
-    return isinstance(node, stl.Until) or (isinstance(node, stl.Eventually) != neg)
-
-
-def with_bound(node: stl.TemporalOp, b: int) -> stl.TemporalOp:
-    if isinstance(node, stl.Always):
-        return stl.Always(node.a, b, node.child)
-    if isinstance(node, stl.Eventually):
-        return stl.Eventually(node.a, b, node.child)
-    return stl.Until(node.a, b, node.left, node.right)
+    node = stl.node_at(f, nid)
+    return isinstance(node, stl.Until) or (isinstance(node, stl.Eventually) != stl.under_negation(f, nid))
 
 
 def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.Formula, list[str]]:

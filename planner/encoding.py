@@ -188,11 +188,7 @@ class _Encoder:
         return out
 
     def _negated(self, nid: str) -> bool:
-        parts, node, neg = nid.split(".")[1:], self.spec.formula, False
-        for p in parts:
-            neg ^= isinstance(node, stl.Not)
-            node = stl.children(node)[int(p)]
-        return neg
+        return stl.under_negation(self.spec.formula, nid)
 
     def _tau_steps(self, nid: str, node) -> int:
         extend = _is_disjunctive(node, self._negated(nid)) or isinstance(node, stl.Until)

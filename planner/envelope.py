@@ -18,6 +18,7 @@ class Polytope:
     vertices: np.ndarray
 
     def support(self, n: np.ndarray) -> float:
+        """The support function: the largest n . x over the polytope."""
         return float(np.max(self.vertices @ n))
 
 
@@ -55,6 +56,7 @@ class Envelope:
 
     @staticmethod
     def of(world: World, limits: str, facets: int) -> "Envelope":
+        """The world vehicle's velocity and acceleration sets ('box', or 'polygon' with ``facets`` faces)."""
         veh, dims = world.vehicle, world.dims
         vel = _polytope(veh.v_max, veh.v_up_max, veh.v_down_max, dims, limits, facets)
         acc = _polytope(veh.a_max, veh.a_z_max, veh.a_z_max, dims, limits, facets)
@@ -101,6 +103,7 @@ class Reach:
         return out
 
     def interval(self, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per step, the (lowest, highest) value of n . p reachable from the start."""
         n = np.asarray(n, float)
         return -self.upper(-n), self.upper(n)
 

@@ -19,6 +19,7 @@ MIN_REFUSED_ROWS = 50_000  # a model that builds in seconds is never refused for
 
 
 def as_spec(world: World, spec, o: PlanOptions) -> Spec:
+    """``spec`` (a Spec, STL text or formula) bound to ``world`` at the options' horizon."""
     if isinstance(spec, Spec):
         if spec.world != world:
             raise InputError("the specification is bound to another world", where="spec",

@@ -30,6 +30,7 @@ class Instance:
 
 
 def box(name: str, kind: str, b, z=(0.0, 50.0)) -> Region:
+    """A box region [b0, b1] x [b2, b3] x z."""
     return Region(name, kind, Prism.box(b[0], b[1], b[2], b[3], *z))
 
 
@@ -40,25 +41,30 @@ def uav_world(name: str, regions, start=(5.0, 5.0)) -> World:
 
 
 def avoid(names, T: int) -> str:
+    """STL that avoids each named region up to step T."""
     return "&".join(f"G[0:{T}](~{n})" for n in names)
 
 
 def sar3(T: int = 60) -> Instance:
+    """Part A: visit the three targets of sar3 by step T, avoiding its five no-fly zones."""
     w = load_world(EXAMPLES / "sar3.world.yaml")
     stl = "&".join(f"F[0:{T}](T{i})" for i in (1, 2, 3)) + "&" + avoid([f"NFZ{i}" for i in range(1, 6)], T)
     return Instance(f"sar3_T{T}" if T != 60 else "sar3", w, stl)
 
 
 def nfz(count: int = 5) -> list[Region]:
+    """The first ``count`` no-fly zones of Part A."""
     return [box(f"NFZ{i + 1}", "no_fly", b) for i, b in enumerate(NFZ[:count])]
 
 
 def reach_avoid_disj() -> Instance:
+    """Part A: reach goal A or goal B by step 40 around the five no-fly zones."""
     w = uav_world("reach_avoid_disj", nfz() + [box("A", "goal", (88, 96, 88, 96)), box("B", "goal", (88, 96, 45, 53))])
     return Instance("reach_avoid_disj", w, "F[0:40](A|B)&" + avoid([f"NFZ{i}" for i in range(1, 6)], 40))
 
 
 def until_auth() -> Instance:
+    """Part A: stay out of R until authorized at Auth, and reach the goal."""
     regs = nfz(3) + [box("R", "restricted", (60, 100, 60, 100)), box("Auth", "authorization", (5, 11, 50, 56)),
                      box("Goal", "goal", (88, 96, 88, 96))]
     w = uav_world("until_auth", regs)
@@ -66,6 +72,7 @@ def until_auth() -> Instance:
 
 
 def deadline(d: int) -> Instance:
+    """Part A: reach x >= 90 from x = 0 by step d (infeasible below 21 at 5 m/s, 1 m/s^2)."""
     w = uav_world(f"deadline_{d}", [], start=(0.0, 50.0))
     return Instance(f"deadline_{d}", w, f"F[0:{d}](x >= 90)")
 
@@ -96,6 +103,7 @@ def random_family(targets: int, zones: int, seed: int = 0) -> Instance:
 
 
 def example_missions() -> list[Instance]:
+    """The example missions (task1-3, sar) as instances."""
     out = []
     for name in ("task1", "task2", "task3", "sar"):
         m = load_mission(EXAMPLES / f"{name}.mission.yaml")
@@ -111,18 +119,21 @@ STLPY = {"dynamics": "euler", "limits": "box"}
 
 
 def stlpy_world(name: str, regions, start, size=(10.0, 10.0), v_max: float = 1.0) -> World:
+    """Part B: stlpy's 10 m x 10 m planar workspace for a slow vehicle."""
     veh = VehicleProfile(f"stlpy_v{v_max:g}", v_max=v_max, a_max=0.5, v_up_max=1.0, v_down_max=1.0, a_z_max=0.5)
     return World(name, ORIGIN, (0.0, 0.0, 0.0), (size[0], size[1], 1.0), 1.0, State((start[0], start[1], 0.0)),
                  veh, tuple(regions), planar_altitude=0.0, source=f"<{name}>")
 
 
 def reach_avoid_b() -> Instance:
+    """Part B: stlpy's reach-avoid scenario."""
     w = stlpy_world("ReachAvoid", [box("goal", "goal", (7, 8, 8, 9), (0, 1)),
                                    box("obs", "obstacle", (3, 5, 4, 6), (0, 1))], (1, 2))
     return Instance("ReachAvoid", w, "F[0:10](goal)&G[0:10](~obs)", STLPY, "B")
 
 
 def either_or() -> Instance:
+    """Part B: stlpy's either-or scenario (hold T1 or T2 for tau steps, then the goal)."""
     regs = [box("T1", "target", (1, 2, 6, 7), (0, 1)), box("T2", "target", (7, 8, 4.5, 5.5), (0, 1)),
             box("goal", "goal", (7, 8, 8, 9), (0, 1)), box("obs", "obstacle", (3, 5, 4, 6), (0, 1))]
     T, tau = 20, 5
@@ -131,6 +142,7 @@ def either_or() -> Instance:
 
 
 def narrow_passage() -> Instance:
+    """Part B: stlpy's narrow passage (either goal through four obstacles)."""
     obs = [(2, 5, 4, 6), (5.5, 9, 3.8, 5.7), (4.6, 8, 0.5, 3.5), (2.2, 4.4, 6.4, 11)]
     regs = [box(f"O{i + 1}", "obstacle", b, (0, 1)) for i, b in enumerate(obs)]
     regs += [box("G1", "goal", (7, 8, 8, 9), (0, 1)), box("G2", "goal", (9.5, 10.5, 1.5, 2.5), (0, 1))]
@@ -194,12 +206,15 @@ def stepping_stones(seed: int = 1) -> Instance:
 
 
 def part_a() -> list[Instance]:
+    """The Part A instances (UAV missions)."""
     return [sar3(), reach_avoid_disj(), until_auth(), deadline(20), deadline(21)]
 
 
 def part_b() -> list[Instance]:
+    """The Part B instances (stlpy's scenarios)."""
     return [reach_avoid_b(), either_or(), narrow_passage(), random_multitarget(), door_puzzle(), stepping_stones()]
 
 
 def scaling() -> list[Instance]:
+    """The scaling instances: longer sar3 horizons and random target/no-fly families."""
     return [sar3(90), sar3(120)] + [random_family(n, z) for z in (5, 10) for n in (5, 10, 20)]

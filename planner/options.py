@@ -78,6 +78,7 @@ class PlanOptions:
     verbose: bool = False
 
     def validate(self) -> "PlanOptions":
+        """The options themselves, or InputError naming the first invalid one."""
         def bad(name, value, expected):
             raise InputError(f"plan option {name} = {value!r} is not valid", where=f"options.{name}", expected=expected)
 

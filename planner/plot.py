@@ -28,6 +28,7 @@ def draw_world(ax, world: World) -> None:
 
 
 def save_png(world: World, plan: Plan, path: str, title: str | None = None) -> None:
+    """Save a PNG of the plan: the path over the world's regions, speed and acceleration over time."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

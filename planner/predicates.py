@@ -28,10 +28,12 @@ class Pred:
     facet: int | None = None      # facet index for region atoms
 
     def negated(self) -> "Pred":
+        """The predicate with its sign flipped (g >= 0 becomes -g >= 0)."""
         return Pred(-self.cp, -self.cv, -self.c0, self.facet)
 
 
 def region_preds(world: World, name: str, negated: bool) -> list[Pred]:
+    """The region's facet predicates (inside: every one holds; negated: one per face, any keeps out)."""
     A, b = world.region(name).shape.halfspaces(world.dims)
     d = world.dims
     preds = [Pred(-A[i], np.zeros(d), float(b[i]), i) for i in range(len(b))]
@@ -39,6 +41,7 @@ def region_preds(world: World, name: str, negated: bool) -> list[Pred]:
 
 
 def linear_pred(world: World, node: stl.Linear, negated: bool) -> Pred:
+    """An affine STL predicate as g(p, v) = cp . p + cv . v + c0 >= 0 (planar worlds fix z)."""
     d = world.dims
     cp, cv, c0 = np.zeros(d), np.zeros(d), 0.0
     for var, c in node.terms:
@@ -63,6 +66,7 @@ class Bounds:
         self.v0 = np.asarray(world.start.v[:d], float)
 
     def of(self, pred: Pred) -> tuple[np.ndarray, np.ndarray]:
+        """The predicate's (lower, upper) bound at every step over all reachable states."""
         if np.any(pred.cp):
             lo, hi = self.reach.interval(pred.cp)
         else:

@@ -57,6 +57,7 @@ class Change:
     text: str
 
     def to_dict(self) -> dict:
+        """The change as plain JSON values."""
         return dataclasses.asdict(self)
 
 
@@ -70,6 +71,7 @@ class Minimality:
     bound: int | None = None    # temporal: the repaired bound (steps); the probe is one step tighter
 
     def to_dict(self) -> dict:
+        """The minimality check as plain JSON values."""
         return dataclasses.asdict(self)
 
 
@@ -99,9 +101,11 @@ class RepairResult:
 
     @property
     def exit_code(self) -> int:
+        """The CLI's exit code: 3 when unrepairable, else 0."""
         return 3 if self.status == "unrepairable" else 0
 
     def to_dict(self) -> dict:
+        """The repair as plain JSON values."""
         return {
             "status": self.status,
             "original_stl": self.original.dataset,
@@ -122,13 +126,6 @@ class RepairResult:
 
 
 # --------------------------------------------------------------------------- helpers
-
-def negated_at(f: stl.Formula, nid: str) -> bool:
-    node, neg = f, False
-    for p in nid.split(".")[1:]:
-        neg ^= isinstance(node, stl.Not)
-        node = stl.children(node)[int(p)]
-    return neg
 
 
 def region_rows(spec: Spec, name: str, grow: float) -> stl.Formula:
@@ -187,7 +184,7 @@ def reconstruct(spec: Spec, amounts: _Amounts) -> tuple[Spec, list[Change]]:
         if s <= 0:
             continue
         node = stl.node_at(f, nid)
-        neg = negated_at(spec.formula, nid)
+        neg = stl.under_negation(spec.formula, nid)
         if isinstance(node, stl.Atom):
             new = region_rows(spec, node.name, -s if neg else s)
             unit, what = "m", "region"
@@ -297,6 +294,8 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> 
 def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None = None, options=None,
            method: str = "auto", lambda_p: float = DEFAULT_LAMBDA, lambda_t: float = DEFAULT_LAMBDA,
            tau_max: int | None = None, time_limit: float = 60.0, check_minimality: bool = True) -> RepairResult:
+    """Repair an infeasible spec: diagnose it, let the advisor choose what to relax (never a safety
+    constraint), solve for the minimal relaxation and check the repaired plan against the original safety."""
     from . import plan as planner_plan
     from .options import PlanOptions
     base = (options or PlanOptions()).validate()

@@ -32,6 +32,7 @@ MATCH_TOL = 0.011        # metres: repair and brute force agree within this (pro
 
 def world(name: str, regions: Sequence[tuple[str, str, tuple[float, float, float, float]]],
           start=(5.0, 50.0), v0=(0.0, 0.0)) -> World:
+    """A 100 m x 100 m planar test world with the given box regions."""
     regs = tuple(Region(n, kind, Prism.box(*box, 0.0, 50.0)) for n, kind, box in regions)
     return World(name, ORIGIN, (0.0, 0.0, 0.0), (100.0, 100.0, 50.0), 1.0, State((*start, ALT), (*v0, 0.0)),
                  PROFILES["m300_sim"], regs, ALT, source=f"<repair case {name}>")
@@ -48,6 +49,7 @@ class Case:
 
     @property
     def spec(self) -> Spec:
+        """The case's STL bound to its world."""
         return bind(self.stl, self.world)
 
 
@@ -58,6 +60,7 @@ _CORR = [("O1", "obstacle", (30, 70, 0, 45)), ("O2", "obstacle", (30, 70, 55, 10
 
 
 def cases() -> list[Case]:
+    """The repair benchmark's cases, each with the relaxation it should take."""
     c: list[Case] = []
     add = c.append
     # -- deadlines too tight (temporal: the goal is a place to reach)
@@ -225,6 +228,7 @@ def brute_force(case: Case, cap: int = 40, options=None) -> dict:
 # --------------------------------------------------------------------------- benchmark
 
 def run_case(case: Case, brute: bool = True) -> dict:
+    """Diagnose and repair one case (and brute-force its minimal relaxation): one benchmark row."""
     from .diagnosis import diagnose
     from .repair import repair
     spec = case.spec
@@ -312,6 +316,7 @@ def table(rows: list[dict]) -> str:
 
 
 def main(argv=None) -> int:
+    """``python -m skyspec.planner.repair_cases``: run the repair benchmark."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", help="comma-separated names (default: all)")
     ap.add_argument("--no-brute", action="store_true")

@@ -82,7 +82,7 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
 class _FirstSolution(Eventhdlr):
     """Records the solving time of the first incumbent."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.time: float | None = None
 
     def eventinit(self):
@@ -97,6 +97,7 @@ class _FirstSolution(Eventhdlr):
 
 
 def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan | Infeasible:
+    """Solve a built model: the Plan (robustness checked independently of the solver) or Infeasible."""
     m, o, spec = built.model, built.options, built.spec
     m.setParam("numerics/feastol", FEASTOL)
     if o.objective == "quadratic":
