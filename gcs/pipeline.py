@@ -111,10 +111,7 @@ def translate(instruction: str, world: World) -> dict:
     except ImportError:
         raise InputError("the translator is not available in this installation", where="instruction",
                          expected="--mission FILE or --stl TEXT") from None
-    t = _translate(instruction, world)
-    d = t.to_dict() if hasattr(t, "to_dict") else {"stl": t.dataset}
-    d.setdefault("stl", getattr(t, "dataset", None))
-    return d
+    return _translate(instruction, world).to_dict()
 
 
 def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None,

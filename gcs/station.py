@@ -409,7 +409,7 @@ class Station:
         before = original.dataset                       # same notation as the repair
         self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
         # the repaired STL on the whole world, as ``skyspec fly`` binds it
-        repaired = self._adopt_spec(rep.repaired.dataset, bind(rep.repaired.formula, self.world, rep.repaired.horizon))
+        self._adopt_spec(rep.repaired.dataset, bind(rep.repaired.formula, self.world, rep.repaired.horizon))
         self.applied, self.repaired_from = rep, before
         compiled = self._compile(rep.plan, fenced(original), repaired=True)
         if compiled is None:

@@ -173,9 +173,3 @@ def target_ids(vocab: Vocab, sentence: str, f: stl.Formula, cot: bool = True) ->
     if vocab.tok.eos_token_id is not None:
         comp.append(vocab.tok.eos_token_id)
     return prompt, comp
-
-
-def completion_text(sentence: str, f: stl.Formula, cot: bool = True) -> str:
-    """The same target as plain text (rewards, the generate interface, the model card)."""
-    think = f"{THINK} {think_text(sentence, f)} {END_THINK}" if cot else ""
-    return f"{think}{ANSWER}{stl.to_dataset(f)}{END_ANSWER}"

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 BOS, EOS, PAD = "<s>", "</s>", "<pad>"
 THINK, END_THINK, ANSWER, END_ANSWER, STL = "<think>", "</think>", "<answer>", "</answer>", "<stl>"
@@ -110,7 +109,3 @@ class Vocab:
         if run:
             out.append(self.tok.decode(run))
         return "".join(out)
-
-
-def save_tokenizer(tok, folder: Path) -> None:
-    tok.save_pretrained(str(folder))

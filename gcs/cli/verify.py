@@ -126,6 +126,8 @@ def run(args) -> int:
                 if not args.json:
                     print(f"repaired: {rep.message} -> {rep.repaired.dataset}", flush=True)
                 spec, plan, repaired = rep.repaired, rep.plan, rep.repaired.dataset
+            elif rep.status == "feasible":      # the repair's own solve found a plan (the first one ran out of time)
+                plan = rep.plan
             else:
                 plan = Infeasible(spec.dataset, rep.status, 0.0, rep.message, rep.diagnosis)
         if not isinstance(plan, Plan):
