@@ -247,86 +247,118 @@ class Endpoint:
             self.send_message(msg_id)
 
     def send_message(self, msg_id: int) -> bool:
-        v, c = self.v, self.v.commander
-        s = v.state
-        M = mav
-        if msg_id == M.MAVLINK_MSG_ID_HEARTBEAT:
-            base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | M.MAV_MODE_FLAG_STABILIZE_ENABLED | \
-                M.MAV_MODE_FLAG_GUIDED_ENABLED | M.MAV_MODE_FLAG_AUTO_ENABLED
-            if c.armed:
-                base |= M.MAV_MODE_FLAG_SAFETY_ARMED
-            status = M.MAV_STATE_ACTIVE if c.armed else M.MAV_STATE_STANDBY
-            self.mav.heartbeat_send(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_PX4, base, custom_mode(c.mode), status)
-        elif msg_id == M.MAVLINK_MSG_ID_SYS_STATUS:
-            health = SENSORS
-            if not v.estimator.gps_ok:
-                health &= ~(M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_PREARM_CHECK)
-            if v.battery.remaining < v.params["BAT_LOW_THR"]:
-                health &= ~(M.MAV_SYS_STATUS_SENSOR_BATTERY | M.MAV_SYS_STATUS_PREARM_CHECK)
-            self.mav.sys_status_send(SENSORS, SENSORS, health, 200, int(v.battery.voltage * 1000),
-                                     int(v.current_a * 100), int(v.battery.remaining * 100), 0, 0, 0, 0, 0, 0)
-        elif msg_id == M.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
-            if c.landed:
-                landed = M.MAV_LANDED_STATE_ON_GROUND
-            elif c.mode == "TAKEOFF":
-                landed = M.MAV_LANDED_STATE_TAKEOFF
-            elif c.landing:
-                landed = M.MAV_LANDED_STATE_LANDING
-            else:
-                landed = M.MAV_LANDED_STATE_IN_AIR
-            self.mav.extended_sys_state_send(M.MAV_VTOL_STATE_MC, landed)
-        elif msg_id == M.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
-            lat, lon, alt = self._geo(s.p)
-            vn = enu_to_ned(s.v)
-            self.mav.global_position_int_send(self.boot_ms(), int(round(lat * 1e7)), int(round(lon * 1e7)),
-                                              int(alt * 1000), int((s.p[2] - v.home[2]) * 1000),
-                                              int(vn[0] * 100), int(vn[1] * 100), int(vn[2] * 100),
-                                              int(math.degrees(s.rpy[2]) % 360 * 100))
-        elif msg_id == M.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
-            pn, vn = enu_to_ned(s.p), enu_to_ned(s.v)
-            self.mav.local_position_ned_send(self.boot_ms(), *(float(x) for x in pn), *(float(x) for x in vn))
-        elif msg_id == M.MAVLINK_MSG_ID_ATTITUDE:
-            r, p, y = s.rpy
-            self.mav.attitude_send(self.boot_ms(), r, p, math.remainder(y, 2 * math.pi), *s.rates)
-        elif msg_id == M.MAVLINK_MSG_ID_ATTITUDE_QUATERNION:
-            self.mav.attitude_quaternion_send(self.boot_ms(), *quaternion(*s.rpy), *s.rates)
-        elif msg_id == M.MAVLINK_MSG_ID_GPS_RAW_INT:
-            lat, lon, alt = self._geo(s.p)
-            ok = v.estimator.gps_ok
-            vh = math.hypot(s.v[0], s.v[1])
-            cog = int(math.degrees(math.atan2(s.v[0], s.v[1])) % 360 * 100) if vh > 0.2 else 65535
-            self.mav.gps_raw_int_send(int(v.time * 1e6), 3 if ok else 1, int(round(lat * 1e7)), int(round(lon * 1e7)),
-                                      int(alt * 1000), 80 if ok else 9999, 120 if ok else 9999, int(vh * 100), cog,
-                                      16 if ok else 0, int(amsl_to_ellipsoid(lat, lon, alt) * 1000))
-        elif msg_id == M.MAVLINK_MSG_ID_BATTERY_STATUS:
-            b = v.battery
-            cells = [min(int(b.voltage * 1000), 65534)] + [65535] * 9
-            self.mav.battery_status_send(0, M.MAV_BATTERY_FUNCTION_ALL, M.MAV_BATTERY_TYPE_LIPO, 32767, cells,
-                                         int(v.current_a * 100), int((b.capacity_wh - b.energy_wh) / b.v_full * 1000),
-                                         int((b.capacity_wh - b.energy_wh) * 36), int(b.remaining * 100))
-        elif msg_id == M.MAVLINK_MSG_ID_VFR_HUD:
-            _, _, alt = self._geo(s.p)
-            w = v.env.wind
-            air = math.hypot(s.v[0] - w[0], s.v[1] - w[1])
-            thr = int(100 * sum(v.throttle) / max(len(v.throttle), 1))
-            self.mav.vfr_hud_send(air, math.hypot(s.v[0], s.v[1]), int(math.degrees(s.rpy[2]) % 360), thr, alt, s.v[2])
-        elif msg_id == M.MAVLINK_MSG_ID_HOME_POSITION:
-            lat, lon, alt = self._geo(v.home)
-            hn = enu_to_ned(v.home)
-            self.mav.home_position_send(int(round(lat * 1e7)), int(round(lon * 1e7)), int(alt * 1000),
-                                        *(float(x) for x in hn), [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, int(v.time * 1e6))
-        elif msg_id == M.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN:
-            o = v.frame.origin
-            self.mav.gps_global_origin_send(int(round(o.lat * 1e7)), int(round(o.lon * 1e7)), int(o.amsl * 1000),
-                                            int(v.time * 1e6))
-        elif msg_id == M.MAVLINK_MSG_ID_MISSION_CURRENT:
-            self._send_current()
-        elif msg_id == M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
-            self.mav.autopilot_version_send(CAPABILITIES, PX4_VERSION, PX4_VERSION, 0, 0, [0] * 8, [0] * 8, [0] * 8,
-                                            0x26AC, 0x0011, 0x5354_4C00 + v.seed % 256)
-        else:
+        """Send one message now (a stream's or a requested one); False when the vehicle has no such message."""
+        sender = self._SENDERS.get(msg_id)
+        if sender is None:
             return False
+        sender(self)
         return True
+
+    def _send_heartbeat(self) -> None:
+        v = self.v
+        c = v.commander
+        base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mav.MAV_MODE_FLAG_STABILIZE_ENABLED | \
+            mav.MAV_MODE_FLAG_GUIDED_ENABLED | mav.MAV_MODE_FLAG_AUTO_ENABLED
+        if c.armed:
+            base |= mav.MAV_MODE_FLAG_SAFETY_ARMED
+        status = mav.MAV_STATE_ACTIVE if c.armed else mav.MAV_STATE_STANDBY
+        self.mav.heartbeat_send(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_PX4, base, custom_mode(c.mode), status)
+
+    def _send_sys_status(self) -> None:
+        v = self.v
+        health = SENSORS
+        if not v.estimator.gps_ok:
+            health &= ~(mav.MAV_SYS_STATUS_SENSOR_GPS | mav.MAV_SYS_STATUS_PREARM_CHECK)
+        if v.battery.remaining < v.params["BAT_LOW_THR"]:
+            health &= ~(mav.MAV_SYS_STATUS_SENSOR_BATTERY | mav.MAV_SYS_STATUS_PREARM_CHECK)
+        self.mav.sys_status_send(SENSORS, SENSORS, health, 200, int(v.battery.voltage * 1000),
+                                 int(v.current_a * 100), int(v.battery.remaining * 100), 0, 0, 0, 0, 0, 0)
+
+    def _send_extended_sys_state(self) -> None:
+        v = self.v
+        c = v.commander
+        if c.landed:
+            landed = mav.MAV_LANDED_STATE_ON_GROUND
+        elif c.mode == "TAKEOFF":
+            landed = mav.MAV_LANDED_STATE_TAKEOFF
+        elif c.landing:
+            landed = mav.MAV_LANDED_STATE_LANDING
+        else:
+            landed = mav.MAV_LANDED_STATE_IN_AIR
+        self.mav.extended_sys_state_send(mav.MAV_VTOL_STATE_MC, landed)
+
+    def _send_global_position(self) -> None:
+        v = self.v
+        s = v.state
+        lat, lon, alt = self._geo(s.p)
+        vn = enu_to_ned(s.v)
+        self.mav.global_position_int_send(self.boot_ms(), int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                          int(alt * 1000), int((s.p[2] - v.home[2]) * 1000),
+                                          int(vn[0] * 100), int(vn[1] * 100), int(vn[2] * 100),
+                                          int(math.degrees(s.rpy[2]) % 360 * 100))
+
+    def _send_local_position(self) -> None:
+        v = self.v
+        s = v.state
+        pn, vn = enu_to_ned(s.p), enu_to_ned(s.v)
+        self.mav.local_position_ned_send(self.boot_ms(), *(float(x) for x in pn), *(float(x) for x in vn))
+
+    def _send_attitude(self) -> None:
+        v = self.v
+        s = v.state
+        r, p, y = s.rpy
+        self.mav.attitude_send(self.boot_ms(), r, p, math.remainder(y, 2 * math.pi), *s.rates)
+
+    def _send_attitude_quaternion(self) -> None:
+        v = self.v
+        s = v.state
+        self.mav.attitude_quaternion_send(self.boot_ms(), *quaternion(*s.rpy), *s.rates)
+
+    def _send_gps_raw(self) -> None:
+        v = self.v
+        s = v.state
+        lat, lon, alt = self._geo(s.p)
+        ok = v.estimator.gps_ok
+        vh = math.hypot(s.v[0], s.v[1])
+        cog = int(math.degrees(math.atan2(s.v[0], s.v[1])) % 360 * 100) if vh > 0.2 else 65535
+        self.mav.gps_raw_int_send(int(v.time * 1e6), 3 if ok else 1, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                  int(alt * 1000), 80 if ok else 9999, 120 if ok else 9999, int(vh * 100), cog,
+                                  16 if ok else 0, int(amsl_to_ellipsoid(lat, lon, alt) * 1000))
+
+    def _send_battery(self) -> None:
+        v = self.v
+        b = v.battery
+        cells = [min(int(b.voltage * 1000), 65534)] + [65535] * 9
+        self.mav.battery_status_send(0, mav.MAV_BATTERY_FUNCTION_ALL, mav.MAV_BATTERY_TYPE_LIPO, 32767, cells,
+                                     int(v.current_a * 100), int((b.capacity_wh - b.energy_wh) / b.v_full * 1000),
+                                     int((b.capacity_wh - b.energy_wh) * 36), int(b.remaining * 100))
+
+    def _send_vfr_hud(self) -> None:
+        v = self.v
+        s = v.state
+        _, _, alt = self._geo(s.p)
+        w = v.env.wind
+        air = math.hypot(s.v[0] - w[0], s.v[1] - w[1])
+        thr = int(100 * sum(v.throttle) / max(len(v.throttle), 1))
+        self.mav.vfr_hud_send(air, math.hypot(s.v[0], s.v[1]), int(math.degrees(s.rpy[2]) % 360), thr, alt, s.v[2])
+
+    def _send_home_position(self) -> None:
+        v = self.v
+        lat, lon, alt = self._geo(v.home)
+        hn = enu_to_ned(v.home)
+        self.mav.home_position_send(int(round(lat * 1e7)), int(round(lon * 1e7)), int(alt * 1000),
+                                    *(float(x) for x in hn), [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, int(v.time * 1e6))
+
+    def _send_gps_origin(self) -> None:
+        v = self.v
+        o = v.frame.origin
+        self.mav.gps_global_origin_send(int(round(o.lat * 1e7)), int(round(o.lon * 1e7)), int(o.amsl * 1000),
+                                        int(v.time * 1e6))
+
+    def _send_autopilot_version(self) -> None:
+        v = self.v
+        self.mav.autopilot_version_send(CAPABILITIES, PX4_VERSION, PX4_VERSION, 0, 0, [0] * 8, [0] * 8, [0] * 8,
+                                        0x26AC, 0x0011, 0x5354_4C00 + v.seed % 256)
 
     def _send_current(self) -> None:
         c = self.v.commander
@@ -341,6 +373,23 @@ class Endpoint:
             state = mav.MISSION_STATE_NOT_STARTED if c.current == 0 else mav.MISSION_STATE_PAUSED
         seq = min(c.current, max(n - 1, 0))
         self.mav.mission_current_send(seq, n, state, 1 if c.mode == "MISSION" else 0)
+
+    _SENDERS = {
+        mav.MAVLINK_MSG_ID_HEARTBEAT: _send_heartbeat,
+        mav.MAVLINK_MSG_ID_SYS_STATUS: _send_sys_status,
+        mav.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: _send_extended_sys_state,
+        mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: _send_global_position,
+        mav.MAVLINK_MSG_ID_LOCAL_POSITION_NED: _send_local_position,
+        mav.MAVLINK_MSG_ID_ATTITUDE: _send_attitude,
+        mav.MAVLINK_MSG_ID_ATTITUDE_QUATERNION: _send_attitude_quaternion,
+        mav.MAVLINK_MSG_ID_GPS_RAW_INT: _send_gps_raw,
+        mav.MAVLINK_MSG_ID_BATTERY_STATUS: _send_battery,
+        mav.MAVLINK_MSG_ID_VFR_HUD: _send_vfr_hud,
+        mav.MAVLINK_MSG_ID_HOME_POSITION: _send_home_position,
+        mav.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN: _send_gps_origin,
+        mav.MAVLINK_MSG_ID_MISSION_CURRENT: _send_current,
+        mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION: _send_autopilot_version,
+    }
 
     def _events(self) -> None:
         ev = self.v.commander.events
@@ -381,85 +430,109 @@ class Endpoint:
             self.send_message(mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
 
     def _run_command(self, cmd: int, p, frame) -> int:
-        M, v, c = mav, self.v, self.v.commander
-        ok, denied = M.MAV_RESULT_ACCEPTED, M.MAV_RESULT_DENIED
-        def res(reason: str | None) -> int:
-            return ok if reason is None else self._deny(reason)
+        """The MAV_RESULT of a COMMAND_LONG/COMMAND_INT; UNSUPPORTED for a command the vehicle does not know."""
+        handler = self._COMMANDS.get(cmd)
+        return mav.MAV_RESULT_UNSUPPORTED if handler is None else handler(self, p, frame)
 
-        if cmd == M.MAV_CMD_REQUEST_MESSAGE:
-            mid = p[0]
-            if not _finite(mid) or int(mid) not in STREAMS and int(mid) != M.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
-                return M.MAV_RESULT_UNSUPPORTED
-            return ok
-        if cmd == M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
-            return ok
-        if cmd == M.MAV_CMD_SET_MESSAGE_INTERVAL:
-            mid, us = p[0], p[1]
-            if not (_finite(mid) and _finite(us)) or int(mid) not in STREAMS:
-                return M.MAV_RESULT_UNSUPPORTED if _finite(mid) else denied
-            mid = int(mid)
-            if us == -1:
-                self.rates[mid] = 0.0
-            elif us == 0:
-                self.rates[mid] = STREAMS[mid]
-            elif us > 0:
-                self.rates[mid] = min(1e6 / us, MAX_RATE)
-            else:
-                return denied
-            self.next_send[mid] = 0.0
-            return ok
-        if cmd == M.MAV_CMD_COMPONENT_ARM_DISARM:
-            if p[0] == 1:
-                return res(v.arm())
-            if p[0] == 0:
-                with v.lock:
-                    return res(c.disarm(force=p[1] == CMD_FORCE))
-            return denied
-        if cmd == M.MAV_CMD_DO_SET_MODE:
-            if not (_finite(p[0]) and _finite(p[1])) or not int(p[0]) & M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
-                return denied
-            main, sub = int(p[1]), int(p[2]) if _finite(p[2]) else 0
-            if main == MAIN_OFFBOARD:
-                return res(v.set_mode("OFFBOARD"))
-            if main == MAIN_AUTO and sub in SUB_MODE:
-                if SUB_MODE[sub] == "TAKEOFF":
-                    return res(v.takeoff())
-                return res(v.set_mode(SUB_MODE[sub]))
-            return M.MAV_RESULT_UNSUPPORTED     # manual/position modes need an RC we do not have
-        if cmd == M.MAV_CMD_NAV_TAKEOFF:
-            alt = None
-            if _finite(p[6]):
-                z = self._enu(*self._geo(v.home)[:2], p[6])[2]
-                if not v.state.p[2] + 1.0 <= z <= v.home[2] + 500.0:
-                    return denied
-                alt = z
-            return res(v.takeoff(alt))
-        if cmd == M.MAV_CMD_NAV_LAND:
-            return res(v.set_mode("LAND") if not c.landed else "landed")
-        if cmd == M.MAV_CMD_NAV_RETURN_TO_LAUNCH:
-            return res(v.set_mode("RTL") if not c.landed else "landed")
-        if cmd == M.MAV_CMD_MISSION_START:
-            first = p[0]
-            if _finite(first) and first > 0:
-                with v.lock:
-                    if not c.set_current(int(first)):
-                        return denied
-            return res(v.set_mode("MISSION"))
-        if cmd == M.MAV_CMD_DO_SET_MISSION_CURRENT:
-            if not _finite(p[0]):
-                return denied
+    def _result(self, reason: str | None) -> int:
+        """ACCEPTED, or DENIED with the reason sent as a STATUSTEXT."""
+        return mav.MAV_RESULT_ACCEPTED if reason is None else self._deny(reason)
+
+    def _cmd_request_message(self, p, frame) -> int:
+        mid = p[0]
+        if not _finite(mid) or int(mid) not in STREAMS and int(mid) != mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
+            return mav.MAV_RESULT_UNSUPPORTED
+        return mav.MAV_RESULT_ACCEPTED
+
+    def _cmd_request_autopilot_capabilities(self, p, frame) -> int:
+        return mav.MAV_RESULT_ACCEPTED
+
+    def _cmd_set_message_interval(self, p, frame) -> int:
+        mid, us = p[0], p[1]
+        if not (_finite(mid) and _finite(us)) or int(mid) not in STREAMS:
+            return mav.MAV_RESULT_UNSUPPORTED if _finite(mid) else mav.MAV_RESULT_DENIED
+        mid = int(mid)
+        if us == -1:
+            self.rates[mid] = 0.0
+        elif us == 0:
+            self.rates[mid] = STREAMS[mid]
+        elif us > 0:
+            self.rates[mid] = min(1e6 / us, MAX_RATE)
+        else:
+            return mav.MAV_RESULT_DENIED
+        self.next_send[mid] = 0.0
+        return mav.MAV_RESULT_ACCEPTED
+
+    def _cmd_component_arm_disarm(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        if p[0] == 1:
+            return self._result(v.arm())
+        if p[0] == 0:
             with v.lock:
-                return ok if c.set_current(int(p[0])) else denied
-        if cmd == M.MAV_CMD_DO_CHANGE_SPEED:
-            if not _finite(p[1]) or not (p[1] == -1 or 0 < p[1] <= v.params["MPC_XY_VEL_MAX"]):
-                return denied
-            if p[1] > 0:
-                with v.lock:
-                    c.set_speed(p[1])
-            return ok
-        if cmd == M.MAV_CMD_DO_REPOSITION:
-            return self._reposition(p, frame)
-        return M.MAV_RESULT_UNSUPPORTED
+                return self._result(c.disarm(force=p[1] == CMD_FORCE))
+        return mav.MAV_RESULT_DENIED
+
+    def _cmd_do_set_mode(self, p, frame) -> int:
+        v = self.v
+        if not (_finite(p[0]) and _finite(p[1])) or not int(p[0]) & mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+            return mav.MAV_RESULT_DENIED
+        main, sub = int(p[1]), int(p[2]) if _finite(p[2]) else 0
+        if main == MAIN_OFFBOARD:
+            return self._result(v.set_mode("OFFBOARD"))
+        if main == MAIN_AUTO and sub in SUB_MODE:
+            if SUB_MODE[sub] == "TAKEOFF":
+                return self._result(v.takeoff())
+            return self._result(v.set_mode(SUB_MODE[sub]))
+        return mav.MAV_RESULT_UNSUPPORTED     # manual/position modes need an RC we do not have
+
+    def _cmd_nav_takeoff(self, p, frame) -> int:
+        v = self.v
+        alt = None
+        if _finite(p[6]):
+            z = self._enu(*self._geo(v.home)[:2], p[6])[2]
+            if not v.state.p[2] + 1.0 <= z <= v.home[2] + 500.0:
+                return mav.MAV_RESULT_DENIED
+            alt = z
+        return self._result(v.takeoff(alt))
+
+    def _cmd_nav_land(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        return self._result(v.set_mode("LAND") if not c.landed else "landed")
+
+    def _cmd_nav_return_to_launch(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        return self._result(v.set_mode("RTL") if not c.landed else "landed")
+
+    def _cmd_mission_start(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        first = p[0]
+        if _finite(first) and first > 0:
+            with v.lock:
+                if not c.set_current(int(first)):
+                    return mav.MAV_RESULT_DENIED
+        return self._result(v.set_mode("MISSION"))
+
+    def _cmd_do_set_mission_current(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        if not _finite(p[0]):
+            return mav.MAV_RESULT_DENIED
+        with v.lock:
+            return mav.MAV_RESULT_ACCEPTED if c.set_current(int(p[0])) else mav.MAV_RESULT_DENIED
+
+    def _cmd_do_change_speed(self, p, frame) -> int:
+        v = self.v
+        c = v.commander
+        if not _finite(p[1]) or not (p[1] == -1 or 0 < p[1] <= v.params["MPC_XY_VEL_MAX"]):
+            return mav.MAV_RESULT_DENIED
+        if p[1] > 0:
+            with v.lock:
+                c.set_speed(p[1])
+        return mav.MAV_RESULT_ACCEPTED
 
     def _deny(self, reason: str) -> int:
         self.text(mav.MAV_SEVERITY_WARNING, f"Command denied: {reason}")
@@ -486,7 +559,23 @@ class Endpoint:
             v.commander.reposition(v.state, tgt, p[0] if _finite(p[0]) and p[0] > 0 else None)
         return mav.MAV_RESULT_ACCEPTED
 
+    _COMMANDS = {
+        mav.MAV_CMD_REQUEST_MESSAGE: _cmd_request_message,
+        mav.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: _cmd_request_autopilot_capabilities,
+        mav.MAV_CMD_SET_MESSAGE_INTERVAL: _cmd_set_message_interval,
+        mav.MAV_CMD_COMPONENT_ARM_DISARM: _cmd_component_arm_disarm,
+        mav.MAV_CMD_DO_SET_MODE: _cmd_do_set_mode,
+        mav.MAV_CMD_NAV_TAKEOFF: _cmd_nav_takeoff,
+        mav.MAV_CMD_NAV_LAND: _cmd_nav_land,
+        mav.MAV_CMD_NAV_RETURN_TO_LAUNCH: _cmd_nav_return_to_launch,
+        mav.MAV_CMD_MISSION_START: _cmd_mission_start,
+        mav.MAV_CMD_DO_SET_MISSION_CURRENT: _cmd_do_set_mission_current,
+        mav.MAV_CMD_DO_CHANGE_SPEED: _cmd_do_change_speed,
+        mav.MAV_CMD_DO_REPOSITION: _reposition,
+    }
+
     # ---- offboard
+
     def _on_set_position_target_local_ned(self, m) -> None:
         if not self._for_us(m) or m.coordinate_frame != mav.MAV_FRAME_LOCAL_NED:
             return
