@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 from skyspec.missions.errors import InputError
@@ -47,7 +48,9 @@ class PlanOptions:
                'coarse' (the default): the tour / grid seed only; False: SCIP alone.
     fast_path  True: a deadline that the vehicle limits and the keep-outs make unreachable is
                proven infeasible before any model is built (planner.deadlines); False: SCIP alone.
-    time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap.
+    time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap. They are
+               this process's CPU seconds (SCIP's timing/clocktype 1, unless scip_params says 2), so that
+               a machine busy with other work gives the same answer, only later.
     mip_gap    relative gap at which a solution counts as optimal.
     """
 
@@ -116,3 +119,14 @@ class PlanOptions:
         if self.relax and self.encoding != "compact":
             bad("encoding", self.encoding, "'compact' when relaxations are requested")
         return self
+
+
+def clock(o: "PlanOptions") -> float:
+    """Now, on the clock the time limit counts (`PlanOptions.time_limit`): CPU seconds unless
+    ``scip_params`` sets SCIP's wall clock."""
+    return time.process_time() if cpu_clock(o) else time.perf_counter()
+
+
+def cpu_clock(o: "PlanOptions") -> bool:
+    """Whether the time limit counts CPU seconds (SCIP's timing/clocktype 1, the default)."""
+    return o.scip_params.get("timing/clocktype", 1) == 1

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,7 @@ from . import check
 from .deadlines import prove_unreachable
 from .encoding import Built, build
 from .inputs import as_spec, validate_input
-from .options import PlanOptions
+from .options import PlanOptions, clock, cpu_clock
 from .warmstart import warm_start
 
 CHECK_TOL = 1e-4          # metres: solver feasibility error allowed in the independent check
@@ -37,17 +36,17 @@ class PlanCheckError(SkyspecError):
 
 def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infeasible:
     """Solve (P1) for ``spec`` (a Spec, STL text or Formula) in ``world``."""
-    t0 = time.perf_counter()
     o = (options or PlanOptions()).validate()
+    t0 = clock(o)
     spec = as_spec(world, spec, o)
     validate_input(world, spec, o)
     if o.fast_path:
         proof = prove_unreachable(spec, o)
         if proof is not None:   # no model needed: the deadline is out of reach
-            return Infeasible(stl.to_dataset(spec.formula), "infeasible", time.perf_counter() - t0,
+            return Infeasible(stl.to_dataset(spec.formula), "infeasible", clock(o) - t0,
                               proof.reason(spec), proof=proof)
     built = build(world, spec, o)
-    build_s = time.perf_counter() - t0
+    build_s = clock(o) - t0
     o = built.options
     if o.time_limit is not None and build_s >= o.time_limit:   # the limit bounds build and solve
         return Infeasible(stl.to_dataset(built.spec.formula), "timeout", build_s,
@@ -59,7 +58,7 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     # Robustness first: the MILP with -gamma alone is far easier for SCIP than (P1) with its
     # effort term (and proves infeasibility faster); its choices then seed (P1).
     first = build(world, built.spec, dataclasses.replace(o, objective="gamma"))
-    pre = solve(first, time.perf_counter() - t0 - build_s, warm_start(first, plan))
+    pre = solve(first, clock(o) - t0 - build_s, warm_start(first, plan))
     if isinstance(pre, Infeasible):
         return pre
     sol = built.model.createPartialSol()
@@ -103,6 +102,7 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
     if o.objective == "quadratic":
         m.setParam("nlpi/ipopt/optfile", str(IPOPT_OPTIONS))
     m.setParam("limits/gap", o.mip_gap)
+    m.setParam("timing/clocktype", 1 if cpu_clock(o) else 2)
     if o.time_limit is not None:   # what the build and the warm start used comes off the budget
         spent = build_s + float((warm or {}).get("warm_start_s", 0.0))
         m.setParam("limits/time", max(0.1, float(o.time_limit) - spent))

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 
 import numpy as np
 
@@ -20,6 +19,7 @@ from skyspec.missions.spec import Spec
 from skyspec.missions.trajectory import Plan, Trajectory
 
 from .encoding import Alternative
+from .options import clock
 from .tour import stitched
 
 FACTOR = 2
@@ -48,11 +48,11 @@ def warm_start(built, plan_fn) -> dict:
     o, spec = built.options, built.spec
     if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
         return {"warm_start": "skipped"}
-    t0 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
+    t0 = clock(o)
     traj = stitched(spec, built.steps, plan_fn, o)
     if traj is not None:
         _seed(built, traj)
-        t1 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
+        t1 = clock(o)
         return {"warm_start": "tour", "warm_start_s": t1 - t0}
     f = coarse_formula(spec.formula, FACTOR)
     if f is None:
@@ -62,7 +62,7 @@ def warm_start(built, plan_fn) -> dict:
     coarse = Spec(f, world, stl.to_dataset(f), horizon)
     budget = None if o.time_limit is None else max(0.2, o.time_limit / 4)
     res = plan_fn(world, coarse, dataclasses.replace(o, objective="gamma", time_limit=budget, horizon=None))
-    t1 = time.process_time() if o.scip_params.get("timing/clocktype") == 1 else time.perf_counter()
+    t1 = clock(o)
     if not isinstance(res, Plan):
         return {"warm_start": f"coarse {res.status}", "warm_start_s": t1 - t0}
     _seed(built, refine(res.trajectory, FACTOR, built.steps, spec.world.dt, o.dynamics))
