@@ -270,8 +270,8 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple
     whether every group was tested (False: the time limit left some in, not minimal).
 
     Task conjuncts are tried first: if a conflict among safety groups alone exists, it is the
-    one found, and then no repair of the task can help."""
-    deadline = time.monotonic() + time_limit
+    one found, and then no repair of the task can help. The time limit is CPU seconds, as the solves'."""
+    deadline = time.process_time() + time_limit
     evs = events(spec)
     tops = conjuncts(spec.formula)
     task = [t for t in tops if any(e.role == "task" for e in evs.values() if e.conjunct == t)]
@@ -280,7 +280,7 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple
     solves = 0
     complete = True
     for g in order:
-        left = deadline - time.monotonic()
+        left = deadline - time.process_time()
         if left <= 0:
             complete = False   # out of time: the rest stays in (a conflict, maybe not minimal)
             break
