@@ -208,7 +208,8 @@ class PushToTalk(QWidget):
         self.last = t
         self._set_busy(False)
         unsure = [w.text for w in t.uncertain]
-        self.status.setText(f"heard: {t.text}" + (f"  (check: {', '.join(unsure)})" if unsure else ""))
+        check = unsure + ([f"{t.doubt.heard or 'nothing'} or {t.doubt.other or 'nothing'}?"] if t.doubt else [])
+        self.status.setText(f"heard: {t.text}" + (f"  (check: {', '.join(check)})" if check else ""))
         self.heard.emit(t.text, unsure)
 
     def _failed(self, message: str) -> None:

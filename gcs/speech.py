@@ -13,11 +13,13 @@ stays in this module; nothing here knows Qt.
 """
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import os
 import random
 import re
+import shutil
 import threading
 import time
 from collections import Counter
@@ -37,7 +39,8 @@ CONFIDENCE = 0.6               # below this posterior a region name or a number 
 CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
-VERSION = 1                    # bump when the way models are built changes: cached models are rebuilt
+NBEST = 10                     # the recognizer's next readings that must agree on regions, numbers, connectives
+VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
 DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m skyspec.gcs.speech_bench --tune 24`
 
@@ -182,6 +185,37 @@ def pronounce(word: str) -> Pronunciation:
         return Pronunciation((" ".join(d[p][0] for p in parts),), "compound")
     return Pronunciation((" ".join(_LETTERS[c] if c in _LETTERS else _spell_digit(c) for c in word if c.isalnum()),),
                          "spelled")
+
+
+# espeak-ng's phoneme names (``espeak-ng -x``, en-us) in the acoustic model's phone set.
+_ESPEAK = {"@": "AH", "@2": "AH", "@5": "AH", "@L": "AH L", "3": "ER", "3:": "ER", "a": "AE", "a#": "AE", "aa": "AA",
+           "A:": "AA", "A": "AA", "A@": "AA R", "aI": "AY", "aI@": "AY ER", "aI3": "AY ER", "aU": "AW", "aU@": "AW ER",
+           "E": "EH", "e@": "EH R", "eI": "EY", "i": "IY", "i:": "IY", "I": "IH", "I2": "IH", "I#": "IH", "i@": "IH R",
+           "i@3": "IH R", "O:": "AO", "O": "AO", "O@": "AO R", "o@": "AO R", "OI": "OY", "oU": "OW", "0": "AA",
+           "U": "UH", "u:": "UW", "U@": "UH R", "V": "AH", "b": "B", "d": "D", "f": "F", "g": "G", "h": "HH",
+           "j": "Y", "k": "K", "l": "L", "m": "M", "n": "N", "N": "NG", "p": "P", "r": "R", "r-": "R", "s": "S",
+           "S": "SH", "t": "T", "t#": "T", "T": "TH", "D": "DH", "v": "V", "w": "W", "z": "Z", "Z": "ZH", "tS": "CH",
+           "dZ": "JH", "x": "K", "l/": "L", "n-": "N", "m-": "M", "?": "", ";": ""}
+
+
+def espeak_pronunciations(words: list[str]) -> dict[str, str]:
+    """How espeak-ng's letter-to-sound rules say words the dictionary lacks ('uav' as "you-av", not
+    only spelled), in the acoustic model's phones; {} without espeak-ng, a word it cannot map left out."""
+    import subprocess
+    if not words or not shutil.which("espeak-ng"):
+        return {}
+    out = subprocess.run(["espeak-ng", "-v", "en-us", "-q", "-x", "--sep=_"], input="\n".join(words), text=True,
+                         capture_output=True, check=False).stdout.splitlines()
+    lines = [line.strip() for line in out if line.strip()]
+    if len(lines) != len(words):      # a word read as two clauses: the lines no longer pair with the words
+        return {}
+    prons = {}
+    for word, line in zip(words, lines):
+        phones = [_ESPEAK.get(p.lstrip("'%,=")) for p in line.replace(" ", "_").split("_") if p.lstrip("'%,=")]
+        if phones and None not in phones:
+            merged = " ".join(phones).split()
+            prons[word] = " ".join(ph for k, ph in enumerate(merged) if k == 0 or ph != merged[k - 1])
+    return prons
 
 
 _SUFFIXES = (("ed", "D"), ("d", "D"), ("es", "IH Z"), ("s", "Z"), ("ing", "IH NG"))
@@ -392,6 +426,14 @@ class Word:
 
 
 @dataclass(frozen=True)
+class Doubt:
+    """A place where the recognizer's next-best readings name something else than the transcript."""
+    heard: str          # what the transcript has there ('' when it has nothing)
+    other: str          # what another reading has there ('' when it has nothing)
+    at_s: float
+
+
+@dataclass(frozen=True)
 class Transcript:
     text: str                              # what goes to the translator (digits, region names as written)
     words: tuple[Word, ...]
@@ -400,6 +442,7 @@ class Transcript:
     mode: str
     threshold: float = CONFIDENCE
     spelled: tuple[str, ...] = field(default=())   # vocabulary words the dictionary lacked (spelled out)
+    doubt: Doubt | None = None             # the recognizer's other readings disagree on a region, number or connective
 
     @property
     def confidence(self) -> float:
@@ -437,16 +480,19 @@ class Recognizer:
         sentences += [[t] for t in tokens]
         vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens))
         forms = [(f.token, f.written, f.region) for f in self.forms.values()]
-        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus()]).encode())
+        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus(),
+                                         bool(shutil.which("espeak-ng"))]).encode())
         key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
         self.spelled = tuple(w for w in vocab if w not in self.forms and pronounce(w).how == "spelled")
         if not (folder / "done").exists():
             folder.mkdir(parents=True, exist_ok=True)
             lines = [f"{t} {f.phones}" for t, f in self.forms.items()]
+            said = espeak_pronunciations([w for w in vocab if w not in self.forms and pronounce(w).how != "dictionary"])
             for w in vocab:
                 if w not in self.forms:
-                    lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(pronounce(w).phones)]
+                    phones = list(dict.fromkeys(pronounce(w).phones + ((said[w],) if w in said else ())))
+                    lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(phones)]
             (folder / "words.dict").write_text("\n".join(lines) + "\n", encoding="utf-8")
             if mode == "lm":
                 (folder / "mission.lm").write_text(_arpa(sentences), encoding="utf-8")
@@ -468,7 +514,17 @@ class Recognizer:
             d.process_raw(pcm, full_utt=True)
             d.end_utt()
             segs = [(s.word, s.start_frame, s.end_frame, s.prob) for s in d.seg()] if d.hyp() else []
+            others = [h.hypstr for h, _ in zip(d.nbest(), range(NBEST))] if segs else []
         decode_s = time.perf_counter() - t0
+        words, text = self._written(segs)
+        doubt = next((dd for dd in (_doubt(words, self._written([(w, 0, 0, 1.0) for w in o.split()])[0])
+                                    for o in others) if dd), None)
+        return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
+                          doubt=doubt)
+
+    def _written(self, segs: list[tuple[str, int, int, float]]) -> tuple[list[Word], str]:
+        """Recognized words (word, first frame, last frame, posterior) -> the transcript's words and text:
+        numbers read as digits, region tokens as the region's written name, pauses as commas."""
         words: list[Word] = []
         parts: list[str] = []
         pending: list[tuple[str, int, int, float]] = []     # plain words, numbers read in one go
@@ -510,7 +566,24 @@ class Recognizer:
         text = " ".join(parts).rstrip(",")
         for said, written in _WRITTEN_UNITS.items():
             text = re.sub(rf"(?<=\d) {said}\b", f" {written}", text)
-        return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled)
+        return words, text
+
+
+def _key(w: Word) -> str:
+    return w.region or w.text
+
+
+def _doubt(best: list[Word], other: list[Word]) -> Doubt | None:
+    """Where another reading of the recording names other regions, numbers or connectives than the
+    transcript (the first such place), or None where they agree on all of them."""
+    a, b = [w for w in best if w.critical], [w for w in other if w.critical]
+    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(None, [_key(w) for w in a], [_key(w) for w in b],
+                                                      autojunk=False).get_opcodes():
+        if op != "equal":
+            heard = " ".join(w.text for w in a[i1:i2])
+            at = a[i1].start_s if i1 < len(a) else a[-1].end_s if a else 0.0
+            return Doubt(heard, " ".join(w.text for w in b[j1:j2]), at)
+    return None
 
 
 def _cache_dir() -> Path:
@@ -582,8 +655,10 @@ def transcribe_file(path: str | Path, world: World, mode: Mode = "lm") -> Transc
 
 
 def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
-    """Raise the question for the first region name or number heard with too little confidence;
-    ``strict`` (nobody reads the transcript before it flies): for the first word of any kind."""
+    """Raise the question for the first region name, number or connective heard with too little
+    confidence, else for the first place the recognizer's other readings name something else (a
+    region the best reading lost among small words: no posterior is low there); ``strict`` (nobody
+    reads the transcript before it flies): first for any word heard unsure."""
     unsure = t.uncertain if strict else t.questions
     if unsure:
         w = unsure[0]
@@ -592,3 +667,9 @@ def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
         raise InputError(f"unsure of {what} at {w.start_s:.1f} s (confidence {w.confidence:.2f} < {t.threshold}): "
                          f"heard {t.text!r}", where=where,
                          expected=f"a clearer recording, or the instruction typed; did you say {w.text!r}?")
+    if t.doubt:
+        d = t.doubt
+        heard, other = repr(d.heard) if d.heard else "nothing", repr(d.other) if d.other else "nothing"
+        raise InputError(f"unsure at {d.at_s:.1f} s: heard {heard} there, but the recording also reads as {other}: "
+                         f"heard {t.text!r}", where=where,
+                         expected=f"a clearer recording, or the instruction typed; did you say {heard} or {other}?")

@@ -168,10 +168,13 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
             entry = dict(wer_ref=" ".join(r["ref"]), wer_hyp=" ".join(hyp), regions=len(r["regions"]), regions_ok=ok,
                          audio_s=t.audio_s, decode_s=t.decode_s, noisy=r["noisy"], transcript=t.text)
             if cfg is not None and cfg["mode"] == "lm":
-                entry["asked"] = bool(t.questions)
-                entry["spoken"] = None if t.questions else _canonical(t.text, r["mission"].world)
+                entry["asked"] = bool(t.questions or t.doubt)
+                entry["asked_doubt"] = bool(t.doubt and not t.questions)
+                # translated either way: what the question back saves is counted apart
+                entry["spoken"] = _canonical(t.text, r["mission"].world)
                 entry["typed"] = r["typed"]
                 entry["questions"] = [(w.text, round(w.confidence, 2)) for w in t.questions]
+                entry["doubt"] = [t.doubt.heard, t.doubt.other] if t.doubt else None
             per.append(entry)
         results[label] = per
     return dict(n=len(rows), summary=summarize(results), results=results, rows=rows)
@@ -191,11 +194,16 @@ def summarize(results: dict) -> dict:
             typed_ok = [p for p in per if not p["typed"].startswith("refused")]
             share = lambda cond: sum(map(cond, typed_ok)) / len(typed_ok)
             s["typed_ok"] = len(typed_ok)
-            s["same"] = share(lambda p: p["spoken"] == p["typed"])
+            wrong = lambda p: not p["spoken"].startswith("refused") and p["spoken"] != p["typed"]
+            s["same"] = share(lambda p: not p["asked"] and p["spoken"] == p["typed"])
             s["asked"] = share(lambda p: p["asked"])
-            s["refused"] = share(lambda p: p["spoken"] is not None and p["spoken"].startswith("refused"))
-            s["different"] = share(lambda p: p["spoken"] is not None and not p["spoken"].startswith("refused")
-                                   and p["spoken"] != p["typed"])
+            s["asked_doubt"] = share(lambda p: p["asked_doubt"])
+            s["refused"] = share(lambda p: not p["asked"] and p["spoken"].startswith("refused"))
+            s["different"] = share(lambda p: not p["asked"] and wrong(p))
+            # what each question back stopped: without it these would have flown another mission
+            s["stopped_wrong"] = share(lambda p: p["asked"] and wrong(p))
+            s["stopped_by_doubt"] = share(lambda p: p["asked_doubt"] and wrong(p))
+            s["asked_but_right"] = share(lambda p: p["asked"] and p["spoken"] == p["typed"])
         summary[label] = s
     return summary
 
@@ -245,12 +253,18 @@ def report(res: dict, command: str) -> str:
         lines.append(f"| {label} | {100 * s['clean']['wer']:.1f}% | {100 * s['noisy']['wer']:.1f}% | "
                      f"{regions} | {s['all']['rtf']:.3f} |")
     s = res["summary"]["world LM"]
-    lines += ["", f"Spoken -> translated with the world LM, over the {s['typed_ok']} missions whose typed sentence "
-              f"the translator reads: **{100 * s['same']:.1f}%** translate exactly as typed (canonical STL), "
-              f"{100 * s['asked']:.1f}% are asked back (a region name, number or connective heard below confidence "
-              f"{speech.CONFIDENCE}), {100 * s['refused']:.1f}% are refused by the translator's own checks "
-              f"(a region left out, a contradiction, no time limit), and **{100 * s['different']:.1f}% translate "
-              "to a different mission without a question** (silently wrong)."]
+    n = s["typed_ok"]
+    pct = lambda share: f"{100 * share:.1f}% ({round(share * n)})"
+    lines += ["", f"Spoken -> translated with the world LM, over the {n} missions whose typed sentence the "
+              f"translator reads: **{pct(s['same'])}** translate exactly as typed (canonical STL) with no question; "
+              f"{pct(s['asked'])} are asked back: a region name, number or connective heard below confidence "
+              f"{speech.CONFIDENCE}, or (for {pct(s['asked_doubt'])}) the recognizer's next {speech.NBEST} readings "
+              f"name another region, number or connective somewhere; {pct(s['refused'])} are refused by the "
+              "translator's own checks (a region left out, a contradiction, no time limit); and "
+              f"**{pct(s['different'])} translate to a different mission without a question** (silently wrong). "
+              f"Of the questions, {pct(s['stopped_wrong'])} stopped a transcript that would have translated to a "
+              f"different mission ({pct(s['stopped_by_doubt'])} by the readings' disagreement alone), and "
+              f"{pct(s['asked_but_right'])} asked about a transcript that would have translated right."]
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]

@@ -84,6 +84,8 @@ def test_every_word_of_the_language_can_be_said(tmp_path):
     words = {line.split()[1] for line in unigrams if len(line.split()) >= 2} - {"<s>", "</s>"}
     assert words and words <= dictionary
     assert "uav" in r.spelled and speech.pronounce("uav").phones == ("Y UW EY V IY",)
+    # ... and said as espeak-ng's letter-to-sound rules say it ("you-av"), a second pronunciation
+    assert {"uav Y UW EY V IY", "uav(2) Y UW AE V"} <= set((r.folder / "words.dict").read_text().splitlines())
     assert speech.pronounce("loitered").how == "compound"
 
 
@@ -146,6 +148,30 @@ def test_a_region_name_heard_unsure_is_asked_back_not_guessed():
         speech.ask_back(choice, "mission.wav")              # an 'or' heard in a pause is asked
     with pytest.raises(InputError, match="'search'"):
         speech.ask_back(unsure_word, "mission.wav", strict=True)   # ... unless nobody reads it before it flies
+
+
+def test_a_region_the_other_readings_hear_is_asked_back_even_when_no_word_is_unsure():
+    """The best reading lost T2 among small words ('the to'), each heard with a fine posterior; a
+    next reading of the recording has T2 there: asked, not flown as a mission without T2."""
+    world = load_world(EXAMPLES / "sar3.world.yaml")
+    r = speech.Recognizer(world, "lm")
+    said = lambda text: [(w, 0, 0, 0.9) for w in text.split()]
+    best, _ = r._written(said("give me a pass over the to and t_three in less than four minutes"))
+    other, _ = r._written(said("give me a pass over t_two and t_three in less than four minutes"))
+    d = speech._doubt(best, other)
+    assert d == speech.Doubt("", "T2", d.at_s)
+    t = speech.Transcript("give me a pass over the to and T3 in less than 4 minutes", tuple(best), 3.0, 0.1, "lm",
+                          doubt=d)
+    assert not t.questions
+    with pytest.raises(InputError, match="also reads as 'T2'") as e:
+        speech.ask_back(t, "mission.wav")
+    assert e.value.where == "mission.wav"
+    # a number read two ways is a doubt too; readings that differ in small words only are none
+    ninety, _ = r._written(said("sweep t_one within ninety seconds"))
+    ninety_eight, _ = r._written(said("sweep t_one within ninety eight seconds"))
+    assert speech._doubt(ninety, ninety_eight) == speech.Doubt("90", "98", ninety[-2].start_s)
+    same, _ = r._written(said("so sweep the t_one within ninety seconds"))
+    assert speech._doubt(ninety, same) is None
 
 
 def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
