@@ -39,7 +39,7 @@ CONFIDENCE = 0.6               # below this posterior a region name or a number 
 CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
-NBEST = 10                     # the recognizer's next readings that must agree on regions, numbers, connectives
+NBEST = 10                     # the recognizer's next readings that must name the same regions
 VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
 DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m skyspec.gcs.speech_bench --tune 24`
@@ -427,7 +427,8 @@ class Word:
 
 @dataclass(frozen=True)
 class Doubt:
-    """A place where the recognizer's next-best readings name something else than the transcript."""
+    """A place where a region may have been heard wrong though no posterior is low there: the
+    recognizer's next-best readings name another region, or plain words sound like a region's name."""
     heard: str          # what the transcript has there ('' when it has nothing)
     other: str          # what another reading has there ('' when it has nothing)
     at_s: float
@@ -442,7 +443,7 @@ class Transcript:
     mode: str
     threshold: float = CONFIDENCE
     spelled: tuple[str, ...] = field(default=())   # vocabulary words the dictionary lacked (spelled out)
-    doubt: Doubt | None = None             # the recognizer's other readings disagree on a region, number or connective
+    doubt: Doubt | None = None             # another reading names another region, or words sound like one
 
     @property
     def confidence(self) -> float:
@@ -518,7 +519,7 @@ class Recognizer:
         decode_s = time.perf_counter() - t0
         words, text = self._written(segs)
         doubt = next((dd for dd in (_doubt(words, self._written([(w, 0, 0, 1.0) for w in o.split()])[0])
-                                    for o in others) if dd), None)
+                                    for o in others) if dd), None) or _sounds_like_region(words, list(self.forms.values()))
         return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
                           doubt=doubt)
 
@@ -569,15 +570,46 @@ class Recognizer:
         return words, text
 
 
-def _key(w: Word) -> str:
-    return w.region or w.text
+def _phone_distance(a: list[str], b: list[str]) -> int:
+    row = list(range(len(b) + 1))
+    for i, x in enumerate(a, 1):
+        prev, row[0] = row[0], i
+        for j, y in enumerate(b, 1):
+            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (x != y))
+    return row[-1]
+
+
+SOUNDS_LIKE = 1          # phones apart: small words this close to a region's name may be that region misheard
+SOUNDS_LIKE_MIN = 4      # phones a name needs before small words can sound like it by chance less often
+
+
+def _sounds_like_region(words: list[Word], forms: list[RegionForm]) -> Doubt | None:
+    """The first run of one to three plain words that sounds like a region's name ('the to' and T2,
+    "t two", one phone apart): the region may be what was said, lost among small words."""
+    names = [(f, f.phones.split()) for f in forms]
+    names = [(f, p) for f, p in names if len(p) >= SOUNDS_LIKE_MIN]
+    for i in range(len(words)):
+        for n in (1, 2, 3):
+            run = words[i:i + n]
+            if len(run) < n or any(w.region or w.number for w in run):
+                break
+            said = [x for w in run for x in w.said or (w.text,)]
+            options = [""]
+            for x in said:
+                options = [f"{o} {p}" for o in options for p in pronounce(x).phones][:16]
+            for f, phones in names:
+                if min(_phone_distance(o.split(), phones) for o in options) <= SOUNDS_LIKE:
+                    return Doubt(" ".join(w.text for w in run), f.written, run[0].start_s)
+    return None
 
 
 def _doubt(best: list[Word], other: list[Word]) -> Doubt | None:
-    """Where another reading of the recording names other regions, numbers or connectives than the
-    transcript (the first such place), or None where they agree on all of them."""
-    a, b = [w for w in best if w.critical], [w for w in other if w.critical]
-    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(None, [_key(w) for w in a], [_key(w) for w in b],
+    """The first place where another reading of the recording names other regions than the
+    transcript, or None where they name the same ones in the same order. Numbers and connectives
+    are left to their posteriors: read two ways they cost far more missions asked back for the
+    missions they saved (docs/benchmarks.md, Spoken missions)."""
+    a, b = [w for w in best if w.region], [w for w in other if w.region]
+    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(None, [w.region for w in a], [w.region for w in b],
                                                       autojunk=False).get_opcodes():
         if op != "equal":
             heard = " ".join(w.text for w in a[i1:i2])
@@ -656,8 +688,8 @@ def transcribe_file(path: str | Path, world: World, mode: Mode = "lm") -> Transc
 
 def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
     """Raise the question for the first region name, number or connective heard with too little
-    confidence, else for the first place the recognizer's other readings name something else (a
-    region the best reading lost among small words: no posterior is low there); ``strict`` (nobody
+    confidence, else for the first place a region may be misheard (another reading names another
+    region there, or small words sound like one: 'the to' for T2); ``strict`` (nobody
     reads the transcript before it flies): first for any word heard unsure."""
     unsure = t.uncertain if strict else t.questions
     if unsure:
@@ -670,6 +702,6 @@ def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
     if t.doubt:
         d = t.doubt
         heard, other = repr(d.heard) if d.heard else "nothing", repr(d.other) if d.other else "nothing"
-        raise InputError(f"unsure at {d.at_s:.1f} s: heard {heard} there, but the recording also reads as {other}: "
+        raise InputError(f"unsure at {d.at_s:.1f} s: heard {heard} there, but it may be {other}: "
                          f"heard {t.text!r}", where=where,
                          expected=f"a clearer recording, or the instruction typed; did you say {heard} or {other}?")

@@ -158,20 +158,20 @@ def test_a_region_the_other_readings_hear_is_asked_back_even_when_no_word_is_uns
     said = lambda text: [(w, 0, 0, 0.9) for w in text.split()]
     best, _ = r._written(said("give me a pass over the to and t_three in less than four minutes"))
     other, _ = r._written(said("give me a pass over t_two and t_three in less than four minutes"))
-    d = speech._doubt(best, other)
-    assert d == speech.Doubt("", "T2", d.at_s)
+    assert speech._doubt(best, other) == speech.Doubt("", "T2", 0.0)
+    swapped, _ = r._written(said("give me a pass over t_two and t_one in less than four minutes"))
+    assert speech._doubt(other, swapped) == speech.Doubt("T3", "T1", 0.0)
+    small_words, _ = r._written(said("so give me the pass over t_two and t_three in less than four minutes"))
+    assert speech._doubt(other, small_words) is None
+    # with no other reading at all, 'the to' sounds like "t two" (one phone apart): asked as well
+    assert speech._sounds_like_region(best, speech.region_forms(world)) == speech.Doubt("the to", "T2", 0.0)
+    assert speech._sounds_like_region(other, speech.region_forms(world)) is None
     t = speech.Transcript("give me a pass over the to and T3 in less than 4 minutes", tuple(best), 3.0, 0.1, "lm",
-                          doubt=d)
+                          doubt=speech.Doubt("the to", "T2", 1.2))
     assert not t.questions
-    with pytest.raises(InputError, match="also reads as 'T2'") as e:
+    with pytest.raises(InputError, match="heard 'the to' there, but it may be 'T2'") as e:
         speech.ask_back(t, "mission.wav")
     assert e.value.where == "mission.wav"
-    # a number read two ways is a doubt too; readings that differ in small words only are none
-    ninety, _ = r._written(said("sweep t_one within ninety seconds"))
-    ninety_eight, _ = r._written(said("sweep t_one within ninety eight seconds"))
-    assert speech._doubt(ninety, ninety_eight) == speech.Doubt("90", "98", ninety[-2].start_s)
-    same, _ = r._written(said("so sweep the t_one within ninety seconds"))
-    assert speech._doubt(ninety, same) is None
 
 
 def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
