@@ -35,6 +35,7 @@ VOICES = ("en-us+f2", "en-us+klatt4")
 RATES = (150, 175)
 SNR_DB = 20.0
 WORD_GAP = 3                  # espeak-ng's pause between words, 10 ms units
+BENCHMARK_N = 64              # missions in the benchmark; tuning missions are never among them
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,9 @@ def missions(n: int, tuning: bool = False) -> list[Mission]:
     for r in rows:
         if "missions/examples" in (r.get("world") or ""):
             by_world.setdefault(Path(r["world"]).name, []).append(r["sentence"])
-    if tuning:
-        by_world = {k: v[::-1] for k, v in by_world.items()}
+    if tuning:      # from the other end, never a sentence of the benchmark
+        bench = {m.sentence for m in missions(BENCHMARK_N)}
+        by_world = {k: [s for s in v[::-1] if s not in bench] for k, v in by_world.items()}
     names = sorted(by_world)
     i = 0
     while len(out) < n and any(by_world.values()):
@@ -135,19 +137,28 @@ def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
 LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
 
 
-def tune(n: int, workdir: Path) -> dict[float, float]:
-    """WER of the world LM per language weight, on tuning missions (not the benchmark's)."""
+def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tuple[dict, dict]]:
+    """WER (all, clean, noisy) and region names of the world LM per decoder setting (each on top of
+    ``speech.DECODER``; by default the language weights), on tuning missions (not the benchmark's)."""
     import jiwer
     rows = _spoken_set(missions(n, tuning=True), workdir, typed=False)
-    out = {}
-    for lw in LANGUAGE_WEIGHTS:
-        recs = {}
-        hyps = []
-        for r in rows:
-            w = r["mission"].world
-            rec = recs.setdefault(r["mission"].world_name, speech.Recognizer(w, "lm", lw=lw))
-            hyps.append(" ".join(_said(rec.transcribe(speech.load_audio(r["wav"])))))
-        out[lw] = jiwer.wer([" ".join(r["ref"]) for r in rows], hyps)
+    audio = [speech.load_audio(r["wav"]) for r in rows]
+    out = []
+    for setting in settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]:
+        recs: dict[str, speech.Recognizer] = {}
+        per = []
+        for r, samples in zip(rows, audio):
+            name = r["mission"].world_name
+            if name not in recs:
+                recs[name] = speech.Recognizer(r["mission"].world, "lm", **setting)
+            t = recs[name].transcribe(samples)
+            heard = [w.region for w in t.words if w.region]
+            per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
+                None, r["regions"], heard).get_matching_blocks())))
+        wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
+        out.append((setting, dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
+                                  noisy=wer([p for p in per if p[0]["noisy"]]),
+                                  regions=sum(k for _, _, k in per) / max(1, sum(len(r["regions"]) for r, _, _ in per)))))
     return out
 
 
@@ -275,16 +286,20 @@ def report(res: dict, command: str) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=64)
+    ap.add_argument("--n", type=int, default=BENCHMARK_N)
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
     ap.add_argument("--json", help="write the raw results here")
     ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
-    ap.add_argument("--tune", type=int, metavar="N", help="only: WER per language weight on N tuning missions")
+    ap.add_argument("--tune", type=int, metavar="N", help="only: WER per decoder setting on N tuning missions")
+    ap.add_argument("--settings", nargs="+", metavar="JSON",
+                    help="with --tune: decoder settings to compare, each a JSON object on top of the shipped ones "
+                         "(default: the language weights)")
     args = ap.parse_args(argv)
     if args.tune:
         with tempfile.TemporaryDirectory() as tmp:
-            for lw, wer in tune(args.tune, Path(tmp)).items():
-                print(f"| {lw} | {100 * wer:.1f}% |")
+            for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []]):
+                print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% |")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)
