@@ -520,8 +520,9 @@ class Recognizer:
             others = [h.hypstr for h, _ in zip(d.nbest(), range(NBEST))] if segs else []
         decode_s = time.perf_counter() - t0
         words, text = self._written(segs)
-        doubt = next((dd for dd in (_doubt(words, self._written([(w, 0, 0, 1.0) for w in o.split()])[0])
-                                    for o in others) if dd), None) or _sounds_like_region(words, list(self.forms.values()))
+        readings = (self._written([(w, 0, 0, 1.0) for w in o.split()])[0] for o in others)
+        doubt = next(filter(None, (_doubt(words, r) for r in readings)), None) \
+            or _sounds_like_region(words, list(self.forms.values()))
         return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
                           doubt=doubt)
 

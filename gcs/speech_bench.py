@@ -156,14 +156,14 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tupl
             per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
                 None, r["regions"], heard).get_matching_blocks())))
         wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
+        named = sum(len(r["regions"]) for r, _, _ in per)
         out.append((setting, dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
                                   noisy=wer([p for p in per if p[0]["noisy"]]),
-                                  regions=sum(k for _, _, k in per) / max(1, sum(len(r["regions"]) for r, _, _ in per)))))
+                                  regions=sum(k for _, _, k in per) / max(1, named))))
     return out
 
 
 def run(n: int, workdir: Path, grammar: bool = False) -> dict:
-    import jiwer
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
     rows = _spoken_set(missions(n), workdir, typed=True)
