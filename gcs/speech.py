@@ -43,8 +43,8 @@ NBEST = 10                     # the recognizer's next readings that must name t
 VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
 # batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
-# dither (seeded: the same recording reads the same) for synthetic silence, 8 Gaussians a frame, fewer inserted words
-DECODER = {"cmn": "batch", "lw": 9.0, "dither": True, "seed": 1, "topn": 8, "wip": 0.2}
+# dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
+DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}
 
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files

@@ -138,7 +138,7 @@ LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
 
 
 def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tuple[dict, dict]]:
-    """WER (all, clean, noisy) and region names of the world LM per decoder setting (each on top of
+    """WER (all, clean, noisy), region names and real-time factor of the world LM per decoder setting (each on top of
     ``speech.DECODER``; by default the language weights), on tuning missions (not the benchmark's)."""
     import jiwer
     rows = _spoken_set(missions(n, tuning=True), workdir, typed=False)
@@ -146,7 +146,7 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tupl
     out = []
     for setting in settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]:
         recs: dict[str, speech.Recognizer] = {}
-        per = []
+        per, decode_s, audio_s = [], 0.0, 0.0
         for r, samples in zip(rows, audio):
             name = r["mission"].world_name
             if name not in recs:
@@ -155,11 +155,12 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tupl
             heard = [w.region for w in t.words if w.region]
             per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
                 None, r["regions"], heard).get_matching_blocks())))
+            decode_s, audio_s = decode_s + t.decode_s, audio_s + t.audio_s
         wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
         named = sum(len(r["regions"]) for r, _, _ in per)
         out.append((setting, dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
                                   noisy=wer([p for p in per if p[0]["noisy"]]),
-                                  regions=sum(k for _, _, k in per) / max(1, named))))
+                                  regions=sum(k for _, _, k in per) / max(1, named), rtf=decode_s / audio_s)))
     return out
 
 
@@ -299,7 +300,7 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []]):
                 print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
-                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% |")
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)
