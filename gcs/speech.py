@@ -13,11 +13,13 @@ stays in this module; nothing here knows Qt.
 """
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import os
 import random
 import re
+import shutil
 import threading
 import time
 from collections import Counter
@@ -37,9 +39,12 @@ CONFIDENCE = 0.6               # below this posterior a region name or a number 
 CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
-VERSION = 1                    # bump when the way models are built changes: cached models are rebuilt
+NBEST = 10                     # the recognizer's next readings that must name the same regions
+VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
-DECODER = {"cmn": "batch", "lw": 9.0}   # batch: whole recordings; lw: `python -m skyspec.gcs.speech_bench --tune 24`
+# batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
+# dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
+DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}
 
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files
@@ -182,6 +187,37 @@ def pronounce(word: str) -> Pronunciation:
         return Pronunciation((" ".join(d[p][0] for p in parts),), "compound")
     return Pronunciation((" ".join(_LETTERS[c] if c in _LETTERS else _spell_digit(c) for c in word if c.isalnum()),),
                          "spelled")
+
+
+# espeak-ng's phoneme names (``espeak-ng -x``, en-us) in the acoustic model's phone set.
+_ESPEAK = {"@": "AH", "@2": "AH", "@5": "AH", "@L": "AH L", "3": "ER", "3:": "ER", "a": "AE", "a#": "AE", "aa": "AA",
+           "A:": "AA", "A": "AA", "A@": "AA R", "aI": "AY", "aI@": "AY ER", "aI3": "AY ER", "aU": "AW", "aU@": "AW ER",
+           "E": "EH", "e@": "EH R", "eI": "EY", "i": "IY", "i:": "IY", "I": "IH", "I2": "IH", "I#": "IH", "i@": "IH R",
+           "i@3": "IH R", "O:": "AO", "O": "AO", "O@": "AO R", "o@": "AO R", "OI": "OY", "oU": "OW", "0": "AA",
+           "U": "UH", "u:": "UW", "U@": "UH R", "V": "AH", "b": "B", "d": "D", "f": "F", "g": "G", "h": "HH",
+           "j": "Y", "k": "K", "l": "L", "m": "M", "n": "N", "N": "NG", "p": "P", "r": "R", "r-": "R", "s": "S",
+           "S": "SH", "t": "T", "t#": "T", "T": "TH", "D": "DH", "v": "V", "w": "W", "z": "Z", "Z": "ZH", "tS": "CH",
+           "dZ": "JH", "x": "K", "l/": "L", "n-": "N", "m-": "M", "?": "", ";": ""}
+
+
+def espeak_pronunciations(words: list[str]) -> dict[str, str]:
+    """How espeak-ng's letter-to-sound rules say words the dictionary lacks ('uav' as "you-av", not
+    only spelled), in the acoustic model's phones; {} without espeak-ng, a word it cannot map left out."""
+    import subprocess
+    if not words or not shutil.which("espeak-ng"):
+        return {}
+    out = subprocess.run(["espeak-ng", "-v", "en-us", "-q", "-x", "--sep=_"], input="\n".join(words), text=True,
+                         capture_output=True, check=False).stdout.splitlines()
+    lines = [line.strip() for line in out if line.strip()]
+    if len(lines) != len(words):      # a word read as two clauses: the lines no longer pair with the words
+        return {}
+    prons = {}
+    for word, line in zip(words, lines):
+        phones = [_ESPEAK.get(p.lstrip("'%,=")) for p in line.replace(" ", "_").split("_") if p.lstrip("'%,=")]
+        if phones and None not in phones:
+            merged = " ".join(phones).split()
+            prons[word] = " ".join(ph for k, ph in enumerate(merged) if k == 0 or ph != merged[k - 1])
+    return prons
 
 
 _SUFFIXES = (("ed", "D"), ("d", "D"), ("es", "IH Z"), ("s", "Z"), ("ing", "IH NG"))
@@ -392,6 +428,15 @@ class Word:
 
 
 @dataclass(frozen=True)
+class Doubt:
+    """A place where a region may have been heard wrong though no posterior is low there: the
+    recognizer's next-best readings name another region, or plain words sound like a region's name."""
+    heard: str          # what the transcript has there ('' when it has nothing)
+    other: str          # what another reading has there ('' when it has nothing)
+    at_s: float
+
+
+@dataclass(frozen=True)
 class Transcript:
     text: str                              # what goes to the translator (digits, region names as written)
     words: tuple[Word, ...]
@@ -400,6 +445,7 @@ class Transcript:
     mode: str
     threshold: float = CONFIDENCE
     spelled: tuple[str, ...] = field(default=())   # vocabulary words the dictionary lacked (spelled out)
+    doubt: Doubt | None = None             # another reading names another region, or words sound like one
 
     @property
     def confidence(self) -> float:
@@ -437,16 +483,19 @@ class Recognizer:
         sentences += [[t] for t in tokens]
         vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens))
         forms = [(f.token, f.written, f.region) for f in self.forms.values()]
-        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus()]).encode())
+        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus(),
+                                         bool(shutil.which("espeak-ng"))]).encode())
         key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
         self.spelled = tuple(w for w in vocab if w not in self.forms and pronounce(w).how == "spelled")
         if not (folder / "done").exists():
             folder.mkdir(parents=True, exist_ok=True)
             lines = [f"{t} {f.phones}" for t, f in self.forms.items()]
+            said = espeak_pronunciations([w for w in vocab if w not in self.forms and pronounce(w).how != "dictionary"])
             for w in vocab:
                 if w not in self.forms:
-                    lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(pronounce(w).phones)]
+                    phones = list(dict.fromkeys(pronounce(w).phones + ((said[w],) if w in said else ())))
+                    lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(phones)]
             (folder / "words.dict").write_text("\n".join(lines) + "\n", encoding="utf-8")
             if mode == "lm":
                 (folder / "mission.lm").write_text(_arpa(sentences), encoding="utf-8")
@@ -468,7 +517,18 @@ class Recognizer:
             d.process_raw(pcm, full_utt=True)
             d.end_utt()
             segs = [(s.word, s.start_frame, s.end_frame, s.prob) for s in d.seg()] if d.hyp() else []
+            others = [h.hypstr for h, _ in zip(d.nbest(), range(NBEST))] if segs else []
         decode_s = time.perf_counter() - t0
+        words, text = self._written(segs)
+        readings = (self._written([(w, 0, 0, 1.0) for w in o.split()])[0] for o in others)
+        doubt = next(filter(None, (_doubt(words, r) for r in readings)), None) \
+            or _sounds_like_region(words, list(self.forms.values()))
+        return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
+                          doubt=doubt)
+
+    def _written(self, segs: list[tuple[str, int, int, float]]) -> tuple[list[Word], str]:
+        """Recognized words (word, first frame, last frame, posterior) -> the transcript's words and text:
+        numbers read as digits, region tokens as the region's written name, pauses as commas."""
         words: list[Word] = []
         parts: list[str] = []
         pending: list[tuple[str, int, int, float]] = []     # plain words, numbers read in one go
@@ -510,7 +570,55 @@ class Recognizer:
         text = " ".join(parts).rstrip(",")
         for said, written in _WRITTEN_UNITS.items():
             text = re.sub(rf"(?<=\d) {said}\b", f" {written}", text)
-        return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled)
+        return words, text
+
+
+def _phone_distance(a: list[str], b: list[str]) -> int:
+    row = list(range(len(b) + 1))
+    for i, x in enumerate(a, 1):
+        prev, row[0] = row[0], i
+        for j, y in enumerate(b, 1):
+            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (x != y))
+    return row[-1]
+
+
+SOUNDS_LIKE = 1          # phones apart: small words this close to a region's name may be that region misheard
+SOUNDS_LIKE_MIN = 4      # phones a name needs before small words can sound like it by chance less often
+
+
+def _sounds_like_region(words: list[Word], forms: list[RegionForm]) -> Doubt | None:
+    """The first run of one to three plain words that sounds like a region's name ('the to' and T2,
+    "t two", one phone apart): the region may be what was said, lost among small words."""
+    names = [(f, f.phones.split()) for f in forms]
+    names = [(f, p) for f, p in names if len(p) >= SOUNDS_LIKE_MIN]
+    for i in range(len(words)):
+        for n in (1, 2, 3):
+            run = words[i:i + n]
+            if len(run) < n or any(w.region or w.number for w in run):
+                break
+            said = [x for w in run for x in w.said or (w.text,)]
+            options = [""]
+            for x in said:
+                options = [f"{o} {p}" for o in options for p in pronounce(x).phones][:16]
+            for f, phones in names:
+                if min(_phone_distance(o.split(), phones) for o in options) <= SOUNDS_LIKE:
+                    return Doubt(" ".join(w.text for w in run), f.written, run[0].start_s)
+    return None
+
+
+def _doubt(best: list[Word], other: list[Word]) -> Doubt | None:
+    """The first place where another reading of the recording names other regions than the
+    transcript, or None where they name the same ones in the same order. Numbers and connectives
+    are left to their posteriors: read two ways they cost far more missions asked back for the
+    missions they saved (docs/benchmarks.md, Spoken missions)."""
+    a, b = [w for w in best if w.region], [w for w in other if w.region]
+    for op, i1, i2, j1, j2 in difflib.SequenceMatcher(None, [w.region for w in a], [w.region for w in b],
+                                                      autojunk=False).get_opcodes():
+        if op != "equal":
+            heard = " ".join(w.text for w in a[i1:i2])
+            at = a[i1].start_s if i1 < len(a) else a[-1].end_s if a else 0.0
+            return Doubt(heard, " ".join(w.text for w in b[j1:j2]), at)
+    return None
 
 
 def _cache_dir() -> Path:
@@ -582,8 +690,10 @@ def transcribe_file(path: str | Path, world: World, mode: Mode = "lm") -> Transc
 
 
 def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
-    """Raise the question for the first region name or number heard with too little confidence;
-    ``strict`` (nobody reads the transcript before it flies): for the first word of any kind."""
+    """Raise the question for the first region name, number or connective heard with too little
+    confidence, else for the first place a region may be misheard (another reading names another
+    region there, or small words sound like one: 'the to' for T2); ``strict`` (nobody
+    reads the transcript before it flies): first for any word heard unsure."""
     unsure = t.uncertain if strict else t.questions
     if unsure:
         w = unsure[0]
@@ -592,3 +702,9 @@ def ask_back(t: Transcript, where: str, strict: bool = False) -> None:
         raise InputError(f"unsure of {what} at {w.start_s:.1f} s (confidence {w.confidence:.2f} < {t.threshold}): "
                          f"heard {t.text!r}", where=where,
                          expected=f"a clearer recording, or the instruction typed; did you say {w.text!r}?")
+    if t.doubt:
+        d = t.doubt
+        heard, other = repr(d.heard) if d.heard else "nothing", repr(d.other) if d.other else "nothing"
+        raise InputError(f"unsure at {d.at_s:.1f} s: heard {heard} there, but it may be {other}: "
+                         f"heard {t.text!r}", where=where,
+                         expected=f"a clearer recording, or the instruction typed; did you say {heard} or {other}?")

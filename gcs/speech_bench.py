@@ -35,6 +35,7 @@ VOICES = ("en-us+f2", "en-us+klatt4")
 RATES = (150, 175)
 SNR_DB = 20.0
 WORD_GAP = 3                  # espeak-ng's pause between words, 10 ms units
+BENCHMARK_N = 64              # missions in the benchmark; tuning missions are never among them
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,9 @@ def missions(n: int, tuning: bool = False) -> list[Mission]:
     for r in rows:
         if "missions/examples" in (r.get("world") or ""):
             by_world.setdefault(Path(r["world"]).name, []).append(r["sentence"])
-    if tuning:
-        by_world = {k: v[::-1] for k, v in by_world.items()}
+    if tuning:      # from the other end, never a sentence of the benchmark
+        bench = {m.sentence for m in missions(BENCHMARK_N)}
+        by_world = {k: [s for s in v[::-1] if s not in bench] for k, v in by_world.items()}
     names = sorted(by_world)
     i = 0
     while len(out) < n and any(by_world.values()):
@@ -135,24 +137,34 @@ def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
 LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
 
 
-def tune(n: int, workdir: Path) -> dict[float, float]:
-    """WER of the world LM per language weight, on tuning missions (not the benchmark's)."""
+def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tuple[dict, dict]]:
+    """WER (all, clean, noisy), region names and real-time factor of the world LM per decoder setting (each on top of
+    ``speech.DECODER``; by default the language weights), on tuning missions (not the benchmark's)."""
     import jiwer
     rows = _spoken_set(missions(n, tuning=True), workdir, typed=False)
-    out = {}
-    for lw in LANGUAGE_WEIGHTS:
-        recs = {}
-        hyps = []
-        for r in rows:
-            w = r["mission"].world
-            rec = recs.setdefault(r["mission"].world_name, speech.Recognizer(w, "lm", lw=lw))
-            hyps.append(" ".join(_said(rec.transcribe(speech.load_audio(r["wav"])))))
-        out[lw] = jiwer.wer([" ".join(r["ref"]) for r in rows], hyps)
+    audio = [speech.load_audio(r["wav"]) for r in rows]
+    out = []
+    for setting in settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]:
+        recs: dict[str, speech.Recognizer] = {}
+        per, decode_s, audio_s = [], 0.0, 0.0
+        for r, samples in zip(rows, audio):
+            name = r["mission"].world_name
+            if name not in recs:
+                recs[name] = speech.Recognizer(r["mission"].world, "lm", **setting)
+            t = recs[name].transcribe(samples)
+            heard = [w.region for w in t.words if w.region]
+            per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
+                None, r["regions"], heard).get_matching_blocks())))
+            decode_s, audio_s = decode_s + t.decode_s, audio_s + t.audio_s
+        wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
+        named = sum(len(r["regions"]) for r, _, _ in per)
+        out.append((setting, dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
+                                  noisy=wer([p for p in per if p[0]["noisy"]]),
+                                  regions=sum(k for _, _, k in per) / max(1, named), rtf=decode_s / audio_s)))
     return out
 
 
 def run(n: int, workdir: Path, grammar: bool = False) -> dict:
-    import jiwer
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
     rows = _spoken_set(missions(n), workdir, typed=True)
@@ -168,10 +180,13 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
             entry = dict(wer_ref=" ".join(r["ref"]), wer_hyp=" ".join(hyp), regions=len(r["regions"]), regions_ok=ok,
                          audio_s=t.audio_s, decode_s=t.decode_s, noisy=r["noisy"], transcript=t.text)
             if cfg is not None and cfg["mode"] == "lm":
-                entry["asked"] = bool(t.questions)
-                entry["spoken"] = None if t.questions else _canonical(t.text, r["mission"].world)
+                entry["asked"] = bool(t.questions or t.doubt)
+                entry["asked_doubt"] = bool(t.doubt and not t.questions)
+                # translated either way: what the question back saves is counted apart
+                entry["spoken"] = _canonical(t.text, r["mission"].world)
                 entry["typed"] = r["typed"]
                 entry["questions"] = [(w.text, round(w.confidence, 2)) for w in t.questions]
+                entry["doubt"] = [t.doubt.heard, t.doubt.other] if t.doubt else None
             per.append(entry)
         results[label] = per
     return dict(n=len(rows), summary=summarize(results), results=results, rows=rows)
@@ -191,11 +206,16 @@ def summarize(results: dict) -> dict:
             typed_ok = [p for p in per if not p["typed"].startswith("refused")]
             share = lambda cond: sum(map(cond, typed_ok)) / len(typed_ok)
             s["typed_ok"] = len(typed_ok)
-            s["same"] = share(lambda p: p["spoken"] == p["typed"])
+            wrong = lambda p: not p["spoken"].startswith("refused") and p["spoken"] != p["typed"]
+            s["same"] = share(lambda p: not p["asked"] and p["spoken"] == p["typed"])
             s["asked"] = share(lambda p: p["asked"])
-            s["refused"] = share(lambda p: p["spoken"] is not None and p["spoken"].startswith("refused"))
-            s["different"] = share(lambda p: p["spoken"] is not None and not p["spoken"].startswith("refused")
-                                   and p["spoken"] != p["typed"])
+            s["asked_doubt"] = share(lambda p: p["asked_doubt"])
+            s["refused"] = share(lambda p: not p["asked"] and p["spoken"].startswith("refused"))
+            s["different"] = share(lambda p: not p["asked"] and wrong(p))
+            # what each question back stopped: without it these would have flown another mission
+            s["stopped_wrong"] = share(lambda p: p["asked"] and wrong(p))
+            s["stopped_by_doubt"] = share(lambda p: p["asked_doubt"] and wrong(p))
+            s["asked_but_right"] = share(lambda p: p["asked"] and p["spoken"] == p["typed"])
         summary[label] = s
     return summary
 
@@ -245,12 +265,19 @@ def report(res: dict, command: str) -> str:
         lines.append(f"| {label} | {100 * s['clean']['wer']:.1f}% | {100 * s['noisy']['wer']:.1f}% | "
                      f"{regions} | {s['all']['rtf']:.3f} |")
     s = res["summary"]["world LM"]
-    lines += ["", f"Spoken -> translated with the world LM, over the {s['typed_ok']} missions whose typed sentence "
-              f"the translator reads: **{100 * s['same']:.1f}%** translate exactly as typed (canonical STL), "
-              f"{100 * s['asked']:.1f}% are asked back (a region name, number or connective heard below confidence "
-              f"{speech.CONFIDENCE}), {100 * s['refused']:.1f}% are refused by the translator's own checks "
-              f"(a region left out, a contradiction, no time limit), and **{100 * s['different']:.1f}% translate "
-              "to a different mission without a question** (silently wrong)."]
+    n = s["typed_ok"]
+    pct = lambda share: f"{100 * share:.1f}% ({round(share * n)})"
+    lines += ["", f"Spoken -> translated with the world LM, over the {n} missions whose typed sentence the "
+              f"translator reads: **{pct(s['same'])}** translate exactly as typed (canonical STL) with no question; "
+              f"{pct(s['asked'])} are asked back: a region name, number or connective heard below confidence "
+              f"{speech.CONFIDENCE}, or (for {pct(s['asked_doubt'])}) a region that may be misheard: the recognizer's "
+              f"next {speech.NBEST} readings name another region, or small words sound like a region's name; "
+              f"{pct(s['refused'])} are refused by the "
+              "translator's own checks (a region left out, a contradiction, no time limit); and "
+              f"**{pct(s['different'])} translate to a different mission without a question** (silently wrong). "
+              f"Of the questions, {pct(s['stopped_wrong'])} stopped a transcript that would have translated to a "
+              f"different mission ({pct(s['stopped_by_doubt'])} by the readings' disagreement alone), and "
+              f"{pct(s['asked_but_right'])} asked about a transcript that would have translated right."]
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]
@@ -261,16 +288,20 @@ def report(res: dict, command: str) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=64)
+    ap.add_argument("--n", type=int, default=BENCHMARK_N)
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
     ap.add_argument("--json", help="write the raw results here")
     ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
-    ap.add_argument("--tune", type=int, metavar="N", help="only: WER per language weight on N tuning missions")
+    ap.add_argument("--tune", type=int, metavar="N", help="only: WER per decoder setting on N tuning missions")
+    ap.add_argument("--settings", nargs="+", metavar="JSON",
+                    help="with --tune: decoder settings to compare, each a JSON object on top of the shipped ones "
+                         "(default: the language weights)")
     args = ap.parse_args(argv)
     if args.tune:
         with tempfile.TemporaryDirectory() as tmp:
-            for lw, wer in tune(args.tune, Path(tmp)).items():
-                print(f"| {lw} | {100 * wer:.1f}% |")
+            for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []]):
+                print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)

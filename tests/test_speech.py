@@ -85,6 +85,8 @@ def test_every_word_of_the_language_can_be_said(tmp_path):
     words = {line.split()[1] for line in unigrams if len(line.split()) >= 2} - {"<s>", "</s>"}
     assert words and words <= dictionary
     assert "uav" in r.spelled and speech.pronounce("uav").phones == ("Y UW EY V IY",)
+    # ... and said as espeak-ng's letter-to-sound rules say it ("you-av"), a second pronunciation
+    assert {"uav Y UW EY V IY", "uav(2) Y UW AE V"} <= set((r.folder / "words.dict").read_text().splitlines())
     assert speech.pronounce("loitered").how == "compound"
 
 
@@ -147,6 +149,30 @@ def test_a_region_name_heard_unsure_is_asked_back_not_guessed():
         speech.ask_back(choice, "mission.wav")              # an 'or' heard in a pause is asked
     with pytest.raises(InputError, match="'search'"):
         speech.ask_back(unsure_word, "mission.wav", strict=True)   # ... unless nobody reads it before it flies
+
+
+def test_a_region_the_other_readings_hear_is_asked_back_even_when_no_word_is_unsure():
+    """The best reading lost T2 among small words ('the to'), each heard with a fine posterior; a
+    next reading of the recording has T2 there: asked, not flown as a mission without T2."""
+    world = load_world(EXAMPLES / "sar3.world.yaml")
+    r = speech.Recognizer(world, "lm")
+    said = lambda text: [(w, 0, 0, 0.9) for w in text.split()]
+    best, _ = r._written(said("give me a pass over the to and t_three in less than four minutes"))
+    other, _ = r._written(said("give me a pass over t_two and t_three in less than four minutes"))
+    assert speech._doubt(best, other) == speech.Doubt("", "T2", 0.0)
+    swapped, _ = r._written(said("give me a pass over t_two and t_one in less than four minutes"))
+    assert speech._doubt(other, swapped) == speech.Doubt("T3", "T1", 0.0)
+    small_words, _ = r._written(said("so give me the pass over t_two and t_three in less than four minutes"))
+    assert speech._doubt(other, small_words) is None
+    # with no other reading at all, 'the to' sounds like "t two" (one phone apart): asked as well
+    assert speech._sounds_like_region(best, speech.region_forms(world)) == speech.Doubt("the to", "T2", 0.0)
+    assert speech._sounds_like_region(other, speech.region_forms(world)) is None
+    t = speech.Transcript("give me a pass over the to and T3 in less than 4 minutes", tuple(best), 3.0, 0.1, "lm",
+                          doubt=speech.Doubt("the to", "T2", 1.2))
+    assert not t.questions
+    with pytest.raises(InputError, match="heard 'the to' there, but it may be 'T2'") as e:
+        speech.ask_back(t, "mission.wav")
+    assert e.value.where == "mission.wav"
 
 
 def test_push_to_talk_fed_with_a_recording(qtbot, sar_wav):
