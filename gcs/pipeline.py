@@ -1,6 +1,8 @@
-"""The station's one path: instruction -> STL -> plan -> (diagnose, repair) -> compile -> check
--> upload -> fly -> verify -> log. ``skyspec fly`` and ``skyspec demo`` run it; ``say`` gets
-one line per stage for the progress display.
+"""``skyspec fly``: instruction -> STL -> plan -> (diagnose, repair) -> compile -> check ->
+verify in the SITL -> upload -> fly -> log, as one run of the station model (``gcs.station``,
+the window's own session, driven inline): each stage is the station's, and this module only
+orders them, asks the operator what the CLI asks, and reports (``Result``; ``say`` gets one line
+per stage for the progress display). ``skyspec demo`` runs it too.
 
 Without ``connect`` nothing but the SITL is ever flown. With it, the mission is verified in
 the SITL first and sent to the real vehicle only after that verification passed.
@@ -16,8 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from skyspec.missions import qgc
-from skyspec.missions.compile import CompileOptions, Compiled, compile_plan, home_of, offboard_stream
+from skyspec.missions.compile import CompileOptions, Compiled, compile_plan
 from skyspec.missions.errors import InputError
 from skyspec.missions.feasibility import Limits, require
 from skyspec.missions.spec import Spec, bind
@@ -25,10 +26,9 @@ from skyspec.missions.trajectory import Plan
 from skyspec.missions.world import World
 
 from .interrupt import Interrupted
-from .preflight import PreflightError, check_vehicle
-from .logbook import Logbook
-from .verify import (SITL_SPEED, Disturbance, Run, Verification, evaluate_flight, flight_clearance, fly,
-                     margin_steps, tighten_deadlines, verify)
+from .link import LinkError
+from .preflight import PreflightError
+from .verify import SITL_SPEED, Disturbance, Run, Verification, tighten_deadlines
 
 EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
 
@@ -114,6 +114,11 @@ def translate(instruction: str, world: World) -> dict:
     return _translate(instruction, world).to_dict()
 
 
+def fenced(spec: Spec) -> Spec:
+    """The STL on its world shrunk by the fence margin: what the planner is asked to meet."""
+    return bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
+
+
 def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None,
         translation: dict | None = None) -> Result:
     """``translation``: the translator's answer when the caller already translated; its STL is
@@ -121,162 +126,197 @@ def run(req: Request, say: Callable[[str, str], None] = lambda stage, text: None
     ends the run with exit code 1 and the log closed; ``res.interrupted`` says where and what the
     vehicle was commanded."""
     res = Result(translation=translation)
-    clock = time.perf_counter()
+    station, stage = _station(req, say, log=True)
+    res.log = station.log_path
+    clock = [time.perf_counter()]
 
     def lap(name: str) -> None:
-        nonlocal clock
         now = time.perf_counter()
-        res.timings[name + "_s"] = round(now - clock, 3)
-        clock = now
-
-    log = Logbook(req.log) if req.log else None
-    res.log = log.path if log else None
-    stage = ["start"]
-
-    def said(name: str, text: str) -> None:
-        stage[0] = name
-        say(name, text)
+        res.timings[name + "_s"] = round(now - clock[0], 3)
+        clock[0] = now
 
     try:
-        return _run(req, res, log, said, lap, translation)
+        if _prepare(req, res, station, stage.say, lap, translation):
+            _fly_verify(req, res, station, stage.say, lap)
+        return res
     except Interrupted as e:
         res.exit_code = 1
-        res.interrupted = {"signal": e.signal, "action": e.action, "stage": stage[0]}
-        if log:
-            log.record("/station/interrupted", res.interrupted)
+        res.interrupted = {"signal": e.signal, "action": e.action, "stage": stage.last}
+        station.record("/station/interrupted", res.interrupted)
         return res
     finally:
         res.summary = summarize(res)
-        if log:
-            log.note(res.summary)
-            log.close()
-
-
-def fenced(spec: Spec) -> Spec:
-    """The STL on its world shrunk by the fence margin: what the planner is asked to meet."""
-    return bind(spec.formula, inside_fence(spec.world, FENCE_MARGIN_M), spec.horizon)
+        station.note(res.summary)
+        station.close("the run ended")
 
 
 def prepare(req: Request, say: Callable[[str, str], None] = lambda stage, text: None) -> Result:
     """The mission ``run`` would fly, without flying it: translate, plan, repair, compile and check
     (``res.plan``, ``res.spec``, ``res.compiled``; exit code 3 when nothing can be planned)."""
     res = Result()
-    _prepare(req, res, None, say, lambda name: None, None)
+    station, stage = _station(req, say, log=False)
+    try:
+        _prepare(req, res, station, stage.say, lambda name: None, None)
+    finally:
+        station.close()
     return res
 
 
-def _run(req: Request, res: Result, log, say, lap, translation) -> Result:
-    prepared = _prepare(req, res, log, say, lap, translation)
-    if prepared is None:
-        return res
-    return _fly_verify(req, res, log, say, lap, *prepared)
+class _Lines:
+    """The station's events as ``skyspec fly``'s stage lines (``say(stage, text)``); ``last``:
+    the stage said last (where an interrupt found the run)."""
+
+    def __init__(self, say: Callable[[str, str], None]):
+        self._say, self.last = say, "start"
+
+    def say(self, stage: str, text: str) -> None:
+        self.last = stage
+        self._say(stage, text)
+
+    def __call__(self, e) -> None:
+        from . import station as st
+        if isinstance(e, st.Planned):
+            if e.plan is None:
+                self.say("plan", f"infeasible ({e.status}): {e.reason}")
+            elif e.reason:
+                self.say("refine", f"flying the {e.reason}")
+            else:
+                self.say("plan", f"{e.plan.status}, robustness {e.plan.robustness:.2f} m, "
+                         f"solved in {e.plan.solve_time_s:.1f} s")
+        elif isinstance(e, st.Note):
+            self.say(e.stage, e.text)
+        elif isinstance(e, st.StatusText):
+            self.say("vehicle", f"vehicle: {e.text}")
+        elif isinstance(e, st.VerifyProgress):
+            self.say("verify", f"run {e.done}/{e.total}: {'PASS' if e.passed else 'FAIL'} robustness "
+                     f"{e.robustness:+.2f} m" + (f" ({e.error})" if e.error else ""))
+        elif isinstance(e, st.Diagnosed):
+            self.say("diagnose", e.diagnosis.explanation)
+        elif isinstance(e, st.LinkChanged) and e.message:
+            self.say("link", f"{e.state.value}: {e.message}")
 
 
-def _prepare(req: Request, res: Result, log, say, lap, translation):
-    """Up to the compiled, checked mission (on disk and in the log before anything flies).
-    Returns (spec, plan, compiled), or None with ``res.exit_code`` set."""
-    from skyspec import planner
-    world = req.world
-    if log:
-        log.instruction(req.instruction)
-        log.scene(world)
-    # -- translate
-    text = req.stl or (translation or {}).get("stl")
-    if text is None:
+def _station(req: Request, say, log: bool):
+    """The session ``skyspec fly`` drives (``gcs.station``, as the window does), inline in this
+    process, with its stage lines."""
+    from .link import Timeouts
+    from .station import Station
+    plan_file = req.plan_file or (Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan" if log else None)
+    station = Station(req.world, log=req.log if log else None, time_limit=req.time_limit, timeouts=Timeouts(),
+                      inline=True, verify_speed=req.speed, instruction=req.instruction, plan_file=plan_file)
+    lines = _Lines(say)
+    station.subscribe(lines)
+    return station, lines
+
+
+def _prepare(req: Request, res: Result, station, say, lap, translation) -> bool:
+    """Up to the compiled, checked mission (on disk and in the log before anything flies):
+    ``res.plan``, ``res.spec``, ``res.compiled``; False with ``res.exit_code`` set when nothing
+    can be planned."""
+    if req.stl is None and translation is None:
         if not req.instruction:
             raise InputError("nothing to fly", where="instruction", expected="an instruction, --stl or --mission")
         say("translate", req.instruction)
-        res.translation = translate(req.instruction, world)
-        text = res.translation["stl"]
+        res.translation = station.translate(req.instruction)
+    elif req.stl is None:
+        station.use_translation(translation)
+    else:
+        station.set_stl(req.stl)
     lap("translate")
-    spec = bind(text, world)
-    res.stl = spec.dataset
-    say("stl", spec.paper)
-    if log:
-        log.stl(res.stl, None, spec.paper)
-    # -- plan inside the fence margin, and repair when infeasible
-    options = planner.PlanOptions(time_limit=req.time_limit)
-    asked = fenced(spec)
-    plan = planner.plan(asked.world, asked, options)
-    lap("plan")
-    if not isinstance(plan, Plan):
-        say("plan", f"infeasible ({plan.status}): {plan.reason}")
-        repaired, plan = _repair(req, asked, options, res, log, say)
-        spec = bind(repaired.formula, world, repaired.horizon)
-        lap("repair")
-        if plan is None:
+    if station.spec is None:
+        raise station.spec_error or InputError("empty specification", where="stl", expected="STL text")
+    res.stl = station.spec.dataset
+    say("stl", station.spec.paper)
+    if station.plan(infeasible="stop") is None:
+        lap("plan")
+        if not _repair(req, res, station, say):
             res.exit_code = EXIT_INFEASIBLE
-            return None
-    res.plan, res.spec = plan, spec
-    say("plan", f"{plan.status}, robustness {plan.robustness:.2f} m, solved in {plan.solve_time_s:.1f} s")
-    if log:
-        if res.repaired_stl:
-            log.stl(res.stl, res.repaired_stl, spec.paper)
-        log.plan(plan.to_dict(), world)
-    # -- compile and check
-    spec, plan, compiled, widened = compile_mission(plan, spec, asked, options, res.repaired_stl is not None,
-                                                    _asker(req), say)
-    res.plan, res.spec, res.compiled = plan, spec, compiled
-    if widened is not None:
-        res.repaired_stl = spec.dataset
-        if res.repair is not None:
-            res.repair["timing_margin"] = widened
-    plan_file = req.plan_file or Path(tempfile.mkdtemp(prefix="skyspec-")) / "mission.plan"
-    res.plan_file = qgc.write_plan(compiled.mission, plan_file)
-    if log:
-        log.mission(compiled.mission)   # on disk before anything flies
-    lap("compile")
-    say("compile", f"{len(compiled.mission.items)} mission items ({len(compiled.keyframes)} waypoints of "
-        f"{len(plan.trajectory)} plan steps), predicted robustness {compiled.robustness:.2f} m, "
-        f"timing slack {compiled.slack_s:.1f} s; {res.plan_file}")
-    return spec, plan, compiled
+            return False
+        lap("repair")
+    else:
+        lap("plan")
+    res.plan, res.spec, res.compiled = station.plan_result, station.spec, station.compiled
+    res.plan_file = station.plan_file
+    c = res.compiled
+    say("compile", f"{len(c.mission.items)} mission items ({len(c.keyframes)} waypoints of "
+        f"{len(res.plan.trajectory)} plan steps), predicted robustness {c.robustness:.2f} m, "
+        f"timing slack {c.slack_s:.1f} s; {res.plan_file}")
+    return True
 
 
-def _fly_verify(req: Request, res: Result, log, say, lap, spec: Spec, plan: Plan, compiled: Compiled) -> Result:
-    world = req.world
-    # -- fly in the SITL (the verification), then the real vehicle if asked
-    stream = offboard_stream(plan, world) if req.offboard else None
+def _repair(req: Request, res: Result, station, say) -> bool:
+    """The infeasible STL diagnosed (--repair never) or repaired, and the repair applied once the
+    operator accepted it where they must (--repair ask, --connect): True when it was."""
+    if req.repair == "never":
+        res.repair = {"status": "infeasible", "diagnosis": station.diagnose().to_dict()}
+        return False
+    say("repair", "diagnosing and repairing (safety constraints are never relaxed)")
+    rep = station.propose_repair()
+    res.repair = {k: v for k, v in rep.to_dict().items() if k != "plan"}
+    if rep.status != "repaired":
+        say("repair", rep.message)
+        return False
+    say("repair", f"{rep.message} -> {rep.repaired.dataset}")
+    # A repaired STL is not what the operator asked for: a real vehicle flies it only once accepted.
+    ask = req.repair == "ask" or req.connect is not None
+    if ask and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
+        say("repair", "the operator declined the repair")
+        return False
+    station.apply_repair(accept=_asker(req))
+    res.repaired_stl = station.stl_text
+    if station.widened is not None:
+        res.repair["timing_margin"] = station.widened
+    return True
+
+
+def _fly_verify(req: Request, res: Result, station, say, lap) -> None:
+    """Verify in the SITL (a failed waypoint mission refined: ``Station.verify``), then fly the
+    real vehicle if asked, through the station's own link, upload and start."""
+    if req.offboard:
+        station.use_offboard()
     n = len(req.disturbances)
-    say("fly", f"SITL, {'offboard' if stream else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
-    v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-               on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None,
-               on_run=lambda i, r: say("verify", f"run {i + 1}/{n}: {'PASS' if r.passed else 'FAIL'} "
-                                       f"robustness {r.robustness:+.2f} m" + (f" ({r.error})" if r.error else "")))
-    if v.verdict != "PASS" and not stream and v.diagnosis is not None and v.diagnosis.cause != "link":
-        res.first_verification = v
-        v, compiled, stream, plan, res.refinement = _refine(req, spec, plan, compiled, v, say, log)
-        res.compiled, res.plan = compiled, plan
-        if log:
-            log.plan(plan.to_dict(), world)
-        if not stream:
-            res.plan_file = qgc.write_plan(compiled.mission, res.plan_file)
-    res.verification = v
+    say("fly", f"SITL, {'offboard' if station.stream is not None else 'waypoint mission'}, {n} run{'s' * (n > 1)}")
+    v = station.verify(disturbances=req.disturbances)
+    res.verification, res.first_verification, res.refinement = v, station.first_verification, station.refinement
+    res.plan, res.compiled = station.plan_result, station.compiled
     lap("fly_verify")
-    if log:
-        # The mission that was verified last (refined, or the one the offboard flight replaced).
-        log.mission(compiled.mission, res.plan_file)
-        log.scene(world, compiled.mission)
-        shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
-        if shown is not None:
-            log.telemetry(shown.flight, world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - shown.wall_s)
-        if res.first_verification is not None:
-            log.verification({"first_attempt": res.first_verification.to_dict()})
-        log.verification(v.to_dict())
     if v.verdict != "PASS":
         res.exit_code = EXIT_VERIFY_FAILED
-    elif req.connect:
-        try:
-            res.real_flight = _fly_real(req, spec, compiled, stream, log, say)
-        except PreflightError as e:
-            res.exit_code, res.refused = 1, str(e)
-            say("preflight", f"refused: {e}")
-            if log:
-                log.record("/preflight", {"refused": str(e)})
-            return res
-        lap("real_flight")
-        if not res.real_flight.passed:
-            res.exit_code = EXIT_VERIFY_FAILED
-    return res
+        return
+    if not req.connect:
+        return
+    try:
+        res.real_flight = _fly_real(req, station, say)
+    except PreflightError as e:
+        res.exit_code, res.refused = 1, str(e)
+        say("preflight", f"refused: {e}")
+        return
+    lap("real_flight")
+    if not res.real_flight.passed:
+        res.exit_code = EXIT_VERIFY_FAILED
+
+
+def _fly_real(req: Request, station, say) -> Run:
+    """The real vehicle: connected (signed when a key is given), checked (``gcs.preflight``)
+    before anything is sent, uploaded, armed and started; the flight judged like a verification
+    run. Interrupted, the vehicle is commanded to hold or return (``req.on_interrupt``) first."""
+    say("fly", f"real vehicle at {req.connect}")
+    try:
+        station.connect(req.connect, req.signing_key)
+        if station.needs_acceptance:          # the operator accepted the repair when it was proposed
+            station.accept_repair()
+        station.upload()
+        station.arm_and_start()
+        while not station.wait_flight(0.2):
+            pass
+    except Interrupted as e:
+        if station.link is not None:
+            e.action = station.interrupt(req.on_interrupt)
+            say("vehicle", f"interrupted: commanded {e.action}")
+        raise
+    if station.real_flight is None:
+        raise LinkError(station.flight_error or station.flight_outcome or "the flight ended without a recording")
+    return station.real_flight
 
 
 def _asker(req: Request) -> Callable[[str], bool] | None:
@@ -358,86 +398,6 @@ def _widen_repair(original: Spec, repaired: Spec, steps: int) -> Spec | None:
         return None
     horizon = max(repaired.horizon, stl.horizon(f))
     return bind(f, repaired.world, horizon)
-
-
-def _refine(req: Request, spec: Spec, plan: Plan, compiled: Compiled, failed: Verification, say, log=None):
-    """The waypoint mission failed where the plan passed. Try, until one passes verification
-    against the same STL: the refined mission (more points, for a cut corner); for timing, a
-    re-plan whose deadlines are earlier by the lag (a strengthening: it implies the STL); and
-    the plan as an offboard stream. Returns (verification, compiled, stream, plan, which)."""
-    from skyspec import planner
-    say("refine", f"{failed.diagnosis.text}; trying: {failed.suggestion}")
-    tries = []
-    if failed.refined is not None:
-        tries.append(("refined mission", failed.refined, None, plan))
-    if failed.diagnosis.cause == "timing":
-        strict = tighten_deadlines(spec, margin_steps(spec, failed.diagnosis))
-        early = planner.plan(spec.world, strict, planner.PlanOptions(time_limit=req.time_limit)) if strict else None
-        if isinstance(early, Plan):
-            tries.append((f"re-plan for {strict.dataset}", compile_plan(early, strict), None, early))
-        elif strict is not None:
-            say("refine", f"no plan for the earlier deadlines {strict.dataset} ({early.status})")
-    tries.append(("offboard stream", compiled, offboard_stream(plan, spec.world), plan))
-    v = failed
-    for name, compiled, stream, plan in tries:
-        v = verify(spec, None if stream else compiled, stream, req.disturbances, req.speed, plan=plan,
-                   on_event=lambda e: say("vehicle", e), on_sample=log.live if log else None)
-        say("verify", f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m")
-        if v.verdict == "PASS":
-            break
-    return v, compiled, stream, plan, name
-
-
-def _repair(req: Request, spec: Spec, options, res: Result, log, say):
-    from skyspec import planner
-    if req.repair == "never":
-        diag = planner.diagnose(spec, options)
-        res.repair = {"status": "infeasible", "diagnosis": diag.to_dict()}
-        say("diagnose", diag.explanation)
-        if log:
-            log.diagnosis(diag.to_dict())
-        return spec, None
-    say("repair", "diagnosing and repairing (safety constraints are never relaxed)")
-    rep = planner.repair(spec, req.instruction, options=options, time_limit=req.time_limit)
-    res.repair = {k: v for k, v in rep.to_dict().items() if k != "plan"}
-    if log:
-        if rep.diagnosis is not None:
-            log.diagnosis(rep.diagnosis.to_dict())
-        log.repair(res.repair)
-    if rep.status != "repaired":
-        say("repair", rep.message)
-        return spec, None
-    say("repair", f"{rep.message} -> {rep.repaired.dataset}")
-    # A repaired STL is not what the operator asked for: a real vehicle flies it only once accepted.
-    ask = req.repair == "ask" or req.connect is not None
-    if ask and not (req.confirm and req.confirm(f"Fly the repaired mission? {rep.message}")):
-        say("repair", "the operator declined the repair")
-        return spec, None
-    res.repaired_stl = rep.repaired.dataset
-    return rep.repaired, rep.plan
-
-
-def _fly_real(req: Request, spec: Spec, compiled: Compiled, stream, log, say) -> Run:
-    """The real vehicle, through the same link; evaluated like a verification run."""
-    say("fly", f"real vehicle at {req.connect}")
-    t0 = time.perf_counter()
-    checked = {}
-
-    def identity(home, heartbeat) -> None:
-        checked.update(check_vehicle(home, compiled.mission.home or home_of(spec.world), heartbeat, req.connect))
-        say("preflight", f"{checked['type']} on PX4, home {checked['home_offset_m']:.1f} m from the verified home")
-        if log:
-            log.record("/preflight", checked)
-
-    flight = fly(spec.world, stream or compiled, float(compiled.mission.items[0].alt), url=req.connect,
-                 on_event=lambda e: say("vehicle", e), on_interrupt=req.on_interrupt, check=identity,
-                 signing_key=req.signing_key, on_sample=log.live if log else None)
-    flown, report, err = evaluate_flight(spec, flight)
-    run = Run(Disturbance(), flight, flown, report, err, time.perf_counter() - t0, flight_clearance(spec, flight))
-    if log:
-        log.telemetry(flight, spec.world, t_offset=(time.time_ns() - log.start_ns) / 1e9 - run.wall_s)
-        log.verification({"real_flight": run.to_dict()})
-    return run
 
 
 def summarize(res: Result) -> str:

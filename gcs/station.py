@@ -6,7 +6,8 @@ compiled mission, the verification and the vehicle link; it drives the existing 
 (the dataclasses below) to whoever subscribed. The desktop window renders these events and
 calls the methods; nothing here knows about widgets.
 
-Methods are synchronous (a script or the CLI calls them in order). ``submit`` runs one on a
+Methods are synchronous: ``skyspec fly`` (``gcs.pipeline``) calls them in order, inline, and
+the window through ``submit``. ``submit`` runs one on a
 worker thread instead, as the window does: the mission work (translate, plan, repair, verify)
 on one worker, vehicle commands on another, so Hold or Return is never queued behind a solve.
 Events are emitted from those threads; a face that needs its own thread marshals them there.
@@ -17,6 +18,11 @@ command only while the link is up. A vehicle at a MAVLink URL (not the embedded 
 gates of ``skyspec fly --connect``: the link signed with the operator's key when one is given,
 the pre-flight identity checks before anything is sent, and a repaired STL uploaded only once
 the operator accepted it (``accept_repair``).
+
+The session's MCAP log holds what ``skyspec fly`` logs: the instruction, each STL, diagnosis,
+repair proposal, plan and compiled mission as it happens (on disk before anything flies), the
+telemetry of every verification and flight as it arrives (``/telemetry/live``), each
+verification's worst run in full, and the QGroundControl .plan of the verified mission.
 """
 from __future__ import annotations
 
@@ -25,11 +31,12 @@ import hashlib
 import json
 import math
 import threading
+import time
 import traceback
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Literal
 
 import numpy as np
 
@@ -49,7 +56,8 @@ from .pipeline import FENCE_MARGIN_M, fenced, inside_fence
 from .interrupt import safe_stop
 from .preflight import PreflightError, check_vehicle
 from .sitl_process import SitlProcess
-from .verify import Disturbance, Verification, free_udp_port, monte_carlo
+from .verify import (SITL_SPEED, Disturbance, Run, Verification, free_udp_port, judge, margin_steps, monte_carlo,
+                     record_mission, tighten_deadlines)
 
 
 class LinkState(Enum):
@@ -108,11 +116,17 @@ class RepairApplied:
 
 
 @dataclass(frozen=True)
+class Diagnosed:
+    diagnosis: object              # planner's Diagnosis of an infeasible STL (no repair asked for)
+
+
+@dataclass(frozen=True)
 class VerifyProgress:
     done: int
     total: int
     passed: bool
     robustness: float
+    error: str = ""                # why the run has no verdict (the link, the recording)
 
 
 @dataclass(frozen=True)
@@ -152,6 +166,7 @@ class StatusText:
 @dataclass(frozen=True)
 class Note:
     text: str                        # a station message for the session log
+    stage: str = "station"           # which stage said it (compile, repair, verify, vehicle, preflight, ...)
 
 
 @dataclass(frozen=True)
@@ -162,6 +177,7 @@ class Uploaded:
 @dataclass(frozen=True)
 class FlightEnded:
     outcome: str                     # "disarmed", "finished", "left MISSION for HOLD", or why it failed
+    run: Run | None = None           # the flight judged against the STL, as a verification run is
 
 
 @dataclass(frozen=True)
@@ -213,32 +229,47 @@ class _NoLog:
 
 class Station:
     def __init__(self, world: World, log: str | Path | None = None, sitl_speed: float = 1.0,
-                 time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0), inline: bool = False):
-        """``inline``: the mission work runs in this process (a script without a window), not in
-        the worker process that keeps a GUI thread free (``gcs.worker``)."""
+                 time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0), inline: bool = False,
+                 verify_speed: float | None = SITL_SPEED, instruction: str | None = None,
+                 plan_file: str | Path | None = None):
+        """``inline``: the mission work runs in this process (a script without a window, the CLI),
+        not in the worker process that keeps a GUI thread free (``gcs.worker``).
+        ``sitl_speed``: the embedded vehicle's real-time factor; ``verify_speed``: the
+        verification SITL's. ``plan_file``: where the compiled mission's QGroundControl .plan
+        goes (default: next to the log; none without a log)."""
         self.world = world
         self.sitl_speed = sitl_speed
+        self.verify_speed = verify_speed
         self.time_limit = time_limit
         self.timeouts = timeouts
         self.instruction: str | None = None
         self.translation: dict | None = None
         self.stl_text = ""
-        self._spec_error: str | None = None
+        self._spec_error: SkyspecError | None = None
         self.spec: Spec | None = None
         self.plan_result: Plan | None = None
         self.compiled: Compiled | None = None
         self.stream: SetpointStream | None = None   # set when the plan is flown as an offboard stream instead
+        self.infeasible = None                # the planner's Infeasible for the current STL
+        self.diagnosis = None                 # its diagnosis, when only that was asked for
         self.proposal = None                  # planner RepairResult while one awaits Apply
         self.applied = None                   # the repair that made the current STL
         self.repaired_from: str | None = None   # the STL it repaired (dataset notation)
+        self.widened: str | None = None       # how the applied repair was widened for the waypoint vehicle
         self._accepted_key: str | None = None   # the repaired mission the operator accepted for a real vehicle
         self.verification: Verification | None = None
+        self.first_verification: Verification | None = None   # the waypoint mission's, when a refinement passed
+        self.refinement: str | None = None    # which refinement passed verification instead
         self._verified_key: str | None = None
         self._uploaded_key: str | None = None
         self.link: VehicleLink | None = None
         self.link_state = LinkState.DISCONNECTED
         self.telemetry = Telemetry()
         self.flight_outcome: str | None = None
+        self.real_flight: Run | None = None   # the last flight of the connected vehicle, judged against the STL
+        self.flight_error: str | None = None  # why that flight has no recording (the link)
+        self._flight_done = threading.Event()
+        self._stopped: str | None = None      # what an interrupt commanded the flying vehicle
         self._listeners: list[Callable[[object], None]] = []
         self._sitl = None
         self._relay = None                    # sitl.signing.SigningRelay of a signed link
@@ -254,6 +285,9 @@ class Station:
         self._vehicle = cf.ThreadPoolExecutor(1, thread_name_prefix="station-vehicle")
         self._log_lock = threading.Lock()
         self._log = Logbook(log) if log else _NoLog()
+        self.plan_file = Path(plan_file) if plan_file else (self._log.path.with_suffix(".plan") if log else None)
+        if instruction is not None:
+            self.set_instruction(instruction)
         self._logged("scene", world)
 
     # ------------------------------------------------------------------ plumbing
@@ -275,6 +309,13 @@ class Station:
     def _logged(self, what: str, *args) -> None:
         with self._log_lock:
             getattr(self._log, what)(*args)
+
+    def record(self, topic: str, payload: dict) -> None:
+        """A face's own record in the session log (an interrupt, its summary)."""
+        self._logged("record", topic, payload)
+
+    def note(self, text: str) -> None:
+        self._logged("note", text)
 
     VEHICLE_JOBS = ("connect", "disconnect", "upload", "arm_and_start", "hold", "return_to_launch", "land")
 
@@ -298,13 +339,23 @@ class Station:
 
     # ------------------------------------------------------------------ mission
 
+    def set_instruction(self, instruction: str) -> None:
+        """The operator's sentence, recorded (typed or heard) once, whether or not it is translated."""
+        if instruction != self.instruction:
+            self.instruction = instruction
+            self._logged("instruction", instruction)
+
     def translate(self, instruction: str) -> dict:
-        self.instruction = instruction
-        self._logged("instruction", instruction)
-        self.translation = self._worker.call(work.translate, instruction, self.world)
-        self.emit(Translated(instruction, self.translation))
-        self.set_stl(self.translation["stl"])
-        return self.translation
+        self.set_instruction(instruction)
+        return self.use_translation(self._worker.call(work.translate, instruction, self.world))
+
+    def use_translation(self, translation: dict) -> dict:
+        """The translator's answer for the instruction (computed here or by the caller); its STL
+        becomes the session's."""
+        self.translation = translation
+        self.emit(Translated(self.instruction, translation))
+        self.set_stl(translation["stl"])
+        return translation
 
     def set_stl(self, text: str) -> Spec | None:
         """The STL as the operator has it now (typed, translated or repaired): checked against the
@@ -315,17 +366,24 @@ class Station:
         try:
             spec, error = (bind(text, self.world) if text else None), None
         except SkyspecError as e:
-            spec, error = None, str(e)
+            spec, error = None, e
         return self._adopt_spec(text, spec, error)
 
-    def _adopt_spec(self, text: str, spec: Spec | None, error: str | None = None) -> Spec | None:
+    @property
+    def spec_error(self) -> SkyspecError | None:
+        """Why the STL as typed does not check (located: line, column, region), or None."""
+        return self._spec_error
+
+    def _adopt_spec(self, text: str, spec: Spec | None, error: SkyspecError | None = None) -> Spec | None:
         self.stl_text = text
         self.plan_result = self.compiled = self.stream = self.proposal = self.verification = None
-        self.applied = self.repaired_from = None
+        self.infeasible = self.diagnosis = None
+        self.first_verification = self.refinement = None
+        self.applied = self.repaired_from = self.widened = None
         self._verified_key = self._accepted_key = None
         self.spec, self._spec_error = spec, error
         if error is not None:
-            self.emit(SpecChanged(text, None, error))
+            self.emit(SpecChanged(text, None, str(error)))
         else:
             self.emit(SpecChanged(text, spec, None if text else "empty specification", regions_of(spec) if spec else ()))
         self._guards()
@@ -338,9 +396,10 @@ class Station:
                              expected="an instruction to translate, or STL such as F[0:60](R_s1)")
         return self.spec
 
-    def plan(self) -> Plan | None:
-        """Plan inside the fence margin and compile for timing robustness (``skyspec fly``'s own
-        stage functions); infeasible: the repair proposal."""
+    def plan(self, infeasible: Literal["repair", "diagnose", "stop"] = "repair") -> Plan | None:
+        """Plan inside the fence margin and compile for timing robustness. Infeasible
+        (``self.infeasible`` says why): the repair proposal, only the diagnosis (``skyspec fly
+        --repair never``), or nothing more (the caller goes on)."""
         spec = self._require_spec()
         self._logged("stl", spec.dataset, None, spec.paper)
         result = self._worker.call(work.plan, fenced(spec), self.time_limit)
@@ -350,34 +409,60 @@ class Station:
             compiled = self._compile(result, fenced(spec), repaired=False)
             if compiled is None:
                 return None
-            self._adopt_plan(*compiled[:3])
+            self._adopt_plan(*compiled[:3], notes=compiled[4])
             return self.plan_result
+        self.infeasible = result
         self.emit(Planned(None, result.status, result.reason))
-        self.propose_repair()
+        if infeasible == "repair":
+            self.propose_repair()
+        elif infeasible == "diagnose":
+            self.diagnose()
         return None
 
-    def _compile(self, plan: Plan, asked: Spec, repaired: bool):
-        """``gcs.pipeline.compile_mission`` in the worker: (spec, plan, compiled, widened), the spec
-        widened only for a repair (as ``skyspec fly --repair auto``: Apply was the operator's
-        choice, and a real vehicle flies a repaired STL only once it is accepted, see ``upload``);
-        None when the operator changed the STL meanwhile."""
+    def diagnose(self):
+        """Why the STL is infeasible (the IIS), without proposing a repair."""
+        spec = self._require_spec()
+        diag = self.diagnosis = self._worker.call(work.diagnose, fenced(spec), self.time_limit)
+        self._logged("diagnosis", diag.to_dict())
+        self.emit(Diagnosed(diag))
+        return diag
+
+    def _compile(self, plan: Plan, asked: Spec, repaired: bool, accept: Callable[[str], bool] | None = None):
+        """``gcs.pipeline.compile_mission`` in the worker: (spec, plan, compiled, widened, notes),
+        the spec widened only for a repair (Apply was the operator's choice; ``accept``, inline
+        only, asks them first as ``skyspec fly --repair ask`` does; a real vehicle flies a repaired
+        STL only once it is accepted, see ``upload``); None when the operator changed the STL
+        meanwhile."""
         spec = self.spec
-        out = self._worker.call(work.compile_mission, plan, spec, asked, self.time_limit, repaired)
+        out = self._worker.call(work.compile_mission, plan, spec, asked, self.time_limit, repaired, accept)
         if spec is not self.spec:
             return None
-        for note in out[4]:
-            self.emit(Note(note))
-        return out[:4]
+        return out
 
     def _adopt_plan(self, spec: Spec, plan: Plan, compiled: Compiled, stream: SetpointStream | None = None,
-                    how: str = "") -> None:
+                    how: str = "", notes=()) -> None:
+        """The mission that would fly now: logged with its .plan before anything flies."""
         if spec is not self.spec:         # a widened repair: the STL that flies
-            applied, before = self.applied, self.repaired_from
+            applied, before, widened = self.applied, self.repaired_from, self.widened
             self._adopt_spec(spec.dataset, spec)
-            self.applied, self.repaired_from = applied, before
+            self.applied, self.repaired_from, self.widened = applied, before, widened
         self.plan_result, self.compiled, self.stream = plan, compiled, stream
+        self.first_verification = self.refinement = None
         self._logged("plan", plan.to_dict(), self.world)
+        self._logged("mission", compiled.mission)
+        if self.plan_file is not None:
+            qgc.write_plan(compiled.mission, self.plan_file)
         self.emit(Planned(plan, plan.status, how, compiled))
+        for stage, text in notes:
+            self.emit(Note(text, stage))
+        self._guards()
+
+    def use_offboard(self) -> None:
+        """Fly the plan as an offboard setpoint stream (which holds the plan's clock) instead of
+        the waypoint mission: another mission, to be verified anew."""
+        if self.plan_result is None:
+            raise InputError("no plan to stream", where="offboard", expected="Plan first")
+        self.stream = self._worker.call(work.offboard, self.plan_result, self.world)
         self._guards()
 
     def propose_repair(self, overrides: dict[str, str] | None = None):
@@ -392,11 +477,14 @@ class Station:
         self.proposal = result
         if result.diagnosis is not None:
             self._logged("diagnosis", result.diagnosis.to_dict())
+        self._logged("repair", {k: v for k, v in result.to_dict().items() if k != "plan"})
         self.emit(RepairProposed(result))
         return result
 
-    def apply_repair(self, overrides: dict[str, str] | None = None) -> Plan | None:
-        """Adopt the proposed repair (re-proposed first when the operator changed a choice)."""
+    def apply_repair(self, overrides: dict[str, str] | None = None,
+                     accept: Callable[[str], bool] | None = None) -> Plan | None:
+        """Adopt the proposed repair (re-proposed first when the operator changed a choice).
+        ``accept`` (inline only): asked before the repair is widened for the waypoint vehicle."""
         if self.proposal is None:
             raise InputError("no repair proposed", where="repair", expected="Plan an infeasible mission first")
         if overrides:
@@ -407,17 +495,17 @@ class Station:
                              expected="another choice, or a changed instruction")
         original = self._require_spec()
         before = original.dataset                       # same notation as the repair
-        self._logged("repair", {k: v for k, v in rep.to_dict().items() if k != "plan"})
-        # the repaired STL on the whole world, as ``skyspec fly`` binds it
+        # the repaired STL on the whole world, as it flies
         self._adopt_spec(rep.repaired.dataset, bind(rep.repaired.formula, self.world, rep.repaired.horizon))
         self.applied, self.repaired_from = rep, before
-        compiled = self._compile(rep.plan, fenced(original), repaired=True)
+        compiled = self._compile(rep.plan, fenced(original), repaired=True, accept=accept)
         if compiled is None:
             return None
-        spec, plan, compiled, widened = compiled
+        spec, plan, compiled, widened, notes = compiled
+        self.widened = widened
         self._logged("stl", before, spec.dataset, spec.paper)
         self.emit(RepairApplied(before, spec.dataset, tuple(c.text for c in rep.changes) + ((widened,) if widened else ())))
-        self._adopt_plan(spec, plan, compiled)
+        self._adopt_plan(spec, plan, compiled, notes=notes)
         return plan
 
     def cancel(self) -> None:
@@ -425,63 +513,93 @@ class Station:
         self._worker.cancel()
 
     def _progress(self, item: tuple) -> None:
-        self.emit(VerifyProgress(*item))
+        """What a verification in the worker says as it flies: a run done, the vehicle's words,
+        a telemetry sample (to the log as it arrives, what a crash keeps)."""
+        kind, *rest = item
+        if kind == "run":
+            self.emit(VerifyProgress(*rest))
+        elif kind == "event":
+            self._vehicle_said(rest[0])
+        elif kind == "sample":
+            self._logged("live", *rest)
 
-    def verify(self, settings: VerifySettings = VerifySettings()) -> Verification | None:
+    def verify(self, settings: VerifySettings = VerifySettings(),
+               disturbances: list[Disturbance] | None = None) -> Verification | None:
+        """Fly the mission in the SITL once per disturbance (``settings``' Monte-Carlo draw, or the
+        given list) and judge it against the STL; a failed waypoint mission is refined (``_refine``)."""
         if self.compiled is None:
             raise InputError("no mission to verify", where="verify", expected="Plan first")
-        spec, compiled, plan = self.spec, self.compiled, self.plan_result
-        disturbances = settings.disturbances()
+        spec, compiled, plan, stream = self.spec, self.compiled, self.plan_result, self.stream
+        disturbances = disturbances if disturbances is not None else settings.disturbances()
         self._worker.clear_cancel()
-        v = self._worker.call(work.verify, spec, compiled, None, disturbances, self.sitl_speed_for_verify, plan)
+        v = self._worker.call(work.verify, spec, compiled, stream, disturbances, self.verify_speed, plan)
         cancelled = self._worker.cancelled() and len(v.runs) < len(disturbances)
         if compiled is not self.compiled:   # the mission changed meanwhile: this verdict is for nothing
             return None
         if not v.runs:
             self.emit(Verified(None, cancelled=True))
             return None
-        if v.verdict == "FAIL" and not cancelled and v.diagnosis is not None and v.diagnosis.cause != "link":
-            v = self._refine(v, disturbances)
-        self.verification = v
+        first = None
+        if (v.verdict == "FAIL" and not cancelled and stream is None and v.diagnosis is not None
+                and v.diagnosis.cause != "link"):
+            first, v = v, self._refine(v, disturbances)
+            if v is first:
+                first = None
+        self.verification, self.first_verification = v, first
         self._verified_key = self._key() if v.verdict == "PASS" and not cancelled else None
-        self._logged("verification", v.to_dict())
+        self._log_verification(v, first)
         self.emit(Verified(v, cancelled, series(spec, v)))
         self._guards()
         return v
 
+    def _log_verification(self, v: Verification, first: Verification | None) -> None:
+        """The mission that was verified last with its .plan, the worst run's telemetry in full
+        (placed to end now), and the verdicts."""
+        mission = self.compiled.mission
+        self._logged("mission", mission, self.plan_file)
+        self._logged("scene", self.world, mission)
+        shown = v.worst if v.worst.flight is not None else next((r for r in v.runs if r.flight), None)
+        if shown is not None and self.log_path is not None:
+            with self._log_lock:
+                self._log.telemetry(shown.flight, self.world, (time.time_ns() - self._log.start_ns) / 1e9 - shown.wall_s)
+        if first is not None:
+            self._logged("verification", {"first_attempt": first.to_dict()})
+        self._logged("verification", v.to_dict())
+
     def _refine(self, failed: Verification, disturbances) -> Verification:
-        """The waypoint mission failed where the plan passed (as ``skyspec fly`` does): try the
-        refined mission (more points, for a cut corner), then for timing a re-plan whose
-        deadlines are earlier by the lag (a strengthening: it implies the STL), then the plan as
-        an offboard setpoint stream (which holds the plan's clock), each verified against the same
-        STL; the first that passes is what flies."""
+        """The waypoint mission failed where the plan passed. Try the refined mission (more
+        points, for a cut corner), then for timing a re-plan whose deadlines are earlier by the
+        lag (a strengthening: it implies the STL), inside the fence margin and checked as every
+        plan is, then the plan as an offboard setpoint stream (which holds the plan's clock), each
+        verified against the same STL; the first that passes all runs is what flies
+        (``self.refinement`` names it). None passes: the failed verification stands."""
         spec, plan = self.spec, self.plan_result
-        self.emit(Note(f"verification failed: {failed.diagnosis.text}; trying: {failed.suggestion}"))
+        self.emit(Note(f"{failed.diagnosis.text}; trying: {failed.suggestion}", "refine"))
         fenced_world = inside_fence(self.world, FENCE_MARGIN_M)
         tries = []
         if failed.refined is not None:
-            tries.append(("the refined mission", lambda: (plan, failed.refined)))
+            tries.append(("refined mission", lambda: (plan, failed.refined)))
         if failed.diagnosis.cause == "timing":
-            tries.append(("a re-plan with earlier deadlines",
-                          lambda: self._worker.call(work.early_plan, spec, failed.diagnosis, fenced_world,
-                                                    self.time_limit)))
-        tries.append(("the plan as an offboard stream", lambda: (plan, self.compiled)))
+            strict = tighten_deadlines(spec, margin_steps(spec, failed.diagnosis))
+            if strict is not None:
+                tries.append((f"re-plan for {strict.dataset}",
+                              lambda: self._worker.call(work.early_plan, strict, fenced_world, self.time_limit)))
+        tries.append(("offboard stream", lambda: (plan, self.compiled)))
         for name, make in tries:
             if self._worker.cancelled():
                 break
             p, compiled = make()
             if compiled is None:
-                self.emit(Note(f"{name}: no plan"))
+                self.emit(Note(f"no plan for the earlier deadlines of {name[len('re-plan for '):]}", "refine"))
                 continue
-            stream = self._worker.call(work.offboard, p, spec.world) if name.endswith("offboard stream") else None
-            v = self._worker.call(work.verify, spec, compiled, stream, disturbances, self.sitl_speed_for_verify, p)
-            self.emit(Note(f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m"))
+            stream = self._worker.call(work.offboard, p, spec.world) if name == "offboard stream" else None
+            v = self._worker.call(work.verify, spec, compiled, stream, disturbances, self.verify_speed, p)
+            self.emit(Note(f"{name}: {v.verdict}, worst margin {v.worst.robustness:+.2f} m", "verify"))
             if v.verdict == "PASS" and len(v.runs) == len(disturbances):
                 self._adopt_plan(self.spec, p, compiled, stream, f"{name}, verified")
+                self.refinement = name
                 return v
         return failed
-
-    sitl_speed_for_verify = 20.0     # the verification SITL runs fast (gcs.verify.SITL_SPEED)
 
     # ------------------------------------------------------------------ guards
 
@@ -568,6 +686,7 @@ class Station:
                 self._relay = SigningRelay(url, signing_key).__enter__()
                 url, shown = self._relay.url, f"{url} (signed)"
             link = VehicleLink(url, self.timeouts, self._vehicle_said)
+            link.rec.listeners.append(self._live)
             link.connect()
             self.link = link
             link.telemetry.subscribe_gps_info(self._gps_info)
@@ -587,8 +706,15 @@ class Station:
         self._gps = (g.fix_type.name, int(g.num_satellites))
 
     def _vehicle_said(self, text: str) -> None:
+        """The vehicle's STATUSTEXT, and the link's own words (retries, mission progress)."""
         if text.startswith("vehicle: "):
             self.emit(StatusText(text[len("vehicle: "):]))
+        else:
+            self.emit(Note(text, "vehicle"))
+
+    def _live(self, kind: str, row: tuple, home) -> None:
+        if kind == "rows":
+            self._logged("live", kind, row, home)
 
     def _set_link(self, state: LinkState, url: str | None = None, message: str = "") -> None:
         self.link_state = state
@@ -643,15 +769,14 @@ class Station:
             self._logged("record", "/preflight", {"refused": str(e)})
             raise
         self._logged("record", "/preflight", checked)
+        self.emit(Note(f"{checked['type']} on PX4, home {checked['home_offset_m']:.1f} m from the verified home",
+                       "preflight"))
         if self.stream is None:
             self.link.upload(mission)
         # else: the plan flies as an offboard stream (what was verified); the mission items stay
         # on the station, and the start streams the setpoints
         self._uploaded_key = self._verified_key
-        plan_file = None
-        if self.log_path is not None:
-            plan_file = qgc.write_plan(mission, self.log_path.with_suffix(".plan"))
-        self._logged("mission", mission, plan_file)
+        self._logged("mission", mission)          # its .plan went into the log with the verification
         self._logged("scene", self.world, mission)
         self.emit(Uploaded(len(mission.items)))
         self._guards()
@@ -660,31 +785,53 @@ class Station:
         """Arm and start the uploaded, verified mission; a watcher reports its end."""
         self._refuse(self.guards().start, "arm and start")
         self._logged("note", f"operator: arm and start the verified mission {self.stl_text}")
-        duration = float(self.compiled.predicted.t[-1])
+        self.flight_outcome = self.real_flight = self.flight_error = None
+        self._flight_done.clear()
+        self._stopped = None
         if self.stream is None:
             self.link.arm()
             self.link.start_mission()
         self._flying = True
-        self.flight_outcome = None
-        threading.Thread(target=self._watch_flight, args=(self.link, duration * 3 + 120.0, self.stream),
+        threading.Thread(target=self._watch_flight, args=(self.link, self.spec, self.compiled, self.stream),
                          name="station-flight", daemon=True).start()
         self._guards()
 
-    def _watch_flight(self, link: VehicleLink, max_vehicle_s: float, stream: SetpointStream | None) -> None:
+    def _watch_flight(self, link: VehicleLink, spec: Spec, compiled: Compiled, stream: SetpointStream | None) -> None:
+        """The flight to its end, recorded as a verification flight is (``gcs.verify``), then
+        judged against the STL it was verified for."""
+        t0 = time.perf_counter()
+        flight = None
         try:
             if stream is not None:
                 link.fly_offboard(stream, float(-stream.p_ned[0, 2]))
-                outcome = "offboard stream flown; holding at its last point"
+                flight, outcome = link.rec.freeze(), "offboard stream flown; holding at its last point"
             else:
-                outcome = link.wait_mission(max_vehicle_s)
+                flight, outcome = record_mission(link, compiled, float(compiled.mission.items[0].alt),
+                                                 own_sitl=False, on_event=self._vehicle_said)
         except LinkError as e:
             outcome = f"ended without the vehicle: {e.message}"
+            self.flight_error = e.message
+        run = judge(spec, flight, wall_s=time.perf_counter() - t0) if flight is not None else None
         self._flying = False
-        self.flight_outcome = outcome
+        self.flight_outcome, self.real_flight = outcome, run
         self._logged("note", f"flight ended: {outcome}")
-        self._logged("telemetry", link.rec.freeze(), self.world)
-        self.emit(FlightEnded(outcome))
+        self._logged("telemetry", flight if flight is not None else link.rec.freeze(), self.world)
+        if run is not None:
+            self._logged("verification", {"real_flight": run.to_dict()})
+        self._flight_done.set()
+        self.emit(FlightEnded(outcome, run))
         self._guards()
+
+    def wait_flight(self, timeout: float) -> bool:
+        """Until the flight started by ``arm_and_start`` ended (True) or ``timeout`` s passed."""
+        return self._flight_done.wait(timeout)
+
+    def interrupt(self, choice: str = "auto") -> str:
+        """SIGINT/SIGTERM or the window closing while connected: command the vehicle to hold or
+        return (``gcs.interrupt.safe_stop``) once; returns what was commanded."""
+        if self._stopped is None and self.link is not None:
+            self._stopped = safe_stop(self.link, choice, self.stream is None)
+        return self._stopped or "nothing: no vehicle link"
 
     def _command(self, name: str, fn: Callable[[], None]) -> None:
         self._refuse(self.connected, name)
@@ -726,8 +873,8 @@ class Station:
         """End the session: the vehicle link, the embedded SITL, the log (then readable). A real
         vehicle still flying is first commanded to return from a mission or hold from an offboard
         stream, as ``skyspec fly --connect`` does on SIGINT/SIGTERM (``why``: what ended it)."""
-        if self._flying and self.real_vehicle and self.link is not None:
-            action = safe_stop(self.link, "auto", self.stream is None)
+        if self._flying and self.real_vehicle and self.link is not None and self._stopped is None:
+            action = self.interrupt("auto")
             self._logged("record", "/station/interrupted", {"signal": why, "action": action, "stage": "flight"})
         self._worker.cancel()
         self._closing.set()

@@ -257,28 +257,40 @@ def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on
         link.upload(what.mission)
         link.arm()
         link.start_mission()
-        duration = float(what.predicted.t[-1])
-        limit = max_vehicle_s or duration * 2 + 120.0
-        if vehicle is not None:
-            # A SITL flight ends once the STL's horizon is recorded: the landing after
-            # it adds nothing to check. Failsafes are recorded like any other flight.
-            link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
-            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-        else:
-            outcome = link.wait_mission(limit)
-            t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
-            if outcome.startswith("left") and t_start is not None:
-                # A failsafe took over: keep recording what the vehicle does until the
-                # plan's horizon is covered, so the STL is judged on the whole flight.
-                if on_event:
-                    on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
-                link.wait_mission(duration + 10.0,
-                                  until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
-        flight = replace(link.rec.freeze(), t_start=t_start)
+        flight = record_mission(link, what, takeoff_alt, own_sitl=vehicle is not None, max_vehicle_s=max_vehicle_s,
+                                on_event=on_event)[0]
     if vehicle is not None:
         track = list(vehicle.track)
         flight = replace(flight, truth=np.array([(t, *p[:3]) for t, p, _, _ in track], dtype=float).reshape(-1, 4))
     return flight
+
+
+def record_mission(link: VehicleLink, what: Compiled, takeoff_alt: float, own_sitl: bool,
+                   max_vehicle_s: float | None = None, on_event: Callable[[str], None] | None = None
+                   ) -> tuple[Flight, str]:
+    """The started mission flown to its end and recorded: (flight, how it ended). A SITL of the
+    station's own ends once the STL's horizon is recorded (the landing after it adds nothing to
+    check); a vehicle that a failsafe took over is recorded until the plan's horizon, so that the
+    STL is judged on the whole flight."""
+    duration = float(what.predicted.t[-1])
+    limit = max_vehicle_s or duration * 2 + 120.0
+    if own_sitl:
+        outcome = link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
+        t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+    else:
+        outcome = link.wait_mission(limit)
+        t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
+        if outcome.startswith("left") and t_start is not None:
+            if on_event:
+                on_event(f"the vehicle {outcome}; recording until t = {duration:.0f} s")
+            link.wait_mission(duration + 10.0, until=lambda: (link.rec.last_time or 0.0) >= t_start + duration)
+    return replace(link.rec.freeze(), t_start=t_start), outcome
+
+
+def judge(spec: Spec, flight: Flight, d: Disturbance = Disturbance(), wall_s: float = 0.0) -> Run:
+    """A recorded flight as a verification run: its robustness against the STL and its clearance."""
+    flown, report, err = evaluate_flight(spec, flight)
+    return Run(d, flight, flown, report, err, wall_s, flight_clearance(spec, flight))
 
 
 def _covered(flight: Flight, takeoff_alt: float, duration: float) -> bool:
@@ -336,11 +348,9 @@ def verify(spec: Spec, compiled: Compiled | None = None, stream: SetpointStream 
         try:
             flight = fly(spec.world, compiled if compiled is not None else stream, alt, d, speed,
                          timeouts=timeouts, on_event=on_event, on_sample=on_sample)
-            flown, report, err = evaluate_flight(spec, flight)
-            breach = flight_clearance(spec, flight)
+            run = judge(spec, flight, d, time.perf_counter() - t0)
         except LinkError as e:
-            flight, flown, report, err, breach = None, None, None, str(e), None
-        run = Run(d, flight, flown, report, err, time.perf_counter() - t0, breach)
+            run = Run(d, None, None, None, str(e), time.perf_counter() - t0)
         runs.append(run)
         if on_run:
             on_run(i, run)

@@ -43,14 +43,20 @@ def compile_checked(plan, spec):
     return compiled
 
 
-def compile_mission(plan, spec, asked, time_limit: float, repaired: bool):
-    """``gcs.pipeline.compile_mission`` (a repair widened without asking), and what it said."""
+def compile_mission(plan, spec, asked, time_limit: float, repaired: bool, accept=None):
+    """``gcs.pipeline.compile_mission``, and what it said as (stage, text). ``accept``: asked
+    before a repair is widened (None: widened without asking); a callable only runs inline."""
     from skyspec import planner
     from .pipeline import compile_mission as _compile
     notes = []
-    out = _compile(plan, spec, asked, planner.PlanOptions(time_limit=time_limit), repaired, None,
-                   lambda stage, text: notes.append(text))
+    out = _compile(plan, spec, asked, planner.PlanOptions(time_limit=time_limit), repaired, accept,
+                   lambda stage, text: notes.append((stage, text)))
     return (*out, notes)
+
+
+def diagnose(spec, time_limit: float):
+    from skyspec import planner
+    return planner.diagnose(spec, planner.PlanOptions(time_limit=time_limit))
 
 
 def repair(spec, instruction, overrides: dict | None, safety, time_limit: float):
@@ -62,25 +68,29 @@ def repair(spec, instruction, overrides: dict | None, safety, time_limit: float)
 
 
 def verify(spec, compiled, stream, disturbances, speed, plan):
+    """``gcs.verify.verify``; each run, the vehicle's words and every telemetry sample go back to
+    the station as they come (tagged tuples on the progress queue: see ``Station._progress``)."""
     from .verify import verify as _verify
 
-    def on_run(i, run):
+    def put(*item):
         if _progress is not None:
-            _progress.put((i + 1, len(disturbances), run.passed, run.robustness))
+            _progress.put(item)
+
+    def on_sample(kind, row, home):
+        if kind == "rows":
+            put("sample", kind, row, home)
     return _verify(spec, None if stream is not None else compiled, stream, disturbances, speed, plan=plan,
-                   on_run=on_run, should_stop=_cancel.is_set if _cancel is not None else None)
+                   on_run=lambda i, r: put("run", i + 1, len(disturbances), r.passed, r.robustness, r.error or ""),
+                   on_event=lambda text: put("event", text), on_sample=on_sample,
+                   should_stop=_cancel.is_set if _cancel is not None else None)
 
 
-def early_plan(spec, diagnosis, fenced_world, time_limit: float):
-    """A re-plan whose deadlines are earlier by the lag seen (a strengthening), compiled; or None."""
+def early_plan(strict, fenced_world, time_limit: float):
+    """A plan for ``strict`` (the STL with earlier deadlines) inside the fence margin, compiled
+    and checked against ``strict``; or (None, None)."""
     from skyspec.missions.spec import bind
-
-    from .verify import margin_steps, tighten_deadlines
-    strict = tighten_deadlines(spec, margin_steps(spec, diagnosis))
-    if strict is None:
-        return None, None
-    p = plan(bind(strict.formula, fenced_world, strict.horizon), time_limit)
     from skyspec.missions.trajectory import Plan
+    p = plan(bind(strict.formula, fenced_world, strict.horizon), time_limit)
     return (p, compile_checked(p, strict)) if isinstance(p, Plan) else (None, None)
 
 

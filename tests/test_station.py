@@ -132,7 +132,7 @@ def test_task3_repaired_as_the_cli_repairs_it_verified_and_accepted_for_a_signed
     log = tmp_path / "t3.mcap"
     win = window(qtbot, t3.world, sitl_speed=10.0, log=log)
     m, v = win.mission, win.vehicle
-    win.station.instruction = t3.instruction
+    win.station.set_instruction(t3.instruction)
     qtbot.keyClicks(m.stl, t3.stl)
     assert "checked" in m.check.text()
     click_and_wait(qtbot, win, m.plan_button)

@@ -24,7 +24,7 @@ def test_operator_overrides_the_advised_repair(qtbot):
     m = load_mission(EXAMPLES / "task3.mission.yaml")
     win = StationWindow(Station(m.world))
     qtbot.addWidget(win)
-    win.station.instruction = m.instruction
+    win.station.set_instruction(m.instruction)
     qtbot.keyClicks(win.mission.stl, m.stl)
     click_and_wait(qtbot, win, win.mission.plan_button)
     panel = win.mission

@@ -1,17 +1,16 @@
-"""Each suite mission planned and compiled once, as the station does (gcs.pipeline): translated
-when it is an instruction, planned inside the fence margin, repaired when the suite allows it,
-re-planned time-robust when the PX4 model's deadline margin is short, checked as PX4 checks an
-upload. The flights then only fly the compiled mission."""
+"""Each suite mission planned and compiled once by the station model (gcs.station), as `skyspec
+fly` and the window plan it: translated when it is an instruction, planned inside the fence
+margin, repaired when the suite allows it, re-planned time-robust when the PX4 model's deadline
+margin is short, checked as PX4 checks an upload. The flights then only fly the compiled mission."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from skyspec.missions.compile import Compiled
 from skyspec.missions.spec import Spec, bind
-from skyspec.missions.trajectory import Plan
 from skyspec.missions.world import load_mission, load_world
 
-from ..pipeline import Request, Result, _repair, compile_mission, fenced, translate
+from ..pipeline import translate
 from .suite import MissionEntry, Repair
 
 
@@ -37,40 +36,40 @@ def prepare(entry: MissionEntry, time_limit: float = 120.0) -> Prepared:
     a Prepared with an error, so that the rest of the suite still flies."""
     import time
 
-    from skyspec import planner
+    from ..station import Station
     t0 = time.perf_counter()
     mission = load_mission(entry.mission) if entry.mission else None
     world = mission.world if mission else load_world(entry.world)
     text, source = entry.stl, f"{entry.stl_where}: stl"
     if text is None and entry.instruction is None and mission is not None:
         text, source = mission.stl, f"{mission.source}:stl"
-    req = Request(world, instruction=entry.instruction or (mission.instruction if mission else None),
-                  repair=entry.repair.value, time_limit=time_limit)
+    instruction = entry.instruction or (mission.instruction if mission else None)
     if text is None:
-        if req.instruction is None:
+        if instruction is None:
             from skyspec.missions.errors import InputError
             raise InputError(f"mission {entry.name!r} has no STL and no instruction", where=entry.where,
                              expected="stl: TEXT or instruction: TEXT")
-        text = translate(req.instruction, world)["stl"]
+        text = translate(instruction, world)["stl"]
         source = f"{entry.where}: translation of the instruction"
-    spec = bind(text, world, source=source)
-    res = Result(stl=spec.dataset)
-    options = planner.PlanOptions(time_limit=time_limit)
-    asked = fenced(spec)
-    plan = planner.plan(asked.world, asked, options)
-    if not isinstance(plan, Plan):
-        if entry.repair is Repair.NEVER:
-            hint = ("skyspec regress --time-limit raises the limit" if plan.status == "timeout"
-                    else "the suite does not repair it (repair: auto would)")
-            return Prepared(entry.name, spec.dataset, error=f"infeasible ({plan.status}): {plan.reason}; {hint}",
-                            plan_s=time.perf_counter() - t0)
-        repaired, plan = _repair(req, asked, options, res, None, lambda *_: None)
-        if plan is None:
-            msg = (res.repair or {}).get("message") or "no repair keeps every safety constraint"
-            return Prepared(entry.name, spec.dataset, error=f"infeasible and not repaired: {msg}",
-                            plan_s=time.perf_counter() - t0)
-        spec = bind(repaired.formula, world, repaired.horizon)
-    # the suite widens a repair without asking, as `fly --repair auto` does
-    spec, plan, compiled, widened = compile_mission(plan, spec, asked, options, res.repaired_stl is not None)
-    repaired_stl = spec.dataset if widened is not None else res.repaired_stl
-    return Prepared(entry.name, res.stl, spec, compiled, repaired_stl, plan_s=time.perf_counter() - t0)
+    spec = bind(text, world, source=source)            # a bad STL is located in the suite file
+    station = Station(world, time_limit=time_limit, inline=True, instruction=instruction)
+    try:
+        station.set_stl(spec.dataset)
+        if station.plan(infeasible="stop") is None:
+            why = station.infeasible
+            if entry.repair is Repair.NEVER:
+                hint = ("skyspec regress --time-limit raises the limit" if why.status == "timeout"
+                        else "the suite does not repair it (repair: auto would)")
+                return Prepared(entry.name, spec.dataset, error=f"infeasible ({why.status}): {why.reason}; {hint}",
+                                plan_s=time.perf_counter() - t0)
+            rep = station.propose_repair()
+            if rep.status != "repaired":
+                msg = rep.message or "no repair keeps every safety constraint"
+                return Prepared(entry.name, spec.dataset, error=f"infeasible and not repaired: {msg}",
+                                plan_s=time.perf_counter() - t0)
+            station.apply_repair()        # the suite widens a repair without asking, as `fly --repair auto` does
+        repaired_stl = station.stl_text if station.repaired_from is not None else None
+        return Prepared(entry.name, spec.dataset, station.spec, station.compiled, repaired_stl,
+                        plan_s=time.perf_counter() - t0)
+    finally:
+        station.close()

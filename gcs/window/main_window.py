@@ -20,6 +20,7 @@ from skyspec.missions.spec import bind
 
 from .. import replay as replay_log
 from .. import station as st
+from ..link import PROGRESS
 from .map_view import MapView
 from .mission_panel import MissionPanel, diff_html
 from .vehicle_panel import VehiclePanel
@@ -85,7 +86,7 @@ class StationWindow(QMainWindow):
                           st.RepairProposed: self._repair_proposed, st.RepairApplied: self._repair_applied,
                           st.VerifyProgress: self._verify_progress, st.Verified: self._verified,
                           st.LinkChanged: self._link_changed, st.Telemetry: self._telemetry,
-                          st.StatusText: self._status_text, st.Note: lambda e: self.say(e.text), st.Uploaded: self._uploaded,
+                          st.StatusText: self._status_text, st.Note: self._note, st.Uploaded: self._uploaded,
                           st.FlightEnded: self._flight_ended, st.Guards: self.vehicle.render_guards}
 
         m, v = self.mission, self.vehicle
@@ -367,6 +368,14 @@ class StationWindow(QMainWindow):
     def _uploaded(self, e: st.Uploaded) -> None:
         self.say(f"uploaded {e.items} mission items")
 
+    def _note(self, e: st.Note) -> None:
+        if not e.text.startswith(PROGRESS):       # the vehicle panel shows the current item
+            self.say(e.text)
+
     def _flight_ended(self, e: st.FlightEnded) -> None:
-        self.say(f"flight ended: {e.outcome}")
-        self.vehicle.say(f"[station] flight ended: {e.outcome}")
+        judged = ""
+        if e.run is not None:
+            judged = (f"; flown against the STL: {'PASS' if e.run.passed else 'FAIL'}, margin {e.run.robustness:+.2f} m"
+                      if e.run.report is not None else f"; not judged: {e.run.error}")
+        self.say(f"flight ended: {e.outcome}{judged}")
+        self.vehicle.say(f"[station] flight ended: {e.outcome}{judged}")

@@ -83,7 +83,7 @@ def shoot(out: Path, sitl_speed: float = 5.0) -> list[Path]:
 
     t3 = load_mission(EXAMPLES / "task3.mission.yaml")
     win = _window(t3.world)
-    win.station.instruction = t3.instruction
+    win.station.set_instruction(t3.instruction)
     win.mission.instruction.set_instruction(t3.instruction)
     win.mission.stl.setText(t3.stl)
     win.station.set_stl(t3.stl)
