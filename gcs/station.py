@@ -46,7 +46,7 @@ from skyspec.missions.compile import Compiled, SetpointStream, home_of
 from skyspec.missions.errors import InputError, SkyspecError
 from skyspec.missions.robustness import signal, trajectory_leaves
 from skyspec.missions.spec import Spec, bind
-from skyspec.missions.trajectory import Plan
+from skyspec.missions.trajectory import Plan, Trajectory
 from skyspec.missions.world import World
 
 from . import worker as work
@@ -897,10 +897,11 @@ def series(spec: Spec, v: Verification) -> dict:
     """For the plots, from the worst run: each top-level subformula's body over time (for
     F_[a,b] R: how far inside R the vehicle was at t; for G ¬R: how far outside), the altitude
     and the ground speed."""
-    run = v.worst
-    if run.flown is None:
-        return {}
-    flown = run.flown
+    return track_series(spec, v.worst.flown) if v.worst.flown is not None else {}
+
+
+def track_series(spec: Spec, flown: Trajectory) -> dict:
+    """``series`` of a trajectory sampled every ``dt`` (a plan-grid flight, or a replayed track)."""
     n = len(flown)
     leaf = trajectory_leaves(spec, flown)
     top = spec.formula.children if isinstance(spec.formula, stl.And) else (spec.formula,)
@@ -911,3 +912,15 @@ def series(spec: Spec, v: Verification) -> dict:
         bodies[stl.to_dataset(f)] = (flown.t[:len(rho)], rho)
     return {"t": flown.t, "bodies": bodies, "altitude": flown.p[:, 2],
             "speed": np.linalg.norm(flown.v[:, :2], axis=1)}
+
+
+def replay_series(spec: Spec, t: np.ndarray, p: np.ndarray) -> dict:
+    """``series`` of a logged track (positions at the log's times): resampled every ``dt`` of the
+    world, so that a bound in steps means what it means in the STL; velocity by differences."""
+    if len(t) < 2 or t[-1] <= t[0]:
+        return {}
+    dt = spec.world.dt
+    grid = np.arange(t[0], t[-1] + 1e-9, dt)
+    q = np.column_stack([np.interp(grid, t, p[:, i]) for i in range(3)])
+    v = np.gradient(q, dt, axis=0) if len(grid) > 1 else np.zeros_like(q)
+    return track_series(spec, Trajectory(grid, q, v))

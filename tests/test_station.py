@@ -109,8 +109,12 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
     r = viewer.open_log(log)
     assert r is not None and len(r) > 20 and viewer.replay_bar.isVisible()
     assert r.stl == m.stl.text() and r.verification["verdict"] == "PASS"
+    assert len(viewer.verify.rho_plot.listDataItems()) == 8                 # the plots replay too
+    altitude = viewer.verify._kin["altitude (m)"].getData()[1]
+    assert altitude.max() == pytest.approx(r.p[:, 2].max(), abs=1.0)       # resampled every dt from the track
     viewer.replay_slider.setValue(len(r) // 2)
     assert "t = " in viewer.replay_label.text()
+    assert all(c.isVisible() and c.value() == pytest.approx(r.t[len(r) // 2]) for c in viewer.verify.cursors)
     viewer.close()
 
 

@@ -246,6 +246,7 @@ class StationWindow(QMainWindow):
             self.map.highlight(())
         self.map.show_plan(r.planned, r.planned_t)
         self.map.set_track(r.p)
+        self.verify.show_series(self._replay_series(r))
         self.replay_bar.setVisible(bool(len(r)))
         self.replay_slider.setRange(0, max(len(r) - 1, 0))
         self.replay_slider.setValue(max(len(r) - 1, 0))
@@ -254,11 +255,19 @@ class StationWindow(QMainWindow):
         self.say(f"replaying {r.path}: {len(r)} telemetry samples, STL {r.stl}, verification {verdict}")
         return r
 
+    def _replay_series(self, r: replay_log.Replay) -> dict:
+        """The plots of the replayed track against the log's STL (none for another world's log)."""
+        try:
+            return st.replay_series(bind(r.stl, self.station.world), r.t, r.p) if r.stl and len(r) else {}
+        except SkyspecError:
+            return {}
+
     def _replay_at(self, i: int) -> None:
         r = self.replay
         if r is None or not len(r):
             return
         self.map.move_vehicle(float(r.p[i, 0]), float(r.p[i, 1]), float("nan"), trail=False)
+        self.verify.set_cursor(float(r.t[i]))
         self.replay_label.setText(f"t = {r.t[i]:6.1f} s   alt {r.p[i, 2]:5.1f} m   {r.mode_at(r.t[i])}")
 
     def say(self, text: str) -> None:

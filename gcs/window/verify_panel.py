@@ -1,6 +1,7 @@
 """Verification: N Monte-Carlo SITL runs (wind, gusts, GPS noise) with progress and Cancel; the
 verdict per top-level subformula with its margin; plots of each subformula's robustness over
-time and of altitude and ground speed against their bounds."""
+time and of altitude and ground speed against their bounds (also of a replayed log, with the
+replay's time as a cursor)."""
 from __future__ import annotations
 
 import numpy as np
@@ -56,6 +57,10 @@ class VerifyPanel(QWidget):
         self.kin_plot = pg.PlotWidget(background="w", title="altitude and ground speed against their bounds")
         self.kin_plot.setLabel("bottom", "t", units="s")
         self.kin_plot.addLegend(offset=(5, 5))
+        self.cursors = [pg.InfiniteLine(angle=90, pen=pg.mkPen("#8e44ad", width=1.5)) for _ in range(2)]
+        for plot, line in zip((self.rho_plot, self.kin_plot), self.cursors):
+            line.setVisible(False)
+            plot.addItem(line, ignoreBounds=True)
         self._kin = {}
         for name, color, style in (("altitude (m)", "#2980b9", Qt.SolidLine), ("ground speed (m/s)", "#27ae60", Qt.SolidLine),
                                    ("ceiling", "#2980b9", Qt.DashLine), ("floor", "#2980b9", Qt.DashLine),
@@ -108,6 +113,7 @@ class VerifyPanel(QWidget):
             item.setData([], [])
 
     def show_result(self, v, cancelled: bool, series: dict) -> None:
+        self.set_cursor(None)
         if v is None:
             self.verdict.setText("cancelled before any run")
             return
@@ -138,6 +144,11 @@ class VerifyPanel(QWidget):
             self.table.setItem(i, 1, QTableWidgetItem(f"{n.robustness:+.2f}"))
             self.table.setItem(i, 2, QTableWidgetItem("PASS" if n.robustness >= 0 else "FAIL"))
         self.table.resizeColumnsToContents()
+        self.show_series(series)
+
+    def show_series(self, series: dict) -> None:
+        """The robustness, altitude and speed curves (of the worst verification run, or of a
+        replayed log)."""
         self._clear_plots()
         if not series:
             return
@@ -150,6 +161,13 @@ class VerifyPanel(QWidget):
         for name, value in (("ceiling", self.world.hi[2]), ("floor", self.world.lo[2]),
                             ("v_max", self.world.vehicle.v_max)):
             self._kin[name].setData([t[0], t[-1]], [value, value])
+
+    def set_cursor(self, t: float | None) -> None:
+        """A replay's time on both plots (None: no cursor)."""
+        for line in self.cursors:
+            line.setVisible(t is not None)
+            if t is not None:
+                line.setValue(t)
 
     def set_busy(self, busy: bool) -> None:
         self.verify_button.setEnabled(not busy)
