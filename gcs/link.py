@@ -120,6 +120,7 @@ class VehicleLink:
         self._home_local = None      # home in the vehicle's local NED frame (HOME_POSITION x, y, z)
         self._clock = collections.deque(maxlen=50)   # (wall, vehicle) time pairs
         self.heartbeat: dict | None = None            # the vehicle's last HEARTBEAT fields (type, autopilot)
+        self._closed = False
 
     # ------------------------------------------------------------------ steps
 
@@ -140,6 +141,8 @@ class VehicleLink:
         raise LinkError(f"{name} failed after {retries + 1} attempts: {last}", where=self.url)
 
     def _check_alive(self, during: str) -> None:
+        if self._closed:         # closed by another thread (the station ending): nothing can answer
+            raise LinkLost(f"the link was closed during {during}", where=self.url)
         if self._system is not None and self._last_rx and time.monotonic() - self._last_rx > self.t.silence:
             raise LinkLost(f"link lost during {during}: no telemetry for {time.monotonic() - self._last_rx:.1f} s",
                            where=self.url)
@@ -396,6 +399,7 @@ class VehicleLink:
     # ------------------------------------------------------------------ teardown
 
     def close(self) -> None:
+        self._closed = True
         # the plugins hold the System, and MAVSDK aborts the process if one outlives its Mavsdk
         self._system = self.telemetry = self.action = self.mission_raw = self.offboard = self.direct = None
         if self._mavsdk is not None:

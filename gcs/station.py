@@ -280,6 +280,7 @@ class Station:
         self._closing = threading.Event()
         self._flying = False
         self._watch: threading.Thread | None = None
+        self._flight: threading.Thread | None = None
         self._work = cf.ThreadPoolExecutor(1, thread_name_prefix="station-work")
         self._worker = work.Worker(self._progress, inline=inline)
         self._vehicle = cf.ThreadPoolExecutor(1, thread_name_prefix="station-vehicle")
@@ -792,8 +793,9 @@ class Station:
             self.link.arm()
             self.link.start_mission()
         self._flying = True
-        threading.Thread(target=self._watch_flight, args=(self.link, self.spec, self.compiled, self.stream),
-                         name="station-flight", daemon=True).start()
+        self._flight = threading.Thread(target=self._watch_flight, args=(self.link, self.spec, self.compiled, self.stream),
+                                        name="station-flight", daemon=True)
+        self._flight.start()
         self._guards()
 
     def _watch_flight(self, link: VehicleLink, spec: Spec, compiled: Compiled, stream: SetpointStream | None) -> None:
@@ -808,17 +810,21 @@ class Station:
             else:
                 flight, outcome = record_mission(link, compiled, float(compiled.mission.items[0].alt),
                                                  own_sitl=False, on_event=self._vehicle_said)
-        except LinkError as e:
-            outcome = f"ended without the vehicle: {e.message}"
-            self.flight_error = e.message
-        run = judge(spec, flight, wall_s=time.perf_counter() - t0) if flight is not None else None
-        self._flying = False
-        self.flight_outcome, self.real_flight = outcome, run
-        self._logged("note", f"flight ended: {outcome}")
-        self._logged("telemetry", flight if flight is not None else link.rec.freeze(), self.world)
-        if run is not None:
-            self._logged("verification", {"real_flight": run.to_dict()})
-        self._flight_done.set()
+        except Exception as e:  # noqa: BLE001 - the flight's end is reported whatever ended it
+            # (a LinkError; or the link closed under a MAVSDK call by the station ending)
+            self.flight_error = e.message if isinstance(e, LinkError) else traceback.format_exc()
+            outcome = f"ended without the vehicle: {e.message if isinstance(e, LinkError) else e!r}"
+        try:
+            run = judge(spec, flight, wall_s=time.perf_counter() - t0) if flight is not None else None
+            self.flight_outcome, self.real_flight = outcome, run
+            self._logged("note", f"flight ended: {outcome}")
+            self._logged("telemetry", flight if flight is not None else link.rec.freeze(), self.world)
+            if run is not None:
+                self._logged("verification", {"real_flight": run.to_dict()})
+        finally:
+            self._flying = False
+            self.flight_outcome = outcome
+            self._flight_done.set()
         self.emit(FlightEnded(outcome, run))
         self._guards()
 
@@ -884,6 +890,8 @@ class Station:
         if self._watch is not None:
             self._watch.join(2.0)
         self._teardown()
+        if self._flight is not None:      # its link is closed: it records what it has and ends
+            self._flight.join(10.0)
         self.link_state = LinkState.DISCONNECTED
         with self._log_lock:
             path = self._log.path
