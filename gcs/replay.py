@@ -1,6 +1,6 @@
 """A recorded session read back from its MCAP log (the station's logbook) for replay: the
-planned path, the flown track on the log's clock, the vehicle's modes and status text, the STL
-and the verification. No Qt here; the window renders it with a time slider."""
+planned path, the last flight's track on the log's clock, the vehicle's modes and status text,
+the STL and the verification. No Qt here; the window renders it with a time slider."""
 from __future__ import annotations
 
 import json
@@ -31,6 +31,8 @@ class Replay:
     modes: tuple[tuple[float, str], ...] = ()
     status: tuple[tuple[float, str], ...] = ()
     notes: tuple[str, ...] = field(default=())
+    real_flight: dict | None = None    # the last flight of the vehicle, judged against the STL
+    flights: int = 0                   # flights in the log; t and p are the last one's
 
     def __len__(self) -> int:
         return len(self.t)
@@ -49,14 +51,19 @@ def load(path: str | Path) -> Replay:
     try:
         with open(path, "rb") as f:
             protobuf, decoders = DecoderFactory(), {}
-            for schema, channel, message in make_reader(f).iter_messages():
+            # in the order written: each flight's telemetry is one block (see ``_last_flight``)
+            for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
                 topic = channel.topic
                 if channel.message_encoding == "protobuf" and topic in PROTO_TOPICS:
                     if channel.id not in decoders:
                         decoders[channel.id] = protobuf.decoder_for(channel.message_encoding, schema)
                     decoded = decoders[channel.id](message.data)
                 if channel.message_encoding == "json":
-                    last[topic] = json.loads(message.data)
+                    record = json.loads(message.data)
+                    if topic == "/verification":      # a SITL verification, its first attempt, or a flight judged
+                        topic = next((f"/verification/{k}" for k in ("real_flight", "first_attempt") if k in record),
+                                     topic)
+                    last[topic] = record
                     if topic == "/telemetry/mode":
                         modes.append((message.log_time, last[topic]["mode"]))
                 elif topic == "/telemetry/pose":
@@ -70,6 +77,11 @@ def load(path: str | Path) -> Replay:
     except (McapError, OSError, ValueError) as e:
         raise InputError(f"cannot read {path} as an MCAP log: {e}", where=str(path),
                          expected="an MCAP file the station wrote") from None
+    flights = _flights(t, p)
+    if flights:
+        t, p = t[flights[-1]:], p[flights[-1]:]
+    modes.sort()
+    status.sort()
     t0 = t[0] if t else 0
     sec = lambda ns: (ns - t0) / 1e9  # noqa: E731
     plan = (last.get("/plan") or {}).get("trajectory")
@@ -79,4 +91,24 @@ def load(path: str | Path) -> Replay:
                   np.asarray(plan["t"], dtype=float) if plan and "t" in plan else None,
                   stl_rec.get("repaired") or stl_rec.get("original"), (last.get("/instruction") or {}).get("text"),
                   last.get("/verification"), tuple((sec(s), m) for s, m in modes),
-                  tuple((sec(s), m) for s, m in status), tuple(notes))
+                  tuple((sec(s), m) for s, m in status), tuple(notes),
+                  (last.get("/verification/real_flight") or {}).get("real_flight"), len(flights))
+
+
+MAX_SPEED = 30.0    # m/s: faster than any multirotor of this class; a step faster is another flight
+
+
+def _flights(t: list[int], p: list[tuple]) -> list[int]:
+    """Where each logged flight's telemetry starts (samples in the order written, t in ns). A
+    verification flight at 20x is logged on vehicle time from when it began, so it reaches past
+    the wall time at which the next flight (the real one) begins: a block that goes back in time
+    is a new flight; so is one that starts where no vehicle could have flown to since."""
+    starts = []
+    for i in range(len(t)):
+        if i == 0 or t[i] < t[i - 1]:
+            starts.append(i)
+            continue
+        step = float(np.linalg.norm(np.subtract(p[i], p[i - 1])))
+        if step > 2.0 and step > MAX_SPEED * (t[i] - t[i - 1]) / 1e9:
+            starts.append(i)
+    return starts

@@ -2,6 +2,7 @@
 the JSBSim SITL and MAVSDK behind real Qt widgets (pytest-qt)."""
 import os
 
+import numpy as np
 import pytest
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -96,6 +97,9 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
     assert m.stl.text() in seen[0] and "worst margin +" in seen[0]       # the confirmation says what flies
     qtbot.waitUntil(lambda: win.station.flight_outcome is not None, timeout=FLIGHT_S * 1000)
     assert win.station.flight_outcome in ("disarmed", "finished"), win.station.flight_outcome
+    flown = win.station.real_flight                                       # judged as a verification run is
+    assert flown is not None and flown.passed, (flown and flown.to_dict(), win.session_log.toPlainText()[-1500:])
+    qtbot.waitUntil(lambda: "flown against the STL: PASS" in win.session_log.toPlainText(), timeout=5000)
     assert len(win.map.trail) > 20
     trail_east = [x for x, _ in win.map.trail]
     assert max(trail_east) - min(trail_east) > 30                         # it went somewhere
@@ -108,7 +112,10 @@ def test_operator_flow_from_the_sentence_to_a_flown_mission(qtbot, sar, tmp_path
     viewer = window(qtbot, sar.world)
     r = viewer.open_log(log)
     assert r is not None and len(r) > 20 and viewer.replay_bar.isVisible()
-    assert r.stl == m.stl.text() and r.verification["verdict"] == "PASS"
+    assert r.stl == m.stl.text() and r.verification["verdict"] == "PASS" and r.real_flight["verdict"] == "PASS"
+    # the verification flight (20x, logged on vehicle time) and the flight overlap on the log's
+    # clock: the replay is the last flight alone, not the two interleaved
+    assert r.flights == 2 and float(np.linalg.norm(np.diff(r.p, axis=0), axis=1).max()) < 10.0
     assert len(viewer.verify.rho_plot.listDataItems()) == 8                 # the plots replay too
     altitude = viewer.verify._kin["altitude (m)"].getData()[1]
     assert altitude.max() == pytest.approx(r.p[:, 2].max(), abs=1.0)       # resampled every dt from the track

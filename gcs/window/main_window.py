@@ -252,7 +252,9 @@ class StationWindow(QMainWindow):
         self.replay_slider.setValue(max(len(r) - 1, 0))
         self._replay_at(self.replay_slider.value())
         verdict = (r.verification or {}).get("verdict", "-")
-        self.say(f"replaying {r.path}: {len(r)} telemetry samples, STL {r.stl}, verification {verdict}")
+        flown = f", the flight {r.real_flight['verdict']}" if r.real_flight else ""
+        self.say(f"replaying {r.path}: the last of {r.flights} flight(s), {len(r)} telemetry samples, STL {r.stl}, "
+                 f"verification {verdict}{flown}")
         return r
 
     def _replay_series(self, r: replay_log.Replay) -> dict:
