@@ -519,8 +519,8 @@ class Station:
         kind, *rest = item
         if kind == "run":
             self.emit(VerifyProgress(*rest))
-        elif kind == "event":
-            self._vehicle_said(rest[0])
+        elif kind == "event":           # the verification SITL's words: the session log's, not the vehicle panel's
+            self.emit(Note(rest[0], "vehicle"))
         elif kind == "sample":
             self._logged("live", *rest)
 
