@@ -242,12 +242,20 @@ class Logbook:
 
     def telemetry(self, flight: Flight, world: World, t_offset: float | None = None) -> None:
         """Every sample at run time ``t_offset + (vehicle time - first sample time)``; without
-        ``t_offset`` the flight ends now. Written in time order across its topics."""
+        ``t_offset`` the flight ends now; never before the end of the flight logged before it.
+        Written in time order across its topics."""
         if not len(flight):
             return
         t0 = float(flight.t[0])
         if t_offset is None:
             t_offset = (self.now() - self.start_ns) / 1e9 - (float(flight.t[-1]) - t0)
+        # A SITL flight at 20x spans more vehicle time than wall time: placed from when it began, it
+        # reaches past the start of the next flight. That one then goes after it, whole, rather than
+        # having its first samples squeezed 1 ns apart (each topic's times increase).
+        with self._lock:
+            last = self._last.get("/telemetry/pose")
+        if last is not None and self.at(t_offset) <= last:
+            t_offset += (last - self.at(t_offset)) / 1e9 + 1e-3
         # A sample that came before the first position (vehicle time unknown then) is put at it.
         ns = lambda t: self.at(t_offset + max(t, t0) - t0)  # noqa: E731
         p, _ = flight.local(world)

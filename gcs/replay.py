@@ -4,6 +4,7 @@ the STL and the verification. No Qt here; the window renders it with a time slid
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,8 +52,7 @@ def load(path: str | Path) -> Replay:
     try:
         with open(path, "rb") as f:
             protobuf, decoders = DecoderFactory(), {}
-            # in the order written: each flight's telemetry is one block (see ``_last_flight``)
-            for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            for schema, channel, message in make_reader(f).iter_messages():
                 topic = channel.topic
                 if channel.message_encoding == "protobuf" and topic in PROTO_TOPICS:
                     if channel.id not in decoders:
@@ -80,8 +80,6 @@ def load(path: str | Path) -> Replay:
     flights = _flights(t, p)
     if flights:
         t, p = t[flights[-1]:], p[flights[-1]:]
-    modes.sort()
-    status.sort()
     t0 = t[0] if t else 0
     sec = lambda ns: (ns - t0) / 1e9  # noqa: E731
     plan = (last.get("/plan") or {}).get("trajectory")
@@ -95,20 +93,18 @@ def load(path: str | Path) -> Replay:
                   (last.get("/verification/real_flight") or {}).get("real_flight"), len(flights))
 
 
-MAX_SPEED = 30.0    # m/s: faster than any multirotor of this class; a step faster is another flight
+MAX_SPEED = 30.0    # m/s: faster than any multirotor of this class
+MAX_GAP_S = 5.0     # s without telemetry: another flight (a flight streams at 2 Hz or more)
 
 
 def _flights(t: list[int], p: list[tuple]) -> list[int]:
-    """Where each logged flight's telemetry starts (samples in the order written, t in ns). A
-    verification flight at 20x is logged on vehicle time from when it began, so it reaches past
-    the wall time at which the next flight (the real one) begins: a block that goes back in time
-    is a new flight; so is one that starts where no vehicle could have flown to since."""
+    """Where each logged flight's telemetry starts (t in ns). The logbook writes each flight after
+    the one before it (``Logbook.telemetry``): a new flight is where the track jumps further than
+    a vehicle can fly in the time between, or resumes after a silence."""
     starts = []
     for i in range(len(t)):
-        if i == 0 or t[i] < t[i - 1]:
-            starts.append(i)
-            continue
-        step = float(np.linalg.norm(np.subtract(p[i], p[i - 1])))
-        if step > 2.0 and step > MAX_SPEED * (t[i] - t[i - 1]) / 1e9:
+        dt = (t[i] - t[i - 1]) / 1e9 if i else math.inf
+        step = float(np.linalg.norm(np.subtract(p[i], p[i - 1]))) if i else 0.0
+        if dt > MAX_GAP_S or (step > 2.0 and step > MAX_SPEED * dt):
             starts.append(i)
     return starts

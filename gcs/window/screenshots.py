@@ -96,7 +96,7 @@ def shoot(out: Path, sitl_speed: float = 5.0) -> list[Path]:
     win = _window(sar.world)
     r = win.open_log(log)
     win.replay_slider.setValue(len(r) * 2 // 3)
-    win.bottom_tabs.setCurrentIndex(1)
+    win.bottom_tabs.setCurrentIndex(0)          # the plots replay too, the slider's time as a cursor
     save(win, "7-replay")
     win.close()
     return saved
