@@ -246,7 +246,7 @@ class StationWindow(QMainWindow):
             self.map.highlight(())
         self.map.show_plan(r.planned, r.planned_t)
         self.map.set_track(r.p)
-        self.verify.show_series(self._replay_series(r))
+        self.verify.show_series(self._replay_series(r), "the replayed flight")
         self.replay_bar.setVisible(bool(len(r)))
         self.replay_slider.setRange(0, max(len(r) - 1, 0))
         self.replay_slider.setValue(max(len(r) - 1, 0))
@@ -380,8 +380,10 @@ class StationWindow(QMainWindow):
         self.say(f"uploaded {e.items} mission items")
 
     def _note(self, e: st.Note) -> None:
-        if not e.text.startswith(PROGRESS):       # the vehicle panel shows the current item
-            self.say(e.text)
+        if e.text.startswith(PROGRESS):            # the vehicle panel shows the current item
+            return
+        # the verification SITL's words are not the connected vehicle's
+        self.say(f"verification SITL, {e.text}" if e.stage == "vehicle" and "verify" in self.jobs else e.text)
 
     def _flight_ended(self, e: st.FlightEnded) -> None:
         judged = ""

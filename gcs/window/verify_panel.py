@@ -146,9 +146,10 @@ class VerifyPanel(QWidget):
         self.table.resizeColumnsToContents()
         self.show_series(series)
 
-    def show_series(self, series: dict) -> None:
+    def show_series(self, series: dict, of: str = "worst run") -> None:
         """The robustness, altitude and speed curves (of the worst verification run, or of a
         replayed log)."""
+        self.rho_plot.setTitle(f"robustness over time ({of})")
         self._clear_plots()
         if not series:
             return
