@@ -240,7 +240,7 @@ def _prepare(req: Request, res: Result, station, say, lap, translation) -> bool:
     c = res.compiled
     say("compile", f"{len(c.mission.items)} mission items ({len(c.keyframes)} waypoints of "
         f"{len(res.plan.trajectory)} plan steps), predicted robustness {c.robustness:.2f} m, "
-        f"timing slack {c.slack_s:.1f} s; {res.plan_file}")
+        f"timing slack {c.slack_s:.1f} s" + (f"; {res.plan_file}" if res.plan_file else ""))
     return True
 
 

@@ -225,3 +225,25 @@ def test_verdicts_come_after_the_flight_and_the_vehicle_frame_follows_it(logfile
     assert all(xyz(t.translation) == xyz(p.pose.position) and (t.rotation.w, *xyz(t.rotation)) ==
                (p.pose.orientation.w, *xyz(p.pose.orientation)) and t.timestamp.seconds == p.timestamp.seconds
                and t.timestamp.nanos == p.timestamp.nanos for t, p in zip(tf, poses))
+
+
+def test_a_flight_logged_over_the_one_before_goes_after_it_whole_and_replays_alone(tmp_path):
+    """A 20x verification logged from when it began reaches past the start of the flight after it
+    (placed to end now): the second goes after the first with its own sample spacing, not squeezed
+    1 ns apart, and the replay is the second flight alone."""
+    from skyspec.gcs import replay
+    spec, plan = sar()
+    c = compile_plan(plan, spec)
+    first, second = synthetic_flight(spec.world, c.mission, plan), synthetic_flight(spec.world, c.mission, plan)
+    with Logbook(tmp_path / "two.mcap") as log:
+        log.telemetry(first, spec.world, t_offset=0.0)       # spans 70 s of the log from its start
+        log.telemetry(second, spec.world)                    # "ends now": would begin 70 s back
+    with open(tmp_path / "two.mcap", "rb") as f:
+        t = np.array([m.log_time for _, _, m in make_reader(f).iter_messages(topics=["/telemetry/pose"])]) / 1e9
+    assert len(t) == 2 * len(first)
+    np.testing.assert_allclose(np.diff(t[len(first):]), np.diff(second.t), atol=1e-6)   # 0.2 s apart, kept
+    assert t[len(first)] > t[len(first) - 1]
+    r = replay.load(tmp_path / "two.mcap")
+    assert r.flights == 2 and len(r) == len(second)
+    np.testing.assert_allclose(r.t, second.t - second.t[0], atol=1e-6)
+    assert_clean(tmp_path / "two.mcap")
