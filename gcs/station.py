@@ -285,6 +285,7 @@ class Station:
         self._worker = work.Worker(self._progress, inline=inline)
         self._vehicle = cf.ThreadPoolExecutor(1, thread_name_prefix="station-vehicle")
         self._log_lock = threading.Lock()
+        self._guards_lock = threading.RLock()
         self._log = Logbook(log) if log else _NoLog()
         self.plan_file = Path(plan_file) if plan_file else (self._log.path.with_suffix(".plan") if log else None)
         if instruction is not None:
@@ -657,7 +658,11 @@ class Station:
         return Guards(up, start, self.connected, why)
 
     def _guards(self) -> None:
-        self.emit(self.guards())
+        # computed and emitted under one lock: threads that change the state at once (the link
+        # watcher seeing silence, the flight watcher ending on it) emit in the order they computed,
+        # so the last guards a face renders are the current ones
+        with self._guards_lock:
+            self.emit(self.guards())
 
     def _refuse(self, guard: bool, what: str) -> None:
         if not guard:
