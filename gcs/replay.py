@@ -1,9 +1,10 @@
 """A recorded session read back from its MCAP log (the station's logbook) for replay: the
-planned path, the flown track on the log's clock, the vehicle's modes and status text, the STL
-and the verification. No Qt here; the window renders it with a time slider."""
+planned path, the last flight's track on the log's clock, the vehicle's modes and status text,
+the STL and the verification. No Qt here; the window renders it with a time slider."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,8 @@ class Replay:
     modes: tuple[tuple[float, str], ...] = ()
     status: tuple[tuple[float, str], ...] = ()
     notes: tuple[str, ...] = field(default=())
+    real_flight: dict | None = None    # the last flight of the vehicle, judged against the STL
+    flights: int = 0                   # flights in the log; t and p are the last one's
 
     def __len__(self) -> int:
         return len(self.t)
@@ -56,7 +59,11 @@ def load(path: str | Path) -> Replay:
                         decoders[channel.id] = protobuf.decoder_for(channel.message_encoding, schema)
                     decoded = decoders[channel.id](message.data)
                 if channel.message_encoding == "json":
-                    last[topic] = json.loads(message.data)
+                    record = json.loads(message.data)
+                    if topic == "/verification":      # a SITL verification, its first attempt, or a flight judged
+                        topic = next((f"/verification/{k}" for k in ("real_flight", "first_attempt") if k in record),
+                                     topic)
+                    last[topic] = record
                     if topic == "/telemetry/mode":
                         modes.append((message.log_time, last[topic]["mode"]))
                 elif topic == "/telemetry/pose":
@@ -70,6 +77,9 @@ def load(path: str | Path) -> Replay:
     except (McapError, OSError, ValueError) as e:
         raise InputError(f"cannot read {path} as an MCAP log: {e}", where=str(path),
                          expected="an MCAP file the station wrote") from None
+    flights = _flights(t, p)
+    if flights:
+        t, p = t[flights[-1]:], p[flights[-1]:]
     t0 = t[0] if t else 0
     sec = lambda ns: (ns - t0) / 1e9  # noqa: E731
     plan = (last.get("/plan") or {}).get("trajectory")
@@ -79,4 +89,22 @@ def load(path: str | Path) -> Replay:
                   np.asarray(plan["t"], dtype=float) if plan and "t" in plan else None,
                   stl_rec.get("repaired") or stl_rec.get("original"), (last.get("/instruction") or {}).get("text"),
                   last.get("/verification"), tuple((sec(s), m) for s, m in modes),
-                  tuple((sec(s), m) for s, m in status), tuple(notes))
+                  tuple((sec(s), m) for s, m in status), tuple(notes),
+                  (last.get("/verification/real_flight") or {}).get("real_flight"), len(flights))
+
+
+MAX_SPEED = 30.0    # m/s: faster than any multirotor of this class
+MAX_GAP_S = 5.0     # s without telemetry: another flight (a flight streams at 2 Hz or more)
+
+
+def _flights(t: list[int], p: list[tuple]) -> list[int]:
+    """Where each logged flight's telemetry starts (t in ns). The logbook writes each flight after
+    the one before it (``Logbook.telemetry``): a new flight is where the track jumps further than
+    a vehicle can fly in the time between, or resumes after a silence."""
+    starts = []
+    for i in range(len(t)):
+        dt = (t[i] - t[i - 1]) / 1e9 if i else math.inf
+        step = float(np.linalg.norm(np.subtract(p[i], p[i - 1]))) if i else 0.0
+        if dt > MAX_GAP_S or (step > 2.0 and step > MAX_SPEED * dt):
+            starts.append(i)
+    return starts

@@ -20,6 +20,7 @@ from skyspec.missions.spec import bind
 
 from .. import replay as replay_log
 from .. import station as st
+from ..link import PROGRESS
 from .map_view import MapView
 from .mission_panel import MissionPanel, diff_html
 from .vehicle_panel import VehiclePanel
@@ -85,7 +86,7 @@ class StationWindow(QMainWindow):
                           st.RepairProposed: self._repair_proposed, st.RepairApplied: self._repair_applied,
                           st.VerifyProgress: self._verify_progress, st.Verified: self._verified,
                           st.LinkChanged: self._link_changed, st.Telemetry: self._telemetry,
-                          st.StatusText: self._status_text, st.Note: lambda e: self.say(e.text), st.Uploaded: self._uploaded,
+                          st.StatusText: self._status_text, st.Note: self._note, st.Uploaded: self._uploaded,
                           st.FlightEnded: self._flight_ended, st.Guards: self.vehicle.render_guards}
 
         m, v = self.mission, self.vehicle
@@ -245,19 +246,30 @@ class StationWindow(QMainWindow):
             self.map.highlight(())
         self.map.show_plan(r.planned, r.planned_t)
         self.map.set_track(r.p)
+        self.verify.show_series(self._replay_series(r), "the replayed flight")
         self.replay_bar.setVisible(bool(len(r)))
         self.replay_slider.setRange(0, max(len(r) - 1, 0))
         self.replay_slider.setValue(max(len(r) - 1, 0))
         self._replay_at(self.replay_slider.value())
         verdict = (r.verification or {}).get("verdict", "-")
-        self.say(f"replaying {r.path}: {len(r)} telemetry samples, STL {r.stl}, verification {verdict}")
+        flown = f", the flight {r.real_flight['verdict']}" if r.real_flight else ""
+        self.say(f"replaying {r.path}: the last of {r.flights} flight(s), {len(r)} telemetry samples, STL {r.stl}, "
+                 f"verification {verdict}{flown}")
         return r
+
+    def _replay_series(self, r: replay_log.Replay) -> dict:
+        """The plots of the replayed track against the log's STL (none for another world's log)."""
+        try:
+            return st.replay_series(bind(r.stl, self.station.world), r.t, r.p) if r.stl and len(r) else {}
+        except SkyspecError:
+            return {}
 
     def _replay_at(self, i: int) -> None:
         r = self.replay
         if r is None or not len(r):
             return
         self.map.move_vehicle(float(r.p[i, 0]), float(r.p[i, 1]), float("nan"), trail=False)
+        self.verify.set_cursor(float(r.t[i]))
         self.replay_label.setText(f"t = {r.t[i]:6.1f} s   alt {r.p[i, 2]:5.1f} m   {r.mode_at(r.t[i])}")
 
     def say(self, text: str) -> None:
@@ -367,6 +379,16 @@ class StationWindow(QMainWindow):
     def _uploaded(self, e: st.Uploaded) -> None:
         self.say(f"uploaded {e.items} mission items")
 
+    def _note(self, e: st.Note) -> None:
+        if e.text.startswith(PROGRESS):            # the vehicle panel shows the current item
+            return
+        # the verification SITL's words are not the connected vehicle's
+        self.say(f"verification SITL, {e.text}" if e.stage == "vehicle" and "verify" in self.jobs else e.text)
+
     def _flight_ended(self, e: st.FlightEnded) -> None:
-        self.say(f"flight ended: {e.outcome}")
-        self.vehicle.say(f"[station] flight ended: {e.outcome}")
+        judged = ""
+        if e.run is not None:
+            judged = (f"; flown against the STL: {'PASS' if e.run.passed else 'FAIL'}, margin {e.run.robustness:+.2f} m"
+                      if e.run.report is not None else f"; not judged: {e.run.error}")
+        self.say(f"flight ended: {e.outcome}{judged}")
+        self.vehicle.say(f"[station] flight ended: {e.outcome}{judged}")
