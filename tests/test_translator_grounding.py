@@ -171,3 +171,21 @@ def test_an_alias_with_its_article_is_lifted(town):
     lifted = lift("check the pit first, then the memorial", town)
     assert lifted.text == "check the search_1 first, then the target_2"
     assert [g.regions for g in lifted.regions.values()] == [("quarry_pit",), ("war_memorial",)]
+
+
+def test_a_region_said_by_its_initials_in_capitals_is_that_region():
+    from skyspec.translator.grounding import resolve
+    world = load_world(ROOT / "translator/data/worlds/ember_ridge_fire.world.yaml")
+    g = resolve("the ICP", world)
+    assert g.regions == ("incident_command_post",) and g.typo_of
+    with pytest.raises(InputError):
+        resolve("icp", world)            # lower case: a word, not initials
+
+
+def test_either_before_a_part_two_regions_share_offers_the_choice():
+    from skyspec.translator.grounding import AmbiguousRegionError, resolve
+    world = load_world(ROOT / "translator/data/worlds/ember_ridge_fire.world.yaml")
+    g = resolve("either lookout tower", world)
+    assert set(g.regions) == {"north_lookout_tower", "south_lookout_tower"} and g.group
+    with pytest.raises(AmbiguousRegionError):
+        resolve("the lookout tower", world)

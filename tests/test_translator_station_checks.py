@@ -142,3 +142,67 @@ def test_an_instruction_that_corrects_itself_is_asked_back():
     with pytest.raises(InputError, match="corrects itself"):
         translate("reach R_g within 90 seconds... no, make it two minutes")
     assert lexicon.CORRECTION.search("reach the gate, then the shed") is None
+
+
+@pytest.mark.parametrize("said,seconds", [("within 1 minute 30 seconds", 90), ("you've got one minute thirty", 90),
+                                          ("in 2 mins 15, then home", 135), ("within a minute and 20 seconds", 80)])
+def test_minutes_and_seconds_are_one_duration(said, seconds):
+    text, _ = units.to_steps(units.spelled_numbers(said)[0], 1.0)
+    assert f"{seconds} steps" in text and text.count("steps") == 1
+
+
+def test_a_bare_number_after_minutes_is_seconds_only_at_the_end_of_a_clause():
+    text, _ = units.to_steps("in 2 minutes 30 m above the pad", 1.0)
+    assert "120 steps 30 m" in text
+
+
+def test_rtb_to_a_named_place_is_only_the_verb():
+    text, notes = lexicon.spell_out("then RTB to the lodge by 9 minutes, RTB by 10")
+    assert text == "then return to the lodge by 9 minutes, return to base by 10" and len(notes) == 2
+
+
+@pytest.mark.parametrize("said", ["either order", "in either order", "either one first", "whichever order", "any sequence"])
+def test_ways_of_leaving_the_order_open_are_read_as_any_order(said):
+    text, notes = lexicon.plain_order(f"visit area 1 and area 2, {said}, within 90 s")
+    assert "in any order" in text and "either" not in text and notes
+
+
+def test_a_deadline_followed_by_a_later_one_is_not_for_the_whole_mission():
+    text = "hover over search_1 for 10 steps, done by 50 steps, then home by 80 steps"
+    _check_whole_deadline(stl.parse("F[0:40](G[0:10](search_1))&F[50:80](home)"), text)
+    with pytest.raises(Misreading):
+        _check_whole_deadline(stl.parse("F[0:90](search_1)"), "reach search_1, all done by 50 steps")
+
+
+def test_a_wait_restated_as_an_avoidance_is_dropped_only_where_the_words_keep_that_region_out():
+    from skyspec.translator.station import _until_restated
+    reading = stl.parse("(~search_1)U[0:110](search_2)&F[0:110](search_1)&G[0:110](~search_1)")
+    kept_out = "don't go into search_1 until you have passed search_2, search_1 within 110 steps"
+    assert _until_restated(reading, kept_out) == stl.parse("(~search_1)U[0:110](search_2)&F[0:110](search_1)")
+    swapped = "search_2 is forbidden until you have crossed search_1, search_2 within 110 steps"
+    assert _until_restated(reading, swapped) == reading       # the model swapped them: keep the contradiction
+    plain = stl.parse("F[0:60](search_1)&G[0:60](~search_2)")
+    assert _until_restated(plain, "reach search_1, avoid search_2") == plain
+
+
+def test_limit_clauses_are_the_clauses_that_say_only_a_limit():
+    from skyspec.translator.station import limit_clauses
+    z, vx = (("z", 1.0),), (("vx", 1.0),)
+    got = limit_clauses("loiter over target_1 for 20 steps, done within 90 steps, at more than 24 m altitude", {24: 24.38})
+    assert [b for _, _, b in got] == [(stl.Linear(z, ">=", 25.0),)]          # 80 ft: the floor rounded up
+    got = limit_clauses("go no faster than 4 m/s, target_1 within 180 steps, stay below 50 m", {})
+    assert got[0][2][:2] == (stl.Linear(vx, "<=", 4.0), stl.Linear(vx, ">=", -4.0)) and len(got[0][2]) == 4
+    assert got[1][2] == (stl.Linear(z, "<=", 50.0),)
+    for text in ("at least 2 m/s on the way to target_1", "keep between 30 and 50 m", "speed 5 m/s",
+                 "stay above 30 m over target_1"):
+        assert limit_clauses(text, {}) == [], text
+
+
+def test_a_visit_the_words_do_not_ask_for_is_a_misreading():
+    from skyspec.translator.station import _check_visits_said
+    lifted = lift("sweep area 2 and area 1 by 100 s, back to launch pt by 160 s", SAR)
+    names = sorted(lifted.regions)
+    twice = stl.parse(f"F[0:100]({names[0]})&F[0:100]({names[1]})&F[100:160]({names[1]})")
+    with pytest.raises(Misreading, match="more often"):
+        _check_visits_said(twice, lifted.text, lifted)
+    _check_visits_said(stl.parse(f"F[0:100]({names[0]})&F[0:100]({names[1]})"), lifted.text, lifted)

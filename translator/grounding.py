@@ -142,6 +142,17 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     return list(hits.values())
 
 
+_CHOOSE = re.compile(r"^(?:either|one\s+of\s+the)\s+", re.I)
+
+
+def _acronym(bare: str, world: World) -> tuple | None:
+    """(region, its name or alias) of the one region whose name's words begin with the letters of
+    ``bare`` ('ICP' for incident command post, written in capitals), else None."""
+    hits = {r.name: (r, n) for r in world.regions for n in (r.name, *r.aliases)
+            if len(name_key(n).split()) == len(bare) and "".join(w[0] for w in name_key(n).split()) == bare.lower()}
+    return next(iter(hits.values())) if len(hits) == 1 else None
+
+
 def _skips_middle(words: list[str], name: list[str]) -> bool:
     """'south breach' for south levee breach: the name's first and last words, with some between left out."""
     if len(words) < 2 or words[0] != name[0] or words[-1] != name[-1]:
@@ -190,8 +201,14 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
     part = _partial(bare, world, article)
     if len(part) == 1:
         return Grounded(mention, (part[0][0].name,), part[0][0].kind, False, typo_of=part[0][1])
+    if part and _CHOOSE.match(mention) and len({r.kind for r, _ in part}) == 1:
+        # "either lookout tower" with a north and a south one: the operator offers the choice
+        return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, True)
     if part:
         raise AmbiguousRegionError(mention, [r.name for r, _ in part], where=where)
+    acronym = _acronym(bare, world) if bare.isalpha() and bare.isupper() and 2 <= len(bare) <= 5 else None
+    if acronym is not None:     # "the ICP" for incident_command_post
+        return Grounded(mention, (acronym[0].name,), acronym[0].kind, False, typo_of=acronym[1])
     part = _partial(sing, world, article) if sing else []
     if part:      # "both car parks": the regions whose names end so
         return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, len(part) > 1,

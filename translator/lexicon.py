@@ -159,7 +159,7 @@ STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on)|\b(?:fly
                + NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 KEEP_OUT_CUE = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
                 r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|" + NOT +
-                r"\s+(?:enter|go\s+into|fly\s+into|fly\s+over|overfly))\s+(?:the\s+)?")
+                r"\s+(?:enter(?:ing)?|go(?:ing)?\s+(?:into|in)|fly(?:ing)?\s+(?:into|over)|overfly(?:ing)?))\s+(?:the\s+)?")
 
 
 def _words(s: str) -> str:
@@ -224,6 +224,18 @@ THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?then\s+(?:to\s+|over\s+
 EITHER = re.compile(r"\beither\s+" + _PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
 
 
+# Ways of leaving the order open that say "either" or "first" ("either order", "either one first"),
+# which a reader would take for a choice or an order: written as "in any order" before the model reads.
+_ORDER_OPEN = re.compile(r"(?:\bin\s+)?\b(?:either\s+(?:order|way\s+round|one\s+first)|whichever\s+(?:order|first|one\s+first)|"
+                         r"any\s+sequence|in\s+no\s+set\s+order|order\s+of\s+your\s+choosing)\b", re.IGNORECASE)
+
+
+def plain_order(text: str) -> tuple[str, list[str]]:
+    """The text with its ways of leaving the order open written as "in any order", and a note for each."""
+    notes = [f"read {m.group()!r} as 'in any order'" for m in _ORDER_OPEN.finditer(text)]
+    return _ORDER_OPEN.sub("in any order", text), notes
+
+
 def any_order(text: str) -> str | None:
     """The words that leave the order open, if the text has them."""
     low = " ".join(text.lower().split())
@@ -248,11 +260,18 @@ ABBREVIATIONS = {"rtb": "return to base", "rth": "return home", "rtl": "return t
 _ABBREVIATION = re.compile(r"\b(" + "|".join(ABBREVIATIONS) + r")\b", re.IGNORECASE)
 
 
+# "RTB to the lodge" names where: only the verb is spelt out there, else a 'base' is invented.
+_ABBREVIATION_TO = re.compile(r"\b(" + "|".join(ABBREVIATIONS) + r")\b(?=\s+(?:back\s+)?(?:to|at|into|onto|over)\b)",
+                              re.IGNORECASE)
+
+
 def spell_out(text: str) -> tuple[str, list[str]]:
     """The text with its radio short forms spelt out, and a note for each."""
+    notes = [f"read {m.group()!r} as 'return'" for m in _ABBREVIATION_TO.finditer(text)]
+    text = _ABBREVIATION_TO.sub("return", text)
     found = list(dict.fromkeys(m.group() for m in _ABBREVIATION.finditer(text)))
     return (_ABBREVIATION.sub(lambda m: ABBREVIATIONS[m.group().lower()], text),
-            [f"read {a!r} as {ABBREVIATIONS[a.lower()]!r}" for a in found])
+            notes + [f"read {a!r} as {ABBREVIATIONS[a.lower()]!r}" for a in found])
 
 
 # A deadline for the whole mission ("all done within 180 steps", "the whole thing must be done by

@@ -130,7 +130,7 @@ def _and_list(names: list[str], conjunction: str = "and") -> str:
     return ("either " if conjunction == "or" else "") + ", ".join(names[:-1]) + f" {conjunction} " + names[-1]
 
 
-_CHOICE = re.compile(r"\b(?:any|one|either)(?:\s+of)?(?:\s+the)?\s+$", re.I)
+_CHOICE = re.compile(r"\b(?:any|one|either)(?:\s+of)?(?:\s+the)?(?:\s+(?:two|three|four|\d+))?\s+$", re.I)
 
 
 # a list of numbers, not a duration or a height ("the rescue areas 60 steps" names no area 60)

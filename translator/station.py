@@ -137,6 +137,8 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
                           for m in re.finditer(re.escape(name), text)]
     spelt, notes = lexicon.spell_out(instruction)
+    spelt, more = lexicon.plain_order(spelt)
+    notes += more
     # numbers in words become digits first; a region's name keeps its words ("area twelve")
     digits_text, more = units.spelled_numbers(spelt, spans(spelt))
     notes += more
@@ -169,6 +171,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         if r is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read on its own, inside "
                       f"{lifted.regions[e.placeholder].mention!r} for all of it")
+        elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
+                      f"speed limits, which are kept for all of it")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -199,12 +204,13 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
 
 
 def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dict | None = None,
-          inside: str | None = None, **kw) -> _Reading:
+          inside: str | None = None, limits: tuple[stl.Linear, ...] = (), **kw) -> _Reading:
     """Decode and check one reading: grounded, free of contradictions, nothing the operator named
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it.
-    ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out."""
+    ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out;
+    ``limits``: height and speed bounds kept for all of its time, their words cut out likewise."""
     d = dec(**kw)
-    raw = _stay_inside(d.formula, inside)
+    raw = _stay_inside(_until_restated(d.formula, model_text), inside, limits)
     if world is None:
         _check_shape(raw)
         _check_whole_deadline(raw, model_text)
@@ -234,16 +240,17 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
             raise e
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
-        raw = _stay_inside(d.formula, inside)
+        raw = _stay_inside(_until_restated(d.formula, model_text), inside, limits)
         formula, groundings, added = ground(raw, world, lifted.regions)
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_shape(raw)
     _check_whole_deadline(raw, model_text)
-    _check_nothing_invented(raw, model_text, floors or {})
+    _check_nothing_invented(_without(raw, limits), model_text, floors or {})    # the limits are the operator's
     _check_limits_kept(raw, model_text, floors or {})
     _check_hold_kept(raw, model_text)
+    _check_visits_said(raw, model_text, lifted)
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
@@ -254,10 +261,113 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _stay_inside(f: stl.Formula, corridor: str | None) -> stl.Formula:
-    if corridor is None:
+def _until_restated(f: stl.Formula, text: str) -> stl.Formula:
+    """"Don't enter B until you have passed A, and reach B by T": the model writes the wait as
+    (~B) U (A) and often the "don't enter B" once more as an avoidance of B for the whole time, which
+    then forbids the B it must reach. That avoidance says again what the wait says: it goes. Only
+    then: B is waited for in an Until and reached, and the operator's words keep B out (and not the
+    region waited for): a model that swapped the two regions keeps its contradiction, and is refused.
+    A region avoided and never reached stays avoided."""
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    waited = {k.left.child.name for k in kids if isinstance(k, stl.Until) and isinstance(k.left, stl.Not)
+              and isinstance(k.left.child, stl.Atom)}
+    reached = {k.child.name for k in kids if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom)}
+    said_out = lexicon.keeps_out(text)
+    firsts = {a for k in kids if isinstance(k, stl.Until) for a in stl.atoms(k.right)}
+    restated = [k for k in kids if isinstance(k, stl.Always) and isinstance(k.child, stl.Not)
+                and isinstance(k.child.child, stl.Atom) and k.child.child.name in waited & reached & said_out
+                and not firsts & said_out]
+    if not restated:
         return f
-    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), stl.Always(0, stl.horizon(f), stl.Atom(corridor))))
+    rest = tuple(k for k in kids if k not in restated)
+    return rest[0] if len(rest) == 1 else stl.And(rest)
+
+
+def _stay_inside(f: stl.Formula, corridor: str | None, limits: tuple[stl.Linear, ...] = ()) -> stl.Formula:
+    """The reading kept in ``corridor`` and within ``limits`` for all of its time."""
+    kept = ([stl.Atom(corridor)] if corridor is not None else []) + list(limits)
+    if not kept:
+        return f
+    end = stl.horizon(f)
+    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), *(stl.Always(0, end, k) for k in kept)))
+
+
+def _without(f: stl.Formula, limits: tuple[stl.Linear, ...]) -> stl.Formula:
+    """``f`` less the always-terms of ``limits`` that `_stay_inside` added."""
+    if not limits or not isinstance(f, stl.And):
+        return f
+    kept = tuple(k for k in f.children if not (isinstance(k, stl.Always) and k.child in limits))
+    return kept[0] if len(kept) == 1 else stl.And(kept)
+
+
+def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """No region is visited more often than the operator names it ("sweep A and B, back to launch pt"
+    read as a second visit of B): a visit the words do not ask for is the model's, not the mission's."""
+    visits = Counter(n.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Atom))
+    for name, k in visits.items():
+        if name in lifted.regions and k > len(re.findall(rf"\b{re.escape(name)}\b", text)):
+            raise Misreading(f"the translation visits {lifted.regions[name].mention!r} {k} times, more often than "
+                             "the instruction names it", raw, "an instruction the translator reads whole; try rephrasing it")
+
+
+# A clause of the instruction: what lies between its punctuation or an 'and' (not a range's 'and').
+_CLAUSE_CUT = re.compile(r"[,;:.!?]+\s*|\s+-+\s+|\s+(?:and|but|while)\s+(?!\d)", re.IGNORECASE)
+_SPEED_CAP = re.compile(r"\b(?:max(?:imum)?|limit|cap|top|under|below|at\s+most|up\s+to|no\s+(?:faster|more)|"
+                        r"not?\s+(?:over|exceed|above|more)|exceed(?:ing)?|slower|less\s+than|within)\b", re.IGNORECASE)
+_SPEED_MIN = re.compile(r"\b(?:min(?:imum)?|at\s+least|faster\s+than|no\s+slower|above|over)\b", re.IGNORECASE)
+_NEGATED = re.compile(r"\b(?:no|not|never|nothing|\w+n't(?:\s+\w+)?)\s+(?:go\s+)?(?:faster|over|above|more)\b", re.IGNORECASE)
+_PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
+
+
+def limit_clauses(text: str, floors: dict[int, float]) -> list[tuple[int, int, tuple[stl.Linear, ...]]]:
+    """(start, end, bounds) of each clause that says one height or speed limit and nothing else (no
+    region, no time): "stay above 24 m", "max 4 m/s", "at more than 40 m altitude". A floor that
+    `to_metric` rounded down is rounded up again; a speed bounds both horizontal axes both ways."""
+    out, last = [], 0
+    for cut in [*_CLAUSE_CUT.finditer(text), None]:
+        s, e = last, (cut.start() if cut else len(text))
+        last = cut.end() if cut else len(text)
+        clause = text[s:e]
+        found = [(v, kind) for v, kind, _ in units.measures(clause) if kind is not None]
+        if len(found) != 1 or _PLACEHOLDER.search(clause) or re.search(r"\bbetween\b", clause, re.IGNORECASE):
+            continue
+        value, kind = found[0]
+        if kind == "length":
+            ways = units.height_limits(clause)
+            if len(ways) != 1:
+                continue
+            z = (("z", 1.0),)
+            bounds = ((stl.Linear(z, ">=", float(math.ceil(floors.get(value, value)))),) if ways[0][1] == "floor"
+                      else (stl.Linear(z, "<=", float(value)),))
+        elif kind == "speed" and (_SPEED_CAP.search(clause) or _NEGATED.search(clause)) \
+                and not _SPEED_MIN.search(_NEGATED.sub("", clause)):
+            v = float(value)
+            bounds = tuple(stl.Linear(((axis, 1.0),), op, sign * v) for axis in ("vx", "vy")
+                           for op, sign in (("<=", 1), (">=", -1)))
+        else:
+            continue
+        out.append((s, e, bounds))
+    return out
+
+
+def _read_limits_apart(reader, text: str, lifted: Lifted, world: World | None, floors: dict, inside: str | None = None):
+    """A reading refused where the instruction also sets height or speed limits in clauses of their own:
+    read it again without those clauses, and keep the limits for all of the reading's time (the way
+    every convention writes them). None when there are none, or the rest cannot be read either."""
+    cut = limit_clauses(text, floors)
+    if not cut:
+        return None
+    pieces, last = [], 0
+    for s, e, _ in cut:
+        pieces.append(text[last:s].strip(" ,;:.-"))
+        last = e
+    pieces.append(text[last:].strip(" ,;:.-"))
+    rest = ", ".join(p for p in pieces if p)
+    limits = tuple(b for _, _, bounds in cut for b in bounds)
+    try:
+        return _read(reader(rest), rest, lifted, world, floors, inside=inside, limits=limits)
+    except InputError:
+        return None
 
 
 # what a cut leaves dangling: an auxiliary before it ("do|n't leave"), a joining word after it
@@ -371,6 +481,8 @@ def _check_whole_deadline(raw: stl.Formula, text: str) -> None:
     """Nothing of the reading lasts past a deadline the operator sets for the whole mission ("hold
     for 5 minutes, all done within 3"): a reading that does serves a longer mission than the one asked."""
     for m in lexicon.WHOLE_DEADLINE.finditer(text):
+        if any(int(later) > int(m.group("n")) for later in re.findall(r"(\d+) steps?\b", text[m.end():])):
+            continue    # "done by 90 s, then home by 150 s": that part is done by 90, not the mission
         end = stl.horizon(raw)
         if end > int(m.group("n")):
             raise Misreading(f"the translation lasts {end:g} steps, past {m.group()!r}", raw,

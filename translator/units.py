@@ -30,7 +30,10 @@ _HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS 
          r")\s+(?P<hu2>" + _UNIT_WORDS + r")\s+and\s+a\s+half)")
 # A clock time in minutes ("by minute 8", "between minute 6 and minute 9"): that many minutes from the start.
 _CLOCK = r"minute\s+(?P<cn>\d+(?:\.\d+)?)(?![\s-]*(?:s|secs?|seconds?|mins?|minutes?|h|hrs?|hours?)\b)"
-_RE = re.compile(r"(?<![\w.])(?:" + _HALF + "|" + _QTY + "|" + _CLOCK + r")(?![\w/])", re.IGNORECASE)
+# "1 minute 30 seconds", "one minute thirty" (a bare count only at the end of a clause): one duration.
+_COMPOUND = (r"(?P<mn>" + _COUNT + r")[\s-]+(?:mins?|minutes?)\s+(?:and\s+)?(?P<sn>\d+)"
+             r"(?:[\s-]*(?:s|secs?|seconds?)\b|(?=\s*(?:[,.;:!?)]|$)))")
+_RE = re.compile(r"(?<![\w.])(?:" + _COMPOUND + "|" + _HALF + "|" + _QTY + "|" + _CLOCK + r")(?![\w/])", re.IGNORECASE)
 # A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
 NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEP_WORDS = r"(?:time[\s-]?)?steps?"
@@ -205,7 +208,10 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
         if any(s <= m.start() < e for s, e in keep):
             return m.group()
         half = m.group("hn") or m.group("hn2")
-        if m.group("cn"):
+        if m.group("mn"):
+            whole = m.group("mn")
+            qty, unit = (float(whole) if whole.isdigit() else _WORDS[whole.lower()]) * 60 + float(m.group("sn")), "s"
+        elif m.group("cn"):
             qty, unit = float(m.group("cn")), "minutes"
         elif half:
             qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + 0.5
