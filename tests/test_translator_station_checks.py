@@ -206,3 +206,25 @@ def test_a_visit_the_words_do_not_ask_for_is_a_misreading():
     with pytest.raises(Misreading, match="more often"):
         _check_visits_said(twice, lifted.text, lifted)
     _check_visits_said(stl.parse(f"F[0:100]({names[0]})&F[0:100]({names[1]})"), lifted.text, lifted)
+
+
+def test_the_parts_of_a_mission_with_times_of_their_own():
+    from skyspec.translator.station import _phases
+    assert _phases("Loiter over search_1 for 15 steps, done within 80 steps, then come back home_1 by 120 steps.") == [
+        ("Loiter over search_1 for 15 steps, done within 80 steps", False), ("come back home_1 by 120 steps", True)]
+    # a part with no time of its own belongs to the next; one that only keeps a limit stands alone
+    assert _phases("Route: search_2, then search_3, then search_1, finished by 150 steps. Then home_1 by 200 steps. "
+                   "Stay above 25 m.") == [("Route: search_2 then search_3 then search_1, finished by 150 steps", False),
+                                           ("home_1 by 200 steps", True), ("Stay above 25 m", False)]
+    assert _phases("reach target_1 within 60 steps") == [("reach target_1 within 60 steps", False)]
+
+
+def test_two_regions_each_waiting_for_the_other_is_a_misreading():
+    with pytest.raises(Misreading, match="each waiting"):
+        _check_shape(stl.parse("(~a)U[0:90](b)&(~b)U[0:90](a)&F[0:90](b)"))
+
+
+def test_after_that_sets_an_order_like_then():
+    text = "first area 1, after that area 2, both within 120 steps"
+    with pytest.raises(Misreading):
+        _check(text, "F[0:120](search_1)&F[0:120](search_2)")

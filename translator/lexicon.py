@@ -219,7 +219,8 @@ ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you
              "order doesn't matter", "order does not matter", "no particular order", "in either order",
              "order of your choice", "your choice of order", "don't care about the order", "order is your call")
 _PH = r"(?:the\s+)?(?P<{}>[a-z]+_\d+)\b"
-THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?then\s+(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),
+THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?(?:then|after\s+that|afterwards|followed\s+by)\s*,?\s+"
+                  r"(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),
                   re.IGNORECASE)
 EITHER = re.compile(r"\beither\s+" + _PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
 

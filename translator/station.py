@@ -174,6 +174,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
                       f"speed limits, which are kept for all of it")
+        elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
+                      f"its own, a part that comes after another from that one's deadline")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -242,6 +245,13 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         d = dec(**kw, names=set(known) | set(lifted.regions))
         raw = _stay_inside(_until_restated(d.formula, model_text), inside, limits)
         formula, groundings, added = ground(raw, world, lifted.regions)
+    return _checked(d, raw, formula, groundings, added, model_text, lifted, world, floors, limits, misread)
+
+
+def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dict, added: list, model_text: str,
+             lifted: Lifted, world: World, floors: dict | None, limits: tuple[stl.Linear, ...] = (),
+             misread: stl.Formula | None = None) -> _Reading:
+    """The grounded reading checked against the operator's words (see `_read`)."""
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
@@ -394,6 +404,102 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
         return None
 
 
+# Where one part of a mission ends and the next begins: a sentence's end, or 'then' / 'after that'.
+_PHASE_CUT = re.compile(r"\s*(?:[.;!?]+\s+(?:(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)?|"
+                        r",?\s+(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)", re.IGNORECASE)
+_STEP_TIME = re.compile(r"\b\d+ steps?\b")
+_RETURN = re.compile(r"^(?:return|come\s+back|be\s+back|back|head\s+back|fly\s+back|get\s+back|go\s+home|"
+                     r"recover|home)\b", re.IGNORECASE)
+
+
+def _phases(text: str) -> list[tuple[str, bool]]:
+    """The parts of ``text`` that each carry a time of their own, and whether each starts after the one
+    before ('then', 'after that', a return home). A part with no time belongs to the part after it
+    ("area 2, then area 3, then area 1, finished by 150 steps" is one part), unless it only keeps the
+    vehicle out, in, or within a limit ("Stay above 25 m.")."""
+    pieces, last, after = [], 0, False
+    for m in [*_PHASE_CUT.finditer(text), None]:
+        piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
+        if piece:
+            pieces.append((piece, after or bool(_RETURN.match(piece))))
+        if m:
+            last, after = m.end(), bool(re.search(r"then|after", m.group(), re.IGNORECASE))
+    out: list[tuple[str, bool]] = []
+    carry: tuple[str, bool] | None = None
+    for piece, after in pieces:
+        if carry is not None:
+            piece, after = carry[0] + (" then " if after else ", ") + piece, carry[1]
+            carry = None
+        if not _STEP_TIME.search(piece) and _constraints(piece) is None:
+            carry = (piece, after)
+            continue
+        out.append((piece, after))
+    if carry is not None and out:
+        out[-1] = (out[-1][0] + ", " + carry[0], out[-1][1])
+    return out
+
+
+def _constraints(piece: str) -> list[stl.Formula] | None:
+    """What a part with no time says for the whole mission, when that is all it says: the regions its
+    words keep the vehicle out of or in, its height and speed limits (the bodies of the always-terms)."""
+    if _STEP_TIME.search(piece):
+        return None
+    names = set(_PLACEHOLDER.findall(piece))
+    out_, in_ = lexicon.keeps_out(piece), lexicon.keeps_in(piece)
+    limits = limit_clauses(piece, {})
+    if names - out_ - in_ or (out_ & in_) or not (names or limits):
+        return None
+    if not names and sum(e - s for s, e, _ in limits) < len(piece) - 2:
+        return None
+    return [*(stl.Not(stl.Atom(n)) for n in sorted(out_)), *(stl.Atom(n) for n in sorted(in_)),
+            *(b for _, _, bounds in limits for b in bounds)]
+
+
+def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction has parts with times of their own ("hover over A for
+    15 s, done by 80 s, then back home by 120 s"): each part read on its own, a part said to come after
+    the one before starting at that one's deadline, and what the parts keep for the whole mission kept
+    until its end. Checked against the whole instruction like any reading; None when it cannot be read so."""
+    parts = _phases(text)
+    if world is None or len(parts) < 2:
+        return None
+    tasks: list[stl.Formula] = []
+    kept: list[stl.Formula] = []
+    decoded: list[Decoded] = []
+    end = 0
+    for piece, after in parts:
+        said = _constraints(piece)
+        if said is not None:
+            kept += said
+            continue
+        d = reader(piece)()
+        decoded.append(d)
+        f = _until_restated(d.formula, piece)
+        start = end
+        for k in (f.children if isinstance(f, stl.And) else (f,)):
+            if isinstance(k, stl.Always) and k.a == 0 and isinstance(k.child, (stl.Atom, stl.Not, stl.Linear)):
+                kept.append(k.child)
+                continue
+            if after and tasks:
+                if not (isinstance(k, stl.Eventually) and k.a == 0 and k.b > start):
+                    return None
+                k = stl.Eventually(start, k.b, k.child)
+            tasks.append(k)
+            end = max(end, stl.horizon(k))
+    if not tasks or not decoded:
+        return None
+    kept = [k for k in dict.fromkeys(kept) if not isinstance(k, stl.Linear) or k not in tasks]
+    limits = tuple(k for k in kept if isinstance(k, stl.Linear))
+    raw = stl.And((*tasks, *(stl.Always(0, end, k) for k in kept)))
+    d = replace(decoded[0], formula=raw, think=" ; ".join(x.think for x in decoded if x.think),
+                forward_calls=sum(x.forward_calls for x in decoded))
+    try:
+        formula, groundings, added = ground(raw, world, lifted.regions)
+        return _checked(d, raw, formula, groundings, added, text, lifted, world, floors, limits)
+    except InputError:
+        return None
+
+
 def _check_shape(raw: stl.Formula) -> None:
     """Shapes no operator's mission has (the dataset and every convention the model was taught
     negate only a region, give every window a length, never offer a region as a choice with
@@ -413,6 +519,10 @@ def _check_shape(raw: stl.Formula) -> None:
             raise bad("offers a region as a choice with itself")
         if isinstance(n, stl.Until) and set(stl.atoms(n.left)) & set(stl.atoms(n.right)):
             raise bad("waits for a region before entering that same region")
+    waits = {(a, b) for _, n in stl.walk(raw) if isinstance(n, stl.Until) and isinstance(n.left, stl.Not)
+             for a in stl.atoms(n.left) for b in stl.atoms(n.right)}
+    if any((b, a) in waits for a, b in waits):
+        raise bad("has two regions each waiting for the other")
 
 
 def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, floors: dict | None = None):
