@@ -181,3 +181,26 @@ def test_the_papers_search_and_rescue_mission(translate):
     m = load_mission(ROOT / "missions/examples/sar.mission.yaml")
     t = translate(m.instruction, world=m.world)
     assert stl.canonical(t.formula) == stl.canonical(stl.parse(m.stl))
+
+
+@pytest.mark.parametrize("text,want", [
+    # a limit the first reading turned round or dropped: read apart and kept for the whole mission
+    ("Police request: get the drone onto the library roof inside a minute, flying above 30 m.",
+     "F[0:120](library roof)&G[0:120](z >= 30)"),
+    # a hold done by a deadline, then home by a later one: the later part starts at the first's deadline
+    ("Orbit over the library roof for 10 s, wrapping up by 50 s, and then have the drone back at the helipad by 80 s.",
+     "F[0:80](G[0:20](library roof))&F[100:160](helipad)"),
+    # minutes and seconds, one duration
+    ("get over the water tank, you've got one minute thirty", "F[0:180](water tank)"),
+])
+def test_operators_words_the_first_reading_misses(translate, text, want):
+    campus = load_world(CAMPUS)
+    t = translate(text, world=campus)
+    enforced = " & ".join(f"G[0:{stl.horizon(stl.parse(want)):g}](~{z})" for z in ("NFZ1", "NFZ2", "crane"))
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse(f"{want}&{enforced}")), (t.stl, t.reread)
+
+
+def test_a_wait_said_as_do_not_enter_until_is_one_wait(translate, sar):
+    t = translate("don't go into area 2 until you have checked in at area 3, and be in area 2 within 110 s", world=sar)
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse(
+        "(~R_s2)U[0:110](R_s3)&F[0:110](R_s2)&" + "&".join(f"G[0:110](~R_nf{i})" for i in range(1, 6))))
