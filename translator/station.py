@@ -401,7 +401,7 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
     try:
         return _read(reader(rest), rest, lifted, world, floors, inside=error.placeholder)
     except InputError:
-        return None
+        return _read_limits_apart(reader, rest, lifted, world, floors, inside=error.placeholder)
 
 
 # Where one part of a mission ends and the next begins: a sentence's end, or 'then' / 'after that'.
