@@ -228,3 +228,24 @@ def test_after_that_sets_an_order_like_then():
     text = "first area 1, after that area 2, both within 120 steps"
     with pytest.raises(Misreading):
         _check(text, "F[0:120](search_1)&F[0:120](search_2)")
+
+
+def test_arrive_by_a_deadline_then_hold_is_read_as_said():
+    from skyspec.translator.station import _arrive_then_hold
+    text = "get over the search_1 within 180 steps and loiter there 60 steps, avoid search_2"
+    misread = stl.parse("F[0:120](G[0:60](search_1))&G[0:180](~search_2)")
+    assert _arrive_then_hold(misread, text) == stl.parse("F[0:180](G[0:60](search_1))&G[0:240](~search_2)")
+    own_deadline = "hover over search_1 for 60 steps, done by 180 steps"
+    assert _arrive_then_hold(misread, own_deadline) == misread
+
+
+@pytest.mark.parametrize("said,ms", [("max 5 km per hour", "1 m/s"), ("no faster than 18 km/hr", "5 m/s"),
+                                     ("under 10 miles an hour", "4 m/s")])
+def test_speeds_in_words_are_converted(said, ms):
+    assert ms in units.to_metric(said).text
+
+
+@pytest.mark.parametrize("said", ["stay within 2 miles of home", "keep 300 yards from the pylon", "max 5 km"])
+def test_a_unit_the_station_does_not_read_is_refused_not_taken_for_metres(said):
+    with pytest.raises(InputError, match="unit the station does not read"):
+        units.to_metric(said)

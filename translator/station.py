@@ -213,7 +213,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
     ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out;
     ``limits``: height and speed bounds kept for all of its time, their words cut out likewise."""
     d = dec(**kw)
-    raw = _stay_inside(_until_restated(d.formula, model_text), inside, limits)
+    raw = _stay_inside(_as_said(d.formula, model_text), inside, limits)
     if world is None:
         _check_shape(raw)
         _check_whole_deadline(raw, model_text)
@@ -243,7 +243,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
             raise e
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
-        raw = _stay_inside(_until_restated(d.formula, model_text), inside, limits)
+        raw = _stay_inside(_as_said(d.formula, model_text), inside, limits)
         formula, groundings, added = ground(raw, world, lifted.regions)
     return _checked(d, raw, formula, groundings, added, model_text, lifted, world, floors, limits, misread)
 
@@ -269,6 +269,42 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
+
+
+def _as_said(f: stl.Formula, text: str) -> stl.Formula:
+    """The model's reading with what the words settle put the way they say it (see the two below)."""
+    return _arrive_then_hold(_until_restated(f, text), text)
+
+
+# "get to A within 180 steps and loiter there 60 steps": the deadline is the arrival's, the hold follows it.
+_ARRIVE_THEN_HOLD = re.compile(
+    r"\b(?:reach|get\s+(?:to|over|on|onto|above)|be\s+(?:at|on|over|above|in)|arrive\s+(?:at|over|on)|"
+    r"fly\s+(?:to|over)|go\s+(?:to|over)|head\s+(?:to|over)|make\s+it\s+to|proceed\s+to)\s+(?:the\s+)?"
+    r"(?P<r>[a-z]+_\d+)\b\s*,?\s+(?:within|in|inside|by|before|under)\s+(?P<t>\d+)\s+steps?\b\s*,?\s+(?:and\s+)?"
+    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger)(?:s|ing)?"
+    r"(?:\s+(?:there|over\s+it|at\s+it|above\s+it|on\s+it|over\s+there))?\s+(?:for\s+)?(?:a\s+(?:full\s+)?)?"
+    r"(?P<h>\d+)\s+steps?\b", re.IGNORECASE)
+
+
+def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
+    """"Be at A within T and loiter there for h": arrive by T, then hold (F[0:T](G[0:h](A)), the mission
+    lasting to T + h), where the model read the hold as over by T. A hold said with its own deadline
+    ("hover over A for h, done by T") is not this and stays as read."""
+    kids = list(f.children if isinstance(f, stl.And) else (f,))
+    end = stl.horizon(f)
+    changed = False
+    for m in _ARRIVE_THEN_HOLD.finditer(text):
+        t, h, r = int(m.group("t")), int(m.group("h")), m.group("r")
+        held = stl.Always(0, h, stl.Atom(r))
+        for i, k in enumerate(kids):
+            if isinstance(k, stl.Eventually) and k.a == 0 and k.b == t - h and k.child == held:
+                kids[i], changed = stl.Eventually(0, t, held), True
+    if not changed:
+        return f
+    tasks_end = max((stl.horizon(k) for k in kids if not isinstance(k, stl.Always)), default=end)
+    kids = [stl.Always(k.a, tasks_end, k.child) if isinstance(k, stl.Always) and k.b == end and tasks_end > end else k
+            for k in kids]
+    return kids[0] if len(kids) == 1 else stl.And(tuple(kids))
 
 
 def _until_restated(f: stl.Formula, text: str) -> stl.Formula:
@@ -474,7 +510,7 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
             continue
         d = reader(piece)()
         decoded.append(d)
-        f = _until_restated(d.formula, piece)
+        f = _as_said(d.formula, piece)
         start = end
         for k in (f.children if isinstance(f, stl.And) else (f,)):
             if isinstance(k, stl.Always) and k.a == 0 and isinstance(k.child, (stl.Atom, stl.Not, stl.Linear)):

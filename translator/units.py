@@ -45,7 +45,9 @@ _STEPS = re.compile(r"(?<![\w.])(?P<q>\d+)[\s-]?" + _STEP_WORDS + r"\b", re.IGNO
 _TO_SI = {"ft": 0.3048, "feet": 0.3048, "foot": 0.3048, "m": 1.0, "meters": 1.0, "metres": 1.0, "meter": 1.0,
           "metre": 1.0}
 _TO_MS = {"km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "knots": 1852 / 3600, "knot": 1852 / 3600,
-          "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "m/s": 1.0, "mps": 1.0, "m/sec": 1.0,
+          "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "km per hour": 1 / 3.6, "km an hour": 1 / 3.6, "km/hr": 1 / 3.6, "km/hour": 1 / 3.6, "kmph": 1 / 3.6,
+          "kilometres per hour": 1 / 3.6, "kilometers per hour": 1 / 3.6, "kilometres an hour": 1 / 3.6,
+          "kilometers an hour": 1 / 3.6, "miles per hour": 0.44704, "miles an hour": 0.44704, "m/s": 1.0, "mps": 1.0, "m/sec": 1.0,
           "meters per second": 1.0, "metres per second": 1.0, "meter per second": 1.0, "metre per second": 1.0}
 
 
@@ -155,7 +157,15 @@ def to_metric(text: str) -> Metric:
         return f"{k} {si}"
 
     out.text = _SI_RE.sub(sub, text)
+    odd = _UNREAD_UNIT.search(out.text)
+    if odd:       # "5 km/hr", "within 2 miles": never read as metres or m/s
+        raise InputError(f"{odd.group()!r} is in a unit the station does not read", where=f"instruction:1:{odd.start() + 1}",
+                         expected="heights in m or ft, speeds in m/s, km/h, knots or mph")
     return out
+
+
+_UNREAD_UNIT = re.compile(r"(?<![\w.])\d+(?:\.\d+)?\s*(?:km|kms|kilomet(?:re|er)s?|miles?|mi|yards?|yds?|nmi|"
+                          r"nautical\s+miles?|furlongs?|inch(?:es)?|cm|mm)\b", re.IGNORECASE)
 
 
 def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
