@@ -142,6 +142,17 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     return list(hits.values())
 
 
+_CHOOSE = re.compile(r"^(?:either|one\s+of\s+the)\s+", re.I)
+
+
+def _acronym(bare: str, world: World) -> tuple | None:
+    """(region, its name or alias) of the one region whose name's words begin with the letters of
+    ``bare`` ('ICP' for incident command post, written in capitals), else None."""
+    hits = {r.name: (r, n) for r in world.regions for n in (r.name, *r.aliases)
+            if len(name_key(n).split()) == len(bare) and "".join(w[0] for w in name_key(n).split()) == bare.lower()}
+    return next(iter(hits.values())) if len(hits) == 1 else None
+
+
 def _skips_middle(words: list[str], name: list[str]) -> bool:
     """'south breach' for south levee breach: the name's first and last words, with some between left out."""
     if len(words) < 2 or words[0] != name[0] or words[-1] != name[-1]:
@@ -190,8 +201,14 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
     part = _partial(bare, world, article)
     if len(part) == 1:
         return Grounded(mention, (part[0][0].name,), part[0][0].kind, False, typo_of=part[0][1])
+    if part and _CHOOSE.match(mention) and len({r.kind for r, _ in part}) == 1:
+        # "either lookout tower" with a north and a south one: the operator offers the choice
+        return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, True)
     if part:
         raise AmbiguousRegionError(mention, [r.name for r, _ in part], where=where)
+    acronym = _acronym(bare, world) if bare.isalpha() and bare.isupper() and 2 <= len(bare) <= 5 else None
+    if acronym is not None:     # "the ICP" for incident_command_post
+        return Grounded(mention, (acronym[0].name,), acronym[0].kind, False, typo_of=acronym[1])
     part = _partial(sing, world, article) if sing else []
     if part:      # "both car parks": the regions whose names end so
         return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, len(part) > 1,
@@ -248,17 +265,17 @@ def _avoids(k: stl.Formula, name: str, h: int) -> bool:
             and k.child.child == stl.Atom(name))
 
 
-def _required(f: stl.Formula) -> list[tuple[str, int, int]]:
+def required(f: stl.Formula) -> list[tuple[str, int, int]]:
     """(region, earliest, latest): regions ``f`` needs the vehicle in at some time in that window."""
     if isinstance(f, stl.Atom):
         return [(f.name, 0, 0)]
     if isinstance(f, stl.And):
-        return [r for c in f.children for r in _required(c)]
+        return [r for c in f.children for r in required(c)]
     if isinstance(f, (stl.Eventually, stl.Until)):
         child = f.child if isinstance(f, stl.Eventually) else f.right
-        return [(n, lo + f.a, hi + f.b) for n, lo, hi in _required(child)]
+        return [(n, lo + f.a, hi + f.b) for n, lo, hi in required(child)]
     if isinstance(f, stl.Always):
-        return [(n, lo + f.a, hi + f.a) for n, lo, hi in _required(f.child)]
+        return [(n, lo + f.a, hi + f.a) for n, lo, hi in required(f.child)]
     return []
 
 
@@ -284,7 +301,7 @@ def contradictions(f: stl.Formula) -> list[str]:
             else:
                 hi[var] = min(hi.get(var, 1e18), bound)
     out = []
-    reached = [r for k in kids if not isinstance(k, stl.Always) for r in _required(k)]
+    reached = [r for k in kids if not isinstance(k, stl.Always) for r in required(k)]
     for name in dict.fromkeys(n for n, _, _ in reached):
         if any(a2 <= a and b <= b2 for n, a, b in reached if n == name for a2, b2 in avoid.get(name, [])):
             out.append(f"{name!r} must be reached and avoided over the same time")

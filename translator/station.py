@@ -18,7 +18,7 @@ from skyspec.missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve
+from .grounding import ambiguous, contradictions, ground, grounds, mentions, required, resolve
 from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
@@ -137,6 +137,8 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
                           for m in re.finditer(re.escape(name), text)]
     spelt, notes = lexicon.spell_out(instruction)
+    spelt, more = lexicon.plain_order(spelt)
+    notes += more
     # numbers in words become digits first; a region's name keeps its words ("area twelve")
     digits_text, more = units.spelled_numbers(spelt, spans(spelt))
     notes += more
@@ -169,6 +171,12 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         if r is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read on its own, inside "
                       f"{lifted.regions[e.placeholder].mention!r} for all of it")
+        elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
+                      f"speed limits, which are kept for all of it")
+        elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
+                      f"its own, a part that comes after another from that one's deadline")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -199,12 +207,13 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
 
 
 def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dict | None = None,
-          inside: str | None = None, **kw) -> _Reading:
+          inside: str | None = None, limits: tuple[stl.Linear, ...] = (), **kw) -> _Reading:
     """Decode and check one reading: grounded, free of contradictions, nothing the operator named
     (a region, a height, a speed) left out. Raises the InputError that explains what is wrong with it.
-    ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out."""
+    ``inside``: a corridor the reading is to stay in for all of its time, the words that said so cut out;
+    ``limits``: height and speed bounds kept for all of its time, their words cut out likewise."""
     d = dec(**kw)
-    raw = _stay_inside(d.formula, inside)
+    raw = _stay_inside(_as_said(d.formula, model_text), inside, limits)
     if world is None:
         _check_shape(raw)
         _check_whole_deadline(raw, model_text)
@@ -234,30 +243,178 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
             raise e
         misread = raw
         d = dec(**kw, names=set(known) | set(lifted.regions))
-        raw = _stay_inside(d.formula, inside)
+        raw = _stay_inside(_as_said(d.formula, model_text), inside, limits)
         formula, groundings, added = ground(raw, world, lifted.regions)
+    return _checked(d, raw, formula, groundings, added, model_text, lifted, world, floors, limits, misread)
+
+
+def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dict, added: list, model_text: str,
+             lifted: Lifted, world: World, floors: dict | None, limits: tuple[stl.Linear, ...] = (),
+             misread: stl.Formula | None = None) -> _Reading:
+    """The grounded reading checked against the operator's words (see `_read`)."""
     left = left_over(model_text, list(stl.atoms(raw)))
     # a region the world lacks is said before any misreading: rephrasing cannot mend that
     _check_nothing_dropped(formula, raw, left, lifted, world)
     _check_shape(raw)
     _check_whole_deadline(raw, model_text)
-    _check_nothing_invented(raw, model_text, floors or {})
+    _check_nothing_invented(_without(raw, limits), model_text, floors or {})    # the limits are the operator's
     _check_limits_kept(raw, model_text, floors or {})
     _check_hold_kept(raw, model_text)
+    _check_visits_said(raw, model_text, lifted)
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
     _check_stays_in(formula, raw, model_text, lifted)
     _check_kinds(formula, raw, world)
+    _check_reachable_inside(formula, world)
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
 
 
-def _stay_inside(f: stl.Formula, corridor: str | None) -> stl.Formula:
-    if corridor is None:
+def _as_said(f: stl.Formula, text: str) -> stl.Formula:
+    """The model's reading with what the words settle put the way they say it (see the two below)."""
+    return _arrive_then_hold(_until_restated(f, text), text)
+
+
+# "get to A within 180 steps and loiter there 60 steps": the deadline is the arrival's, the hold follows it.
+_ARRIVE_THEN_HOLD = re.compile(
+    r"\b(?:reach|get\s+(?:to|over|on|onto|above)|be\s+(?:at|on|over|above|in)|arrive\s+(?:at|over|on)|"
+    r"fly\s+(?:to|over)|go\s+(?:to|over)|head\s+(?:to|over)|make\s+it\s+to|proceed\s+to)\s+(?:the\s+)?"
+    r"(?P<r>[a-z]+_\d+)\b\s*,?\s+(?:within|in|inside|by|before|under)\s+(?P<t>\d+)\s+steps?\b\s*,?\s+(?:and\s+)?"
+    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger)(?:s|ing)?"
+    r"(?:\s+(?:there|over\s+it|at\s+it|above\s+it|on\s+it|over\s+there))?\s+(?:for\s+)?(?:a\s+(?:full\s+)?)?"
+    r"(?P<h>\d+)\s+steps?\b", re.IGNORECASE)
+
+
+def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
+    """"Be at A within T and loiter there for h": arrive by T, then hold (F[0:T](G[0:h](A)), the mission
+    lasting to T + h), where the model read the hold as over by T. A hold said with its own deadline
+    ("hover over A for h, done by T") is not this and stays as read."""
+    kids = list(f.children if isinstance(f, stl.And) else (f,))
+    end = stl.horizon(f)
+    changed = False
+    for m in _ARRIVE_THEN_HOLD.finditer(text):
+        t, h, r = int(m.group("t")), int(m.group("h")), m.group("r")
+        held = stl.Always(0, h, stl.Atom(r))
+        for i, k in enumerate(kids):
+            if isinstance(k, stl.Eventually) and k.a == 0 and k.b == t - h and k.child == held:
+                kids[i], changed = stl.Eventually(0, t, held), True
+    if not changed:
         return f
-    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), stl.Always(0, stl.horizon(f), stl.Atom(corridor))))
+    tasks_end = max((stl.horizon(k) for k in kids if not isinstance(k, stl.Always)), default=end)
+    kids = [stl.Always(k.a, tasks_end, k.child) if isinstance(k, stl.Always) and k.b == end and tasks_end > end else k
+            for k in kids]
+    return kids[0] if len(kids) == 1 else stl.And(tuple(kids))
+
+
+def _until_restated(f: stl.Formula, text: str) -> stl.Formula:
+    """"Don't enter B until you have passed A, and reach B by T": the model writes the wait as
+    (~B) U (A) and often the "don't enter B" once more as an avoidance of B for the whole time, which
+    then forbids the B it must reach. That avoidance says again what the wait says: it goes. Only
+    then: B is waited for in an Until and reached, and the operator's words keep B out (and not the
+    region waited for): a model that swapped the two regions keeps its contradiction, and is refused.
+    A region avoided and never reached stays avoided."""
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    waited = {k.left.child.name for k in kids if isinstance(k, stl.Until) and isinstance(k.left, stl.Not)
+              and isinstance(k.left.child, stl.Atom)}
+    reached = {k.child.name for k in kids if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom)}
+    said_out = lexicon.keeps_out(text)
+    firsts = {a for k in kids if isinstance(k, stl.Until) for a in stl.atoms(k.right)}
+    restated = [k for k in kids if isinstance(k, stl.Always) and isinstance(k.child, stl.Not)
+                and isinstance(k.child.child, stl.Atom) and k.child.child.name in waited & reached & said_out
+                and not firsts & said_out]
+    if not restated:
+        return f
+    rest = tuple(k for k in kids if k not in restated)
+    return rest[0] if len(rest) == 1 else stl.And(rest)
+
+
+def _stay_inside(f: stl.Formula, corridor: str | None, limits: tuple[stl.Linear, ...] = ()) -> stl.Formula:
+    """The reading kept in ``corridor`` and within ``limits`` for all of its time."""
+    kept = ([stl.Atom(corridor)] if corridor is not None else []) + list(limits)
+    if not kept:
+        return f
+    end = stl.horizon(f)
+    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), *(stl.Always(0, end, k) for k in kept)))
+
+
+def _without(f: stl.Formula, limits: tuple[stl.Linear, ...]) -> stl.Formula:
+    """``f`` less the always-terms of ``limits`` that `_stay_inside` added."""
+    if not limits or not isinstance(f, stl.And):
+        return f
+    kept = tuple(k for k in f.children if not (isinstance(k, stl.Always) and k.child in limits))
+    return kept[0] if len(kept) == 1 else stl.And(kept)
+
+
+def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """No region is visited more often than the operator names it ("sweep A and B, back to launch pt"
+    read as a second visit of B): a visit the words do not ask for is the model's, not the mission's."""
+    visits = Counter(n.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Atom))
+    for name, k in visits.items():
+        if name in lifted.regions and k > len(re.findall(rf"\b{re.escape(name)}\b", text)):
+            raise Misreading(f"the translation visits {lifted.regions[name].mention!r} {k} times, more often than "
+                             "the instruction names it", raw, "an instruction the translator reads whole; try rephrasing it")
+
+
+# A clause of the instruction: what lies between its punctuation or an 'and' (not a range's 'and').
+_CLAUSE_CUT = re.compile(r"[,;:.!?]+\s*|\s+-+\s+|\s+(?:and|but|while)\s+(?!\d)", re.IGNORECASE)
+_SPEED_CAP = re.compile(r"\b(?:max(?:imum)?|limit|cap|top|under|below|at\s+most|up\s+to|no\s+(?:faster|more)|"
+                        r"not?\s+(?:over|exceed|above|more)|exceed(?:ing)?|slower|less\s+than|within)\b", re.IGNORECASE)
+_SPEED_MIN = re.compile(r"\b(?:min(?:imum)?|at\s+least|faster\s+than|no\s+slower|above|over)\b", re.IGNORECASE)
+_NEGATED = re.compile(r"\b(?:no|not|never|nothing|\w+n't(?:\s+\w+)?)\s+(?:go\s+)?(?:faster|over|above|more)\b", re.IGNORECASE)
+_PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
+
+
+def limit_clauses(text: str, floors: dict[int, float]) -> list[tuple[int, int, tuple[stl.Linear, ...]]]:
+    """(start, end, bounds) of each clause that says one height or speed limit and nothing else (no
+    region, no time): "stay above 24 m", "max 4 m/s", "at more than 40 m altitude". A floor that
+    `to_metric` rounded down is rounded up again; a speed bounds both horizontal axes both ways."""
+    out, last = [], 0
+    for cut in [*_CLAUSE_CUT.finditer(text), None]:
+        s, e = last, (cut.start() if cut else len(text))
+        last = cut.end() if cut else len(text)
+        clause = text[s:e]
+        found = [(v, kind) for v, kind, _ in units.measures(clause) if kind is not None]
+        if len(found) != 1 or _PLACEHOLDER.search(clause) or re.search(r"\bbetween\b", clause, re.IGNORECASE):
+            continue
+        value, kind = found[0]
+        if kind == "length":
+            ways = units.height_limits(clause)
+            if len(ways) != 1:
+                continue
+            z = (("z", 1.0),)
+            bounds = ((stl.Linear(z, ">=", float(math.ceil(floors.get(value, value)))),) if ways[0][1] == "floor"
+                      else (stl.Linear(z, "<=", float(value)),))
+        elif kind == "speed" and (_SPEED_CAP.search(clause) or _NEGATED.search(clause)) \
+                and not _SPEED_MIN.search(_NEGATED.sub("", clause)):
+            v = float(value)
+            bounds = tuple(stl.Linear(((axis, 1.0),), op, sign * v) for axis in ("vx", "vy")
+                           for op, sign in (("<=", 1), (">=", -1)))
+        else:
+            continue
+        out.append((s, e, bounds))
+    return out
+
+
+def _read_limits_apart(reader, text: str, lifted: Lifted, world: World | None, floors: dict, inside: str | None = None):
+    """A reading refused where the instruction also sets height or speed limits in clauses of their own:
+    read it again without those clauses, and keep the limits for all of the reading's time (the way
+    every convention writes them). None when there are none, or the rest cannot be read either."""
+    cut = limit_clauses(text, floors)
+    if not cut:
+        return None
+    pieces, last = [], 0
+    for s, e, _ in cut:
+        pieces.append(text[last:s].strip(" ,;:.-"))
+        last = e
+    pieces.append(text[last:].strip(" ,;:.-"))
+    rest = ", ".join(p for p in pieces if p)
+    limits = tuple(b for _, _, bounds in cut for b in bounds)
+    try:
+        return _read(reader(rest), rest, lifted, world, floors, inside=inside, limits=limits)
+    except InputError:
+        return None
 
 
 # what a cut leaves dangling: an auxiliary before it ("do|n't leave"), a joining word after it
@@ -281,6 +438,102 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
     try:
         return _read(reader(rest), rest, lifted, world, floors, inside=error.placeholder)
     except InputError:
+        return _read_limits_apart(reader, rest, lifted, world, floors, inside=error.placeholder)
+
+
+# Where one part of a mission ends and the next begins: a sentence's end, or 'then' / 'after that'.
+_PHASE_CUT = re.compile(r"\s*(?:[.;!?]+\s+(?:(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)?|"
+                        r",?\s+(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)", re.IGNORECASE)
+_STEP_TIME = re.compile(r"\b\d+ steps?\b")
+_RETURN = re.compile(r"^(?:return|come\s+back|be\s+back|back|head\s+back|fly\s+back|get\s+back|go\s+home|"
+                     r"recover|home)\b", re.IGNORECASE)
+
+
+def _phases(text: str) -> list[tuple[str, bool]]:
+    """The parts of ``text`` that each carry a time of their own, and whether each starts after the one
+    before ('then', 'after that', a return home). A part with no time belongs to the part after it
+    ("area 2, then area 3, then area 1, finished by 150 steps" is one part), unless it only keeps the
+    vehicle out, in, or within a limit ("Stay above 25 m.")."""
+    pieces, last, after = [], 0, False
+    for m in [*_PHASE_CUT.finditer(text), None]:
+        piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
+        if piece:
+            pieces.append((piece, after or bool(_RETURN.match(piece))))
+        if m:
+            last, after = m.end(), bool(re.search(r"then|after", m.group(), re.IGNORECASE))
+    out: list[tuple[str, bool]] = []
+    carry: tuple[str, bool] | None = None
+    for piece, after in pieces:
+        if carry is not None:
+            piece, after = carry[0] + (" then " if after else ", ") + piece, carry[1]
+            carry = None
+        if not _STEP_TIME.search(piece) and _constraints(piece) is None:
+            carry = (piece, after)
+            continue
+        out.append((piece, after))
+    if carry is not None and out:
+        out[-1] = (out[-1][0] + ", " + carry[0], out[-1][1])
+    return out
+
+
+def _constraints(piece: str) -> list[stl.Formula] | None:
+    """What a part with no time says for the whole mission, when that is all it says: the regions its
+    words keep the vehicle out of or in, its height and speed limits (the bodies of the always-terms)."""
+    if _STEP_TIME.search(piece):
+        return None
+    names = set(_PLACEHOLDER.findall(piece))
+    out_, in_ = lexicon.keeps_out(piece), lexicon.keeps_in(piece)
+    limits = limit_clauses(piece, {})
+    if names - out_ - in_ or (out_ & in_) or not (names or limits):
+        return None
+    if not names and sum(e - s for s, e, _ in limits) < len(piece) - 2:
+        return None
+    return [*(stl.Not(stl.Atom(n)) for n in sorted(out_)), *(stl.Atom(n) for n in sorted(in_)),
+            *(b for _, _, bounds in limits for b in bounds)]
+
+
+def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction has parts with times of their own ("hover over A for
+    15 s, done by 80 s, then back home by 120 s"): each part read on its own, a part said to come after
+    the one before starting at that one's deadline, and what the parts keep for the whole mission kept
+    until its end. Checked against the whole instruction like any reading; None when it cannot be read so."""
+    parts = _phases(text)
+    if world is None or len(parts) < 2:
+        return None
+    tasks: list[stl.Formula] = []
+    kept: list[stl.Formula] = []
+    decoded: list[Decoded] = []
+    end = 0
+    for piece, after in parts:
+        said = _constraints(piece)
+        if said is not None:
+            kept += said
+            continue
+        d = reader(piece)()
+        decoded.append(d)
+        f = _as_said(d.formula, piece)
+        start = end
+        for k in (f.children if isinstance(f, stl.And) else (f,)):
+            if isinstance(k, stl.Always) and k.a == 0 and isinstance(k.child, (stl.Atom, stl.Not, stl.Linear)):
+                kept.append(k.child)
+                continue
+            if after and tasks:
+                if not (isinstance(k, stl.Eventually) and k.a == 0 and k.b > start):
+                    return None
+                k = stl.Eventually(start, k.b, k.child)
+            tasks.append(k)
+            end = max(end, stl.horizon(k))
+    if not tasks or not decoded:
+        return None
+    kept = [k for k in dict.fromkeys(kept) if not isinstance(k, stl.Linear) or k not in tasks]
+    limits = tuple(k for k in kept if isinstance(k, stl.Linear))
+    raw = stl.And((*tasks, *(stl.Always(0, end, k) for k in kept)))
+    d = replace(decoded[0], formula=raw, think=" ; ".join(x.think for x in decoded if x.think),
+                forward_calls=sum(x.forward_calls for x in decoded))
+    try:
+        formula, groundings, added = ground(raw, world, lifted.regions)
+        return _checked(d, raw, formula, groundings, added, text, lifted, world, floors, limits)
+    except InputError:
         return None
 
 
@@ -303,6 +556,10 @@ def _check_shape(raw: stl.Formula) -> None:
             raise bad("offers a region as a choice with itself")
         if isinstance(n, stl.Until) and set(stl.atoms(n.left)) & set(stl.atoms(n.right)):
             raise bad("waits for a region before entering that same region")
+    waits = {(a, b) for _, n in stl.walk(raw) if isinstance(n, stl.Until) and isinstance(n.left, stl.Not)
+             for a in stl.atoms(n.left) for b in stl.atoms(n.right)}
+    if any((b, a) in waits for a, b in waits):
+        raise bad("has two regions each waiting for the other")
 
 
 def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, floors: dict | None = None):
@@ -371,6 +628,8 @@ def _check_whole_deadline(raw: stl.Formula, text: str) -> None:
     """Nothing of the reading lasts past a deadline the operator sets for the whole mission ("hold
     for 5 minutes, all done within 3"): a reading that does serves a longer mission than the one asked."""
     for m in lexicon.WHOLE_DEADLINE.finditer(text):
+        if any(int(later) > int(m.group("n")) for later in re.findall(r"(\d+) steps?\b", text[m.end():])):
+            continue    # "done by 90 s, then home by 150 s": that part is done by 90, not the mission
         end = stl.horizon(raw)
         if end > int(m.group("n")):
             raise Misreading(f"the translation lasts {end:g} steps, past {m.group()!r}", raw,
@@ -446,6 +705,25 @@ def _check_kinds(formula: stl.Formula, raw: stl.Formula, world: World) -> None:
             if r is not None and r.kind in _KEEP_IN_KINDS:
                 raise Misreading(f"the translation reads the {r.kind} {r.name!r} as a place to visit", raw,
                                  "an instruction the translator reads whole; try rephrasing the part about it")
+
+
+def _check_reachable_inside(formula: stl.Formula, world: World) -> None:
+    """A region to reach that lies wholly outside a corridor the vehicle must stay in all along asks
+    for two things that cannot both be: refused with both named, never planned and 'repaired'."""
+    kids = formula.children if isinstance(formula, stl.And) else (formula,)
+    kept = [world.find(k.child.name) for k in kids if isinstance(k, stl.Always) and k.a == 0
+            and isinstance(k.child, stl.Atom) and stl.horizon(formula) <= k.b]
+    for c in (c for c in kept if c is not None and c.kind in _KEEP_IN_KINDS):
+        clo, chi = c.shape.bounds()
+        for name, _, _ in (r for k in kids if not isinstance(k, stl.Always) for r in required(k)):
+            r = world.find(name)
+            if r is None or r.name == c.name:
+                continue
+            lo, hi = r.shape.bounds()
+            if any(hi[i] < clo[i] or chi[i] < lo[i] for i in range(2)):
+                raise InputError(f"contradictory instruction: {r.name!r} lies outside {c.name!r}, which the vehicle "
+                                 "is to stay in all along", where="instruction",
+                                 expected="places to reach inside the corridor, or the corridor kept only for part of the way")
 
 
 def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
