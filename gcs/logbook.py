@@ -257,7 +257,7 @@ class Logbook:
         if last is not None and self.at(t_offset) <= last:
             t_offset += (last - self.at(t_offset)) / 1e9 + 1e-3
         # A sample that came before the first position (vehicle time unknown then) is put at it.
-        ns = lambda t: self.at(t_offset + max(t, t0) - t0)  # noqa: E731
+        ns = lambda t: self.at(t_offset + max(t, t0) - t0)
         p, _ = flight.local(world)
         alt = flight.rel_alt + flight.home.alt
         att = np.asarray(flight.attitude, dtype=float).reshape(-1, 5)

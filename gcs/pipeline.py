@@ -18,7 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-from skyspec.missions.compile import CompileOptions, Compiled, compile_plan
+from skyspec.missions.compile import Compiled, CompileOptions, compile_plan
 from skyspec.missions.errors import InputError
 from skyspec.missions.feasibility import Limits, require
 from skyspec.missions.spec import Spec, bind

@@ -15,6 +15,7 @@ def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from skyspec.planner.plot import draw_world
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})

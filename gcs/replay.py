@@ -15,7 +15,6 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from skyspec.missions.errors import InputError
 
-
 PROTO_TOPICS = ("/telemetry/pose", "/statustext", "/station/log")
 
 
@@ -81,7 +80,7 @@ def load(path: str | Path) -> Replay:
     if flights:
         t, p = t[flights[-1]:], p[flights[-1]:]
     t0 = t[0] if t else 0
-    sec = lambda ns: (ns - t0) / 1e9  # noqa: E731
+    sec = lambda ns: (ns - t0) / 1e9
     plan = (last.get("/plan") or {}).get("trajectory")
     stl_rec = last.get("/stl") or {}
     return Replay(path, np.array([sec(x) for x in t]), np.asarray(p, dtype=float).reshape(-1, 3),

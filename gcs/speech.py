@@ -368,6 +368,7 @@ def _filled(sentence: Sentence, tokens: list[str], rng: random.Random) -> list[s
 
 def _arpa(sentences: list[list[str]]) -> str:
     import io
+
     from pocketsphinx.lm import ArpaBoLM
     lm = ArpaBoLM(text="\n".join(" ".join(s) for s in sentences), add_start=True)
     lm.compute()
@@ -660,6 +661,7 @@ def to_16k_mono(data: np.ndarray, rate: int) -> np.ndarray:
     mono = data.mean(axis=1) if data.ndim == 2 else data
     if rate != SAMPLE_RATE:
         from math import gcd
+
         from scipy.signal import resample_poly
         g = gcd(int(rate), SAMPLE_RATE)
         mono = resample_poly(mono, SAMPLE_RATE // g, int(rate) // g)

@@ -40,8 +40,7 @@ from typing import Callable, Literal
 
 import numpy as np
 
-from skyspec.missions import mission_items as mi
-from skyspec.missions import qgc, stl
+from skyspec.missions import mission_items as mi, qgc, stl
 from skyspec.missions.compile import Compiled, SetpointStream, home_of
 from skyspec.missions.errors import InputError, SkyspecError
 from skyspec.missions.robustness import signal, trajectory_leaves
@@ -50,14 +49,24 @@ from skyspec.missions.trajectory import Plan, Trajectory
 from skyspec.missions.world import World
 
 from . import worker as work
+from .interrupt import safe_stop
 from .link import LinkError, Timeouts, VehicleLink
 from .logbook import Logbook
 from .pipeline import FENCE_MARGIN_M, fenced, inside_fence
-from .interrupt import safe_stop
 from .preflight import PreflightError, check_vehicle
 from .sitl_process import SitlProcess
-from .verify import (SITL_SPEED, Disturbance, Run, Verification, free_udp_port, judge, margin_steps, monte_carlo,
-                     record_mission, tighten_deadlines)
+from .verify import (
+    SITL_SPEED,
+    Disturbance,
+    Run,
+    Verification,
+    free_udp_port,
+    judge,
+    margin_steps,
+    monte_carlo,
+    record_mission,
+    tighten_deadlines,
+)
 
 
 class LinkState(Enum):

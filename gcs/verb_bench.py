@@ -126,8 +126,7 @@ def ablation(runs: int) -> list[dict]:
     import dataclasses
 
     from skyspec.missions.trajectory import Plan
-    from skyspec.planner import PlanOptions, plan
-    from skyspec.planner import diagnosis as D
+    from skyspec.planner import PlanOptions, diagnosis as D, plan
     from skyspec.planner.deadlines import prove_unreachable
     from skyspec.planner.repair_cases import cases as all_cases
 
@@ -147,14 +146,14 @@ def ablation(runs: int) -> list[dict]:
 
     rows = []
     proven = [c for c in all_cases() if prove_unreachable(c.spec, PlanOptions()) is not None]
-    status = lambda r: getattr(r, "status", None)   # noqa: E731
+    status = lambda r: getattr(r, "status", None)
     for c in proven:
         o = PlanOptions(objective="gamma", time_limit=60.0)
         rows.append(pair(f"deadline proof: plan `{c.stl}` ({c.name})",
                          lambda: plan(c.world, c.spec, dataclasses.replace(o, fast_path=False)),
                          lambda: plan(c.world, c.spec, o), lambda x, y: status(x) == status(y) == "infeasible"))
     questions = [D.spec_without(c.spec, {g}) for c in all_cases() for g in D.conjuncts(c.spec.formula) + [D.VEHICLE]]
-    ask = lambda ws: [isinstance(plan(q.world, q, dataclasses.replace(   # noqa: E731
+    ask = lambda ws: [isinstance(plan(q.world, q, dataclasses.replace(
         D._feasibility_options(PlanOptions(), 30.0), warm_start=ws)), Plan) for q in questions]
     rows.append(pair(f"feasibility questions without the coarse warm start ({len(questions)} filter trials, "
                      "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))

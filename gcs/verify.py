@@ -16,7 +16,7 @@ from typing import Callable
 import numpy as np
 
 from skyspec.missions import stl
-from skyspec.missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from skyspec.missions.compile import Compiled, CompileOptions, SetpointStream, compile_plan
 from skyspec.missions.geodesy import GeoPoint
 from skyspec.missions.robustness import Report, evaluate
 from skyspec.missions.spec import Spec

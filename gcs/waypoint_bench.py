@@ -36,6 +36,7 @@ def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
     """Planned and compiled as the station does (gcs.pipeline): inside the fence's margin,
     repaired when infeasible, a time-robust plan when the PX4 model's margin is short."""
     from skyspec import planner
+
     from .pipeline import compile_mission, fenced
     asked = fenced(spec)
     options = planner.PlanOptions()

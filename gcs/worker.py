@@ -47,6 +47,7 @@ def compile_mission(plan, spec, asked, time_limit: float, repaired: bool, accept
     """``gcs.pipeline.compile_mission``, and what it said as (stage, text). ``accept``: asked
     before a repair is widened (None: widened without asking); a callable only runs inline."""
     from skyspec import planner
+
     from .pipeline import compile_mission as _compile
     notes = []
     out = _compile(plan, spec, asked, planner.PlanOptions(time_limit=time_limit), repaired, accept,

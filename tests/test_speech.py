@@ -156,7 +156,10 @@ def test_a_region_the_other_readings_hear_is_asked_back_even_when_no_word_is_uns
     next reading of the recording has T2 there: asked, not flown as a mission without T2."""
     world = load_world(EXAMPLES / "sar3.world.yaml")
     r = speech.Recognizer(world, "lm")
-    said = lambda text: [(w, 0, 0, 0.9) for w in text.split()]
+
+    def said(text):
+        return [(w, 0, 0, 0.9) for w in text.split()]
+
     best, _ = r._written(said("give me a pass over the to and t_three in less than four minutes"))
     other, _ = r._written(said("give me a pass over t_two and t_three in less than four minutes"))
     assert speech._doubt(best, other) == speech.Doubt("", "T2", 0.0)

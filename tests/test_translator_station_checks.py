@@ -170,7 +170,8 @@ def test_rtb_to_a_named_place_is_only_the_verb():
     assert text == "then return to the lodge by 9 minutes, return to base by 10" and len(notes) == 2
 
 
-@pytest.mark.parametrize("said", ["either order", "in either order", "either one first", "whichever order", "any sequence"])
+@pytest.mark.parametrize("said", ["either order", "in either order", "either one first", "whichever order",
+                                  "any sequence"])
 def test_ways_of_leaving_the_order_open_are_read_as_any_order(said):
     text, notes = lexicon.plain_order(f"visit area 1 and area 2, {said}, within 90 s")
     assert "in any order" in text and "either" not in text and notes
@@ -197,7 +198,8 @@ def test_a_wait_restated_as_an_avoidance_is_dropped_only_where_the_words_keep_th
 def test_limit_clauses_are_the_clauses_that_say_only_a_limit():
     from skyspec.translator.station import limit_clauses
     z, vx = (("z", 1.0),), (("vx", 1.0),)
-    got = limit_clauses("loiter over target_1 for 20 steps, done within 90 steps, at more than 24 m altitude", {24: 24.38})
+    got = limit_clauses("loiter over target_1 for 20 steps, done within 90 steps, at more than 24 m altitude",
+                        {24: 24.38})
     assert [b for _, _, b in got] == [(stl.Linear(z, ">=", 25.0),)]          # 80 ft: the floor rounded up
     got = limit_clauses("go no faster than 4 m/s, target_1 within 180 steps, stay below 50 m", {})
     assert got[0][2][:2] == (stl.Linear(vx, "<=", 4.0), stl.Linear(vx, ">=", -4.0)) and len(got[0][2]) == 4
@@ -222,9 +224,10 @@ def test_the_parts_of_a_mission_with_times_of_their_own():
     assert _phases("Loiter over search_1 for 15 steps, done within 80 steps, then come back home_1 by 120 steps.") == [
         ("Loiter over search_1 for 15 steps, done within 80 steps", False), ("come back home_1 by 120 steps", True)]
     # a part with no time of its own belongs to the next; one that only keeps a limit stands alone
-    assert _phases("Route: search_2, then search_3, then search_1, finished by 150 steps. Then home_1 by 200 steps. "
-                   "Stay above 25 m.") == [("Route: search_2 then search_3 then search_1, finished by 150 steps", False),
-                                           ("home_1 by 200 steps", True), ("Stay above 25 m", False)]
+    got = _phases("Route: search_2, then search_3, then search_1, finished by 150 steps. Then home_1 by 200 steps. "
+                  "Stay above 25 m.")
+    assert got == [("Route: search_2 then search_3 then search_1, finished by 150 steps", False),
+                   ("home_1 by 200 steps", True), ("Stay above 25 m", False)]
     assert _phases("reach target_1 within 60 steps") == [("reach target_1 within 60 steps", False)]
 
 

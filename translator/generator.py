@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from skyspec.missions import stl
 
 from . import lexicon as lex
-
 from .data import Pair, Template, fill, make_template
 
 A, E, G, N, U = stl.Atom, stl.Eventually, stl.Always, stl.Not, stl.Until

@@ -129,7 +129,7 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
         return []
     if not article and len(words) == 1:
-        from .coverage import phrasing_word      # (coverage reads the generator's phrasings, which need grounding)
+        from .coverage import phrasing_word  # (coverage reads the generator's phrasings, which need grounding)
         if phrasing_word(words[0]):
             return []
     hits: dict[str, tuple] = {}

@@ -24,7 +24,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import World
 
-from .grounding import LEAD, Grounded, group_kind, grounds, resolve, singular
+from .grounding import LEAD, Grounded, grounds, group_kind, resolve, singular
 
 TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
        "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",

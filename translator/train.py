@@ -23,13 +23,11 @@ from pathlib import Path
 import torch
 
 from . import corpus, engine
-from .grpo import GRPOConfig
-from .grpo import train as grpo_train
 from .encoder import Fusion, attach, fusion_of, shared_encoder
 from .evaluate import score
+from .grpo import GRPOConfig, train as grpo_train
 from .model import SHIPPED, set_threads, tiny_llama_config
-from .sft import SFTConfig
-from .sft import train as sft_train
+from .sft import SFTConfig, train as sft_train
 from .vocab import Vocab, build_tokenizer
 
 STAGES = ("nocot", "cot", "grpo", "ship")

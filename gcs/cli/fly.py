@@ -14,12 +14,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from skyspec.gcs.interrupt import ACTIONS
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import load_mission, load_world
 
 from . import emit
-from skyspec.gcs.interrupt import ACTIONS
-
 from .numbers import TIME_LIMIT
 from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 

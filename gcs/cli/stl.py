@@ -125,7 +125,7 @@ def robustness_cmd(args) -> int:
         zero = np.zeros(n)
         p = np.stack([col.get(k, zero) for k in "xyz"], axis=1)
         v = np.stack([col.get(k, zero) for k in ("vx", "vy", "vz")], axis=1)
-        leaf = lambda node: col[node.name] if isinstance(node, stl.Atom) else linear_value(node, p, v)  # noqa: E731
+        leaf = lambda node: col[node.name] if isinstance(node, stl.Atom) else linear_value(node, p, v)
         cache: dict = {}
         top = signal(f, leaf, n, cache)
         per = [{"node_id": nid, "text": stl.to_dataset(node), "robustness": float(cache[nid][0])}

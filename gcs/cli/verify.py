@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from skyspec.missions import mission_items as mi
-from skyspec.missions import qgc
+from skyspec.missions import mission_items as mi, qgc
 from skyspec.missions.compile import Compiled, compile_plan, offboard_stream, predict
 from skyspec.missions.errors import InputError
 from skyspec.missions.feasibility import Limits, require

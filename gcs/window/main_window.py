@@ -12,14 +12,24 @@ from pathlib import Path
 
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
-from PySide6.QtWidgets import (QDockWidget, QFileDialog, QHBoxLayout, QLabel, QMainWindow, QMessageBox,
-                               QPlainTextEdit, QSlider, QTabWidget, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (
+    QDockWidget,
+    QFileDialog,
+    QHBoxLayout,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QPlainTextEdit,
+    QSlider,
+    QTabWidget,
+    QVBoxLayout,
+    QWidget,
+)
 
 from skyspec.missions.errors import SkyspecError
 from skyspec.missions.spec import bind
 
-from .. import replay as replay_log
-from .. import station as st
+from .. import replay as replay_log, station as st
 from ..link import PROGRESS
 from .map_view import MapView
 from .mission_panel import MissionPanel, diff_html
