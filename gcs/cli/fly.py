@@ -45,7 +45,7 @@ def register(sub) -> None:
                    help="on SIGINT/SIGTERM mid-flight: return to launch when flying a mission, else hold (auto), "
                         "or always hold / return")
     p.add_argument("--offboard", action="store_true", help="fly the plan as an offboard setpoint stream")
-    p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit, s (default 30)")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=30.0, help="planner time limit, CPU s of the planner (default 30)")
     add_disturbance_args(p)
     p.add_argument("--log", help="write the run's MCAP log here")
     p.add_argument("--plan-file", help="write the QGroundControl .plan here (default: next to the log)")

@@ -26,7 +26,7 @@ def register(sub) -> None:
     p.add_argument("--objective", choices=("quadratic", "l1", "gamma"), default="quadratic")
     p.add_argument("--limits", choices=("polygon", "box"), default="polygon",
                    help="speed/acceleration limits: inscribed polygons of the Euclidean norm (default) or per axis")
-    p.add_argument("--time-limit", type=TIME_LIMIT, default=60.0, help="seconds (default 60)")
+    p.add_argument("--time-limit", type=TIME_LIMIT, default=60.0, help="CPU seconds of the planner (default 60): a busy machine answers the same, later")
     p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the plan (or the infeasibility) as JSON to this file")
