@@ -16,7 +16,7 @@ from typing import Callable
 import numpy as np
 
 from skyspec.missions import stl
-from skyspec.missions.compile import CompileOptions, Compiled, SetpointStream, compile_plan
+from skyspec.missions.compile import Compiled, CompileOptions, SetpointStream, compile_plan
 from skyspec.missions.geodesy import GeoPoint
 from skyspec.missions.robustness import Report, evaluate
 from skyspec.missions.spec import Spec
@@ -44,21 +44,30 @@ class Disturbance:
     turbulence: int = 0                       # MIL-F-8785C severity 0..7
     gps_noise: float = 0.0                    # 1-sigma horizontal, m
     seed: int = 0
+    gusts: tuple[tuple[float, float, float], ...] = ()   # (vehicle time s, peak east, peak north m/s): 1 s rise, 2 s, 1 s fall
 
     def to_dict(self) -> dict:
-        return {"wind": list(self.wind), "turbulence": self.turbulence, "gps_noise": self.gps_noise, "seed": self.seed}
+        d = {"wind": list(self.wind), "turbulence": self.turbulence, "gps_noise": self.gps_noise, "seed": self.seed}
+        return {**d, "gusts": [list(g) for g in self.gusts]} if self.gusts else d
 
 
-def monte_carlo(n: int, wind_speed: float, turbulence: int = 1, gps_noise: float = 0.3, seed: int = 0) -> list[Disturbance]:
+def monte_carlo(n: int, wind_speed: float, turbulence: int = 1, gps_noise: float = 0.3, seed: int = 0,
+                gusts: int = 0, gust_within: tuple[float, float] = (10.0, 60.0)) -> list[Disturbance]:
     """n disturbances: wind of ``wind_speed`` from a uniformly drawn direction (+-20% speed),
-    the given turbulence severity and GPS noise, one seed per run."""
+    the given turbulence severity and GPS noise, one seed per run; with ``gusts``, that many
+    discrete gusts per run, each peaking at half the wind speed from a drawn direction at a drawn
+    vehicle time in ``gust_within``."""
     rng = np.random.default_rng(seed)
     out = []
     for i in range(n):
         heading = rng.uniform(0, 2 * np.pi)
         speed = wind_speed * rng.uniform(0.8, 1.2) if wind_speed > 0 else 0.0
+        g = []
+        for _ in range(gusts):
+            at, h = rng.uniform(*gust_within), rng.uniform(0, 2 * np.pi)
+            g.append((float(at), float(0.5 * wind_speed * np.sin(h)), float(0.5 * wind_speed * np.cos(h))))
         out.append(Disturbance((float(speed * np.sin(heading)), float(speed * np.cos(heading))), turbulence,
-                               gps_noise, seed + i))
+                               gps_noise, seed + i, tuple(g)))
     return out
 
 
@@ -198,9 +207,10 @@ def free_udp_port() -> int:
 
 def start_sitl(world: World, port: int, d: Disturbance, speed: float | None):
     """The project's SITL vehicle at the world's home, sending MAVLink to 127.0.0.1:port."""
-    from skyspec.sitl.environment import Environment
+    from skyspec.sitl.environment import Environment, Gust
     from skyspec.sitl.vehicle import Vehicle
-    env = Environment(wind=tuple(d.wind), turbulence=d.turbulence, gps_noise=d.gps_noise)
+    env = Environment(wind=tuple(d.wind), turbulence=d.turbulence, gps_noise=d.gps_noise,
+                      gusts=[Gust(at, east, north) for at, east, north in d.gusts])
     return Vehicle(world, listen=f"udpout:127.0.0.1:{port}", speed=speed, env=env, seed=d.seed).start()
 
 
@@ -208,14 +218,15 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
         speed: float | None = SITL_SPEED, url: str | None = None, timeouts: Timeouts = Timeouts(),
         on_event: Callable[[str], None] | None = None, max_vehicle_s: float | None = None,
         on_interrupt: str = "auto", check: Callable[[GeoPoint, dict | None], None] | None = None,
-        signing_key: bytes | None = None, on_sample: Callable | None = None) -> Flight:
+        signing_key: bytes | None = None, on_sample: Callable | None = None, tail_s: float = 0.5) -> Flight:
     """Fly a compiled mission (or an offboard stream) and return the recorded flight. Without
     ``url`` a SITL vehicle is started for this flight alone and stopped afterwards. Interrupted
     (SIGINT/SIGTERM) while a vehicle at ``url`` flies, the vehicle is commanded to hold or return
     (``on_interrupt``) before the interrupt goes on. ``check(home, heartbeat)`` runs once the
     vehicle is ready and before anything is sent to it; it refuses by raising. ``signing_key``: the
     link to ``url`` is MAVLink 2 signed (through sitl.signing.SigningRelay: MAVSDK cannot sign).
-    ``on_sample(kind, row, home)``: every telemetry row as it arrives (Logbook.live)."""
+    ``on_sample(kind, row, home)``: every telemetry row as it arrives (Logbook.live). ``tail_s``: a
+    SITL flight is recorded this long after the STL's horizon."""
     vehicle = None
     if url is None:
         port = free_udp_port()
@@ -231,7 +242,7 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
             if on_sample is not None:
                 link.rec.listeners.append(on_sample)
             try:
-                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event, check)
+                return _fly(link, vehicle, what, takeoff_alt, max_vehicle_s, on_event, check, tail_s)
             except Interrupted as e:
                 if vehicle is None:   # a SITL of our own stops with the station
                     e.action = safe_stop(link, on_interrupt, not isinstance(what, SetpointStream), on_event)
@@ -243,7 +254,8 @@ def fly(world: World, what: Compiled | SetpointStream, takeoff_alt: float, d: Di
             relay.__exit__()
 
 
-def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event, check) -> Flight:
+def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on_event, check,
+         tail_s: float = 0.5) -> Flight:
     home = link.wait_healthy()
     if check is not None:
         deadline = time.monotonic() + 3.0            # HEARTBEAT comes at 1 Hz
@@ -262,7 +274,7 @@ def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on
         if vehicle is not None:
             # A SITL flight ends once the STL's horizon is recorded: the landing after
             # it adds nothing to check. Failsafes are recorded like any other flight.
-            link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration))
+            link.wait_mission(limit, until=lambda: _covered(link.rec.freeze(), takeoff_alt, duration, tail_s))
             t_start = takeoff_time(link.rec.freeze(), takeoff_alt)
         else:
             outcome = link.wait_mission(limit)
@@ -281,9 +293,9 @@ def _fly(link: VehicleLink, vehicle, what, takeoff_alt: float, max_vehicle_s, on
     return flight
 
 
-def _covered(flight: Flight, takeoff_alt: float, duration: float) -> bool:
+def _covered(flight: Flight, takeoff_alt: float, duration: float, tail_s: float = 0.5) -> bool:
     t0 = takeoff_time(flight, takeoff_alt)
-    return t0 is not None and float(flight.t[-1]) >= t0 + duration + 0.5
+    return t0 is not None and float(flight.t[-1]) >= t0 + duration + tail_s
 
 
 def takeoff_time(flight: Flight, takeoff_alt: float) -> float | None:

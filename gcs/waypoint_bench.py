@@ -6,13 +6,15 @@ instances) is planned, compiled (re-timed on missions.px4) and flown once as a w
 through MAVSDK MissionRaw in the SITL without wind, at 5x real time so that telemetry comes
 every ~0.1 s of vehicle time. A waypoint's arrival is measured the same way on the prediction
 and on the flight: for a fly-through waypoint the closest approach (within 5 s of the predicted
-arrival), for a stop the first time within its acceptance radius. Then Monte-Carlo runs in wind.
+arrival), for a stop the first time within its acceptance radius (or half its leg, when shorter). Then
+Monte-Carlo runs in wind.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -30,12 +32,15 @@ from .verify import Disturbance, evaluate_flight, fly, monte_carlo, verify
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "missions" / "examples"
 WINDOW_S = 5.0
+GUSTS = 2          # discrete gusts per Monte-Carlo run (half the wind speed, 1 s rise, 2 s, 1 s fall)
+TAIL_S = 5.0       # s recorded after the horizon: the last waypoint may be reached after it
 
 
 def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
     """Planned and compiled as the station does (gcs.pipeline): inside the fence's margin,
     repaired when infeasible, a time-robust plan when the PX4 model's margin is short."""
     from skyspec import planner
+
     from .pipeline import compile_mission, fenced
     asked = fenced(spec)
     options = planner.PlanOptions()
@@ -69,17 +74,21 @@ def instances(randoms: int, only: str | None = None) -> list[tuple[str, Spec, Pl
 
 
 def waypoints(c: Compiled, world) -> list[tuple[int, np.ndarray, bool, float]]:
-    """(item index, ENU position, is a stop, acceptance radius) of each waypoint with a plan time."""
+    """(item index, ENU position, is a stop, arrival radius) of each waypoint with a plan time. A
+    stop's arrival radius is its acceptance radius, or half its leg when that is shorter: a
+    vehicle that starts the leg inside the radius would 'arrive' before it set off."""
     items, out = c.mission.items, []
-    navs = [i for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT]
-    for j, i in enumerate(navs):
-        it = items[i]
+    prev = item_local(world, c.mission.home, items[0])
+    for i, it in enumerate(items):
+        if it.command != mi.Cmd.NAV_WAYPOINT:
+            continue
+        q = item_local(world, c.mission.home, it)
+        leg, prev = float(np.linalg.norm(q - prev)), q
         if it.t is None:
             continue
-        later = items[i + 1:]
-        nxt = next((x for x in later if x.command != mi.Cmd.DO_CHANGE_SPEED), None)
+        nxt = next((x for x in items[i + 1:] if x.command != mi.Cmd.DO_CHANGE_SPEED), None)
         stop = it.params[0] > 0 or nxt is None or nxt.command != mi.Cmd.NAV_WAYPOINT
-        out.append((i, item_local(world, c.mission.home, it), stop, float(it.params[1])))
+        out.append((i, q, stop, min(float(it.params[1]), 0.5 * leg) if stop else float(it.params[1])))
     return out
 
 
@@ -94,11 +103,16 @@ def arrival(t: np.ndarray, p: np.ndarray, q: np.ndarray, stop: bool, radius: flo
     return float(t[win][int(np.argmin(d))])
 
 
-def arrival_errors(c: Compiled, world, flight: Flight) -> list[float]:
-    """Flown minus predicted arrival (s) at each waypoint."""
+def arrival_errors(c: Compiled, world, flight: Flight, telemetry: bool = False) -> list[float]:
+    """Flown minus predicted arrival (s) at each waypoint, on the SITL's own record of the
+    vehicle (Flight.truth, every 0.1 s of vehicle time) when the flight has one, else (or with
+    ``telemetry``) on the telemetry the station received, whose gaps under load reach 0.4 s."""
     tp, pp = model_track(c.mission, world)
-    p, _ = flight.local(world)
-    tf = np.asarray(flight.t) - flight.t_start
+    if flight.truth is not None and len(flight.truth) and not telemetry:
+        tf, p = flight.truth[:, 0] - flight.t_start, flight.truth[:, 1:4]
+    else:
+        p, _ = flight.local(world)
+        tf = np.asarray(flight.t) - flight.t_start
     out = []
     for _, q, stop, radius in waypoints(c, world):
         k = int(np.argmin(np.linalg.norm(pp - q, axis=1)))
@@ -107,22 +121,29 @@ def arrival_errors(c: Compiled, world, flight: Flight) -> list[float]:
     return out
 
 
+def _max_abs(errs: list[float]) -> float | None:
+    e = np.abs(np.asarray(errs, dtype=float))
+    return float(np.nanmax(e)) if len(e) and not np.isnan(e).all() else None
+
+
 def measure(name: str, spec: Spec, plan: Plan, runs: int, wind: float) -> dict:
     c = compile_plan(plan, spec)
     alt = float(c.mission.items[0].alt)
     w0 = time.perf_counter()
-    flight = fly(spec.world, c, alt, Disturbance(), speed=5.0)
+    flight = fly(spec.world, c, alt, Disturbance(), speed=5.0, tail_s=TAIL_S)
     _, report, err = evaluate_flight(spec, flight)
     errs = arrival_errors(c, spec.world, flight) if flight.t_start is not None else []
+    tel = arrival_errors(c, spec.world, flight, telemetry=True) if flight.t_start is not None else []
     row = {"mission": name, "stl": spec.dataset, "waypoints": len(errs), "predicted_robustness": c.robustness,
            "min_margin_s": min((m for _, m in c.margins), default=None),
            "flown_robustness": report.robustness if report else None, "error": err,
-           "max_arrival_error_s": float(np.nanmax(np.abs(errs))) if errs else None,
-           "arrival_errors_s": [round(e, 3) for e in errs], "flight_wall_s": time.perf_counter() - w0,
+           "max_arrival_error_s": _max_abs(errs), "unmeasured": int(np.isnan(errs).sum()) if errs else 0,
+           "arrival_errors_s": [round(e, 3) for e in errs], "max_arrival_error_telemetry_s": _max_abs(tel),
+           "arrival_errors_telemetry_s": [round(e, 3) for e in tel], "flight_wall_s": time.perf_counter() - w0,
            "modes": sorted({m for _, m in flight.modes})}
     if runs:
         w1 = time.perf_counter()
-        v = verify(spec, c, disturbances=monte_carlo(runs, wind, turbulence=1, gps_noise=0.3, seed=1), plan=plan)
+        v = verify(spec, c, disturbances=monte_carlo(runs, wind, turbulence=1, gps_noise=0.3, seed=1, gusts=GUSTS), plan=plan)
         row.update(mc_runs=runs, mc_pass=sum(r.passed for r in v.runs), mc_worst=v.worst.robustness,
                    mc_wall_s=time.perf_counter() - w1)
     return row
@@ -132,19 +153,26 @@ def report(rows: list[dict], command: str, runs: int, wind: float) -> str:
     lines = ["## Waypoint missions on the PX4 model (issue 18)", "",
              f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, 2 cores shared with other jobs). "
              "Each mission planned, compiled (legs re-timed on missions.px4) and flown once as a waypoint mission "
-             "(MAVSDK MissionRaw upload, MISSION mode, no offboard) in the SITL without wind at 5x; arrival error = "
-             "flown minus predicted arrival at each waypoint (closest approach; a stop: first time inside its "
-             "acceptance radius), telemetry every ~0.1 s of vehicle time. "
+             "(MAVSDK MissionRaw upload, MISSION mode, no offboard) in the SITL without wind at 5x, recorded 5 s past the "
+             "horizon; arrival error = flown minus predicted arrival at each waypoint (closest approach; a stop: first "
+             "time inside its acceptance radius or half its leg, when shorter), on the SITL's own record of the vehicle "
+             "(every 0.1 s of vehicle time) and, in brackets, on the telemetry the station received (~0.1 s, gaps up "
+             "to ~0.4 s on this loaded machine). "
              + (f"Monte-Carlo: {runs} runs per mission at 20x in {wind:g} m/s wind (+-20 %, random direction), "
-                "turbulence severity 1, GPS noise 0.3 m." if runs else ""), "",
+                f"turbulence severity 1, {GUSTS} gusts per run (peak {wind / 2:g} m/s from a random direction at a random "
+                "time in 10-60 s of vehicle time; 1 s rise, 2 s, 1 s fall), GPS noise 0.3 m." if runs else ""), "",
              "| mission | waypoints | predicted robustness m | least deadline margin s | flown robustness m | verdict "
-             "| max arrival error s | Monte-Carlo pass | worst MC margin m | MC wall s |",
+             "| max arrival error s (telemetry) | Monte-Carlo pass | worst MC margin m | MC wall s |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         fr = r["flown_robustness"]
         verdict = "PASS" if fr is not None and fr >= 0 else "FAIL"
         mc = f"{r['mc_pass']}/{r['mc_runs']}" if "mc_runs" in r else "-"
         err = "-" if r["max_arrival_error_s"] is None else f"{r['max_arrival_error_s']:.2f}"
+        if r.get("max_arrival_error_telemetry_s") is not None:
+            err += f" ({r['max_arrival_error_telemetry_s']:.2f})"
+        if r.get("unmeasured"):
+            err += f", {r['unmeasured']} not reached in the recording"
         margin = "-" if r["min_margin_s"] is None else f"{r['min_margin_s']:.2f}"
         worst = f"{r['mc_worst']:.2f}" if "mc_worst" in r else "-"
         wall = f"{r['mc_wall_s']:.0f}" if "mc_wall_s" in r else "-"
@@ -175,7 +203,7 @@ def main(argv=None) -> int:
             log.write(json.dumps(row) + "\n")
             log.flush()
             print(json.dumps(row), flush=True)
-    body = report(rows, "python -m skyspec.gcs.waypoint_bench " + " ".join(argv or []), a.runs, a.wind)
+    body = report(rows, " ".join(["python -m skyspec.gcs.waypoint_bench", *(sys.argv[1:] if argv is None else argv)]), a.runs, a.wind)
     if a.out:
         write_section(Path(a.out), body)
     else:

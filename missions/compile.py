@@ -9,14 +9,18 @@ plan's STL robustness, checked with ``missions.robustness``.
 Timing: ``predict`` flies the mission with missions.px4, the PX4 waypoint model the SITL flies
 (jerk-limited setpoint, PX4's speed at each waypoint, the climb before plan time 0). ``retime``
 sets each leg's DO_CHANGE_SPEED so that the model reaches every waypoint at the plan's time for
-it (as far as the speed cap allows); ``deadline_margins`` says per top-level subformula how late
-the vehicle may still run on the predicted path. A mission whose margin is short asks the
+it (as far as the speed cap allows). No leg flies slower than ``min_speed``: the vehicle ends a
+braking ~0.1 m off its setpoint (its attitude loop lags the jerk-limited deceleration), which at
+0.2-0.3 m/s moved the time it passed a waypoint by 0.3-0.6 s; a slower leg flies at min_speed and
+holds at its waypoint until the plan's time, and a sharp turn into such a leg becomes a stop (the
+vehicle overshoots the setpoint's velocity step at the corner). ``deadline_margins`` says per
+top-level subformula how late the vehicle may still run on the predicted path. A mission whose margin is short asks the
 station for a time-robust plan (deadlines earlier: a strengthening of the STL). Missions whose
 timing a waypoint mission cannot hold can be flown as an offboard stream (``offboard_stream``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -40,6 +44,9 @@ class CompileOptions:
     keep: tuple[int, ...] = ()    # plan steps that must be waypoints (a refinement adds them)
     limits: px4.Limits = px4.Limits()   # the vehicle's PX4 parameters (the SITL's defaults)
     min_margin_s: float = 1.0     # s: a deadline margin below this asks for a time-robust plan
+    min_speed: float = 1.0        # m/s: the slowest leg; a slower one is flown at this speed, then holds
+    # (the vehicle ends a braking ~0.1 m off its setpoint, the attitude loop's lag: passed at v, a
+    # waypoint's time is uncertain by 0.1 m / v, over 0.3 s below 0.33 m/s)
 
     def __post_init__(self):
         if self.end not in ("land", "rtl", "none"):
@@ -124,7 +131,7 @@ def compile_plan(plan: Plan, spec: Spec, options: CompileOptions = CompileOption
         rho = robustness(spec, path)
         if (rho >= required and dev.max() <= options.tolerance) or len(keep) == len(traj):
             # the geometry holds; now the clock: legs re-timed on the PX4 model, judged on it
-            mission = retime(mission, world, options.limits, cap)
+            mission = retime(mission, world, options.limits, cap, options.min_speed)
             pred = predict(mission, world, traj.t, options.limits)
             return Compiled(mission, tuple(sorted(keep)), pred, robustness(spec, pred), rho_plan, required,
                             float(dev.max()), timing_slack(spec, pred),
@@ -199,11 +206,12 @@ def _mission(traj: Trajectory, keys: list[int], world: World, home: GeoPoint, fe
         if d <= o.hold_radius:
             items.append(mi.delay(dur, t=float(traj.t[kb])))
             continue
-        v = d / dur
+        v = max(d / dur, o.min_speed)
+        hold = dur - d / v if d / dur < o.min_speed else 0.0    # a slow leg: flown at min_speed, then a hold
         items.append(mi.change_speed(v))         # one per leg: retime() sets each leg's own
         later = [k for k in keys if k > kb]
         nxt = traj.p[later[0]] if later else None
-        items.append(mi.waypoint(*to_global(world, home, traj.p[kb]), t=float(traj.t[kb]),
+        items.append(mi.waypoint(*to_global(world, home, traj.p[kb]), hold=hold, t=float(traj.t[kb]),
                                  acceptance=turn_radius(pos, traj.p[kb], nxt, float(np.linalg.norm(traj.v[kb])), o)))
         pos, top = traj.p[kb], max(top, v)
     lat, lon, _ = to_global(world, home, pos)
@@ -339,10 +347,11 @@ def arrivals(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4
 
 
 def retime(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.Limits(),
-           cap: float | None = None, rounds: int = 12, tol: float = 0.02) -> mi.WaypointMission:
+           cap: float | None = None, floor: float = 1.0, rounds: int = 12, tol: float = 0.02) -> mi.WaypointMission:
     """Each leg's DO_CHANGE_SPEED set so that the PX4 model reaches each waypoint at its plan
     time: a leg that ran long (acceleration, a slow corner, the climb before it) is commanded
-    faster, one that ran short slower, leg by leg in a few rounds; speeds stay in [0.2, cap]."""
+    faster, one that ran short slower, leg by leg in a few rounds; speeds stay in [floor, cap].
+    A leg still early at ``floor`` holds at its waypoint (param1) until the plan time."""
     cap = cap if cap is not None else limits.vel_max
     items = list(mission.items)
     legs = [(i - 1, i, it.t) for i, it in enumerate(items) if it.command == mi.Cmd.NAV_WAYPOINT and i > 0
@@ -355,18 +364,48 @@ def retime(mission: mi.WaypointMission, world: World, limits: px4.Limits = px4.L
         for s_idx, w_idx, plan_t in legs:
             if w_idx not in tl.reached:
                 break
-            got = tl.reached[w_idx] - tl.t0
-            want, took = plan_t - prev, got - prev     # from where this leg really began
-            worst = max(worst, abs(got - plan_t))
+            got, hold = tl.reached[w_idx] - tl.t0, items[w_idx].params[0]
+            want, took = plan_t - prev, got - prev        # from where this leg really began
+            worst = max(worst, abs(got + hold - plan_t))
             speed = items[s_idx].params[1]
             if took > 1e-3:
                 # duration ~ 1/speed on the cruise part; damped, as the ends do not scale
                 new = cap if want <= 0.05 * took else speed * (took / want) ** 0.8
-                items[s_idx] = mi.change_speed(float(np.clip(new, 0.2, cap)))
-            prev = got
+                speed = float(np.clip(new, floor, cap))
+                items[s_idx] = mi.change_speed(speed)
+            wait = plan_t - got if speed <= floor + 1e-9 else 0.0
+            # a hold makes the waypoint a stop: begun only for a quarter second or more (no flip-flop)
+            items[w_idx] = _with_hold(items[w_idx], wait if wait > (0.0 if hold > 0 else MIN_HOLD_S) else 0.0)
+            if items[w_idx].params[0] > 0 and _sharp_turn(items, s_idx - 1, w_idx, world, _home(mission)):
+                # the hold has time to spare: the leg starts from rest, not out of a turn that the
+                # vehicle overshoots by ~0.3 s of the setpoint's velocity step and is still catching up on
+                items[s_idx - 1] = _with_hold(items[s_idx - 1], MIN_HOLD_S)
+            prev = got + hold                             # when the vehicle left this waypoint
         if worst <= tol:
             break
     return mission.with_items(items)
+
+
+MIN_HOLD_S = 0.25
+SHARP_TURN = np.pi / 2     # rad: a turn sharper than this steps the setpoint's velocity by over 1.4 v
+
+
+def _sharp_turn(items, at: int, to: int, world: World, home: GeoPoint) -> bool:
+    """Whether fly-through waypoint ``at`` turns sharply into the leg to ``to``."""
+    it = items[at]
+    if it.command != mi.Cmd.NAV_WAYPOINT or it.params[0] > 0:
+        return False
+    before = next((x for x in reversed(items[:at]) if x.command in (mi.Cmd.NAV_WAYPOINT, mi.Cmd.NAV_TAKEOFF)), None)
+    if before is None:
+        return False
+    a, b, c = (item_local(world, home, x)[:2] for x in (before, it, items[to]))
+    u, w = b - a, c - b
+    nu, nw = float(np.linalg.norm(u)), float(np.linalg.norm(w))
+    return nu > 1e-6 and nw > 1e-6 and float(np.arccos(np.clip(u @ w / (nu * nw), -1.0, 1.0))) > SHARP_TURN
+
+
+def _with_hold(it: mi.MissionItem, seconds: float) -> mi.MissionItem:
+    return replace(it, params=(float(seconds), *it.params[1:]))
 
 
 # --------------------------------------------------------------------------- offboard

@@ -205,3 +205,24 @@ def test_three_dimensional_plan_keeps_its_altitudes():
     assert c.deviation <= 1.0                                   # the mission's path, altitudes included
     from skyspec.missions.feasibility import check
     assert check(c.mission) == []
+
+
+def test_a_crawling_leg_flies_at_the_least_speed_and_holds_until_its_time():
+    # The plan creeps the last 3 m at 0.25 m/s: a waypoint passed that slowly has no sharp time
+    # (the vehicle ends a braking ~0.1 m off its setpoint), so the leg flies at min_speed and holds.
+    m = load_mission(f"{EXAMPLES}/task3.mission.yaml")
+    spec = bind("G[0,22](~R_o)", m.world)
+    z = m.world.planar_altitude
+    ts = np.arange(0.0, 22.0 + 1e-9)
+    kt, kp = [0.0, 10.0, 22.0], np.array([(5, 50, z), (30, 80, z), (33, 80, z)], float)
+    p = np.stack([np.interp(ts, kt, kp[:, j]) for j in range(3)], axis=1)
+    plan = as_plan(spec, Trajectory(ts, p, np.gradient(p, 1.0, axis=0)))
+    c = compile_plan(plan, spec)
+    speeds = [it.params[1] for it in c.mission.items if it.command == mi.Cmd.DO_CHANGE_SPEED]
+    assert min(speeds) >= CompileOptions().min_speed
+    held = {i: it for i, it in enumerate(c.mission.items) if it.command == mi.Cmd.NAV_WAYPOINT and it.params[0] > 0}
+    assert held and max(it.params[0] for it in held.values()) > 1.0, "the crawl's waypoints hold"
+    for i, t, pred in c.arrivals:
+        if i in held:          # on the PX4 model: early at the waypoint, and leaves it at its plan time
+            assert pred + held[i].params[0] == pytest.approx(t, abs=0.5)
+    assert c.robustness >= c.required > 0

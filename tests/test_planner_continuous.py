@@ -3,6 +3,7 @@
 The plans are resampled here at 100x their rate by the test's own integration of the double
 integrator (input held over each step) and by straight chords, independent of the planner's
 check and of Trajectory.between."""
+import keepout_check
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
@@ -49,6 +50,8 @@ def test_sampled_plan_cuts_a_thin_wall_the_continuous_plan_goes_round():
     sampled = plan(w, WALL_STL, PlanOptions(continuous=False, gamma_max=0.5))
     assert isinstance(sampled, Plan)
     assert intrusion(w, sampled.trajectory) > 0.1      # the straight flight crosses the wall between samples
+    assert keepout_check.intrusions(w, sampled, exact=True)   # the check conftest runs on every plan sees it
+    assert getattr(plan, "checks_keep_outs", False)           # ... and runs on this module's plan()
     for enc, objective in (("compact", "quadratic"), ("standard", "gamma")):
         r = plan(w, WALL_STL, PlanOptions(encoding=enc, gamma_max=0.5, objective=objective))
         assert isinstance(r, Plan), (enc, r)

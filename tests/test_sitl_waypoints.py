@@ -63,3 +63,22 @@ def test_a_compiled_mission_arrives_when_predicted_and_passes():
     errs = arrival_errors(c, spec.world, flight)
     assert len(errs) >= 5 and not np.isnan(errs).any()
     assert np.abs(errs).max() <= 0.3, errs
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["sar3", "random_3t_4z seed 9"])
+def test_slow_ends_and_sharp_turns_arrive_when_predicted(name):
+    # The two plans whose waypoints once missed the prediction (0.34 s, 0.62 s): each ends creeping
+    # at 0.2-0.3 m/s, where the vehicle's ~0.1 m braking error was seconds, and seed 9 turns 130
+    # degrees into its crawl. Flown in lockstep (bit for bit repeatable) by the JSBSim vehicle.
+    from skyspec.gcs.regress import lockstep
+    from skyspec.gcs.waypoint_bench import instances
+    from skyspec.sitl.environment import Environment
+    [(_, spec, p)] = instances(10, f"^{name}$")
+    c = compile_plan(p, spec)
+    flight = lockstep.fly(spec, c, Environment(), seed=0)
+    _, report, err = evaluate_flight(spec, flight)
+    assert err is None and report.satisfied
+    errs = arrival_errors(c, spec.world, flight)
+    assert len(errs) >= 10 and not np.isnan(errs).any()
+    assert np.abs(errs).max() <= 0.3, errs
