@@ -116,3 +116,13 @@ def test_every_one_of_a_kind_said_in_the_singular_is_the_group():
     assert lift("Dodge every no-fly zone.", sar).text == "Dodge all no-fly zones."
     assert lift("visit any rescue area within 60 steps", sar).text == \
         "visit either search_1, search_2 or search_3 within 60 steps"
+
+
+def test_the_words_that_tell_a_groups_regions_apart_are_read_with_it():
+    from skyspec.missions.world import load_world
+    ski = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/glen_corrie_ski.world.yaml")
+    for said in ("both snowcat sheds, north and south, within 240 steps",
+                 "both snowcat sheds (north, south) within 240 steps"):
+        lifted = lift(said, ski)
+        assert "north" not in lifted.text and "south" not in lifted.text and len(lifted.regions) == 2, lifted.text
+    assert "north" in lift("both snowcat sheds, then north lookout, within 240 steps", ski).text

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from skyspec.missions import stl
 from skyspec.missions.errors import InputError
-from skyspec.missions.world import World
+from skyspec.missions.world import World, name_key
 
 from .grounding import LEAD, Grounded, grounds, group_kind, resolve, singular
 
@@ -107,7 +107,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             s = choice.start() if choice else _DETERMINERS.search(text[:s]).start()
             names = [_placeholder(Grounded(r, (r,), world.region(r).kind, False), by_region, regions) for r in g.regions]
             out += [text[last:s], _and_list(names, "or" if choice else "and")]
-            last = e
+            last = _qualifiers_end(text, e, g)
             continue
         if g.group:
             phrase = GROUP_PHRASE[g.kind]
@@ -122,6 +122,21 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
         last = e
     out.append(text[last:])
     return Lifted("".join(out), regions, phrases)
+
+
+def _qualifiers_end(text: str, end: int, g: Grounded) -> int:
+    """Where the words that tell a group's regions apart end, when they follow it at once ("both
+    snowcat sheds, north and south,": the north and the south snowcat shed), else ``end``."""
+    key = set(name_key(singular(g.mention) or g.mention).split())
+    own = [[w for w in name_key(r).split() if w not in key] for r in g.regions]
+    if not all(len(w) == 1 for w in own) or len({w[0] for w in own}) != len(own):
+        return end
+    words = "|".join(re.escape(w[0]) for w in own)
+    m = re.match(rf"\s*[,(-]?\s*(?:the\s+)?(?:{words})(?:\s*(?:,|and|&|or)\s*(?:the\s+)?(?:{words}))+\b\)?",
+                 text[end:], re.IGNORECASE)
+    if m is None or {w.lower() for w in re.findall(r"\w+", m.group())} - {"the", "and", "or"} != {w[0] for w in own}:
+        return end
+    return end + m.end()
 
 
 def _and_list(names: list[str], conjunction: str = "and") -> str:
