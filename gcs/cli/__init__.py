@@ -11,6 +11,8 @@ import sys
 
 from skyspec.missions.errors import InputError, SkyspecError
 
+from .extras import missing
+
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
 VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "regress", "sitl", "ui", "demo", "doctor"]
 # Names a verb is called by other than its module's (add_parser aliases).
@@ -38,8 +40,27 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     first = argv[0] if argv else None
     verb = CALLED.get(first, first)
     for name in [verb] if verb in VERBS else VERBS:
-        importlib.import_module(f"skyspec.gcs.cli.{name}").register(sub)
+        try:
+            importlib.import_module(f"skyspec.gcs.cli.{name}").register(sub)
+        except ModuleNotFoundError as e:   # a room whose extra is not installed: the verb says so when called
+            error = missing(name, e)
+            if error is None:
+                raise
+            _unavailable(sub, name, error)
     return parser
+
+
+def _unavailable(sub, name: str, error: SkyspecError) -> None:
+    """``skyspec NAME ...`` for a verb whose room cannot be imported here: any arguments, then ``error``."""
+    aliases = [a for a, v in CALLED.items() if v == name]
+    p = sub.add_parser(aliases[0] if aliases else name, aliases=[name] if aliases else [],
+                       help=f"(unavailable: {error.expected})", add_help=False, prefix_chars="\0")
+    p.add_argument("rest", nargs="*")   # no prefix chars: every argument, flags too, lands here
+    p.set_defaults(handler=lambda args: _raise(error), json=_Parser.json_wanted)
+
+
+def _raise(error: SkyspecError):
+    raise error
 
 
 def emit(args, payload: dict, text: str) -> None:
@@ -83,7 +104,13 @@ def main(argv: list[str] | None = None) -> int:
     _Parser.json_wanted = "--json" in argv
     args = build_parser(argv).parse_args(argv)
     try:
-        return int(args.handler(args) or 0)
+        try:
+            return int(args.handler(args) or 0)
+        except ModuleNotFoundError as e:   # a lazy import of a room whose extra is not installed
+            error = missing(args.verb, e)
+            if error is None:
+                raise
+            raise error from None
     except SkyspecError as e:
         if getattr(args, "json", False):
             print(json.dumps({"error": e.message, "where": e.where, "expected": e.expected, "exit_code": e.exit_code}))
