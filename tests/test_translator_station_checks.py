@@ -261,12 +261,3 @@ def test_speeds_in_words_are_converted(said, ms):
 def test_a_unit_the_station_does_not_read_is_refused_not_taken_for_metres(said):
     with pytest.raises(InputError, match="unit the station does not read"):
         units.to_metric(said)
-
-
-def test_a_place_outside_the_corridor_kept_all_along_is_a_contradiction():
-    from skyspec.translator.station import _check_reachable_inside
-    m62 = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/m62_junction_crash.world.yaml")
-    with pytest.raises(InputError, match="lies outside 'hard_shoulder'"):
-        _check_reachable_inside(stl.parse("F[0:120](crash_scene)&G[0:120](hard_shoulder)"), m62)
-    _check_reachable_inside(stl.parse("F[0:120](overturned_lorry)&G[0:120](hard_shoulder)"), m62)
-    _check_reachable_inside(stl.parse("F[0:120](crash_scene)&G[0:60](hard_shoulder)"), m62)   # not all along

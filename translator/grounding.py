@@ -265,17 +265,17 @@ def _avoids(k: stl.Formula, name: str, h: int) -> bool:
             and k.child.child == stl.Atom(name))
 
 
-def required(f: stl.Formula) -> list[tuple[str, int, int]]:
+def _required(f: stl.Formula) -> list[tuple[str, int, int]]:
     """(region, earliest, latest): regions ``f`` needs the vehicle in at some time in that window."""
     if isinstance(f, stl.Atom):
         return [(f.name, 0, 0)]
     if isinstance(f, stl.And):
-        return [r for c in f.children for r in required(c)]
+        return [r for c in f.children for r in _required(c)]
     if isinstance(f, (stl.Eventually, stl.Until)):
         child = f.child if isinstance(f, stl.Eventually) else f.right
-        return [(n, lo + f.a, hi + f.b) for n, lo, hi in required(child)]
+        return [(n, lo + f.a, hi + f.b) for n, lo, hi in _required(child)]
     if isinstance(f, stl.Always):
-        return [(n, lo + f.a, hi + f.a) for n, lo, hi in required(f.child)]
+        return [(n, lo + f.a, hi + f.a) for n, lo, hi in _required(f.child)]
     return []
 
 
@@ -301,7 +301,7 @@ def contradictions(f: stl.Formula) -> list[str]:
             else:
                 hi[var] = min(hi.get(var, 1e18), bound)
     out = []
-    reached = [r for k in kids if not isinstance(k, stl.Always) for r in required(k)]
+    reached = [r for k in kids if not isinstance(k, stl.Always) for r in _required(k)]
     for name in dict.fromkeys(n for n, _, _ in reached):
         if any(a2 <= a and b <= b2 for n, a, b in reached if n == name for a2, b2 in avoid.get(name, [])):
             out.append(f"{name!r} must be reached and avoided over the same time")

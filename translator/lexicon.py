@@ -217,7 +217,9 @@ keeps_in = Recogniser(STAY_IN_VERBS + STAY_IN_STATEMENTS, "c", STAY_IN_CUE)
 # Words that leave the order of visits to the vehicle, and the ones that set it.
 ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you", "whatever order",
              "order doesn't matter", "order does not matter", "no particular order", "in either order",
-             "order of your choice", "your choice of order", "don't care about the order", "order is your call")
+             "order of your choice", "your choice of order", "don't care about the order", "order is your call",
+             "at your discretion", "sequence is up to you", "sequence up to you", "sequence doesn't matter",
+             "sequence does not matter", "whatever sequence", "in no particular sequence", "order is not important")
 _PH = r"(?:the\s+)?(?P<{}>[a-z]+_\d+)\b"
 THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?(?:then|after\s+that|afterwards|followed\s+by)\s*,?\s+"
                   r"(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),

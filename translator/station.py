@@ -18,7 +18,7 @@ from skyspec.missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import ambiguous, contradictions, ground, grounds, mentions, required, resolve
+from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve
 from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
@@ -266,7 +266,6 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
         raise _contradictory(problems, misread)
     _check_stays_in(formula, raw, model_text, lifted)
     _check_kinds(formula, raw, world)
-    _check_reachable_inside(formula, world)
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
     return _Reading(d, raw, formula, left, added, groundings)
@@ -707,25 +706,6 @@ def _check_kinds(formula: stl.Formula, raw: stl.Formula, world: World) -> None:
                                  "an instruction the translator reads whole; try rephrasing the part about it")
 
 
-def _check_reachable_inside(formula: stl.Formula, world: World) -> None:
-    """A region to reach that lies wholly outside a corridor the vehicle must stay in all along asks
-    for two things that cannot both be: refused with both named, never planned and 'repaired'."""
-    kids = formula.children if isinstance(formula, stl.And) else (formula,)
-    kept = [world.find(k.child.name) for k in kids if isinstance(k, stl.Always) and k.a == 0
-            and isinstance(k.child, stl.Atom) and stl.horizon(formula) <= k.b]
-    for c in (c for c in kept if c is not None and c.kind in _KEEP_IN_KINDS):
-        clo, chi = c.shape.bounds()
-        for name, _, _ in (r for k in kids if not isinstance(k, stl.Always) for r in required(k)):
-            r = world.find(name)
-            if r is None or r.name == c.name:
-                continue
-            lo, hi = r.shape.bounds()
-            if any(hi[i] < clo[i] or chi[i] < lo[i] for i in range(2)):
-                raise InputError(f"contradictory instruction: {r.name!r} lies outside {c.name!r}, which the vehicle "
-                                 "is to stay in all along", where="instruction",
-                                 expected="places to reach inside the corridor, or the corridor kept only for part of the way")
-
-
 def _check_stays_in(formula: stl.Formula, raw: stl.Formula, text: str, lifted: Lifted) -> None:
     """A corridor or geofence the operator says to stay in is one the (grounded) reading keeps the
     vehicle in, and a region the operator says to keep out of is one it keeps the vehicle out of
@@ -771,7 +751,8 @@ def _check_order_and_choice(raw: stl.Formula, text: str, lifted: Lifted) -> None
     told = "an instruction the translator reads whole; try rephrasing the part about {!r}"
     known = lambda *ph: all(p in lifted.regions and lifted.regions[p].kind not in ("home", "landing") for p in ph)
     open_order = lexicon.any_order(text)
-    if open_order and any(known(a, b) for a, b in befores):
+    visited = lambda *ph: all(p in lifted.regions and lifted.regions[p].kind != "home" for p in ph)
+    if open_order and any(visited(a, b) for a, b in befores):     # a landing pad among them has no order either
         raise Misreading("the translation sets an order the instruction leaves open", raw, told.format(open_order))
     for m in lexicon.THEN.finditer(text):
         a, b = m.group("a"), m.group("b")
