@@ -35,9 +35,12 @@ def installed(tmp_path_factory):
     py = venv / "bin" / "python"
     site = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                           capture_output=True, text=True, check=True).stdout.strip()
+    # from outside the checkout and with nothing of it on the path: its skyspec.egg-info would pass for this install
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", "--no-deps",
+                    "--ignore-installed", str(wheel)], check=True, capture_output=True, cwd=tmp, env=clean)
+    # after the install: with the dev packages in view, pip would take the editable skyspec for this one
     (Path(site) / "dev-deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", "--no-deps", str(wheel)],
-                   check=True, capture_output=True)
     return wheel, venv, Path(site)
 
 
