@@ -261,3 +261,8 @@ def test_speeds_in_words_are_converted(said, ms):
 def test_a_unit_the_station_does_not_read_is_refused_not_taken_for_metres(said):
     with pytest.raises(InputError, match="unit the station does not read"):
         units.to_metric(said)
+
+
+def test_a_floor_said_in_its_own_part_is_rounded_up_there_too():
+    from skyspec.translator.station import _constraints
+    assert _constraints("Stay above 24 m", {24: 24.38}) == [stl.Linear((("z", 1.0),), ">=", 25.0)]

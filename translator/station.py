@@ -475,14 +475,14 @@ def _phases(text: str) -> list[tuple[str, bool]]:
     return out
 
 
-def _constraints(piece: str) -> list[stl.Formula] | None:
+def _constraints(piece: str, floors: dict[int, float] | None = None) -> list[stl.Formula] | None:
     """What a part with no time says for the whole mission, when that is all it says: the regions its
     words keep the vehicle out of or in, its height and speed limits (the bodies of the always-terms)."""
     if _STEP_TIME.search(piece):
         return None
     names = set(_PLACEHOLDER.findall(piece))
     out_, in_ = lexicon.keeps_out(piece), lexicon.keeps_in(piece)
-    limits = limit_clauses(piece, {})
+    limits = limit_clauses(piece, floors or {})
     if names - out_ - in_ or (out_ & in_) or not (names or limits):
         return None
     if not names and sum(e - s for s, e, _ in limits) < len(piece) - 2:
@@ -504,7 +504,7 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
     decoded: list[Decoded] = []
     end = 0
     for piece, after in parts:
-        said = _constraints(piece)
+        said = _constraints(piece, floors)      # a floor rounded down from feet is rounded up again
         if said is not None:
             kept += said
             continue
@@ -524,7 +524,7 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
             end = max(end, stl.horizon(k))
     if not tasks or not decoded:
         return None
-    kept = [k for k in dict.fromkeys(kept) if not isinstance(k, stl.Linear) or k not in tasks]
+    kept = list(dict.fromkeys(kept))
     limits = tuple(k for k in kept if isinstance(k, stl.Linear))
     raw = stl.And((*tasks, *(stl.Always(0, end, k) for k in kept)))
     d = replace(decoded[0], formula=raw, think=" ; ".join(x.think for x in decoded if x.think),
