@@ -88,13 +88,19 @@ def _timed(cmd: list[str], checkout: Path) -> tuple[float, float, int]:
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), rc
 
 
+def _cli_module(checkout: Path) -> str:
+    """The CLI's module in ``checkout``: before the rooms moved under `skyspec` it was the top-level `gcs`
+    (and `-m skyspec.gcs` there would run the installed checkout's code instead)."""
+    return "skyspec.gcs" if (checkout / "skyspec" / "__init__.py").exists() else "gcs"
+
+
 def verbs(base: Path, this: Path, runs: int) -> list[dict]:
     rows = []
     for label, args in VERBS:
         got = {"baseline": [], "this": []}
         for _ in range(runs):
             for side, checkout in (("baseline", base), ("this", this)):
-                got[side].append(_timed([sys.executable, "-m", "skyspec.gcs", *args], checkout))
+                got[side].append(_timed([sys.executable, "-m", _cli_module(checkout), *args], checkout))
         row = {"verb": label, "command": "skyspec " + " ".join(args)}
         for side, res in got.items():
             row[side] = {"wall": statistics.median(r[0] for r in res), "cpu": statistics.median(r[1] for r in res),
@@ -105,7 +111,8 @@ def verbs(base: Path, this: Path, runs: int) -> list[dict]:
 
 
 def _worker(checkout: Path, runs: int, do_repair: bool, name: str) -> dict:
-    p = subprocess.run([sys.executable, "-c", _WORKER, str(runs), "1" if do_repair else "0", name], cwd=checkout,
+    script = _WORKER if _cli_module(checkout) == "skyspec.gcs" else _WORKER.replace("skyspec.", "")
+    p = subprocess.run([sys.executable, "-c", script, str(runs), "1" if do_repair else "0", name], cwd=checkout,
                        env=_env(checkout), stdout=subprocess.PIPE, text=True, check=True)
     return json.loads(p.stdout.strip().splitlines()[-1])[name]
 
