@@ -87,7 +87,7 @@ def synthesize(text: str, out: Path, voice: str, rate: int, snr_db: float | None
         raw, clean = Path(tmp) / "raw.wav", Path(tmp) / "clean.wav"
         subprocess.run(["espeak-ng", "-v", voice, "-s", str(rate), "-g", str(WORD_GAP), "-w", str(raw), text],
                        check=True, capture_output=True)
-        subprocess.run(["sox", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(clean)], check=True,
+        subprocess.run(["sox", "-R", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(clean)], check=True,
                        capture_output=True)
         if snr_db is None:
             shutil.copy(clean, out)
@@ -99,7 +99,7 @@ def synthesize(text: str, out: Path, voice: str, rate: int, snr_db: float | None
         seconds = subprocess.run(["soxi", "-D", str(clean)], check=True, capture_output=True, text=True).stdout.strip()
         subprocess.run(["sox", "-R", "-r", "16000", "-c", "1", "-b", "16", "-n", str(noise), "synth", seconds,
                         "whitenoise", "vol", f"{gain:.6f}"], check=True, capture_output=True)
-        subprocess.run(["sox", "-m", "-v", "1", str(clean), "-v", "1", str(noise), str(out)], check=True,
+        subprocess.run(["sox", "-R", "-m", "-v", "1", str(clean), "-v", "1", str(noise), str(out)], check=True,
                        capture_output=True)
         return 20 * np.log10(speech_rms / _rms(noise))
 

@@ -40,11 +40,12 @@ def cache(tmp_path_factory):
 @pytest.fixture(scope="module")
 def sar_wav(tmp_path_factory):
     """The SAR instruction, spoken at espeak's 22.05 kHz and made 44.1 kHz stereo: the recognizer
-    must convert it."""
+    must convert it. sox -R: without it sox dithers at random, and the same words heard sure in one
+    run were heard unsure in the next ('and' at confidence 0.55-0.61 with en-us+f2)."""
     d = tmp_path_factory.mktemp("audio")
     raw, wav = d / "raw.wav", d / "sar-44k-stereo.wav"
-    subprocess.run(["espeak-ng", "-v", "en-us+f2", "-s", "175", "-g", "3", "-w", str(raw), SAR], check=True)
-    subprocess.run(["sox", str(raw), "-r", "44100", "-c", "2", str(wav)], check=True)
+    subprocess.run(["espeak-ng", "-v", "en-us+klatt4", "-s", "175", "-g", "3", "-w", str(raw), SAR], check=True)
+    subprocess.run(["sox", "-R", str(raw), "-r", "44100", "-c", "2", str(wav)], check=True)
     return wav
 
 
