@@ -290,3 +290,24 @@ WHOLE_DEADLINE = re.compile(r"\b(?:(?:all|everything|the\s+whole\s+(?:thing|miss
 # the two is meant is asked back, never picked.
 CORRECTION = re.compile(r"(?:\bno\s*,?\s+(?:make\s+(?:it|that)|i\s+mean|wait)|\bcorrection\b|\bi\s+mean\b|"
                         r"\bscratch\s+that\b|\bsorry\s*,?\s+(?:make|i\s+mean))", re.IGNORECASE)
+
+
+# Read apart by the station (translator/station.py): a speed limit's words, where one part of a mission
+# ends and the next begins, a return, an arrival with a deadline then a hold.
+# "get to A within 180 steps and loiter there 60 steps": the deadline is the arrival's, the hold follows it.
+ARRIVE_THEN_HOLD = re.compile(
+    r"\b(?:reach|get\s+(?:to|over|on|onto|above)|be\s+(?:at|on|over|above|in)|arrive\s+(?:at|over|on)|"
+    r"fly\s+(?:to|over)|go\s+(?:to|over)|head\s+(?:to|over)|make\s+it\s+to|proceed\s+to)\s+(?:the\s+)?"
+    r"(?P<r>[a-z]+_\d+)\b\s*,?\s+(?:within|in|inside|by|before|under)\s+(?P<t>\d+)\s+steps?\b\s*,?\s+(?:and\s+)?"
+    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger)(?:s|ing)?"
+    r"(?:\s+(?:there|over\s+it|at\s+it|above\s+it|on\s+it|over\s+there))?\s+(?:for\s+)?(?:a\s+(?:full\s+)?)?"
+    r"(?P<h>\d+)\s+steps?\b", re.IGNORECASE)
+SPEED_CAP = re.compile(r"\b(?:max(?:imum)?|limit|cap|top|under|below|at\s+most|up\s+to|no\s+(?:faster|more)|"
+                       r"not?\s+(?:over|exceed|above|more)|exceed(?:ing)?|slower|less\s+than|within)\b", re.IGNORECASE)
+SPEED_MIN = re.compile(r"\b(?:min(?:imum)?|at\s+least|faster\s+than|no\s+slower|above|over)\b", re.IGNORECASE)
+SPEED_NEGATED = re.compile(r"\b(?:no|not|never|nothing|\w+n't(?:\s+\w+)?)\s+(?:go\s+)?(?:faster|over|above|more)\b", re.IGNORECASE)
+# Where one part of a mission ends and the next begins: a sentence's end, or 'then' / 'after that'.
+PHASE_CUT = re.compile(r"\s*(?:[.;!?]+\s+(?:(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)?|"
+                       r",?\s+(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)", re.IGNORECASE)
+RETURN = re.compile(r"^(?:return|come\s+back|be\s+back|back|head\s+back|fly\s+back|get\s+back|go\s+home|"
+                    r"recover|home)\b", re.IGNORECASE)

@@ -276,16 +276,6 @@ def _as_said(f: stl.Formula, text: str) -> stl.Formula:
     return _arrive_then_hold(_until_restated(f, text), text)
 
 
-# "get to A within 180 steps and loiter there 60 steps": the deadline is the arrival's, the hold follows it.
-_ARRIVE_THEN_HOLD = re.compile(
-    r"\b(?:reach|get\s+(?:to|over|on|onto|above)|be\s+(?:at|on|over|above|in)|arrive\s+(?:at|over|on)|"
-    r"fly\s+(?:to|over)|go\s+(?:to|over)|head\s+(?:to|over)|make\s+it\s+to|proceed\s+to)\s+(?:the\s+)?"
-    r"(?P<r>[a-z]+_\d+)\b\s*,?\s+(?:within|in|inside|by|before|under)\s+(?P<t>\d+)\s+steps?\b\s*,?\s+(?:and\s+)?"
-    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger)(?:s|ing)?"
-    r"(?:\s+(?:there|over\s+it|at\s+it|above\s+it|on\s+it|over\s+there))?\s+(?:for\s+)?(?:a\s+(?:full\s+)?)?"
-    r"(?P<h>\d+)\s+steps?\b", re.IGNORECASE)
-
-
 def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
     """"Be at A within T and loiter there for h": arrive by T, then hold (F[0:T](G[0:h](A)), the mission
     lasting to T + h), where the model read the hold as over by T. A hold said with its own deadline
@@ -293,7 +283,7 @@ def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
     kids = list(f.children if isinstance(f, stl.And) else (f,))
     end = stl.horizon(f)
     changed = False
-    for m in _ARRIVE_THEN_HOLD.finditer(text):
+    for m in lexicon.ARRIVE_THEN_HOLD.finditer(text):
         t, h, r = int(m.group("t")), int(m.group("h")), m.group("r")
         held = stl.Always(0, h, stl.Atom(r))
         for i, k in enumerate(kids):
@@ -358,10 +348,6 @@ def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
 
 # A clause of the instruction: what lies between its punctuation or an 'and' (not a range's 'and').
 _CLAUSE_CUT = re.compile(r"[,;:.!?]+\s*|\s+-+\s+|\s+(?:and|but|while)\s+(?!\d)", re.IGNORECASE)
-_SPEED_CAP = re.compile(r"\b(?:max(?:imum)?|limit|cap|top|under|below|at\s+most|up\s+to|no\s+(?:faster|more)|"
-                        r"not?\s+(?:over|exceed|above|more)|exceed(?:ing)?|slower|less\s+than|within)\b", re.IGNORECASE)
-_SPEED_MIN = re.compile(r"\b(?:min(?:imum)?|at\s+least|faster\s+than|no\s+slower|above|over)\b", re.IGNORECASE)
-_NEGATED = re.compile(r"\b(?:no|not|never|nothing|\w+n't(?:\s+\w+)?)\s+(?:go\s+)?(?:faster|over|above|more)\b", re.IGNORECASE)
 _PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
 
 
@@ -385,8 +371,8 @@ def limit_clauses(text: str, floors: dict[int, float]) -> list[tuple[int, int, t
             z = (("z", 1.0),)
             bounds = ((stl.Linear(z, ">=", float(math.ceil(floors.get(value, value)))),) if ways[0][1] == "floor"
                       else (stl.Linear(z, "<=", float(value)),))
-        elif kind == "speed" and (_SPEED_CAP.search(clause) or _NEGATED.search(clause)) \
-                and not _SPEED_MIN.search(_NEGATED.sub("", clause)):
+        elif kind == "speed" and (lexicon.SPEED_CAP.search(clause) or lexicon.SPEED_NEGATED.search(clause)) \
+                and not lexicon.SPEED_MIN.search(lexicon.SPEED_NEGATED.sub("", clause)):
             v = float(value)
             bounds = tuple(stl.Linear(((axis, 1.0),), op, sign * v) for axis in ("vx", "vy")
                            for op, sign in (("<=", 1), (">=", -1)))
@@ -440,12 +426,7 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
         return _read_limits_apart(reader, rest, lifted, world, floors, inside=error.placeholder)
 
 
-# Where one part of a mission ends and the next begins: a sentence's end, or 'then' / 'after that'.
-_PHASE_CUT = re.compile(r"\s*(?:[.;!?]+\s+(?:(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)?|"
-                        r",?\s+(?:and\s+)?(?:then|after\s+that|afterwards)\b,?\s*)", re.IGNORECASE)
 _STEP_TIME = re.compile(r"\b\d+ steps?\b")
-_RETURN = re.compile(r"^(?:return|come\s+back|be\s+back|back|head\s+back|fly\s+back|get\s+back|go\s+home|"
-                     r"recover|home)\b", re.IGNORECASE)
 
 
 def _phases(text: str) -> list[tuple[str, bool]]:
@@ -454,10 +435,10 @@ def _phases(text: str) -> list[tuple[str, bool]]:
     ("area 2, then area 3, then area 1, finished by 150 steps" is one part), unless it only keeps the
     vehicle out, in, or within a limit ("Stay above 25 m.")."""
     pieces, last, after = [], 0, False
-    for m in [*_PHASE_CUT.finditer(text), None]:
+    for m in [*lexicon.PHASE_CUT.finditer(text), None]:
         piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
         if piece:
-            pieces.append((piece, after or bool(_RETURN.match(piece))))
+            pieces.append((piece, after or bool(lexicon.RETURN.match(piece))))
         if m:
             last, after = m.end(), bool(re.search(r"then|after", m.group(), re.IGNORECASE))
     out: list[tuple[str, bool]] = []
