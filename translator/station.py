@@ -126,14 +126,19 @@ class _Reading:
     groundings: dict = field(default_factory=dict)
 
 
-def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
-    instruction = guard.check(text)      # refuse bad input before loading anything
-    fix = lexicon.CORRECTION.search(instruction)
-    if fix:
-        raise InputError(f"the instruction corrects itself ({fix.group()!r}): which is meant is not guessed",
-                         where=f"instruction:1:{fix.start() + 1}", expected="the instruction said once, as meant")
-    loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
-    t0 = time.perf_counter()
+@dataclass(frozen=True)
+class Prepared:
+    """The instruction as the model reads it, and what the station learnt on the way there."""
+    model_text: str                 # numbers as digits, durations in steps, heights in metres, regions lifted
+    lifted: Lifted
+    floors: dict[int, float]        # heights rounded down to metres: read back conservatively
+    metric: units.Metric
+    notes: tuple[str, ...]
+
+
+def prepare(instruction: str, world: World | None) -> Prepared:
+    """Everything before the model: spelled-out words, order phrases, numbers, units, lifting. Raises the
+    question back (an ambiguous region, a limit with no number) before anything is decoded."""
     spans = lambda text: [(m.start(), m.end()) for name in (mentions(text, world) if world else ())
                           for m in re.finditer(re.escape(name), text)]
     spelt, notes = lexicon.spell_out(instruction)
@@ -151,12 +156,24 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     notes += metric.notes
     _ask_for_missing_limits(steps_text, world is not None)
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
-    model_text = lifted.text
-    unsure = ambiguous(model_text, world) if world is not None else None
+    unsure = ambiguous(lifted.text, world) if world is not None else None
     if unsure is not None:
         raise unsure      # "the tower" with two towers: ask which, never pick one
     notes += [f"read {g.mention!r} as {g.typo_of!r}" + (f" ({g.regions[0]})" if g.typo_of != g.regions[0] else "")
               for g in lifted.regions.values() if g.typo_of]
+    return Prepared(lifted.text, lifted, floors, metric, tuple(notes))
+
+
+def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
+    instruction = guard.check(text)      # refuse bad input before loading anything
+    fix = lexicon.CORRECTION.search(instruction)
+    if fix:
+        raise InputError(f"the instruction corrects itself ({fix.group()!r}): which is meant is not guessed",
+                         where=f"instruction:1:{fix.start() + 1}", expected="the instruction said once, as meant")
+    loaded = get_model(model, adapter)   # once per process; not part of the translation's latency
+    t0 = time.perf_counter()
+    p = prepare(instruction, world)
+    model_text, lifted, floors, metric, notes = p.model_text, p.lifted, p.floors, p.metric, list(p.notes)
     t1 = time.perf_counter()
     reader = lambda text: lambda **kw: _conservative(decode(loaded.model, loaded.vocab, text, cot=loaded.cot, **kw),
                                                      floors)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import torch
 
-from . import corpus, engine
+from . import authored, corpus, engine
 from .encoder import Fusion, attach, fusion_of, shared_encoder
 from .evaluate import score
 from .grpo import GRPOConfig, train as grpo_train
@@ -205,6 +205,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--n-template", type=int, default=4000)
     ap.add_argument("--n-extended", type=int, default=8000)
+    ap.add_argument("--authored", nargs="*", default=[], metavar="SET.jsonl",
+                    help="labelled sets by operators' authors to train on too (translator.authored); never a set you measure on")
+    ap.add_argument("--authored-repeat", type=int, default=4, help="each authored pair this many times in the mix")
     args = ap.parse_args(argv)
     os.environ.setdefault("TRANSLATOR_THREADS", "1")
     set_threads()
@@ -212,6 +215,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     data = corpus.build(args.n_template, args.n_extended)
+    for path in args.authored:
+        kept, answerable = authored.pairs(Path(path))
+        print(f"{path}: {len(kept)} of {answerable} answerable rows kept as training pairs", flush=True)
+        data["train"] += kept * args.authored_repeat
     stages = STAGES if args.stage == "all" else (args.stage,)
     side = None
     if args.stage == "all" and args.jobs > 1 and not (out / "nocot" / "final" / "config.json").exists():
