@@ -266,3 +266,42 @@ def test_a_unit_the_station_does_not_read_is_refused_not_taken_for_metres(said):
 def test_a_floor_said_in_its_own_part_is_rounded_up_there_too():
     from skyspec.translator.station import _constraints
     assert _constraints("Stay above 24 m", {24: 24.38}) == [stl.Linear((("z", 1.0),), ">=", 25.0)]
+
+
+@pytest.mark.parametrize("said, steps", [
+    ("come back sometime between 60 and 120 seconds", "come back sometime between 60 steps and 120 steps"),
+    ("return between 1 and 2 minutes from now", "return between 60 steps and 120 steps from now"),
+    ("loiter 5-10 min", "loiter 300 steps to 600 steps"),
+    ("from 2 to 3 minutes", "from 120 steps to 180 steps"),
+])
+def test_a_time_unit_said_once_belongs_to_both_ends_of_a_range(said, steps):
+    assert units.to_steps(said)[0] == steps
+
+
+def test_a_range_does_not_take_a_region_number():
+    text = "go to area 2 to 3 minutes"
+    keep = [(text.index("area 2"), text.index("area 2") + 6)]
+    assert units.to_steps(text, keep=keep)[0] == "go to area 2 to 180 steps"
+
+
+@pytest.mark.parametrize("said, read", [
+    ("sweep the car park within 5 minutes, then RTB by 9", "sweep the car park within 5 minutes, then RTB by 9 minutes"),
+    ("ferry ramp inside 5, then come home, back between 8 and 10 minutes",
+     "ferry ramp inside 5 minutes, then come home, back between 8 and 10 minutes"),
+    ("go to the stockpile within 60 seconds then back to the office by 120",
+     "go to the stockpile within 60 seconds then back to the office by 120 seconds"),
+    ("finished by 3 and a half minutes", "finished by 3 and a half minutes"),
+    ("descend by 10 within 2 minutes", "descend by 10 within 2 minutes"),
+    ("stay under 30, reach it by 4 minutes", "stay under 30, reach it by 4 minutes"),
+])
+def test_a_deadline_without_its_unit_takes_the_one_unit_the_instruction_uses(said, read):
+    text, notes = units.bare_times(said)
+    assert text == read
+    assert len(notes) == (text != said)
+
+
+@pytest.mark.parametrize("said", ["water tower in 5", "within 30 s and by 2 min, back by 5"])
+def test_a_deadline_without_a_unit_to_take_is_asked_back(said):
+    with pytest.raises(InputError, match="gives no unit") as e:
+        units.bare_times(said)
+    assert e.value.where == f"instruction:1:{said.rindex('5') + 1}"

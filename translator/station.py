@@ -147,6 +147,8 @@ def prepare(instruction: str, world: World | None) -> Prepared:
     # numbers in words become digits first; a region's name keeps its words ("area twelve")
     digits_text, more = units.spelled_numbers(spelt, spans(spelt))
     notes += more
+    digits_text, more = units.bare_times(digits_text, spans(digits_text))
+    notes += more
     durations: dict[str, str] = {}
     steps_text, more = units.to_steps(digits_text, world.dt if world else 1.0, keep=spans(digits_text), said=durations)
     notes += more

@@ -205,6 +205,68 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
     return "".join(out), notes
 
 
+# A time with no unit ("RTB by 9", "water tower in 5"), said where a deadline goes and ending its clause.
+_ANY_UNIT = _alternatives([*_SCALE, "steps", "step", *_TO_SI, *_TO_MS, "percent", "am", "pm", "o'clock"])
+_BARE_TIME = re.compile(r"\b(?P<cue>by|within|inside(?:\s+of)?|in(?:\s+under|\s+less\s+than)?|before|no\s+later\s+than)\s+"
+                        r"(?P<n>\d+(?:\.\d+)?)(?![\w/%:-])(?!\.\d)(?!\s*(?:and\s+a\s+half|(?:" + _ANY_UNIT + r")(?![\w/])))"
+                        r"(?=\s*(?:[,;:!?)]|\.(?!\d)|$|\s(?:then|and|after|while|with|max|maximum|tops|latest|at\s+the\s+latest|"
+                        r"over|out|please|or|so)\b))", re.IGNORECASE)
+
+
+_CHANGE_BY = re.compile(r"\b(?:climb|descend|drop|lower|raise|rise|increase|decrease|reduce|slow|speed)\w*(?:\s+(?:it|up|down))?\s*$",
+                        re.IGNORECASE)      # "descend by 10": an amount, not a deadline
+
+
+def bare_times(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
+    """A deadline said without its unit takes the one time unit the instruction uses elsewhere
+    ("within 5 minutes, then RTB by 9": 9 minutes), noted for the operator to see; with no unit said
+    anywhere, or seconds and minutes both, it is asked back, never guessed."""
+    bare = [m for m in _BARE_TIME.finditer(text) if not any(s <= m.start("n") < e for s, e in keep)
+            and not _CHANGE_BY.search(text[max(0, m.start() - 20):m.start()])]
+    if not bare:
+        return text, []
+    units = set()
+    for m in _RE.finditer(text):
+        if any(s <= m.start() < e for s, e in keep):
+            continue
+        unit = m.group("u") or m.group("wu") or m.group("hu") or m.group("hu2")
+        units.add("minutes" if m.group("cn") else "mixed" if m.group("mn") else
+                  {1: "seconds", 60: "minutes", 3600: "hours"}[_SCALE[unit.lower()]])
+    m = bare[0]
+    if len(units) != 1 or "mixed" in units:
+        said = ("says " + " and ".join(sorted(units - {"mixed"})) if units - {"mixed"} else "gives none") + " elsewhere"
+        raise InputError(f"{m.group()!r} gives no unit, and the instruction {said}: which is meant is not guessed", where=f"instruction:1:{m.start('n') + 1}",
+                         expected=f"the unit with the time, e.g. '{m.group()} seconds' or '{m.group()} minutes'")
+    unit = units.pop()
+    for m in reversed(bare):
+        text = text[:m.end("n")] + " " + unit + text[m.end("n"):]
+    return text, [f"read {m.group()!r} as {m.group('n')} {unit}, the unit the instruction gives its other times in"
+                  for m in bare]
+
+
+# "between 60 and 120 seconds", "5-10 min", "from 2 to 3 minutes": the unit said once belongs to both ends
+# ("between 1 and 2 minutes" must not leave a bare 1 for the model to read as one step).
+_TIME_RANGE = re.compile(r"(?<![\w.])(?:(?P<between>between\s+)(?P<a1>\d+(?:\.\d+)?)\s+and\s+|(?P<a2>\d+(?:\.\d+)?)"
+                         r"(?P<conn>\s*-\s*|\s+to\s+))(?P<b>\d+(?:\.\d+)?)\s*(?P<u>" + _UNIT_WORDS + r"|s|h)(?![\w/])",
+                         re.IGNORECASE)
+
+
+def _time_ranges(text: str, keep: list[tuple[int, int]]) -> tuple[str, list[tuple[int, int]]]:
+    """Say the unit at both ends of each time range ("5-10 min": "5 min to 10 min"); ``keep`` spans
+    (region names) are moved along."""
+    edits = []         # (start, end, new words) in the text as given
+    for m in _TIME_RANGE.finditer(text):
+        a = "a1" if m.group("a1") else "a2"
+        if any(s <= m.start(a) < e for s, e in keep):
+            continue
+        dash = a == "a2" and "-" in m.group("conn")
+        edits.append((m.end(a), m.end("conn") if dash else m.end(a), " " + m.group("u") + (" to " if dash else "")))
+    for start, end, new in reversed(edits):
+        text = text[:start] + new + text[end:]
+    moved = lambda i: i + sum(len(new) - (end - start) for start, end, new in edits if end <= i)
+    return text, [(moved(s), moved(e)) for s, e in keep]
+
+
 def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
              said: dict[str, str] | None = None) -> tuple[str, list[str]]:
     """Rewrite '2 minutes' as '120 steps' (dt = 1 s); returns the text and the notes, and records
@@ -212,6 +274,7 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
     a ``keep`` span is a region's ("search area 2 second" names area 2, then says it comes second)."""
     notes: list[str] = []
     said = {} if said is None else said
+    text, keep = _time_ranges(text, list(keep))
     _refuse_negative(text)
 
     def sub(m: re.Match) -> str:
