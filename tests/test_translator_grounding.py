@@ -7,7 +7,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError, UnknownRegionError
 from skyspec.missions.world import load_world
 from skyspec.translator import guard
-from skyspec.translator.grounding import contradictions, ground, resolve
+from skyspec.translator.grounding import contradictions, ground, resolve, the_qualified_ones
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -189,3 +189,19 @@ def test_either_before_a_part_two_regions_share_offers_the_choice():
     assert set(g.regions) == {"north_lookout_tower", "south_lookout_tower"} and g.group
     with pytest.raises(AmbiguousRegionError):
         resolve("the lookout tower", world)
+
+
+SKI = load_world(ROOT / "translator/data/worlds/glen_corrie_ski.world.yaml")
+
+
+@pytest.mark.parametrize("said, read", [
+    ("check the south snowcat shed, after that the north one",
+     "check the south snowcat shed, after that the north snowcat shed"),
+    ("check the south snowcat shed, then the other one", "check the south snowcat shed, then the north snowcat shed"),
+    ("check the main piste, then the other one", "check the main piste, then the other one"),       # no other piste
+    # not named before
+    ("the north one first, then the south snowcat shed", "the north one first, then the south snowcat shed"),
+    ("check the south snowcat shed, then the next one", "check the south snowcat shed, then the next one"),
+])
+def test_the_qualified_one_is_the_region_named_before_with_that_word(said, read):
+    assert the_qualified_ones(said, SKI)[0] == read

@@ -285,7 +285,8 @@ def test_a_range_does_not_take_a_region_number():
 
 
 @pytest.mark.parametrize("said, read", [
-    ("sweep the car park within 5 minutes, then RTB by 9", "sweep the car park within 5 minutes, then RTB by 9 minutes"),
+    ("sweep the car park within 5 minutes, then RTB by 9",
+     "sweep the car park within 5 minutes, then RTB by 9 minutes"),
     ("ferry ramp inside 5, then come home, back between 8 and 10 minutes",
      "ferry ramp inside 5 minutes, then come home, back between 8 and 10 minutes"),
     ("go to the stockpile within 60 seconds then back to the office by 120",

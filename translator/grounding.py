@@ -348,3 +348,54 @@ def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int
                 continue
             out.setdefault(name, (words[i][1], words[j - 1][1] + len(words[j - 1][0])))
     return out
+
+
+# "the south snowcat shed, after that the north one": a qualifier in place of a word of a region
+# named before. Words that pick by order or by position say nothing of the name: left alone.
+_ONE = re.compile(r"\bthe\s+(?P<q>[A-Za-z]+)\s+one\b", re.IGNORECASE)
+_NOT_A_NAME_WORD = {"same", "next", "last", "first", "second", "third", "final", "right", "wrong", "closest",
+                    "nearest", "farthest", "furthest", "near", "far", "big", "bigger", "small", "smaller", "new", "old"}
+
+
+def the_qualified_ones(text: str, world: World) -> tuple[str, list[str]]:
+    """Say "the north one" as the region it names: the one region whose name is a region named
+    before with that word in place of its first or last word ("the other one": any word there).
+    Several such regions, or none: left as said (the grounding then asks about it)."""
+    notes: list[str] = []
+    for m in reversed(list(_ONE.finditer(text))):
+        q = m.group("q")
+        if q.lower() in _NOT_A_NAME_WORD:
+            continue
+        named: set[str] = set()
+        for name, (s, e) in mentions(text[:m.start()], world).items():
+            g = resolve(name, world, suggest=False)
+            if len(g.regions) != 1:
+                continue
+            r = world.region(g.regions[0])
+            for n in (r.name, *r.aliases):
+                words = n.replace("_", " ").split()
+                if len(words) < 2:
+                    continue
+                if q.lower() == "other":
+                    alts = [" ".join(o.name.replace("_", " ").split()) for o in world.regions if o.name != r.name
+                            and _one_word_apart(words, o.name.replace("_", " ").split())]
+                else:
+                    alts = [" ".join([q, *words[1:]]), " ".join([*words[:-1], q])]
+                for alt in alts:
+                    try:
+                        other = resolve(alt, world, suggest=False)
+                    except InputError:
+                        continue
+                    if len(other.regions) == 1 and other.regions != g.regions:
+                        named.add(alt)
+        regions = {resolve(a, world, suggest=False).regions for a in named}
+        if len(regions) == 1:
+            alt = min(named, key=len)
+            text = text[:m.start("q")] + alt + text[m.end():]
+            notes.append(f"read {m.group()!r} as 'the {alt}'")
+    return text, notes
+
+
+def _one_word_apart(a: list[str], b: list[str]) -> bool:
+    """Same name but for its first or its last word ("south snowcat shed", "north snowcat shed")."""
+    return len(a) == len(b) and (a[1:] == b[1:] or a[:-1] == b[:-1]) and a != b

@@ -18,7 +18,7 @@ from skyspec.missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve
+from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve, the_qualified_ones
 from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
@@ -157,6 +157,9 @@ def prepare(instruction: str, world: World | None) -> Prepared:
     steps_text, floors = metric.text, metric.floors
     notes += metric.notes
     _ask_for_missing_limits(steps_text, world is not None)
+    if world is not None:
+        steps_text, more = the_qualified_ones(steps_text, world)
+        notes += more
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     unsure = ambiguous(lifted.text, world) if world is not None else None
     if unsure is not None:
