@@ -154,7 +154,7 @@ AFTER_CUES = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or 
 # Inflections and short forms the templates above do not spell out ("staying out of", "don't go
 # into"): cue words right before the region.
 NOT = r"(?:n't|\bnot|\bnever|\bdont)"
-STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on)|\b(?:fly|be)\s+(?:in|inside|within)|"
+STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on|over)|\b(?:fly|be)\s+(?:in|inside|within)|"
                r"\bstick\s+to|\bconfined\s+to|\bfollow(?:ing)?|\b(?:fly|stay|keep)\s+along|"
                + NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 KEEP_OUT_CUE = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"

@@ -189,10 +189,11 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
     except Misreading as e:
         if isinstance(e, LeftOutError) and e.mention in metric.said:    # name it in the operator's words
             e = LeftOutError(metric.said[e.mention], e.reading)
-        r = _read_kept_in(reader, model_text, lifted, world, floors, e) if isinstance(e, NotKeptIn) else None
+        inside = e.placeholder if isinstance(e, NotKeptIn) else _kept_in_said(model_text, lifted)
+        r = _read_kept_in(reader, model_text, lifted, world, floors, inside) if inside else None
         if r is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read on its own, inside "
-                      f"{lifted.regions[e.placeholder].mention!r} for all of it")
+                      f"{lifted.regions[inside].mention!r} for all of it")
         elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
                       f"speed limits, which are kept for all of it")
@@ -429,11 +430,18 @@ _BEFORE_CUT = re.compile(r"\b(?:do|does|did|must|should|will|please)\s*$", re.IG
 _AFTER_CUT = re.compile(r"^[\s,;:.\-]*(?:(?:and|then|but|while|,)\s+)?", re.IGNORECASE)
 
 
-def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors: dict, error: NotKeptIn):
-    """The model took "stay on corridor_1, ..." for a visit: read the instruction without the words that
-    keep the vehicle in the corridor, and keep it in for all of the reading's time (the one way the
-    dataset and the operator's words say it). None when the rest cannot be read either."""
-    spans = [(s, e) for s, e, ph in lexicon.keeps_in.spans(text) if ph == error.placeholder]
+def _kept_in_said(text: str, lifted: Lifted) -> str | None:
+    """The one corridor or geofence the operator says to stay in, if there is one."""
+    said = [ph for ph in lexicon.keeps_in(text) if ph in lifted.regions
+            and lifted.regions[ph].kind in ("corridor", "geofence")]
+    return said[0] if len(said) == 1 else None
+
+
+def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors: dict, inside: str):
+    """The model took "stay on corridor_1, ..." for a visit, or left it out: read the instruction without
+    the words that keep the vehicle in the corridor, and keep it in for all of the reading's time (the one
+    way the dataset and the operator's words say it). None when the rest cannot be read either."""
+    spans = [(s, e) for s, e, ph in lexicon.keeps_in.spans(text) if ph == inside]
     if not spans:
         return None
     pieces, last = [], 0
@@ -443,9 +451,9 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
     pieces.append(text[last:].strip())
     rest = ", ".join(p for p in pieces if p)
     try:
-        return _read(reader(rest), rest, lifted, world, floors, inside=error.placeholder)
+        return _read(reader(rest), rest, lifted, world, floors, inside=inside)
     except InputError:
-        return _read_limits_apart(reader, rest, lifted, world, floors, inside=error.placeholder)
+        return _read_limits_apart(reader, rest, lifted, world, floors, inside=inside)
 
 
 _STEP_TIME = re.compile(r"\b\d+ steps?\b")
