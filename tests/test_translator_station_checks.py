@@ -306,3 +306,15 @@ def test_a_deadline_without_a_unit_to_take_is_asked_back(said):
     with pytest.raises(InputError, match="gives no unit") as e:
         units.bare_times(said)
     assert e.value.where == f"instruction:1:{said.rindex('5') + 1}"
+
+
+@pytest.mark.parametrize("said", ["divert to buoy 4 or area 1, either one, two minutes limit",
+                                  "the south shed, then the north one, in three minutes",
+                                  "one of the two towers within five minutes"])
+def test_one_as_a_pronoun_is_not_the_number_1(said):
+    assert " 1" not in units.spelled_numbers(said)[0]
+
+
+def test_a_speed_in_words_is_read_as_metres_per_second():
+    m = units.to_metric("keep it under 3 metres a second")
+    assert m.text == "keep it under 3 m/s" and m.said == {"3 m/s": "3 metres a second"}

@@ -48,7 +48,9 @@ _TO_MS = {"km/h": 1 / 3.6, "kph": 1 / 3.6, "kmh": 1 / 3.6, "knots": 1852 / 3600,
           "kts": 1852 / 3600, "kt": 1852 / 3600, "mph": 0.44704, "km per hour": 1 / 3.6, "km an hour": 1 / 3.6, "km/hr": 1 / 3.6, "km/hour": 1 / 3.6, "kmph": 1 / 3.6,
           "kilometres per hour": 1 / 3.6, "kilometers per hour": 1 / 3.6, "kilometres an hour": 1 / 3.6,
           "kilometers an hour": 1 / 3.6, "miles per hour": 0.44704, "miles an hour": 0.44704, "m/s": 1.0, "mps": 1.0, "m/sec": 1.0,
-          "meters per second": 1.0, "metres per second": 1.0, "meter per second": 1.0, "metre per second": 1.0}
+          "meters per second": 1.0, "metres per second": 1.0, "meter per second": 1.0, "metre per second": 1.0,
+          "metres a second": 1.0, "meters a second": 1.0, "metre a second": 1.0, "meter a second": 1.0,
+          "m a second": 1.0, "m per second": 1.0, "m per sec": 1.0, "metres per sec": 1.0, "meters per sec": 1.0}
 
 
 def _alternatives(words) -> str:
@@ -142,8 +144,8 @@ def to_metric(text: str) -> Metric:
         u = m.group("u").lower()
         per, si = (_TO_MS[u], "m/s") if u in _TO_MS else (_TO_SI[u], "m")
         if per == 1.0 and "." not in m.group("q"):
-            # "40m" -> "40 m": the model was trained on the number and the unit apart
-            spaced = f"{m.group('q')} {m.group('u')}"
+            # "40m" -> "40 m": the model was trained on the number and the unit apart; a speed in words as m/s
+            spaced = f"{m.group('q')} {'m/s' if si == 'm/s' else m.group('u')}"
             if spaced != m.group():
                 out.said[spaced] = m.group()
             return spaced
@@ -181,6 +183,12 @@ def conservative(f: stl.Formula, floors: dict[int, float]) -> stl.Formula:
 _A_HUNDRED = re.compile(r"\ban?\s+(?=(?:hundred|thousand)\b)", re.IGNORECASE)
 
 
+# "either one", "the north one", "one of them": a pronoun, not the number 1 (text2num turns it into 1 when
+# other numbers are written in words nearby).
+_ONE_NOT_A_COUNT = re.compile(r"\b(?:(?:either|any|only|each|which|this|that|no|every|other|the\s+[A-Za-z]+)\s+one\b"
+                              r"|one\s+(?:of|by\s+one|another|or\s+the\s+other)\b)", re.IGNORECASE)
+
+
 def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
     """Numbers written in words as digits ("seventy-five seconds" -> "75 seconds", "a hundred and
     twenty" -> "120"), outside the ``keep`` spans (region names: "area twelve" stays a name).
@@ -190,6 +198,7 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
 
     notes: list[str] = []
     out, last = [], 0
+    keep = [*keep, *((m.start(), m.end()) for m in _ONE_NOT_A_COUNT.finditer(text))]
     for s, e in sorted(keep) + [(len(text), len(text))]:
         if s < last:
             continue
