@@ -312,7 +312,7 @@ def test_a_deadline_without_a_unit_to_take_is_asked_back(said):
                                   "the south shed, then the north one, in three minutes",
                                   "one of the two towers within five minutes"])
 def test_one_as_a_pronoun_is_not_the_number_1(said):
-    assert " 1" not in units.spelled_numbers(said)[0]
+    assert " one" in units.spelled_numbers(said)[0]
 
 
 def test_a_speed_in_words_is_read_as_metres_per_second():
