@@ -1,6 +1,7 @@
 """The station's checks of a reading against the operator's own words, on readings given
 directly (what the model would have to say to slip past them): shapes no mission has, an order
 or a choice turned into another, a unit said once for a range."""
+import re
 from pathlib import Path
 
 import pytest
@@ -312,7 +313,7 @@ def test_a_deadline_without_a_unit_to_take_is_asked_back(said):
                                   "the south shed, then the north one, in three minutes",
                                   "one of the two towers within five minutes"])
 def test_one_as_a_pronoun_is_not_the_number_1(said):
-    assert " one" in units.spelled_numbers(said)[0]
+    assert re.search(r"\bone\b", units.spelled_numbers(said)[0])
 
 
 def test_a_speed_in_words_is_read_as_metres_per_second():
