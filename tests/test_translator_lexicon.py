@@ -35,3 +35,9 @@ def test_every_height_phrase_is_read_the_way_it_bounds(unit):
         for t in templates:
             text = SENTENCE.format(p=t.format(v=35, m=unit))
             assert [(v, w) for v, w, _ in units.height_limits(text)] == [(35, way)], text
+
+
+def test_short_forms_typed_in_a_hurry_are_spelt_out_but_a_capital_u_stays_a_name():
+    text, notes = lexicon.spell_out("dont go in area 1 till u passed area 2, w/o stopping, then tower U b4 60 s")
+    assert text == "don't go in area 1 until you passed area 2, without stopping, then tower U before 60 s"
+    assert len(notes) == 5

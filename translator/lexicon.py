@@ -268,9 +268,20 @@ _ABBREVIATION_TO = re.compile(r"\b(" + "|".join(ABBREVIATIONS) + r")\b(?=\s+(?:b
                               re.IGNORECASE)
 
 
+# Typed in a hurry: the words the training phrasings spell in full. Lowercase "u"/"ur" only (a capital U
+# may be a region's name).
+SHORT_FORMS = {"u": "you", "ur": "your", "dont": "don't", "cant": "can't", "wont": "won't", "didnt": "didn't",
+               "youre": "you're", "till": "until", "til": "until", "thru": "through", "b4": "before",
+               "pls": "please", "plz": "please", "w/o": "without", "w/": "with"}
+_SHORT_FORM = re.compile(r"(?<![\w/])(?:(?-i:u|ur)|(?i:" + "|".join(re.escape(k) for k in sorted(SHORT_FORMS, key=len, reverse=True)
+                         if k not in ("u", "ur")) + r"))(?![\w'])(?!/)")
+
+
 def spell_out(text: str) -> tuple[str, list[str]]:
-    """The text with its radio short forms spelt out, and a note for each."""
-    notes = [f"read {m.group()!r} as 'return'" for m in _ABBREVIATION_TO.finditer(text)]
+    """The text with its radio and chat short forms spelt out, and a note for each."""
+    notes = [f"read {m.group()!r} as {SHORT_FORMS[m.group().lower()]!r}" for m in _SHORT_FORM.finditer(text)]
+    text = _SHORT_FORM.sub(lambda m: SHORT_FORMS[m.group().lower()], text)
+    notes += [f"read {m.group()!r} as 'return'" for m in _ABBREVIATION_TO.finditer(text)]
     text = _ABBREVIATION_TO.sub("return", text)
     found = list(dict.fromkeys(m.group() for m in _ABBREVIATION.finditer(text)))
     return (_ABBREVIATION.sub(lambda m: ABBREVIATIONS[m.group().lower()], text),
