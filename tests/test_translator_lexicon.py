@@ -41,3 +41,14 @@ def test_short_forms_typed_in_a_hurry_are_spelt_out_but_a_capital_u_stays_a_name
     text, notes = lexicon.spell_out("dont go in area 1 till u passed area 2, w/o stopping, then tower U b4 60 s")
     assert text == "don't go in area 1 until you passed area 2, without stopping, then tower U before 60 s"
     assert len(notes) == 5
+
+
+def test_an_arrow_between_places_is_their_order_and_a_bound_stays_a_bound():
+    assert lexicon.spell_out("inspect water tank > lot B -> library roof")[0] == \
+        "inspect water tank, then lot B, then library roof"
+    assert lexicon.spell_out("keep alt > 30 m")[0] == "keep alt > 30 m"
+
+
+@pytest.mark.parametrize("said", ["any sequence", "sequence at your discretion", "whichever order"])
+def test_more_words_that_leave_the_order_open(said):
+    assert lexicon.any_order(f"check a and b by 60 steps, {said}")

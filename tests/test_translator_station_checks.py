@@ -14,6 +14,7 @@ from skyspec.translator.lifting import lift
 from skyspec.translator.station import (
     Misreading,
     _ask_for_missing_limits,
+    _check_avoids_said,
     _check_hold_kept,
     _check_kinds,
     _check_nothing_invented,
@@ -319,3 +320,16 @@ def test_one_as_a_pronoun_is_not_the_number_1(said):
 def test_a_speed_in_words_is_read_as_metres_per_second():
     m = units.to_metric("keep it under 3 metres a second")
     assert m.text == "keep it under 3 m/s" and m.said == {"3 m/s": "3 metres a second"}
+
+
+def test_a_region_kept_out_of_for_good_is_one_the_operator_says_to_avoid():
+    lifted = lift("before entering area 1 clear area 3; getting into area 1 is the goal, 90 s max", SAR)
+    a1 = next(ph for ph, g in lifted.regions.items() if g.regions == ("R_s1",))
+    a3 = next(ph for ph, g in lifted.regions.items() if g.regions == ("R_s3",))
+    with pytest.raises(Misreading, match="does not say to avoid"):
+        _check_avoids_said(stl.parse(f"G[0:90](~{a1})&F[0:90]({a3})"), lifted.text, lifted)
+    _check_avoids_said(stl.parse(f"(~{a1})U[0:90]({a3})&F[0:90]({a1})"), lifted.text, lifted)
+    said = lift("reach area 3 in 90 s and keep out of area 1", SAR)
+    b1 = next(ph for ph, g in said.regions.items() if g.regions == ("R_s1",))
+    b3 = next(ph for ph, g in said.regions.items() if g.regions == ("R_s3",))
+    _check_avoids_said(stl.parse(f"G[0:90](~{b1})&F[0:90]({b3})"), said.text, said)

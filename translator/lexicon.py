@@ -219,7 +219,9 @@ ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you
              "order doesn't matter", "order does not matter", "no particular order", "in either order",
              "order of your choice", "your choice of order", "don't care about the order", "order is your call",
              "at your discretion", "sequence is up to you", "sequence up to you", "sequence doesn't matter",
-             "sequence does not matter", "whatever sequence", "in no particular sequence", "order is not important")
+             "sequence does not matter", "whatever sequence", "in no particular sequence", "order is not important",
+             "any sequence", "whichever order", "whichever sequence", "no set order", "no specific order",
+             "order not important", "order is flexible", "flexible order", "order of your choosing")
 _PH = r"(?:the\s+)?(?P<{}>[a-z]+_\d+)\b"
 THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?(?:then|after\s+that|afterwards|followed\s+by)\s*,?\s+"
                   r"(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),
@@ -277,10 +279,17 @@ _SHORT_FORM = re.compile(r"(?<![\w/])(?:(?-i:u|ur)|(?i:" + "|".join(re.escape(k)
                          if k not in ("u", "ur")) + r"))(?![\w'])(?!/)")
 
 
+# "water tank > lot B > library roof": an arrow between two places is the order of the visits ("> 30 m"
+# with a number after it is a bound, left alone).
+_ARROW = re.compile(r"(?<=[\w)])\s*(?:->|=>|\u2192|>)\s*(?=[A-Za-z])")
+
+
 def spell_out(text: str) -> tuple[str, list[str]]:
     """The text with its radio and chat short forms spelt out, and a note for each."""
     notes = [f"read {m.group()!r} as {SHORT_FORMS[m.group().lower()]!r}" for m in _SHORT_FORM.finditer(text)]
     text = _SHORT_FORM.sub(lambda m: SHORT_FORMS[m.group().lower()], text)
+    notes += [f"read {m.group().strip()!r} as 'then'" for m in _ARROW.finditer(text)]
+    text = _ARROW.sub(", then ", text)
     notes += [f"read {m.group()!r} as 'return'" for m in _ABBREVIATION_TO.finditer(text)]
     text = _ABBREVIATION_TO.sub("return", text)
     found = list(dict.fromkeys(m.group() for m in _ABBREVIATION.finditer(text)))

@@ -18,7 +18,16 @@ from skyspec.missions.world import World
 from . import guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
-from .grounding import ambiguous, contradictions, ground, grounds, mentions, resolve, the_qualified_ones
+from .grounding import (
+    SAFETY_ENFORCED,
+    ambiguous,
+    contradictions,
+    ground,
+    grounds,
+    mentions,
+    resolve,
+    the_qualified_ones,
+)
 from .lifting import Lifted, is_placeholder, lift
 from .model import Loaded, load
 
@@ -284,6 +293,7 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
     _check_limits_kept(raw, model_text, floors or {})
     _check_hold_kept(raw, model_text)
     _check_visits_said(raw, model_text, lifted)
+    _check_avoids_said(raw, model_text, lifted)
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
@@ -367,6 +377,23 @@ def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
         if name in lifted.regions and k > len(re.findall(rf"\b{re.escape(name)}\b", text)):
             raise Misreading(f"the translation visits {lifted.regions[name].mention!r} {k} times, more often than "
                              "the instruction names it", raw, "an instruction the translator reads whole; try rephrasing it")
+
+
+def _check_avoids_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """A region the reading keeps the vehicle out of for good, and never visits, is one the operator says
+    to keep out of ("before entering area 1, clear area 3; area 1 is the goal" read as never entering area
+    1 loses the mission's goal). No-fly zones and obstacles are kept out of anyway."""
+    visited = {a for _, n in stl.walk(raw) if isinstance(n, (stl.Eventually, stl.Until)) for a in
+               stl.atoms(n.child if isinstance(n, stl.Eventually) else n.right)}
+    avoided = {n.child.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Always)
+               and isinstance(n.child, stl.Not) and isinstance(n.child.child, stl.Atom)}
+    said = lexicon.keeps_out(text)
+    for ph in sorted(avoided - visited - said):
+        if ph in lifted.regions and lifted.regions[ph].kind not in SAFETY_ENFORCED:
+            raise Misreading(f"the translation keeps the vehicle out of {lifted.regions[ph].mention!r}, which the "
+                             "instruction does not say to avoid", raw,
+                             f"an instruction the translator reads whole; try rephrasing the part about "
+                             f"{lifted.regions[ph].mention!r}")
 
 
 # A clause of the instruction: what lies between its punctuation or an 'and' (not a range's 'and').
