@@ -7,7 +7,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError, UnknownRegionError
 from skyspec.missions.world import load_world
 from skyspec.translator import guard
-from skyspec.translator.grounding import contradictions, ground, resolve, the_qualified_ones
+from skyspec.translator.grounding import contradictions, ground, numbered_lists, resolve, the_qualified_ones
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -205,3 +205,16 @@ SKI = load_world(ROOT / "translator/data/worlds/glen_corrie_ski.world.yaml")
 ])
 def test_the_qualified_one_is_the_region_named_before_with_that_word(said, read):
     assert the_qualified_ones(said, SKI)[0] == read
+
+
+HARBOUR = load_world(ROOT / "translator/data/worlds/saltmarsh_harbour.world.yaml")
+
+
+@pytest.mark.parametrize("said, read", [
+    ("either berth, 3 or 7, you choose", "either berth 3 or berth 7, you choose"),
+    ("check berths 3 and 7 in any order", "check berth 3 and berth 7 in any order"),
+    ("check berth 3 and 9 by 60 steps", "check berth 3 and 9 by 60 steps"),        # no berth 9: left for grounding
+    ("berth 3 within 30 and 60 steps", "berth 3 within 30 and 60 steps"),          # times, not berths
+])
+def test_a_name_said_once_for_a_list_of_numbered_regions_is_said_at_each(said, read):
+    assert numbered_lists(said, HARBOUR)[0] == read

@@ -399,3 +399,34 @@ def the_qualified_ones(text: str, world: World) -> tuple[str, list[str]]:
 def _one_word_apart(a: list[str], b: list[str]) -> bool:
     """Same name but for its first or its last word ("south snowcat shed", "north snowcat shed")."""
     return len(a) == len(b) and (a[1:] == b[1:] or a[:-1] == b[:-1]) and a != b
+
+
+# "berths 3 and 7", "berth, 3 or 7", "pier 1, 2 and 4": one name said once for a list of numbered regions.
+_NUMBER_LIST = re.compile(r"(?P<nums>\d+(?:\s*,\s*\d+)*\s*,?\s+(?:and|or|&)\s+\d+)\b(?![\s-]*(?:time[\s-]?)?steps?\b|\s*m\b|\s*m/s)")
+
+
+def numbered_lists(text: str, world: World) -> tuple[str, list[str]]:
+    """Say the name at each number of the list when every number with it names a region of its own
+    ("berths 3 and 7": "berth 3 and berth 7"); any other list is left as said."""
+    notes: list[str] = []
+    for m in reversed(list(_NUMBER_LIST.finditer(text))):
+        before = text[:m.start()]
+        words = list(re.finditer(r"[A-Za-z][\w'-]*", before))
+        for k in (1, 2, 3):      # the fewest words that name every one (not 'either berth')
+            if len(words) < k or re.search(r"[^\s,]", before[words[-1].end():]):
+                continue
+            noun_words = [w.group() for w in words[-k:]]
+            noun_words[-1] = singular(noun_words[-1]) or noun_words[-1]
+            noun = " ".join(noun_words)
+            nums = re.findall(r"\d+", m.group("nums"))
+            try:
+                found = [resolve(f"{noun} {n}", world, suggest=False) for n in nums]
+            except InputError:
+                continue
+            if all(len(g.regions) == 1 for g in found) and len({g.regions for g in found}) == len(found):
+                said = re.sub(r"\d+", lambda d: f"{noun} {d.group()}", m.group("nums"))
+                start = words[-k].start()
+                notes.append(f"read {text[start:m.end()]!r} as {said!r}")
+                text = text[:start] + said + text[m.end():]
+                break
+    return text, notes

@@ -25,6 +25,7 @@ from .grounding import (
     ground,
     grounds,
     mentions,
+    numbered_lists,
     resolve,
     the_qualified_ones,
 )
@@ -168,6 +169,8 @@ def prepare(instruction: str, world: World | None) -> Prepared:
     _ask_for_missing_limits(steps_text, world is not None)
     if world is not None:
         steps_text, more = the_qualified_ones(steps_text, world)
+        notes += more
+        steps_text, more = numbered_lists(steps_text, world)
         notes += more
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     unsure = ambiguous(lifted.text, world) if world is not None else None
