@@ -218,3 +218,10 @@ HARBOUR = load_world(ROOT / "translator/data/worlds/saltmarsh_harbour.world.yaml
 ])
 def test_a_name_said_once_for_a_list_of_numbered_regions_is_said_at_each(said, read):
     assert numbered_lists(said, HARBOUR)[0] == read
+
+
+@pytest.mark.parametrize("said, region", [("the fish quay", "fishing_quay"),
+                                          ("customs bonded area", "customs_bonded_zone")])
+def test_a_name_said_in_other_forms_of_its_words_is_that_region(said, region):
+    g = resolve(said, HARBOUR)
+    assert g.regions == (region,) and g.typo_of     # said back to the operator as read

@@ -153,6 +153,29 @@ def _acronym(bare: str, world: World) -> tuple | None:
     return next(iter(hits.values())) if len(hits) == 1 else None
 
 
+_PLACE_NOUNS = {"area", "zone", "region", "sector"}
+
+
+def _same_word(a: str, b: str) -> bool:
+    """Words that name the same thing in a region's name: equal, the generic place nouns, or one the
+    first letters of the other ('fish' for fishing, 'evac' for evacuation)."""
+    short, long = sorted((a, b), key=len)
+    return a == b or {a, b} <= _PLACE_NOUNS or (len(short) >= 4 and long.startswith(short) and not short.isdigit()
+                                                and long[len(short):] not in ("s", "es"))   # a plural is a group
+
+
+def _variant(bare: str, world: World) -> tuple | None:
+    """(region, its name or alias) of the one region whose name or an alias says ``bare`` word for word
+    in other forms of the same words, one of them at least as written; else None."""
+    words = name_key(bare).split()
+    if len(words) < 2:
+        return None
+    hits = {r.name: (r, n) for r in world.regions for n in (r.name, *r.aliases)
+            if len(nw := name_key(n).split()) == len(words) and all(map(_same_word, words, nw))
+            and any(w == v and w not in _QUALIFIERS for w, v in zip(words, nw))}
+    return next(iter(hits.values())) if len(hits) == 1 else None
+
+
 def _skips_middle(words: list[str], name: list[str]) -> bool:
     """'south breach' for south levee breach: the name's first and last words, with some between left out."""
     if len(words) < 2 or words[0] != name[0] or words[-1] != name[-1]:
@@ -209,6 +232,9 @@ def resolve(mention: str, world: World, where: str | None = None, suggest: bool 
     acronym = _acronym(bare, world) if bare.isalpha() and bare.isupper() and 2 <= len(bare) <= 5 else None
     if acronym is not None:     # "the ICP" for incident_command_post
         return Grounded(mention, (acronym[0].name,), acronym[0].kind, False, typo_of=acronym[1])
+    variant = _variant(bare, world)
+    if variant is not None:     # "the fish quay" for fishing quay, "bonded area" for bonded zone
+        return Grounded(mention, (variant[0].name,), variant[0].kind, False, typo_of=variant[1])
     part = _partial(sing, world, article) if sing else []
     if part:      # "both car parks": the regions whose names end so
         return Grounded(mention, tuple(r.name for r, _ in part), part[0][0].kind, len(part) > 1,
