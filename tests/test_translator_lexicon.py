@@ -52,3 +52,12 @@ def test_an_arrow_between_places_is_their_order_and_a_bound_stays_a_bound():
 @pytest.mark.parametrize("said", ["any sequence", "sequence at your discretion", "whichever order"])
 def test_more_words_that_leave_the_order_open(said):
     assert lexicon.any_order(f"check a and b by 60 steps, {said}")
+
+
+@pytest.mark.parametrize("call, rest", [("Harbour drone, ", "proceed to berth 7, ETA under 3 mins"),
+                                        ("Air 1: ", "check in at the crew check point"),
+                                        ("Control to drone one: ", "proceed to the sandbag depot")])
+def test_who_a_radio_call_is_for_is_not_part_of_the_mission(call, rest):
+    text, notes = lexicon.spell_out(call + rest)
+    assert text == rest and notes == [f"read {call.strip()!r} as who the call is for"]
+    assert lexicon.spell_out("the drone must reach A, then B")[0] == "the drone must reach A, then B"

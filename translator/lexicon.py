@@ -284,9 +284,20 @@ _SHORT_FORM = re.compile(r"(?<![\w/])(?:(?-i:u|ur)|(?i:" + "|".join(re.escape(k)
 _ARROW = re.compile(r"(?<=[\w)])\s*(?:->|=>|\u2192|>)\s*(?=[A-Za-z])")
 
 
+# Who a radio call is for ("Harbour drone,", "Air 1:", "Control to drone one:"): not part of the mission (a
+# word of it may be a region's: "Harbour" is half of two harbour regions).
+_ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit|bird)(?:\s+(?:\d+|one|two|three|[A-Z]\w*))?"
+                        r"\s*[,:]\s*", re.IGNORECASE)
+
+
 def spell_out(text: str) -> tuple[str, list[str]]:
     """The text with its radio and chat short forms spelt out, and a note for each."""
-    notes = [f"read {m.group()!r} as {SHORT_FORMS[m.group().lower()]!r}" for m in _SHORT_FORM.finditer(text)]
+    notes = []
+    call = _ADDRESSEE.match(text)
+    if call and call.end() < len(text):
+        notes.append(f"read {call.group().strip()!r} as who the call is for")
+        text = text[call.end():]
+    notes += [f"read {m.group()!r} as {SHORT_FORMS[m.group().lower()]!r}" for m in _SHORT_FORM.finditer(text)]
     text = _SHORT_FORM.sub(lambda m: SHORT_FORMS[m.group().lower()], text)
     notes += [f"read {m.group().strip()!r} as 'then'" for m in _ARROW.finditer(text)]
     text = _ARROW.sub(", then ", text)
