@@ -126,3 +126,7 @@ def test_the_words_that_tell_a_groups_regions_apart_are_read_with_it():
         lifted = lift(said, ski)
         assert "north" not in lifted.text and "south" not in lifted.text and len(lifted.regions) == 2, lifted.text
     assert "north" in lift("both snowcat sheds, then north lookout, within 240 steps", ski).text
+    # a word all the group's names share ("levee") is not one that tells them apart
+    flood = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/ouse_flood.world.yaml")
+    lifted = lift("search both breaches, north and south, any order", flood)
+    assert "north" not in lifted.text and len(lifted.regions) == 2, lifted.text

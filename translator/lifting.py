@@ -129,6 +129,8 @@ def _qualifiers_end(text: str, end: int, g: Grounded) -> int:
     snowcat sheds, north and south,": the north and the south snowcat shed), else ``end``."""
     key = set(name_key(singular(g.mention) or g.mention).split())
     own = [[w for w in name_key(r).split() if w not in key] for r in g.regions]
+    common = set.intersection(*map(set, own)) if own else set()      # "levee" of north and south levee breach
+    own = [[w for w in ws if w not in common] for ws in own]
     if not all(len(w) == 1 for w in own) or len({w[0] for w in own}) != len(own):
         return end
     words = "|".join(re.escape(w[0]) for w in own)
