@@ -16,10 +16,12 @@ from skyspec.translator.station import (
     _ask_for_missing_limits,
     _check_avoids_said,
     _check_hold_kept,
+    _check_hold_said,
     _check_kinds,
     _check_nothing_invented,
     _check_order_and_choice,
     _check_shape,
+    _check_visits_said,
     _check_whole_deadline,
 )
 
@@ -333,3 +335,26 @@ def test_a_region_kept_out_of_for_good_is_one_the_operator_says_to_avoid():
     b1 = next(ph for ph, g in said.regions.items() if g.regions == ("R_s1",))
     b3 = next(ph for ph, g in said.regions.items() if g.regions == ("R_s3",))
     _check_avoids_said(stl.parse(f"G[0:90](~{b1})&F[0:90]({b3})"), said.text, said)
+
+
+def test_a_hold_the_operator_does_not_ask_for_is_a_misreading():
+    with pytest.raises(Misreading, match="no hold"):
+        _check_hold_said(stl.parse("F[0:150](G[0:150](a))"), "a, get there by 150 steps please")
+    for said in ("hover over a for 20 steps within 60 steps", "stay at a 20 steps, done by 60 steps"):
+        _check_hold_said(stl.parse("F[0:40](G[0:20](a))"), said)
+
+
+def test_a_region_named_twice_in_a_row_is_visited_once():
+    lifted = lift("return home, launch point, between 60 steps and 120 steps", SAR)
+    (home,) = lifted.regions
+    with pytest.raises(Misreading, match="2 times"):
+        _check_visits_said(stl.parse(f"F[0:60]({home})&F[60:120]({home})"), lifted.text, lifted)
+    _check_visits_said(stl.parse(f"F[60:120]({home})"), lifted.text, lifted)
+
+
+def test_visits_said_to_go_in_order_are_read_in_order():
+    lifted = lift("rescue area 1, rescue area 2 in that exact sequence, within 90 steps", SAR)
+    a, b = lifted.regions
+    with pytest.raises(Misreading, match="no order"):
+        _check_order_and_choice(stl.parse(f"F[0:90]({a})&F[0:90]({b})"), lifted.text, lifted)
+    _check_order_and_choice(stl.parse(f"(~{b})U[0:90]({a})&F[0:90]({b})"), lifted.text, lifted)

@@ -222,6 +222,10 @@ ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you
              "sequence does not matter", "whatever sequence", "in no particular sequence", "order is not important",
              "any sequence", "whichever order", "whichever sequence", "no set order", "no specific order",
              "order not important", "order is flexible", "flexible order", "order of your choosing")
+# Words that say the visits go in the order named.
+IN_ORDER = re.compile(r"\bin\s+(?:that|this|the\s+given|the\s+listed|the\s+same)\s+(?:exact\s+)?(?:order|sequence)\b|"
+                      r"\bin\s+(?:exact\s+|strict\s+)?(?:order|sequence)\b(?!\s+(?:to|for)\b)|\bone\s+after\s+(?:the\s+)?other\b",
+                      re.IGNORECASE)
 _PH = r"(?:the\s+)?(?P<{}>[a-z]+_\d+)\b"
 THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?(?:then|after\s+that|afterwards|followed\s+by)\s*,?\s+"
                   r"(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),

@@ -255,6 +255,7 @@ def _read(dec, model_text: str, lifted: Lifted, world: World | None, floors: dic
         _check_nothing_invented(raw, model_text, floors or {})
         _check_limits_kept(raw, model_text, floors or {})
         _check_hold_kept(raw, model_text)
+        _check_hold_said(raw, model_text)
         problems = contradictions(raw)
         if problems:
             raise _contradictory(problems)
@@ -295,6 +296,7 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
     _check_nothing_invented(_without(raw, limits), model_text, floors or {})    # the limits are the operator's
     _check_limits_kept(raw, model_text, floors or {})
     _check_hold_kept(raw, model_text)
+    _check_hold_said(raw, model_text)
     _check_visits_said(raw, model_text, lifted)
     _check_avoids_said(raw, model_text, lifted)
     problems = contradictions(formula)
@@ -377,7 +379,9 @@ def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
     read as a second visit of B): a visit the words do not ask for is the model's, not the mission's."""
     visits = Counter(n.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Atom))
     for name, k in visits.items():
-        if name in lifted.regions and k > len(re.findall(rf"\b{re.escape(name)}\b", text)):
+        # "return home, command post": the same region named twice in a row is named once
+        said = len(re.findall(rf"\b{re.escape(name)}\b(?![\s,(]+(?:the\s+)?{re.escape(name)}\b)", text))
+        if name in lifted.regions and k > said:
             raise Misreading(f"the translation visits {lifted.regions[name].mention!r} {k} times, more often than "
                              "the instruction names it", raw, "an instruction the translator reads whole; try rephrasing it")
 
@@ -664,6 +668,21 @@ def _check_hold_kept(raw: stl.Formula, text: str) -> None:
                          f"an instruction the translator reads whole; say how long to {m.group()!r}")
 
 
+_HOLD_FOR = r"\b(?:spend|stay|remain|wait|keep|hold|park|sit|be)\w*\b[^,.;]{0,40}?\b%d\s+(?:time[\s-]?)?steps?\b"
+
+
+def _check_hold_said(raw: stl.Formula, text: str) -> None:
+    """A hold in the reading is one the operator asks for ("hover", "loiter", "for 20 steps", "stay there
+    20 steps"): a deadline read as a hold ("get there by 150 steps" as holding there 150 steps) is a
+    mission the operator did not give."""
+    for _, n in stl.walk(raw):
+        if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Always) and set(stl.atoms(n.child)) - _negated(n.child):
+            h = n.child.b - n.child.a
+            if not (lexicon.HOLD.search(text) or h in units.holds(text) or re.search(_HOLD_FOR % h, text, re.I)):
+                raise Misreading(f"the translation holds for {h:g} steps where the instruction asks for no hold", raw,
+                                 "an instruction the translator reads whole; try rephrasing it")
+
+
 def _check_whole_deadline(raw: stl.Formula, text: str) -> None:
     """Nothing of the reading lasts past a deadline the operator sets for the whole mission ("hold
     for 5 minutes, all done within 3"): a reading that does serves a longer mission than the one asked."""
@@ -795,6 +814,12 @@ def _check_order_and_choice(raw: stl.Formula, text: str, lifted: Lifted) -> None
     visited = lambda *ph: all(p in lifted.regions and lifted.regions[p].kind != "home" for p in ph)
     if open_order and any(visited(a, b) for a, b in befores):     # a landing pad among them has no order either
         raise Misreading("the translation sets an order the instruction leaves open", raw, told.format(open_order))
+    in_order = lexicon.IN_ORDER.search(text)
+    goals = {n.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Atom)
+             and visited(n.child.name)}
+    if in_order and not open_order and len(goals) >= 2 and not any(visited(a, b) for a, b in befores):
+        raise Misreading(f"the translation sets no order where the instruction says {in_order.group()!r}", raw,
+                         told.format(in_order.group()))
     for m in lexicon.THEN.finditer(text):
         a, b = m.group("a"), m.group("b")
         if known(a, b) and (a, b) not in befores:
