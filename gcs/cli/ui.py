@@ -24,6 +24,8 @@ def register(sub) -> None:
                                          "file (raw or 64 hex digits), as skyspec fly does; never shown or logged")
     p.add_argument("--log", help="record the session here (default: skyspec-station-<time>.mcap)")
     p.add_argument("--sitl-speed", type=float, default=1.0, help="the embedded SITL's real-time factor (default 1)")
+    p.add_argument("--quit-after", type=float, metavar="SECONDS",
+                   help="close the window after SECONDS, as File > Quit does (a smoke test of an installation)")
     p.set_defaults(handler=run)
 
 
@@ -49,6 +51,8 @@ def run(args) -> int:
         raise InputError("more than one file given", where="station", expected="one world or mission file")
     if args.sitl_speed <= 0:
         raise InputError(f"--sitl-speed {args.sitl_speed} is not positive", where="--sitl-speed", expected="> 0")
+    if args.quit_after is not None and args.quit_after <= 0:
+        raise InputError(f"--quit-after {args.quit_after} is not positive", where="--quit-after", expected="> 0")
     key = link_options(args.connect, args.signing_key)
     if args.world:
         world, instruction, stl = load_world(args.world), "", ""
@@ -57,4 +61,4 @@ def run(args) -> int:
     log = args.log or f"skyspec-station-{time.strftime('%Y%m%d-%H%M%S')}.mcap"
     from skyspec.gcs import window
     return window.run(world, instruction, args.spec or stl, log, False if args.no_connect else args.connect,
-                      args.sitl_speed, key)
+                      args.sitl_speed, key, args.quit_after)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 
 def run(world, instruction: str = "", stl: str = "", log: str | Path | None = None, connect: str | None = None,
-        sitl_speed: float = 1.0, signing_key: bytes | None = None) -> int:
+        sitl_speed: float = 1.0, signing_key: bytes | None = None, quit_after: float | None = None) -> int:
+    """Open the station window on ``world`` and run Qt's loop until it closes; its exit code."""
     from PySide6.QtCore import QTimer
     from PySide6.QtWidgets import QApplication
 
@@ -36,4 +37,9 @@ def run(world, instruction: str = "", stl: str = "", log: str | Path | None = No
     tick = QTimer()
     tick.timeout.connect(lambda: None)
     tick.start(200)
+    if quit_after is not None:
+        def quit_now():
+            win.close_reason = f"--quit-after {quit_after:g}"
+            win.close()
+        QTimer.singleShot(int(quit_after * 1000), quit_now)
     return app.exec()
