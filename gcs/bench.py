@@ -25,6 +25,7 @@ SAR = Path(__file__).resolve().parent.parent / "missions" / "examples" / "sar.mi
 
 
 def main(argv=None) -> int:
+    """Measure the SAR mission end to end and the Monte-Carlo verification runs; print the markdown block."""
     ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.bench")
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--wind", type=float, default=5.0)

@@ -74,6 +74,7 @@ class Report:
 
     @property
     def ok(self) -> bool:
+        """True when every required piece is present (the microphone is not required)."""
         return all(f.ok or not f.required for f in self.findings)
 
     def to_dict(self) -> dict:

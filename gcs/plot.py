@@ -12,6 +12,7 @@ from skyspec.missions.world import World
 
 def planned_vs_flown(path: str | Path, world: World, planned: Trajectory, flown: list[Trajectory],
                      waypoints: np.ndarray | None = None, title: str = "") -> Path:
+    """Write the PNG of plan against flights (top view, and distance to the plan over time); its path."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -33,6 +33,7 @@ class SitlProcess:
         self._process.start()
 
     def stop(self) -> None:
+        """Stop the vehicle and wait for its process; terminate it if it does not end in time."""
         self._stop.set()
         self._process.join(STOP_S)
         if self._process.is_alive():

@@ -100,6 +100,7 @@ def _jsonable(o):
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``skyspec ARGV``: parse, call the verb's handler, turn a located error into its exit code."""
     argv = sys.argv[1:] if argv is None else argv
     _Parser.json_wanted = "--json" in argv
     args = build_parser(argv).parse_args(argv)

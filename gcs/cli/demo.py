@@ -22,6 +22,7 @@ DEMO_MISSIONS = ("sar", "task3")
 
 
 def register(sub) -> None:
+    """Add `skyspec demo` (its output folder, --json)."""
     p = sub.add_parser("demo", help="fly the SAR mission and the repaired Task 3 end to end in the SITL")
     p.add_argument("--out", default="out/demo", help="folder for the MCAP logs, .plan files and PNGs")
     p.add_argument("--json", action="store_true")
@@ -29,6 +30,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Fly the SAR mission and the repaired Task 3 through the whole station; the worst exit code of the two."""
     from skyspec.gcs.pipeline import Request, run as run_pipeline, translate
     from skyspec.gcs.plot import result_png
     out = Path(args.out)

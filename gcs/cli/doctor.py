@@ -10,12 +10,14 @@ MISSING = 4
 
 
 def register(sub) -> None:
+    """Add `skyspec doctor`."""
     p = sub.add_parser("doctor", help="check what the station needs from this machine (names missing packages)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=run)
 
 
 def run(args) -> int:
+    """Check every piece and print the report; exit 4 when a required one is missing."""
     from skyspec.gcs.doctor import check
     report = check()
     emit(args, report.to_dict(), report.text())

@@ -24,6 +24,7 @@ from .verify import add_disturbance_args, check_outputs, disturbances, speed_of
 
 
 def register(sub) -> None:
+    """Add `skyspec fly`: the instruction (typed, spoken or a mission's), the vehicle link, outputs."""
     p = sub.add_parser("fly", help="instruction -> STL -> plan -> mission -> fly (SITL) -> verify -> log")
     p.add_argument("instruction", nargs="?", help="the mission in plain language")
     p.add_argument("--audio", help="a recording of the spoken instruction (WAV/FLAC/OGG)")
@@ -91,6 +92,7 @@ def _ask(question: str) -> bool:
 
 
 def run(args) -> int:
+    """Fly the request through the whole pipeline (SITL first, the real vehicle only after it passed); its exit code."""
     from skyspec.gcs.interrupt import signals_raise
     from skyspec.gcs.pipeline import run as run_pipeline
     req, heard = request(args)

@@ -17,6 +17,7 @@ from .numbers import SEED, TIME_LIMIT
 
 
 def register(sub) -> None:
+    """Add `skyspec plan`: the mission or world and STL, the encoding and solver limits, outputs."""
     p = sub.add_parser("plan", help="plan a trajectory satisfying an STL specification (MILP in SCIP)")
     p.add_argument("--world", help="world file (or a mission file's world); overrides the mission's world")
     p.add_argument("--spec", help="STL specification (paper or dataset notation); overrides the mission's")
@@ -35,6 +36,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Plan the STL on the world with SCIP and print the plan; exit 3 when it is infeasible."""
     from skyspec.missions.trajectory import Plan
     from skyspec.planner import PlanOptions, plan
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):

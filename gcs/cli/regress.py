@@ -18,6 +18,7 @@ from .numbers import TIME_LIMIT, whole
 
 
 def register(sub) -> None:
+    """Add `skyspec regress`: the suite, local workers or Ray, JUnit and report outputs."""
     p = sub.add_parser("regress", help="fly a regression suite: missions x disturbances x seeds, JUnit + report")
     p.add_argument("suite", help="suite file (YAML, docs/regress.md)")
     engine = p.add_mutually_exclusive_group()
@@ -38,6 +39,7 @@ def register(sub) -> None:
 
 
 def engine_of(args):
+    """The engine the flights fan out on: local worker processes, or Ray (local or a cluster's address)."""
     from skyspec.gcs.regress.engines import LocalEngine, RayEngine
     if args.ray_cpus is not None and args.ray != "local":
         raise InputError("--ray-cpus without --ray local", where="--ray-cpus",
@@ -52,6 +54,7 @@ def engine_of(args):
 
 
 def run(args) -> int:
+    """Fly the suite on its engine, write JUnit and the report when asked; the suite's exit code."""
     from skyspec.gcs.regress import report
     from skyspec.gcs.regress.results import junit
     from skyspec.gcs.regress.runner import run_suite
@@ -83,6 +86,7 @@ def run(args) -> int:
 
 
 def text(result, payload: dict) -> str:
+    """The verdict line, then each case that did not pass, then where JUnit and the report went."""
     from skyspec.gcs.regress.results import Status
     lines = [f"{payload['verdict']}: suite {result.suite.name}, {payload['passed']}/{payload['cases']} cases passed, "
              f"{payload['flights']} flights in {payload['wall_s']:.0f} s ({payload['flights_per_min']} per min)"]

@@ -15,6 +15,7 @@ from .numbers import TIME_LIMIT
 
 
 def register(sub) -> None:
+    """Add `skyspec repair`: the mission or world and STL, the instruction and the advisor that reads it."""
     p = sub.add_parser("repair", help="diagnose an infeasible mission and repair it (safety is never relaxed)")
     p.add_argument("--world", help="world file (or a mission file's world); overrides the mission's world")
     p.add_argument("--spec", help="STL specification (paper or dataset notation); overrides the mission's")
@@ -67,6 +68,7 @@ def translator_generate():
 
 
 def run(args) -> int:
+    """Diagnose the infeasible STL and repair it (never a safety constraint); exit 3 when no repair plans."""
     from skyspec.planner.options import PlanOptions
     from skyspec.planner.repair import repair
     mission, world, spec = spec_inputs(args, "repair")

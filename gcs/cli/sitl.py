@@ -9,6 +9,7 @@ from . import emit
 
 
 def register(sub) -> None:
+    """Add `skyspec sitl` (the vehicle's own arguments, from skyspec.sitl)."""
     p = sub.add_parser("sitl", help="start the JSBSim SITL vehicle (PX4 over MAVLink) at the world's home")
     add_arguments(p)
     p.add_argument("--json", action="store_true")
@@ -16,6 +17,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    """Run the SITL vehicle at the world's home until interrupted, saying where MAVSDK connects."""
     v = build(args)
     addr = system_address(args.listen)
     lat, lon, alt = (float(c) for c in v.frame.from_enu(v.home))

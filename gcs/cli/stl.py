@@ -16,6 +16,7 @@ from . import emit
 
 
 def register(sub) -> None:
+    """Add `skyspec stl parse` and `skyspec stl robustness`."""
     p = sub.add_parser("stl", help="STL formulas")
     s = p.add_subparsers(dest="stl_verb", required=True)
     c = s.add_parser("parse", help="parse a formula, print it in both notations and as a tree")
@@ -48,6 +49,7 @@ def _tree(f: stl.Formula) -> list[str]:
 
 
 def parse_cmd(args) -> int:
+    """Print the formula in both notations and as a tree, its atoms bound to the world's regions when given."""
     f = stl.parse(args.text)
     atom_info = [{"name": a} for a in stl.atoms(f)]
     if args.world:
@@ -67,6 +69,7 @@ def parse_cmd(args) -> int:
 
 
 def read_csv(path: str, need: list[str]) -> dict[str, np.ndarray]:
+    """The named columns of a CSV trace as float arrays; a bad file, header or cell is a located error."""
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
@@ -100,6 +103,7 @@ def read_csv(path: str, need: list[str]) -> dict[str, np.ndarray]:
 
 
 def read_trace(path: str) -> Trajectory:
+    """A trajectory from a CSV trace (t, x, y, z; vx, vy, vz when present, else zero)."""
     col = read_csv(path, ["t", "x", "y", "z"])
     n = len(col["t"])
     p = np.stack([col["x"], col["y"], col["z"]], axis=1)
@@ -108,6 +112,8 @@ def read_trace(path: str) -> Trajectory:
 
 
 def robustness_cmd(args) -> int:
+    """The formula's robustness at t=0 on a CSV trace: of positions against a world's regions (per
+    subformula), or of the atoms' own signal columns."""
     if args.world:
         spec = bind(args.text, load_world(args.world))
         rep = evaluate(spec, read_trace(args.trace))

@@ -13,6 +13,7 @@ from .numbers import whole
 
 
 def register(sub) -> None:
+    """Add `skyspec translate` (an instruction, a recording, or `eval FILE.jsonl`)."""
     p = sub.add_parser("translate", help="natural-language mission -> STL (or: translate eval FILE.jsonl)",
                        description="Translate an instruction, or score a JSONL file of {sentence, stl[, world]} lines "
                                    "with 'translate eval FILE.jsonl'.")
@@ -28,6 +29,7 @@ def register(sub) -> None:
 
 
 def handle(args) -> int:
+    """Translate the typed or spoken instruction to STL, or score a JSONL file of them."""
     from skyspec.translator import translate
     if args.text == "eval" and args.file:
         return _eval(args)

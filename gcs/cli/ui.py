@@ -12,6 +12,7 @@ DEFAULT = Path(__file__).resolve().parents[2] / "missions" / "examples" / "sar.m
 
 
 def register(sub) -> None:
+    """Add `skyspec station` (alias `ui`): the file to open, the vehicle link, the session log."""
     p = sub.add_parser("station", aliases=["ui"],
                        help="the ground station window: instruction -> STL -> plan -> verify -> fly, with the vehicle")
     p.add_argument("file", nargs="?", help="a world or mission file (default: the embedded SAR mission)")
@@ -45,6 +46,7 @@ def _load(path: str):
 
 
 def run(args) -> int:
+    """Open the station window on the file (or the embedded SAR mission) until it is closed; Qt's exit code."""
     from skyspec.gcs.link import link_options
     given = [x for x in (args.file, args.world, args.mission) if x]
     if len(given) > 1:

@@ -25,6 +25,7 @@ from .numbers import SEED, TIME_LIMIT, real, whole
 
 
 def register(sub) -> None:
+    """Add `skyspec verify`: the mission, a QGC file to fly instead, disturbances, outputs."""
     p = sub.add_parser("verify", help="fly the mission in the SITL and check the STL on what was flown")
     p.add_argument("--mission", help="mission file: world, instruction and STL")
     p.add_argument("--world", help="world file (overrides the mission's)")
@@ -42,6 +43,7 @@ def register(sub) -> None:
 
 
 def add_disturbance_args(p) -> None:
+    """The Monte-Carlo flags (runs, wind, turbulence, GPS noise, seed) that verify and fly share."""
     p.add_argument("--runs", type=whole(1, 1000), default=1, help="Monte-Carlo runs (default 1)")
     p.add_argument("--wind", help="mean wind toward east,north in m/s for every run, e.g. 3,0")
     p.add_argument("--wind-speed", type=real(0.0, 50.0), default=0.0,
@@ -53,6 +55,7 @@ def add_disturbance_args(p) -> None:
 
 
 def disturbances(args) -> list:
+    """One seeded disturbance per run from the flags; out-of-range flags are located errors."""
     from skyspec.gcs.verify import Disturbance, monte_carlo
     if args.runs < 1:
         raise InputError(f"--runs {args.runs}", where="--runs", expected="at least 1")
@@ -87,6 +90,7 @@ def check_outputs(args, *flags: str) -> None:
 
 
 def speed_of(args):
+    """The SITL's real-time factor: --speed, else the verification default."""
     from skyspec.gcs.verify import SITL_SPEED
     return args.speed if args.speed is not None else SITL_SPEED
 
@@ -106,6 +110,7 @@ def compiled_from_file(path: str, spec) -> Compiled:
 
 
 def run(args) -> int:
+    """Plan (or read the QGC file), compile, fly in the SITL and judge the STL on the flight: 0 PASS, 4 FAIL."""
     from skyspec import planner
     from skyspec.gcs.logbook import Logbook
     from skyspec.gcs.verify import verify
@@ -161,6 +166,7 @@ def run(args) -> int:
 
 
 def text(v) -> str:
+    """The verdict, the worst run's margin, and each subformula's margin, for the terminal."""
     from skyspec.gcs.verify import per_subformula_lines
     w = v.worst
     lines = [f"{v.verdict}: {v.spec_text}",

@@ -7,6 +7,7 @@ from . import emit
 
 
 def register(sub) -> None:
+    """Add `skyspec world check`."""
     p = sub.add_parser("world", help="world files")
     s = p.add_subparsers(dest="world_verb", required=True)
     c = s.add_parser("check", help="validate a world or mission file and summarise it")
@@ -16,6 +17,7 @@ def register(sub) -> None:
 
 
 def check(args) -> int:
+    """Validate a world or mission file and summarise it: origin, workspace, start, vehicle, regions by kind."""
     w = load_world(args.file)
     s = w.summary()
     lines = [f"world {w.name!r}: OK ({args.file})",
