@@ -70,6 +70,7 @@ from .verify import (
 
 
 class LinkState(Enum):
+    """The vehicle link as the window shows it; LOST is a link that fell silent, not one the operator closed."""
     DISCONNECTED = "disconnected"
     CONNECTING = "connecting"
     CONNECTED = "connected"
@@ -80,24 +81,28 @@ class LinkState(Enum):
 
 @dataclass(frozen=True)
 class Busy:
+    """A job (translate, plan, verify, a vehicle command) started or ended: the window disables the controls it needs meanwhile."""
     job: str
     busy: bool
 
 
 @dataclass(frozen=True)
 class Failed:
+    """A submitted job ended in an error: its message (a located error's text, or the traceback of a bug)."""
     job: str
     message: str
 
 
 @dataclass(frozen=True)
 class Translated:
+    """The translator's answer for the operator's instruction."""
     instruction: str
     translation: dict              # the translator's answer (stl, paper, think, atoms, added_safety, ...)
 
 
 @dataclass(frozen=True)
 class SpecChanged:
+    """The STL text changed: its bound Spec, or why it does not parse or bind."""
     text: str
     spec: Spec | None              # None: the text does not parse or bind
     error: str | None = None
@@ -106,6 +111,7 @@ class SpecChanged:
 
 @dataclass(frozen=True)
 class Planned:
+    """The planner's answer: a plan and its compiled mission, or no plan and why (the status says which)."""
     plan: Plan | None
     status: str
     reason: str = ""
@@ -114,11 +120,13 @@ class Planned:
 
 @dataclass(frozen=True)
 class RepairProposed:
+    """A repair of the infeasible STL, proposed for the operator to apply (never applied unasked)."""
     result: object                 # planner.repair's RepairResult: diagnosis, choices, repaired spec and plan
 
 
 @dataclass(frozen=True)
 class RepairApplied:
+    """The operator applied a repair: the STL before and after, and what changed."""
     before: str
     after: str
     changes: tuple[str, ...]
@@ -126,11 +134,13 @@ class RepairApplied:
 
 @dataclass(frozen=True)
 class Diagnosed:
+    """Why the STL is infeasible, when only a diagnosis was asked for."""
     diagnosis: object              # planner's Diagnosis of an infeasible STL (no repair asked for)
 
 
 @dataclass(frozen=True)
 class VerifyProgress:
+    """One verification run flew: how many of how many, its verdict and margin."""
     done: int
     total: int
     passed: bool
@@ -140,6 +150,7 @@ class VerifyProgress:
 
 @dataclass(frozen=True)
 class Verified:
+    """The verification ended (or was cancelled), with the worst run's series for the plots."""
     verification: Verification | None   # None: cancelled before any run
     cancelled: bool = False
     series: dict = field(default_factory=dict)   # worst run: t, robustness, altitude, speed (np arrays)
@@ -147,6 +158,7 @@ class Verified:
 
 @dataclass(frozen=True)
 class LinkChanged:
+    """The vehicle link changed state (with its URL, and why when it failed or was lost)."""
     state: LinkState
     url: str | None = None
     message: str = ""
@@ -154,6 +166,7 @@ class LinkChanged:
 
 @dataclass(frozen=True)
 class Telemetry:
+    """The vehicle's state for the telemetry panel, sampled from the link (NaN: not heard yet)."""
     mode: str = "-"
     armed: bool = False
     battery_pct: float = math.nan
@@ -169,28 +182,33 @@ class Telemetry:
 
 @dataclass(frozen=True)
 class StatusText:
+    """A STATUSTEXT message from the vehicle."""
     text: str
 
 
 @dataclass(frozen=True)
 class Note:
+    """A station message for the session log and the window's log panel, with the stage that said it."""
     text: str                        # a station message for the session log
     stage: str = "station"           # which stage said it (compile, repair, verify, vehicle, preflight, ...)
 
 
 @dataclass(frozen=True)
 class Uploaded:
+    """The verified mission is on the vehicle (its number of items)."""
     items: int
 
 
 @dataclass(frozen=True)
 class FlightEnded:
+    """The vehicle's flight ended: how, and the flight judged against the STL."""
     outcome: str                     # "disarmed", "finished", "left MISSION for HOLD", or why it failed
     run: Run | None = None           # the flight judged against the STL, as a verification run is
 
 
 @dataclass(frozen=True)
 class Guards:
+    """Which guarded actions are allowed now (upload, start, the vehicle commands) and why not."""
     upload: bool
     start: bool
     command: bool
@@ -199,6 +217,7 @@ class Guards:
 
 @dataclass(frozen=True)
 class VerifySettings:
+    """The operator's Monte-Carlo settings for verification (runs, wind, gusts, GPS noise, seed)."""
     runs: int = 1
     wind_speed: float = 0.0          # m/s, direction drawn per run
     turbulence: int = 0              # gusts: MIL-F-8785C severity 0..7
@@ -206,6 +225,7 @@ class VerifySettings:
     seed: int = 0
 
     def disturbances(self) -> list[Disturbance]:
+        """One seeded disturbance per run; settings out of range are located errors."""
         if self.runs < 1:
             raise InputError(f"runs must be at least 1, got {self.runs}", where="runs", expected="1 or more")
         if not 0 <= self.turbulence <= 7:
@@ -222,6 +242,7 @@ def fingerprint(mission: mi.WaypointMission, spec: Spec) -> str:
 
 
 def regions_of(spec: Spec) -> tuple[str, ...]:
+    """The world regions the spec's atoms name, in first-mention order."""
     return tuple(dict.fromkeys(spec.region(a).name for a in stl.atoms(spec.formula)))
 
 
@@ -237,6 +258,7 @@ class _NoLog:
 # ---------------------------------------------------------------------------- the session
 
 class Station:
+    """One operator session: the mission's state from instruction to flight, the vehicle link and its log (no Qt)."""
     def __init__(self, world: World, log: str | Path | None = None, sitl_speed: float = 1.0,
                  time_limit: float = 30.0, timeouts: Timeouts = Timeouts(silence=3.0), inline: bool = False,
                  verify_speed: float | None = SITL_SPEED, instruction: str | None = None,
@@ -304,17 +326,21 @@ class Station:
     # ------------------------------------------------------------------ plumbing
 
     def subscribe(self, listener: Callable[[object], None]) -> None:
+        """Call ``listener`` with every event from now on (from the thread that emits it)."""
         self._listeners.append(listener)
 
     def unsubscribe(self, listener: Callable[[object], None]) -> None:
+        """Stop calling ``listener``."""
         self._listeners = [fn for fn in self._listeners if fn is not listener]
 
     def emit(self, event) -> None:
+        """Tell every listener about ``event``."""
         for fn in list(self._listeners):
             fn(event)
 
     @property
     def log_path(self) -> Path | None:
+        """Where the session's MCAP log is written (None: the session records nothing)."""
         return self._log.path
 
     def _logged(self, what: str, *args) -> None:
@@ -326,6 +352,7 @@ class Station:
         self._logged("record", topic, payload)
 
     def note(self, text: str) -> None:
+        """Write a station message into the session log (/station/log, beside the vehicle's STATUSTEXT)."""
         self._logged("note", text)
 
     VEHICLE_JOBS = ("connect", "disconnect", "upload", "arm_and_start", "hold", "return_to_launch", "land")
@@ -357,6 +384,7 @@ class Station:
             self._logged("instruction", instruction)
 
     def translate(self, instruction: str) -> dict:
+        """Translate the instruction (in the worker process) and make its STL the session's."""
         self.set_instruction(instruction)
         return self.use_translation(self._worker.call(work.translate, instruction, self.world))
 
@@ -621,10 +649,12 @@ class Station:
 
     @property
     def verified(self) -> bool:
+        """True when this exact mission, for this exact STL, passed verification."""
         return self._verified_key is not None and self._verified_key == self._key()
 
     @property
     def connected(self) -> bool:
+        """True while the vehicle link is up."""
         return self.link_state is LinkState.CONNECTED
 
     @property
@@ -648,6 +678,7 @@ class Station:
         self._guards()
 
     def guards(self) -> Guards:
+        """What the operator may do now and, when Upload or Start is off, why."""
         up = self.connected and self.verified and not self._flying
         start = up and self._uploaded_key == self._verified_key
         if not self.connected:
@@ -766,6 +797,7 @@ class Station:
                          link.silence_s, (float(p[0]), float(p[1])))
 
     def upload(self) -> None:
+        """Upload the verified mission after the pre-flight identity checks; refused when the guards say no."""
         self._refuse(self.guards().upload, "upload")
         if self.needs_acceptance:
             raise InputError(f"upload refused: the repaired STL {self.stl_text} (from {self.repaired_from}) is not "
@@ -859,15 +891,19 @@ class Station:
         fn()
 
     def hold(self) -> None:
+        """Command the vehicle to hold where it is (any time the link is up)."""
         self._command("hold", lambda: self.link.hold())
 
     def return_to_launch(self) -> None:
+        """Command the vehicle to return to its launch point (any time the link is up)."""
         self._command("return", lambda: self.link.return_to_launch())
 
     def land(self) -> None:
+        """Command the vehicle to land where it is (any time the link is up)."""
         self._command("land", lambda: self.link.land())
 
     def disconnect(self) -> None:
+        """Close the vehicle link (and stop the embedded SITL) on the operator's word."""
         self._closing.set()
         self._teardown()
         self._set_link(LinkState.DISCONNECTED)
