@@ -46,6 +46,7 @@ class _Slot:
 
 
 class LocalEngine:
+    """Flights on local worker processes ("spawn"), one SITL each; a flight whose worker died is flown again."""
     kind = "local"
 
     def __init__(self, workers: int, retries: int = RETRIES):
@@ -56,10 +57,12 @@ class LocalEngine:
         self.on_start: Callable[[Task, int], None] | None = None
 
     def describe(self) -> dict:
+        """The engine as the report names it (kind, workers, retries)."""
         return {"kind": self.kind, "workers": self.workers, "retries": self.retries}
 
     def run(self, prepared: list[Prepared], cells: list[Cell], tasks: list[Task], keep_flights: bool,
             on_done: Callable[[Outcome], None]) -> None:
+        """Fly every task on the workers, calling ``on_done`` with each outcome as it comes."""
         ctx = mp.get_context("spawn")
         t0 = time.perf_counter()
         self.startup_s = None
@@ -150,10 +153,13 @@ class RayEngine:
         self.startup_s: float | None = None     # the last run's: connecting to (or starting) Ray
 
     def describe(self) -> dict:
+        """The engine as the report names it (kind, address, CPUs, retries)."""
         return {"kind": self.kind, "address": self.address, "cpus": self.cpus, "retries": self.retries}
 
     def run(self, prepared: list[Prepared], cells: list[Cell], tasks: list[Task], keep_flights: bool,
             on_done: Callable[[Outcome], None]) -> None:
+        """Fly every task as a Ray task, calling ``on_done`` with each outcome as it comes; the same outcomes as local
+        workers."""
         import ray
         from ray.exceptions import RayError
         t0 = time.perf_counter()

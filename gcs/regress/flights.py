@@ -12,6 +12,7 @@ from .suite import Cell
 
 @dataclass(frozen=True, order=True)
 class Task:
+    """One flight to fly: which mission, in which cell of the grid, with which seed."""
     mission: int      # index into the suite's missions
     cell: int         # index into the suite's cells
     seed: int
@@ -19,6 +20,7 @@ class Task:
 
 @dataclass(frozen=True)
 class Node:
+    """One top-level subformula's margin on a flight, and the step where it was decided."""
     node_id: str
     text: str
     margin: float
@@ -27,6 +29,7 @@ class Node:
 
 @dataclass(frozen=True)
 class Outcome:
+    """One flight's result: its verdict, margin per subformula, breach or error, and cost."""
     task: Task
     passed: bool                    # robustness >= 0 and no keep-out breach (gcs.verify.Run.passed)
     margin: float | None            # robustness, the breach depth counted (None: nothing to judge)
@@ -42,6 +45,7 @@ class Outcome:
         return (self.task, self.passed, self.margin, self.nodes, self.breach, self.error)
 
     def worst_node(self) -> Node | None:
+        """The subformula with the smallest margin (None: nothing was judged)."""
         return min(self.nodes, key=lambda n: n.margin, default=None)
 
     def why(self) -> str:
@@ -60,6 +64,7 @@ class Outcome:
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
+        """The flight as the JSON report lists it."""
         return {"seed": self.task.seed, "verdict": "PASS" if self.passed else "FAIL", "margin": self.margin,
                 "per_subformula": [{"id": n.node_id, "text": n.text, "margin": n.margin, "critical_step": n.step}
                                    for n in self.nodes],
@@ -67,10 +72,13 @@ class Outcome:
                 "attempts": self.attempts}
 
     def without_flight(self) -> "Outcome":
+        """The same outcome without its recorded flight (kept only to write its MCAP)."""
         return replace(self, flight=None) if self.flight is not None else self
 
 
 def fly_task(prepared: Prepared, cell: Cell, task: Task, keep_flight: bool = False) -> Outcome:
+    """Fly one task in lockstep with the SITL under its cell's disturbances and judge it; depends only on mission, cell
+    and seed."""
     from ..verify import Disturbance
     from . import lockstep
     d = Disturbance(cell.wind.toward, cell.turbulence, cell.gps_noise, task.seed)

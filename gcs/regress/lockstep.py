@@ -59,10 +59,12 @@ class _Upload:
 
 
 def sitl_items(vehicle, mission: mi.WaypointMission) -> list:
+    """The mission as the SITL vehicle receives it in an upload (its MAVLink items)."""
     return _Upload(vehicle).items(mission)
 
 
 def sitl_fence(vehicle, fence: mi.Geofence):
+    """The geofence as the SITL vehicle receives it in an upload."""
     return _Upload(vehicle).fence(fence)
 
 

@@ -16,6 +16,7 @@ from .suite import MissionEntry, Repair
 
 @dataclass(frozen=True)
 class Prepared:
+    """A suite mission planned once (repaired when allowed), compiled, ready to fly in every cell; or why not."""
     name: str
     stl: str                          # what was asked (the STL, or the instruction's translation)
     spec: Spec | None = None          # what is flown against (repaired when it was)
@@ -25,6 +26,7 @@ class Prepared:
     plan_s: float = 0.0
 
     def to_dict(self) -> dict:
+        """The mission as the JSON report lists it (STL, repair, predicted robustness, items)."""
         c = self.compiled
         return {"name": self.name, "stl": self.stl, "repaired_stl": self.repaired_stl, "error": self.error,
                 "predicted_robustness": None if c is None else float(c.robustness),

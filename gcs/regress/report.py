@@ -13,6 +13,7 @@ _OK, _BAD, _ERR = "#2ca02c", "#d62728", "#7f7f7f"
 
 
 def write(result: SuiteResult, out: Path) -> Path:
+    """Write the report folder (margins.png, pass_fraction.png, report.md); the markdown's path."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

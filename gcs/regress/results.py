@@ -15,6 +15,7 @@ EXIT_OK, EXIT_INFEASIBLE, EXIT_FAILED = 0, 3, 4
 
 
 class Status(str, Enum):
+    """A case's result: passed, failed the pass rule, or error (not flown)."""
     PASSED = "passed"
     FAILED = "failed"     # flown, the pass rule not met
     ERROR = "error"       # not flown: the mission could not be planned
@@ -22,6 +23,7 @@ class Status(str, Enum):
 
 @dataclass(frozen=True)
 class Case:
+    """One mission in one cell of the grid, flown once per seed, judged by the mission's pass rule."""
     mission: str
     cell: Cell
     rule: PassRule
@@ -30,27 +32,33 @@ class Case:
 
     @property
     def met(self) -> int:
+        """How many runs meet the rule."""
         return sum(self.rule.met(o.passed, o.margin) for o in self.outcomes)
 
     @property
     def fraction(self) -> float:
+        """The fraction of runs that meet the rule."""
         return self.met / len(self.outcomes) if self.outcomes else 0.0
 
     @property
     def status(self) -> Status:
+        """Passed when the fraction of runs meeting the rule reaches the rule's pass fraction."""
         if self.error is not None:
             return Status.ERROR
         return Status.PASSED if self.fraction >= self.rule.pass_fraction - 1e-12 else Status.FAILED
 
     @property
     def worst(self) -> Outcome | None:
+        """The run with the smallest margin (one with none to judge counts as the worst)."""
         return min(self.outcomes, key=lambda o: -float("inf") if o.margin is None else o.margin, default=None)
 
     @property
     def name(self) -> str:
+        """"mission | cell", as JUnit and the report name the case."""
         return f"{self.mission} | {self.cell.label()}"
 
     def message(self) -> str:
+        """One line: how many runs met the rule, and the worst run's failing subformula, breach or error."""
         if self.error is not None:
             return f"{self.mission}: {self.error}"
         w = self.worst
@@ -62,6 +70,7 @@ class Case:
         return f"{head}; worst run seed {w.task.seed}: {margin}: {w.why()}"
 
     def details(self) -> str:
+        """Every run's verdict and margin, one line each (JUnit's failure text)."""
         lines = []
         for o in self.outcomes:
             ok = "meets the rule" if self.rule.met(o.passed, o.margin) else "does not meet the rule"
@@ -71,6 +80,7 @@ class Case:
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
+        """The case as the JSON report lists it."""
         w = self.worst
         return {"mission": self.mission, "cell": self.cell.to_dict(), "status": self.status.value,
                 "met": self.met, "runs": len(self.outcomes), "pass_fraction": self.fraction,
@@ -81,6 +91,7 @@ class Case:
 
 @dataclass(frozen=True)
 class SuiteResult:
+    """The whole suite's result: its missions as prepared, every case, the engine and the wall time."""
     suite: Suite
     prepared: tuple[Prepared, ...]
     cases: tuple[Case, ...]
@@ -89,22 +100,27 @@ class SuiteResult:
 
     @property
     def exit_code(self) -> int:
+        """3 when a mission could not be planned, 4 when a case failed, else 0."""
         if any(c.status is Status.ERROR for c in self.cases):
             return EXIT_INFEASIBLE
         return EXIT_FAILED if any(c.status is Status.FAILED for c in self.cases) else EXIT_OK
 
     def count(self, status: Status) -> int:
+        """How many cases have this status."""
         return sum(c.status is status for c in self.cases)
 
     @property
     def flights(self) -> int:
+        """How many flights were flown."""
         return sum(len(c.outcomes) for c in self.cases)
 
     @property
     def retried(self) -> int:
+        """How many flights were flown again because a worker died."""
         return sum(o.attempts > 1 for c in self.cases for o in c.outcomes)
 
     def to_dict(self) -> dict:
+        """The one JSON object `skyspec regress --json` prints."""
         return {"suite": self.suite.name, "source": self.suite.source, "engine": self.engine,
                 "exit_code": self.exit_code, "verdict": "PASS" if self.exit_code == EXIT_OK else "FAIL",
                 "cases": len(self.cases), "passed": self.count(Status.PASSED), "failed": self.count(Status.FAILED),
@@ -117,6 +133,7 @@ class SuiteResult:
 
 
 def cases(suite: Suite, prepared: list[Prepared], outcomes: list[Outcome]) -> tuple[Case, ...]:
+    """The cases of the grid, mission by cell, each with its outcomes in seed order."""
     by = {}
     for o in outcomes:
         by.setdefault((o.task.mission, o.task.cell), []).append(o)

@@ -42,6 +42,8 @@ class _Progress:
 
 def run_suite(suite: Suite, engine, out: Path | None = None, mcap: bool = False, progress: bool = True,
               time_limit: float = 120.0, say: Callable[[str], None] = lambda s: None) -> SuiteResult:
+    """Prepare every mission once, fly every task on the engine, and gather the cases (MCAPs under ``out`` when
+    asked)."""
     t0 = time.perf_counter()
     prepared = []
     for entry in suite.missions:
@@ -72,10 +74,12 @@ def run_suite(suite: Suite, engine, out: Path | None = None, mcap: bool = False,
 
 
 def mcap_path(out: Path, mission: str, cell: int, seed: int) -> Path:
+    """Where a flight's MCAP goes in the output folder."""
     return out / "flights" / mission / f"cell{cell:03d}-seed{seed}.mcap"
 
 
 def write_mcap(out: Path, suite: Suite, p: Prepared, o: Outcome) -> None:
+    """Write one recorded flight to its MCAP: the world, the mission, the telemetry, its verdict."""
     from ..logbook import Logbook
     path = mcap_path(out, p.name, o.task.cell, o.task.seed)
     path.parent.mkdir(parents=True, exist_ok=True)

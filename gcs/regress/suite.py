@@ -31,31 +31,37 @@ FAULTS = {"motor": "a rotor losing thrust", "link_drop": "the data link lost bot
 
 
 class Verdict(str, Enum):
+    """What a run must show to count: PASS (robustness >= 0, no breach), or any verdict, the margin alone."""
     PASS = "PASS"     # a run counts only if it passed (robustness >= 0, no keep-out breach)
     ANY = "any"       # only the margin counts
 
 
 @dataclass(frozen=True)
 class PassRule:
+    """When a case passes: the verdict and minimum margin each run needs, and the fraction of runs that must."""
     verdict: Verdict = Verdict.PASS
     min_margin: float = 0.0          # m: every counted run keeps at least this robustness
     pass_fraction: float = 1.0       # of a cell's runs that must meet the rule
 
     def met(self, passed: bool, margin: float | None) -> bool:
+        """Whether one run meets the rule."""
         if self.verdict is Verdict.PASS and not passed:
             return False
         return margin is not None and margin >= self.min_margin
 
     def text(self) -> str:
+        """The rule in words, for the report."""
         need = "PASS and " if self.verdict is Verdict.PASS else ""
         return f"{need}margin >= {self.min_margin:g} m in {self.pass_fraction:.0%} of the runs"
 
     def to_dict(self) -> dict:
+        """The rule as the JSON report lists it."""
         return {"verdict": self.verdict.value, "min_margin": self.min_margin, "pass_fraction": self.pass_fraction}
 
 
 @dataclass(frozen=True)
 class Wind:
+    """A steady wind: its speed and the compass direction it blows from."""
     speed: float = 0.0               # m/s
     from_deg: float = 0.0            # compass direction it blows from (meteorological), degrees
 
@@ -66,11 +72,13 @@ class Wind:
         return (round(-self.speed * math.sin(a), 9) + 0.0, round(-self.speed * math.cos(a), 9) + 0.0)
 
     def label(self) -> str:
+        """The wind in words ("calm", or speed and direction)."""
         return "calm" if self.speed == 0 else f"wind {self.speed:g} m/s from {self.from_deg:g} deg"
 
 
 @dataclass(frozen=True)
 class GustSpec:
+    """One discrete gust: when, how strong, from where, and its rise and steady times."""
     at: float                        # s of vehicle time (arming is t = 0)
     speed: float
     from_deg: float
@@ -79,6 +87,7 @@ class GustSpec:
     fall: float = 1.0
 
     def label(self) -> str:
+        """The gust in words."""
         return f"gust {self.speed:g} m/s from {self.from_deg:g} deg at {self.at:g} s"
 
 
@@ -91,6 +100,7 @@ class Fault:
     gps_dropout: tuple[float, float] | None = None
 
     def label(self) -> str:
+        """The injected failures in words."""
         parts = []
         if self.motor:
             r, e, at = self.motor
@@ -113,6 +123,7 @@ class Cell:
     fault: Fault = Fault()
 
     def label(self) -> str:
+        """The cell's disturbances in words, as JUnit names the case."""
         parts = [self.wind.label()]
         if self.turbulence:
             parts.append(f"turbulence {self.turbulence}")
@@ -139,6 +150,7 @@ class Cell:
             link_drops=[(f.link_drop[0], sum(f.link_drop))] if f.link_drop else [])
 
     def to_dict(self) -> dict:
+        """The cell as the JSON report lists it."""
         return {"label": self.label(), "wind": {"speed": self.wind.speed, "from": self.wind.from_deg,
                                                 "toward_en": list(self.wind.toward)},
                 "turbulence": self.turbulence, "gps_noise": self.gps_noise,
@@ -151,12 +163,14 @@ class Cell:
 
 
 class Repair(str, Enum):
+    """Whether an infeasible suite mission is repaired (never a safety constraint) or an error."""
     NEVER = "never"    # an infeasible mission is an error of the suite
     AUTO = "auto"      # repaired as skyspec fly --repair auto does (never a safety constraint)
 
 
 @dataclass(frozen=True)
 class MissionEntry:
+    """One mission of the suite as written: its file or world and STL or instruction, rule, repair."""
     name: str
     where: str                       # file:line:col of the entry
     mission: Path | None = None
@@ -170,6 +184,7 @@ class MissionEntry:
 
 @dataclass(frozen=True)
 class Suite:
+    """A regression suite: missions x disturbance cells x seeds."""
     name: str
     source: str
     missions: tuple[MissionEntry, ...]
@@ -179,6 +194,7 @@ class Suite:
 
     @property
     def flights(self) -> int:
+        """How many flights the suite flies."""
         return len(self.missions) * len(self.cells) * len(self.seeds)
 
     def short_labels(self) -> tuple[list[str], str]:
@@ -227,6 +243,7 @@ class _SuiteReader(_Reader):
 
 
 def load_suite(path: str | Path) -> Suite:
+    """Read a suite file; a wrong field is a located error (file:line:col)."""
     doc = load_located(path)
     r = _SuiteReader(doc)
     d = r.mapping((), _SUITE_FIELDS, {"missions"})
