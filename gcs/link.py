@@ -42,6 +42,7 @@ class LinkError(SkyspecError):
 
 
 class LinkLost(LinkError):
+    """The vehicle fell silent (no telemetry for ``Timeouts.silence``) or the link was closed mid-step."""
     pass
 
 
@@ -76,6 +77,7 @@ def link_options(connect: str | None, signing_key: str | None) -> bytes | None:
 
 @dataclass(frozen=True)
 class Timeouts:
+    """How long each link step may take, and how many times a failed step is tried again."""
     connect: float = 15.0       # wall seconds to discover the autopilot
     step: float = 10.0          # one command (arm, mode change, upload, ...)
     healthy: float = 30.0       # until the vehicle is armable with a position fix
@@ -105,6 +107,8 @@ def _in_thread(fn: Callable, timeout: float):
 
 
 class VehicleLink:
+    """One vehicle over MAVSDK: connect, upload, arm, start, commands and telemetry, every step timed out and
+    retried."""
     def __init__(self, url: str, timeouts: Timeouts = Timeouts(), on_event: Callable[[str], None] | None = None):
         self.url = check_url(url)
         self.t = timeouts
@@ -149,6 +153,7 @@ class VehicleLink:
     # ------------------------------------------------------------------ connect
 
     def connect(self) -> "VehicleLink":
+        """Discover the autopilot at the URL and start its telemetry; a failure closes the link and says why."""
         from .interrupt import held
         try:
             with held():
@@ -277,35 +282,44 @@ class VehicleLink:
             self._step("rally upload", lambda: self.mission_raw.upload_rally_points(rally), timeout=self.t.step * 3)
 
     def upload_fence(self, geofence: mi.Geofence) -> None:
+        """Upload the geofence as MAVLink fence items (nothing when it is empty)."""
         fence = [_raw(it.to_mavlink(i, mi.MissionType.FENCE)) for i, it in enumerate(geofence.items())]
         if fence:
             self._step("geofence upload", lambda: self.mission_raw.upload_geofence(fence), timeout=self.t.step * 3)
 
     def download(self) -> list[mi.MissionItem]:
+        """The mission on the vehicle, read back item by item."""
         raw = self._step("mission download", self.mission_raw.download_mission, timeout=self.t.step * 3)
         return [mi.MissionItem.from_mavlink(vars(r)) for r in raw]
 
     def arm(self) -> None:
+        """Arm the vehicle."""
         self._step("arm", self.action.arm)
 
     def start_mission(self) -> None:
+        """Start the uploaded mission."""
         self._step("mission start", self.mission_raw.start_mission)
 
     def hold(self) -> None:
+        """Hold position (PX4's Hold mode)."""
         self._step("hold", self.action.hold)
 
     def return_to_launch(self) -> None:
+        """Return to the launch point (PX4's Return mode)."""
         self._step("return to launch", self.action.return_to_launch)
 
     def land(self) -> None:
+        """Land where the vehicle is."""
         self._step("land", self.action.land)
 
     @property
     def progress(self) -> tuple[int, int]:
+        """The mission item the vehicle flies now, and how many there are."""
         return self._progress
 
     @property
     def armed(self) -> bool:
+        """Whether the vehicle says it is armed."""
         return self._armed
 
     @property
@@ -398,6 +412,7 @@ class VehicleLink:
     # ------------------------------------------------------------------ teardown
 
     def close(self) -> None:
+        """Release MAVSDK (its plugins first); a step asked after this fails as LinkLost."""
         self._closed = True
         # the plugins hold the System, and MAVSDK aborts the process if one outlives its Mavsdk
         self._system = self.telemetry = self.action = self.mission_raw = self.offboard = self.direct = None

@@ -40,6 +40,7 @@ START_ALT_TOL = 0.5          # m: takeoff is complete this close to the first po
 
 @dataclass(frozen=True)
 class Disturbance:
+    """One run's seeded disturbances: mean wind, turbulence, GPS noise and discrete gusts."""
     wind: tuple[float, float] = (0.0, 0.0)    # mean wind toward (east, north), m/s
     turbulence: int = 0                       # MIL-F-8785C severity 0..7
     gps_noise: float = 0.0                    # 1-sigma horizontal, m
@@ -47,6 +48,7 @@ class Disturbance:
     gusts: tuple[tuple[float, float, float], ...] = ()   # (vehicle time s, peak east, peak north m/s): 1 s rise, 2 s, 1 s fall
 
     def to_dict(self) -> dict:
+        """The disturbance as the JSON result lists it."""
         d = {"wind": list(self.wind), "turbulence": self.turbulence, "gps_noise": self.gps_noise, "seed": self.seed}
         return {**d, "gusts": [list(g) for g in self.gusts]} if self.gusts else d
 
@@ -73,6 +75,7 @@ def monte_carlo(n: int, wind_speed: float, turbulence: int = 1, gps_noise: float
 
 @dataclass(frozen=True)
 class Run:
+    """One verification flight: its disturbance, what was flown, the robustness report, a keep-out breach or error."""
     disturbance: Disturbance
     flight: Flight | None
     flown: Trajectory | None
@@ -83,14 +86,17 @@ class Run:
 
     @property
     def passed(self) -> bool:
+        """PASS: the STL holds on the flown path (robustness >= 0) and no keep-out was entered."""
         return self.report is not None and self.report.satisfied and self.breach is None
 
     @property
     def robustness(self) -> float:
+        """The run's margin: the STL's robustness, lowered to minus the depth of a keep-out breach."""
         rho = self.report.robustness if self.report is not None else float("-inf")
         return min(rho, -self.breach.depth) if self.breach is not None else rho
 
     def to_dict(self) -> dict:
+        """The run as the JSON result lists it (verdict, margin, per subformula, disturbance)."""
         d = {"verdict": "PASS" if self.passed else "FAIL", "robustness": _finite(self.robustness),
              "disturbance": self.disturbance.to_dict(), "wall_s": round(self.wall_s, 2)}
         if self.report is not None:
@@ -113,10 +119,12 @@ class Breach:
 
     @property
     def text(self) -> str:
+        """The breach in words: where, when and how deep."""
         return (f"the flown path entered {self.region} at t = {self.t:.1f} s ({self.depth:.2f} m deep, "
                 f"{self.samples} sample{'s' * (self.samples != 1)} inside keep-out regions)")
 
     def to_dict(self) -> dict:
+        """The breach as the JSON result lists it."""
         return {"region": self.region, "t": round(self.t, 2), "depth_m": round(self.depth, 3),
                 "samples": self.samples, "text": self.text}
 
@@ -146,6 +154,7 @@ def clearance(world: World, flight: Flight, until: float | None = None) -> Breac
 
 @dataclass(frozen=True)
 class Diagnosis:
+    """Why a verification failed: late (timing), off the planned path (corner cutting), the link, or none found."""
     cause: str                # "timing" | "corner cutting" | "link" | "none"
     text: str
     lag_s: float = 0.0        # best time shift of the flown path against the plan (+: late)
@@ -153,12 +162,14 @@ class Diagnosis:
     step: int | None = None   # the critical step (plan time / dt) of the failing subformula
 
     def to_dict(self) -> dict:
+        """The diagnosis as the JSON result lists it."""
         return {"cause": self.cause, "text": self.text, "lag_s": round(self.lag_s, 2),
                 "off_path_m": round(self.off_path_m, 2), "step": self.step}
 
 
 @dataclass(frozen=True)
 class Verification:
+    """Every run of one verification, its diagnosis when it failed, and a refined mission when that is the remedy."""
     spec_text: str
     mode: str                          # "mission" | "offboard"
     runs: tuple[Run, ...]
@@ -168,17 +179,21 @@ class Verification:
 
     @property
     def verdict(self) -> str:
+        """PASS only when every run passed."""
         return "PASS" if self.runs and all(r.passed for r in self.runs) else "FAIL"
 
     @property
     def worst(self) -> Run:
+        """The run with the smallest margin."""
         return min(self.runs, key=lambda r: r.robustness)
 
     @property
     def pass_fraction(self) -> float:
+        """The fraction of runs that passed."""
         return sum(r.passed for r in self.runs) / len(self.runs) if self.runs else 0.0
 
     def to_dict(self) -> dict:
+        """The one JSON object `skyspec verify --json` prints: verdict, worst margin, per subformula, every run."""
         w = self.worst
         d = {"verdict": self.verdict, "robustness": _finite(w.robustness), "stl": self.spec_text, "mode": self.mode,
              "per_subformula": w.report.to_dict()["per_subformula"] if w.report else [],
@@ -200,6 +215,7 @@ def _finite(x: float):
 # --------------------------------------------------------------------------- flying in the SITL
 
 def free_udp_port() -> int:
+    """A UDP port on 127.0.0.1 that nothing uses now (for one SITL's MAVLink)."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]

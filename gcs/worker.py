@@ -26,16 +26,19 @@ def _init(progress, cancel) -> None:
 # ---------------------------------------------------------------------------- run in the worker
 
 def translate(instruction, world) -> dict:
+    """In the worker: the translator's answer for the instruction."""
     from .pipeline import translate as _translate
     return _translate(instruction, world)
 
 
 def plan(spec, time_limit: float):
+    """In the worker: plan the spec on its world with SCIP."""
     from skyspec import planner
     return planner.plan(spec.world, spec, planner.PlanOptions(time_limit=time_limit))
 
 
 def compile_checked(plan, spec):
+    """In the worker: compile the plan into a mission and check it against the vehicle's speed limit."""
     from skyspec.missions.compile import CompileOptions, compile_plan
     from skyspec.missions.feasibility import Limits, require
     compiled = compile_plan(plan, spec, CompileOptions())
@@ -56,11 +59,13 @@ def compile_mission(plan, spec, asked, time_limit: float, repaired: bool, accept
 
 
 def diagnose(spec, time_limit: float):
+    """In the worker: why the spec is infeasible."""
     from skyspec import planner
     return planner.diagnose(spec, planner.PlanOptions(time_limit=time_limit))
 
 
 def repair(spec, instruction, overrides: dict | None, safety, time_limit: float):
+    """In the worker: repair the infeasible spec, the operator's overrides first, never a safety constraint."""
     from skyspec import planner
     from skyspec.planner.advisor import OverrideAdvisor, RuleAdvisor
     advisor = OverrideAdvisor(overrides, RuleAdvisor(), safety=safety) if overrides else RuleAdvisor()
@@ -96,6 +101,7 @@ def early_plan(strict, fenced_world, time_limit: float):
 
 
 def offboard(plan, world):
+    """In the worker: the plan as an offboard setpoint stream."""
     from skyspec.missions.compile import offboard_stream
     return offboard_stream(plan, world)
 
@@ -103,6 +109,7 @@ def offboard(plan, world):
 # ---------------------------------------------------------------------------- the station's side
 
 class Worker:
+    """The station's side of the worker process: calls run there, progress comes back on a reader thread."""
     def __init__(self, on_progress: Callable[[tuple], None], inline: bool = False):
         self.inline = inline
         self._on_progress = on_progress
@@ -137,15 +144,19 @@ class Worker:
             self._on_progress(item)
 
     def cancel(self) -> None:
+        """Ask the running verification to stop after its current run."""
         self._cancel.set()
 
     def clear_cancel(self) -> None:
+        """Forget an earlier Cancel before new work starts."""
         self._cancel.clear()
 
     def cancelled(self) -> bool:
+        """Whether Cancel was asked."""
         return self._cancel.is_set()
 
     def close(self) -> None:
+        """Cancel what runs and shut the worker process down."""
         self._cancel.set()
         with self._lock:
             pool, self._pool = self._pool, None
