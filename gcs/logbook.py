@@ -119,6 +119,7 @@ class Logbook:
         return self._channels[topic]
 
     def proto(self, topic: str, message, ns: int | None = None) -> None:
+        """Write a protobuf message on ``topic`` (its schema registered on first use) at ``ns`` or now."""
         cls = type(message)
         with self._lock:
             if self._f.closed:
@@ -166,18 +167,23 @@ class Logbook:
     # ------------------------------------------------------------------ the run
 
     def instruction(self, text: str | None, source: str = "operator") -> None:
+        """Record the operator's instruction and where it came from (typed, spoken, a mission file)."""
         self.record("/instruction", {"text": text, "source": source})
 
     def stl(self, original: str, repaired: str | None = None, paper: str | None = None) -> None:
+        """Record the STL flown: as given, as repaired, and in the paper's notation."""
         self.record("/stl", {"original": original, "repaired": repaired, "paper": paper})
 
     def diagnosis(self, payload: dict) -> None:
+        """Record why the STL was infeasible."""
         self.record("/diagnosis", payload)
 
     def repair(self, payload: dict) -> None:
+        """Record the repair proposed or applied."""
         self.record("/repair", payload)
 
     def plan(self, plan_dict: dict, world: World) -> None:
+        """Record the plan, and its trajectory as poses the 3D panel draws."""
         self.record("/plan", plan_dict)
         traj = plan_dict["trajectory"]
         poses = [Pose(position=Vector3(x=p[0], y=p[1], z=p[2]), orientation=Quaternion(w=1.0)) for p in traj["p"]]
@@ -185,6 +191,7 @@ class Logbook:
         self.proto("/plan/trajectory", PosesInFrame(timestamp=_ts(t), frame_id=FRAME, poses=poses), t)
 
     def mission(self, mission: mi.WaypointMission, plan_path: str | Path | None = None) -> None:
+        """Record the compiled mission items, and its QGroundControl .plan as an attachment when given."""
         self.record("/mission/items", {"home": vars(mission.home) if mission.home else None,
                                        "items": [{**it.to_mavlink(i), "name": it.name, "t": it.t}
                                                  for i, it in enumerate(mission.items)],
@@ -290,6 +297,7 @@ class Logbook:
                     self.proto(topic, message, stamp)
 
     def verification(self, payload: dict, ns: int | None = None) -> None:
+        """Record a verification's (or a flight's) verdict, after the flight it judges."""
         self.record("/verification", payload, ns)
 
     def note(self, text: str, level: int = 2, ns: int | None = None) -> None:
@@ -298,6 +306,7 @@ class Logbook:
         self.proto("/station/log", Log(timestamp=_ts(t), level=level, message=text, name="skyspec"), t)
 
     def close(self) -> Path:
+        """Finish the MCAP (summary and index) and close the file; its path."""
         with self._lock:
             if not self._f.closed:
                 self._w.finish()
@@ -360,6 +369,7 @@ def _clean(o):
 
 
 class LogbookError(ValueError):
+    """A log that cannot be read back (not MCAP, or cut off before anything could be recovered)."""
     pass
 
 

@@ -45,6 +45,7 @@ class _Bridge(QObject):
 
 
 class StationWindow(QMainWindow):
+    """The station's main window: the map at the centre, the mission, verification and vehicle panels around it."""
     def __init__(self, station: st.Station):
         super().__init__()
         self.station = station
@@ -156,6 +157,7 @@ class StationWindow(QMainWindow):
 
     @property
     def busy(self) -> bool:
+        """Whether a submitted job is still running."""
         return bool(self.jobs)
 
     def submit(self, job: str, *args) -> None:
@@ -164,6 +166,7 @@ class StationWindow(QMainWindow):
         self.station.submit(job, *args)
 
     def translate(self) -> None:
+        """Translate the typed instruction (asks for one when the box is empty)."""
         text = self.mission.instruction.text()
         if not text:
             self.say("type an instruction first")
@@ -171,15 +174,18 @@ class StationWindow(QMainWindow):
         self.submit("translate", text)
 
     def plan(self) -> None:
+        """Plan the STL in the box as it reads now."""
         self.mission.clear_diagnosis()
         self.mission.diff.setText("")
         self.station.set_stl(self.mission.stl.text())
         self.submit("plan")
 
     def apply_repair(self) -> None:
+        """Apply the proposed repair with the operator's choices from the table."""
         self.submit("apply_repair", self.mission.overrides())
 
     def start_verify(self) -> None:
+        """Verify in the SITL with the panel's settings; settings out of range are said, not run."""
         try:
             settings = self.verify.settings()
             settings.disturbances()
@@ -224,6 +230,7 @@ class StationWindow(QMainWindow):
         return box.exec() == QMessageBox.Yes
 
     def arm_and_start(self) -> None:
+        """Arm and start after a confirmation that shows the verified STL and its verdict."""
         v = self.station.verification
         text = (f"Arm the vehicle and start the mission?\n\nVerified STL:\n{self.station.stl_text}\n\n"
                 f"{self.station.spec.paper if self.station.spec else ''}\n\n"
@@ -239,11 +246,13 @@ class StationWindow(QMainWindow):
             self.submit(job)
 
     def ask_open_log(self) -> None:
+        """Choose an MCAP log to replay."""
         path, _ = QFileDialog.getOpenFileName(self, "Open log", "", "MCAP logs (*.mcap)")
         if path:
             self.open_log(path)
 
     def open_log(self, path: str | Path) -> replay_log.Replay | None:
+        """Replay a session log on the map and plots (the slider scrubs its last flight); None when unreadable."""
         try:
             r = replay_log.load(path)
         except SkyspecError as e:
@@ -283,12 +292,14 @@ class StationWindow(QMainWindow):
         self.replay_label.setText(f"t = {r.t[i]:6.1f} s   alt {r.p[i, 2]:5.1f} m   {r.mode_at(r.t[i])}")
 
     def say(self, text: str) -> None:
+        """Show a message in the session log panel and the status bar."""
         self.session_log.appendPlainText(text)
         self.statusBar().showMessage(text.splitlines()[0] if text else "", 10000)
 
     close_reason = "window closed"      # or the signal that closed it (gcs.window.run)
 
     def closeEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        """Close the session (log, SITL, link) before the window goes."""
         self.station.close(self.close_reason)
         # A station thread that outlives the window (a flight watcher on a closed link) may hold
         # the last reference to the station: it must not hold this window's Qt objects too, or
@@ -299,6 +310,7 @@ class StationWindow(QMainWindow):
     # ------------------------------------------------------------------ events
 
     def on_event(self, event) -> None:
+        """Render one station event (on the GUI thread) with its handler."""
         handler = self._handlers.get(type(event))
         if handler is not None:
             handler(event)

@@ -24,6 +24,7 @@ TICK_S = 10.0          # a time tick on the planned path every this many seconds
 
 
 class MapView(QWidget):
+    """The top-view map: the world's regions by kind, plan, mission waypoints, flown path and the vehicle."""
     def __init__(self, world: World, parent=None):
         super().__init__(parent)
         pg.setConfigOptions(antialias=True)
@@ -55,6 +56,7 @@ class MapView(QWidget):
     # ------------------------------------------------------------------ the world
 
     def set_world(self, world: World) -> None:
+        """Draw a world's workspace and regions, clearing everything else."""
         self.world = world
         self.plot.clear()
         self._region_items.clear()
@@ -108,11 +110,13 @@ class MapView(QWidget):
 
     @property
     def highlighted(self) -> set[str]:
+        """The regions outlined now (those the current STL names)."""
         return {n for n, item in self._region_items.items() if item.pen().color() == QColor(HIGHLIGHT)}
 
     # ------------------------------------------------------------------ mission
 
     def show_plan(self, p: np.ndarray | None, t: np.ndarray | None = None) -> None:
+        """Draw the planned path (with time ticks when ``t`` is given); None clears it."""
         for tick in self._ticks:
             self.plot.removeItem(tick)
         self._ticks = []
@@ -129,6 +133,7 @@ class MapView(QWidget):
                 self._ticks.append(tick)
 
     def show_mission(self, mission: mi.WaypointMission | None) -> None:
+        """Draw the mission's waypoints in the world's frame; None clears them."""
         if mission is None:
             self.waypoints.setData([], [])
             return
@@ -138,11 +143,13 @@ class MapView(QWidget):
         self.waypoints.setData(pts[:, 0], pts[:, 1])
 
     def show_flown(self, p: np.ndarray | None) -> None:
+        """Draw the flown path; None clears it."""
         self.flown.setData([], []) if p is None else self.flown.setData(p[:, 0], p[:, 1])
 
     # ------------------------------------------------------------------ vehicle
 
     def move_vehicle(self, x: float, y: float, heading_deg: float, trail: bool = True) -> None:
+        """Move the vehicle's arrow (heading from north, clockwise), extending its trail when asked."""
         self.vehicle.setVisible(True)
         self.vehicle.setPos(x, y)
         if not math.isnan(heading_deg):
@@ -160,6 +167,7 @@ class MapView(QWidget):
         self.trail_item.setData(p[:, 0], p[:, 1]) if len(p) else self.trail_item.setData([], [])
 
     def clear_trail(self) -> None:
+        """Forget the vehicle's trail."""
         self.trail = []
         self.trail_item.setData([], [])
 

@@ -46,9 +46,11 @@ class InstructionBox(QPlainTextEdit):
         self._filling = False
 
     def text(self) -> str:
+        """The instruction as typed, trimmed."""
         return self.toPlainText().strip()
 
     def set_instruction(self, text: str, uncertain: Sequence[str] = ()) -> None:
+        """Fill in an instruction, marking the words the speech recogniser was unsure of."""
         self._filling = True
         self.setPlainText(text)
         self._filling = False
@@ -71,6 +73,7 @@ class InstructionBox(QPlainTextEdit):
         self.setExtraSelections(marks)
 
     def marked_words(self) -> list[str]:
+        """The words marked as unsure now (typing clears the marks)."""
         return [s.cursor.selectedText() for s in self.extraSelections()]
 
     def _typed(self) -> None:
@@ -80,6 +83,7 @@ class InstructionBox(QPlainTextEdit):
 
 
 class MissionPanel(QWidget):
+    """The mission's side: instruction, translation and its reasoning, the STL and its check, repair choices."""
     def __init__(self, parent=None):
         super().__init__(parent)
         self.instruction = InstructionBox()
@@ -157,6 +161,7 @@ class MissionPanel(QWidget):
     # ------------------------------------------------------------------ rendering
 
     def show_translation(self, d: dict) -> None:
+        """Show the translator's reasoning and its atoms with the regions they bound to."""
         self.reasoning.setPlainText(d.get("think") or "")
         atoms = d.get("atoms") or []
         self.atoms.setRowCount(len(atoms))
@@ -173,6 +178,7 @@ class MissionPanel(QWidget):
         self.safety.setText("\n".join(lines) or "The station added no safety terms.")
 
     def show_check(self, paper: str | None, error: str | None) -> None:
+        """Show the STL's check against the world: its paper notation, or the error in red."""
         if error:
             self.check.setText(f"<span style='color:#c0392b'>{html.escape(error, quote=False)}</span>")
             self.paper.setText("-")
@@ -224,15 +230,18 @@ class MissionPanel(QWidget):
         return out
 
     def clear_diagnosis(self) -> None:
+        """Empty the repair choices."""
         self._conflicts = ()
         self.choices.setRowCount(0)
         self.apply_button.setEnabled(False)
 
     def show_diff(self, before: str, after: str, changes: Sequence[str]) -> None:
+        """Show the repaired STL as a diff against the one before, with each change."""
         self.diff.setText("Repaired STL: <tt>" + diff_html(before, after) + "</tt><br>" +
                           "<br>".join(html.escape(c) for c in changes))
 
     def set_busy(self, busy: bool) -> None:
+        """Disable Translate, Plan and Apply while mission work runs."""
         for w in (self.translate_button, self.plan_button):
             w.setEnabled(not busy)
         if busy:

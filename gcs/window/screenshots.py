@@ -25,6 +25,7 @@ LIMIT_S = 300.0        # a hung stage ends the run instead of waiting for ever
 
 
 def wait_until(app: QApplication, pred, what: str, limit_s: float = LIMIT_S) -> None:
+    """Run Qt's events until ``pred`` holds; TimeoutError naming ``what`` after ``limit_s``."""
     deadline = time.monotonic() + limit_s
     while not pred():
         if time.monotonic() > deadline:
@@ -48,6 +49,7 @@ def _run(app, win: StationWindow, job: str, *args) -> None:
 
 
 def shoot(out: Path, sitl_speed: float = 5.0) -> list[Path]:
+    """Drive a real window through translate, plan, verify and flight, saving a PNG of each state into ``out``."""
     app = QApplication.instance() or QApplication(sys.argv[:1])
     out.mkdir(parents=True, exist_ok=True)
     saved: list[Path] = []

@@ -85,6 +85,7 @@ class StallMeter:
         return out
 
     def stats(self) -> dict:
+        """The event loop's ticks and its stalls beyond the timer's period: max, p99, how many over 100 ms."""
         gaps = np.diff(self.stamps) * 1e3 - PERIOD_MS
         return {"ticks": len(self.stamps), "max_stall_ms": float(gaps.max()), "p99_stall_ms": float(np.percentile(gaps, 99)),
                 "stalls_over_100ms": int((gaps > 100).sum())}
@@ -104,6 +105,7 @@ def run_until(pred, what: str, limit_s: float = 600.0) -> None:
 
 
 def flow(app: QApplication, off_thread: bool, sitl_speed: float, trace: bool = False) -> dict:
+    """Run the whole station flow in a window, the work off the GUI thread or (baseline) in a GUI slot; its stalls."""
     sar = load_mission(EXAMPLES / "sar.mission.yaml")
     win = StationWindow(Station(sar.world, sitl_speed=sitl_speed))
     win.resize(1600, 1000)
@@ -136,6 +138,7 @@ def flow(app: QApplication, off_thread: bool, sitl_speed: float, trace: bool = F
 
 
 def main(argv=None) -> int:
+    """Measure the flow both ways (after a warm-up flow) and print the markdown table and the ratio of max stalls."""
     ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.window.stall_bench")
     ap.add_argument("--sitl-speed", type=float, default=10.0)
     ap.add_argument("--trace", action="store_true", help="print what the threads did during the worst stalls")

@@ -26,6 +26,7 @@ IDLE_STYLE = "background:#7f8c8d;color:white;padding:4px"
 
 
 class VehiclePanel(QWidget):
+    """The vehicle's side: link URL and signing key, telemetry, and the guarded actions."""
     def __init__(self, parent=None):
         super().__init__(parent)
         self.url = QLineEdit()
@@ -86,6 +87,7 @@ class VehiclePanel(QWidget):
         lay.addWidget(self.status, 1)
 
     def render_link(self, state: LinkState, url: str | None, message: str) -> None:
+        """Show the link's state (LINK LOST in words when it fell silent)."""
         text = {LinkState.DISCONNECTED: "no vehicle", LinkState.CONNECTING: f"connecting to {url} ...",
                 LinkState.CONNECTED: f"connected: {url}", LinkState.LOST: f"LINK LOST: {message}"}[state]
         if state is LinkState.CONNECTED and message:
@@ -99,6 +101,7 @@ class VehiclePanel(QWidget):
         self.signing_key.setEnabled(not linked)
 
     def render_telemetry(self, t: Telemetry) -> None:
+        """Show the vehicle's telemetry ("-" for what was not heard)."""
         f = self.fields
         f["mode"].setText(t.mode)
         f["armed"].setText("ARMED" if t.armed else "disarmed")
@@ -111,6 +114,7 @@ class VehiclePanel(QWidget):
         f["last heard"].setText(_num(t.last_heard_s, "{:.1f} s ago"))
 
     def render_guards(self, g: Guards) -> None:
+        """Enable only the actions the guards allow, and say why the others are off."""
         self.upload_button.setEnabled(g.upload)
         self.start_button.setEnabled(g.start)
         for b in (self.hold_button, self.return_button, self.land_button):
@@ -118,6 +122,7 @@ class VehiclePanel(QWidget):
         self.guard.setText(g.why)
 
     def say(self, text: str) -> None:
+        """Append a vehicle message to the panel's log."""
         self.status.appendPlainText(text)
 
 

@@ -34,6 +34,7 @@ PALETTE = ("#2980b9", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#16a085", "#7
 
 
 class VerifyPanel(QWidget):
+    """Verification: Monte-Carlo settings, progress, verdict, per-subformula margins and plots of the worst run."""
     def __init__(self, world: World, parent=None):
         super().__init__(parent)
         self.world = world
@@ -99,19 +100,23 @@ class VerifyPanel(QWidget):
         lay.addWidget(self.kin_plot, 3)
 
     def settings(self) -> VerifySettings:
+        """The Monte-Carlo settings as set in the panel."""
         return VerifySettings(self.runs.value(), self.wind.value(), self.gusts.value(), self.gps.value())
 
     def started(self, total: int) -> None:
+        """Reset the progress for a verification of ``total`` runs."""
         self.progress.setRange(0, total)
         self.progress.setValue(0)
         self.verdict.setText("verifying in the SITL ...")
 
     def progressed(self, done: int, total: int, passed: bool, robustness: float) -> None:
+        """Show one more run's verdict and margin."""
         self.progress.setRange(0, total)
         self.progress.setValue(done)
         self.verdict.setText(f"run {done}/{total}: {'PASS' if passed else 'FAIL'}, margin {robustness:+.2f} m")
 
     def clear(self) -> None:
+        """Forget the last verification (the mission changed)."""
         self.verdict.setText("not verified")
         self.progress.setValue(0)
         self.table.setRowCount(0)
@@ -124,6 +129,7 @@ class VerifyPanel(QWidget):
             item.setData([], [])
 
     def show_result(self, v, cancelled: bool, series: dict) -> None:
+        """Show the verdict, why it failed, each subformula's margin and the worst run's plots."""
         self.set_cursor(None)
         if v is None:
             self.verdict.setText("cancelled before any run")
@@ -182,6 +188,7 @@ class VerifyPanel(QWidget):
                 line.setValue(t)
 
     def set_busy(self, busy: bool) -> None:
+        """While verification runs, only Cancel is enabled."""
         self.verify_button.setEnabled(not busy)
         self.cancel_button.setEnabled(busy)
 
