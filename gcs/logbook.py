@@ -369,7 +369,8 @@ def _clean(o):
 
 
 class LogbookError(ValueError):
-    """A log that cannot be read back (not MCAP, or cut off before anything could be recovered)."""
+    """A log that fails ``validate``: a record pointing at an unknown channel or schema, log times out of order,
+    a summary that disagrees with the records."""
     pass
 
 
