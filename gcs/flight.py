@@ -19,6 +19,8 @@ from skyspec.missions.world import World
 
 @dataclass(frozen=True)
 class Flight:
+    """A recorded flight's telemetry, frozen: position and velocity by vehicle time, attitude, battery, modes,
+    progress."""
     t: np.ndarray                 # (N,) vehicle time, s
     lat: np.ndarray               # (N,) degrees
     lon: np.ndarray
@@ -82,6 +84,7 @@ class Recorder:
     listeners: list = field(default_factory=list)     # f(kind, row, home) after each row (e.g. a live log)
 
     def add(self, kind: str, row: tuple) -> None:
+        """Append one telemetry row of a kind (rows, attitude, modes, ...) and tell the listeners."""
         with self._lock:
             getattr(self, kind).append(row)
         for f in self.listeners:
@@ -89,14 +92,17 @@ class Recorder:
 
     @property
     def last_time(self) -> float | None:
+        """The vehicle time of the last position row (None before any)."""
         with self._lock:
             return self.rows[-1][0] if self.rows else None
 
     def last_row(self):
+        """The last position row (None before any)."""
         with self._lock:
             return self.rows[-1] if self.rows else None
 
     def freeze(self) -> Flight:
+        """The recording so far as a Flight: rows in vehicle-time order, re-sent duplicates dropped."""
         with self._lock:
             rows = sorted(set(self.rows))              # by vehicle time; duplicates from re-sent messages
             a = np.asarray(rows, dtype=float).reshape(-1, 7)

@@ -14,6 +14,7 @@ ACTIONS = ("auto", "hold", "return")   # auto: return when flying a mission, els
 
 
 class Interrupted(SkyspecError):
+    """Ctrl+C or SIGTERM during a command (exit 1); ``action`` says what the vehicle was then commanded."""
     exit_code = 1
 
     def __init__(self, signame: str):
@@ -41,6 +42,7 @@ def held():
 
 @contextmanager
 def signals_raise():
+    """Within the block, SIGINT and SIGTERM raise Interrupted (deferred inside ``held``), once."""
     fired = []
 
     def handler(signum, _frame):

@@ -35,6 +35,7 @@ EXIT_INFEASIBLE, EXIT_VERIFY_FAILED = 3, 4
 
 @dataclass
 class Request:
+    """What `skyspec fly` was asked: the world, the instruction or STL, how to repair, the vehicle and outputs."""
     world: World
     instruction: str | None = None
     stl: str | None = None                 # given: the translator is not used
@@ -53,6 +54,7 @@ class Request:
 
 @dataclass
 class Result:
+    """What one pipeline run produced, stage by stage, and its exit code."""
     exit_code: int = 0
     stl: str | None = None
     repaired_stl: str | None = None
@@ -73,6 +75,7 @@ class Result:
     refused: str | None = None                        # why the real vehicle was not flown (pre-flight checks)
 
     def to_dict(self) -> dict:
+        """The one JSON object `skyspec fly --json` prints."""
         v = self.verification
         return {
             "stl": self.stl, "repaired_stl": self.repaired_stl,
@@ -106,6 +109,7 @@ def inside_fence(world: World, margin: float) -> World:
 
 
 def translate(instruction: str, world: World) -> dict:
+    """The translator's answer for the instruction; a located error when the translator is not installed."""
     try:
         from skyspec.translator import translate as _translate
     except ImportError:

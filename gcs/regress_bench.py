@@ -34,6 +34,7 @@ def _load() -> str:
 
 
 def throughput(engine, suite, prepared, tasks) -> dict:
+    """Fly the tasks on one engine: flights per minute, with and without its start-up, the load, each result."""
     load0 = _load()
     got = []
     t0 = time.perf_counter()
@@ -45,6 +46,7 @@ def throughput(engine, suite, prepared, tasks) -> dict:
 
 
 def main(argv=None) -> int:
+    """Measure the engines in rounds and the whole example suite; print (or write) the markdown section."""
     ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.regress_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="replace the regression section of this markdown file")
     ap.add_argument("--cells", type=int, default=4, help="wind cells of the example suite in the throughput runs")

@@ -20,6 +20,7 @@ PROTO_TOPICS = ("/telemetry/pose", "/statustext", "/station/log")
 
 @dataclass(frozen=True)
 class Replay:
+    """A session log read back for the window's replay: the flown track, the last plan, modes, verdicts."""
     path: Path
     t: np.ndarray                      # (N,) s from the first telemetry sample
     p: np.ndarray                      # (N, 3) flown, world ENU metres
@@ -38,11 +39,13 @@ class Replay:
         return len(self.t)
 
     def mode_at(self, t: float) -> str:
+        """The flight mode the vehicle was in at time ``t``."""
         now = [m for s, m in self.modes if s <= t]
         return now[-1] if now else "-"
 
 
 def load(path: str | Path) -> Replay:
+    """Read a station log (also one cut off mid-write) for replay; a located error when it is not one."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"no log file {path}", where=str(path), expected="an MCAP file the station wrote")

@@ -95,6 +95,7 @@ def _cli_module(checkout: Path) -> str:
 
 
 def verbs(base: Path, this: Path, runs: int) -> list[dict]:
+    """Median wall and CPU time of each verb, baseline and this checkout alternately, ``runs`` times."""
     rows = []
     for label, args in VERBS:
         got = {"baseline": [], "this": []}
@@ -205,6 +206,7 @@ def _cases_report(base_cases: dict, this_cases: dict, runs: int) -> list[str]:
 
 def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command: str, loads: tuple,
            abl: list[dict]) -> str:
+    """The markdown section: the command, the machine's load, and each measurement side by side as ratios."""
     lines = [HEADING, "", f"Command: `{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
              f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
              f"(1, 5, 15 min) {loads[0]} before and {loads[1]} after). Baseline: the checkout of `main` this "
@@ -231,6 +233,7 @@ def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command
 
 
 def main(argv=None) -> int:
+    """Measure the verbs, the planning cases and the ablation against the baseline; print or write the section."""
     ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.verb_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", required=True, help="checkout of the planner to compare against")
     ap.add_argument("--runs", type=int, default=5)

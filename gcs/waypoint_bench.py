@@ -55,6 +55,7 @@ def _planned(spec: Spec) -> tuple[Spec, Plan | None, bool]:
 
 
 def instances(randoms: int, only: str | None = None) -> list[tuple[str, Spec, Plan | None]]:
+    """The benchmark's missions: the examples (repaired when infeasible), sar3 and random families, planned."""
     from skyspec.planner import instances as I
     out = []
     for name in ("sar", "task1", "task2", "task3"):
@@ -93,6 +94,8 @@ def waypoints(c: Compiled, world) -> list[tuple[int, np.ndarray, bool, float]]:
 
 
 def arrival(t: np.ndarray, p: np.ndarray, q: np.ndarray, stop: bool, radius: float, near: float) -> float:
+    """When the flown path reached waypoint ``q`` near time ``near``: entering its radius for a stop, else closest
+    approach."""
     win = (t > near - WINDOW_S) & (t < near + WINDOW_S)
     if not win.any():
         return float("nan")
@@ -127,6 +130,7 @@ def _max_abs(errs: list[float]) -> float | None:
 
 
 def measure(name: str, spec: Spec, plan: Plan, runs: int, wind: float) -> dict:
+    """Compile and fly one mission (and Monte-Carlo runs in wind): arrival errors and verdicts."""
     c = compile_plan(plan, spec)
     alt = float(c.mission.items[0].alt)
     w0 = time.perf_counter()
@@ -150,6 +154,7 @@ def measure(name: str, spec: Spec, plan: Plan, runs: int, wind: float) -> dict:
 
 
 def report(rows: list[dict], command: str, runs: int, wind: float) -> str:
+    """The markdown section of the measurements, with the command that made them."""
     lines = ["## Waypoint missions on the PX4 model (issue 18)", "",
              f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, 2 cores shared with other jobs). "
              "Each mission planned, compiled (legs re-timed on missions.px4) and flown once as a waypoint mission "
@@ -182,10 +187,12 @@ def report(rows: list[dict], command: str, runs: int, wind: float) -> str:
 
 
 def write_section(path: Path, body: str) -> None:
+    """Replace the waypoint section of a markdown file with ``body``."""
     replace_section(path, "## Waypoint missions on the PX4 model", body)
 
 
 def main(argv=None) -> int:
+    """Plan, fly and measure every instance; print or write the section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out")
     ap.add_argument("--randoms", type=int, default=10)
