@@ -4,8 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP_MAIN := $(VENV)/.stamp-main
 STAMP_DEV := $(VENV)/.stamp-dev
+STAMP_BUNDLE := $(VENV)/.stamp-bundle
 
-.PHONY: demo test lint install-desktop bench bench-speech train-translator clean system-deps station screenshots
+.PHONY: demo test lint install-desktop bench bench-speech train-translator clean system-deps station screenshots bundle
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -41,7 +42,7 @@ train-translator: $(STAMP_MAIN)
 	nice -n 10 $(BIN)/python -m skyspec.translator.train
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build dist *.egg-info
 
 # The station window (Qt's xcb platform plugin) needs these Debian packages; a fresh machine lacks
 # libxcb-cursor0, libxcb-icccm4 and libxcb-keysyms1 (the window aborts, exit 134). xvfb and xauth
@@ -81,3 +82,17 @@ install-desktop:
 
 screenshots: $(STAMP_DEV) system-deps
 	xvfb-run -a -s "-screen 0 1600x1000x24" $(BIN)/python -m skyspec.gcs.window.screenshots docs/screenshots
+
+# The self-contained station (packaging/README.md): dist/skyspec/skyspec runs every verb with no Python installed.
+# PyInstaller (the bundle extra) over the wheel's own layout, so the bundle carries exactly the wheel's package
+# data. Minutes on 2 shared cores; SKYSPEC_BUNDLE_TRANSLATOR=0 leaves torch and the translator out.
+$(STAMP_BUNDLE): $(STAMP_MAIN)
+	$(BIN)/pip install -q -e '.[bundle]'
+	touch $@
+
+bundle: $(STAMP_BUNDLE)
+	rm -rf build/bundle/site
+	$(BIN)/pip install -q --no-deps --target build/bundle/site .
+	nice -n 10 $(BIN)/pyinstaller --noconfirm --log-level WARN --workpath build/bundle/work --distpath dist \
+		packaging/skyspec.spec
+	du -sh dist/skyspec
