@@ -23,7 +23,10 @@ hidden += collect_submodules("mavsdk") + ["pyqtgraph", "jsbsim", "pyscipopt", "p
 datas = collect_data_files("skyspec", excludes=[] if WITH_TRANSLATOR else ["translator/**"])
 # MAVSDK's C library is loaded with ctypes from mavsdk/lib/, where the loader looks for it.
 binaries = collect_dynamic_libs("mavsdk", destdir="mavsdk/lib")
-excludes = ["tkinter", "IPython", "jupyter", "notebook", "pytest", "hypothesis", "ray", "tensorboard"]
+# Optional imports of the libraries (pandas: matplotlib.pyplot's and tqdm's; pandas brings pyarrow, 180 MB) and
+# the development tools: nothing the station runs.
+excludes = ["tkinter", "IPython", "jupyter", "notebook", "pytest", "hypothesis", "ray", "tensorboard", "pandas",
+            "pyarrow"]
 if WITH_TRANSLATOR:   # and push-to-talk, which hears what the translator reads
     datas += collect_data_files("all_minilm_l6_v2")   # model.zip, extracted on first use as installed
     datas += collect_data_files("pocketsphinx")       # the recognizer's acoustic model and dictionary

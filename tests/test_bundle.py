@@ -78,7 +78,7 @@ def test_the_bundle_translates_or_names_the_install_it_lacks(skyspec, tmp_path):
     if _carried("translator/model/model.safetensors").exists():   # built with the translator (the default)
         assert p.returncode == 0 and "F" in d["stl"] and "G" in d["stl"], d
     else:                                                          # SKYSPEC_BUNDLE_TRANSLATOR=0
-        assert p.returncode == 1 and "skyspec[translator]" in d["expected"], d
+        assert p.returncode == 1 and "this bundle was built without" in d["error"] and "make bundle" in d["expected"], d
 
 
 @pytest.mark.parametrize("skyspec", [pytest.param([BUNDLE], id="bundle", marks=needs_bundle)])

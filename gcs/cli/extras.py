@@ -2,6 +2,8 @@
 the ``pip install`` to run (an extra installed alone, `.ci/extras`), never a traceback."""
 from __future__ import annotations
 
+import sys
+
 from skyspec.missions.errors import SkyspecError
 
 # Top-level import name -> the extra that installs it (pyproject.toml's [project.optional-dependencies]).
@@ -26,6 +28,10 @@ def missing(verb: str, e: ModuleNotFoundError) -> MissingExtra | None:
     """The error for ``skyspec VERB`` failing on ``e``; None when ``e`` is not a third-party package
     (a missing skyspec module is a bug, not an installation to mend)."""
     top = (e.name or "").split(".")[0]
+    if getattr(sys, "frozen", False) and top:   # a bundle (make bundle) carries what it was built with, no pip
+        return MissingExtra(f"skyspec {verb} needs {e.name!r}, which this bundle was built without", where=verb,
+                            expected="the full bundle: make bundle (SKYSPEC_BUNDLE_TRANSLATOR=0 leaves the "
+                                     "translator out)")
     if not top or top == "skyspec":
         return None
     extra = EXTRA_OF.get(top, "all")
