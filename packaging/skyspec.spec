@@ -30,6 +30,7 @@ excludes = ["tkinter", "IPython", "jupyter", "notebook", "pytest", "hypothesis",
 if WITH_TRANSLATOR:   # and push-to-talk, which hears what the translator reads
     datas += collect_data_files("all_minilm_l6_v2")   # model.zip, extracted on first use as installed
     datas += collect_data_files("pocketsphinx")       # the recognizer's acoustic model and dictionary
+    datas += collect_data_files("kernels")            # its dependency table, read when transformers imports it
     hidden += ["all_minilm_l6_v2", "text_to_num"]
 else:
     excludes += ["torch", "transformers", "tokenizers", "safetensors", "peft", "sacrebleu", "all_minilm_l6_v2",
