@@ -23,7 +23,7 @@ hidden += collect_submodules("mavsdk") + ["pyqtgraph", "jsbsim", "pyscipopt", "p
 datas = collect_data_files("skyspec", excludes=[] if WITH_TRANSLATOR else ["translator/**"])
 # MAVSDK's C library is loaded with ctypes from mavsdk/lib/, where the loader looks for it.
 binaries = collect_dynamic_libs("mavsdk", destdir="mavsdk/lib")
-# Optional imports of the libraries (pandas: matplotlib.pyplot's and tqdm's; pandas brings pyarrow, 180 MB) and
+# Optional imports of the libraries (pandas: matplotlib.pyplot's and tqdm's; pandas brings pyarrow: 196 MB) and
 # the development tools: nothing the station runs.
 excludes = ["tkinter", "IPython", "jupyter", "notebook", "pytest", "hypothesis", "ray", "tensorboard", "pandas",
             "pyarrow"]
