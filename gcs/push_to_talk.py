@@ -99,6 +99,7 @@ class _Job(QRunnable):
 
 
 class PushToTalk(QWidget):
+    """The push-to-talk widget: a button (or space) held records, a level meter shows the input, release transcribes."""
     heard = Signal(str, list)       # the transcript, the words heard below the confidence threshold
     failed = Signal(str)
     busy_changed = Signal(bool)
@@ -147,6 +148,7 @@ class PushToTalk(QWidget):
         self._set_ready(None)
 
     def set_world(self, world: World) -> None:
+        """The world whose region names the recognizer listens for from now on."""
         self.world = world
 
     def bind_space(self, host: QWidget) -> None:
@@ -167,6 +169,7 @@ class PushToTalk(QWidget):
 
     # ----------------------------------------------------------------- recording
     def start(self) -> None:
+        """Start recording (nothing while a recording or a transcription is under way, or with no audio source)."""
         if self._source is None or self._recording or self.busy:
             return
         self._chunks, self._level, self.peak_dbfs, self._recording = [], FLOOR_DBFS, FLOOR_DBFS, True
@@ -175,6 +178,7 @@ class PushToTalk(QWidget):
         self._source.start(self._take)
 
     def stop(self) -> None:
+        """Stop recording and transcribe what was recorded."""
         if not self._recording:
             return
         self._recording = False
@@ -239,14 +243,17 @@ class PushToTalk(QWidget):
 
     # ----------------------------------------------------------------- space while held
     def keyPressEvent(self, event) -> None:
+        """Space pressed on the widget talks; other keys go on to Qt."""
         if not self._space(event, QEvent.KeyPress):
             super().keyPressEvent(event)
 
     def keyReleaseEvent(self, event) -> None:
+        """Space released on the widget stops talking; other keys go on to Qt."""
         if not self._space(event, QEvent.KeyRelease):
             super().keyReleaseEvent(event)
 
     def eventFilter(self, obj, event) -> bool:
+        """Space anywhere in the host window talks, except in a text field, where it types."""
         if (event.type() in (QEvent.KeyPress, QEvent.KeyRelease) and isinstance(obj, QWidget)
                 and self._host is not None and (obj is self._host or self._host.isAncestorOf(obj))
                 and not isinstance(obj, (QLineEdit, QTextEdit, QPlainTextEdit))):

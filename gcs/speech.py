@@ -168,6 +168,7 @@ def _cmudict() -> dict[str, list[str]]:
 
 @dataclass(frozen=True)
 class Pronunciation:
+    """A word's phones (one or more alternatives), and whether they came from the dictionary, a compound or spelling."""
     phones: tuple[str, ...]          # one or more alternatives
     how: Literal["dictionary", "compound", "spelled"]
 
@@ -242,6 +243,7 @@ def _compound(word: str, d: dict) -> list[str] | None:
 
 @dataclass(frozen=True)
 class RegionForm:
+    """One way of saying a region's name: the recognizer's token, the region, how the transcript writes it."""
     token: str        # the recognizer's vocabulary entry ("rescue_area_one")
     region: str       # the world region it names
     written: str      # what the transcript says for it ("rescue area 1", "NFZ3")
@@ -249,6 +251,7 @@ class RegionForm:
 
     @property
     def phones(self) -> str:
+        """The form's phones for the recognizer's dictionary (letters as letters are said)."""
         return " ".join(pronounce(w).phones[0] if w not in _LETTERS else _LETTERS[w] for w in self.words)
 
 
@@ -409,6 +412,7 @@ def _jsgf(sentences: tuple[Sentence, ...], tokens: list[str]) -> str:
 
 @dataclass(frozen=True)
 class Word:
+    """One recognized word: as written, its posterior confidence, when it was said, the region it names."""
     text: str                    # as written in the transcript ("rescue area 1", "sixty")
     confidence: float            # posterior probability of the word, 0..1
     start_s: float
@@ -424,6 +428,7 @@ class Word:
         return self.region is not None or self.number or self.text in CONNECTIVES
 
     def to_dict(self) -> dict:
+        """The word as the JSON transcript lists it."""
         return {"word": self.text, "confidence": round(self.confidence, 3), "start_s": round(self.start_s, 2),
                 "end_s": round(self.end_s, 2), "region": self.region}
 
@@ -439,6 +444,7 @@ class Doubt:
 
 @dataclass(frozen=True)
 class Transcript:
+    """What the recognizer heard: the text for the translator, each word with its confidence, and the cost."""
     text: str                              # what goes to the translator (digits, region names as written)
     words: tuple[Word, ...]
     audio_s: float
@@ -450,10 +456,12 @@ class Transcript:
 
     @property
     def confidence(self) -> float:
+        """The least confident word's confidence (0 with no words)."""
         return min((w.confidence for w in self.words), default=0.0)
 
     @property
     def uncertain(self) -> tuple[Word, ...]:
+        """The words heard below the confidence threshold."""
         return tuple(w for w in self.words if w.confidence < self.threshold)
 
     @property
@@ -463,9 +471,11 @@ class Transcript:
 
     @property
     def real_time_factor(self) -> float:
+        """Decoding time over audio time."""
         return self.decode_s / self.audio_s if self.audio_s else 0.0
 
     def to_dict(self) -> dict:
+        """The transcript as `translate --audio --json` prints it."""
         return {"transcript": self.text, "confidence": round(self.confidence, 3), "mode": self.mode,
                 "words": [w.to_dict() for w in self.words], "uncertain": [w.text for w in self.uncertain],
                 "audio_s": round(self.audio_s, 2), "decode_s": round(self.decode_s, 3)}
@@ -510,6 +520,7 @@ class Recognizer:
         self._lock = threading.Lock()
 
     def transcribe(self, samples: np.ndarray) -> Transcript:
+        """Decode 16 kHz mono samples into a transcript with per-word confidences."""
         pcm = (np.clip(samples, -1.0, 1.0) * 32767).astype("<i2").tobytes()
         t0 = time.perf_counter()
         with self._lock:
@@ -658,6 +669,7 @@ def load_audio(path: str | Path) -> np.ndarray:
 
 
 def to_16k_mono(data: np.ndarray, rate: int) -> np.ndarray:
+    """Audio as the recognizer takes it: mono (channels averaged), resampled to 16 kHz."""
     mono = data.mean(axis=1) if data.ndim == 2 else data
     if rate != SAMPLE_RATE:
         from math import gcd
@@ -669,6 +681,7 @@ def to_16k_mono(data: np.ndarray, rate: int) -> np.ndarray:
 
 
 def loudest_dbfs(samples: np.ndarray, window_s: float = 0.03) -> float:
+    """The loudest 30 ms window's level in dBFS (the level meter and the silence check)."""
     n = max(1, int(window_s * SAMPLE_RATE))
     frames = samples[: len(samples) // n * n].reshape(-1, n) if len(samples) >= n else samples.reshape(1, -1)
     rms = np.sqrt(np.mean(np.square(frames, dtype=np.float64), axis=1)).max()
@@ -676,6 +689,7 @@ def loudest_dbfs(samples: np.ndarray, window_s: float = 0.03) -> float:
 
 
 def check_speech(samples: np.ndarray, where: str) -> np.ndarray:
+    """The samples, or a located error when the recording is silent."""
     level = loudest_dbfs(samples)
     if level < SILENCE_DBFS:
         raise InputError(f"{where} is silent (its loudest 30 ms is {level:.0f} dBFS, speech is above "
@@ -684,6 +698,7 @@ def check_speech(samples: np.ndarray, where: str) -> np.ndarray:
 
 
 def transcribe_file(path: str | Path, world: World, mode: Mode = "lm") -> Transcript:
+    """Transcribe a recording for the world; a located error when no word was recognized."""
     t = recognizer(world, mode).transcribe(load_audio(path))
     if not t.words:
         raise InputError(f"no words were recognized in {path}", where=str(path),

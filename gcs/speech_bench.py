@@ -40,6 +40,7 @@ BENCHMARK_N = 64              # missions in the benchmark; tuning missions are n
 
 @dataclass(frozen=True)
 class Mission:
+    """One benchmark mission: the sentence said, its world and the world's name."""
     sentence: str
     world: World
     world_name: str
@@ -165,6 +166,8 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tupl
 
 
 def run(n: int, workdir: Path, grammar: bool = False) -> dict:
+    """Speak the missions, recognize them with the world LM and the generic one (and the grammar): per-mission
+    results."""
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
     rows = _spoken_set(missions(n), workdir, typed=True)
@@ -193,6 +196,8 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
 
 
 def summarize(results: dict) -> dict:
+    """Per recognizer, clean, noisy and all: WER, regions heard right, real-time factor; with the world LM, how
+    often the spoken translation matched the typed one, was asked back or refused."""
     import jiwer
     summary = {}
     for label, per in results.items():
@@ -249,6 +254,7 @@ def _generic() -> _Generic:
 
 
 def report(res: dict, command: str) -> str:
+    """The 'Spoken missions' markdown section, with the command that made it."""
     lines = ["## Spoken missions", "",
              f"`{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, this 2-core CPU, loaded). "
              f"{res['n']} missions: the example missions' instructions and held-out sentences of "
@@ -287,6 +293,7 @@ def report(res: dict, command: str) -> str:
 
 
 def main(argv=None) -> int:
+    """Run the benchmark and print (or write) its section."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=BENCHMARK_N)
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
