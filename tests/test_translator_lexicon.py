@@ -61,3 +61,9 @@ def test_who_a_radio_call_is_for_is_not_part_of_the_mission(call, rest):
     text, notes = lexicon.spell_out(call + rest)
     assert text == rest and notes == [f"read {call.strip()!r} as who the call is for"]
     assert lexicon.spell_out("the drone must reach A, then B")[0] == "the drone must reach A, then B"
+
+
+@pytest.mark.parametrize("said", ["without overflying the restricted_1", "dont go over the restricted_1",
+                                  "don't cross the restricted_1", "without ever flying over the restricted_1"])
+def test_more_ways_to_say_keep_out(said):
+    assert lexicon.keeps_out(f"reach target_1 within 60 steps {said}") == {"restricted_1"}

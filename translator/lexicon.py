@@ -158,8 +158,9 @@ STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on|over)|\b(
                r"\bstick\s+to|\bconfined\s+to|\bfollow(?:ing)?|\b(?:fly|stay|keep)\s+along|"
                + NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 KEEP_OUT_CUE = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
-                r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|" + NOT +
-                r"\s+(?:enter(?:ing)?|go(?:ing)?\s+(?:into|in)|fly(?:ing)?\s+(?:into|over)|overfly(?:ing)?))\s+(?:the\s+)?")
+                r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|(?:" + NOT + r"|\bwithout(?:\s+ever)?)"
+                r"\s+(?:enter(?:ing)?|go(?:ing)?\s+(?:into|in|over)|fly(?:ing)?\s+(?:into|over|through)|overfly(?:ing)?|"
+                r"cross(?:ing)?(?:\s+(?:into|over))?|touch(?:ing)?))\s+(?:the\s+)?")
 
 
 def _words(s: str) -> str:
@@ -259,7 +260,7 @@ HEIGHT_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|safe)\s+(?:height|al
 SPEED_LIMIT = re.compile(r"\b(?:(?:minimum|min|maximum|max|top|safe)\s+speed|speed\s+(?:limit|cap|restriction)|"
                          r"(?:keep|hold|bring)\s+(?:the\s+|your\s+|its\s+)?speed\s+down|"
                          r"slow(?:ly)?|too\s+(?:fast|quick(?:ly)?))\b", re.IGNORECASE)
-HOLD = re.compile(r"\b(?:hover(?:s|ing)?|loiter(?:s|ing)?|orbit(?:s|ing)?|circl(?:e|es|ing)\s+(?:over|above|around|round)|"
+HOLD = re.compile(r"\b(?:hover(?:s|ing|ed)?|loiter(?:s|ing|ed)?|orbit(?:s|ing|ed)?|circl(?:e|es|ing|ed)\s+(?:over|above|around|round)|"
                   r"linger(?:s|ing)?|dwell(?:s|ing)?|keep\s+station|hold(?:ing)?\s+(?:position|over|above|there)|"
                   r"sit(?:ting)?\s+(?:over|above|on|there))\b", re.IGNORECASE)
 

@@ -668,7 +668,8 @@ def _check_hold_kept(raw: stl.Formula, text: str) -> None:
                          f"an instruction the translator reads whole; say how long to {m.group()!r}")
 
 
-_HOLD_FOR = r"\b(?:spend|stay|remain|wait|keep|hold|park|sit|be)\w*\b[^,.;]{0,40}?\b%d\s+(?:time[\s-]?)?steps?\b"
+_HOLD_FOR = (r"\b(?:(?:spend|stay|remain|wait|keep|hold|park|sit|be)\w*\b[^,.;]{0,40}?|for\s+(?:\w+\s+){0,3})\b%d\s+"
+             r"(?:time[\s-]?)?steps?\b")
 
 
 def _check_hold_said(raw: stl.Formula, text: str) -> None:
