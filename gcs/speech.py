@@ -23,7 +23,7 @@ import shutil
 import threading
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
@@ -37,11 +37,17 @@ SAMPLE_RATE = 16000
 FRAME_S = 0.01                 # pocketsphinx's frame rate is 100 per second
 CONFIDENCE = 0.6               # below this posterior a region name or a number is asked back
 CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
+# Between two places to visit these words decide list or sequence ("area 2 and area 3" / "area 2 then area 3")
+JOINS = frozenset("and then or before after next finally followed afterwards".split())
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 NBEST = 10                     # the recognizer's next readings that must name the same regions
 VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
+# The LM's region words: one <region> class expanded per world ("token": its spoken forms alike; "region": its
+# regions alike), or "off": each sentence's slot filled with one region's form drawn at random
+Classes = Literal["off", "token", "region"]
+CLASSES: Classes = "token"
 # batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
 # dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
 DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}
@@ -377,6 +383,50 @@ def _arpa(sentences: list[list[str]]) -> str:
     return buf.getvalue()
 
 
+def _members(forms: list[RegionForm], classes: Classes) -> dict[str, float]:
+    """P(token | <region>): each spoken form alike ("token"), or each region alike, shared by its forms ("region")."""
+    if classes == "token":
+        return {f.token: 1 / len(forms) for f in forms}
+    per_region = Counter(f.region for f in forms)
+    return {f.token: 1 / (len(per_region) * per_region[f.region]) for f in forms}
+
+
+def _expanded(arpa: str, cls: str, members: dict[str, float]) -> str:
+    """A class n-gram written out as a word n-gram: every n-gram with ``cls`` is repeated for each member, the
+    member's probability P(cls | history) * P(member | cls); back-off weights stay the class's. Where a member is
+    also a plain word of the corpus ('goal'), the two probabilities are added."""
+    orders: dict[int, dict[tuple[str, ...], list[float | None]]] = {}
+    log_member = {w: float(np.log10(q)) for w, q in members.items()}
+    n = 0
+    for line in arpa.splitlines():
+        head = re.match(r"\\(\d)-grams:", line)
+        if head:
+            n = int(head.group(1))
+            orders[n] = {}
+            continue
+        fields = line.split()
+        if not n or len(fields) < n + 1 or line.startswith("\\"):
+            continue
+        logp, words = float(fields[0]), fields[1:n + 1]
+        bow = float(fields[n + 1]) if len(fields) > n + 1 else None
+        options = [list(members) if w == cls else [w] for w in words]
+        grams = [()]
+        for opt in options:
+            grams = [g + (w,) for g in grams for w in opt]
+        for g in grams:
+            p, b = logp + (log_member[g[-1]] if words[-1] == cls else 0.0), bow
+            if g in orders[n]:
+                old_p, old_b = orders[n][g]
+                p = float(np.log10(10 ** p + 10 ** old_p))
+                b = old_b if b is None else b if old_b is None else max(b, old_b)
+            orders[n][g] = [p, b]
+    out = ["\\data\\"] + [f"ngram {k}={len(v)}" for k, v in orders.items()]
+    for k, grams in orders.items():
+        out += ["", f"\\{k}-grams:"]
+        out += [f"{p:.4f} {' '.join(g)}" + (f" {b:.4f}" if b is not None else "") for g, (p, b) in grams.items()]
+    return "\n".join(out + ["", "\\end\\", ""])
+
+
 def _jsgf(sentences: tuple[Sentence, ...], tokens: list[str]) -> str:
     """The corpus's clauses, said in any order and number; regions and numbers as rules."""
     clauses: Counter = Counter()
@@ -416,12 +466,14 @@ class Word:
     region: str | None = None    # the world region, when the word is a region name
     number: bool = False
     said: tuple[str, ...] = ()   # the words heard ("rescue", "area", "one"; "sixty")
+    joins: bool = False          # a word of JOINS between two region names
 
     @property
     def critical(self) -> bool:
         """A region, a number or a word that turns the logic (an 'or' heard in a pause makes a list a
-        choice) heard wrong flies a different mission: these are asked back when unsure."""
-        return self.region is not None or self.number or self.text in CONNECTIVES
+        choice; 'then' between two places a sequence) heard wrong flies a different mission: these are
+        asked back when unsure."""
+        return self.region is not None or self.number or self.text in CONNECTIVES or self.joins
 
     def to_dict(self) -> dict:
         return {"word": self.text, "confidence": round(self.confidence, 3), "start_s": round(self.start_s, 2),
@@ -435,6 +487,7 @@ class Doubt:
     heard: str          # what the transcript has there ('' when it has nothing)
     other: str          # what another reading has there ('' when it has nothing)
     at_s: float
+    kind: Literal["region", "join", "sounds"] = field(default="region", compare=False)
 
 
 @dataclass(frozen=True)
@@ -474,17 +527,21 @@ class Transcript:
 class Recognizer:
     """pocketsphinx with a vocabulary and language of one world; ``transcribe`` is thread-safe."""
 
-    def __init__(self, world: World, mode: Mode = "lm", cache: Path | None = None, **config):
+    def __init__(self, world: World, mode: Mode = "lm", cache: Path | None = None, classes: Classes = CLASSES,
+                 **config):
         from pocketsphinx import Decoder, get_model_path
         self.world, self.mode = world, mode
         self.forms = {f.token: f for f in region_forms(world)}
         tokens = sorted(self.forms)
-        rng = random.Random(0)
-        sentences = [_filled(s, tokens, rng) for s in corpus()]
-        sentences += [[t] for t in tokens]
-        vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens))
+        if classes == "off":
+            rng = random.Random(0)
+            sentences = [_filled(s, tokens, rng) for s in corpus()]
+            sentences += [[t] for t in tokens]
+        else:
+            sentences = [[w for c in s for w in c] for s in corpus()] + [[REGION_SLOT]] * len(tokens)
+        vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens) - {REGION_SLOT})
         forms = [(f.token, f.written, f.region) for f in self.forms.values()]
-        key = hashlib.sha256(json.dumps([VERSION, mode, GRAMMAR_MIN_COUNT, forms, corpus(),
+        key = hashlib.sha256(json.dumps([VERSION, mode, classes, GRAMMAR_MIN_COUNT, forms, corpus(),
                                          bool(shutil.which("espeak-ng"))]).encode())
         key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
@@ -499,7 +556,10 @@ class Recognizer:
                     lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(phones)]
             (folder / "words.dict").write_text("\n".join(lines) + "\n", encoding="utf-8")
             if mode == "lm":
-                (folder / "mission.lm").write_text(_arpa(sentences), encoding="utf-8")
+                arpa = _arpa(sentences)
+                if classes != "off":
+                    arpa = _expanded(arpa, REGION_SLOT, _members(list(self.forms.values()), classes))
+                (folder / "mission.lm").write_text(arpa, encoding="utf-8")
             else:
                 (folder / "mission.gram").write_text(_jsgf(corpus(), tokens), encoding="utf-8")
             (folder / "done").touch()
@@ -521,8 +581,10 @@ class Recognizer:
             others = [h.hypstr for h, _ in zip(d.nbest(), range(NBEST))] if segs else []
         decode_s = time.perf_counter() - t0
         words, text = self._written(segs)
-        readings = (self._written([(w, 0, 0, 1.0) for w in o.split()])[0] for o in others)
+        words = _marked_joins(words)
+        readings = [_marked_joins(self._written([(w, 0, 0, 1.0) for w in o.split()])[0]) for o in others]
         doubt = next(filter(None, (_doubt(words, r) for r in readings)), None) \
+            or next(filter(None, (_join_doubt(words, r) for r in readings)), None) \
             or _sounds_like_region(words, list(self.forms.values()))
         return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
                           doubt=doubt)
@@ -603,7 +665,7 @@ def _sounds_like_region(words: list[Word], forms: list[RegionForm]) -> Doubt | N
                 options = [f"{o} {p}" for o in options for p in pronounce(x).phones][:16]
             for f, phones in names:
                 if min(_phone_distance(o.split(), phones) for o in options) <= SOUNDS_LIKE:
-                    return Doubt(" ".join(w.text for w in run), f.written, run[0].start_s)
+                    return Doubt(" ".join(w.text for w in run), f.written, run[0].start_s, "sounds")
     return None
 
 
@@ -619,6 +681,31 @@ def _doubt(best: list[Word], other: list[Word]) -> Doubt | None:
             heard = " ".join(w.text for w in a[i1:i2])
             at = a[i1].start_s if i1 < len(a) else a[-1].end_s if a else 0.0
             return Doubt(heard, " ".join(w.text for w in b[j1:j2]), at)
+    return None
+
+
+def _marked_joins(words: list[Word]) -> list[Word]:
+    """The words of JOINS between two region names marked (a list or a sequence of visits turns on them)."""
+    at = [i for i, w in enumerate(words) if w.region]
+    between = {i for a, b in zip(at, at[1:]) for i in range(a + 1, b)}
+    return [replace(w, joins=True) if i in between and w.text in JOINS else w for i, w in enumerate(words)]
+
+
+def _gaps(words: list[Word]) -> list[tuple[list[Word], tuple[str, ...]]]:
+    """Between each two region names: the words there and the joining words among them."""
+    at = [i for i, w in enumerate(words) if w.region]
+    return [(words[a + 1:b], tuple(w.text for w in words[a + 1:b] if w.joins)) for a, b in zip(at, at[1:])]
+
+
+def _join_doubt(best: list[Word], other: list[Word]) -> Doubt | None:
+    """Where another reading names the same regions but joins two of them otherwise ('and' / 'then':
+    a list or a sequence), the first such place."""
+    if [w.region for w in best if w.region] != [w.region for w in other if w.region]:
+        return None
+    for (between, a), (_, b) in zip(_gaps(best), _gaps(other)):
+        if a != b:
+            at = between[0].start_s if between else 0.0
+            return Doubt(" ".join(a), " ".join(b), at, "join")
     return None
 
 

@@ -137,16 +137,38 @@ def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
 LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
 
 
-def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tuple[dict, dict]]:
-    """WER (all, clean, noisy), region names and real-time factor of the world LM per decoder setting (each on top of
-    ``speech.DECODER``; by default the language weights), on tuning missions (not the benchmark's)."""
+def _asked(t: speech.Transcript, joins: bool) -> bool:
+    """Whether the station asks back; without ``joins``, as before the joining words between two visits were checked."""
+    if joins:
+        return bool(t.questions or t.doubt)
+    return any(not (w.joins and w.text not in speech.CONNECTIVES) for w in t.questions) or \
+        bool(t.doubt and t.doubt.kind != "join")
+
+
+def _outcomes(per: list[tuple[dict, speech.Transcript, str]], joins: bool) -> dict:
+    """Shares of the missions (whose typed sentence the translator reads) flown as typed, asked back, refused by
+    the translator, and translated to another mission without a question."""
+    sel = [(r, t, spoken) for r, t, spoken in per if not r["typed"].startswith("refused")]
+    kinds = ["typed", "asked", "refused", "wrong"]
+    count = {k: 0 for k in kinds}
+    for r, t, spoken in sel:
+        count["asked" if _asked(t, joins) else "typed" if spoken == r["typed"] else "refused"
+              if spoken.startswith("refused") else "wrong"] += 1
+    return {k: count[k] / max(1, len(sel)) for k in kinds} | {"n": len(sel)}
+
+
+def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: bool = False) -> list[tuple[dict, dict]]:
+    """WER (all, clean, noisy), region names and real-time factor of the world LM per setting (each on top of
+    ``speech.DECODER``, or a ``speech.Recognizer`` argument; by default the language weights), on tuning missions
+    (not the benchmark's); with ``translate``, what the station does with each mission, with and without asking
+    back for the words that join two visits."""
     import jiwer
-    rows = _spoken_set(missions(n, tuning=True), workdir, typed=False)
+    rows = _spoken_set(missions(n, tuning=True), workdir, typed=translate)
     audio = [speech.load_audio(r["wav"]) for r in rows]
     out = []
     for setting in settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]:
         recs: dict[str, speech.Recognizer] = {}
-        per, decode_s, audio_s = [], 0.0, 0.0
+        per, flown, decode_s, audio_s = [], [], 0.0, 0.0
         for r, samples in zip(rows, audio):
             name = r["mission"].world_name
             if name not in recs:
@@ -155,12 +177,17 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None) -> list[tupl
             heard = [w.region for w in t.words if w.region]
             per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
                 None, r["regions"], heard).get_matching_blocks())))
+            if translate:
+                flown.append((r, t, _canonical(t.text, r["mission"].world)))
             decode_s, audio_s = decode_s + t.decode_s, audio_s + t.audio_s
         wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
         named = sum(len(r["regions"]) for r, _, _ in per)
-        out.append((setting, dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
-                                  noisy=wer([p for p in per if p[0]["noisy"]]),
-                                  regions=sum(k for _, _, k in per) / max(1, named), rtf=decode_s / audio_s)))
+        m = dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
+                 noisy=wer([p for p in per if p[0]["noisy"]]), regions=sum(k for _, _, k in per) / max(1, named),
+                 rtf=decode_s / audio_s)
+        if translate:
+            m |= {"before": _outcomes(flown, joins=False), "joins": _outcomes(flown, joins=True)}
+        out.append((setting, m))
     return out
 
 
@@ -293,15 +320,19 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write the raw results here")
     ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
     ap.add_argument("--tune", type=int, metavar="N", help="only: WER per decoder setting on N tuning missions")
+    ap.add_argument("--translate", action="store_true",
+                    help="with --tune: also translate each transcript and count what the station does with it")
     ap.add_argument("--settings", nargs="+", metavar="JSON",
                     help="with --tune: decoder settings to compare, each a JSON object on top of the shipped ones "
                          "(default: the language weights)")
     args = ap.parse_args(argv)
     if args.tune:
         with tempfile.TemporaryDirectory() as tmp:
-            for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []]):
+            for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []], args.translate):
+                gates = "".join(f" {' / '.join(f'{100 * m[g][k]:.1f}%' for k in ('typed', 'asked', 'refused', 'wrong'))} |"
+                                for g in ("before", "joins") if g in m)
                 print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
-                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |")
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |{gates}", flush=True)
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)

@@ -251,3 +251,44 @@ def test_space_held_in_the_station_window_talks_but_not_while_typing(qtbot, sar_
     assert ptt.status.text() == "listening..."
     with qtbot.waitSignal(ptt.heard, timeout=300_000):
         qtbot.keyRelease(host, Qt.Key_Space)
+
+
+def test_the_class_model_written_out_gives_each_region_its_share_of_the_class(tmp_path):
+    """pocketsphinx reads both models: a region word inside the expanded n-gram has the class's
+    probability times the word's share of the class, and the words after it see the class's context."""
+    from pocketsphinx import NGramModel
+    corpus = [["go", "to", "cls", "then", "cls"], ["go", "to", "cls", "and", "cls"], ["reach", "cls"], ["now", "go"]]
+    (tmp_path / "class.lm").write_text(speech._arpa(corpus))
+    (tmp_path / "words.lm").write_text(speech._expanded(speech._arpa(corpus), "cls", {"t_two": 0.25, "area_one": 0.75}))
+    cls, words = NGramModel.readfile(str(tmp_path / "class.lm")), NGramModel.readfile(str(tmp_path / "words.lm"))
+
+    def log10p(model, *ngram):            # pocketsphinx takes the word first, then its history backwards
+        return model.prob(list(ngram[::-1])) * np.log10(1.0001)
+    for share, member in ((0.25, "t_two"), (0.75, "area_one")):
+        for ngram in (["go", "to", "cls"], ["cls", "then", "cls"], ["reach", "cls"], ["now", "cls"]):
+            expanded = [member if w == "cls" else w for w in ngram]
+            assert log10p(words, *expanded) == pytest.approx(log10p(cls, *ngram) + np.log10(share), abs=2e-3)
+        assert log10p(words, "to", member, "then") == pytest.approx(log10p(cls, "to", "cls", "then"), abs=2e-3)
+
+
+def test_a_list_heard_as_a_sequence_in_another_reading_is_asked_back():
+    """'area 2 and area 3' (a list) and 'area 2 then area 3' (a sequence) fly different missions:
+    where the next readings join two visits otherwise, or the joining word is unsure, it is asked."""
+    r = speech.Recognizer(load_world(EXAMPLES / "sar.world.yaml"), "lm")
+
+    def heard(text, confidence=0.9):
+        return speech._marked_joins(r._written([(w, 0, 0, confidence) for w in text.split()])[0])
+    best = heard("check out area_two then search area_three before three hundred seconds")
+    other = heard("check out area_two and search area_three before three hundred seconds")
+    assert [w.text for w in best if w.joins] == ["then"]
+    assert speech._join_doubt(best, other) == speech.Doubt("then", "and", 0.0)
+    assert speech._join_doubt(best, heard("so check out area_two then search area_three within 300 seconds")) is None
+    assert speech._join_doubt(best, heard("check out area_one and search area_three")) is None  # a region doubt
+    t = speech.Transcript("check out area 2 then search area 3", tuple(best), 3.0, 0.1, "lm",
+                          doubt=speech._join_doubt(best, other))
+    with pytest.raises(InputError, match="heard 'then' there, but it may be 'and'"):
+        speech.ask_back(t, "mission.wav")
+    unsure = heard("check out area_two then search area_three", confidence=0.4)
+    assert [w.text for w in speech.Transcript("", tuple(unsure), 3.0, 0.1, "lm").questions] == \
+        ["area 2", "then", "area 3"]
+    assert not [w for w in heard("then search area_three", confidence=0.4) if w.joins]   # joins no two visits
