@@ -37,8 +37,10 @@ SAMPLE_RATE = 16000
 FRAME_S = 0.01                 # pocketsphinx's frame rate is 100 per second
 CONFIDENCE = 0.6               # below this posterior a region name or a number is asked back
 CONNECTIVES = frozenset("or either not never don't without except unless until before after".split())
-# Between two places to visit these words decide list or sequence ("area 2 and area 3" / "area 2 then area 3")
-JOINS = frozenset("and then or before after next finally followed afterwards".split())
+# Between two places to visit these words decide list, sequence or choice ("area 2 and area 3" / "area 2 then
+# area 3" / "area 2 or area 3")
+SEQUENCE = frozenset("then before after next finally followed afterwards".split())
+JOINS = SEQUENCE | {"and", "or"}
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 NBEST = 10                     # the recognizer's next readings that must name the same regions
@@ -691,10 +693,15 @@ def _marked_joins(words: list[Word]) -> list[Word]:
     return [replace(w, joins=True) if i in between and w.text in JOINS else w for i, w in enumerate(words)]
 
 
-def _gaps(words: list[Word]) -> list[tuple[list[Word], tuple[str, ...]]]:
-    """Between each two region names: the words there and the joining words among them."""
+def _gaps(words: list[Word]) -> list[tuple[list[Word], str]]:
+    """Between each two region names: the words there, and how they join the two: "sequence", "choice" or "list"
+    (an 'and', a comma or nothing)."""
     at = [i for i, w in enumerate(words) if w.region]
-    return [(words[a + 1:b], tuple(w.text for w in words[a + 1:b] if w.joins)) for a, b in zip(at, at[1:])]
+    out = []
+    for a, b in zip(at, at[1:]):
+        joins = {w.text for w in words[a + 1:b] if w.joins}
+        out.append((words[a + 1:b], "sequence" if joins & SEQUENCE else "choice" if "or" in joins else "list"))
+    return out
 
 
 def _join_doubt(best: list[Word], other: list[Word]) -> Doubt | None:
@@ -702,10 +709,10 @@ def _join_doubt(best: list[Word], other: list[Word]) -> Doubt | None:
     a list or a sequence), the first such place."""
     if [w.region for w in best if w.region] != [w.region for w in other if w.region]:
         return None
-    for (between, a), (_, b) in zip(_gaps(best), _gaps(other)):
+    for (between, a), (others, b) in zip(_gaps(best), _gaps(other)):
         if a != b:
-            at = between[0].start_s if between else 0.0
-            return Doubt(" ".join(a), " ".join(b), at, "join")
+            said = lambda ws: " ".join(w.text for w in ws if w.joins)
+            return Doubt(said(between), said(others), between[0].start_s if between else 0.0, "join")
     return None
 
 

@@ -137,56 +137,63 @@ def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
 LANGUAGE_WEIGHTS = (6.5, 9.0, 12.0, 15.0)
 
 
-def _asked(t: speech.Transcript, joins: bool) -> bool:
-    """Whether the station asks back; without ``joins``, as before the joining words between two visits were checked."""
-    if joins:
-        return bool(t.questions or t.doubt)
-    return any(not (w.joins and w.text not in speech.CONNECTIVES) for w in t.questions) or \
-        bool(t.doubt and t.doubt.kind != "join")
+GATES = ("before", "joins unsure", "joins")
 
 
-def _outcomes(per: list[tuple[dict, speech.Transcript, str]], joins: bool) -> dict:
+def _asked(t: speech.Transcript, gate: str) -> bool:
+    """Whether the station asks back. "joins": as shipped; "joins unsure": without the next readings' disagreement
+    on the words that join two visits; "before": without any check of those words."""
+    only_joins = lambda w: w.joins and w.text not in speech.CONNECTIVES and not w.region and not w.number
+    questions = t.questions if gate != "before" else [w for w in t.questions if not only_joins(w)]
+    return bool(questions) or bool(t.doubt and (gate == "joins" or t.doubt.kind != "join"))
+
+
+def _outcomes(per: list[tuple[dict, speech.Transcript, str]], gate: str) -> dict:
     """Shares of the missions (whose typed sentence the translator reads) flown as typed, asked back, refused by
     the translator, and translated to another mission without a question."""
-    sel = [(r, t, spoken) for r, t, spoken in per if not r["typed"].startswith("refused")]
     kinds = ["typed", "asked", "refused", "wrong"]
     count = {k: 0 for k in kinds}
+    sel = [(r, t, spoken) for r, t, spoken in per if not r["typed"].startswith("refused")]
     for r, t, spoken in sel:
-        count["asked" if _asked(t, joins) else "typed" if spoken == r["typed"] else "refused"
+        count["asked" if _asked(t, gate) else "typed" if spoken == r["typed"] else "refused"
               if spoken.startswith("refused") else "wrong"] += 1
-    return {k: count[k] / max(1, len(sel)) for k in kinds} | {"n": len(sel)}
+    return {k: count[k] / max(1, len(sel)) for k in kinds}
 
 
 def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: bool = False) -> list[tuple[dict, dict]]:
     """WER (all, clean, noisy), region names and real-time factor of the world LM per setting (each on top of
-    ``speech.DECODER``, or a ``speech.Recognizer`` argument; by default the language weights), on tuning missions
-    (not the benchmark's); with ``translate``, what the station does with each mission, with and without asking
-    back for the words that join two visits."""
+    ``speech.DECODER``, or a ``speech.Recognizer`` argument such as ``classes`` or ``mode``; by default the language
+    weights), on tuning missions (not the benchmark's); with ``translate``, what the station does with each
+    mission under each of GATES. Each recording is decoded by every setting in turn, so that the load of the
+    shared machine weighs on their real-time factors alike."""
     import jiwer
+    settings = settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]
     rows = _spoken_set(missions(n, tuning=True), workdir, typed=translate)
-    audio = [speech.load_audio(r["wav"]) for r in rows]
-    out = []
-    for setting in settings or [{"lw": lw} for lw in LANGUAGE_WEIGHTS]:
-        recs: dict[str, speech.Recognizer] = {}
-        per, flown, decode_s, audio_s = [], [], 0.0, 0.0
-        for r, samples in zip(rows, audio):
-            name = r["mission"].world_name
-            if name not in recs:
-                recs[name] = speech.Recognizer(r["mission"].world, "lm", **setting)
-            t = recs[name].transcribe(samples)
+    recs: dict[tuple[int, str], speech.Recognizer] = {}
+    per: list[list] = [[] for _ in settings]
+    for r in rows:
+        samples = speech.load_audio(r["wav"])
+        for k, setting in enumerate(settings):
+            key = (k, r["mission"].world_name)
+            if key not in recs:
+                recs[key] = speech.Recognizer(r["mission"].world, **({"mode": "lm"} | setting))
+            t = recs[key].transcribe(samples)
             heard = [w.region for w in t.words if w.region]
-            per.append((r, " ".join(_said(t)), sum(b.size for b in difflib.SequenceMatcher(
-                None, r["regions"], heard).get_matching_blocks())))
-            if translate:
-                flown.append((r, t, _canonical(t.text, r["mission"].world)))
-            decode_s, audio_s = decode_s + t.decode_s, audio_s + t.audio_s
-        wer = lambda sel: jiwer.wer([" ".join(r["ref"]) for r, _, _ in sel], [h for _, h, _ in sel])
-        named = sum(len(r["regions"]) for r, _, _ in per)
-        m = dict(wer=wer(per), clean=wer([p for p in per if not p[0]["noisy"]]),
-                 noisy=wer([p for p in per if p[0]["noisy"]]), regions=sum(k for _, _, k in per) / max(1, named),
-                 rtf=decode_s / audio_s)
+            ok = sum(b.size for b in difflib.SequenceMatcher(None, r["regions"], heard).get_matching_blocks())
+            per[k].append((r, t, " ".join(_said(t)), ok, _canonical(t.text, r["mission"].world) if translate else ""))
+    out = []
+    for setting, got in zip(settings, per):
+        wer = lambda sel: jiwer.wer([" ".join(p[0]["ref"]) for p in sel], [p[2] for p in sel])
+        m = dict(wer=wer(got), clean=wer([p for p in got if not p[0]["noisy"]]),
+                 noisy=wer([p for p in got if p[0]["noisy"]]),
+                 regions=sum(p[3] for p in got) / max(1, sum(len(p[0]["regions"]) for p in got)),
+                 rtf=sum(p[1].decode_s for p in got) / sum(p[1].audio_s for p in got))
         if translate:
-            m |= {"before": _outcomes(flown, joins=False), "joins": _outcomes(flown, joins=True)}
+            flown = [(p[0], p[1], p[4]) for p in got]
+            m |= {g: _outcomes(flown, g) for g in GATES}
+            m["wrong"] = [(p[0]["mission"].sentence, p[1].text) for p in got if not _asked(p[1], "joins")
+                          and not p[4].startswith("refused") and not p[0]["typed"].startswith("refused")
+                          and p[4] != p[0]["typed"]]
         out.append((setting, m))
     return out
 
@@ -330,9 +337,11 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             for setting, m in tune(args.tune, Path(tmp), [json.loads(x) for x in args.settings or []], args.translate):
                 gates = "".join(f" {' / '.join(f'{100 * m[g][k]:.1f}%' for k in ('typed', 'asked', 'refused', 'wrong'))} |"
-                                for g in ("before", "joins") if g in m)
+                                for g in GATES if g in m)
                 print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
-                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |{gates}", flush=True)
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |{gates}")
+                for said, heard in m.get("wrong", []):
+                    print(f"  silently wrong: {said!r} heard {heard!r}")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         res = run(args.n, Path(tmp), args.grammar)
