@@ -5,11 +5,11 @@
     load_audio(path) -> samples                       (any rate or channel count; refuses silence)
     transcribe_file(path, world) -> Transcript
 
-The recognizer only knows the words of the mission language: a trigram model (or a JSGF grammar,
-``mode="grammar"``) built from the translator's sentences with every region mention replaced by
-the open world's own region names. Each spoken form of a region (its name spelled or expanded,
-its aliases) is one vocabulary entry, so its confidence is the region's confidence. pocketsphinx
-stays in this module; nothing here knows Qt.
+The recognizer only knows the words of the mission language: a class trigram model (or a JSGF grammar,
+``mode="grammar"``) built from the translator's sentences with every region mention one ``<region>``
+class, written out for the open world's own region names. Each spoken form of a region (its name
+spelled or expanded, its aliases) is one vocabulary entry, so its confidence is the region's
+confidence. pocketsphinx stays in this module; nothing here knows Qt.
 """
 from __future__ import annotations
 
@@ -44,12 +44,12 @@ JOINS = SEQUENCE | {"and", "or"}
 SILENCE_DBFS = -45.0           # the loudest 30 ms of a recording of no speech stays below this
 PAUSE_S = 0.25                 # a pause this long between words reads as a comma
 NBEST = 10                     # the recognizer's next readings that must name the same regions
-VERSION = 2                    # bump when the way models are built changes: cached models are rebuilt
+VERSION = 3                    # bump when the way models are built changes: cached models are rebuilt
 Mode = Literal["lm", "grammar"]
 # The LM's region words: one <region> class expanded per world ("token": its spoken forms alike; "region": its
 # regions alike), or "off": each sentence's slot filled with one region's form drawn at random
 Classes = Literal["off", "token", "region"]
-CLASSES: Classes = "token"
+CLASSES: Classes = "region"          # tuning missions: WER 16.9% -> 15.1% (docs/benchmarks.md, Spoken missions)
 # batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
 # dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
 DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}

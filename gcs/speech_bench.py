@@ -215,6 +215,7 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
                          audio_s=t.audio_s, decode_s=t.decode_s, noisy=r["noisy"], transcript=t.text)
             if cfg is not None and cfg["mode"] == "lm":
                 entry["asked"] = bool(t.questions or t.doubt)
+                entry["asked_before_joins"] = _asked(t, "before")
                 entry["asked_doubt"] = bool(t.doubt and not t.questions)
                 # translated either way: what the question back saves is counted apart
                 entry["spoken"] = _canonical(t.text, r["mission"].world)
@@ -250,6 +251,9 @@ def summarize(results: dict) -> dict:
             s["stopped_wrong"] = share(lambda p: p["asked"] and wrong(p))
             s["stopped_by_doubt"] = share(lambda p: p["asked_doubt"] and wrong(p))
             s["asked_but_right"] = share(lambda p: p["asked"] and p["spoken"] == p["typed"])
+            # the same decodes without the check of the words that join two visits
+            s["same_before_joins"] = share(lambda p: not p["asked_before_joins"] and p["spoken"] == p["typed"])
+            s["different_before_joins"] = share(lambda p: not p["asked_before_joins"] and wrong(p))
         summary[label] = s
     return summary
 
@@ -311,7 +315,9 @@ def report(res: dict, command: str) -> str:
               f"**{pct(s['different'])} translate to a different mission without a question** (silently wrong). "
               f"Of the questions, {pct(s['stopped_wrong'])} stopped a transcript that would have translated to a "
               f"different mission ({pct(s['stopped_by_doubt'])} by the readings' disagreement alone), and "
-              f"{pct(s['asked_but_right'])} asked about a transcript that would have translated right."]
+              f"{pct(s['asked_but_right'])} asked about a transcript that would have translated right. "
+              "Without the check of the words that join two visits (the same decodes): "
+              f"{pct(s['same_before_joins'])} as typed, {pct(s['different_before_joins'])} silently wrong."]
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]
