@@ -257,6 +257,12 @@ class _Encoder:
         o, m, d = self.o, self.m, self.d
         if o.objective == "gamma":
             return
+        if o.objective == "quadratic":
+            # SCIP's mpec heuristic (binaries relaxed to x(1-x) <= theta, a series of Ipopt solves)
+            # spent 0.9 s of the 3.4 s re-plan of repaired Task 3 and found nothing; off, the
+            # feasible examples are as fast as before (docs/benchmarks.md, issue 21). scip_params,
+            # applied after this, can turn it back on.
+            m.setParam("heuristics/mpec/freq", -1)
         for k in range(self.steps):
             t = m.addVar(f"effort{k}", lb=0.0, obj=1.0)
             if o.objective == "quadratic":
