@@ -34,6 +34,7 @@ VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acce
 START = "start"              # pseudo node id of the initial state
 WORKSPACE = "workspace"      # pseudo node id of the workspace box
 _LIMIT_SCALE = 1000.0        # "no vehicle limits" for the filter: every limit times this
+RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
 
 
 @dataclass(frozen=True)
@@ -518,11 +519,21 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
             objective="gamma", gamma_max=base.gamma_min, mip_gap=0.0, time_limit=time_limit))
         if isinstance(res, Plan):
             rel = res.extra.get("relaxation", {})
-            if t == cap or all(rel.get(n, {}).get("tau", 0) < t for n in temporal):
+            if t == cap or all(rel.get(n, {}).get("tau", 0) < t for n in temporal) or (
+                    RANGE_STOP and _beyond_costs_more(res, rel, t, lambda_t, lambda_p)):
                 return res
         elif res.status != "infeasible":
             return res
     return res
+
+
+def _beyond_costs_more(res: Plan, rel: dict, t: int, lambda_t: float, lambda_p: float) -> bool:
+    """Whether the optimum over taus <= t is the optimum over any longer range: every solution
+    with a tau above t costs at least lambda_t (t + 1), more than this one, and a longer range
+    only stretches the safety windows and the horizon further (fewer solutions with taus <= t).
+    A single deadline whose earliest bound is exactly t steps away needs no second solve."""
+    cost = sum(lambda_t * r.get("tau", 0) + lambda_p * r.get("slack", 0.0) for r in rel.values())
+    return res.status == "optimal" and cost < lambda_t * (t + 1) - 1e-6 * lambda_t
 
 
 def earliest_bounds(spec: Spec, nodes: list[str], options=None, time_limit: float = 20.0):
