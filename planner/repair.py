@@ -43,6 +43,7 @@ from .diagnosis import (
 SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before reconstruction
 SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
 DEFAULT_LAMBDA = 100.0     # per step / per metre: larger than any margin gamma can gain
+CERTIFY_PROBES = True      # the relaxed solve's certified optimum answers the temporal probes (issue 21)
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class Minimality:
     probe_feasible: bool | None  # False: minimal as claimed
     refined_from: float | None  # the optimiser's value when a smaller one turned out feasible
     bound: int | None = None    # temporal: the repaired bound (steps); the probe is one step tighter
+    answered_by: str = "solve"  # 'solve': the probe was planned; 'relaxed optimum': see certified_minimal
 
     def to_dict(self) -> dict:
         """The minimality check as plain JSON values."""
@@ -239,9 +241,23 @@ def _amounts(plan: Plan) -> _Amounts:
     return _Amounts(taus, slacks)
 
 
-def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> tuple[_Amounts, list[Minimality]]:
+def certified_minimal(spec: Spec, relaxed: Plan) -> bool:
+    """Whether the relaxed solve already proves every one-step-tighter probe infeasible: it
+    relaxed time bounds only, SCIP proved its minimum total extension optimal (gap 0), and
+    its model is the original formula on the original horizon (no safety window stretched,
+    no step added), so with one tau a step shorter and the others kept it is the probe's
+    model exactly, at a cost lambda_t lower than the proven minimum."""
+    rel = relaxed.extra.get("relaxation", {})
+    return (CERTIFY_PROBES and relaxed.status == "optimal" and relaxed.gap is not None and relaxed.gap <= 1e-9
+            and bool(rel) and all("tau" in r for r in rel.values())
+            and relaxed.extra.get("steps") == spec.horizon and relaxed.spec_text == stl.to_dataset(spec.formula))
+
+
+def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float,
+                  certified: bool = False) -> tuple[_Amounts, list[Minimality]]:
     """Each relaxed node one notch tighter (others fixed) must be infeasible; when it is not,
-    the amount is lowered until it is (bisection, in steps or to SLACK_PROBE / 2 metres)."""
+    the amount is lowered until it is (bisection, in steps or to SLACK_PROBE / 2 metres).
+    ``certified`` (certified_minimal): the temporal probes are known infeasible, none is solved."""
     taus, slacks = dict(amounts.taus), dict(amounts.slacks)
     out = []
 
@@ -253,7 +269,7 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> 
         if t0 <= 0:
             continue
         t = t0
-        if feasible_tau(nid, t - 1):      # not minimal (a time-limited relaxed solve): bisect below
+        if not certified and feasible_tau(nid, t - 1):   # not minimal (a time-limited relaxed solve): bisect below
             lo, t = -1, t - 1             # lo infeasible (or below range), t feasible
             while t - lo > 1:
                 mid = (lo + t) // 2
@@ -265,7 +281,8 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float) -> 
         probe_ok = None if t == 0 else False
         node = stl.temporal_at(spec.formula, nid)
         bound = node.b + t if extends(spec.formula, nid) else node.b - t
-        out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0, bound))
+        out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0, bound,
+                              "relaxed optimum" if certified else "solve"))
     for nid in sorted(slacks):
         s0 = slacks[nid]
         probe: float = max(0.0, s0 - SLACK_PROBE)
@@ -352,7 +369,7 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     t3 = time.perf_counter()
     minimal: list[Minimality] = []
     if check_minimality:
-        amounts, minimal = check_minimal(spec, amounts, base, min(time_limit, 30.0))
+        amounts, minimal = check_minimal(spec, amounts, base, min(time_limit, 30.0), certified_minimal(spec, relaxed))
     timings["minimality_s"] = round(time.perf_counter() - t3, 4)
     repaired, changes = reconstruct(spec, amounts)
     t4 = time.perf_counter()

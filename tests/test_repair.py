@@ -44,6 +44,8 @@ def test_task3_repair_is_minimal_and_checked_independently(task3_result):
     tighter = bind(one_less, r.original.world)
     assert is_feasible(tighter) is False, "one step less must be infeasible"
     assert r.minimality[0].probe_feasible is False
+    # the relaxed solve's certified optimum answered the probe: the solve above agrees
+    assert r.minimality[0].answered_by == "relaxed optimum"
     rep = evaluate(r.repaired, r.plan.trajectory)
     assert rep.satisfied and rep.robustness == pytest.approx(r.check.robustness)
     # the original safety constraints hold on the new plan
@@ -86,6 +88,8 @@ def test_repair_matches_the_brute_force_minimum(name):
     assert chosen == case.expect
     bf = brute_force(case)
     assert _match(case, {n: got.get(n, 0) for n in case.expect}, bf), (got, bf)
+    if name.startswith("deadline_20"):   # F[0:20] alone: the relaxed model has more steps, the probe is solved
+        assert all(m.answered_by == "solve" for m in r.minimality)
 
 
 def test_safety_nodes_are_never_relaxed():

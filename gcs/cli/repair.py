@@ -99,7 +99,8 @@ def _text(res) -> str:
             state = {False: "infeasible: minimal", True: "FEASIBLE", None: "not needed"}[m.probe_feasible]
             if m.bound is not None:
                 tighter = m.bound - 1 if m.bound > stl.node_at(res.original.formula, m.node_id).b else m.bound + 1
-                lines.append(f"  minimality {m.node_id}: bound {m.bound} steps; {tighter} is {state}")
+                how = " (proven by the relaxed solve's optimum)" if m.answered_by == "relaxed optimum" else ""
+                lines.append(f"  minimality {m.node_id}: bound {m.bound} steps; {tighter} is {state}{how}")
             else:
                 lines.append(f"  minimality {m.node_id}: slack {m.value:g}; {m.probe:g} is {state}")
     if res.plan is not None and res.check is not None:
