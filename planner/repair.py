@@ -44,6 +44,7 @@ SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before recons
 SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
 DEFAULT_LAMBDA = 100.0     # per step / per metre: larger than any margin gamma can gain
 CERTIFY_PROBES = True      # the relaxed solve's certified optimum answers the temporal probes (issue 21)
+COARSE_REPLAN = False      # True: the re-plan of the repaired spec keeps the coarse warm start (issue 21)
 
 
 @dataclass(frozen=True)
@@ -373,7 +374,7 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     timings["minimality_s"] = round(time.perf_counter() - t3, 4)
     repaired, changes = reconstruct(spec, amounts)
     t4 = time.perf_counter()
-    final = planner_plan(spec.world, repaired, base)
+    final = planner_plan(spec.world, repaired, _replan_options(base))
     timings["replan_s"] = round(time.perf_counter() - t4, 4)
     timings["total_s"] = round(time.perf_counter() - t0, 4)
     if not isinstance(final, Plan):
@@ -384,6 +385,16 @@ def repair(spec: Spec, instruction: str | None = None, advisor: Advisor | None =
     msg = "; ".join(c.text for c in changes if c.what != "safety_window") or "no change needed"
     return RepairResult("repaired", spec, diag, choices, repaired, tuple(changes), final, report, safety,
                         tuple(minimal), msg, timings)
+
+
+def _replan_options(base):
+    """The re-plan without the coarse warm start: a repaired bound is the least feasible one,
+    and the 2*dt grid rounds it down (Task 3's 23 s to 22 s) and holds each input for two
+    steps, so the coarse solve mostly proves its own problem infeasible before SCIP starts on
+    (P1) (4 of 7 repaired specs; docs/benchmarks.md, issue 21)."""
+    if COARSE_REPLAN or base.warm_start != "coarse":
+        return base
+    return dataclasses.replace(base, warm_start=False)
 
 
 def _blocked(spec: Spec, diag: Diagnosis, timings: dict, t0: float) -> RepairResult:
