@@ -164,8 +164,76 @@ def ablation(runs: int) -> list[dict]:
         D._feasibility_options(PlanOptions(), 30.0), warm_start=ws)), Plan) for q in questions]
     rows.append(pair(f"feasibility questions without the coarse warm start ({len(questions)} filter trials, "
                      "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))
+    rows += _ablation_repair(pair, runs)
     for r in rows:
         print(json.dumps(r), flush=True)
+    return rows
+
+
+# repaired specs of the repair cases (the "Diagnosis and repair" table) whose re-plan the ablation times
+REPLANS = [("task3", "G[0:40](~R_o)&F[0:23](R_g)"), ("diagonal_nfz", "G[0:40](~N1)&G[0:40](~N2)&F[0:29](G)"),
+           ("sequence", "F[0:20](A&F[0:14](B))"), ("l_detour", "G[0:40](~W)&F[0:36](G)")]
+
+
+def _ablation_repair(pair, runs: int) -> list[dict]:
+    """The second round of issue 21 (branch planspeed2), each idea by its flag."""
+    from skyspec.missions.spec import bind
+    from skyspec.missions.world import load_mission
+    from skyspec.planner import PlanOptions, diagnosis as D, plan
+    from skyspec.planner.repair import DEFAULT_LAMBDA, _amounts, _replan_options, certified_minimal, check_minimal
+    from skyspec.planner.repair_cases import cases as all_cases
+
+    rows = []
+    by = {c.name: c for c in all_cases()}
+    same_plan = lambda x, y: (getattr(x, "status", None) == getattr(y, "status", None)
+                              and abs((x.gamma or 0) - (y.gamma or 0)) <= 1e-6 * max(1.0, abs(x.gamma or 0)))
+    mpec_on = PlanOptions(scip_params={"heuristics/mpec/freq": 50})   # SCIP's default
+    t3 = load_mission("missions/examples/task3.mission.yaml")
+    targets = [("repaired Task 3 `G[0:40](~R_o)&F[0:23](R_g)`", t3.world, bind("G[0:40](~R_o)&F[0:23](R_g)", t3.world))]
+    for name in ("sar", "task1", "task2"):
+        m = load_mission(f"missions/examples/{name}.mission.yaml")
+        targets.append((f"{name} example", m.world, bind(m.stl, m.world)))
+    for label, world, spec in targets:
+        rows.append(pair(f"mpec heuristic off: plan {label}", lambda: plan(world, spec, mpec_on),
+                         lambda: plan(world, spec, PlanOptions()), same_plan))
+    # tau ranges: only the cases where the early stop fires differ (elsewhere the same solves run)
+    fired: list[bool] = []
+    stop = D._beyond_costs_more
+    D._beyond_costs_more = lambda *a: fired.append(stop(*a)) or fired[-1]
+    for c in all_cases():
+        d = D.diagnose(c.spec, method="filter")
+        fired.clear()
+        D.earliest_bounds(c.spec, list(d.earliest), None, time_limit=10.0)
+        if any(fired):
+            nodes = list(d.earliest)
+
+            def run(flag, c=c, nodes=nodes):
+                D.RANGE_STOP = flag
+                try:
+                    return D.earliest_bounds(c.spec, nodes, None, time_limit=10.0)[0]
+                finally:
+                    D.RANGE_STOP = True
+            rows.append(pair(f"tau range stops at a certified optimum: earliest bound of {c.name} {nodes}",
+                             lambda run=run: run(False), lambda run=run: run(True), lambda x, y: x == y))
+    D._beyond_costs_more = stop
+    # minimality probes answered by the relaxed optimum (the temporal cases where it applies)
+    for c in all_cases():
+        if set(c.expect.values()) != {"temporal"}:
+            continue
+        relaxed = D.min_relaxation(c.spec, c.expect, PlanOptions(), None, DEFAULT_LAMBDA, DEFAULT_LAMBDA, 10.0)
+        if not (hasattr(relaxed, "extra") and certified_minimal(c.spec, relaxed)):
+            continue
+        amounts = _amounts(relaxed)
+        probe = lambda cert, c=c, amounts=amounts: check_minimal(c.spec, amounts, PlanOptions(), 30.0, cert)[0]
+        rows.append(pair(f"minimality probe answered by the relaxed optimum: {c.name} {amounts.taus}",
+                         lambda probe=probe: probe(False), lambda probe=probe: probe(True), lambda x, y: x == y))
+    for name, text in REPLANS:
+        world = by[name].world
+        spec = bind(text, world)
+        rows.append(pair(f"re-plan without the coarse warm start: `{text}` ({name})",
+                         lambda spec=spec, world=world: plan(world, spec, PlanOptions()),
+                         lambda spec=spec, world=world: plan(world, spec, _replan_options(PlanOptions())),
+                         same_plan))
     return rows
 
 
@@ -204,7 +272,7 @@ def _cases_report(base_cases: dict, this_cases: dict, runs: int) -> list[str]:
 
 
 def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command: str, loads: tuple,
-           abl: list[dict]) -> str:
+           abl: list[dict], case_runs: int | None = None, idea_runs: int | None = None) -> str:
     lines = [HEADING, "", f"Command: `{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
              f"{platform.machine()}, {os.cpu_count()} cores shared with other engineers' jobs; load average "
              f"(1, 5, 15 min) {loads[0]} before and {loads[1]} after). Baseline: the checkout of `main` this "
@@ -220,9 +288,9 @@ def report(v: list[dict], base_cases: dict, this_cases: dict, runs: int, command
                      f"{b['cpu']:.2f} | {t['cpu']:.2f} | {b['cpu'] / t['cpu']:.2f}x | "
                      f"{','.join(map(str, b['rc']))} / {','.join(map(str, t['rc']))} |")
     if base_cases:
-        lines += _cases_report(base_cases, this_cases, runs)
+        lines += _cases_report(base_cases, this_cases, case_runs or runs)
     if abl:
-        lines += ["", f"### Each idea on its own (this checkout, by its flag; CPU s, median of {runs})", "",
+        lines += ["", f"### Each idea on its own (this checkout, by its flag; CPU s, median of {idea_runs or runs})", "",
                   "| idea | off | on | ratio off / on | same answer |", "|---|---|---|---|---|"]
         for r in abl:
             lines.append(f"| {r['idea']} | {r['off']:.3f} | {r['on']:.3f} | {r['off'] / max(r['on'], 1e-9):.1f}x | "
@@ -234,6 +302,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m skyspec.gcs.verb_bench", description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", required=True, help="checkout of the planner to compare against")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--case-runs", type=int, help="runs per repair case (default: --runs)")
+    ap.add_argument("--idea-runs", type=int, help="runs per setting of each idea (default: --runs)")
     ap.add_argument("--no-repair", action="store_true", help="leave out the repair loop of the 22 cases")
     ap.add_argument("--parts", default="verbs,cases,ablation")
     ap.add_argument("--out", help="markdown file whose issue-21 section is replaced")
@@ -243,14 +313,15 @@ def main(argv=None) -> int:
     before = _load()
     parts = a.parts.split(",")
     v = verbs(base, this, a.runs) if "verbs" in parts else []
-    bc, tc = cases(base, this, a.runs, not a.no_repair) if "cases" in parts else ({}, {})
-    abl = ablation(a.runs) if "ablation" in parts else []
+    case_runs = a.case_runs or a.runs
+    bc, tc = cases(base, this, case_runs, not a.no_repair) if "cases" in parts else ({}, {})
+    abl = ablation(a.idea_runs or a.runs) if "ablation" in parts else []
     loads = (before, _load())
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "ablation": abl,
                                          "loads": loads}, indent=1))
     cmd = "python -m skyspec.gcs.verb_bench " + " ".join(x for x in (argv if argv is not None else sys.argv[1:]))
-    body = report(v, bc, tc, a.runs, cmd, loads, abl)
+    body = report(v, bc, tc, a.runs, cmd, loads, abl, case_runs, a.idea_runs or a.runs)
     if a.out:
         replace_section(Path(a.out), HEADING, body)
     print(body)
