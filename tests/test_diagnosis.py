@@ -116,3 +116,25 @@ def test_diagnosis_from_a_worker_thread_does_not_fork():
     d = out["d"]
     assert d.timings["race"].startswith("not raced") and d.method == "filter"
     assert {c.node_id for c in d.conflicts} >= {"0.0", "vehicle"}
+
+
+def test_an_earliest_bound_at_the_end_of_the_first_tau_range_takes_one_relaxed_solve(monkeypatch):
+    """partial_nfz_east: the least feasible deadline is 12 + 10 steps, the end of the first tau
+    range; its certified optimum needs no second range, and the bound is the least feasible one."""
+    import skyspec.planner as planner
+    from skyspec.planner.diagnosis import earliest_bounds
+    from skyspec.planner.repair_cases import cases
+    spec = next(c for c in cases() if c.name == "partial_nfz_east").spec
+    relaxed_solves = []
+    real = planner.plan
+
+    def counting(world, s, options=None):
+        if options is not None and options.relax:
+            relaxed_solves.append(options.tau_max)
+        return real(world, s, options)
+    monkeypatch.setattr(planner, "plan", counting)
+    earliest, relaxed = earliest_bounds(spec, ["0.1"])
+    monkeypatch.undo()
+    assert earliest == {"0.1": 22} and relaxed.status == "optimal" and relaxed_solves == [10]
+    assert is_feasible(_with_bound(spec, "0.1", 22)) is True
+    assert is_feasible(_with_bound(spec, "0.1", 21)) is False
