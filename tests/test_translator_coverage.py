@@ -220,6 +220,6 @@ def test_a_corridor_read_as_a_visit_is_read_apart_and_kept_for_the_whole_reading
         return _scripted("F[0:90](target_2)")
     with pytest.raises(station.NotKeptIn) as e:
         station._read(_scripted("(~target_2)U[0:90](corridor_1)&F[0:90](target_2)"), text.text, text, world)
-    r = station._read_kept_in(reader, text.text, text, world, {}, e.value)
+    r = station._read_kept_in(reader, text.text, text, world, {}, e.value.placeholder)
     assert heard == ["drop by the target_2 within 90 steps"]
     assert stl.canonical(r.raw) == stl.canonical(stl.parse("F[0:90](target_2)&G[0:90](corridor_1)"))

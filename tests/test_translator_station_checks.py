@@ -276,6 +276,7 @@ def test_a_floor_said_in_its_own_part_is_rounded_up_there_too():
     ("come back sometime between 60 and 120 seconds", "come back sometime between 60 steps and 120 steps"),
     ("return between 1 and 2 minutes from now", "return between 60 steps and 120 steps from now"),
     ("loiter 5-10 min", "loiter 300 steps to 600 steps"),
+    ("pad 4 - 8 minutes tops", "pad 4 - 480 steps tops"),      # a dash with spaces is punctuation
     ("from 2 to 3 minutes", "from 120 steps to 180 steps"),
 ])
 def test_a_time_unit_said_once_belongs_to_both_ends_of_a_range(said, steps):

@@ -298,11 +298,11 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
     _check_hold_kept(raw, model_text)
     _check_hold_said(raw, model_text)
     _check_visits_said(raw, model_text, lifted)
-    _check_avoids_said(raw, model_text, lifted)
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
-    _check_stays_in(formula, raw, model_text, lifted)
+    _check_stays_in(formula, raw, model_text, lifted)     # before the next: a corridor read as a keep-out is read apart
+    _check_avoids_said(raw, model_text, lifted)
     _check_kinds(formula, raw, world)
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)

@@ -254,9 +254,10 @@ def bare_times(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[s
 
 
 # "between 60 and 120 seconds", "5-10 min", "from 2 to 3 minutes": the unit said once belongs to both ends
-# ("between 1 and 2 minutes" must not leave a bare 1 for the model to read as one step).
+# ("between 1 and 2 minutes" must not leave a bare 1 for the model to read as one step); a dash with spaces
+# round it is punctuation ("pad 4 - 8 minutes tops").
 _TIME_RANGE = re.compile(r"(?<![\w.])(?:(?P<between>between\s+)(?P<a1>\d+(?:\.\d+)?)\s+and\s+|(?P<a2>\d+(?:\.\d+)?)"
-                         r"(?P<conn>\s*-\s*|\s+to\s+))(?P<b>\d+(?:\.\d+)?)\s*(?P<u>" + _UNIT_WORDS + r"|s|h)(?![\w/])",
+                         r"(?P<conn>-|\s+to\s+))(?P<b>\d+(?:\.\d+)?)\s*(?P<u>" + _UNIT_WORDS + r"|s|h)(?![\w/])",
                          re.IGNORECASE)
 
 
