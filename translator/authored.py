@@ -17,9 +17,8 @@ from skyspec.missions.world import World, load_world
 
 from . import guard
 from .corpus import Example
-from .decoding import Decoded
 from .grounding import SAFETY_ENFORCED, resolve
-from .station import Prepared, _conservative, _read, _span, prepare
+from .station import Prepared, _span, prepare, read_given
 
 
 def _conjuncts(f: stl.Formula) -> list[stl.Formula]:
@@ -62,12 +61,10 @@ def model_reading(label: stl.Formula, p: Prepared, world: World | None) -> stl.F
 
 
 def _station_gives(reading: stl.Formula, p: Prepared, world: World | None) -> stl.Formula | None:
-    fixed = Decoded(reading, "", [], [], text=p.model_text)
     try:
-        r = _read(lambda **kw: _conservative(fixed, p.floors), p.model_text, p.lifted, world, p.floors)
+        return stl.canonical(read_given(reading, p, world))
     except SkyspecError:
         return None
-    return stl.canonical(r.formula)
 
 
 def pairs(path: Path) -> tuple[list[Example], int]:

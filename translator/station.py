@@ -181,6 +181,13 @@ def prepare(instruction: str, world: World | None) -> Prepared:
     return Prepared(lifted.text, lifted, floors, metric, tuple(notes))
 
 
+def read_given(reading: stl.Formula, p: Prepared, world: World | None) -> stl.Formula:
+    """What the station makes of ``reading`` as the model's reading of ``p``: grounded and checked exactly as
+    `translate` checks the model's first reading (raises the InputError it would)."""
+    given = Decoded(reading, "", [], [], text=p.model_text)
+    return _read(lambda **kw: _conservative(given, p.floors), p.model_text, p.lifted, world, p.floors).formula
+
+
 def translate(text: str, world: World | None = None, model: str | None = None, adapter: str | None = None) -> Translation:
     instruction = guard.check(text)      # refuse bad input before loading anything
     fix = lexicon.CORRECTION.search(instruction)
@@ -679,7 +686,7 @@ def _check_hold_said(raw: stl.Formula, text: str) -> None:
     for _, n in stl.walk(raw):
         if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Always) and set(stl.atoms(n.child)) - _negated(n.child):
             h = n.child.b - n.child.a
-            if not (lexicon.HOLD.search(text) or h in units.holds(text) or re.search(_HOLD_FOR % h, text, re.I)):
+            if not (lexicon.HOLD.search(text) or re.search(_HOLD_FOR % h, text, re.I)):
                 raise Misreading(f"the translation holds for {h:g} steps where the instruction asks for no hold", raw,
                                  "an instruction the translator reads whole; try rephrasing it")
 
