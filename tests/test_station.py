@@ -254,8 +254,9 @@ def test_guards_decline_return_and_link_loss(qtbot, sar):
     answer_confirmation(True, seen)
     qtbot.mouseClick(v.return_button, Qt.LeftButton)
     assert "home" in seen[-1]
-    qtbot.waitUntil(lambda: win.station.telemetry.mode == "RETURN_TO_LAUNCH", timeout=WORK_S * 1000)
-    assert v.fields["mode"].text() == "RETURN_TO_LAUNCH"
+    # the station's telemetry is written on the link thread; the panel shows it when the GUI thread takes the event
+    qtbot.waitUntil(lambda: v.fields["mode"].text() == "RETURN_TO_LAUNCH", timeout=WORK_S * 1000)
+    assert win.station.telemetry.mode == "RETURN_TO_LAUNCH"
 
     win.station.stop_sitl()                                                    # the vehicle falls silent
     qtbot.waitUntil(lambda: "LINK LOST" in v.link.text(), timeout=WORK_S * 1000)
