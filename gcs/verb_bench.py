@@ -13,7 +13,8 @@
    spec and same gamma (within the certified gap).
 4. Each idea on its own, in this checkout, by its flag (CPU seconds, medians, the two settings
    alternating in one process): the deadline proof (PlanOptions.fast_path) on `plan` of the
-   repair cases; feasibility questions without the coarse warm start.
+   repair cases; feasibility questions without the coarse warm start; the later rounds' flags
+   (_ablation_repair, _ablation_proof).
 Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
 """
 from __future__ import annotations
@@ -166,8 +167,61 @@ def ablation(runs: int) -> list[dict]:
     rows.append(pair(f"feasibility questions without the coarse warm start ({len(questions)} filter trials, "
                      "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))
     rows += _ablation_repair(pair, runs)
+    rows += _ablation_proof(runs)
     for r in rows:
         print(json.dumps(r), flush=True)
+    return rows
+
+
+def _ablation_proof(runs: int) -> list[dict]:
+    """The third round of issue 21, each idea by its flag; CPU seconds of this process and its
+    children (the race forks), since the ideas trade the race's second core for fewer solves."""
+    from skyspec.missions.trajectory import Plan
+    from skyspec.planner import PlanOptions, diagnosis as D, plan
+    from skyspec.planner.deadlines import prove_unreachable
+    from skyspec.planner.repair_cases import cases as all_cases
+
+    def cpu(fn):
+        used = lambda: sum(getattr(resource.getrusage(w), f) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+                           for f in ("ru_utime", "ru_stime"))
+        c = used()
+        out = fn()
+        return used() - c, out
+
+    def flagged(flag, value, fn):
+        def run():
+            old = getattr(D, flag)
+            setattr(D, flag, value)
+            try:
+                return fn()
+            finally:
+                setattr(D, flag, old)
+        return run
+
+    def pair(label, flag, fn, same, idea=True):   # idea: the flag's value that turns the idea on
+        a, b = [], []
+        for _ in range(runs):
+            ta, ra = cpu(flagged(flag, not idea, fn))
+            tb, rb = cpu(flagged(flag, idea, fn))
+            a.append(ta)
+            b.append(tb)
+        return {"idea": label, "off": statistics.median(a), "on": statistics.median(b), "same": same(ra, rb)}
+
+    rows = []
+    proven = [(c, prove_unreachable(c.spec, PlanOptions())) for c in all_cases()]
+    proven = [(c, p) for c, p in proven if p is not None]
+    same_diag = lambda x, y: set(x.groups) == set(y.groups) and x.earliest == y.earliest
+    for c, _ in proven:
+        rows.append(pair(f"diagnosis from the deadline proof's groups: diagnose ({c.name})", "PROOF_DIAGNOSIS",
+                         lambda c=c: D.diagnose(c.spec, method="auto"), same_diag))
+    for c, p in proven:
+        rows.append(pair(f"earliest bound from the deadline proof: earliest_bounds ({c.name}, {p.node_id})",
+                         "PROOF_EARLIEST", lambda c=c, p=p: D.earliest_bounds(c.spec, [p.node_id], None, 10.0)[0],
+                         lambda x, y: x == y))
+    questions = [D.spec_without(c.spec, {g}) for c in all_cases() for g in D.conjuncts(c.spec.formula) + [D.VEHICLE]]
+    ask = lambda: [isinstance(plan(q.world, q, D._feasibility_options(PlanOptions(), 30.0)), Plan) for q in questions]
+    rows.append(pair(f"feasibility questions without cutting planes ({len(questions)} filter trials, all 22 cases, "
+                     "total)", "FEASIBILITY_CUTS", ask, lambda x, y: x == y, idea=False))
     return rows
 
 
@@ -227,7 +281,7 @@ def _ablation_repair(pair, runs: int) -> list[dict]:
         amounts = _amounts(relaxed)
         probe = lambda cert, c=c, amounts=amounts: check_minimal(c.spec, amounts, PlanOptions(), 30.0, cert)[0]
         rows.append(pair(f"minimality probe answered by the relaxed optimum: {c.name} {amounts.taus}",
-                         lambda probe=probe: probe(False), lambda probe=probe: probe(True), lambda x, y: x == y))
+                         lambda probe=probe: probe(None), lambda probe=probe: probe("relaxed optimum"), lambda x, y: x == y))
     for name, text in REPLANS:
         world = by[name].world
         spec = bind(text, world)

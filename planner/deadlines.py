@@ -67,6 +67,22 @@ def prove_unreachable(spec: Spec, options) -> DeadlineProof | None:
     return None
 
 
+def least_open_bound(spec: Spec, options, nid: str, cap: int) -> int | None:
+    """The smallest upper bound, at most ``cap``, that the reach argument no longer refutes for
+    the top-level F ``nid``: every smaller bound is proven unmeetable, so no deadline below it
+    is feasible. None when the given bound itself is not refuted (or nothing opens by ``cap``)."""
+    if options.relax:
+        return None
+    bound = _Bound(spec, options)
+    node = dict(bound.tops).get(nid)
+    if not isinstance(node, stl.Eventually) or bound.prove(nid, node, node.b) is None:
+        return None
+    for b in range(node.b + 1, cap + 1):
+        if bound.prove(nid, node, b) is None:
+            return b
+    return None
+
+
 class _Bound:
     """The vehicle's reach and the keep-outs of one spec, for proofs about its F conjuncts."""
 

@@ -5,7 +5,10 @@ Two diagnoses, raced against each other (the first to answer wins, the other is 
                 the encoder's traceability records to STL nodes and time steps;
   * ``filter``: an STL-level deletion filter over groups (the top-level conjuncts and the
                 vehicle limits): drop a group, re-solve, keep it out while still infeasible.
-Both end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event,
+Before the race, two cheaper answers: ``geometry`` (a task region walled in by safety regions)
+and ``deadline`` (planner.deadlines refutes a top-level F: the proof's few groups are filtered
+alone, and the F's earliest bound is sought from the proof's least open bound on, in a second
+process meanwhile). All end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event,
 and a paragraph for the operator. The planner is imported inside functions: planner's own
 ``__init__`` may import this module.
 """
@@ -34,6 +37,10 @@ VEHICLE = "vehicle"          # pseudo node id of the vehicle limits (speed, acce
 START = "start"              # pseudo node id of the initial state
 WORKSPACE = "workspace"      # pseudo node id of the workspace box
 _LIMIT_SCALE = 1000.0        # "no vehicle limits" for the filter: every limit times this
+PROOF_DIAGNOSIS = True       # a deadline proof's groups, filtered alone, instead of the race (issue 21)
+PROOF_EARLIEST = True        # earliest bounds from the deadline proof + feasibility solves (issue 21)
+FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
+EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
 
 
@@ -71,9 +78,10 @@ class Conflict:
                 "steps": _ranges(self.steps) if self.steps else None}
 
 
-# geometry: a task region unreachable behind keep-outs, found before any solve; otherwise the method
-# of the race (IIS or deletion filter) that answered first
-DiagnosisMethod = Literal["geometry", "iis", "filter"]
+# geometry: a task region unreachable behind keep-outs, found before any solve; deadline: the groups
+# of a deadline proof (planner.deadlines), made irreducible by the deletion filter over them alone;
+# otherwise the method of the race (IIS or deletion filter) that answered first
+DiagnosisMethod = Literal["geometry", "deadline", "iis", "filter"]
 
 
 @dataclass(frozen=True)
@@ -231,11 +239,15 @@ def _r(x: float) -> float:
 def _feasibility_options(options, time_limit: float | None):
     """The caller's options made a pure feasibility question: margin fixed at gamma_min, no
     effort terms, first solution ends the solve, no coarse warm start (SCIP's own first
-    solution comes sooner than the coarse solve's; measured in docs/benchmarks.md, issue 21)."""
+    solution comes sooner than the coarse solve's; measured in docs/benchmarks.md, issue 21),
+    no cutting-plane rounds unless FEASIBILITY_CUTS."""
     from .options import PlanOptions
     base = options or PlanOptions()
     params = dict(base.scip_params)
     params["limits/solutions"] = 1
+    if not FEASIBILITY_CUTS:   # a yes/no question gains little from a tighter bound (issue 21)
+        params.setdefault("separating/maxroundsroot", 0)
+        params.setdefault("separating/maxrounds", 0)
     return dataclasses.replace(base, objective="gamma", gamma_max=base.gamma_min, time_limit=time_limit,
                                scip_params=params, warm_start=False)
 
@@ -266,9 +278,11 @@ def spec_without(spec: Spec, drop: set[str]) -> Spec:
 
 # --------------------------------------------------------------------------- the two methods
 
-def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple[list[str], int, bool]:
+def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
+                    within: set[str] | None = None) -> tuple[list[str], int, bool]:
     """Minimal infeasible set of groups (conjunct ids and VEHICLE), the number of solves, and
     whether every group was tested (False: the time limit left some in, not minimal).
+    ``within``: an infeasible set of groups already known; the others are left out from the start.
 
     Task conjuncts are tried first: if a conflict among safety groups alone exists, it is the
     one found, and then no repair of the task can help. The time limit is CPU seconds, as the solves'."""
@@ -277,6 +291,8 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple
     tops = conjuncts(spec.formula)
     task = [t for t in tops if any(e.role == "task" for e in evs.values() if e.conjunct == t)]
     order = task + [t for t in tops if t not in task] + [VEHICLE]
+    out = set() if within is None else set(order) - within
+    order = [g for g in order if g not in out]
     kept = list(order)
     solves = 0
     complete = True
@@ -285,7 +301,7 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0) -> tuple
         if left <= 0:
             complete = False   # out of time: the rest stays in (a conflict, maybe not minimal)
             break
-        trial = set(order) - set(kept) | {g}
+        trial = out | (set(order) - set(kept)) | {g}
         solves += 1
         answer = is_feasible(spec_without(spec, trial), options, left)
         if answer is False:
@@ -538,14 +554,60 @@ def _beyond_costs_more(res: Plan, rel: dict, t: int, lambda_t: float, lambda_p: 
 
 def earliest_bounds(spec: Spec, nodes: list[str], options=None, time_limit: float = 20.0):
     """Smallest feasible upper bound of each temporal node, relaxing only those nodes' time
-    bounds together (the solver minimises the total extension); and the relaxed plan."""
+    bounds together (the solver minimises the total extension); and the relaxed plan. Where
+    the deadline proof bounds every node from below and those bounds are feasible together,
+    one feasibility solve answers instead of the relaxed MILP."""
     if not nodes:
         return {}, None
+    if PROOF_EARLIEST:
+        proven = _earliest_by_proof(spec, nodes, options, time_limit)
+        if proven is not None:
+            return proven
     res = min_relaxation(spec, {n: "temporal" for n in nodes}, options, time_limit=time_limit)
     if not isinstance(res, Plan):
         return {}, None
     rel = res.extra.get("relaxation", {})
     return {n: int(rel[n]["bound"]) for n in nodes if n in rel}, res
+
+
+def _earliest_by_proof(spec: Spec, nodes: list[str], options, time_limit: float):
+    """(bounds, plan) from the deadline proof (planner.deadlines) when each node is a top-level
+    F whose deadline the reach argument refutes up to a least open bound: no node can end
+    sooner. All nodes at those bounds feasible together: the least bounds, and the smallest
+    total extension. A single node whose least open bound is infeasible is tried a step later,
+    up to EARLIEST_PROBES solves (each infeasible answer is a proof too). The plan's model is the
+    repaired spec's (safety windows that ended at the horizon move with it), so the repair's
+    minimality probe (a step shorter) is already answered. None: the relaxed MILP decides."""
+    from . import plan as planner_plan
+    from .deadlines import least_open_bound
+    from .options import PlanOptions
+    base = options or PlanOptions()
+    cap = max(base.tau_max, 2 * spec.horizon, 30)
+    bounds = {}
+    for n in nodes:
+        k = least_open_bound(spec, base, n, stl.node_at(spec.formula, n).b + cap)
+        if k is None:
+            return None
+        bounds[n] = k
+    deadline = time.process_time() + time_limit
+    for tries in range(EARLIEST_PROBES if len(nodes) == 1 else 1):
+        formula = spec.formula
+        for n, k in bounds.items():
+            formula = stl.replace_at(formula, n, with_bound(stl.node_at(formula, n), k + tries))
+        wide_f, _ = stretch_safety(spec, formula, stl.horizon(formula))
+        left = deadline - time.process_time()
+        if left <= 0:
+            return None
+        res = planner_plan(spec.world, Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f))),
+                           _feasibility_options(base, left))
+        if isinstance(res, Plan):
+            found = {n: k + tries for n, k in bounds.items()}
+            rel = {n: {"tau": k - stl.node_at(spec.formula, n).b, "bound": k} for n, k in found.items()}
+            how = "deadline proof" if tries == 0 else "deadline proof and probes"
+            return found, dataclasses.replace(res, extra={**res.extra, "relaxation": rel, "minimal_by": how})
+        if res.status != "infeasible":
+            return None
+    return None
 
 
 def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> dict[str, list[str]]:
@@ -722,10 +784,67 @@ def geometric_diagnosis(spec: Spec) -> Diagnosis | None:
                      dt, {"geometry": dt}, {}, blocked)
 
 
+def deadline_groups(spec: Spec, options, time_limit: float, proof):
+    """A deadline proof's groups (the refuted top-level F, the keep-outs its path goes around,
+    the vehicle limits) are an infeasible set found without a solve; the deletion filter over
+    those groups alone (the rest left out) makes it irreducible in a few solves, in this
+    process, where the race would filter or IIS the whole spec. Returns race's tuple, or None
+    (the filter ran out of time: the race decides)."""
+    t0 = time.perf_counter()
+    groups, solves, complete = deletion_filter(spec, options, time_limit,
+                                               within={proof.node_id, *proof.keep_outs, VEHICLE})
+    if not complete:
+        return None
+    dt = time.perf_counter() - t0
+    return ("deadline", _conflicts_from_groups(spec, groups), groups, dt,
+            {"deadline": round(dt, 4), "deadline_note": f"proof of {proof.node_id}, {solves} filter solves"})
+
+
+class _Ahead:
+    """A call run in a forked process while this one works on (the two cores the race uses);
+    ``result()`` waits for it, ``cancel()`` stops it. Where forking is unsafe (other threads)
+    or the child fails, the call runs here when its result is asked for."""
+
+    def __init__(self, fn, *args):
+        self.fn, self.args, self.proc, self.conn = fn, args, None, None
+        if threading.active_count() == 1:
+            ctx = multiprocessing.get_context("fork")
+            self.conn, send = ctx.Pipe(duplex=False)
+            self.proc = ctx.Process(target=_ahead_child, args=(send, fn, args), daemon=True)
+            self.proc.start()
+            send.close()
+
+    def result(self):
+        msg = None
+        if self.proc is not None:
+            try:
+                msg = self.conn.recv()
+            except EOFError:
+                msg = None
+            self.proc.join()
+            self.conn.close()
+        return msg[1] if msg and msg[0] == "ok" else self.fn(*self.args)
+
+    def cancel(self) -> None:
+        if self.proc is not None:
+            self.proc.terminate()
+            self.proc.join()
+            self.conn.close()
+
+
+def _ahead_child(conn, fn, args):
+    try:
+        conn.send(("ok", fn(*args)))
+    except Exception as e:  # the parent runs the call itself
+        conn.send(("error", f"{type(e).__name__}: {e}"))
+    finally:
+        conn.close()
+
+
 def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
              explain_time_limit: float = 10.0) -> Diagnosis:
-    """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then the race of
-    IIS and filter), 'iis', 'filter'."""
+    """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then a deadline
+    proof's groups, else the race of IIS and filter), 'iis', 'filter'."""
     methods = {"auto": ("iis", "filter"), "iis": ("iis",), "filter": ("filter",)}.get(method)
     if methods is None:
         from skyspec.missions.errors import InputError
@@ -734,7 +853,18 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         geo = geometric_diagnosis(spec)
         if geo is not None:
             return geo
-    used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
+    proof, ahead, found = None, None, None
+    if method == "auto" and PROOF_DIAGNOSIS:
+        from .deadlines import prove_unreachable
+        from .options import PlanOptions
+        proof = prove_unreachable(spec, options or PlanOptions())
+    if proof is not None:   # the refuted F is the one event to relax: its earliest bound starts now
+        ahead = _Ahead(earliest_bounds, spec, [proof.node_id], options, explain_time_limit)
+        found = deadline_groups(spec, options, time_limit, proof)
+    if found is not None:
+        used, conflicts, groups, dt, timings = found
+    else:
+        used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
     t0 = time.perf_counter()
     blocked = blocked_events(spec, conflicts)
     task_ops = []
@@ -744,7 +874,12 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
                 if op in ("F", "U") and nid not in task_ops:
                     task_ops.append(nid)
                     break
-    earliest, relaxed = earliest_bounds(spec, task_ops, options, time_limit=explain_time_limit)
+    if ahead is not None and task_ops == [proof.node_id]:
+        earliest, relaxed = ahead.result()
+    else:
+        if ahead is not None:
+            ahead.cancel()
+        earliest, relaxed = earliest_bounds(spec, task_ops, options, time_limit=explain_time_limit)
     text = explain(spec, conflicts, earliest, blocked, proven=relaxed is None or relaxed.status != "timeout")
     return Diagnosis(spec.dataset, used, tuple(conflicts), tuple(groups), text, round(dt, 4), timings, earliest,
                      blocked, relaxed, round(time.perf_counter() - t0, 4))

@@ -71,7 +71,7 @@ class Minimality:
     probe_feasible: bool | None  # False: minimal as claimed
     refined_from: float | None  # the optimiser's value when a smaller one turned out feasible
     bound: int | None = None    # temporal: the repaired bound (steps); the probe is one step tighter
-    answered_by: str = "solve"  # 'solve': the probe was planned; 'relaxed optimum': see certified_minimal
+    answered_by: str = "solve"  # 'solve': the probe was planned; else what proved it (certified_minimal)
 
     def to_dict(self) -> dict:
         """The minimality check as plain JSON values."""
@@ -242,23 +242,32 @@ def _amounts(plan: Plan) -> _Amounts:
     return _Amounts(taus, slacks)
 
 
-def certified_minimal(spec: Spec, relaxed: Plan) -> bool:
-    """Whether the relaxed solve already proves every one-step-tighter probe infeasible: it
-    relaxed time bounds only, SCIP proved its minimum total extension optimal (gap 0), and
-    its model is the original formula on the original horizon (no safety window stretched,
-    no step added), so with one tau a step shorter and the others kept it is the probe's
-    model exactly, at a cost lambda_t lower than the proven minimum."""
+def certified_minimal(spec: Spec, relaxed: Plan) -> str | None:
+    """What already proves every one-step-tighter probe infeasible, or None (each is solved):
+    'deadline proof' (and probes) when the relaxed plan's bounds come from
+    diagnosis._earliest_by_proof (the proof, or the diagnosis' own solves, refute each bound a
+    step shorter, on the repaired spec's model); 'relaxed optimum' when the relaxed solve relaxed time bounds only,
+    SCIP proved its minimum total extension optimal (gap 0), and its model is the original
+    formula on the original horizon (no safety window stretched, no step added), so with one
+    tau a step shorter and the others kept it is the probe's model exactly, at a cost
+    lambda_t lower than the proven minimum."""
+    if not CERTIFY_PROBES:
+        return None
     rel = relaxed.extra.get("relaxation", {})
-    return (CERTIFY_PROBES and relaxed.status == "optimal" and relaxed.gap is not None and relaxed.gap <= 1e-9
+    if relaxed.extra.get("minimal_by", "").startswith("deadline proof"):
+        return relaxed.extra["minimal_by"]
+    if (relaxed.status == "optimal" and relaxed.gap is not None and relaxed.gap <= 1e-9
             and bool(rel) and all("tau" in r for r in rel.values())
-            and relaxed.extra.get("steps") == spec.horizon and relaxed.spec_text == stl.to_dataset(spec.formula))
+            and relaxed.extra.get("steps") == spec.horizon and relaxed.spec_text == stl.to_dataset(spec.formula)):
+        return "relaxed optimum"
+    return None
 
 
 def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float,
-                  certified: bool = False) -> tuple[_Amounts, list[Minimality]]:
+                  certified: str | None = None) -> tuple[_Amounts, list[Minimality]]:
     """Each relaxed node one notch tighter (others fixed) must be infeasible; when it is not,
     the amount is lowered until it is (bisection, in steps or to SLACK_PROBE / 2 metres).
-    ``certified`` (certified_minimal): the temporal probes are known infeasible, none is solved."""
+    ``certified`` (certified_minimal): what proves the temporal probes infeasible; none is solved."""
     taus, slacks = dict(amounts.taus), dict(amounts.slacks)
     out = []
 
@@ -283,7 +292,7 @@ def check_minimal(spec: Spec, amounts: _Amounts, options, time_limit: float,
         node = stl.temporal_at(spec.formula, nid)
         bound = node.b + t if extends(spec.formula, nid) else node.b - t
         out.append(Minimality(nid, t, t - 1, probe_ok, None if t == t0 else t0, bound,
-                              "relaxed optimum" if certified else "solve"))
+                              certified or "solve"))
     for nid in sorted(slacks):
         s0 = slacks[nid]
         probe: float = max(0.0, s0 - SLACK_PROBE)

@@ -16,7 +16,7 @@ from hypothesis import given, settings, strategies as st
 from skyspec.missions.spec import bind
 from skyspec.missions.trajectory import Infeasible, Plan
 from skyspec.planner import PlanOptions, plan
-from skyspec.planner.deadlines import _reach, _shortest, prove_unreachable
+from skyspec.planner.deadlines import _reach, _shortest, least_open_bound, prove_unreachable
 from skyspec.planner.repair_cases import cases, world
 
 # Brute-force minimal deadlines of the repair cases (docs/benchmarks.md, "Diagnosis and repair").
@@ -148,3 +148,17 @@ def test_silent_on_every_feasible_benchmark_instance():
         o = PlanOptions(**inst.options)
         proof = prove_unreachable(as_spec(inst.world, inst.stl, o), o)
         assert (proof is not None) == (inst.name in ("deadline_20", "task3")), inst.name
+
+
+@pytest.mark.parametrize("name", sorted(MINIMAL))
+def test_least_open_bound_never_passes_the_brute_force_minimum(name):
+    """Every bound below it is refuted, so it never exceeds the least feasible deadline."""
+    spec = next(c for c in cases() if c.name == name).spec
+    tops = spec.formula.children if hasattr(spec.formula, "children") else (spec.formula,)
+    nid = "0" if len(tops) == 1 else f"0.{len(tops) - 1}"     # the deadline is the last conjunct
+    k = least_open_bound(spec, PlanOptions(), nid, 200)
+    least = bind(MINIMAL[name], spec.world).formula
+    least_b = (least.children[-1] if len(tops) > 1 else least).b
+    assert k is not None and k <= least_b
+    one_less = bind(MINIMAL[name].replace(f"F[0:{least_b}]", f"F[0:{k - 1}]"), spec.world)
+    assert prove_unreachable(one_less, PlanOptions()) is not None

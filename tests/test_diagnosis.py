@@ -7,7 +7,7 @@ from skyspec.missions import stl
 from skyspec.missions.spec import Spec, bind
 from skyspec.missions.world import load_mission
 from skyspec.planner.diagnosis import diagnose, events, geometric_diagnosis, is_feasible, with_bound
-from skyspec.planner.repair_cases import unrepairable_cases, world
+from skyspec.planner.repair_cases import cases, unrepairable_cases, world
 
 TASK3 = "missions/examples/task3.mission.yaml"
 
@@ -87,13 +87,24 @@ def test_iis_of_an_unreachable_threshold_names_the_vehicle_limits():
     assert {c.node_id for c in d.conflicts} == {"0.0", "vehicle", "start"}
 
 
-def test_race_reports_which_method_answered(task3):
-    d = diagnose(task3, method="auto")
+def test_race_reports_which_method_answered():
+    case = next(c for c in cases() if c.name == "until_tight")    # an until: no deadline proof applies
+    d = diagnose(case.spec, method="auto")
     assert d.method in ("iis", "filter")
     other = "filter" if d.method == "iis" else "iis"
     assert isinstance(d.timings[d.method], float)
     assert other in d.timings
-    assert {c.node_id for c in d.task} == {"0.1.0"}
+    assert {c.conjunct for c in d.task} == {"0.0"}
+
+
+def test_a_deadline_proof_gives_the_filters_conflict_and_earliest_bound(task3, task3_filter):
+    d = diagnose(task3, method="auto")
+    assert d.method == "deadline" and "3 filter solves" in d.timings["deadline_note"]
+    assert set(d.groups) == set(task3_filter.groups) and d.earliest == task3_filter.earliest
+    assert {c.node_id for c in d.conflicts} == {c.node_id for c in task3_filter.conflicts}
+    # the reach argument refutes 21 s; 22 s was refuted by a solve; 23 s is the relaxed plan's bound
+    assert d.earliest_plan.extra["minimal_by"] == "deadline proof and probes"
+    assert d.earliest_plan.extra["relaxation"] == {"0.1": {"tau": 3, "bound": 23}}
 
 
 def test_geometric_diagnosis_names_the_safety_regions():
@@ -106,16 +117,25 @@ def test_geometric_diagnosis_names_the_safety_regions():
     assert geometric_diagnosis(bind(m.stl, m.world)) is None
 
 
-def test_diagnosis_from_a_worker_thread_does_not_fork():
+def test_diagnosis_from_a_worker_thread_does_not_fork(monkeypatch):
     import threading
-    spec = bind("F[0:6](x >= 30)", world("tiny", [], start=(0.0, 50.0)))
+
+    import skyspec.planner.diagnosis as D
+
+    def no_fork(*a, **k):
+        raise AssertionError("forked from a process that runs other threads")
+    monkeypatch.setattr(D.multiprocessing, "get_context", no_fork)
+    w = world("tiny", [], start=(0.0, 50.0))
+    proven = bind("F[0:6](x >= 30)", w)              # the reach argument refutes it: the deadline path
+    raced = bind("F[0:6](G[0:1](x >= 30))", w)       # no proof: the race, one method after the other
     out = {}
-    t = threading.Thread(target=lambda: out.setdefault("d", diagnose(spec, method="auto")))
+    t = threading.Thread(target=lambda: out.update(p=diagnose(proven, method="auto"), r=diagnose(raced, method="auto")))
     t.start()
-    t.join(120)
-    d = out["d"]
-    assert d.timings["race"].startswith("not raced") and d.method == "filter"
-    assert {c.node_id for c in d.conflicts} >= {"0.0", "vehicle"}
+    t.join(240)
+    p, r = out["p"], out["r"]
+    assert p.method == "deadline" and p.earliest["0"] > 6
+    assert r.timings["race"].startswith("not raced") and r.method == "filter"
+    assert {c.node_id for c in p.conflicts} >= {"0.0", "vehicle"} and {"0", "vehicle"} <= set(r.groups)
 
 
 def test_an_earliest_bound_at_the_end_of_the_first_tau_range_takes_one_relaxed_solve(monkeypatch):

@@ -44,8 +44,8 @@ def test_task3_repair_is_minimal_and_checked_independently(task3_result):
     tighter = bind(one_less, r.original.world)
     assert is_feasible(tighter) is False, "one step less must be infeasible"
     assert r.minimality[0].probe_feasible is False
-    # the relaxed solve's certified optimum answered the probe: the solve above agrees
-    assert r.minimality[0].answered_by == "relaxed optimum"
+    # the diagnosis' deadline proof and its own solves answered the probe: the solve above agrees
+    assert r.minimality[0].answered_by == "deadline proof and probes"
     rep = evaluate(r.repaired, r.plan.trajectory)
     assert rep.satisfied and rep.robustness == pytest.approx(r.check.robustness)
     # the original safety constraints hold on the new plan
@@ -88,7 +88,9 @@ def test_repair_matches_the_brute_force_minimum(name):
     assert chosen == case.expect
     bf = brute_force(case)
     assert _match(case, {n: got.get(n, 0) for n in case.expect}, bf), (got, bf)
-    if name.startswith("deadline_20"):   # F[0:20] alone: the relaxed model has more steps, the probe is solved
+    if name == "deadline_20":        # the reach argument refutes every bound below the one it leaves open
+        assert [m.answered_by for m in r.minimality] == ["deadline proof"]
+    if name == "deadline_20_firm":   # a region grown: its probe is solved
         assert all(m.answered_by == "solve" for m in r.minimality)
 
 

@@ -37,6 +37,6 @@ def test_no_plan_statuses_include_what_verify_passes_on_from_a_repair():
 def test_the_geometric_diagnosis_is_a_documented_method():
     d = geometric_diagnosis(unrepairable_cases()[0].spec)
     assert d is not None and d.method == "geometry"
-    with pytest.raises(ValueError, match="expected one of geometry, iis, filter"):
+    with pytest.raises(ValueError, match="expected one of geometry, deadline, iis, filter"):
         dataclasses.replace(d, method="guess")
 

@@ -101,7 +101,9 @@ def _text(res) -> str:
             state = {False: "infeasible: minimal", True: "FEASIBLE", None: "not needed"}[m.probe_feasible]
             if m.bound is not None:
                 tighter = m.bound - 1 if m.bound > stl.node_at(res.original.formula, m.node_id).b else m.bound + 1
-                how = " (proven by the relaxed solve's optimum)" if m.answered_by == "relaxed optimum" else ""
+                how = {"relaxed optimum": " (proven by the relaxed solve's optimum)",
+                       "deadline proof": " (proven by the deadline's reach argument)",
+                       "deadline proof and probes": " (proven by the diagnosis' solves)"}.get(m.answered_by, "")
                 lines.append(f"  minimality {m.node_id}: bound {m.bound} steps; {tighter} is {state}{how}")
             else:
                 lines.append(f"  minimality {m.node_id}: slack {m.value:g}; {m.probe:g} is {state}")
