@@ -232,6 +232,8 @@ REPLANS = [("task3", "G[0:40](~R_o)&F[0:23](R_g)"), ("diagonal_nfz", "G[0:40](~N
 
 def _ablation_repair(pair, runs: int) -> list[dict]:
     """The second round of issue 21 (branch planspeed2), each idea by its flag."""
+    import dataclasses
+
     from skyspec.missions.spec import bind
     from skyspec.missions.world import load_mission
     from skyspec.planner import PlanOptions, diagnosis as D, plan
@@ -285,10 +287,13 @@ def _ablation_repair(pair, runs: int) -> list[dict]:
     for name, text in REPLANS:
         world = by[name].world
         spec = bind(text, world)
+        replan = _replan_options(PlanOptions())
         rows.append(pair(f"re-plan without the coarse warm start: `{text}` ({name})",
-                         lambda spec=spec, world=world: plan(world, spec, PlanOptions()),
-                         lambda spec=spec, world=world: plan(world, spec, _replan_options(PlanOptions())),
-                         same_plan))
+                         lambda spec=spec, world=world, o=replan: plan(world, spec, dataclasses.replace(o, warm_start="coarse")),
+                         lambda spec=spec, world=world, o=replan: plan(world, spec, o), same_plan))
+        rows.append(pair(f"re-plan with one root round of cutting planes: `{text}` ({name})",
+                         lambda spec=spec, world=world, o=replan: plan(world, spec, dataclasses.replace(o, scip_params={})),
+                         lambda spec=spec, world=world, o=replan: plan(world, spec, o), same_plan))
     return rows
 
 

@@ -44,6 +44,7 @@ SLACK_RESOLUTION = 0.001   # metres: slacks are rounded up to this before recons
 SLACK_PROBE = 0.01         # metres: minimality probe, "a slack this much smaller fails"
 DEFAULT_LAMBDA = 100.0     # per step / per metre: larger than any margin gamma can gain
 CERTIFY_PROBES = True      # the relaxed solve's certified optimum answers the temporal probes (issue 21)
+REPLAN_CUT_ROUNDS: int | None = 1   # root separation rounds of the repair's re-plan; None: SCIP's default (issue 21)
 COARSE_REPLAN = False      # True: the re-plan of the repaired spec keeps the coarse warm start (issue 21)
 
 
@@ -400,10 +401,15 @@ def _replan_options(base):
     """The re-plan without the coarse warm start: a repaired bound is the least feasible one,
     and the 2*dt grid rounds it down (Task 3's 23 s to 22 s) and holds each input for two
     steps, so the coarse solve mostly proves its own problem infeasible before SCIP starts on
-    (P1) (4 of 7 repaired specs; docs/benchmarks.md, issue 21)."""
-    if COARSE_REPLAN or base.warm_start != "coarse":
-        return base
-    return dataclasses.replace(base, warm_start=False)
+    (P1) (4 of 7 repaired specs; docs/benchmarks.md, issue 21). And REPLAN_CUT_ROUNDS rounds of
+    cutting planes at the root, none below it: on the repaired specs SCIP's default rounds cost
+    more than they prune (measured, issue 21), the operator's own scip_params kept."""
+    if not COARSE_REPLAN and base.warm_start == "coarse":
+        base = dataclasses.replace(base, warm_start=False)
+    if REPLAN_CUT_ROUNDS is not None:
+        params = {"separating/maxroundsroot": REPLAN_CUT_ROUNDS, "separating/maxrounds": 0, **base.scip_params}
+        base = dataclasses.replace(base, scip_params=params)
+    return base
 
 
 def _blocked(spec: Spec, diag: Diagnosis, timings: dict, t0: float) -> RepairResult:
