@@ -225,3 +225,11 @@ def test_a_name_said_once_for_a_list_of_numbered_regions_is_said_at_each(said, r
 def test_a_name_said_in_other_forms_of_its_words_is_that_region(said, region):
     g = resolve(said, HARBOUR)
     assert g.regions == (region,) and g.typo_of     # said back to the operator as read
+
+
+def test_a_word_of_the_worlds_own_name_is_the_site_not_a_region():
+    yard = load_world(ROOT / "translator/data/worlds/ashford_rail_yard.world.yaml")
+    for site in ("yard", "the yard"):       # "take it down the yard": not its yard office
+        with pytest.raises(UnknownRegionError):
+            resolve(site, yard, suggest=False)
+    assert resolve("yard office", yard, suggest=False).regions == ("yard_office",)

@@ -67,3 +67,17 @@ def test_who_a_radio_call_is_for_is_not_part_of_the_mission(call, rest):
                                   "don't cross the restricted_1", "without ever flying over the restricted_1"])
 def test_more_ways_to_say_keep_out(said):
     assert lexicon.keeps_out(f"reach target_1 within 60 steps {said}") == {"restricted_1"}
+
+
+def test_spoken_choice_and_minute_forms_are_read_plainly():
+    text, notes = lexicon.spell_out("north shore or the intake tower, one of the two, inside 150 seconds")
+    assert text == "north shore or the intake tower, inside 150 seconds" and notes
+    text, _ = lexicon.spell_out("home between minute three and minute 4")
+    assert text == "home between three minutes and 4 minutes"
+
+
+def test_a_length_a_second_is_a_speed_not_a_time():
+    text, _ = units.to_steps("keep it under 3 metres a second, shed within 80 s")
+    assert text == "keep it under 3 metres a second, shed within 80 steps"
+    assert units.to_metric(text).text.startswith("keep it under 3 m/s")
+    assert units.to_steps("hold for a minute")[0] == "hold for 60 steps"

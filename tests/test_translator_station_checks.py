@@ -15,9 +15,11 @@ from skyspec.translator.station import (
     Misreading,
     _ask_for_missing_limits,
     _check_avoids_said,
+    _check_deadlines_kept,
     _check_hold_kept,
     _check_hold_said,
     _check_kinds,
+    _check_not_both_ways,
     _check_nothing_invented,
     _check_order_and_choice,
     _check_shape,
@@ -211,6 +213,9 @@ def test_limit_clauses_are_the_clauses_that_say_only_a_limit():
     for text in ("at least 2 m/s on the way to target_1", "keep between 30 and 50 m", "speed 5 m/s",
                  "stay above 30 m over target_1"):
         assert limit_clauses(text, {}) == [], text
+    # a height band: the floor (rounded up from feet) and the ceiling
+    got = limit_clauses("fly between 30 m and 61 m altitude all the way, target_1 within 90 steps", {30: 30.48})
+    assert [b for _, _, b in got] == [(stl.Linear(z, ">=", 31.0), stl.Linear(z, "<=", 61.0))]
 
 
 def test_a_visit_the_words_do_not_ask_for_is_a_misreading():
@@ -343,6 +348,46 @@ def test_a_hold_the_operator_does_not_ask_for_is_a_misreading():
         _check_hold_said(stl.parse("F[0:150](G[0:150](a))"), "a, get there by 150 steps please")
     for said in ("hover over a for 20 steps within 60 steps", "stay at a 20 steps, done by 60 steps"):
         _check_hold_said(stl.parse("F[0:40](G[0:20](a))"), said)
+    # a time after a deadline word is no hold: "be at the helipad within 30 s", "be home between 4 and 5 min"
+    for said, reading in (("be at a within 30 steps but not before the 120 steps mark", "F[0:90](G[0:30](a))"),
+                          ("and be home between 240 steps and 300 steps", "F[0:60](G[0:240](a))")):
+        with pytest.raises(Misreading, match="no hold"):
+            _check_hold_said(stl.parse(reading), said)
+
+
+def _placeholders(text: str):
+    lifted = lift(text, SAR)
+    ph = {g.regions[0]: p for p, g in lifted.regions.items()}
+    return lifted, ph
+
+
+def test_a_deadline_said_with_a_region_stays_with_it():
+    lifted, ph = _placeholders("clear area 1 inside 60 steps and keep out of area 2 before that; area 2 by 150 steps")
+    a, b = ph["R_s1"], ph["R_s2"]
+    _check_deadlines_kept(stl.parse(f"(~{b})U[0:60]({a})&F[0:150]({b})"), lifted.text, lifted)
+    with pytest.raises(Misreading, match="by 60 steps"):   # the two deadlines swapped
+        _check_deadlines_kept(stl.parse(f"(~{b})U[0:150]({a})&F[0:60]({b})"), lifted.text, lifted)
+    lifted, ph = _placeholders("check in at area 1 by 90 steps, keep out of area 2 before that, area 2 by 120 steps")
+    a, b = ph["R_s1"], ph["R_s2"]
+    with pytest.raises(Misreading, match="by 120 steps"):  # the visit lost, only the keep-out read
+        _check_deadlines_kept(stl.parse(f"F[0:90]({a})&G[0:120](~{b})"), lifted.text, lifted)
+    # a hold's deadline is its arrival's or its end's; two times in one clause say nothing alone
+    lifted, ph = _placeholders("reach area 3 within 60 steps, hover over area 1 for 20 steps by 100 steps")
+    _check_deadlines_kept(stl.parse(f"F[0:60]({ph['R_s3']})&F[0:80](G[0:20]({ph['R_s1']}))"), lifted.text, lifted)
+
+
+def test_a_region_visited_and_kept_out_of_throughout_is_a_misreading():
+    lifted, ph = _placeholders("park within 300 steps, either on area 1 or at area 2")
+    a, b = ph["R_s1"], ph["R_s2"]
+    with pytest.raises(Misreading, match="both visits"):
+        _check_not_both_ways(stl.parse(f"(F[0:300]({a})|F[0:300]({b}))&G[0:300](~{a})"), lifted)
+    _check_not_both_ways(stl.parse(f"(~{a})U[0:100]({b})&F[0:300]({a})"), lifted)
+
+
+def test_a_region_visited_twice_from_the_same_time_is_a_misreading():
+    with pytest.raises(Misreading, match="twice"):
+        _check_shape(stl.parse("(~b)U[0:60](a)&F[0:60](b)&F[0:150](b)"))
+    _check_shape(stl.parse("F[0:60](b)&F[60:150](b)"))
 
 
 def test_a_region_named_twice_in_a_row_is_visited_once():

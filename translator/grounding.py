@@ -124,7 +124,8 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
     """(region, its name or alias) for each region whose name or an alias begins or ends with the
     words of ``bare`` ('memorial' for war memorial, 'the library' for library roof terrace), or keeps
     its first and last ('south breach' for south levee breach). Without an article, a word the mission
-    phrasings use ('pad', 'deck') is not taken for a part of a name on its own ('drop zone' is one)."""
+    phrasings use ('pad', 'deck') is not taken for a part of a name on its own ('drop zone' is one);
+    nor, with or without, a word of the world's own name."""
     words = name_key(bare).split()
     if not any(len(w) >= 3 and not w.isdigit() and w not in _QUALIFIERS for w in words):
         return []
@@ -132,6 +133,8 @@ def _partial(bare: str, world: World, article: bool) -> list[tuple]:
         from .coverage import phrasing_word  # (coverage reads the generator's phrasings, which need grounding)
         if phrasing_word(words[0]):
             return []
+    if len(words) == 1 and words[0] in name_key(world.name).split():
+        return []      # "down the yard" in the rail yard is the site, not its yard office
     hits: dict[str, tuple] = {}
     for r in world.regions:
         for n in (r.name, *r.aliases):

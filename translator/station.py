@@ -310,6 +310,8 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
         raise _contradictory(problems, misread)
     _check_stays_in(formula, raw, model_text, lifted)     # before the next: a corridor read as a keep-out is read apart
     _check_avoids_said(raw, model_text, lifted)
+    _check_not_both_ways(raw, lifted)
+    _check_deadlines_kept(raw, model_text, lifted)
     _check_kinds(formula, raw, world)
     _check_both(raw, model_text, lifted)
     _check_order_and_choice(raw, model_text, lifted)
@@ -410,20 +412,84 @@ def _check_avoids_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
                              f"{lifted.regions[ph].mention!r}")
 
 
+def _check_deadlines_kept(raw: stl.Formula, text: str, lifted: Lifted) -> None:
+    """A clause that names one region and one deadline ("intake by 150 s", "backstage by 2 mins") gives
+    that region's visit that deadline: a reading that visits it by another time, or never, has moved
+    the operator's deadline to another part of the mission or lost it."""
+    due: dict[str, set[int]] = {}
+    for _, n in stl.walk(raw):
+        if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Atom):
+            due.setdefault(n.child.name, set()).add(int(n.b))
+        if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Always) and isinstance(n.child.child, stl.Atom):
+            due.setdefault(n.child.child.name, set()).update({int(n.b), int(n.b + n.child.b)})  # there by, or held by
+        if isinstance(n, stl.Until) and isinstance(n.right, stl.Atom):
+            due.setdefault(n.right.name, set()).add(int(n.b))
+    kept_in = {n.child.name for _, n in stl.walk(raw) if isinstance(n, stl.Always) and isinstance(n.child, stl.Atom)}
+    for clause in _CLAUSE_CUT.split(text):
+        names = [ph for ph in dict.fromkeys(_PLACEHOLDER.findall(clause)) if ph in lifted.regions]
+        times = _DEADLINE.findall(clause)
+        if len(names) != 1 or len(times) != 1 or len(_STEP_TIME.findall(clause)) != 1:
+            continue
+        ph, t = names[0], int(times[0])
+        if lifted.regions[ph].kind in SAFETY_ENFORCED or ph in kept_in or t in due.get(ph, set()):
+            continue
+        raise Misreading(f"the translation does not visit {lifted.regions[ph].mention!r} by {t} steps, the "
+                         "deadline the instruction gives it", raw,
+                         f"an instruction the translator reads whole; try rephrasing the part about "
+                         f"{lifted.regions[ph].mention!r}")
+
+
+def _check_not_both_ways(raw: stl.Formula, lifted: Lifted) -> None:
+    """No region is both visited and kept out of for the whole mission: the reading contradicts itself
+    there, and the operator asked for one of the two."""
+    tops = raw.children if isinstance(raw, stl.And) else (raw,)
+    end = stl.horizon(raw)
+    shut = {k.child.child.name for k in tops if isinstance(k, stl.Always) and k.a == 0 and k.b >= end
+            and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom)}
+    for _, n in stl.walk(raw):
+        goal = n.child if isinstance(n, stl.Eventually) else (n.right if isinstance(n, stl.Until) else None)
+        for a in (stl.atoms(goal) if goal is not None else ()):
+            if a in shut and a in lifted.regions:
+                raise Misreading(f"the translation both visits {lifted.regions[a].mention!r} and keeps the vehicle "
+                                 "out of it for the whole mission", raw,
+                                 f"an instruction the translator reads whole; try rephrasing the part about "
+                                 f"{lifted.regions[a].mention!r}")
+
+
+# A deadline said in a clause: "by 150 steps", "within 90 steps", "no later than 60 steps" (not "before
+# 120 steps": "not before the two minute mark" is the opposite).
+_DEADLINE = re.compile(r"\b(?:by|within|inside|in|under|no\s+later\s+than)\s+(?:the\s+)?(\d+)\s+steps?\b",
+                       re.IGNORECASE)
+
+
 # A clause of the instruction: what lies between its punctuation or an 'and' (not a range's 'and').
 _CLAUSE_CUT = re.compile(r"[,;:.!?]+\s*|\s+-+\s+|\s+(?:and|but|while)\s+(?!\d)", re.IGNORECASE)
 _PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
 
 
+# A height band in a clause of its own: "between 15 and 45 m altitude", "height between 30 m and 61 m".
+_M = r"(?:m|metres?|meters?)\b"
+_HEIGHT_WORD = re.compile(r"\b(?:altitude|height|agl|alt|high)\b", re.IGNORECASE)   # not "30-50 m from the mast"
+_HEIGHT_BAND = re.compile(rf"\bbetween\s+(?P<a>\d+)(?:\s*{_M})?\s+and\s+(?P<b>\d+)\s*{_M}", re.IGNORECASE)
+
+
 def limit_clauses(text: str, floors: dict[int, float]) -> list[tuple[int, int, tuple[stl.Linear, ...]]]:
     """(start, end, bounds) of each clause that says one height or speed limit and nothing else (no
-    region, no time): "stay above 24 m", "max 4 m/s", "at more than 40 m altitude". A floor that
+    region, no time): "stay above 24 m", "max 4 m/s", "at more than 40 m altitude", "between 15 and 45 m
+    altitude" (a floor and a ceiling). A floor that
     `to_metric` rounded down is rounded up again; a speed bounds both horizontal axes both ways."""
     out, last = [], 0
     for cut in [*_CLAUSE_CUT.finditer(text), None]:
         s, e = last, (cut.start() if cut else len(text))
         last = cut.end() if cut else len(text)
         clause = text[s:e]
+        band = _HEIGHT_BAND.search(clause) if _HEIGHT_WORD.search(clause) else None
+        if band and not _PLACEHOLDER.search(clause) and not _STEP_TIME.search(clause) \
+                and int(band.group("a")) < int(band.group("b")):   # "fly between 15 and 45 m altitude"
+            a, b = int(band.group("a")), int(band.group("b"))
+            z = (("z", 1.0),)
+            out.append((s, e, (stl.Linear(z, ">=", float(math.ceil(floors.get(a, a)))), stl.Linear(z, "<=", float(b)))))
+            continue
         found = [(v, kind) for v, kind, _ in units.measures(clause) if kind is not None]
         if len(found) != 1 or _PLACEHOLDER.search(clause) or re.search(r"\bbetween\b", clause, re.IGNORECASE):
             continue
@@ -591,7 +657,8 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
 def _check_shape(raw: stl.Formula) -> None:
     """Shapes no operator's mission has (the dataset and every convention the model was taught
     negate only a region, give every window a length, never offer a region as a choice with
-    itself, never wait for a region before entering that same region): a reading of that shape
+    itself, never wait for a region before entering that same region, never visit a region twice
+    from the same time): a reading of that shape
     is the model lost in the sentence, however well-formed the formula."""
     def bad(why: str):
         return Misreading(f"the translation {why}", raw, "an instruction the translator reads whole; try rephrasing it")
@@ -611,6 +678,11 @@ def _check_shape(raw: stl.Formula) -> None:
              for a in stl.atoms(n.left) for b in stl.atoms(n.right)}
     if any((b, a) in waits for a, b in waits):
         raise bad("has two regions each waiting for the other")
+    visits = Counter((n.child.name, n.a) for _, n in stl.walk(raw) if isinstance(n, stl.Eventually)
+                     and isinstance(n.child, stl.Atom))
+    twice = sorted(name for (name, _), k in visits.items() if k > 1)
+    if twice:   # "by 60 s" and "by 150 s" from the same start: the later visit adds nothing the operator asked
+        raise bad(f"visits {twice[0]} twice from the same time, the later deadline saying nothing")
 
 
 def _resample(dec, model_text: str, lifted: Lifted, world: World | None, error: Misreading, floors: dict | None = None):
@@ -675,8 +747,10 @@ def _check_hold_kept(raw: stl.Formula, text: str) -> None:
                          f"an instruction the translator reads whole; say how long to {m.group()!r}")
 
 
-_HOLD_FOR = (r"\b(?:(?:spend|stay|remain|wait|keep|hold|park|sit|be)\w*\b[^,.;]{0,40}?|for\s+(?:\w+\s+){0,3})\b%d\s+"
-             r"(?:time[\s-]?)?steps?\b")
+# (a time after a deadline word is a deadline: "be at the pad within 30 s", "be home between 240 and 300")
+_HOLD_FOR = (r"\b(?:(?:spend|stay|remain|wait|keep|hold|park|sit|be)\w*\b[^,.;]{0,40}?"
+             r"(?<!\bwithin )(?<!\bby )(?<!\bin )(?<!\binside )(?<!\bbefore )(?<!\bafter )(?<!\bbetween )"
+             r"(?<!\bunder )(?<!\buntil )(?<!\bthe )|for\s+(?:\w+\s+){0,3})\b%d\s+(?:time[\s-]?)?steps?\b")
 
 
 def _check_hold_said(raw: stl.Formula, text: str) -> None:

@@ -290,6 +290,8 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
     def sub(m: re.Match) -> str:
         if any(s <= m.start() < e for s, e in keep):
             return m.group()
+        if (m.group("w") or "").lower() in ("a", "an") and _PER.search(text, 0, m.start()):
+            return m.group()      # "3 metres a second", "40 km an hour": a speed, not a time
         half = m.group("hn") or m.group("hn2")
         if m.group("mn"):
             whole = m.group("mn")
@@ -314,6 +316,10 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
 
     return _RE.sub(sub, text), notes
 
+
+# A length unit right before "a second" / "an hour": the duration is the speed's "per".
+_PER = re.compile(r"\b(?:m|metres?|meters?|km|kilomet(?:re|er)s?|miles?|feet|foot|ft|nautical\s+miles?)\s+$",
+                  re.IGNORECASE)
 
 # A sign or word right before a duration makes it negative ("within -5 seconds", "minus 3 steps");
 # a dash after a number is a range ("5-10 s"), a dash before a space punctuation ("the goal - 130 s").
