@@ -130,3 +130,10 @@ def test_the_words_that_tell_a_groups_regions_apart_are_read_with_it():
     flood = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/ouse_flood.world.yaml")
     lifted = lift("search both breaches, north and south, any order", flood)
     assert "north" not in lifted.text and len(lifted.regions) == 2, lifted.text
+
+
+def test_part_of_a_name_running_on_into_other_words_is_not_lifted():
+    dam = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/kelderwater_dam.world.yaml")
+    assert lift("check the fish farm cages within 180 steps", dam).text == "check the fish farm cages within 180 steps"
+    assert lift("check the fish within 180 steps", dam).text == "check the search_1 within 180 steps"   # fish pass
+    assert lift("the fish pass, then the intake", dam).text.startswith("the search_1, then the ")

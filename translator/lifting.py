@@ -33,6 +33,18 @@ _PLACEHOLDER = re.compile(r"^(" + "|".join(sorted(set(TAG.values()), key=len, re
 _WORD = re.compile(r"[\w][\w\-'#]*")
 
 
+def _runs_on(text: str, words: list[tuple[str, int]], j: int, said: int, g: Grounded) -> bool:
+    """Whether a mention of ``said`` words that is only part of a region's name ('fish' for fish pass)
+    runs straight on into words no mission phrasing uses ('fish farm cages'): then it is part of another
+    name."""
+    if not g.typo_of or len(name_key(g.typo_of).split()) <= said or j >= len(words):
+        return False
+    from .coverage import phrasing_word  # (coverage reads the generator's phrasings, which need grounding)
+    nxt, at = words[j]
+    between = text[words[j - 1][1] + len(words[j - 1][0]):at]
+    return not between.strip() and not nxt[0].isdigit() and not phrasing_word(nxt)
+
+
 def is_placeholder(name: str) -> bool:
     return bool(_PLACEHOLDER.match(name))
 
@@ -64,6 +76,8 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 continue
             if lead and g.group and grounds(" ".join(w for w, _ in words[i + 1:j]), world):
                 continue      # "all the rescue areas": the group phrase is read from the words after
+            if _runs_on(text, words, j, j - i - lead, g):
+                continue      # "the fish farm cages": a part of "fish pass" that runs on names something else
             # "the library": the article stays in the text (also where the world's alias has it, "the pit")
             s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
             found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group, g.typo_of)))
