@@ -258,6 +258,8 @@ def test_arrive_by_a_deadline_then_hold_is_read_as_said():
     assert _arrive_then_hold(misread, text) == stl.parse("F[0:180](G[0:60](search_1))&G[0:240](~search_2)")
     own_deadline = "hover over search_1 for 60 steps, done by 180 steps"
     assert _arrive_then_hold(misread, own_deadline) == misread
+    held_it = "get over the search_1 within 180 steps and hold it there for 60 steps, avoid search_2"
+    assert _arrive_then_hold(misread, held_it) == stl.parse("F[0:180](G[0:60](search_1))&G[0:240](~search_2)")
 
 
 @pytest.mark.parametrize("said,ms", [("max 5 km per hour", "1 m/s"), ("no faster than 18 km/hr", "5 m/s"),

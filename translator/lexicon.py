@@ -346,7 +346,7 @@ ARRIVE_THEN_HOLD = re.compile(
     r"\b(?:reach|get\s+(?:to|over|on|onto|above)|be\s+(?:at|on|over|above|in)|arrive\s+(?:at|over|on)|"
     r"fly\s+(?:to|over)|go\s+(?:to|over)|head\s+(?:to|over)|make\s+it\s+to|proceed\s+to)\s+(?:the\s+)?"
     r"(?P<r>[a-z]+_\d+)\b\s*,?\s+(?:within|in|inside|by|before|under)\s+(?P<t>\d+)\s+steps?\b\s*,?\s+(?:and\s+)?"
-    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger)(?:s|ing)?"
+    r"(?:then\s+)?(?:hover|loiter|hold|orbit|circle|sit|stay|remain|wait|park|linger|keep)(?:s|ing)?(?:\s+it)?"
     r"(?:\s+(?:there|over\s+it|at\s+it|above\s+it|on\s+it|over\s+there))?\s+(?:for\s+)?(?:a\s+(?:full\s+)?)?"
     r"(?P<h>\d+)\s+steps?\b", re.IGNORECASE)
 SPEED_CAP = re.compile(r"\b(?:max(?:imum)?|limit|cap|top|under|below|at\s+most|up\s+to|no\s+(?:faster|more)|"
