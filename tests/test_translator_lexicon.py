@@ -74,6 +74,8 @@ def test_spoken_choice_and_minute_forms_are_read_plainly():
     assert text == "north shore or the intake tower, inside 150 seconds" and notes
     text, _ = lexicon.spell_out("home between minute three and minute 4")
     assert text == "home between three minutes and 4 minutes"
+    for said in ("pit within a minute thirty", "valve house, any order, one minute thirty"):   # 90 s, not 30 min
+        assert lexicon.spell_out(said)[0] == said
 
 
 def test_a_length_a_second_is_a_speed_not_a_time():

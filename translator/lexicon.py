@@ -298,8 +298,9 @@ _ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit
 # Spoken forms of a choice and of a time: "A or B, one of the two," says the 'or' again; "by minute four"
 # is "by four minutes".
 _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b", re.IGNORECASE)
-_MINUTE_N = re.compile(r"\bminute\s+(\d+|one|two|three|four|five|six|seven|eight|nine|ten|eleven|twelve|fifteen|"
-                       r"twenty|thirty)\b", re.IGNORECASE)
+_MINUTE_N = re.compile(r"\b(by|at|until|till|before|from|between|and|after|to|past)\s+minute\s+(\d+|one|two|three|"
+                       r"four|five|six|seven|eight|nine|ten|eleven|twelve|fifteen|twenty|thirty)\b", re.IGNORECASE)
+# (only after a word that says when: "a minute thirty" is ninety seconds)
 
 
 def spell_out(text: str) -> tuple[str, list[str]]:
@@ -307,8 +308,8 @@ def spell_out(text: str) -> tuple[str, list[str]]:
     notes = []
     notes += [f"read {m.group().strip(' ,')!r} as the choice the 'or' says" for m in _ONE_OF_TWO.finditer(text)]
     text = _ONE_OF_TWO.sub("", text)
-    notes += [f"read {m.group()!r} as '{m.group(1)} minutes'" for m in _MINUTE_N.finditer(text)]
-    text = _MINUTE_N.sub(lambda m: f"{m.group(1)} minutes", text)
+    notes += [f"read {m.group()!r} as '{m.group(1)} {m.group(2)} minutes'" for m in _MINUTE_N.finditer(text)]
+    text = _MINUTE_N.sub(lambda m: f"{m.group(1)} {m.group(2)} minutes", text)
     call = _ADDRESSEE.match(text)
     if call and call.end() < len(text):
         notes.append(f"read {call.group().strip()!r} as who the call is for")
