@@ -350,6 +350,10 @@ def test_a_hold_the_operator_does_not_ask_for_is_a_misreading():
         _check_hold_said(stl.parse("F[0:150](G[0:150](a))"), "a, get there by 150 steps please")
     for said in ("hover over a for 20 steps within 60 steps", "stay at a 20 steps, done by 60 steps"):
         _check_hold_said(stl.parse("F[0:40](G[0:20](a))"), said)
+    # a hover said for another region is no hold of this one
+    with pytest.raises(Misreading, match="no hold"):
+        _check_hold_said(stl.parse("F[0:220](G[0:20](b))&F[0:60](G[0:240](a))"),
+                         "hover 20 steps over b, done by 240 steps; and be home a between 240 steps and 300 steps")
     # a time after a deadline word is no hold: "be at the helipad within 30 s", "be home between 4 and 5 min"
     for said, reading in (("be at a within 30 steps but not before the 120 steps mark", "F[0:90](G[0:30](a))"),
                           ("and be home between 240 steps and 300 steps", "F[0:60](G[0:240](a))")):

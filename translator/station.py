@@ -764,10 +764,16 @@ def _check_hold_said(raw: stl.Formula, text: str) -> None:
     """A hold in the reading is one the operator asks for ("hover", "loiter", "for 20 steps", "stay there
     20 steps"): a deadline read as a hold ("get there by 150 steps" as holding there 150 steps) is a
     mission the operator did not give."""
+    clauses = _CLAUSE_CUT.split(text)
     for _, n in stl.walk(raw):
-        if isinstance(n, stl.Eventually) and isinstance(n.child, stl.Always) and set(stl.atoms(n.child)) - _negated(n.child):
+        held = set(stl.atoms(n.child)) - _negated(n.child) if isinstance(n, stl.Eventually) and \
+            isinstance(n.child, stl.Always) else set()
+        if held:
             h = n.child.b - n.child.a
-            if not (lexicon.HOLD.search(text) or re.search(_HOLD_FOR % h, text, re.I)):
+            # the hold is said where its region is named, or in the clause after ("reach A by 60 and hover there 20")
+            near = [" ".join(clauses[i:i + 2]) for i, c in enumerate(clauses)
+                    if any(re.search(rf"\b{re.escape(a)}\b", c) for a in held)] or [text]
+            if not any(lexicon.HOLD.search(c) or re.search(_HOLD_FOR % h, c, re.I) for c in near):
                 raise Misreading(f"the translation holds for {h:g} steps where the instruction asks for no hold", raw,
                                  "an instruction the translator reads whole; try rephrasing it")
 
