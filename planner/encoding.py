@@ -21,6 +21,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.spec import Spec
 
+from . import lazy
 from .check import with_bound
 from .envelope import Envelope, Reach
 from .inputs import as_spec, validate_input
@@ -103,15 +104,18 @@ class Built:
     choices: list[Disjunction] = field(default_factory=list)   # parents first
     bins: list = field(default_factory=list)        # every binary, in creation order
     incumbent: dict | None = None                   # binary name -> value of the solution found by solve()
+    deferred: list = field(default_factory=list)    # (zone, step, alternatives) left out (planner.lazy)
 
 
-def build(world, spec, options=None) -> Built:
+def build(world, spec, options=None, near: set | None = None) -> Built:
     """The SCIP model of (P1) for ``spec`` (Spec, STL text or Formula), not solved. Raises
-    InputError (exit 2) on bad input before building anything."""
+    InputError (exit 2) on bad input before building anything. With ``near`` (a set of (zone,
+    step) pairs), a keep-out required outright at a step not in it is left out of the model and
+    listed in ``Built.deferred`` (planner.lazy)."""
     o = (options or PlanOptions()).validate()
     spec = as_spec(world, spec, o)
     validate_input(world, spec, o)
-    return _Encoder(world, spec, o).run()
+    return _Encoder(world, spec, o, near).run()
 
 
 def _is_disjunctive(node, neg: bool) -> bool:
@@ -119,8 +123,9 @@ def _is_disjunctive(node, neg: bool) -> bool:
 
 
 class _Encoder:
-    def __init__(self, world, spec: Spec, opts):
-        self.world, self.spec, self.o = world, spec, opts
+    def __init__(self, world, spec: Spec, opts, near: set | None = None):
+        self.world, self.spec, self.o, self.near = world, spec, opts, near
+        self.deferred: list = []
         self.m = Model(f"skyspec-{world.name}")
         self.m.hideOutput(not opts.verbose)
         self.records: dict[str, TraceRecord] = {}
@@ -389,10 +394,12 @@ class _Encoder:
             return
         if isinstance(node, stl.Until):
             return self.until_neg(node, nid, k, act) if neg else self.until(node, nid, k, act)
+        defer = node.name if self.near is not None and lazy.is_deferrable(node, neg, act) \
+            and (node.name, k) not in self.near else None
         if seg and isinstance(node, stl.Atom):
-            return self.disjunction(self.segment_alternatives(node, nid, k), nid, k, act)
+            return self.disjunction(self.segment_alternatives(node, nid, k), nid, k, act, defer)
         if _is_disjunctive(node, neg) or isinstance(node, stl.Atom):
-            return self.disjunction(self.alternatives(node, nid, neg, k, ()), nid, k, act)
+            return self.disjunction(self.alternatives(node, nid, neg, k, ()), nid, k, act, defer)
         if isinstance(node, (stl.And, stl.Or)):
             for i, c in enumerate(node.children):
                 self.require(c, f"{nid}.{i}", neg, k, act, seg)
@@ -455,12 +462,17 @@ class _Encoder:
             return self.gbounds(obj[0][0])[0][k] >= self.ghi and all(self.gbounds(p)[0][j] >= self.glo for p, j in obj)
         return kind == "pred" and not alt.gates and self.gbounds(obj)[0][k] >= self.ghi
 
-    def disjunction(self, alts: list[Alternative], nid: str, k: int, act) -> None:
+    def disjunction(self, alts: list[Alternative], nid: str, k: int, act, defer: str | None = None) -> None:
+        """``defer``: the zone of a keep-out left out of the model at step k (planner.lazy), unless
+        no face can hold there."""
         if any(self._alt_trivial(a) for a in alts):
             return
         alts = [a for a in alts if self._alt_possible(a)]
         if not alts:
             return self.force_zero(act, nid, k)
+        if defer:
+            self.deferred.append((defer, k, alts))
+            return
         if len(alts) == 1 and not alts[0].gates:
             return self.encode_alt(alts[0], act)
         zs = [self.binary(f"z[{a.nid}@{a.k}]") for a in alts]
@@ -639,7 +651,8 @@ class _Encoder:
         return Built(model=m, records=self.records, spec=self.spec, options=o, steps=self.steps,
                      p=self.p, v=self.v, u=self.u, gamma=self.gamma, binaries=self.nbin,
                      taus=self.taus, tau_sign=self.tau_sign, slacks=self.slacks, polarity=self.polarity,
-                     stats={"gamma_max": self.ghi, "rows": len(self.records)}, choices=self.choices, bins=self.bins)
+                     stats={"gamma_max": self.ghi, "gamma_floor": self.glo, "rows": len(self.records)},
+                     choices=self.choices, bins=self.bins, deferred=self.deferred)
 
 
 def _is_one(act) -> bool:

@@ -48,6 +48,13 @@ class PlanOptions:
                'coarse' (the default): the tour / grid seed only; False: SCIP alone.
     fast_path  True: a deadline that the vehicle limits and the keep-outs make unreachable is
                proven infeasible before any model is built (planner.deadlines); False: SCIP alone.
+    lazy_zones True: in a tour mission (planner.tour), a keep-out zone's rows are built only at
+               the steps where the visit-order tour comes near it; a solution that breaks a left-out
+               row adds the zones near it and the model is solved again (planner.lazy), so the plan
+               is the full model's, with the gap SCIP certifies. False: every zone at every step.
+    timed_tour True: a tour mission's warm start is first the mission with each visit fixed at a
+               step of an even-paced visit-order tour, planned with lazy zones (planner.warmstart);
+               its plan is the full model's first solution. False: the stitched tour's choices only.
     time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap. They are
                this process's CPU seconds (SCIP's timing/clocktype 1, unless scip_params says 2), so that
                a machine busy with other work gives the same answer, only later.
@@ -67,6 +74,8 @@ class PlanOptions:
     continuous: bool = True
     prune: bool = True
     fast_path: bool = True
+    lazy_zones: bool = False
+    timed_tour: bool = False
     time_limit: float | None = 60.0
     mip_gap: float = 0.01
     seed: int = 0
@@ -112,6 +121,9 @@ class PlanOptions:
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
         if self.fast_path not in (True, False):
             bad("fast_path", self.fast_path, "True or False")
+        for name in ("lazy_zones", "timed_tour"):
+            if getattr(self, name) not in (True, False):
+                bad(name, getattr(self, name), "True or False")
         if self.continuous not in (True, False):
             bad("continuous", self.continuous, "True or False")
         if self.warm_start not in (True, False, "coarse"):

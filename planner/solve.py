@@ -13,7 +13,7 @@ from skyspec.missions.errors import SkyspecError
 from skyspec.missions.trajectory import Infeasible, Plan, PlanStatus, Trajectory
 from skyspec.missions.world import World
 
-from . import check
+from . import check, lazy
 from .deadlines import prove_unreachable
 from .encoding import Built, build
 from .inputs import as_spec, validate_input
@@ -45,7 +45,26 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
         if proof is not None:   # no model needed: the deadline is out of reach
             return Infeasible(stl.to_dataset(spec.formula), "infeasible", clock(o) - t0,
                               proof.reason(spec), proof=proof)
-    built = build(world, spec, o)
+    zones = lazy.zones_of(spec) if o.lazy_zones and not o.relax and o.encoding == "compact" else None
+    tour = lazy.reference(spec, max(spec.horizon, o.horizon or 0), plan, o) if zones else None
+    if tour is None:
+        return _plan_model(world, spec, o, t0)
+    radius = lazy.RADIUS_STEPS * world.vehicle.v_max * world.dt
+    near = lazy.near(spec, zones, tour, radius)
+    for rounds in range(1, lazy.MAX_ROUNDS + 1):
+        result = _plan_model(world, spec, o, t0, near, tour)
+        if not isinstance(result, lazy.Violation):
+            if isinstance(result, Plan):
+                result.extra["lazy_zones"] = {"rounds": rounds, "pairs": len(near)}
+            return result
+        near |= result.pairs | lazy.near(spec, zones, result.trajectory, radius)
+    return _plan_model(world, spec, o, t0, None, tour)   # the full model
+
+
+def _plan_model(world: World, spec, o: PlanOptions, t0: float, near: set | None = None,
+                tour: Trajectory | None = None) -> Plan | Infeasible | lazy.Violation:
+    """Build and solve (P1), with its warm start; ``near`` and ``tour`` as in planner.lazy."""
+    built = build(world, spec, o, near)
     build_s = clock(o) - t0
     o = built.options
     if o.time_limit is not None and build_s >= o.time_limit:   # the limit bounds build and solve
@@ -54,12 +73,12 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
     if not o.warm_start or (o.time_limit is not None and 3 * build_s > o.time_limit):
         return solve(built, build_s)   # no time for a second model
     if o.objective == "gamma" or o.warm_start == "coarse" or built.binaries < SEED_MIN_BINARIES:
-        return solve(built, build_s, warm_start(built, plan))
+        return solve(built, build_s, warm_start(built, plan, tour))
     # Robustness first: the MILP with -gamma alone is far easier for SCIP than (P1) with its
     # effort term (and proves infeasibility faster); its choices then seed (P1).
-    first = build(world, built.spec, dataclasses.replace(o, objective="gamma"))
-    pre = solve(first, clock(o) - t0 - build_s, warm_start(first, plan))
-    if isinstance(pre, Infeasible):
+    first = build(world, built.spec, dataclasses.replace(o, objective="gamma"), near)
+    pre = solve(first, clock(o) - t0, warm_start(first, plan, tour))
+    if isinstance(pre, (Infeasible, lazy.Violation)):
         return pre
     sol = built.model.createPartialSol()
     incumbent = first.incumbent
@@ -122,9 +141,23 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
             return Infeasible(text, "timeout", secs, f"no trajectory found within the time limit of {o.time_limit} s")
         raise SkyspecError(f"SCIP stopped with status {status!r} and no solution")
     sol = m.getBestSol()
-    built.incumbent = {z.name: round(m.getSolVal(sol, z)) for z in built.bins}
     traj = _trajectory(built, sol)
     gamma = float(m.getSolVal(sol, built.gamma))
+    gap = float(m.getGap())
+    if built.deferred:
+        bad = lazy.violated(built, traj, gamma)
+        if bad and status not in ("timelimit", "memlimit", "userinterrupt"):
+            return lazy.Violation(bad, traj, secs)
+        if bad:   # stopped early: the best solution found that keeps out of every zone, if any
+            for cand in m.getSols()[1:]:
+                traj, gamma = _trajectory(built, cand), float(m.getSolVal(cand, built.gamma))
+                if not lazy.violated(built, traj, gamma):
+                    sol, gap = cand, _gap(m.getSolObjVal(cand), m.getDualbound())
+                    break
+            else:
+                return Infeasible(text, "timeout", secs, f"no trajectory clear of every zone found within the time "
+                                  f"limit of {o.time_limit} s")
+    built.incumbent = {z.name: round(m.getSolVal(sol, z)) for z in built.bins}
     relaxation = _relaxation(built, sol)
     rho = check.robustness(spec, traj, relaxation)
     if rho < 0 or rho < gamma - CHECK_TOL:
@@ -135,7 +168,6 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
         if depth > CHECK_TOL:
             raise PlanCheckError(f"planner bug: the flight between the samples enters {region} by {depth:.3g} m "
                                  f"at t = {at:.2f} s")
-    gap = float(m.getGap())
     kind = _PLAN_STATUS.get(status, "feasible")
     extra = {"build_s": build_s, "steps": built.steps, "scip_status": status,
              **{k: v for k, v in (warm or {}).items() if k != "first_feasible_s"}}
@@ -147,6 +179,15 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
         first_s = warm["first_feasible_s"]
     return Plan(traj, text, gamma, rho, kind, secs, first_s, int(m.getNNodes()), gap if math.isfinite(gap) else None,
                 built.binaries, len(built.records), o.encoding, float(m.getSolObjVal(sol)), extra)
+
+
+def _gap(primal: float, dual: float) -> float:
+    """SCIP's relative gap of a solution's objective against the dual bound."""
+    if primal == dual:
+        return 0.0
+    if primal * dual <= 0:
+        return math.inf
+    return abs(primal - dual) / min(abs(primal), abs(dual))
 
 
 def _trajectory(built: Built, sol) -> Trajectory:

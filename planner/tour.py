@@ -22,6 +22,7 @@ MIN_TARGETS = 3
 LEG_MARGIN = 1.0      # metres: legs pass through targets rather than stop at their centres
                       # (measured: legs at the mission's full margin seed far worse incumbents)
 ARRIVAL_SPEED = 0.6   # of v_max, per axis
+SPREAD_SLACK = 2      # steps before the latest deadline at which a timed tour ends
 
 
 def tour_parts(f: stl.Formula) -> tuple[list[str], list[str]] | None:
@@ -123,3 +124,43 @@ def _leg(plan_fn, world, options, p, v, target: str, zones: list[str], horizon: 
     return plan_fn(leg_world, text, dataclasses.replace(options, objective="gamma", warm_start=False, relax={},
                                                         horizon=None, time_limit=5.0,
                                                         gamma_max=max(cap, options.gamma_min)))
+
+
+def timed(spec: Spec, steps: int) -> tuple[stl.Formula, dict[str, int]] | None:
+    """The tour mission with each visit fixed at one step: the targets in tour order, the
+    steps spread over the horizon in proportion to the straight-line tour length (an even pace
+    is the least effort; the latest deadline less SPREAD_SLACK steps ends it). Every trajectory
+    of the timed formula satisfies the mission. None when the mission is not such a tour or a
+    deadline comes before its spread step."""
+    parts = tour_parts(spec.formula)
+    if parts is None or len(parts[0]) < MIN_TARGETS:
+        return None
+    goals, _ = parts
+    world = spec.world
+    kids = spec.formula.children
+    deadline = {c.child.name: c.b for c in kids if isinstance(c, stl.Eventually)}
+    centres = [np.mean(np.asarray(world.region(g).shape.vertices), axis=0) for g in goals]
+    start = np.asarray(world.start.p, float)[:2]
+    seq = order(start, centres)
+    pts = [start] + [centres[i] for i in seq]
+    cum = np.cumsum([np.linalg.norm(pts[k + 1] - pts[k]) for k in range(len(seq))])
+    end = min(max(deadline.values()), steps) - SPREAD_SLACK
+    at = {goals[i]: int(round(cum[j] / cum[-1] * end)) for j, i in enumerate(seq)}
+    if any(at[g] > deadline[g] or at[g] < 1 for g in goals):
+        return None
+    new = [stl.Eventually(at[c.child.name], at[c.child.name], c.child) if isinstance(c, stl.Eventually) else c
+           for c in kids]
+    return stl.And(tuple(new)), at
+
+
+def timed_path(spec: Spec, at: dict[str, int], steps: int) -> Trajectory:
+    """Straight lines at an even pace from the start through the targets at their steps (the
+    reference of planner.lazy for a timed tour; not a flyable trajectory)."""
+    world = spec.world
+    ts = [0] + sorted(at.values())
+    names = sorted(at, key=at.get)
+    xy = [np.asarray(world.start.p, float)] + \
+        [np.append(np.mean(np.asarray(world.region(g).shape.vertices), axis=0), world.start.p[2]) for g in names]
+    k = np.arange(steps + 1)
+    p = np.stack([np.interp(k, ts, [q[i] for q in xy]) for i in range(3)], axis=1)
+    return Trajectory(k * world.dt, p, np.zeros_like(p), np.zeros((steps, 3)))

@@ -20,10 +20,11 @@ from skyspec.missions.trajectory import Plan, Trajectory
 
 from .encoding import Alternative
 from .options import clock
-from .tour import stitched
+from .tour import stitched, timed
 
 FACTOR = 2
 MIN_BINARIES = 60         # below this SCIP finds an incumbent faster than the coarse solve
+TIMED_STOP = 0.5          # the timed seed stops at half the gap the full model is solved to
 
 
 def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
@@ -42,14 +43,18 @@ def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
     return stl.rebuild(f, kids)
 
 
-def warm_start(built, plan_fn) -> dict:
-    """Add a partial solution to ``built.model`` from a tour (for tour missions) or a coarse
-    solve; returns what happened."""
+def warm_start(built, plan_fn, tour: Trajectory | None = None) -> dict:
+    """Add a partial solution to ``built.model`` from a tour (for tour missions; ``tour``: one
+    stitched already) or a coarse solve; returns what happened."""
     o, spec = built.options, built.spec
     if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
         return {"warm_start": "skipped"}
     t0 = clock(o)
-    traj = stitched(spec, built.steps, plan_fn, o)
+    if o.timed_tour:
+        seeded = _timed_seed(built, plan_fn, t0)
+        if seeded is not None:
+            return seeded
+    traj = tour if tour is not None else stitched(spec, built.steps, plan_fn, o)
     if traj is not None:
         _seed(built, traj)
         t1 = clock(o)
@@ -67,6 +72,32 @@ def warm_start(built, plan_fn) -> dict:
         return {"warm_start": f"coarse {res.status}", "warm_start_s": t1 - t0}
     _seed(built, refine(res.trajectory, FACTOR, built.steps, spec.world.dt, o.dynamics))
     return {"warm_start": "coarse", "warm_start_s": t1 - t0, "warm_start_gamma": res.gamma}
+
+
+def _timed_seed(built, plan_fn, t0: float) -> dict | None:
+    """Seed from the mission with each visit fixed at a step of an even-paced tour
+    (planner.tour.timed), planned with lazy zones: its plan satisfies the mission, so it is a
+    first solution of the full model. It stops once its objective leaves at most the gap to
+    the full model's weakest dual bound (-gamma_max: the effort terms are >= 0), where the full
+    model's root certifies it. None when the mission is no tour or the timed one finds nothing."""
+    o, spec = built.options, built.spec
+    fixed = timed(spec, built.steps)
+    if fixed is None:
+        return None
+    f, _ = fixed
+    world = spec.world
+    stop = -built.stats["gamma_max"] / (1 + TIMED_STOP * o.mip_gap)
+    budget = None if o.time_limit is None else max(0.2, o.time_limit / 4)
+    sub = dataclasses.replace(o, warm_start="coarse", lazy_zones=True, timed_tour=False, horizon=built.steps,
+                              time_limit=budget, scip_params={**o.scip_params, "limits/primal": stop})
+    res = plan_fn(world, Spec(f, world, stl.to_dataset(f), built.steps), sub)
+    t1 = clock(o)
+    if not isinstance(res, Plan):
+        return None
+    _seed(built, res.trajectory)
+    first = None if res.first_feasible_s is None else res.extra.get("build_s", 0.0) + res.first_feasible_s
+    return {"warm_start": "timed tour", "warm_start_s": t1 - t0, "warm_start_gamma": res.gamma,
+            "first_feasible_s": first}
 
 
 def _seed(built, traj: Trajectory) -> None:
