@@ -35,12 +35,30 @@ SAMPLED = {**BEST, "continuous": False}
 CONTINUOUS_GROUPS = ("A", "examples")
 ABLATION_SET = [("A", "sar3"), ("A", "reach_avoid_disj"), ("A", "until_auth"), ("examples", "task2"),
                 ("B", "NarrowPassage"), ("B", "DoorPuzzle")]
+# Issue 21, scale: each idea alone on the tour missions (objective P1), against the best
+# configuration without it; the instances each row runs on (None: all of SCALE_SET).
+BEST_BEFORE = {**BEST, "timed_tour": False}
+LARGE = ("random_20t_5z", "random_10t_10z", "random_20t_10z")
+SCALE_ABLATION = [("best before (stitched tour seed)", BEST_BEFORE, None),
+                  ("+ timed tour seed (the best now)", {**BEST, "timed_tour": True}, None),
+                  ("+ timed tour seed at every size",
+                   {**BEST, "timed_tour": True, "warmstart.TIMED_MIN_BINARIES": 0},
+                   ("sar3", "sar3_T90", "sar3_T120", "random_5t_5z", "random_10t_5z", "random_5t_10z")),
+                  ("+ timed tour seed, its zones all built",
+                   {**BEST, "timed_tour": True, "warmstart.TIMED_LAZY": False}, LARGE),
+                  ("+ lazy zones in the whole model", {**BEST_BEFORE, "lazy_zones": True}, LARGE)]
+SCALE_SET = [("A", "sar3"), ("scaling", "sar3_T90"), ("scaling", "sar3_T120"), ("scaling", "random_5t_5z"),
+             ("scaling", "random_10t_5z"), ("scaling", "random_20t_5z"), ("scaling", "random_5t_10z"),
+             ("scaling", "random_10t_10z"), ("scaling", "random_20t_10z")]
 
 
 def _run(conn, group: str, name: str, config: dict, objective: str, time_limit: float) -> None:
     from skyspec.missions.trajectory import Plan
-    from skyspec.planner import PlanOptions, plan
+    from skyspec.planner import PlanOptions, plan, warmstart
     inst = _instance(group, name)
+    for key in [k for k in config if k.startswith("warmstart.")]:   # a module constant of an ablation row
+        setattr(warmstart, key.split(".", 1)[1], config[key])
+    config = {k: v for k, v in config.items() if not k.startswith("warmstart.")}
     kw = {**inst.options, **config, "objective": objective, "time_limit": time_limit,
           "scip_params": {"timing/clocktype": 1}}
     c0, w0 = time.process_time(), time.perf_counter()
@@ -146,6 +164,61 @@ def ablation(limit: float, only: str | None, log) -> dict:
     return out
 
 
+def scale_ablation(limit: float, only: str | None, log, runs: int = 3) -> dict:
+    """Issue 21's scale ideas, each alone (SCALE_ABLATION), on the tour missions; a configuration
+    is run ``runs`` times unless its first run hits the limit (a time-out repeats)."""
+    out: dict = {}
+    for group, name in SCALE_SET:
+        if only and not re.search(only, name):
+            continue
+        for label, config, names in SCALE_ABLATION:
+            if names is not None and name not in names:
+                continue
+            rs = [measure(group, name, config, "quadratic", limit)]
+            while len(rs) < runs and rs[0]["status"] in ("optimal", "infeasible"):
+                rs.append(measure(group, name, config, "quadratic", limit))
+            out[(name, label)] = rs
+            log.write(json.dumps({"scale": label, "instance": name, "results": rs}) + "\n")
+            log.flush()
+            print(f"scale {name} {label}: " + "; ".join(f"{r['status']} {_t(r, 'opt', limit)}" for r in rs), flush=True)
+    return out
+
+
+def _median(rs: list[dict], key: str) -> float | None:
+    vals = sorted(r[key] for r in rs if r.get(key) is not None)
+    return vals[len(vals) // 2] if vals else None
+
+
+def scale_report(res: dict, limit: float) -> list[str]:
+    """The markdown table of the scale ablation: per instance and configuration, the median CPU
+    seconds to first feasible and to optimal, gamma, the objective's gap, and the ratio to the
+    configuration before (empty when not measured)."""
+    if not res:
+        return []
+    lines = ["### Issue 21, scale: each idea on its own (objective P1; CPU s, median of the runs)", "",
+             "| instance | configuration | runs | status | first feasible s | optimal s | gamma | gap | "
+             "before / this |", "|---|---|---|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(n for n, _ in res):
+        before = res.get((name, SCALE_ABLATION[0][0]))
+        for label, _, _ in SCALE_ABLATION:
+            rs = res.get((name, label))
+            if rs is None:
+                continue
+            solved = all(r["status"] in ("optimal", "infeasible") for r in rs)
+            cpu = _median(rs, "cpu_s")
+            first, gamma, gap = _median(rs, "first_s"), _median(rs, "gamma"), _median(rs, "gap")
+            ratio = "-"
+            base = None if before is None else _median(before, "cpu_s")
+            if base is not None and solved and label != SCALE_ABLATION[0][0] and cpu:
+                b_ok = all(r["status"] in ("optimal", "infeasible") for r in before or [])
+                ratio = f"{base / cpu:.2f}x" if b_ok else f">{limit / cpu:.1f}x"
+            cells = [name, label, str(len(rs)), rs[0]["status"], "-" if first is None else f"{first:.2f}",
+                     f"{cpu:.2f}" if solved else f">{limit:g}", "-" if gamma is None else f"{gamma:.3f}",
+                     "-" if gap is None else f"{100 * gap:.2f} %", ratio]
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def continuous_cost(limit: float, only: str | None, log) -> dict:
     """Each Part A and example instance solved by the best configuration with the samples-only
     encoding and with continuous-time safety, in the same run (objective P1)."""
@@ -204,7 +277,8 @@ def ablation_report(res: dict, limit: float) -> list[str]:
     return lines + [""]
 
 
-def report(table: dict, limit: float, command: str, abl: dict | None = None, cont: dict | None = None) -> str:
+def report(table: dict, limit: float, command: str, abl: dict | None = None, cont: dict | None = None,
+           scale: dict | None = None) -> str:
     """The planner section of docs/benchmarks.md: the command, the tables and what they measure."""
     lines = [f"Command: `{command}` ({time.strftime('%Y-%m-%d', time.gmtime())}, {platform.machine()}, "
              f"{mp.cpu_count()} cores shared with other jobs; times are CPU seconds of one core for the whole "
@@ -227,6 +301,7 @@ def report(table: dict, limit: float, command: str, abl: dict | None = None, con
             if rows:
                 lines += [f"### {title}, {titles[obj]}", "", HEADER, *rows, ""]
     lines += ablation_report(abl or {}, limit)
+    lines += scale_report(scale or {}, limit)
     lines += continuous_report(cont or {}, limit)
     return "\n".join(lines)
 
@@ -241,7 +316,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", help="markdown file whose '## Planner' section is replaced with the results")
     ap.add_argument("--time-limit", type=float, default=60.0)
-    ap.add_argument("--groups", default="A,B,examples,scaling,ablation,continuous")
+    ap.add_argument("--groups", default="A,B,examples,scaling,ablation,continuous,scale")
     ap.add_argument("--objectives", default="gamma,quadratic")
     ap.add_argument("--only", help="regular expression on instance names")
     ap.add_argument("--log", default="build/planner-bench.jsonl", help="raw results, one JSON object per line")
@@ -249,15 +324,16 @@ def main(argv=None) -> int:
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     groups = a.groups.split(",")
     with open(a.log, "w") as log:
-        table = run([g for g in groups if g not in ("ablation", "continuous")], a.objectives.split(","),
+        table = run([g for g in groups if g not in ("ablation", "continuous", "scale")], a.objectives.split(","),
                     a.time_limit, a.only, log)
         abl = ablation(a.time_limit, a.only, log) if "ablation" in groups else {}
         cont = continuous_cost(a.time_limit, a.only, log) if "continuous" in groups else {}
-    default = argv is None and a.out == "docs/benchmarks.md" and a.groups == "A,B,examples,scaling,ablation,continuous"
+        scale = scale_ablation(a.time_limit, a.only, log) if "scale" in groups else {}
+    default = argv is None and a.out == "docs/benchmarks.md" and a.groups == ap.get_default("groups")
     cmd = "make bench" if default \
         else "python -m skyspec.planner.bench " + " ".join(f"--{k.replace('_', '-')} {v}"
                                                             for k, v in vars(a).items() if v)
-    body = report(table, a.time_limit, cmd, abl, cont)
+    body = report(table, a.time_limit, cmd, abl, cont, scale)
     if a.out:
         write_section(Path(a.out), body)
     else:

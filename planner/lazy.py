@@ -27,7 +27,8 @@ from .tour import stitched, timed_path, tour_parts
 
 TOL = 1e-6          # metres: a deferred row counts as satisfied within SCIP's own tolerance
 MAX_ROUNDS = 8      # after this many restricted solves, the full model
-RADIUS_STEPS = float(__import__("os").environ.get("SKY_RAD", "2"))   # TEMP tuning
+RADIUS_STEPS = 2    # zone rows within this many steps of flight of the reference (measured on the
+                    # timed 20 x 10 tour: 1 step 3 rounds and a time-out, 2 steps 15.6 s, 3 steps 33 s)
 
 
 @dataclass(frozen=True)

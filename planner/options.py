@@ -75,7 +75,7 @@ class PlanOptions:
     prune: bool = True
     fast_path: bool = True
     lazy_zones: bool = False
-    timed_tour: bool = False
+    timed_tour: bool = True
     time_limit: float | None = 60.0
     mip_gap: float = 0.01
     seed: int = 0

@@ -47,18 +47,20 @@ def plan(world: World, spec, options: PlanOptions | None = None) -> Plan | Infea
                               proof.reason(spec), proof=proof)
     zones = lazy.zones_of(spec) if o.lazy_zones and not o.relax and o.encoding == "compact" else None
     tour = lazy.reference(spec, max(spec.horizon, o.horizon or 0), plan, o) if zones else None
-    if tour is None:
-        return _plan_model(world, spec, o, t0)
     radius = lazy.RADIUS_STEPS * world.vehicle.v_max * world.dt
-    near = lazy.near(spec, zones, tour, radius)
-    for rounds in range(1, lazy.MAX_ROUNDS + 1):
+    near = None if tour is None or zones is None else lazy.near(spec, zones, tour, radius)
+    rounds = 0
+    while True:
+        rounds += 1
+        if rounds > lazy.MAX_ROUNDS:
+            near = None                   # the full model
         result = _plan_model(world, spec, o, t0, near, tour)
         if not isinstance(result, lazy.Violation):
-            if isinstance(result, Plan):
+            if near is not None and isinstance(result, Plan):
                 result.extra["lazy_zones"] = {"rounds": rounds, "pairs": len(near)}
             return result
-        near |= result.pairs | lazy.near(spec, zones, result.trajectory, radius)
-    return _plan_model(world, spec, o, t0, None, tour)   # the full model
+        assert near is not None and zones is not None   # only a restricted model defers rows
+        near = near | result.pairs | lazy.near(spec, zones, result.trajectory, radius)
 
 
 def _plan_model(world: World, spec, o: PlanOptions, t0: float, near: set | None = None,
@@ -114,8 +116,9 @@ class _FirstSolution(Eventhdlr):
             self.time = self.model.getSolvingTime()
 
 
-def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan | Infeasible:
-    """Solve a built model: the Plan (robustness checked independently of the solver) or Infeasible."""
+def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan | Infeasible | lazy.Violation:
+    """Solve a built model: the Plan (robustness checked independently of the solver) or Infeasible;
+    a lazy.Violation when a solution of a model with deferred zone rows breaks one of them."""
     m, o, spec = built.model, built.options, built.spec
     m.setParam("numerics/feastol", FEASTOL)
     if o.objective == "quadratic":

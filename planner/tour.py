@@ -136,9 +136,9 @@ def timed(spec: Spec, steps: int) -> tuple[stl.Formula, dict[str, int]] | None:
     if parts is None or len(parts[0]) < MIN_TARGETS:
         return None
     goals, _ = parts
-    world = spec.world
-    kids = spec.formula.children
-    deadline = {c.child.name: c.b for c in kids if isinstance(c, stl.Eventually)}
+    world, f = spec.world, spec.formula
+    kids = f.children if isinstance(f, stl.And) else (f,)
+    deadline = {c.child.name: c.b for c in kids if isinstance(c, stl.Eventually) and isinstance(c.child, stl.Atom)}
     centres = [np.mean(np.asarray(world.region(g).shape.vertices), axis=0) for g in goals]
     start = np.asarray(world.start.p, float)[:2]
     seq = order(start, centres)
@@ -148,9 +148,12 @@ def timed(spec: Spec, steps: int) -> tuple[stl.Formula, dict[str, int]] | None:
     at = {goals[i]: int(round(cum[j] / cum[-1] * end)) for j, i in enumerate(seq)}
     if any(at[g] > deadline[g] or at[g] < 1 for g in goals):
         return None
-    new = [stl.Eventually(at[c.child.name], at[c.child.name], c.child) if isinstance(c, stl.Eventually) else c
-           for c in kids]
-    return stl.And(tuple(new)), at
+
+    def fix(c: stl.Formula) -> stl.Formula:
+        if isinstance(c, stl.Eventually) and isinstance(c.child, stl.Atom):
+            return stl.Eventually(at[c.child.name], at[c.child.name], c.child)
+        return c
+    return stl.And(tuple(fix(c) for c in kids)), at
 
 
 def timed_path(spec: Spec, at: dict[str, int], steps: int) -> Trajectory:
@@ -158,7 +161,7 @@ def timed_path(spec: Spec, at: dict[str, int], steps: int) -> Trajectory:
     reference of planner.lazy for a timed tour; not a flyable trajectory)."""
     world = spec.world
     ts = [0] + sorted(at.values())
-    names = sorted(at, key=at.get)
+    names = sorted(at, key=lambda g: at[g])
     xy = [np.asarray(world.start.p, float)] + \
         [np.append(np.mean(np.asarray(world.region(g).shape.vertices), axis=0), world.start.p[2]) for g in names]
     k = np.arange(steps + 1)

@@ -25,6 +25,8 @@ from .tour import stitched, timed
 FACTOR = 2
 MIN_BINARIES = 60         # below this SCIP finds an incumbent faster than the coarse solve
 TIMED_STOP = 0.5          # the timed seed stops at half the gap the full model is solved to
+TIMED_MIN_BINARIES = 4000  # measured: below this the stitched tour's seed is faster to the optimum
+TIMED_LAZY = True         # the timed seed is planned with lazy zones (measured: faster)
 
 
 def coarse_formula(f: stl.Formula, factor: int) -> stl.Formula | None:
@@ -50,7 +52,7 @@ def warm_start(built, plan_fn, tour: Trajectory | None = None) -> dict:
     if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
         return {"warm_start": "skipped"}
     t0 = clock(o)
-    if o.timed_tour:
+    if o.timed_tour and built.binaries >= TIMED_MIN_BINARIES:
         seeded = _timed_seed(built, plan_fn, t0)
         if seeded is not None:
             return seeded
@@ -88,7 +90,7 @@ def _timed_seed(built, plan_fn, t0: float) -> dict | None:
     world = spec.world
     stop = -built.stats["gamma_max"] / (1 + TIMED_STOP * o.mip_gap)
     budget = None if o.time_limit is None else max(0.2, o.time_limit / 4)
-    sub = dataclasses.replace(o, warm_start="coarse", lazy_zones=True, timed_tour=False, horizon=built.steps,
+    sub = dataclasses.replace(o, warm_start="coarse", lazy_zones=TIMED_LAZY, timed_tour=False, horizon=built.steps,
                               time_limit=budget, scip_params={**o.scip_params, "limits/primal": stop})
     res = plan_fn(world, Spec(f, world, stl.to_dataset(f), built.steps), sub)
     t1 = clock(o)
