@@ -41,9 +41,8 @@ BEST_BEFORE = {**BEST, "timed_tour": False}
 LARGE = ("random_20t_5z", "random_10t_10z", "random_20t_10z")
 SCALE_ABLATION = [("best before (stitched tour seed)", BEST_BEFORE, None),
                   ("+ timed tour seed (the best now)", {**BEST, "timed_tour": True}, None),
-                  ("+ timed tour seed at every size",
-                   {**BEST, "timed_tour": True, "warmstart.TIMED_MIN_BINARIES": 0},
-                   ("sar3", "sar3_T90", "sar3_T120", "random_5t_5z", "random_10t_5z", "random_5t_10z")),
+                  ("+ timed tour seed with 3 targets too",
+                   {**BEST, "timed_tour": True, "warmstart.TIMED_MIN_TARGETS": 0}, ("sar3", "sar3_T90", "sar3_T120")),
                   ("+ timed tour seed, its zones all built",
                    {**BEST, "timed_tour": True, "warmstart.TIMED_LAZY": False}, LARGE),
                   ("+ lazy zones in the whole model", {**BEST_BEFORE, "lazy_zones": True}, LARGE)]

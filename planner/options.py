@@ -52,9 +52,10 @@ class PlanOptions:
                the steps where the visit-order tour comes near it; a solution that breaks a left-out
                row adds the zones near it and the model is solved again (planner.lazy), so the plan
                is the full model's, with the gap SCIP certifies. False: every zone at every step.
-    timed_tour True: a tour mission's warm start is first the mission with each visit fixed at a
-               step of an even-paced visit-order tour, planned with lazy zones (planner.warmstart);
-               its plan is the full model's first solution. False: the stitched tour's choices only.
+    timed_tour True: the warm start of a tour mission with 5 or more targets is first the mission
+               with each visit fixed at a step of an even-paced visit-order tour, planned with lazy
+               zones (planner.warmstart); its plan is the full model's first solution. False: the
+               stitched tour's choices only.
     time_limit seconds (None: no limit); at the limit the incumbent is returned with its gap. They are
                this process's CPU seconds (SCIP's timing/clocktype 1, unless scip_params says 2), so that
                a machine busy with other work gives the same answer, only later.

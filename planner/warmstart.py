@@ -25,7 +25,8 @@ from .tour import stitched, timed
 FACTOR = 2
 MIN_BINARIES = 60         # below this SCIP finds an incumbent faster than the coarse solve
 TIMED_STOP = 0.5          # the timed seed stops at half the gap the full model is solved to
-TIMED_MIN_BINARIES = 4000  # measured: below this the stitched tour's seed is faster to the optimum
+TIMED_MIN_TARGETS = 5     # measured (docs/benchmarks.md, issue 21, scale): with 3 targets (sar3) the
+                          # stitched tour's seed is as fast or faster, with 5 and more the timed one
 TIMED_LAZY = True         # the timed seed is planned with lazy zones (measured: faster)
 
 
@@ -52,7 +53,7 @@ def warm_start(built, plan_fn, tour: Trajectory | None = None) -> dict:
     if built.binaries < MIN_BINARIES or o.relax or o.encoding != "compact":
         return {"warm_start": "skipped"}
     t0 = clock(o)
-    if o.timed_tour and built.binaries >= TIMED_MIN_BINARIES:
+    if o.timed_tour:
         seeded = _timed_seed(built, plan_fn, t0)
         if seeded is not None:
             return seeded
@@ -84,7 +85,7 @@ def _timed_seed(built, plan_fn, t0: float) -> dict | None:
     model's root certifies it. None when the mission is no tour or the timed one finds nothing."""
     o, spec = built.options, built.spec
     fixed = timed(spec, built.steps)
-    if fixed is None:
+    if fixed is None or len(fixed[1]) < TIMED_MIN_TARGETS:
         return None
     f, _ = fixed
     world = spec.world

@@ -68,7 +68,7 @@ def test_timed_tour_fixes_every_visit_inside_its_deadline():
 
 def test_timed_tour_seed_plans_the_same_mission(monkeypatch):
     inst = I.random_family(4, 3, seed=1)
-    monkeypatch.setattr(warmstart, "TIMED_MIN_BINARIES", 0)
+    monkeypatch.setattr(warmstart, "TIMED_MIN_TARGETS", 0)   # four targets: below the default
     seeded = plan(inst.world, inst.stl, PlanOptions(timed_tour=True))
     stitched = plan(inst.world, inst.stl, PlanOptions(timed_tour=False))
     assert isinstance(seeded, Plan) and isinstance(stitched, Plan)
