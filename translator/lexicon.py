@@ -89,7 +89,7 @@ STAY_IN_VERBS = [
     "keep every leg inside {c}", "stay inside {c} for the entire mission", "fly only within the bounds of {c}",
     "stick inside {c}", "stay inside {c} every moment of the flight", "confine yourself to {c}",
     "restrict all movement to {c}", "operate inside {c} only", "do not depart {c}",
-    "stay in {c} throughout the flight", "route only through {c}", "never wander outside {c}",
+    "stay in {c} throughout the flight", "route only through {c}", "never wander outside {c}", "fly only along {c}",
 ]
 
 STAY_IN_STATEMENTS = [
@@ -155,7 +155,7 @@ AFTER_CUES = {"max": "ceiling", "maximum": "ceiling", "ceiling": "ceiling", "or 
 # into"): cue words right before the region.
 NOT = r"(?:n't|\bnot|\bnever|\bdont)"
 STAY_IN_CUE = (r"(?:\b(?:stay|remain|keep)\s+(?:in|inside|within|to|on|over)|\b(?:fly|be)\s+(?:in|inside|within)|"
-               r"\bstick\s+to|\bconfined\s+to|\bfollow(?:ing)?|\b(?:fly|stay|keep)\s+along|"
+               r"\bstick\s+to|\bconfined\s+to|\bfollow(?:ing)?|\b(?:fly|stay|keep)\s+(?:only\s+)?along|\bonly\s+along|"
                + NOT + r"\s+leave|\binside|\bwithin)\s+(?:the\s+)?")
 KEEP_OUT_CUE = (r"(?:\bavoid(?:ing)?|\b(?:stay|stays|staying|keep|keeping|remain|remaining)\s+"
                 r"(?:out\s+of|clear\s+of|away\s+from)|\bsteer\s+clear\s+of|(?:" + NOT + r"|\bwithout(?:\s+ever)?)"
