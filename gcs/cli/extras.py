@@ -16,7 +16,7 @@ EXTRA_OF = {
     "mavsdk": "gcs", "mcap": "gcs", "mcap_protobuf": "gcs", "foxglove_schemas_protobuf": "gcs", "google": "gcs",
     "PySide6": "gcs", "pyqtgraph": "gcs",
     "pocketsphinx": "speech", "soundfile": "speech", "sounddevice": "speech", "scipy": "speech",
-    "ray": "regress",
+    "ray": "regress", "threadpoolctl": "regress",
 }
 
 

@@ -5,7 +5,10 @@ in any order; a flight's result depends only on its task, so they give the same 
   one SITL at a time. A worker that dies mid-flight is replaced and its flight flown again, up
   to ``retries`` times; after that the flight is an error, never missing.
 - ``RayEngine``: the same function as Ray tasks, on a cluster at an address or on a local one
-  started for the run. Ray retries a task whose worker died (``max_retries``).
+  started for the run (``ray_head``). Ray retries a task whose worker died (``max_retries``).
+
+An engine is a context manager: entered before the missions are planned (a local Ray instance
+comes up meanwhile), left when the suite ends, however it ends.
 """
 from __future__ import annotations
 
@@ -17,8 +20,11 @@ from dataclasses import dataclass, replace
 from multiprocessing.connection import wait
 from typing import Callable
 
+from threadpoolctl import threadpool_limits
+
 from .flights import Outcome, Task, fly_task, unflown
 from .prepare import Prepared
+from .ray_head import RayHead
 from .suite import Cell
 
 RETRIES = 2          # flights flown again after their worker died
@@ -26,6 +32,9 @@ RETRIES = 2          # flights flown again after their worker died
 
 def _worker(conn, prepared: list[Prepared], cells: list[Cell], keep_flights: bool) -> None:
     """A worker process: fly each task sent, one at a time, until told to stop (None)."""
+    # one CPU per worker, as Ray gives its workers (OMP_NUM_THREADS=1): numpy's OpenBLAS would otherwise
+    # start a thread per core in every worker, and on a loaded machine they cost ~20% of the flights per minute
+    threadpool_limits(1)
     while True:
         task = conn.recv()
         if task is None:
@@ -55,6 +64,12 @@ class LocalEngine:
         self.startup_s: float | None = None     # the last run's: until the first flight began
         # test hook: called with (task, pid) when a worker starts a flight
         self.on_start: Callable[[Task, int], None] | None = None
+
+    def __enter__(self) -> "LocalEngine":
+        return self           # the workers start with the flights: a spawned worker is up in well under a second
+
+    def __exit__(self, *exc) -> None:
+        pass
 
     def describe(self) -> dict:
         """The engine as the report names it (kind, workers, retries)."""
@@ -151,6 +166,20 @@ class RayEngine:
         self.cpus = cpus
         self.retries = retries
         self.startup_s: float | None = None     # the last run's: connecting to (or starting) Ray
+        self._head: RayHead | None = None
+
+    def __enter__(self) -> "RayEngine":
+        """With ``local``: start the instance now, in its own processes, so that it comes up while the caller plans."""
+        if self.address == "local" and self._head is None:
+            self._head = RayHead(self.cpus)
+            self._head.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Stop the local instance, every process of it (on an error and on Ctrl-C too)."""
+        head, self._head = self._head, None
+        if head is not None:
+            head.stop()
 
     def describe(self) -> dict:
         """The engine as the report names it (kind, address, CPUs, retries)."""
@@ -162,16 +191,19 @@ class RayEngine:
         workers."""
         import ray
         from ray.exceptions import RayError
+        if not tasks:
+            self.startup_s = 0.0
+            return
+        connected = not ray.is_initialized()
+        own = connected and self._head is None and self.address == "local"     # run() alone, not inside ``with``
+        if own:
+            self.__enter__()
         t0 = time.perf_counter()
-        started = not ray.is_initialized()
-        if started:
-            if self.address == "local":
-                os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")     # a CI machine reports nothing anywhere
-                ray.init(num_cpus=self.cpus, include_dashboard=False, log_to_driver=False, configure_logging=False)
-            else:
-                ray.init(address=self.address, log_to_driver=False, configure_logging=False)
-        self.startup_s = time.perf_counter() - t0
         try:
+            if connected:
+                address = self._head.address() if self._head is not None else self.address
+                ray.init(address=address, log_to_driver=False, configure_logging=False)
+            self.startup_s = time.perf_counter() - t0
             remote = ray.remote(num_cpus=1, max_retries=self.retries)(_fly_indexed)
             p_ref, c_ref = ray.put(prepared), ray.put(cells)      # once to the object store, not per task
             pending = {remote.remote(p_ref, c_ref, t, keep_flights): t for t in tasks}
@@ -185,8 +217,10 @@ class RayEngine:
                         on_done(unflown(t, self.retries + 1,
                                         f"not flown: Ray: {type(e).__name__}: {str(e).splitlines()[0]}"))
         finally:
-            if started:
+            if connected:
                 ray.shutdown()
+            if own:
+                self.__exit__()
 
 
 def _fly_indexed(prepared: list[Prepared], cells: list[Cell], task: Task, keep_flight: bool) -> Outcome:

@@ -45,27 +45,28 @@ def run_suite(suite: Suite, engine, out: Path | None = None, mcap: bool = False,
     """Prepare every mission once, fly every task on the engine, and gather the cases (MCAPs under ``out`` when
     asked)."""
     t0 = time.perf_counter()
-    prepared = []
-    for entry in suite.missions:
-        p = prepare(entry, time_limit)
-        say(f"{entry.name}: " + (p.error or f"planned and compiled ({len(p.compiled.mission.items)} items, predicted "
-                                 f"robustness {p.compiled.robustness:+.2f} m)"
-                                 + (f", repaired to {p.repaired_stl}" if p.repaired_stl else "")))
-        prepared.append(p)
-    tasks = tasks_of(suite, prepared)
-    outcomes: list[Outcome] = []
-    bar = _Progress(len(tasks), progress)
+    with engine:        # a local Ray instance comes up while the missions are planned
+        prepared = []
+        for entry in suite.missions:
+            p = prepare(entry, time_limit)
+            say(f"{entry.name}: " + (p.error or f"planned and compiled ({len(p.compiled.mission.items)} items, "
+                                     f"predicted robustness {p.compiled.robustness:+.2f} m)"
+                                     + (f", repaired to {p.repaired_stl}" if p.repaired_stl else "")))
+            prepared.append(p)
+        tasks = tasks_of(suite, prepared)
+        outcomes: list[Outcome] = []
+        bar = _Progress(len(tasks), progress)
 
-    def done(o: Outcome) -> None:
-        if o.flight is not None and out is not None:
-            write_mcap(out, suite, prepared[o.task.mission], o)
-        outcomes.append(o.without_flight())
-        bar.done(o)
+        def done(o: Outcome) -> None:
+            if o.flight is not None and out is not None:
+                write_mcap(out, suite, prepared[o.task.mission], o)
+            outcomes.append(o.without_flight())
+            bar.done(o)
 
-    try:
-        engine.run(prepared, list(suite.cells), tasks, mcap and out is not None, done)
-    finally:
-        bar.close()
+        try:
+            engine.run(prepared, list(suite.cells), tasks, mcap and out is not None, done)
+        finally:
+            bar.close()
     missing = set(tasks) - {o.task for o in outcomes}
     if missing:      # an engine that loses a flight is a bug: say so rather than report a partial suite
         raise RuntimeError(f"{len(missing)} flights were not accounted for by the {engine.kind} engine")
