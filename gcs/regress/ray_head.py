@@ -117,6 +117,9 @@ class RayHead:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+        deadline = time.monotonic() + LINGER_S      # SIGKILL is delivered asynchronously
+        while head_pids(self.temp_dir) and time.monotonic() < deadline:
+            time.sleep(0.05)
         if self.proc.poll() is None:
             self.proc.wait()
         self.proc = None
