@@ -3,6 +3,7 @@ Ctrl-C at the station, and after the station itself is killed. The independent a
 process tree: every descendant of the station seen while the instance ran (GCS, raylet, workers)
 must be gone afterwards."""
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -122,3 +123,6 @@ def test_a_killed_station_takes_its_ray_instance_with_it(tmp_path):
     proc.communicate()
     left = wait_gone(seen)
     assert left == [], {p: seen[p] for p in left}
+    # what a killed station cannot do itself: remove the head's temp dir (its logs)
+    start = next(c.split() for c in seen.values() if " start --head " in c)
+    shutil.rmtree(start[start.index("--temp-dir") + 1])
