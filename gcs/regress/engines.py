@@ -166,6 +166,7 @@ class RayEngine:
         self.cpus = cpus
         self.retries = retries
         self.startup_s: float | None = None     # the last run's: connecting to (or starting) Ray
+        self.stop_s: float | None = None        # the last run's: stopping the local instance, all its processes
         self._head: RayHead | None = None
 
     def __enter__(self) -> "RayEngine":
@@ -179,7 +180,9 @@ class RayEngine:
         """Stop the local instance, every process of it (on an error and on Ctrl-C too)."""
         head, self._head = self._head, None
         if head is not None:
+            t0 = time.perf_counter()
             head.stop()
+            self.stop_s = time.perf_counter() - t0
 
     def describe(self) -> dict:
         """The engine as the report names it (kind, address, CPUs, retries)."""
