@@ -68,11 +68,12 @@ def ray_daemons(procs: dict[int, str]) -> bool:
 
 def test_an_error_inside_the_suite_stops_the_local_instance_and_all_its_processes():
     engine = RayEngine("local", cpus=1)
+    before = descendants(os.getpid())                # earlier tests' (multiprocessing's resource tracker)
     with pytest.raises(RuntimeError, match="planning failed"):
         with engine:
             head = engine._head
             head.address()                           # up: its daemons run
-            seen = descendants(os.getpid())
+            seen = {p: c for p, c in descendants(os.getpid()).items() if p not in before}
             assert ray_daemons(seen), seen
             raise RuntimeError("planning failed")
     assert alive(seen) == [], {p: seen[p] for p in alive(seen)}     # stopped before ``with`` was left
