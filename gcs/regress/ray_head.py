@@ -72,7 +72,8 @@ class RayHead:
         """Launch the head and return at once: it comes up while the caller does other work."""
         self.temp_dir = Path(tempfile.mkdtemp(prefix="skyspec-ray-"))
         cmd = [str(Path(sys.executable).with_name("ray")), "start", "--head", "--block", "--port", "0",
-               "--include-dashboard=false", "--disable-usage-stats", "--temp-dir", str(self.temp_dir)]
+               "--include-dashboard=false", "--disable-usage-stats", "--temp-dir", str(self.temp_dir),
+               "--node-ip-address", "127.0.0.1"]     # loopback only: nothing of the run listens beyond this machine
         if self.cpus is not None:
             cmd += ["--num-cpus", str(self.cpus)]
         env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", **{MARKER: str(self.temp_dir)})   # CI reports nothing
