@@ -568,7 +568,7 @@ _STEP_TIME = re.compile(r"\b\d+ steps?\b")
 
 
 # Finer than PHASE_CUT: a list's commas and 'and's too ("pit within 100 steps and the gantry within 60").
-_LIST_CUT = re.compile(lexicon.PHASE_CUT.pattern + r"|\s*[,;]\s+|\s+and\s+(?!\d)", re.IGNORECASE)
+_LIST_CUT = re.compile(lexicon.PHASE_CUT.pattern + r"|\s*[,;]\s+(?:and\s+)?|\s+and\s+(?!\d)", re.IGNORECASE)
 
 
 def _phases(text: str, cut: re.Pattern = lexicon.PHASE_CUT) -> list[tuple[str, bool]]:
