@@ -8,8 +8,9 @@ Two diagnoses, raced against each other (the first to answer wins, the other is 
 Before the race, two cheaper answers: ``geometry`` (a task region walled in by safety regions)
 and ``deadline`` (planner.deadlines refutes a top-level F: the proof's few groups are filtered
 alone, and the F's earliest bound is sought from the proof's least open bound on, in a second
-process meanwhile). All end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event,
-and a paragraph for the operator. The planner is imported inside functions: planner's own
+process meanwhile: feasibility solves there, else the relaxed MILP with its taus starting there).
+All end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event, and a
+paragraph for the operator. The planner is imported inside functions: planner's own
 ``__init__`` may import this module.
 """
 from __future__ import annotations
@@ -38,9 +39,9 @@ START = "start"              # pseudo node id of the initial state
 WORKSPACE = "workspace"      # pseudo node id of the workspace box
 _LIMIT_SCALE = 1000.0        # "no vehicle limits" for the filter: every limit times this
 PROOF_DIAGNOSIS = True       # a deadline proof's groups, filtered alone, instead of the race (issue 21)
-PROOF_EARLIEST = True        # earliest bounds from the deadline proof + feasibility solves (issue 21)
+PROOF_EARLIEST = True        # earliest bounds from the deadline proof: feasibility solves, else the MILP from there
+EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP (issue 21)
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
-EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
 
 
@@ -507,20 +508,24 @@ def stretch_safety(spec: Spec, formula: stl.Formula, horizon: int) -> tuple[stl.
 
 
 def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int | None = None,
-                   lambda_p: float = 100.0, lambda_t: float = 100.0, time_limit: float | None = 10.0):
+                   lambda_p: float = 100.0, lambda_t: float = 100.0, time_limit: float | None = 10.0,
+                   tau_min: dict[str, int] | None = None):
     """The smallest relaxation of the given nodes that makes the spec feasible: the encoder's
     slack with the cost of eq. repair_objective, solved lexicographically (the margin is fixed
     at gamma_min and the effort terms are left out here; the exact re-plan of the repaired
     spec optimises them). The tau range grows (10, 20, 40, ...) up to ``tau_cap`` while the
     model is infeasible or a tau sits at the range's end. The relaxed model already sees the
     safety windows stretched to the longest mission the range allows. At the time limit the
-    incumbent is returned (status 'timeout'); the repair's minimality check then lowers it."""
+    incumbent is returned (status 'timeout'); the repair's minimality check then lowers it.
+    ``tau_min``: proven least taus (PlanOptions.tau_min); ranges below them are skipped."""
     from . import plan as planner_plan
     from .options import PlanOptions
     base = options or PlanOptions()
     cap = tau_cap if tau_cap is not None else max(base.tau_max, 2 * spec.horizon, 30)
     temporal = [n for n, m in relax.items() if m == "temporal"]
+    least = dict(tau_min or {})
     ranges = sorted({min(cap, t) for t in (10, 20, 40, 80, 160)} | {cap}) if temporal else [0]
+    ranges = [t for t in ranges if t >= max(least.values(), default=0)] or [cap]
     res = None
     for t in ranges:
         longest = spec.formula
@@ -531,7 +536,7 @@ def min_relaxation(spec: Spec, relax: dict[str, str], options=None, tau_cap: int
         wide_f, _ = stretch_safety(spec, spec.formula, stl.horizon(longest))
         wide = Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f)))
         res = planner_plan(spec.world, wide, dataclasses.replace(
-            base, relax=dict(relax), tau_max=t, lambda_p=lambda_p, lambda_t=lambda_t, encoding="compact",
+            base, relax=dict(relax), tau_max=t, tau_min=least, lambda_p=lambda_p, lambda_t=lambda_t, encoding="compact",
             objective="gamma", gamma_max=base.gamma_min, mip_gap=0.0, time_limit=time_limit))
         if isinstance(res, Plan):
             rel = res.extra.get("relaxation", {})
@@ -559,11 +564,13 @@ def earliest_bounds(spec: Spec, nodes: list[str], options=None, time_limit: floa
     one feasibility solve answers instead of the relaxed MILP."""
     if not nodes:
         return {}, None
+    least = None
     if PROOF_EARLIEST:
         proven = _earliest_by_proof(spec, nodes, options, time_limit)
-        if proven is not None:
+        if isinstance(proven, tuple):
             return proven
-    res = min_relaxation(spec, {n: "temporal" for n in nodes}, options, time_limit=time_limit)
+        least = proven
+    res = min_relaxation(spec, {n: "temporal" for n in nodes}, options, time_limit=time_limit, tau_min=least)
     if not isinstance(res, Plan):
         return {}, None
     rel = res.extra.get("relaxation", {})
@@ -571,13 +578,13 @@ def earliest_bounds(spec: Spec, nodes: list[str], options=None, time_limit: floa
 
 
 def _earliest_by_proof(spec: Spec, nodes: list[str], options, time_limit: float):
-    """(bounds, plan) from the deadline proof (planner.deadlines) when each node is a top-level
-    F whose deadline the reach argument refutes up to a least open bound: no node can end
-    sooner. All nodes at those bounds feasible together: the least bounds, and the smallest
-    total extension. A single node whose least open bound is infeasible is tried a step later,
-    up to EARLIEST_PROBES solves (each infeasible answer is a proof too). The plan's model is the
+    """From the deadline proof (planner.deadlines), when each node is a top-level F whose deadline the
+    reach argument refutes up to a least open bound: no node can end sooner. (bounds, plan) when all
+    nodes at those bounds are feasible together (the least bounds, the smallest total extension); a
+    single node is tried a step later too, up to EARLIEST_PROBES solves. The plan's model is the
     repaired spec's (safety windows that ended at the horizon move with it), so the repair's
-    minimality probe (a step shorter) is already answered. None: the relaxed MILP decides."""
+    minimality probe is answered. Else the least taus the relaxed MILP may start from ({node: tau}:
+    past every bound refuted), or None (no proof: the MILP from 0)."""
     from . import plan as planner_plan
     from .deadlines import least_open_bound
     from .options import PlanOptions
@@ -590,24 +597,23 @@ def _earliest_by_proof(spec: Spec, nodes: list[str], options, time_limit: float)
             return None
         bounds[n] = k
     deadline = time.process_time() + time_limit
-    for tries in range(EARLIEST_PROBES if len(nodes) == 1 else 1):
+    tries = 0
+    while tries < (EARLIEST_PROBES if len(nodes) == 1 else 1) and deadline > time.process_time():
         formula = spec.formula
         for n, k in bounds.items():
             formula = stl.replace_at(formula, n, with_bound(stl.node_at(formula, n), k + tries))
         wide_f, _ = stretch_safety(spec, formula, stl.horizon(formula))
-        left = deadline - time.process_time()
-        if left <= 0:
-            return None
         res = planner_plan(spec.world, Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f))),
-                           _feasibility_options(base, left))
+                           _feasibility_options(base, deadline - time.process_time()))
         if isinstance(res, Plan):
             found = {n: k + tries for n, k in bounds.items()}
             rel = {n: {"tau": k - stl.node_at(spec.formula, n).b, "bound": k} for n, k in found.items()}
             how = "deadline proof" if tries == 0 else "deadline proof and probes"
             return found, dataclasses.replace(res, extra={**res.extra, "relaxation": rel, "minimal_by": how})
         if res.status != "infeasible":
-            return None
-    return None
+            break
+        tries += 1
+    return {n: min(cap, k + tries - stl.node_at(spec.formula, n).b) for n, k in bounds.items()}
 
 
 def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> dict[str, list[str]]:

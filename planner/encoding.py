@@ -214,6 +214,8 @@ class _Encoder:
             ds = [self.binary(f"tau[{nid}]_{j + 1}", obj=self.o.lambda_t) for j in range(T)]
             for j in range(1, T):
                 self.cons(ds[j] <= ds[j - 1], "tau_order", nid)
+            for d in ds[:self.o.tau_min.get(nid, 0)]:     # a proven lower bound: those steps are taken
+                self.m.chgVarLb(d, 1.0)
             self.taus[nid] = ds
             self.tau_sign[nid] = 1 if (_is_disjunctive(node, self._negated(nid)) or isinstance(node, stl.Until)) else -1
         return self.taus[nid]

@@ -43,6 +43,8 @@ class PlanOptions:
                'temporal' on F/U extends the upper bound by tau in [0, tau_max], on G it shortens
                the window by tau; 'predicate' adds one slack per atom (the atoms under a temporal
                node), Plan.extra['relaxation'] is keyed by those atom ids. Never on safety nodes.
+    tau_min    {node_id: steps}: a temporal relaxation's least tau, a bound proven below it
+               (diagnosis: every shorter deadline refuted); the solver then starts there.
     warm_start True: a visit-order tour (F-target conjunctions) or a solve on a 2*dt grid seeds
                SCIP's choices, and (P1) with an effort term is seeded by the -gamma solve first;
                'coarse' (the default): the tour / grid seed only; False: SCIP alone.
@@ -83,6 +85,7 @@ class PlanOptions:
     threads: int = 1
     horizon: int | None = None
     relax: dict = field(default_factory=dict)
+    tau_min: dict = field(default_factory=dict)
     lambda_p: float = 10.0     # > 1 (and lambda_t > gamma's range) keeps repairs minimal: no slack or
     lambda_t: float = 10.0     # extra step pays for itself through a larger margin gamma
     tau_max: int = 10
@@ -120,6 +123,9 @@ class PlanOptions:
         for nid, mode in self.relax.items():
             if mode not in ("temporal", "predicate"):
                 bad(f"relax[{nid!r}]", mode, "'temporal' or 'predicate'")
+        for nid, t in self.tau_min.items():
+            if self.relax.get(nid) != "temporal" or not isinstance(t, int) or not 0 <= t <= self.tau_max:
+                bad(f"tau_min[{nid!r}]", t, "steps in [0, tau_max] of a node relaxed 'temporal'")
         if self.fast_path not in (True, False):
             bad("fast_path", self.fast_path, "True or False")
         for name in ("lazy_zones", "timed_tour"):

@@ -246,12 +246,13 @@ def _amounts(plan: Plan) -> _Amounts:
 def certified_minimal(spec: Spec, relaxed: Plan) -> str | None:
     """What already proves every one-step-tighter probe infeasible, or None (each is solved):
     'deadline proof' (and probes) when the relaxed plan's bounds come from
-    diagnosis._earliest_by_proof (the proof, or the diagnosis' own solves, refute each bound a
-    step shorter, on the repaired spec's model); 'relaxed optimum' when the relaxed solve relaxed time bounds only,
+    diagnosis._earliest_by_proof (the proof, or the diagnosis' own solves on the repaired spec's
+    model, refute each bound a step shorter); 'relaxed optimum' when the relaxed solve relaxed time bounds only,
     SCIP proved its minimum total extension optimal (gap 0), and its model is the original
     formula on the original horizon (no safety window stretched, no step added), so with one
     tau a step shorter and the others kept it is the probe's model exactly, at a cost
-    lambda_t lower than the proven minimum."""
+    lambda_t lower than the proven minimum (a tau at its PlanOptions.tau_min: the step below
+    was refuted by the deadline proof or the diagnosis' solve on the same model)."""
     if not CERTIFY_PROBES:
         return None
     rel = relaxed.extra.get("relaxation", {})

@@ -4,6 +4,7 @@ from __future__ import annotations
 import pytest
 
 from skyspec.missions import stl
+from skyspec.missions.errors import InputError
 from skyspec.missions.spec import Spec, bind
 from skyspec.missions.world import load_mission
 from skyspec.planner.diagnosis import diagnose, events, geometric_diagnosis, is_feasible, with_bound
@@ -158,3 +159,12 @@ def test_an_earliest_bound_at_the_end_of_the_first_tau_range_takes_one_relaxed_s
     assert earliest == {"0.1": 22} and relaxed.status == "optimal" and relaxed_solves == [10]
     assert is_feasible(_with_bound(spec, "0.1", 22)) is True
     assert is_feasible(_with_bound(spec, "0.1", 21)) is False
+
+
+def test_relaxed_milp_from_a_proven_least_tau_finds_the_same_earliest_bound(task3):
+    from skyspec.planner.diagnosis import min_relaxation
+    from skyspec.planner.options import PlanOptions
+    from_proof = min_relaxation(task3, {"0.1": "temporal"}, tau_min={"0.1": 2})    # 22 s refuted below 23
+    assert from_proof.extra["relaxation"]["0.1"] == {"tau": 3, "bound": 23}
+    with pytest.raises(InputError, match="tau_min"):      # only on a node relaxed in time
+        PlanOptions(tau_min={"0.1": 2}).validate()
