@@ -592,7 +592,7 @@ def _earliest_by_proof(spec: Spec, nodes: list[str], options, time_limit: float)
     cap = max(base.tau_max, 2 * spec.horizon, 30)
     bounds = {}
     for n in nodes:
-        k = least_open_bound(spec, base, n, stl.node_at(spec.formula, n).b + cap)
+        k = least_open_bound(spec, base, n, stl.temporal_at(spec.formula, n).b + cap)
         if k is None:
             return None
         bounds[n] = k
@@ -601,19 +601,19 @@ def _earliest_by_proof(spec: Spec, nodes: list[str], options, time_limit: float)
     while tries < (EARLIEST_PROBES if len(nodes) == 1 else 1) and deadline > time.process_time():
         formula = spec.formula
         for n, k in bounds.items():
-            formula = stl.replace_at(formula, n, with_bound(stl.node_at(formula, n), k + tries))
+            formula = stl.replace_at(formula, n, with_bound(stl.temporal_at(formula, n), k + tries))
         wide_f, _ = stretch_safety(spec, formula, stl.horizon(formula))
         res = planner_plan(spec.world, Spec(wide_f, spec.world, spec.text, max(spec.horizon, stl.horizon(wide_f))),
                            _feasibility_options(base, deadline - time.process_time()))
         if isinstance(res, Plan):
             found = {n: k + tries for n, k in bounds.items()}
-            rel = {n: {"tau": k - stl.node_at(spec.formula, n).b, "bound": k} for n, k in found.items()}
+            rel = {n: {"tau": k - stl.temporal_at(spec.formula, n).b, "bound": k} for n, k in found.items()}
             how = "deadline proof" if tries == 0 else "deadline proof and probes"
             return found, dataclasses.replace(res, extra={**res.extra, "relaxation": rel, "minimal_by": how})
         if res.status != "infeasible":
             break
         tries += 1
-    return {n: min(cap, k + tries - stl.node_at(spec.formula, n).b) for n, k in bounds.items()}
+    return {n: min(cap, k + tries - stl.temporal_at(spec.formula, n).b) for n, k in bounds.items()}
 
 
 def blocked_events(spec: Spec, conflicts, resolution: float | None = None) -> dict[str, list[str]]:
@@ -880,7 +880,7 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
                 if op in ("F", "U") and nid not in task_ops:
                     task_ops.append(nid)
                     break
-    if ahead is not None and task_ops == [proof.node_id]:
+    if ahead is not None and proof is not None and task_ops == [proof.node_id]:
         earliest, relaxed = ahead.result()
     else:
         if ahead is not None:
