@@ -216,8 +216,7 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
                       f"speed limits, which are kept for all of it")
-        elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None or \
-                (r := _read_by_phases(reader, model_text, lifted, world, floors, _LIST_CUT)) is not None:
+        elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
                       f"its own, a part that comes after another from that one's deadline")
         else:
@@ -567,17 +566,13 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
 _STEP_TIME = re.compile(r"\b\d+ steps?\b")
 
 
-# Finer than PHASE_CUT: a list's commas and 'and's too ("pit within 100 steps and the gantry within 60").
-_LIST_CUT = re.compile(lexicon.PHASE_CUT.pattern + r"|\s*[,;]\s+(?:and\s+)?|\s+and\s+(?!\d)", re.IGNORECASE)
-
-
-def _phases(text: str, cut: re.Pattern = lexicon.PHASE_CUT) -> list[tuple[str, bool]]:
+def _phases(text: str) -> list[tuple[str, bool]]:
     """The parts of ``text`` that each carry a time of their own, and whether each starts after the one
     before ('then', 'after that', a return home). A part with no time belongs to the part after it
     ("area 2, then area 3, then area 1, finished by 150 steps" is one part), unless it only keeps the
     vehicle out, in, or within a limit ("Stay above 25 m.")."""
     pieces, last, after = [], 0, False
-    for m in [*cut.finditer(text), None]:
+    for m in [*lexicon.PHASE_CUT.finditer(text), None]:
         piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
         if piece:
             pieces.append((piece, after or bool(lexicon.RETURN.match(piece))))
@@ -614,14 +609,12 @@ def _constraints(piece: str, floors: dict[int, float] | None = None) -> list[stl
             *(b for _, _, bounds in limits for b in bounds)]
 
 
-def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict,
-                    cut: re.Pattern = lexicon.PHASE_CUT):
+def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
     """A reading refused where the instruction has parts with times of their own ("hover over A for
     15 s, done by 80 s, then back home by 120 s"): each part read on its own, a part said to come after
     the one before starting at that one's deadline, and what the parts keep for the whole mission kept
-    until its end. Checked against the whole instruction like any reading; None when it cannot be read so.
-    ``cut``: where parts end (_LIST_CUT: a list's items with deadlines of their own, too)."""
-    parts = _phases(text, cut)
+    until its end. Checked against the whole instruction like any reading; None when it cannot be read so."""
+    parts = _phases(text)
     if world is None or len(parts) < 2:
         return None
     tasks: list[stl.Formula] = []
