@@ -72,6 +72,8 @@ def test_more_ways_to_say_keep_out(said):
 def test_spoken_choice_and_minute_forms_are_read_plainly():
     text, notes = lexicon.spell_out("north shore or the intake tower, one of the two, inside 150 seconds")
     assert text == "north shore or the intake tower, inside 150 seconds" and notes
+    said = "get to one of the two lookout towers within two minutes"     # the choice itself: kept
+    assert lexicon.spell_out(said)[0] == said
     text, _ = lexicon.spell_out("home between minute three and minute 4")
     assert text == "home between three minutes and 4 minutes"
     for said in ("pit within a minute thirty", "valve house, any order, one minute thirty"):   # 90 s, not 30 min

@@ -297,7 +297,8 @@ _ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit
 
 # Spoken forms of a choice and of a time: "A or B, one of the two," says the 'or' again; "by minute four"
 # is "by four minutes".
-_ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b", re.IGNORECASE)
+_ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|$))", re.IGNORECASE)   # an aside only:
+# "one of the two lookout towers" names the choice itself
 _MINUTE_N = re.compile(r"\b(by|at|until|till|before|from|between|and|after|to|past)\s+minute\s+(\d+|one|two|three|"
                        r"four|five|six|seven|eight|nine|ten|eleven|twelve|fifteen|twenty|thirty)\b", re.IGNORECASE)
 # (only after a word that says when: "a minute thirty" is ninety seconds)
