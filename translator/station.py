@@ -476,8 +476,8 @@ _HEIGHT_BAND = re.compile(rf"\bbetween\s+(?P<a>\d+)(?:\s*{_M})?\s+and\s+(?P<b>\d
 def limit_clauses(text: str, floors: dict[int, float]) -> list[tuple[int, int, tuple[stl.Linear, ...]]]:
     """(start, end, bounds) of each clause that says one height or speed limit and nothing else (no
     region, no time): "stay above 24 m", "max 4 m/s", "at more than 40 m altitude", "between 15 and 45 m
-    altitude" (a floor and a ceiling). A floor that
-    `to_metric` rounded down is rounded up again; a speed bounds both horizontal axes both ways."""
+    altitude" (a floor and a ceiling). A floor that `to_metric` rounded down is rounded up again; a speed
+    bounds both horizontal axes both ways."""
     out, last = [], 0
     for cut in [*_CLAUSE_CUT.finditer(text), None]:
         s, e = last, (cut.start() if cut else len(text))
@@ -658,8 +658,8 @@ def _check_shape(raw: stl.Formula) -> None:
     """Shapes no operator's mission has (the dataset and every convention the model was taught
     negate only a region, give every window a length, never offer a region as a choice with
     itself, never wait for a region before entering that same region, never visit a region twice
-    from the same time): a reading of that shape
-    is the model lost in the sentence, however well-formed the formula."""
+    from the same time): a reading of that shape is the model lost in the sentence, however
+    well-formed the formula."""
     def bad(why: str):
         return Misreading(f"the translation {why}", raw, "an instruction the translator reads whole; try rephrasing it")
     for _, n in stl.walk(raw):
