@@ -317,9 +317,9 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
     return _RE.sub(sub, text), notes
 
 
-# A length unit right before "a second" / "an hour": the duration is the speed's "per".
-_PER = re.compile(r"\b(?:m|metres?|meters?|km|kilomet(?:re|er)s?|miles?|feet|foot|ft|nautical\s+miles?)\s+$",
-                  re.IGNORECASE)
+# A length unit right before "a second" / "an hour" (a speed unit of _TO_MS): the duration is the speed's "per".
+_PER = re.compile(r"\b(?:" + _alternatives({re.split(r"\s+an?\s+", u)[0] for u in _TO_MS if re.search(r"\san?\s", u)})
+                  + r")\s+$", re.IGNORECASE)
 
 # A sign or word right before a duration makes it negative ("within -5 seconds", "minus 3 steps");
 # a dash after a number is a range ("5-10 s"), a dash before a space punctuation ("the goal - 130 s").
