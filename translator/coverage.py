@@ -83,5 +83,13 @@ def left_over(text: str, atoms: list[str]) -> list[tuple[str, bool]]:
             k -= 1
         lead = [w.group().lower() for w in words[max(0, k - 1):k + 1] if _same_clause(text, w, m)]
         placed = bool(lead) and (lead[-1] in _LEADERS or " ".join(lead[-2:]) in _LEADERS)
-        out.append((m.group(), placed))
+        listed = _LISTED_BEFORE.match(text, m.end()) or _LISTED_AFTER.search(text, 0, m.start())
+        out.append((m.group(), placed or bool(listed)))
     return out
+
+
+# A word named in one list or sequence with a region ("windsock first then <region>", "the walled garden and
+# the <region>", "<region> or the old mill") stands where a region does: a place the world lacks.
+_PH = r"[a-z]+_\d+\b"
+_LISTED_BEFORE = re.compile(r"\s*(?:first\s+)?,?\s*(?:and|or|then|&)\s+(?:then\s+)?(?:the\s+)?" + _PH, re.IGNORECASE)
+_LISTED_AFTER = re.compile(r"(?<![\w-])" + _PH + r"\s*,?\s+(?:and|or|then)\s+(?:then\s+)?(?:the\s+)?$", re.IGNORECASE)

@@ -364,6 +364,12 @@ def ambiguous(text: str, world: World, max_words: int = 5) -> AmbiguousRegionErr
     return None
 
 
+# A one-word name that is also a verb of the mission language, used as that verb.
+VERB_USE = re.compile(r"(?:keep|hold|stay|stand|hover|climb|return|watch)\s+(?:well\s+)?(?:away|clear|out|off|to|inside|"
+                       r"within|below|above|under|over|in|on|at|low|high|slow|back|an\s+eye|it|your|the\s+speed|"
+                       r"the\s+height|the\s+altitude|altitude|height|speed|there|position|steady)\b", re.IGNORECASE)
+
+
 def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int, int]]:
     """Every run of words of ``text`` that grounds in ``world`` -> its character span."""
     words = [(m.group().rstrip("./"), m.start()) for m in _WORDS.finditer(text)]
@@ -371,6 +377,8 @@ def mentions(text: str, world: World, max_words: int = 5) -> dict[str, tuple[int
     for i in range(len(words)):
         for j in range(i + 1, min(len(words), i + max_words) + 1):
             name = " ".join(w for w, _ in words[i:j])
+            if j == i + 1 and VERB_USE.match(text, words[i][1]):
+                continue
             try:
                 resolve(name, world, suggest=False)
             except InputError:

@@ -181,8 +181,11 @@ class Recogniser:
     """``said(text) -> set of names`` that the text puts in one of ``templates``' slot (or right
     after ``cue``); names are the station's placeholders ('nofly_1'). ``spans(text)`` says where."""
 
-    def __init__(self, templates: list[str], slot: str, cue: str | None = None, name: str = r"[a-z]+_\d+"):
-        self.pats = []
+    def __init__(self, templates: list[str], slot: str, cue: str | None = None, name: str = r"[a-z]+_\d+",
+                 lists: bool = False):
+        self.pats, self.name = [], name
+        self.lists = re.compile(r"(?:(?:\s*,\s*|\s*,?\s+(?:and|or|&)\s+)(?:the\s+)?" + name + r"\b)+",
+                                re.IGNORECASE) if lists else None
         for t in templates:
             before, after = t.split("{" + slot + "}")
             # a statement that starts with the name ("{c} only", "{a} is off limits") starts a clause
@@ -195,7 +198,14 @@ class Recogniser:
             self.pats.append(re.compile(cue + r"(?P<r>" + name + r")\b" + _THROUGHOUT, re.IGNORECASE))
 
     def __call__(self, text: str) -> set[str]:
-        return {m.group("r") for p in self.pats for m in p.finditer(text)}
+        out = set()
+        for p in self.pats:
+            for m in p.finditer(text):
+                out.add(m.group("r"))
+                if self.lists:      # "keep clear of A and the B": each region of the list
+                    more = self.lists.match(text, m.end("r"))
+                    out |= set(re.findall(self.name, more.group())) if more else set()
+        return out
 
     def spans(self, text: str) -> list[tuple[int, int, str]]:
         """(start, end, name) of each phrase that says it, the longest where they overlap."""
@@ -211,7 +221,7 @@ class Recogniser:
         return out
 
 
-keeps_out = Recogniser(KEEP_OUT_VERBS + KEEP_OUT_STATEMENTS, "a", KEEP_OUT_CUE)
+keeps_out = Recogniser(KEEP_OUT_VERBS + KEEP_OUT_STATEMENTS, "a", KEEP_OUT_CUE, lists=True)
 keeps_in = Recogniser(STAY_IN_VERBS + STAY_IN_STATEMENTS, "c", STAY_IN_CUE)
 
 
@@ -222,7 +232,10 @@ ANY_ORDER = ("in any order", "any order", "order up to you", "order is up to you
              "at your discretion", "sequence is up to you", "sequence up to you", "sequence doesn't matter",
              "sequence does not matter", "whatever sequence", "in no particular sequence", "order is not important",
              "any sequence", "whichever order", "whichever sequence", "no set order", "no specific order",
-             "order not important", "order is flexible", "flexible order", "order of your choosing")
+             "order not important", "order is flexible", "flexible order", "order of your choosing",
+             "order's up to you", "order's your call", "you pick the order", "you choose the order",
+             "your call on the order", "don't mind the order", "don't mind which order", "doesn't matter which order",
+             "any way round", "whichever way round")
 # Words that say the visits go in the order named.
 IN_ORDER = re.compile(r"\bin\s+(?:that|this|the\s+given|the\s+listed|the\s+same)\s+(?:exact\s+)?(?:order|sequence)\b|"
                       r"\bin\s+(?:exact\s+|strict\s+)?(?:order|sequence)\b(?!\s+(?:to|for)\b)|\bone\s+after\s+(?:the\s+)?other\b",

@@ -24,7 +24,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import World, name_key
 
-from .grounding import LEAD, Grounded, grounds, group_kind, resolve, singular
+from .grounding import LEAD, VERB_USE, Grounded, grounds, group_kind, resolve, singular
 
 TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
        "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",
@@ -78,6 +78,8 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 continue      # "all the rescue areas": the group phrase is read from the words after
             if _runs_on(text, words, j, j - i - lead, g):
                 continue      # "the fish farm cages": a part of "fish pass" that runs on names something else
+            if j == i + 1 and VERB_USE.match(text, words[i][1]):
+                continue      # "keep away from the mews" in a world with a keep: the verb, not the region
             # "the library": the article stays in the text (also where the world's alias has it, "the pit")
             s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
             found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group, g.typo_of)))

@@ -219,6 +219,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
                       f"its own, a part that comes after another from that one's deadline")
+        elif (r := _read_list_as_one(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); the regions listed together were read as one, "
+                      f"what it says of them kept for each")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -319,8 +322,68 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
 
 
 def _as_said(f: stl.Formula, text: str) -> stl.Formula:
-    """The model's reading with what the words settle put the way they say it (see the two below)."""
-    return _arrive_then_hold(_until_restated(f, text), text)
+    """The model's reading with what the words settle put the way they say it (see the four below)."""
+    return _then_as_until(_window_as_said(_arrive_then_hold(_until_restated(f, text), text), text), text)
+
+
+def _tasks(f: stl.Formula) -> list[stl.Formula]:
+    return list(f.children if isinstance(f, stl.And) else (f,))
+
+
+def _conj(kids: list[stl.Formula]) -> stl.Formula:
+    return kids[0] if len(kids) == 1 else stl.And(tuple(kids))
+
+
+_WINDOW = re.compile(r"\b(?:between\s+(?:the\s+)?|from\s+)?(?P<a>\d+)\s+steps?\s+(?:and|to|until|till)\s+(?P<b>\d+)\s+steps?\b",
+                     re.IGNORECASE)
+
+
+def _window_as_said(f: stl.Formula, text: str) -> stl.Formula:
+    """"Back at home between 160 and 220 s": the visit that ends at 220 starts at 160, where the model
+    started it at the deadline before it (or at 0). A visit of the same region by the window's start
+    that the words do not name a second time is the model's doubling of that one visit, and goes."""
+    kids = _tasks(f)
+    for m in _WINDOW.finditer(text):
+        a, b = int(m.group("a")), int(m.group("b"))
+        ending = [i for i, k in enumerate(kids) if isinstance(k, stl.Eventually) and k.b == b]
+        if not 0 < a < b or len(ending) != 1:
+            continue
+        k = kids[ending[0]]
+        kids[ending[0]] = stl.Eventually(a, b, k.child)
+        if isinstance(k.child, stl.Atom) and len(re.findall(rf"\b{re.escape(k.child.name)}\b", text)) == 1:
+            kids = [x for x in kids if x != stl.Eventually(0, a, k.child)]
+    return _conj(kids)
+
+
+_ORDER_SAID = re.compile(r"\b(?:then|after|afterwards|before|first|once|followed|next|later|until|till)\b", re.IGNORECASE)
+
+
+def _then_as_until(f: stl.Formula, text: str) -> stl.Formula:
+    """"A by 50 s, then B by 110 s": the model (and the reading by parts) may write B's visit as the
+    window after A's deadline (F[50:110](B)), the way a return home is written. Every convention the
+    operators' missions are labelled by writes a visit that comes after another as the wait for it,
+    (~B) U[0:50] (A) & F[0:110](B); a return home (and a window the words give) keeps its window."""
+    kids = _tasks(f)
+    if not _ORDER_SAID.search(text):
+        return f
+    windows = {int(m.group("a")) for m in _WINDOW.finditer(text)}
+    changed = True
+    while changed:
+        changed = False
+        for i, k in enumerate(kids):
+            if not (isinstance(k, stl.Eventually) and k.a > 0 and isinstance(k.child, stl.Atom)
+                    and not k.child.name.startswith("home_") and k.a not in windows):
+                continue
+            before = [j for j, x in enumerate(kids) if isinstance(x, stl.Eventually) and x.a == 0 and x.b == k.a
+                      and isinstance(x.child, stl.Atom) and x.child != k.child]
+            if len(before) != 1:
+                continue
+            j = before[0]
+            kids[j] = stl.Until(0, k.a, stl.Not(k.child), kids[j].child)
+            kids[i] = stl.Eventually(0, k.b, k.child)
+            changed = True
+            break
+    return _conj(kids)
 
 
 def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
@@ -644,12 +707,49 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
         return None
     kept = list(dict.fromkeys(kept))
     limits = tuple(k for k in kept if isinstance(k, stl.Linear))
-    raw = stl.And((*tasks, *(stl.Always(0, end, k) for k in kept)))
+    raw = _then_as_until(stl.And((*tasks, *(stl.Always(0, end, k) for k in kept))), text)
     d = replace(decoded[0], formula=raw, think=" ; ".join(x.think for x in decoded if x.think),
                 forward_calls=sum(x.forward_calls for x in decoded))
     try:
         formula, groundings, added = ground(raw, world, lifted.regions)
         return _checked(d, raw, formula, groundings, added, text, lifted, world, floors, limits)
+    except InputError:
+        return None
+
+
+_AND_LIST = re.compile(r"(?:the\s+)?(?P<first>[a-z]+_\d+)\b(?P<rest>(?:\s*,\s*(?:the\s+)?[a-z]+_\d+\b)*\s*,?\s+"
+                       r"(?:and|&|plus|as\s+well\s+as)\s+(?:the\s+)?[a-z]+_\d+\b)")
+_NOT_A_PLAIN_LIST = re.compile(r"\b(?:either|or|between|whichever|one\s+of)\b", re.IGNORECASE)
+
+
+def _read_list_as_one(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction names regions in one list ("hangar 1 and the radar dome
+    within 90 s", "both towers"): the list read as its first region, and what the reading says of that
+    region said of each region of the list. Only a plain list: no order said ('then', 'first') and no
+    choice ('or', 'either'), which a copy would turn into a coverage. Checked against the whole
+    instruction like any reading; None when it cannot be read so."""
+    lists = list(_AND_LIST.finditer(text))
+    if world is None or len(lists) != 1 or _ORDER_SAID.search(text) or _NOT_A_PLAIN_LIST.search(text) \
+            or lexicon.IN_ORDER.search(text):
+        return None
+    m = lists[0]
+    first, others = m.group("first"), re.findall(r"[a-z]+_\d+\b", m.group("rest"))
+    if first in others or len(set(others)) != len(others):
+        return None
+    one = text[:m.start("first")] + first + text[m.end():]
+    alone = replace(lifted, text=one, regions={ph: g for ph, g in lifted.regions.items() if ph not in others})
+    try:
+        r = _read(reader(one), one, alone, world, floors)
+    except InputError:
+        return None
+    if first not in stl.atoms(r.raw):
+        return None
+    kids = _tasks(r.raw)
+    copied = [stl.rename_atoms(k, {first: o}) for o in others for k in kids if first in stl.atoms(k)]
+    raw = _conj(list(dict.fromkeys([*kids, *copied])))
+    try:
+        formula, groundings, added = ground(raw, world, lifted.regions)
+        return _checked(r.decoded, raw, formula, groundings, added, text, lifted, world, floors)
     except InputError:
         return None
 
@@ -663,8 +763,8 @@ def _check_shape(raw: stl.Formula) -> None:
     def bad(why: str):
         return Misreading(f"the translation {why}", raw, "an instruction the translator reads whole; try rephrasing it")
     for _, n in stl.walk(raw):
-        if isinstance(n, stl.Not) and not isinstance(n.child, (stl.Atom, stl.Linear)):
-            raise bad("negates a whole clause")
+        if isinstance(n, stl.Not) and not isinstance(n.child, stl.Atom):
+            raise bad("negates a height or speed bound" if isinstance(n.child, stl.Linear) else "negates a whole clause")
         if isinstance(n, (stl.Eventually, stl.Always, stl.Until)) and n.a >= n.b:
             raise bad(f"gives a time window of no length ([{n.a:g}:{n.b:g}])")
         if isinstance(n, (stl.Or, stl.And)) and len(set(n.children)) < len(n.children):

@@ -24,10 +24,12 @@ _WORD_UNIT = r"(?P<wu>" + _UNIT_WORDS + ")"
 _QTY = (r"(?:(?P<q>\d+(?:\.\d+)?)[\s-]?" + _UNIT + "|(?P<w>" +
         "|".join(sorted(map(re.escape, _WORDS), key=len, reverse=True)) + r")[\s-]+(?:(?:full|whole|good|solid)\s+)?"
         + _WORD_UNIT + ")")
-# "a minute and a half", "two and a half minutes": the whole count plus a half.
+# "a minute and a half", "two and a half minutes", "a minute and a quarter": the whole count plus the part.
 _COUNT = r"\d+|" + "|".join(sorted((re.escape(w) for w, v in _WORDS.items() if v >= 1), key=len, reverse=True))
-_HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+a\s+half\s+(?P<hu>" + _UNIT_WORDS + r")|(?P<hn2>" + _COUNT +
-         r")\s+(?P<hu2>" + _UNIT_WORDS + r")\s+and\s+a\s+half)")
+_PARTS = {"a half": 0.5, "a quarter": 0.25, "three quarters": 0.75, "3 quarters": 0.75}
+_PART = "(?P<{}>" + "|".join(p.replace(" ", r"\s+") for p in _PARTS) + ")"
+_HALF = (r"(?:(?P<hn>" + _COUNT + r")\s+and\s+" + _PART.format("hp") + r"\s+(?P<hu>" + _UNIT_WORDS + r")|(?P<hn2>"
+         + _COUNT + r")\s+(?P<hu2>" + _UNIT_WORDS + r")\s+and\s+" + _PART.format("hp2") + ")")
 # A clock time in minutes ("by minute 8", "between minute 6 and minute 9"): that many minutes from the start.
 _CLOCK = r"minute\s+(?P<cn>\d+(?:\.\d+)?)(?![\s-]*(?:s|secs?|seconds?|mins?|minutes?|h|hrs?|hours?)\b)"
 # "1 minute 30 seconds", "one minute thirty" (a bare count only at the end of a clause): one duration.
@@ -217,7 +219,7 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
 # A time with no unit ("RTB by 9", "water tower in 5"), said where a deadline goes and ending its clause.
 _ANY_UNIT = _alternatives([*_SCALE, "steps", "step", *_TO_SI, *_TO_MS, "percent", "am", "pm", "o'clock"])
 _BARE_TIME = re.compile(r"\b(?P<cue>by|within|inside(?:\s+of)?|in(?:\s+under|\s+less\s+than)?|before|no\s+later\s+than)\s+"
-                        r"(?P<n>\d+(?:\.\d+)?)(?![\w/%:-])(?!\.\d)(?!\s*(?:and\s+a\s+half|(?:" + _ANY_UNIT + r")(?![\w/])))"
+                        r"(?P<n>\d+(?:\.\d+)?)(?![\w/%:-])(?!\.\d)(?!\s*(?:and\s+(?:a\s+half|a\s+quarter|(?:three|3)\s+quarters)|(?:" + _ANY_UNIT + r")(?![\w/])))"
                         r"(?=\s*(?:[,;:!?)]|\.(?!\d)|$|\s(?:then|and|after|while|with|max|maximum|tops|latest|at\s+the\s+latest|"
                         r"over|out|please|or|so)\b))", re.IGNORECASE)
 
@@ -256,22 +258,33 @@ def bare_times(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[s
 # "between 60 and 120 seconds", "5-10 min", "from 2 to 3 minutes": the unit said once belongs to both ends
 # ("between 1 and 2 minutes" must not leave a bare 1 for the model to read as one step); a dash with spaces
 # round it is punctuation ("pad 4 - 8 minutes tops").
-_TIME_RANGE = re.compile(r"(?<![\w.])(?:(?P<between>between\s+)(?P<a1>\d+(?:\.\d+)?)\s+and\s+|(?P<a2>\d+(?:\.\d+)?)"
+_TIME_RANGE = re.compile(r"(?<![\w.])(?:(?P<between>between\s+(?:the\s+)?)(?P<a1>\d+(?:\.\d+)?)\s+and\s+|(?P<a2>\d+(?:\.\d+)?)"
                          r"(?P<conn>-|\s+to\s+))(?P<b>\d+(?:\.\d+)?)\s*(?P<u>" + _UNIT_WORDS + r"|s|h)(?![\w/])",
                          re.IGNORECASE)
+
+
+# "back between minutes 8 and 10": the unit said before both ends
+_UNIT_FIRST_RANGE = re.compile(r"\bbetween\s+(?:the\s+)?(?P<u>" + _UNIT_WORDS + r")\s+(?P<a>\d+(?:\.\d+)?)\s+(?P<conn>and|to)\s+"
+                               r"(?P<b>\d+(?:\.\d+)?)\b(?!\s*(?:" + _UNIT_WORDS + r"|s|h)(?![\w/]))", re.IGNORECASE)
 
 
 def _time_ranges(text: str, keep: list[tuple[int, int]]) -> tuple[str, list[tuple[int, int]]]:
     """Say the unit at both ends of each time range ("5-10 min": "5 min to 10 min"); ``keep`` spans
     (region names) are moved along."""
     edits = []         # (start, end, new words) in the text as given
+    for m in _UNIT_FIRST_RANGE.finditer(text):
+        if not any(s <= m.start() < e for s, e in keep):
+            edits.append((m.start("u"), m.end(), f"{m.group('a')} {m.group('u')} {m.group('conn')} {m.group('b')} "
+                          f"{m.group('u')}"))
     for m in _TIME_RANGE.finditer(text):
+        if any(s < m.end() and m.start() < e for s, e, _ in edits):
+            continue
         a = "a1" if m.group("a1") else "a2"
         if any(s <= m.start(a) < e for s, e in keep):
             continue
         dash = a == "a2" and "-" in m.group("conn")
         edits.append((m.end(a), m.end("conn") if dash else m.end(a), " " + m.group("u") + (" to " if dash else "")))
-    for start, end, new in reversed(edits):
+    for start, end, new in sorted(edits, reverse=True):
         text = text[:start] + new + text[end:]
     moved = lambda i: i + sum(len(new) - (end - start) for start, end, new in edits if end <= i)
     return text, [(moved(s), moved(e)) for s, e in keep]
@@ -299,7 +312,8 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
         elif m.group("cn"):
             qty, unit = float(m.group("cn")), "minutes"
         elif half:
-            qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + 0.5
+            part = " ".join((m.group("hp") or m.group("hp2")).lower().split())
+            qty = (float(half) if half.isdigit() else _WORDS[half.lower()]) + _PARTS[part]
             unit = m.group("hu") or m.group("hu2")
         else:
             qty = float(m.group("q")) if m.group("q") else _WORDS[m.group("w").lower()]
