@@ -10,6 +10,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import load_world
 from skyspec.translator import lexicon, units
+from skyspec.translator.coverage import left_over
 from skyspec.translator.lifting import lift
 from skyspec.translator.station import (
     Misreading,
@@ -25,6 +26,8 @@ from skyspec.translator.station import (
     _check_shape,
     _check_visits_said,
     _check_whole_deadline,
+    _then_as_until,
+    _window_as_said,
 )
 
 SAR = load_world(Path(__file__).resolve().parents[1] / "missions/examples/sar.world.yaml")
@@ -410,3 +413,68 @@ def test_visits_said_to_go_in_order_are_read_in_order():
     with pytest.raises(Misreading, match="no order"):
         _check_order_and_choice(stl.parse(f"F[0:90]({a})&F[0:90]({b})"), lifted.text, lifted)
     _check_order_and_choice(stl.parse(f"(~{b})U[0:90]({a})&F[0:90]({b})"), lifted.text, lifted)
+
+
+@pytest.mark.parametrize("text, reading, said", [
+    # a visit after another is the wait for it; a chain stays a chain
+    ("target_1 by 50 steps, after that target_2 by 110 steps", "F[0:50](target_1)&F[50:110](target_2)",
+     "(~target_2)U[0:50](target_1)&F[0:110](target_2)"),
+    ("search_1 by 30 steps, then search_2 by 150 steps, then search_3 by 240 steps",
+     "F[0:30](search_1)&F[30:150](search_2)&F[150:240](search_3)",
+     "(~search_2)U[0:30](search_1)&(~search_3)U[0:150](search_2)&F[0:240](search_3)"),
+    # a return home, and a window the words give, keep their windows; no order said, nothing changes
+    ("target_1 by 60 steps, then back to home_2 by 140 steps", "F[0:60](target_1)&F[60:140](home_2)",
+     "F[0:60](target_1)&F[60:140](home_2)"),
+    ("target_1 by 60 steps, then target_2 between 60 steps and 140 steps", "F[0:60](target_1)&F[60:140](target_2)",
+     "F[0:60](target_1)&F[60:140](target_2)"),
+    ("target_1 by 60 steps and target_2 by 140 steps", "F[0:60](target_1)&F[60:140](target_2)",
+     "F[0:60](target_1)&F[60:140](target_2)"),
+])
+def test_a_visit_said_to_come_after_another_waits_for_it(text, reading, said):
+    assert _then_as_until(stl.parse(reading), text) == stl.parse(said)
+
+
+def test_a_window_said_is_the_window_read():
+    text = "landing_1 no later than 150 steps, then come home_2. I want you back between the 300 steps and 360 steps marks."
+    assert _window_as_said(stl.parse("F[0:150](landing_1)&F[150:360](home_2)"), text) == \
+        stl.parse("F[0:150](landing_1)&F[300:360](home_2)")
+    # the model's second visit of the one region named: dropped
+    text = "Just be back at the home_1 between 120 steps and 180 steps, nothing else needed."
+    assert _window_as_said(stl.parse("F[0:120](home_1)&F[120:180](home_1)"), text) == stl.parse("F[120:180](home_1)")
+
+
+@pytest.mark.parametrize("said, steps", [
+    ("back between the five and six minute marks", "back between the 300 steps and 360 steps marks"),
+    ("home between minutes 8 and 10", "home between 480 steps and 600 steps"),
+    ("on the pad within a minute and a quarter", "on the pad within 75 steps"),
+    ("within two and three quarters minutes", "within 165 steps"),
+])
+def test_ranges_and_parts_of_a_minute_said_as_operators_say_them(said, steps):
+    spelt, _ = lexicon.spell_out(said)
+    assert units.to_steps(units.spelled_numbers(spelt, [])[0])[0] == steps
+
+
+def test_a_negated_height_or_speed_bound_is_a_misreading():
+    with pytest.raises(Misreading, match="height or speed"):
+        _check_shape(stl.parse("G[0:80](~(vz <= 2))&F[0:80](a)"))
+
+
+def test_a_keep_out_list_keeps_out_of_each_region():
+    assert lexicon.keeps_out("keep clear of waypoint_1 and the target_2, and reach the goal_3 within 120 steps") == \
+        {"waypoint_1", "target_2"}
+    assert lexicon.keeps_out("avoid nofly_1 and reach target_2 within 60 steps") == {"nofly_1"}
+
+
+@pytest.mark.parametrize("text, word", [("windsock first then waypoint_1, all by 90 steps", "windsock"),
+                                        ("check the walled garden and the target_1 inside 300 steps", "garden"),
+                                        ("target_1 or the mill within 60 steps", "mill")])
+def test_a_word_listed_with_a_region_stands_where_a_region_does(text, word):
+    assert (word, True) in left_over(text, [])
+
+
+def test_keep_as_a_verb_is_no_region():
+    castle = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/dunmore_castle.world.yaml")
+    lifted = lift("north tower by 180 steps, and keep away from the mews", castle)
+    assert {g.regions for g in lifted.regions.values()} == {("north_tower",), ("falcon_mews",)}
+    assert [g.regions for g in lift("the keep by 120 steps, keep clear of the crane", castle).regions.values()] == \
+        [("great_keep",), ("restoration_crane",)]
