@@ -435,7 +435,7 @@ def test_a_visit_said_to_come_after_another_waits_for_it(text, reading, said):
 
 
 def test_a_window_said_is_the_window_read():
-    text = "landing_1 no later than 150 steps, then come home_2. I want you back between the 300 steps and 360 steps marks."
+    text = "landing_1 no later than 150 steps, then come home_2. Back between the 300 steps and 360 steps marks."
     assert _window_as_said(stl.parse("F[0:150](landing_1)&F[150:360](home_2)"), text) == \
         stl.parse("F[0:150](landing_1)&F[300:360](home_2)")
     # the model's second visit of the one region named: dropped
