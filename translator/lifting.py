@@ -24,7 +24,7 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import World, name_key
 
-from .grounding import LEAD, VERB_USE, Grounded, grounds, group_kind, resolve, singular
+from .grounding import LEAD, VERB_USE, AmbiguousRegionError, Grounded, grounds, group_kind, resolve, singular
 
 TAG = {"no_fly": "nofly", "obstacle": "obstacle", "search": "search", "target": "target", "waypoint": "waypoint",
        "landing": "landing", "corridor": "corridor", "home": "home", "goal": "goal",
@@ -64,6 +64,7 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
     """Replace each single-region mention (longest first, never overlapping) by its kind's placeholder."""
     words = [(m.group().rstrip("."), m.start()) for m in _WORD.finditer(text)]
     found: list[tuple[int, int, Grounded]] = []
+    shared: list[tuple[int, int, list[str]]] = []       # a part of several regions' names, where it is said
     for i in range(len(words)):
         lead = bool(LEAD.match(words[i][0] + " "))
         for j in range(min(len(words), i + max_words), i, -1):
@@ -72,6 +73,9 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
                 continue
             try:
                 g = resolve(name, world, suggest=False)
+            except AmbiguousRegionError as e:
+                shared.append((words[i + lead][1], words[j - 1][1] + len(words[j - 1][0]), e.regions))
+                continue
             except InputError:
                 continue
             if lead and g.group and grounds(" ".join(w for w, _ in words[i + 1:j]), world):
@@ -84,6 +88,13 @@ def lift(text: str, world: World, max_words: int = 5) -> Lifted:
             s, e = words[i + lead][1], words[j - 1][1] + len(words[j - 1][0])
             found.append((s, e, Grounded(text[s:e], g.regions, g.kind, g.group, g.typo_of)))
             break
+    # "the east anchor block ...; anchor block inside 80 s": a shared part said after one of its regions
+    # was named in full, and no other of them, is that region said again
+    for s, e, regions in shared:
+        before = {r for s2, e2, g in found if e2 <= s and not g.group for r in g.regions} & set(regions)
+        if len(before) == 1 and not any(s2 <= s and e <= e2 for s2, e2, _ in found):
+            (r,) = before
+            found.append((s, e, Grounded(text[s:e], (r,), world.region(r).kind, False)))
     chosen: list[tuple[int, int, Grounded]] = []
     for s, e, g in sorted(found, key=lambda t: (t[0] - t[1], t[0])):
         if all(e <= s2 or e2 <= s for s2, e2, _ in chosen):

@@ -219,6 +219,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
                       f"its own, a part that comes after another from that one's deadline")
+        elif (r := _read_deadlines_moved(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); each region's deadline, said apart, was read "
+                      f"where the region is first named")
         elif (r := _read_list_as_one(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); the regions listed together were read as one, "
                       f"what it says of them kept for each")
@@ -627,6 +630,9 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
 
 
 _STEP_TIME = re.compile(r"\b\d+ steps?\b")
+# "A within 30 steps and B within 90 steps": an 'and' between two parts (not a range's, not 'and then')
+_AND_CUT = re.compile(r",?\s+and\s+(?!then\b|after\b|afterwards\b)", re.IGNORECASE)
+_IN_RANGE = re.compile(r"\bbetween\s+(?:the\s+)?\d+(?:\s+\w+)?\s*$", re.IGNORECASE)
 
 
 def _phases(text: str) -> list[tuple[str, bool]]:
@@ -634,18 +640,22 @@ def _phases(text: str) -> list[tuple[str, bool]]:
     before ('then', 'after that', a return home). A part with no time belongs to the part after it
     ("area 2, then area 3, then area 1, finished by 150 steps" is one part), unless it only keeps the
     vehicle out, in, or within a limit ("Stay above 25 m.")."""
-    pieces, last, after = [], 0, False
-    for m in [*lexicon.PHASE_CUT.finditer(text), None]:
+    cuts = [*lexicon.PHASE_CUT.finditer(text)]
+    cuts += [m for m in _AND_CUT.finditer(text) if not _IN_RANGE.search(text, 0, m.start())
+             and not any(c.start() < m.end() and m.start() < c.end() for c in cuts)]
+    pieces, last, after, joint = [], 0, False, ", "
+    for m in [*sorted(cuts, key=lambda c: c.start()), None]:
         piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
         if piece:
-            pieces.append((piece, after or bool(lexicon.RETURN.match(piece))))
+            pieces.append((piece, after or bool(lexicon.RETURN.match(piece)), joint))
         if m:
             last, after = m.end(), bool(re.search(r"then|after", m.group(), re.IGNORECASE))
+            joint = " and " if m.re is _AND_CUT else ", "
     out: list[tuple[str, bool]] = []
     carry: tuple[str, bool] | None = None
-    for piece, after in pieces:
+    for piece, after, joint in pieces:
         if carry is not None:
-            piece, after = carry[0] + (" then " if after else ", ") + piece, carry[1]
+            piece, after = carry[0] + (" then " if after else joint) + piece, carry[1]
             carry = None
         if not _STEP_TIME.search(piece) and _constraints(piece) is None:
             carry = (piece, after)
@@ -713,6 +723,38 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
     try:
         formula, groundings, added = ground(raw, world, lifted.regions)
         return _checked(d, raw, formula, groundings, added, text, lifted, world, floors, limits)
+    except InputError:
+        return None
+
+
+_PAIR = r"(?:the\s+)?(?P<r{0}>[a-z]+_\d+)\s+(?:(?:done|finished|visited|reached|checked|needed)\s+)?" \
+        r"(?P<d{0}>(?:by|within|inside|in|under|no\s+later\s+than)\s+(?:the\s+)?\d+\s+steps?(?:\s+mark)?)"
+_DEADLINES_APART = re.compile(r"(?:^|(?<=[.;:!?]))\s*" + _PAIR.format(1) + r"(?:\s*(?:,\s*(?:and\s+)?|and\s+|;\s*)"
+                              + _PAIR.format(2) + r")?(?:\s*(?:,\s*(?:and\s+)?|and\s+|;\s*)" + _PAIR.format(3)
+                              + r")?\s*[.!]?\s*$", re.IGNORECASE)
+
+
+def _read_deadlines_moved(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction names the regions first and their deadlines apart at the end
+    ("the grandstand, after that the chicane. chicane by 240 steps, grandstand by 120 steps"): each
+    deadline read where its region is first named, the sentence of deadlines gone. Only where that
+    sentence says nothing but deadlines of regions named once before it. None when it cannot be read so."""
+    m = _DEADLINES_APART.search(text)
+    if world is None or m is None:
+        return None
+    head = text[:m.start()]
+    moved = head
+    for k in (1, 2, 3):
+        r, d = m.group(f"r{k}"), m.group(f"d{k}")
+        if r is None:
+            continue
+        said = list(re.finditer(rf"\b{re.escape(r)}\b", moved))
+        if len(said) != 1:
+            return None
+        moved = moved[:said[0].end()] + " " + d + moved[said[0].end():]
+    moved = moved.rstrip()
+    try:
+        return _read(reader(moved), moved, replace(lifted, text=moved), world, floors)
     except InputError:
         return None
 
