@@ -26,6 +26,8 @@ from skyspec.translator.station import (
     _check_shape,
     _check_visits_said,
     _check_whole_deadline,
+    _deadlines_moved,
+    _phases,
     _then_as_until,
     _window_as_said,
 )
@@ -478,3 +480,32 @@ def test_keep_as_a_verb_is_no_region():
     assert {g.regions for g in lifted.regions.values()} == {("north_tower",), ("falcon_mews",)}
     assert [g.regions for g in lift("the keep by 120 steps, keep clear of the crane", castle).regions.values()] == \
         [("great_keep",), ("restoration_crane",)]
+
+
+def test_deadlines_said_apart_go_with_their_regions():
+    moved = _deadlines_moved("go to the target_1 and after that the waypoint_2. waypoint_2 by 240 steps, target_1 by "
+                             "120 steps")
+    assert moved == "go to the target_1 by 120 steps and after that the waypoint_2 by 240 steps."
+    # a region named twice before: which mention the deadline is of is not guessed
+    assert _deadlines_moved("target_1, then waypoint_2, then target_1 again. target_1 by 120 steps") is None
+    assert _deadlines_moved("target_1 then waypoint_2 by 240 steps") is None
+
+
+def test_two_parts_joined_by_and_each_with_a_time_are_read_apart():
+    assert _phases("search_1 within 30 steps and goal_2 within 90 steps") == \
+        [("search_1 within 30 steps", False), ("goal_2 within 90 steps", False)]
+    back = "back at home_1 between 60 steps and 120 steps"
+    assert _phases(back) == [(back, True)]
+    listed = "waypoint_1 and the target_2 within 90 steps"
+    assert _phases(listed) == [(listed, False)]
+
+
+def test_a_shared_part_said_after_its_region_is_that_region():
+    circuit = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/thornbury_circuit.world.yaml")
+    lifted = lift("go to the main grandstand, after that the chicane. grandstand by 120 steps", circuit)
+    assert sorted(g.regions for g in lifted.regions.values()) == [("chicane",), ("main_grandstand",)]
+    assert lifted.text.count(next(p for p, g in lifted.regions.items() if g.regions == ("main_grandstand",))) == 2
+    # said first, or with both named before: asked back by grounding, not guessed here
+    assert "grandstand" in lift("check the grandstand within 120 steps", circuit).text
+    both = lift("main grandstand and hairpin grandstand, then the grandstand again by 200 steps", circuit)
+    assert "the grandstand again" in both.text

@@ -734,16 +734,12 @@ _DEADLINES_APART = re.compile(r"(?:^|(?<=[.;:!?]))\s*" + _PAIR.format(1) + r"(?:
                               + r")?\s*[.!]?\s*$", re.IGNORECASE)
 
 
-def _read_deadlines_moved(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
-    """A reading refused where the instruction names the regions first and their deadlines apart at the end
-    ("the grandstand, after that the chicane. chicane by 240 steps, grandstand by 120 steps"): each
-    deadline read where its region is first named, the sentence of deadlines gone. Only where that
-    sentence says nothing but deadlines of regions named once before it. None when it cannot be read so."""
+def _deadlines_moved(text: str) -> str | None:
+    """The instruction with a last sentence of deadlines put with the regions they are said of (see below)."""
     m = _DEADLINES_APART.search(text)
-    if world is None or m is None:
+    if m is None:
         return None
-    head = text[:m.start()]
-    moved = head
+    moved = text[:m.start()]
     for k in (1, 2, 3):
         r, d = m.group(f"r{k}"), m.group(f"d{k}")
         if r is None:
@@ -752,7 +748,17 @@ def _read_deadlines_moved(reader, text: str, lifted: Lifted, world: World | None
         if len(said) != 1:
             return None
         moved = moved[:said[0].end()] + " " + d + moved[said[0].end():]
-    moved = moved.rstrip()
+    return moved.rstrip()
+
+
+def _read_deadlines_moved(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction names the regions first and their deadlines apart at the end
+    ("the grandstand, after that the chicane. chicane by 240 steps, grandstand by 120 steps"): each
+    deadline read where its region is first named, the sentence of deadlines gone. Only where that
+    sentence says nothing but deadlines of regions named once before it. None when it cannot be read so."""
+    moved = _deadlines_moved(text)
+    if world is None or moved is None:
+        return None
     try:
         return _read(reader(moved), moved, replace(lifted, text=moved), world, floors)
     except InputError:
