@@ -450,6 +450,8 @@ def test_a_window_said_is_the_window_read():
     ("home between minutes 8 and 10", "home between 480 steps and 600 steps"),
     ("on the pad within a minute and a quarter", "on the pad within 75 steps"),
     ("within two and three quarters minutes", "within 165 steps"),
+    ("by the ninety second mark", "by the 90 steps mark"),      # not the 92nd
+    ("ten seconds before the fifty second mark", "10 steps before the 50 steps mark"),
 ])
 def test_ranges_and_parts_of_a_minute_said_as_operators_say_them(said, steps):
     spelt, _ = lexicon.spell_out(said)
@@ -509,3 +511,14 @@ def test_a_shared_part_said_after_its_region_is_that_region():
     assert "grandstand" in lift("check the grandstand within 120 steps", circuit).text
     both = lift("main grandstand and hairpin grandstand, then the grandstand again by 200 steps", circuit)
     assert "the grandstand again" in both.text
+
+
+@pytest.mark.parametrize("text", ["before you go anywhere near the target_1, check in at the waypoint_2 by 60 steps",
+                                  "don't go lower than 20 m, target_1 by 300 steps",
+                                  "you don't go onto the target_1 until the waypoint_2, target_1 by 240 steps"])
+def test_words_around_a_place_are_no_place(text):
+    assert not [w for w, placed in left_over(text, ["target_1", "waypoint_2"]) if placed]
+
+
+def test_short_forms_of_place_words_are_said_in_full():
+    assert lexicon.spell_out("muster pt in 2 min")[0] == "muster point in 2 min"

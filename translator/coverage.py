@@ -26,7 +26,8 @@ _PLACE = _KIND | {"deck", "destination", "objective", "recovery", "launch", "blo
 # apostrophe, so that 'T2' or 'D' stay names.
 _FUNCTION = {"you", "we", "they", "he", "she", "it", "me", "us", "them", "my", "your", "our", "don", "doesn", "didn",
              "mustn", "isn", "aren", "won", "can", "let", "since", "because", "although", "though", "unless",
-             "whether"}
+             "whether", "anywhere", "anything", "onto", "lower", "higher", "faster", "slower", "further", "closer",
+             "nearer"}
 _TAILS = {"ve", "re", "ll", "d", "m", "s", "t"}
 _PHRASING = phrasing_words() | _FUNCTION
 _KNOWN = _PHRASING | _KIND | {"steps", "step", "timesteps", "timestep", "s", "sec", "secs", "seconds", "second",

@@ -292,7 +292,8 @@ _ABBREVIATION_TO = re.compile(r"\b(" + "|".join(ABBREVIATIONS) + r")\b(?=\s+(?:b
 # may be a region's name).
 SHORT_FORMS = {"u": "you", "ur": "your", "dont": "don't", "cant": "can't", "wont": "won't", "didnt": "didn't",
                "youre": "you're", "till": "until", "til": "until", "thru": "through", "b4": "before",
-               "pls": "please", "plz": "please", "w/o": "without", "w/": "with"}
+               "pls": "please", "plz": "please", "w/o": "without", "w/": "with", "pt": "point", "stn": "station",
+               "bldg": "building"}
 _SHORT_FORM = re.compile(r"(?<![\w/])(?:(?-i:u|ur)|(?i:" + "|".join(re.escape(k) for k in sorted(SHORT_FORMS, key=len, reverse=True)
                          if k not in ("u", "ur")) + r"))(?![\w'])(?!/)")
 

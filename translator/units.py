@@ -191,6 +191,12 @@ _ONE_NOT_A_COUNT = re.compile(r"\b(?:(?:either|any|only|each|which|this|that|no|
                               r"|one\s+(?:of|by\s+one|another|or\s+the\s+other)\b)", re.IGNORECASE)
 
 
+# "the ninety second mark" is ninety seconds, not the 92nd: text2num reads a tens word and "second" as an
+# ordinal, which no mission says.
+_SECOND_UNIT = re.compile(r"\b(?P<n>(?:twenty|thirty|forty|fifty|sixty|seventy|eighty|ninety|hundred|thousand))"
+                          r"[\s-]+second\b", re.IGNORECASE)
+
+
 def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
     """Numbers written in words as digits ("seventy-five seconds" -> "75 seconds", "a hundred and
     twenty" -> "120"), outside the ``keep`` spans (region names: "area twelve" stays a name).
@@ -206,7 +212,7 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
             continue
         gap = text[last:s]
         if re.search(r"[A-Za-z]", gap):
-            new = alpha2digit(_A_HUNDRED.sub("one ", gap), "en")
+            new = alpha2digit(_SECOND_UNIT.sub(r"\g<n> seconds", _A_HUNDRED.sub("one ", gap)), "en")
             notes += [f"read {m.group()} for the number in words" for m in re.finditer(r"\d+", new)
                       if m.group() not in gap]
             gap = new
