@@ -431,6 +431,10 @@ def test_visits_said_to_go_in_order_are_read_in_order():
      "F[0:60](target_1)&F[60:140](target_2)"),
     ("target_1 by 60 steps and target_2 by 140 steps", "F[0:60](target_1)&F[60:140](target_2)",
      "F[0:60](target_1)&F[60:140](target_2)"),
+    ("target_1 within 60 steps, then target_2 after 60 steps and by 140 steps",
+     "F[0:60](target_1)&F[60:140](target_2)", "F[0:60](target_1)&F[60:140](target_2)"),
+    ("target_1 by 60 steps; not before 60 steps, then target_2 by 140 steps",
+     "F[0:60](target_1)&F[60:140](target_2)", "F[0:60](target_1)&F[60:140](target_2)"),
 ])
 def test_a_visit_said_to_come_after_another_waits_for_it(text, reading, said):
     assert _then_as_until(stl.parse(reading), text) == stl.parse(said)

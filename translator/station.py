@@ -359,6 +359,9 @@ def _window_as_said(f: stl.Formula, text: str) -> stl.Formula:
 
 
 _ORDER_SAID = re.compile(r"\b(?:then|after|afterwards|before|first|once|followed|next|later|until|till)\b", re.IGNORECASE)
+# "after 50 steps", "not before 50 steps": a time a visit starts at, which the words give like a window's
+_STARTS_AT = re.compile(r"\b(?:after|from|not\s+before|no\s+earlier\s+than|no\s+sooner\s+than|starting\s+at|once)\s+"
+                        r"(?:the\s+)?(?P<a>\d+)\s+steps?\b", re.IGNORECASE)
 
 
 def _then_as_until(f: stl.Formula, text: str) -> stl.Formula:
@@ -369,7 +372,7 @@ def _then_as_until(f: stl.Formula, text: str) -> stl.Formula:
     kids = _tasks(f)
     if not _ORDER_SAID.search(text):
         return f
-    windows = {int(m.group("a")) for m in _WINDOW.finditer(text)}
+    windows = {int(m.group("a")) for w in (_WINDOW, _STARTS_AT) for m in w.finditer(text)}
     changed = True
     while changed:
         changed = False

@@ -24,7 +24,7 @@ from threadpoolctl import threadpool_limits
 
 from .flights import Outcome, Task, fly_task, unflown
 from .prepare import Prepared
-from .ray_head import RayHead
+from .ray_head import AUTH_ENV, RayHead
 from .suite import Cell
 
 RETRIES = 2          # flights flown again after their worker died
@@ -202,9 +202,12 @@ class RayEngine:
         if own:
             self.__enter__()
         t0 = time.perf_counter()
+        saved = {k: os.environ.get(k) for k in AUTH_ENV}
         try:
             if connected:
                 address = self._head.address() if self._head is not None else self.address
+                if self._head is not None:      # our instance's token; a cluster of the operator's: theirs
+                    os.environ.update(AUTH_ENV)
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
             self.startup_s = time.perf_counter() - t0
             remote = ray.remote(num_cpus=1, max_retries=self.retries)(_fly_indexed)
@@ -222,6 +225,11 @@ class RayEngine:
         finally:
             if connected:
                 ray.shutdown()
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
             if own:
                 self.__exit__()
 

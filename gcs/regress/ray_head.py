@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import secrets
 import shutil
 import signal
 import subprocess
@@ -38,6 +39,10 @@ def _die_with_parent() -> None:
 
 
 MARKER = "SKYSPEC_RAY_HEAD"
+# Ray >= 2.61 refuses to start a head without an authentication token (RAY_AUTH_MODE=token by default); our
+# instance gets one, the same for the whole station process: Ray's driver reads the token once per process.
+_TOKEN = secrets.token_hex(32)
+AUTH_ENV = {"RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": _TOKEN}
 
 
 def head_pids(temp_dir: Path | str) -> list[int]:
@@ -76,7 +81,7 @@ class RayHead:
                "--node-ip-address", "127.0.0.1"]     # loopback only: nothing of the run listens beyond this machine
         if self.cpus is not None:
             cmd += ["--num-cpus", str(self.cpus)]
-        env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", **{MARKER: str(self.temp_dir)})   # CI reports nothing
+        env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", **AUTH_ENV, **{MARKER: str(self.temp_dir)})   # CI reports nothing
         env.pop("RAY_ADDRESS", None)
         with open(self.temp_dir / "ray-start.log", "wb") as log:
             self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT, env=env,
