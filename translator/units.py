@@ -35,7 +35,10 @@ _CLOCK = r"minute\s+(?P<cn>\d+(?:\.\d+)?)(?![\s-]*(?:s|secs?|seconds?|mins?|minu
 # "1 minute 30 seconds", "one minute thirty" (a bare count only at the end of a clause): one duration.
 _COMPOUND = (r"(?P<mn>" + _COUNT + r")[\s-]+(?:mins?|minutes?)\s+(?:and\s+)?(?P<sn>\d+)"
              r"(?:[\s-]*(?:s|secs?|seconds?)\b|(?=\s*(?:[,.;:!?)]|$)))")
-_RE = re.compile(r"(?<![\w.])(?:" + _COMPOUND + "|" + _HALF + "|" + _QTY + "|" + _CLOCK + r")(?![\w/])", re.IGNORECASE)
+# "1m30", "2m15s": minutes and seconds written short (never metres: no length is written so)
+_COMPACT = r"(?P<km>\d+)m(?P<ks>[0-5]?\d)(?:s|secs?)?"
+_RE = re.compile(r"(?<![\w.])(?:" + _COMPOUND + "|" + _COMPACT + "|" + _HALF + "|" + _QTY + "|" + _CLOCK + r")(?![\w/])",
+                 re.IGNORECASE)
 # A number the operator wrote, not a digit of a name ("R_s1", "T2", "goal_2"); "10m" and "area 2" count.
 NUMBER = re.compile(r"(?<![A-Za-z_])\d+")
 _STEP_WORDS = r"(?:time[\s-]?)?steps?"
@@ -315,6 +318,8 @@ def to_steps(text: str, dt: float = 1.0, keep: list[tuple[int, int]] = (),
         if m.group("mn"):
             whole = m.group("mn")
             qty, unit = (float(whole) if whole.isdigit() else _WORDS[whole.lower()]) * 60 + float(m.group("sn")), "s"
+        elif m.group("km"):
+            qty, unit = float(m.group("km")) * 60 + float(m.group("ks")), "s"
         elif m.group("cn"):
             qty, unit = float(m.group("cn")), "minutes"
         elif half:
