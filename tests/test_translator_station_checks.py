@@ -456,6 +456,8 @@ def test_a_window_said_is_the_window_read():
     ("within two and three quarters minutes", "within 165 steps"),
     ("by the ninety second mark", "by the 90 steps mark"),      # not the 92nd
     ("ten seconds before the fifty second mark", "10 steps before the 50 steps mark"),
+    ("pad within 1m30, stay under 30m", "pad within 90 steps, stay under 30m"),     # 30m: a height
+    ("tower by 2m15s", "tower by 135 steps"),
 ])
 def test_ranges_and_parts_of_a_minute_said_as_operators_say_them(said, steps):
     spelt, _ = lexicon.spell_out(said)
