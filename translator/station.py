@@ -15,7 +15,7 @@ from skyspec.missions.errors import InputError
 from skyspec.missions.spec import Spec, bind
 from skyspec.missions.world import World
 
-from . import guard, lexicon, units
+from . import asides, guard, lexicon, units
 from .coverage import left_over, slip
 from .decoding import Decoded, decode
 from .grounding import (
@@ -178,7 +178,8 @@ def prepare(instruction: str, world: World | None) -> Prepared:
         raise unsure      # "the tower" with two towers: ask which, never pick one
     notes += [f"read {g.mention!r} as {g.typo_of!r}" + (f" ({g.regions[0]})" if g.typo_of != g.regions[0] else "")
               for g in lifted.regions.values() if g.typo_of]
-    return Prepared(lifted.text, lifted, floors, metric, tuple(notes))
+    text, lifted, more = asides.set_aside(lifted.text, lifted, world is not None)    # "skip area 2": cut out
+    return Prepared(text, lifted, floors, metric, tuple(notes + more))
 
 
 def read_given(reading: stl.Formula, p: Prepared, world: World | None) -> stl.Formula:
