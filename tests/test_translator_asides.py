@@ -62,3 +62,9 @@ def test_a_condition_the_station_cannot_check_is_refused(said):
 def test_a_choice_or_an_order_said_with_if_or_unless_is_read(said):
     text, _, notes = aside(said)
     assert not notes and "search_" in text
+
+
+@pytest.mark.parametrize("said", ["Visit R_s1 twice within 120 steps", "R_s2 3 times by 300 steps"])
+def test_a_count_of_visits_is_refused(said):
+    with pytest.raises(InputError, match="counts the visits"):
+        aside(said)

@@ -39,6 +39,9 @@ allows_in = lexicon.Recogniser(ALLOWS_IN, "a", lists=True)
 # the wind picks up"); 'or if' offers a choice ("A within 70 s, or if you can't, B within 50"), which is read.
 CONDITION = re.compile(r"(?<![\w-])(?<!\bor\s)(?<!\bor,\s)(?P<w>unless|in\s+case|depending\s+on|if)\b(?P<rest>[^,.;:!?]*)",
                        re.IGNORECASE)
+# A count of visits ("lot B twice", "3 times round the field"): no reading the station checks says how often.
+REPEATS = re.compile(r"\b(?:twice|thrice|(?:two|three|four|five|\d+)\s+times\b(?!\s+(?:as|faster|slower|more|less|higher|"
+                     r"lower|the))|repeatedly|again\s+and\s+again|over\s+and\s+over)\b", re.IGNORECASE)
 
 _PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
 # "don't skip area 2", "never forget about area 2": the opposite of a skip
@@ -71,6 +74,9 @@ def set_aside(text: str, lifted: Lifted, with_world: bool) -> tuple[str, Lifted,
         raise InputError(f"the mission depends on a condition the station cannot check in flight "
                          f"({_said(m.group(), lifted)!r})", where="instruction",
                          expected="the mission as it is to be flown (a choice of places: 'A by 60 s, or B by 90 s')")
+    if (m := REPEATS.search(text)) is not None:
+        raise InputError(f"the instruction counts the visits ({m.group()!r}), which the translator does not read",
+                         where="instruction", expected="each visit said apart, with a time of its own")
     for s, _, ph in allows_in.spans(text):
         g = lifted.regions.get(ph)
         if g is not None and g.kind in SAFETY_ENFORCED:
