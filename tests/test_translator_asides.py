@@ -68,3 +68,8 @@ def test_a_choice_or_an_order_said_with_if_or_unless_is_read(said):
 def test_a_count_of_visits_is_refused(said):
     with pytest.raises(InputError, match="counts the visits"):
         aside(said)
+
+
+def test_two_orders_of_the_same_visits_are_a_contradiction():
+    with pytest.raises(InputError, match="contradictory"):
+        aside("R_s1 before R_s2 and R_s2 before R_s1, 120 steps")

@@ -11,7 +11,8 @@ from skyspec.missions.errors import InputError
 from skyspec.missions.world import load_world
 from skyspec.translator import lexicon, units
 from skyspec.translator.coverage import left_over
-from skyspec.translator.lifting import lift
+from skyspec.translator.grounding import Grounded
+from skyspec.translator.lifting import Lifted, lift
 from skyspec.translator.station import (
     Misreading,
     _ask_for_missing_limits,
@@ -431,6 +432,17 @@ def test_visits_said_to_go_in_order_are_read_in_order():
      "F[0:60](target_1)&F[60:140](target_2)"),
     ("target_1 by 60 steps and target_2 by 140 steps", "F[0:60](target_1)&F[60:140](target_2)",
      "F[0:60](target_1)&F[60:140](target_2)"),
+    # the words name A, then B: B waits for A, though the reading has both from the start
+    ("Stop at the authorization_1 to check in, then into the restricted_2 by 110 steps, then RTB to home_3 by 180.",
+     "F[0:110](authorization_1)&F[0:110](restricted_2)&F[110:180](home_3)",
+     "(~restricted_2)U[0:110](authorization_1)&F[0:110](restricted_2)&F[110:180](home_3)"),
+    ("target_1 then target_2 then target_3 within 100 steps",
+     "F[0:100](target_1)&F[0:100](target_2)&F[0:100](target_3)",
+     "(~target_2)U[0:100](target_1)&(~target_3)U[0:100](target_2)&F[0:100](target_3)"),
+    ("Do the target_1, and only when that is done go to the target_2; target_1 by 120 steps, target_2 by 180 steps.",
+     "F[0:120](target_1)&F[120:180](target_2)", "(~target_2)U[0:120](target_1)&F[0:180](target_2)"),
+    ("target_1 and target_2 within 100 steps", "F[0:100](target_1)&F[0:100](target_2)",
+     "F[0:100](target_1)&F[0:100](target_2)"),
     ("target_1 within 60 steps, then target_2 after 60 steps and by 140 steps",
      "F[0:60](target_1)&F[60:140](target_2)", "F[0:60](target_1)&F[60:140](target_2)"),
     ("target_1 by 60 steps; not before 60 steps, then target_2 by 140 steps",
@@ -528,3 +540,24 @@ def test_words_around_a_place_are_no_place(text):
 
 def test_short_forms_of_place_words_are_said_in_full():
     assert lexicon.spell_out("muster pt in 2 min")[0] == "muster point in 2 min"
+
+
+@pytest.mark.parametrize("said, plain", [
+    ("clamp_1 within 80 s or, failing that, the saddle_2 within 100 s",
+     "clamp_1 within 80 s or the saddle_2 within 100 s"),
+    ("pad_1 by 60 s; if not, pad_2 by 90 s", "pad_1 by 60 s or pad_2 by 90 s"),
+])
+def test_a_fallback_is_said_as_a_choice(said, plain):
+    assert lexicon.spell_out(said)[0] == plain
+
+
+def test_two_places_joined_by_or_are_a_choice_of_visits():
+    lifted = Lifted("target_1 or target_2 inside 150 steps", {
+        "target_1": Grounded("radar", ("radar_dome",), "target", False),
+        "target_2": Grounded("localizer", ("ils_localizer",), "target", False)}, {})
+    with pytest.raises(Misreading, match="choice"):
+        _check_order_and_choice(stl.parse("F[0:150](target_1)&F[0:150](target_2)"), lifted.text, lifted)
+    _check_order_and_choice(stl.parse("F[0:150](target_1)|F[0:150](target_2)"), lifted.text, lifted)
+    # keeping out of 'A or B' is no choice
+    _check_order_and_choice(stl.parse("G[0:150](~target_1)&G[0:150](~target_2)"), "keep out of target_1 or target_2",
+                            lifted)

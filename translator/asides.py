@@ -42,6 +42,8 @@ CONDITION = re.compile(r"(?<![\w-])(?<!\bor\s)(?<!\bor,\s)(?P<w>unless|in\s+case
 # A count of visits ("lot B twice", "3 times round the field"): no reading the station checks says how often.
 REPEATS = re.compile(r"\b(?:twice|thrice|(?:two|three|four|five|\d+)\s+times\b(?!\s+(?:as|faster|slower|more|less|higher|"
                      r"lower|the))|repeatedly|again\s+and\s+again|over\s+and\s+over)\b", re.IGNORECASE)
+# "hangar 1 before hangar 2 and hangar 2 before hangar 1"
+_BEFORE = re.compile(r"\b(?P<a>[a-z]+_\d+)\s+(?:before|ahead\s+of|prior\s+to)\s+(?:the\s+)?(?P<b>[a-z]+_\d+)\b", re.IGNORECASE)
 
 _PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
 # "don't skip area 2", "never forget about area 2": the opposite of a skip
@@ -77,6 +79,11 @@ def set_aside(text: str, lifted: Lifted, with_world: bool) -> tuple[str, Lifted,
     if (m := REPEATS.search(text)) is not None:
         raise InputError(f"the instruction counts the visits ({m.group()!r}), which the translator does not read",
                          where="instruction", expected="each visit said apart, with a time of its own")
+    pairs = {(m.group("a"), m.group("b")) for m in _BEFORE.finditer(text)}
+    if (both := next(((a, b) for a, b in sorted(pairs) if (b, a) in pairs), None)) is not None:
+        a, b = (lifted.regions[p].mention if p in lifted.regions else p for p in both)
+        raise InputError(f"contradictory instruction: {a!r} before {b!r} and {b!r} before {a!r}", where="instruction",
+                         expected="one order of the visits")
     for s, _, ph in allows_in.spans(text):
         g = lifted.regions.get(ph)
         if g is not None and g.kind in SAFETY_ENFORCED:

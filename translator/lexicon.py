@@ -245,6 +245,8 @@ THEN = re.compile(_PH.format("a") + r"\s*,?\s+(?:and\s+)?(?:then|after\s+that|af
                   r"(?:to\s+|over\s+|on\s+to\s+)?" + _PH.format("b"),
                   re.IGNORECASE)
 EITHER = re.compile(r"\beither\s+" + _PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
+# "radar or localizer inside 150 s": two places joined by 'or' with nothing between them are a choice too
+OR = re.compile(_PH.format("a") + r"\s*,?\s+or\s+" + _PH.format("b"), re.IGNORECASE)
 
 
 # Ways of leaving the order open that say "either" or "first" ("either order", "either one first"),
@@ -313,6 +315,10 @@ _ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit
 # is "by four minutes".
 _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|$))", re.IGNORECASE)   # an aside only:
 # "one of the two lookout towers" names the choice itself
+# "A within 80 s or, failing that, B within 100 s", "A by 60; if not, B by 90": a choice said as a fallback
+_FALLBACK = re.compile(r"\s*(?:,\s*|;\s*|\bor\s*,?\s*)(?:failing\s+that|if\s+not|if\s+that\s+fails|else|if\s+(?:you|it)\s+"
+                       r"(?:can't|cannot|can\s+not)(?:\s+(?:make\s+it|get\s+there|do\s+it))?)\s*,\s*|\s+or\s+else\s+",
+                       re.IGNORECASE)
 _MINUTE_N = re.compile(r"\b(by|at|until|till|before|from|between|and|after|to|past)\s+minute\s+(\d+|one|two|three|"
                        r"four|five|six|seven|eight|nine|ten|eleven|twelve|fifteen|twenty|thirty)\b", re.IGNORECASE)
 # (only after a word that says when: "a minute thirty" is ninety seconds)
@@ -323,6 +329,8 @@ def spell_out(text: str) -> tuple[str, list[str]]:
     notes = []
     notes += [f"read {m.group().strip(' ,')!r} as the choice the 'or' says" for m in _ONE_OF_TWO.finditer(text)]
     text = _ONE_OF_TWO.sub("", text)
+    notes += [f"read {m.group().strip(' ,;')!r} as 'or'" for m in _FALLBACK.finditer(text)]
+    text = _FALLBACK.sub(" or ", text)
     notes += [f"read {m.group()!r} as '{m.group(1)} {m.group(2)} minutes'" for m in _MINUTE_N.finditer(text)]
     text = _MINUTE_N.sub(lambda m: f"{m.group(1)} {m.group(2)} minutes", text)
     call = _ADDRESSEE.match(text)

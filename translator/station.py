@@ -359,7 +359,11 @@ def _window_as_said(f: stl.Formula, text: str) -> stl.Formula:
     return _conj(kids)
 
 
-_ORDER_SAID = re.compile(r"\b(?:then|after|afterwards|before|first|once|followed|next|later|until|till)\b", re.IGNORECASE)
+_ORDER_SAID = re.compile(r"\b(?:then|after|afterwards|before|first|once|followed|next|later|until|till|when)\b",
+                         re.IGNORECASE)
+# "A ..., then into B": the words between two places named one after the other that put the second after
+_THEN_BETWEEN = re.compile(r"^(?:(?!\b[a-z]+_\d+\b|\bor\b).)*\b(?:then|after\s+that|afterwards|followed\s+by|next)\b"
+                           r"(?:(?!\b[a-z]+_\d+\b|\bor\b).)*$", re.IGNORECASE | re.DOTALL)
 # "after 50 steps", "not before 50 steps": a time a visit starts at, which the words give like a window's
 _STARTS_AT = re.compile(r"\b(?:after|from|not\s+before|no\s+earlier\s+than|no\s+sooner\s+than|starting\s+at|once)\s+"
                         r"(?:the\s+)?(?P<a>\d+)\s+steps?\b", re.IGNORECASE)
@@ -390,7 +394,25 @@ def _then_as_until(f: stl.Formula, text: str) -> stl.Formula:
             kids[i] = stl.Eventually(0, k.b, k.child)
             changed = True
             break
-    return _conj(kids)
+    return _conj(_then_said_between(kids, text))
+
+
+def _then_said_between(kids: list[stl.Formula], text: str) -> list[stl.Formula]:
+    """"Stop at A to check in, then into B by 110 s": two visits from the start, A's due no later than B's,
+    where the words name A, then B, with 'then' between them and no other place: B waits for A
+    ((~B) U[0:ta] (A)), as the ordered missions are labelled. A return home keeps its window."""
+    said = {m.group(): m for m in re.finditer(r"\b[a-z]+_\d+\b", text)}
+    first = lambda ph: re.search(rf"\b{ph}\b", text)
+    for i, x in enumerate(kids):
+        for j, y in enumerate(kids):
+            if i == j or not all(isinstance(k, stl.Eventually) and k.a == 0 and isinstance(k.child, stl.Atom)
+                                 and k.child.name in said and not k.child.name.startswith("home_") for k in (x, y)):
+                continue
+            a, b = first(x.child.name), first(y.child.name)
+            if a.end() <= b.start() and x.b <= y.b and _THEN_BETWEEN.match(text[a.end():b.start()]) and \
+                    len(re.findall(rf"\b{y.child.name}\b", text)) == 1:
+                kids[i] = stl.Until(0, x.b, stl.Not(y.child), x.child)
+    return kids
 
 
 def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
@@ -1065,8 +1087,11 @@ def _check_order_and_choice(raw: stl.Formula, text: str, lifted: Lifted) -> None
         if known(a, b) and (a, b) not in befores:
             raise Misreading(f"the translation does not visit {lifted.regions[a].mention!r} before "
                              f"{lifted.regions[b].mention!r}", raw, told.format(lifted.regions[a].mention))
-    for m in lexicon.EITHER.finditer(text):
+    for m in [*lexicon.EITHER.finditer(text), *lexicon.OR.finditer(text)]:
         a, b = m.group("a"), m.group("b")
+        plain = m.re is lexicon.OR      # "A or B" need not be a choice of visits ("keep out of A or B"): both goals
+        if plain and not {a, b} <= goals:
+            continue
         if known(a, b) and not any(any(a in k for k in c) and any(b in k for k in c) for c in choices):
             raise Misreading(f"the translation does not make a choice between {lifted.regions[a].mention!r} and "
                              f"{lifted.regions[b].mention!r}", raw, told.format(lifted.regions[a].mention))
