@@ -73,3 +73,14 @@ def test_a_count_of_visits_is_refused(said):
 def test_two_orders_of_the_same_visits_are_a_contradiction():
     with pytest.raises(InputError, match="contradictory"):
         aside("R_s1 before R_s2 and R_s2 before R_s1, 120 steps")
+
+
+@pytest.mark.parametrize("said", ["R_s1 within 60 steps, then swing by R_s2 at some point.",
+                                  "R_s2 whenever you can, R_s1 by 90 steps"])
+def test_a_visit_with_no_time_is_refused(said):
+    with pytest.raises(InputError, match="no time"):
+        aside(said)
+
+
+def test_a_time_said_beside_eventually_is_a_time():
+    assert aside("eventually get back to H by 200 steps, R_s1 by 90 steps")[0].startswith("eventually")

@@ -561,3 +561,18 @@ def test_two_places_joined_by_or_are_a_choice_of_visits():
     # keeping out of 'A or B' is no choice
     _check_order_and_choice(stl.parse("G[0:150](~target_1)&G[0:150](~target_2)"), "keep out of target_1 or target_2",
                             lifted)
+
+
+@pytest.mark.parametrize("said, plain", [
+    ("loiter on station above the tanks_1 for 2 minutes", "loiter above the tanks_1 for 2 minutes"),
+    ("7 mph speed limit on site, stick to it", "7 mph speed limit, stick to it"),
+    ("jetty_1, any time within the hour.", "jetty_1, any time within 1 hour."),
+    ("grandstand_1 by min 5", "grandstand_1 by 5 minutes"),
+    ("pad_1 within 90 s, or if it's occupied, pad_2 within 60 s", "pad_1 within 90 s, or pad_2 within 60 s"),
+])
+def test_operators_shorthand_is_said_plainly(said, plain):
+    assert lexicon.spell_out(said)[0] == plain
+
+
+def test_a_speed_with_a_half_is_a_decimal():
+    assert units.spelled_numbers("top speed four and a half metres per second", [])[0] == "top speed 4.5 metres per second"

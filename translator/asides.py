@@ -44,6 +44,11 @@ REPEATS = re.compile(r"\b(?:twice|thrice|(?:two|three|four|five|\d+)\s+times\b(?
                      r"lower|the))|repeatedly|again\s+and\s+again|over\s+and\s+over)\b", re.IGNORECASE)
 # "hangar 1 before hangar 2 and hangar 2 before hangar 1"
 _BEFORE = re.compile(r"\b(?P<a>[a-z]+_\d+)\s+(?:before|ahead\s+of|prior\s+to)\s+(?:the\s+)?(?P<b>[a-z]+_\d+)\b", re.IGNORECASE)
+# "swing by the jetty at some point": a visit with no time, which no reading may give one
+_NO_TIME = re.compile(r"\b(?:at\s+some\s+point|some\s*time(?!\s+(?:before|by|within|after))|eventually|whenever\s+you\s+"
+                      r"(?:can|like|want|get\s+(?:a|the)\s+chance)|in\s+your\s+own\s+time|when\s+you\s+get\s+(?:a|the)\s+"
+                      r"chance|no\s+time\s+limit)\b", re.IGNORECASE)
+_STEP_TIME = re.compile(r"\b\d+\s+steps?\b")
 
 _PLACEHOLDER = re.compile(r"\b[a-z]+_\d+\b")
 # "don't skip area 2", "never forget about area 2": the opposite of a skip
@@ -79,6 +84,11 @@ def set_aside(text: str, lifted: Lifted, with_world: bool) -> tuple[str, Lifted,
     if (m := REPEATS.search(text)) is not None:
         raise InputError(f"the instruction counts the visits ({m.group()!r}), which the translator does not read",
                          where="instruction", expected="each visit said apart, with a time of its own")
+    for m in _NO_TIME.finditer(text):
+        clause = re.split(r"[,.;!?]|\bthen\b", text[:m.start()])[-1] + re.split(r"[,.;!?]|\bthen\b", text[m.start():])[0]
+        if not _STEP_TIME.search(clause):
+            raise InputError(f"the instruction gives a visit no time ({m.group()!r}): the translator does not make "
+                             "one up", where="instruction", expected="a deadline for every visit, e.g. 'within 90 s'")
     pairs = {(m.group("a"), m.group("b")) for m in _BEFORE.finditer(text)}
     if (both := next(((a, b) for a, b in sorted(pairs) if (b, a) in pairs), None)) is not None:
         a, b = (lifted.regions[p].mention if p in lifted.regions else p for p in both)

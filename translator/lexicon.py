@@ -72,7 +72,8 @@ KEEP_OUT_GROUP_STATEMENTS = [
 ]
 
 STAY_IN_VERBS = [
-    "stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}",
+    "stay inside {c}", "remain within {c}", "keep to {c}", "fly only inside {c}", "never leave {c}", "never off {c}",
+    "don't leave {c}", "don't stray out of {c}", "don't stray from {c}", "never stray from {c}", "without leaving {c}",
     "stay in {c} the whole time", "do not leave {c}", "keep inside {c} at all times", "stick to {c}", "remain in {c}",
     "confine the flight to {c}", "fly within {c} only", "stay within the bounds of {c}", "don't stray outside {c}",
     "keep the drone inside {c}", "use {c} only", "stay in {c} throughout", "keep within {c}",
@@ -315,11 +316,15 @@ _ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit
 # is "by four minutes".
 _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|$))", re.IGNORECASE)   # an aside only:
 # "one of the two lookout towers" names the choice itself
+# "loiter on station above the tanks", "7 mph speed limit on site": where the vehicle is, not a place named
+_ON_SITE = re.compile(r"\s+on[\s-](?:station|site|scene)\b(?!\s+(?:\d|[a-z]+_\d))", re.IGNORECASE)
+_THE_HOUR = re.compile(r"\b(?:within|inside(?:\s+of)?|in\s+under|under)\s+the\s+hour\b", re.IGNORECASE)
 # "A within 80 s or, failing that, B within 100 s", "A by 60; if not, B by 90": a choice said as a fallback
 _FALLBACK = re.compile(r"\s*(?:,\s*|;\s*|\bor\s*,?\s*)(?:failing\s+that|if\s+not|if\s+that\s+fails|else|if\s+(?:you|it)\s+"
-                       r"(?:can't|cannot|can\s+not)(?:\s+(?:make\s+it|get\s+there|do\s+it))?)\s*,\s*|\s+or\s+else\s+",
+                       r"(?:can't|cannot|can\s+not)(?:\s+(?:make\s+it|get\s+there|do\s+it))?|if\s+(?:it's|it\s+is)\s+(?:occupied|"
+                       r"busy|blocked|closed|taken|in\s+use|unavailable|not\s+free))\s*,\s*|\s+or\s+else\s+",
                        re.IGNORECASE)
-_MINUTE_N = re.compile(r"\b(by|at|until|till|before|from|between|and|after|to|past)\s+minute\s+(\d+|one|two|three|"
+_MINUTE_N = re.compile(r"\b(by|at|until|till|before|from|between|and|after|to|past)\s+min(?:ute)?\s+(\d+|one|two|three|"
                        r"four|five|six|seven|eight|nine|ten|eleven|twelve|fifteen|twenty|thirty)\b", re.IGNORECASE)
 # (only after a word that says when: "a minute thirty" is ninety seconds)
 
@@ -329,6 +334,10 @@ def spell_out(text: str) -> tuple[str, list[str]]:
     notes = []
     notes += [f"read {m.group().strip(' ,')!r} as the choice the 'or' says" for m in _ONE_OF_TWO.finditer(text)]
     text = _ONE_OF_TWO.sub("", text)
+    notes += [f"read {m.group().strip()!r} as said of the whole mission" for m in _ON_SITE.finditer(text)]
+    text = _ON_SITE.sub("", text)
+    notes += [f"read {m.group()!r} as 'within 1 hour'" for m in _THE_HOUR.finditer(text)]
+    text = _THE_HOUR.sub("within 1 hour", text)
     notes += [f"read {m.group().strip(' ,;')!r} as 'or'" for m in _FALLBACK.finditer(text)]
     text = _FALLBACK.sub(" or ", text)
     notes += [f"read {m.group()!r} as '{m.group(1)} {m.group(2)} minutes'" for m in _MINUTE_N.finditer(text)]

@@ -200,6 +200,11 @@ _SECOND_UNIT = re.compile(r"\b(?P<n>(?:twenty|thirty|forty|fifty|sixty|seventy|e
                           r"[\s-]+second\b", re.IGNORECASE)
 
 
+# "four and a half metres per second": a height or speed with a half (times have their own: _HALF)
+_AND_A_HALF = re.compile(r"\b(?P<n>\d+)\s+and\s+a\s+half\s+(?=(?:metres|meters|metre|meter|m|feet|foot|ft|knots?|kts?|mph|"
+                         r"km|kilometres|kilometers|miles)\b)", re.IGNORECASE)
+
+
 def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, list[str]]:
     """Numbers written in words as digits ("seventy-five seconds" -> "75 seconds", "a hundred and
     twenty" -> "120"), outside the ``keep`` spans (region names: "area twelve" stays a name).
@@ -216,6 +221,7 @@ def spelled_numbers(text: str, keep: list[tuple[int, int]] = ()) -> tuple[str, l
         gap = text[last:s]
         if re.search(r"[A-Za-z]", gap):
             new = alpha2digit(_SECOND_UNIT.sub(r"\g<n> seconds", _A_HUNDRED.sub("one ", gap)), "en")
+            new = _AND_A_HALF.sub(r"\g<n>.5 ", new)
             notes += [f"read {m.group()} for the number in words" for m in re.finditer(r"\d+", new)
                       if m.group() not in gap]
             gap = new
