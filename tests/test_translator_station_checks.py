@@ -575,4 +575,5 @@ def test_operators_shorthand_is_said_plainly(said, plain):
 
 
 def test_a_speed_with_a_half_is_a_decimal():
-    assert units.spelled_numbers("top speed four and a half metres per second", [])[0] == "top speed 4.5 metres per second"
+    said = units.spelled_numbers("top speed four and a half metres per second", [])[0]
+    assert said == "top speed 4.5 metres per second"
