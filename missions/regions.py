@@ -67,6 +67,14 @@ class Prism:
         A = np.vstack([A, [0, 0, 1.0], [0, 0, -1.0]])
         return A, np.array(rhs + [self.zmax, -self.zmin])
 
+    def footprint_meets(self, other: "Prism") -> bool:
+        """Whether the two footprints share a point: no edge of either separates them (convex polygons)."""
+        for a, b in ((self, other), (other, self)):
+            A, rhs = a.halfspaces(2)
+            if np.any(np.min(np.asarray(b.vertices, dtype=float) @ A.T - rhs, axis=0) > 1e-9):
+                return False
+        return True
+
     def depth(self, p: np.ndarray, dims: int = 3) -> np.ndarray:
         """``min_i (b_i - A_i p)`` for points p (..., 3): >= 0 inside, the robustness of the atom."""
         A, b = self.halfspaces(dims)

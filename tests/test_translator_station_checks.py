@@ -24,6 +24,7 @@ from skyspec.translator.station import (
     _check_not_both_ways,
     _check_nothing_invented,
     _check_order_and_choice,
+    _check_reachable_inside,
     _check_shape,
     _check_visits_said,
     _check_whole_deadline,
@@ -577,3 +578,11 @@ def test_operators_shorthand_is_said_plainly(said, plain):
 def test_a_speed_with_a_half_is_a_decimal():
     said = units.spelled_numbers("top speed four and a half metres per second", [])[0]
     assert said == "top speed 4.5 metres per second"
+
+
+def test_a_place_wholly_outside_the_corridor_to_stay_in_is_a_contradiction():
+    campus = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/campus.world.yaml")
+    with pytest.raises(InputError, match="wholly outside 'east corridor'"):
+        _check_reachable_inside(stl.parse("F[0:120](north tower)&G[0:120](east corridor)"), campus)
+    _check_reachable_inside(stl.parse("F[0:120](parking lot B)&G[0:120](east corridor)"), campus)     # it meets
+    _check_reachable_inside(stl.parse("F[120:240](north tower)&G[0:120](east corridor)"), campus)     # after it

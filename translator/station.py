@@ -315,6 +315,7 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
     problems = contradictions(formula)
     if problems:
         raise _contradictory(problems, misread)
+    _check_reachable_inside(formula, world)
     _check_stays_in(formula, raw, model_text, lifted)     # before the next: a corridor read as a keep-out is read apart
     _check_avoids_said(raw, model_text, lifted)
     _check_not_both_ways(raw, lifted)
@@ -485,6 +486,24 @@ def _check_visits_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
         if name in lifted.regions and k > said:
             raise Misreading(f"the translation visits {lifted.regions[name].mention!r} {k} times, more often than "
                              "the instruction names it", raw, "an instruction the translator reads whole; try rephrasing it")
+
+
+def _check_reachable_inside(formula: stl.Formula, world: World) -> None:
+    """A place to visit that lies wholly outside the region the vehicle is to stay inside meanwhile ("stay
+    inside the pipe rack the whole flight and get out to the jetty head") is a mission no plan can fly: said
+    as the contradiction it is, not left for the planner to fail on."""
+    kids = _tasks(formula)
+    inside = [(k.a, k.b, k.child.name) for k in kids if isinstance(k, stl.Always) and isinstance(k.child, stl.Atom)]
+    for k in kids:
+        goal = k.child.child if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Always) else k.child \
+            if isinstance(k, stl.Eventually) else None
+        if not isinstance(goal, stl.Atom):
+            continue
+        for a, b, c in inside:
+            if a <= k.a and k.b <= b and not world.region(c).shape.footprint_meets(world.region(goal.name).shape):
+                raise InputError(f"contradictory instruction: {goal.name!r} lies wholly outside {c!r}, which the "
+                                 f"vehicle is to stay inside from {a:g} to {b:g} steps", where="instruction",
+                                 expected="places to visit that the vehicle can reach from where it is to stay")
 
 
 def _check_avoids_said(raw: stl.Formula, text: str, lifted: Lifted) -> None:
