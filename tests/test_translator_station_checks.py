@@ -29,6 +29,7 @@ from skyspec.translator.station import (
     _check_visits_said,
     _check_whole_deadline,
     _deadlines_moved,
+    _order_left_open,
     _phases,
     _then_as_until,
     _window_as_said,
@@ -586,3 +587,13 @@ def test_a_place_wholly_outside_the_corridor_to_stay_in_is_a_contradiction():
         _check_reachable_inside(stl.parse("F[0:120](north tower)&G[0:120](east corridor)"), campus)
     _check_reachable_inside(stl.parse("F[0:120](parking lot B)&G[0:120](east corridor)"), campus)     # it meets
     _check_reachable_inside(stl.parse("F[120:240](north tower)&G[0:120](east corridor)"), campus)     # after it
+
+
+def test_a_wait_the_words_leave_open_is_a_visit():
+    reading = stl.parse("(~target_2)U[0:180](target_1)&F[0:180](target_2)&F[0:180](target_3)")
+    assert _order_left_open(reading, "target_1, target_2 plus the target_3, order's up to you, 180 steps") == \
+        stl.parse("F[0:180](target_1)&F[0:180](target_2)&F[0:180](target_3)")
+    # a check-in, or an order said beside it, keeps the wait
+    said = "check in at checkpoint_1 before restricted_2, target_3 in any order, 180 steps"
+    gated = stl.parse("(~restricted_2)U[0:180](checkpoint_1)&F[0:180](restricted_2)&F[0:180](target_3)")
+    assert _order_left_open(gated, said) == gated

@@ -327,8 +327,9 @@ def _checked(d: Decoded, raw: stl.Formula, formula: stl.Formula, groundings: dic
 
 
 def _as_said(f: stl.Formula, text: str) -> stl.Formula:
-    """The model's reading with what the words settle put the way they say it (see the four below)."""
-    return _then_as_until(_window_as_said(_arrive_then_hold(_until_restated(f, text), text), text), text)
+    """The model's reading with what the words settle put the way they say it (see the five below)."""
+    return _order_left_open(_then_as_until(_window_as_said(_arrive_then_hold(_until_restated(f, text), text), text),
+                                           text), text)
 
 
 def _tasks(f: stl.Formula) -> list[stl.Formula]:
@@ -414,6 +415,25 @@ def _then_said_between(kids: list[stl.Formula], text: str) -> list[stl.Formula]:
                     len(re.findall(rf"\b{y.child.name}\b", text)) == 1:
                 kids[i] = stl.Until(0, x.b, stl.Not(y.child), x.child)
     return kids
+
+
+_WAIT_SAID = re.compile(r"\b(?:before|until|till|after|first|then|only\s+once|clear(?:s|ed|ance)?|permit|check(?:s|ed)?\s+in|"
+                        r"report(?:s|ed)?\s+in)\b", re.IGNORECASE)
+
+
+def _order_left_open(f: stl.Formula, text: str) -> stl.Formula:
+    """"Both hangars plus the north fence, order's up to you": a wait of one visit for another that the
+    model wrote ((~B) U[0:t] (A), B visited too) where the words leave the order open and say no wait
+    of any kind (no 'before', 'first', check-in or permit) is the visit of A by t, as the words say."""
+    if not lexicon.any_order(text) or _WAIT_SAID.search(text):
+        return f
+    kids = _tasks(f)
+    goals = {k.child.name for k in kids if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom)}
+    open_ = lambda ph: not ph.startswith(("checkpoint_", "restricted_", "home_"))
+    out = [stl.Eventually(k.a, k.b, k.right) if isinstance(k, stl.Until) and isinstance(k.left, stl.Not)
+           and isinstance(k.left.child, stl.Atom) and isinstance(k.right, stl.Atom) and k.left.child.name in goals
+           and open_(k.left.child.name) and open_(k.right.name) else k for k in kids]
+    return _conj(out)
 
 
 def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
