@@ -207,3 +207,17 @@ def test_a_wait_said_as_do_not_enter_until_is_one_wait(translate, sar):
     t = translate("don't go into area 2 until you have checked in at area 3, and be in area 2 within 110 s", world=sar)
     assert stl.canonical(t.formula) == stl.canonical(stl.parse(
         "(~R_s2)U[0:110](R_s3)&F[0:110](R_s2)&" + "&".join(f"G[0:110](~R_nf{i})" for i in range(1, 6))))
+
+
+@pytest.mark.parametrize("text, want", [
+    # a choice of three said as one list: the first reading leaves one out, the list read as one offers each
+    ("Pick one: R_s1, R_s2 or R_s3. Be there within two and a half minutes.",
+     "F[0:150](R_s1)|F[0:150](R_s2)|F[0:150](R_s3)"),
+    # a region to skip is no part of the mission
+    ("Skip R_s2 this time; cover R_s1 and R_s3 in 100 s.", "F[0:100](R_s1)&F[0:100](R_s3)"),
+])
+def test_lists_and_skips_as_operators_say_them(translate, sar, text, want):
+    t = translate(text, world=sar)
+    h = stl.horizon(stl.parse(want))
+    enforced = "&".join(f"G[0:{h:g}](~R_nf{i})" for i in range(1, 6))
+    assert stl.canonical(t.formula) == stl.canonical(stl.parse(f"({want})&{enforced}")), (t.stl, t.reread)

@@ -226,6 +226,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_list_as_one(reader, model_text, lifted, world, floors)) is not None:
             reread = (f"the first reading was refused ({e.message}); the regions listed together were read as one, "
                       f"what it says of them kept for each")
+        elif (r := _read_list_as_one(reader, model_text, lifted, world, floors, choice=True)) is not None:
+            reread = (f"the first reading was refused ({e.message}); the regions offered as a choice were read as "
+                      f"one, what it says of them offered for each")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -830,20 +833,23 @@ def _read_deadlines_moved(reader, text: str, lifted: Lifted, world: World | None
         return None
 
 
-_AND_LIST = re.compile(r"(?:the\s+)?(?P<first>[a-z]+_\d+)\b(?P<rest>(?:\s*,\s*(?:the\s+)?[a-z]+_\d+\b)*\s*,?\s+"
-                       r"(?:and|&|plus|as\s+well\s+as)\s+(?:the\s+)?[a-z]+_\d+\b)")
+_LIST = (r"(?:the\s+)?(?P<first>[a-z]+_\d+)\b(?P<rest>(?:\s*,\s*(?:the\s+)?[a-z]+_\d+\b)*\s*,?\s+(?:{})\s+(?:the\s+)?"
+         r"[a-z]+_\d+\b)")
+_AND_LIST = re.compile(_LIST.format(r"and|&|plus|as\s+well\s+as"))
+_OR_LIST = re.compile(_LIST.format(r"or"))
 _NOT_A_PLAIN_LIST = re.compile(r"\b(?:either|or|between|whichever|one\s+of)\b", re.IGNORECASE)
 
 
-def _read_list_as_one(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+def _read_list_as_one(reader, text: str, lifted: Lifted, world: World | None, floors: dict, choice: bool = False):
     """A reading refused where the instruction names regions in one list ("hangar 1 and the radar dome
-    within 90 s", "both towers"): the list read as its first region, and what the reading says of that
-    region said of each region of the list. Only a plain list: no order said ('then', 'first') and no
-    choice ('or', 'either'), which a copy would turn into a coverage. Checked against the whole
-    instruction like any reading; None when it cannot be read so."""
-    lists = list(_AND_LIST.finditer(text))
-    if world is None or len(lists) != 1 or _ORDER_SAID.search(text) or _NOT_A_PLAIN_LIST.search(text) \
-            or lexicon.IN_ORDER.search(text):
+    within 90 s"; with ``choice``, "one of these three: the keep, the east wall or the tilt yard"): the
+    list read as its first region, and what the reading says of that region said of each region of the
+    list (with ``choice``: one of them, an Or). Only a plain list: no order said ('then', 'first'), and
+    for a list of 'and' no choice ('or', 'either'), which a copy would turn into a coverage. Checked
+    against the whole instruction like any reading; None when it cannot be read so."""
+    lists = list((_OR_LIST if choice else _AND_LIST).finditer(text))
+    if world is None or len(lists) != 1 or _ORDER_SAID.search(text) or lexicon.IN_ORDER.search(text) \
+            or not choice and _NOT_A_PLAIN_LIST.search(text) or choice and _AND_LIST.search(text):
         return None
     m = lists[0]
     first, others = m.group("first"), re.findall(r"[a-z]+_\d+\b", m.group("rest"))
@@ -858,8 +864,15 @@ def _read_list_as_one(reader, text: str, lifted: Lifted, world: World | None, fl
     if first not in stl.atoms(r.raw):
         return None
     kids = _tasks(r.raw)
-    copied = [stl.rename_atoms(k, {first: o}) for o in others for k in kids if first in stl.atoms(k)]
-    raw = _conj(list(dict.fromkeys([*kids, *copied])))
+    if choice:
+        said = [k for k in kids if first in stl.atoms(k)]
+        if len(said) != 1 or not isinstance(said[0], (stl.Eventually, stl.Until)):
+            return None      # one visit of the first region, nothing else said of it, is what is offered
+        offered = stl.Or((said[0], *(stl.rename_atoms(said[0], {first: o}) for o in others)))
+        raw = _conj([offered if k is said[0] else k for k in kids])
+    else:
+        copied = [stl.rename_atoms(k, {first: o}) for o in others for k in kids if first in stl.atoms(k)]
+        raw = _conj(list(dict.fromkeys([*kids, *copied])))
     try:
         formula, groundings, added = ground(raw, world, lifted.regions)
         return _checked(r.decoded, raw, formula, groundings, added, text, lifted, world, floors)
