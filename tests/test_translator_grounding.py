@@ -7,7 +7,14 @@ from skyspec.missions import stl
 from skyspec.missions.errors import InputError, UnknownRegionError
 from skyspec.missions.world import load_world
 from skyspec.translator import guard
-from skyspec.translator.grounding import contradictions, ground, numbered_lists, resolve, the_qualified_ones
+from skyspec.translator.grounding import (
+    contradictions,
+    ground,
+    numbered_lists,
+    resolve,
+    shared_nouns,
+    the_qualified_ones,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -233,3 +240,12 @@ def test_a_word_of_the_worlds_own_name_is_the_site_not_a_region():
         with pytest.raises(UnknownRegionError):
             resolve(site, yard, suggest=False)
     assert resolve("yard office", yard, suggest=False).regions == ("yard_office",)
+
+
+def test_a_noun_said_once_for_a_list_of_regions_is_said_at_each():
+    airfield = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/fenwick_airfield.world.yaml")
+    text, notes = shared_nouns("Patrol the north, south and east fences - any order, 360 steps.", airfield)
+    assert text == "Patrol the north fence, south fence and east fence - any order, 360 steps." and notes
+    # words that do not each name a region with the noun are left as said
+    assert shared_nouns("Check the big and small hangars by 60 steps", airfield)[0] == \
+        "Check the big and small hangars by 60 steps"

@@ -467,3 +467,30 @@ def numbered_lists(text: str, world: World) -> tuple[str, list[str]]:
                 text = text[:start] + said + text[m.end():]
                 break
     return text, notes
+
+
+# "the north, south and east fences", "both the north and south towers": words said once for a list of regions
+_WORD_LIST = re.compile(r"(?P<words>[A-Za-z][\w'-]*(?:\s*,\s*[A-Za-z][\w'-]*)*\s*,?\s+(?:and|or|&)\s+[A-Za-z][\w'-]*)\s+"
+                        r"(?P<noun>[A-Za-z][\w'-]*s)\b")
+
+
+def shared_nouns(text: str, world: World) -> tuple[str, list[str]]:
+    """Say the noun at each word of the list when every word with it names a region of its own, and the
+    word alone names none ("the north, south and east fences": "the north fence, the south fence and the
+    east fence"); any other list is left as said."""
+    notes: list[str] = []
+    for m in reversed(list(_WORD_LIST.finditer(text))):
+        noun = singular(m.group("noun"))
+        words = re.findall(r"[A-Za-z][\w'-]*", re.sub(r"\b(?:and|or)\b", " ", m.group("words")))
+        if noun is None or len(words) < 2:
+            continue
+        try:
+            found = [resolve(f"{w} {noun}", world, suggest=False) for w in words]
+        except InputError:
+            continue
+        if all(not grounds(w, world) for w in words) and all(len(g.regions) == 1 and not g.typo_of for g in found) and len({g.regions for g in found}) == len(found):
+            said = re.sub(r"[A-Za-z][\w'-]*", lambda w: w.group() if w.group() in ("and", "or") else f"{w.group()} {noun}",
+                          m.group("words"))
+            notes.append(f"read {m.group()!r} as {said!r}")
+            text = text[:m.start()] + said + text[m.end():]
+    return text, notes

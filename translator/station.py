@@ -27,6 +27,7 @@ from .grounding import (
     mentions,
     numbered_lists,
     resolve,
+    shared_nouns,
     the_qualified_ones,
 )
 from .lifting import Lifted, is_placeholder, lift
@@ -171,6 +172,8 @@ def prepare(instruction: str, world: World | None) -> Prepared:
         steps_text, more = the_qualified_ones(steps_text, world)
         notes += more
         steps_text, more = numbered_lists(steps_text, world)
+        notes += more
+        steps_text, more = shared_nouns(steps_text, world)
         notes += more
     lifted = lift(steps_text, world) if world is not None else Lifted(steps_text, {}, {})
     unsure = ambiguous(lifted.text, world) if world is not None else None
