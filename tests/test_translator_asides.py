@@ -5,6 +5,7 @@ import pytest
 
 from skyspec.missions.errors import InputError
 from skyspec.missions.world import load_world
+from skyspec.translator import lexicon
 from skyspec.translator.asides import set_aside
 from skyspec.translator.lifting import lift
 
@@ -84,3 +85,15 @@ def test_a_visit_with_no_time_is_refused(said):
 
 def test_a_time_said_beside_eventually_is_a_time():
     assert aside("eventually get back to H by 200 steps, R_s1 by 90 steps")[0].startswith("eventually")
+
+
+def test_a_check_in_at_a_place_the_world_lacks_is_refused():
+    with pytest.raises(InputError, match="'ops', where the instruction says to check in"):
+        aside("Check in at ops before entering R_s2. R_s2 within 120 steps.")
+
+
+@pytest.mark.parametrize("said, plain", [("check in at ops first", "check in at the ops first"),
+                                         ("report in at the 60 steps mark", "report in at the 60 steps mark"),
+                                         ("check in with the gate_1", "check in with the gate_1")])
+def test_a_check_in_names_its_place_with_the_article(said, plain):
+    assert lexicon.spell_out(said)[0] == plain

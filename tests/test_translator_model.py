@@ -213,6 +213,8 @@ def test_a_wait_said_as_do_not_enter_until_is_one_wait(translate, sar):
     # a choice of three said as one list: the first reading leaves one out, the list read as one offers each
     ("Pick one: R_s1, R_s2 or R_s3. Be there within two and a half minutes.",
      "F[0:150](R_s1)|F[0:150](R_s2)|F[0:150](R_s3)"),
+    # two parts with times of their own offered as a choice
+    ("R_s1 within 80 s or, failing that, search area 3 within 100 s", "F[0:80](R_s1)|F[0:100](R_s3)"),
     # a region to skip is no part of the mission
     ("Skip R_s2 this time; cover R_s1 and R_s3 in 100 s.", "F[0:100](R_s1)&F[0:100](R_s3)"),
 ])

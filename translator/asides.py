@@ -89,6 +89,11 @@ def set_aside(text: str, lifted: Lifted, with_world: bool) -> tuple[str, Lifted,
         if not _STEP_TIME.search(clause):
             raise InputError(f"the instruction gives a visit no time ({m.group()!r}): the translator does not make "
                              "one up", where="instruction", expected="a deadline for every visit, e.g. 'within 90 s'")
+    for m in lexicon.CHECK_IN_AT.finditer(text):
+        if with_world and not _PLACEHOLDER.match(text, m.end()):
+            word = re.match(r"[\w'-]+", text[m.end():]).group()
+            raise InputError(f"{word!r}, where the instruction says to check in, names no region of the world",
+                             where="instruction", expected="the check-in point by its name or alias in the world")
     pairs = {(m.group("a"), m.group("b")) for m in _BEFORE.finditer(text)}
     if (both := next(((a, b) for a, b in sorted(pairs) if (b, a) in pairs), None)) is not None:
         a, b = (lifted.regions[p].mention if p in lifted.regions else p for p in both)

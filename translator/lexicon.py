@@ -316,6 +316,10 @@ _ADDRESSEE = re.compile(r"^\s*(?:[\w'-]+\s+){0,3}?(?:drone|uav|aircraft|air|unit
 # is "by four minutes".
 _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|$))", re.IGNORECASE)   # an aside only:
 # "one of the two lookout towers" names the choice itself
+# "check in at ops": the word after it is a place (said with its article, a part of a name is read as one:
+# 'ops' for the ops checkpoint, though 'ops' is also a word the phrasings use, "from ops:")
+CHECK_IN_AT = re.compile(r"\b(?:check(?:ing|s)?[\s-]+in|report(?:ing|s)?(?:[\s-]+in)?|sign(?:ing|s)?[\s-]+in)\s+(?:at|with)\s+"
+                         r"(?P<the>(?:the|a|an)\s+)?(?=[A-Za-z])(?!(?:the|a|an)\b)", re.IGNORECASE)
 # "loiter on station above the tanks", "7 mph speed limit on site": where the vehicle is, not a place named
 _ON_SITE = re.compile(r"\s+on[\s-](?:station|site|scene)\b(?!\s+(?:\d|[a-z]+_\d))", re.IGNORECASE)
 _THE_HOUR = re.compile(r"\b(?:within|inside(?:\s+of)?|in\s+under|under)\s+the\s+hour\b", re.IGNORECASE)
@@ -334,6 +338,7 @@ def spell_out(text: str) -> tuple[str, list[str]]:
     notes = []
     notes += [f"read {m.group().strip(' ,')!r} as the choice the 'or' says" for m in _ONE_OF_TWO.finditer(text)]
     text = _ONE_OF_TWO.sub("", text)
+    text = CHECK_IN_AT.sub(lambda m: m.group() if m.group("the") else m.group() + "the ", text)
     notes += [f"read {m.group().strip()!r} as said of the whole mission" for m in _ON_SITE.finditer(text)]
     text = _ON_SITE.sub("", text)
     notes += [f"read {m.group()!r} as 'within 1 hour'" for m in _THE_HOUR.finditer(text)]

@@ -232,6 +232,9 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         elif (r := _read_list_as_one(reader, model_text, lifted, world, floors, choice=True)) is not None:
             reread = (f"the first reading was refused ({e.message}); the regions offered as a choice were read as "
                       f"one, what it says of them offered for each")
+        elif (r := _read_choice_by_parts(reader, model_text, lifted, world, floors)) is not None:
+            reread = (f"the first reading was refused ({e.message}); the two parts offered as a choice were read "
+                      f"each on its own")
         else:
             r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
             reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
@@ -794,6 +797,49 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
     try:
         formula, groundings, added = ground(raw, world, lifted.regions)
         return _checked(d, raw, formula, groundings, added, text, lifted, world, floors, limits)
+    except InputError:
+        return None
+
+
+# "A within 80 steps or (failing that) the B within 100 steps": one 'or' between two parts with times of their own
+_OR_CUT = re.compile(r"\s*,?\s+or\s+(?!else\b)", re.IGNORECASE)
+
+
+def _read_choice_by_parts(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+    """A reading refused where the instruction offers two parts, each with a region and a time of its own,
+    joined by one 'or' ("the clamp within 80 s or the east saddle within 100 s"): each part read on its
+    own, one visit each, and the two offered as a choice; what either keeps for the whole mission (and
+    what the rest of the instruction says, read with the first part) kept beside it. Checked against the
+    whole instruction like any reading; None when it cannot be read so."""
+    cuts = list(_OR_CUT.finditer(text))
+    if world is None or len(cuts) != 1:
+        return None
+    left, right = text[:cuts[0].start()], text[cuts[0].end():]
+    right, rest = (right.split(".", 1) + [""])[:2] if "." in right.rstrip(". ") else (right, "")
+    offered, kept = [], []
+    for piece in (left + (" " + rest if rest.strip() else ""), right):
+        if not _STEP_TIME.search(piece) or not re.search(r"\b[a-z]+_\d+\b", piece):
+            return None
+        f = _as_said(reader(piece)().formula, piece)
+        visits = [k for k in _tasks(f) if isinstance(k, (stl.Eventually, stl.Until))]
+        if not offered and len(visits) >= 1:
+            first = [k for k in visits if set(stl.atoms(k)) & set(re.findall(r"\b[a-z]+_\d+\b", left))]
+            if len(first) != 1:
+                return None
+            offered.append(first[0])
+            kept += [k for k in _tasks(f) if k is not first[0]]
+        elif len(visits) == 1:
+            offered.append(visits[0])
+            kept += [k for k in _tasks(f) if k is not visits[0]]
+        else:
+            return None
+    end = max(stl.horizon(k) for k in offered + kept)
+    kept = list(dict.fromkeys(stl.Always(0, end, k.child) if isinstance(k, stl.Always) and k.a == 0 else k for k in kept))
+    raw = _conj([stl.Or(tuple(offered)), *kept])
+    d = replace(reader(left)(), formula=raw)
+    try:
+        formula, groundings, added = ground(raw, world, lifted.regions)
+        return _checked(d, raw, formula, groundings, added, text, lifted, world, floors)
     except InputError:
         return None
 
