@@ -223,3 +223,12 @@ def test_lists_and_skips_as_operators_say_them(translate, sar, text, want):
     h = stl.horizon(stl.parse(want))
     enforced = "&".join(f"G[0:{h:g}](~R_nf{i})" for i in range(1, 6))
     assert stl.canonical(t.formula) == stl.canonical(stl.parse(f"({want})&{enforced}")), (t.stl, t.reread)
+
+
+
+def test_a_corridor_said_for_the_whole_time_is_kept_while_each_part_is_read_on_its_own(translate):
+    bridge = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/hallam_bridge.world.yaml")
+    t = translate("Downstream lane the whole time: hover over the fender wall for 15 s, done by 60 s, then home to "
+                  "the compound by 150 s", world=bridge)
+    assert {"G[0:150](downstream_lane)", "F[60:150](south_bank_compound)"} <= set(t.stl.replace(" ", "").split("&")), \
+        (t.stl, t.reread)

@@ -100,7 +100,8 @@ STAY_IN_STATEMENTS = [
     "{c} for the whole flight", "operations inside {c} only", "the drone stays in {c} throughout",
     "{c} must not be left", "{c} is not to be left at any time", "{c} is the keep-in zone",
     "{c} is your keep-in geofence", "never outside {c}", "nothing outside {c}", "entire flight within {c}",
-    "whole mission inside {c}", "the UAV must remain inside {c}",
+    "whole mission inside {c}", "the UAV must remain inside {c}", "{c} the whole time", "{c} the entire time",
+    "{c} throughout", "{c} the whole way", "{c} all the way", "{c} for the whole sortie",
 ]
 
 FLOOR_VERBS = [
@@ -175,7 +176,8 @@ def _words(s: str) -> str:
 _CLAUSE_START = r"(?:^|(?<=[.,;:!?(-])\s*|(?<![\w-])(?:and|but|also|while|plus|note|remember)\s+)"
 
 
-_THROUGHOUT = r"(?:\s+(?:the\s+(?:whole|entire)\s+(?:way|time|flight|mission)|at\s+all\s+times|throughout|only))?"
+_THROUGHOUT = (r"(?:\s+(?:(?:for\s+)?the\s+(?:whole|entire)\s+(?:way|time|flight|mission|sortie|job)|at\s+all\s+times|"
+               r"throughout|only))?")
 
 
 class Recogniser:

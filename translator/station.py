@@ -700,7 +700,8 @@ def _read_kept_in(reader, text: str, lifted: Lifted, world: World | None, floors
     try:
         return _read(reader(rest), rest, lifted, world, floors, inside=inside)
     except InputError:
-        return _read_limits_apart(reader, rest, lifted, world, floors, inside=inside)
+        return _read_limits_apart(reader, rest, lifted, world, floors, inside=inside) or \
+            _read_by_phases(reader, rest, lifted, world, floors, inside=inside)
 
 
 _STEP_TIME = re.compile(r"\b\d+ steps?\b")
@@ -756,11 +757,12 @@ def _constraints(piece: str, floors: dict[int, float] | None = None) -> list[stl
             *(b for _, _, bounds in limits for b in bounds)]
 
 
-def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict):
+def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floors: dict, inside: str | None = None):
     """A reading refused where the instruction has parts with times of their own ("hover over A for
     15 s, done by 80 s, then back home by 120 s"): each part read on its own, a part said to come after
     the one before starting at that one's deadline, and what the parts keep for the whole mission kept
-    until its end. Checked against the whole instruction like any reading; None when it cannot be read so."""
+    until its end (and, with ``inside``, the corridor the words that said so were cut out for). Checked against
+    the whole instruction like any reading; None when it cannot be read so."""
     parts = _phases(text)
     if world is None or len(parts) < 2:
         return None
@@ -777,7 +779,8 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
         decoded.append(d)
         f = _as_said(d.formula, piece)
         start = end
-        for k in (f.children if isinstance(f, stl.And) else (f,)):
+        # "home to the compound" names home twice ('home_3 to the home_3'): one visit, however often read
+        for k in dict.fromkeys(f.children if isinstance(f, stl.And) else (f,)):
             if isinstance(k, stl.Always) and k.a == 0 and isinstance(k.child, (stl.Atom, stl.Not, stl.Linear)):
                 kept.append(k.child)
                 continue
@@ -791,7 +794,7 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
         return None
     kept = list(dict.fromkeys(kept))
     limits = tuple(k for k in kept if isinstance(k, stl.Linear))
-    raw = _then_as_until(stl.And((*tasks, *(stl.Always(0, end, k) for k in kept))), text)
+    raw = _stay_inside(_then_as_until(stl.And((*tasks, *(stl.Always(0, end, k) for k in kept))), text), inside)
     d = replace(decoded[0], formula=raw, think=" ; ".join(x.think for x in decoded if x.think),
                 forward_calls=sum(x.forward_calls for x in decoded))
     try:
