@@ -43,6 +43,8 @@ PROOF_EARLIEST = True        # earliest bounds from the deadline proof: feasibil
 EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP (issue 21)
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
+REUSE_MODEL = True           # the deletion filter's trials share one model, conjuncts switched off in place (issue 21)
+FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 
 
 @dataclass(frozen=True)
@@ -253,6 +255,17 @@ def _feasibility_options(options, time_limit: float | None):
                                scip_params=params, warm_start=False)
 
 
+def _filter_options(options):
+    """The filter's trials without SCIP's presolve unless FILTER_PRESOLVE: a trial drops a group and
+    is mostly a small feasible question, where presolving costs more than it saves (measured on the
+    65 trials of the 22 repair cases, issue 21); the operator's own scip_params are kept."""
+    from .options import PlanOptions
+    base = options or PlanOptions()
+    if FILTER_PRESOLVE:
+        return base
+    return dataclasses.replace(base, scip_params={"presolving/maxrounds": 0, **base.scip_params})
+
+
 def is_feasible(spec: Spec, options=None, time_limit: float | None = 30.0) -> bool | None:
     """True (a plan exists), False (proven infeasible) or None (time-out without an answer)."""
     from . import plan as planner_plan
@@ -297,6 +310,11 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
     kept = list(order)
     solves = 0
     complete = True
+    options = _filter_options(options)
+    shared = None
+    if REUSE_MODEL:
+        from .reuse import SwitchedModel
+        shared = SwitchedModel(spec, _feasibility_options(options, time_limit), frozenset({VEHICLE}))
     for g in order:
         left = deadline - time.process_time()
         if left <= 0:
@@ -304,7 +322,10 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
             break
         trial = out | (set(order) - set(kept)) | {g}
         solves += 1
-        answer = is_feasible(spec_without(spec, trial), options, left)
+        if shared is not None and shared.fits(trial):
+            answer = shared.feasible(spec_without(spec, trial), trial, left)
+        else:
+            answer = is_feasible(spec_without(spec, trial), options, left)
         if answer is False:
             kept.remove(g)
         elif answer is None:
