@@ -14,7 +14,7 @@
 4. Each idea on its own, in this checkout, by its flag (CPU seconds, medians, the two settings
    alternating in one process): the deadline proof (PlanOptions.fast_path) on `plan` of the
    repair cases; feasibility questions without the coarse warm start; the later rounds' flags
-   (_ablation_repair, _ablation_proof).
+   (_ablation_repair, _ablation_proof, ablation_filter; ``--parts filter`` runs the last alone).
 Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
 """
 from __future__ import annotations
@@ -168,6 +168,7 @@ def ablation(runs: int) -> list[dict]:
                      "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))
     rows += _ablation_repair(pair, runs)
     rows += _ablation_proof(runs)
+    rows += ablation_filter(runs)
     for r in rows:
         print(json.dumps(r), flush=True)
     return rows
@@ -222,6 +223,37 @@ def _ablation_proof(runs: int) -> list[dict]:
     ask = lambda: [isinstance(plan(q.world, q, D._feasibility_options(PlanOptions(), 30.0)), Plan) for q in questions]
     rows.append(pair(f"feasibility questions without cutting planes ({len(questions)} filter trials, all 22 cases, "
                      "total)", "FEASIBILITY_CUTS", ask, lambda x, y: x == y, idea=False))
+    return rows
+
+
+def ablation_filter(runs: int) -> list[dict]:
+    """The fourth round of issue 21 (branch diag21), each flag alone, the other at its default:
+    the deletion filter over the 22 repair cases (CPU s of the whole sweep; same groups in each case)."""
+    from skyspec.planner import diagnosis as D
+    from skyspec.planner.repair_cases import cases as all_cases
+
+    def sweep():
+        return [sorted(D.deletion_filter(c.spec, None, 30.0)[0]) for c in all_cases()]
+
+    rows = []
+    for label, flag, idea in (("deletion filter's trials on one switched model (freeTransform, activations "
+                               "fixed in place)", "REUSE_MODEL", True),
+                              ("deletion filter's trials without SCIP's presolve", "FILTER_PRESOLVE", False)):
+        a, b, same = [], [], True
+        for _ in range(runs):
+            got = {}
+            for on in (False, True):
+                setattr(D, flag, idea if on else not idea)
+                t = time.process_time()
+                try:
+                    got[on] = sweep()
+                finally:
+                    setattr(D, flag, idea)
+                (b if on else a).append(time.process_time() - t)
+            same = same and got[False] == got[True]
+        rows.append({"idea": f"{label}: 22 cases, total", "off": statistics.median(a), "on": statistics.median(b),
+                     "same": same})
+        print(json.dumps(rows[-1]), flush=True)
     return rows
 
 
@@ -378,6 +410,8 @@ def main(argv=None) -> int:
     case_runs = a.case_runs or a.runs
     bc, tc = cases(base, this, case_runs, not a.no_repair) if "cases" in parts else ({}, {})
     abl = ablation(a.idea_runs or a.runs) if "ablation" in parts else []
+    if "filter" in parts and "ablation" not in parts:   # the fourth round's rows alone
+        abl = ablation_filter(a.idea_runs or a.runs)
     loads = (before, _load())
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "ablation": abl,

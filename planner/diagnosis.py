@@ -9,6 +9,8 @@ Before the race, two cheaper answers: ``geometry`` (a task region walled in by s
 and ``deadline`` (planner.deadlines refutes a top-level F: the proof's few groups are filtered
 alone, and the F's earliest bound is sought from the proof's least open bound on, in a second
 process meanwhile: feasibility solves there, else the relaxed MILP with its taus starting there).
+Without a proof the race answers, and meanwhile the second process seeks the earliest bounds of
+every task event (what the race's conflict asks for when all groups conflict; else it is stopped).
 All end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event, and a
 paragraph for the operator. The planner is imported inside functions: planner's own
 ``__init__`` may import this module.
@@ -44,6 +46,7 @@ EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bo
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
 REUSE_MODEL = True           # the deletion filter's trials share one model, conjuncts switched off in place (issue 21)
+EARLIEST_AHEAD = True        # without a proof, the earliest bounds of all task events start while the race runs (issue 21)
 FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 
 
@@ -868,6 +871,19 @@ def _ahead_child(conn, fn, args):
         conn.close()
 
 
+def _task_ops(conflicts, blocked: dict) -> list[str]:
+    """The temporal nodes whose bounds the earliest-bound search relaxes: for each conflicting task
+    event no safety region walls in, its nearest enclosing relaxable F or U."""
+    ops: list[str] = []
+    for c in conflicts:
+        if c.role == "task" and c.node_id not in blocked:
+            for nid, op in c.enclosing:
+                if op in ("F", "U") and nid not in ops:
+                    ops.append(nid)
+                    break
+    return ops
+
+
 def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
              explain_time_limit: float = 10.0) -> Diagnosis:
     """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then a deadline
@@ -880,13 +896,20 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         geo = geometric_diagnosis(spec)
         if geo is not None:
             return geo
-    proof, ahead, found = None, None, None
+    proof, ahead, found, guess = None, None, None, []
     if method == "auto" and PROOF_DIAGNOSIS:
         from .deadlines import prove_unreachable
         from .options import PlanOptions
         proof = prove_unreachable(spec, options or PlanOptions())
     if proof is not None:   # the refuted F is the one event to relax: its earliest bound starts now
-        ahead = _Ahead(earliest_bounds, spec, [proof.node_id], options, explain_time_limit)
+        guess = [proof.node_id]
+    elif method == "auto" and EARLIEST_AHEAD:
+        # no task region is walled in (geometric_diagnosis found none): the events to relax when
+        # every group conflicts, as on most specs the race answers
+        guess = _task_ops(_conflicts_from_groups(spec, conjuncts(spec.formula) + [VEHICLE]), {})
+    if guess:
+        ahead = _Ahead(earliest_bounds, spec, guess, options, explain_time_limit)
+    if proof is not None:
         found = deadline_groups(spec, options, time_limit, proof)
     if found is not None:
         used, conflicts, groups, dt, timings = found
@@ -894,14 +917,8 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
     t0 = time.perf_counter()
     blocked = blocked_events(spec, conflicts)
-    task_ops = []
-    for c in conflicts:
-        if c.role == "task" and c.node_id not in blocked:
-            for nid, op in c.enclosing:
-                if op in ("F", "U") and nid not in task_ops:
-                    task_ops.append(nid)
-                    break
-    if ahead is not None and proof is not None and task_ops == [proof.node_id]:
+    task_ops = _task_ops(conflicts, blocked)
+    if ahead is not None and task_ops == guess:
         earliest, relaxed = ahead.result()
     else:
         if ahead is not None:
