@@ -46,7 +46,7 @@ EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bo
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
 REUSE_MODEL = True           # the deletion filter's trials share one model, conjuncts switched off in place (issue 21)
-EARLIEST_AHEAD = True        # without a proof, the earliest bounds of all task events start while the race runs (issue 21)
+EARLIEST_AHEAD = True        # no proof: the earliest bounds of all task events start while the race runs (issue 21)
 FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 
 from skyspec.missions.spec import Spec
-from skyspec.missions.trajectory import Plan
+from skyspec.missions.trajectory import Infeasible, Plan
 
 from .deadlines import prove_unreachable
 from .encoding import Built, build
@@ -61,4 +61,4 @@ class SwitchedModel:
         res = solve(built, clock(o) - t0)
         if isinstance(res, Plan):
             return True
-        return False if res.status == "infeasible" else None
+        return False if isinstance(res, Infeasible) and res.status == "infeasible" else None

@@ -168,3 +168,20 @@ def test_relaxed_milp_from_a_proven_least_tau_finds_the_same_earliest_bound(task
     assert from_proof.extra["relaxation"]["0.1"] == {"tau": 3, "bound": 23}
     with pytest.raises(InputError, match="tau_min"):      # only on a node relaxed in time
         PlanOptions(tau_min={"0.1": 2}).validate()
+
+
+def test_without_a_proof_the_earliest_bounds_start_while_the_race_runs(monkeypatch):
+    import skyspec.planner.diagnosis as D
+    # each target is 39 m away, within the 47.5 m of reach by 12 s; both together are not
+    w = world("two", [("A", "target", (35, 45, 75, 85)), ("B", "target", (35, 45, 15, 25))])
+    spec = bind("F[0:12](A) & F[0:12](B)", w)
+    here = []
+    real = D.earliest_bounds
+    monkeypatch.setattr(D, "earliest_bounds", lambda *a, **k: here.append(1) or real(*a, **k))
+    ahead = diagnose(spec, method="auto")
+    assert here == []            # answered by the second process, started before the race
+    monkeypatch.setattr(D, "EARLIEST_AHEAD", False)
+    after = diagnose(spec, method="auto")
+    assert here == [1]
+    assert set(ahead.groups) == set(after.groups) == {"0.0", "0.1", "vehicle"}
+    assert ahead.earliest == after.earliest and set(ahead.earliest) == {"0.0", "0.1"}

@@ -7,8 +7,7 @@ from itertools import combinations
 
 from skyspec.missions.spec import bind
 from skyspec.missions.world import load_mission
-from skyspec.planner import PlanOptions
-from skyspec.planner import diagnosis as D
+from skyspec.planner import PlanOptions, diagnosis as D
 from skyspec.planner.repair_cases import world
 from skyspec.planner.reuse import SwitchedModel
 
@@ -33,7 +32,7 @@ def test_switched_conjuncts_answer_as_a_fresh_build_of_the_spec_without_them():
     fresh = [D.is_feasible(D.spec_without(spec, d), options, 60.0) for d in drops]
     assert got == fresh
     assert got[0] is False and got[-1] is False       # the whole spec: infeasible, before and after
-    assert got[1:-1] == [True, True, True]            # without the keep-out 11 s is enough; without the target, anything
+    assert got[1:-1] == [True, True, True]   # without the keep-out 11 s is enough; without the target, anything
     assert shared.builds == 1 and shared.solves == len(drops)
 
 
