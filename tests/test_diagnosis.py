@@ -172,9 +172,9 @@ def test_relaxed_milp_from_a_proven_least_tau_finds_the_same_earliest_bound(task
 
 def test_without_a_proof_the_earliest_bounds_start_while_the_race_runs(monkeypatch):
     import skyspec.planner.diagnosis as D
-    # each target is 39 m away, within the 47.5 m of reach by 12 s; both together are not
-    w = world("two", [("A", "target", (35, 45, 75, 85)), ("B", "target", (35, 45, 15, 25))])
-    spec = bind("F[0:12](A) & F[0:12](B)", w)
+    # each target is 14.1 m away, within the 17.5 m of reach by 6 s; both together are not
+    w = world("two", [("A", "target", (15, 25, 60, 70)), ("B", "target", (15, 25, 30, 40))])
+    spec = bind("F[0:6](A) & F[0:6](B)", w)
     here = []
     real = D.earliest_bounds
     monkeypatch.setattr(D, "earliest_bounds", lambda *a, **k: here.append(1) or real(*a, **k))
