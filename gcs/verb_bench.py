@@ -261,7 +261,7 @@ def ablation_filter(runs: int) -> list[dict]:
              "a deadline proof, total", "EARLIEST_AHEAD", True, diagnoses)):
         cpu: dict = {False: [], True: []}
         wall: dict = {False: [], True: []}
-        same = True
+        same, default = True, getattr(D, flag)
         for _ in range(runs):
             got = {}
             for on in (False, True):
@@ -270,7 +270,7 @@ def ablation_filter(runs: int) -> list[dict]:
                 try:
                     got[on] = fn()
                 finally:
-                    setattr(D, flag, idea)
+                    setattr(D, flag, default)
                 wall[on].append(time.perf_counter() - t)
                 cpu[on].append(used() - c)
             same = same and got[False] == got[True]

@@ -45,7 +45,7 @@ PROOF_EARLIEST = True        # earliest bounds from the deadline proof: feasibil
 EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP (issue 21)
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
-REUSE_MODEL = True           # the deletion filter's trials share one model, conjuncts switched off in place (issue 21)
+REUSE_MODEL = False          # the filter's trials on one model, conjuncts switched off in place (no gain: issue 21)
 EARLIEST_AHEAD = True        # no proof: the earliest bounds of all task events start while the race runs (issue 21)
 FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 

@@ -7,6 +7,9 @@ SCIP's transformed problem and fixes the activations of the dropped conjuncts at
 their rows satisfied by every reachable state: the model of the spec without them. A trial that
 drops the vehicle limits changes the reachable sets (big-M values, pruned disjuncts), so it is
 not asked here (``fits``); nor are relaxed, standard-encoding or lazy-zone options.
+
+Off by default (diagnosis.REUSE_MODEL): with the filter's trials run without SCIP's presolve, the
+builds it saves are won back by the larger model each trial solves (docs/benchmarks.md, issue 21).
 """
 from __future__ import annotations
 

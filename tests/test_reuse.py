@@ -46,6 +46,7 @@ def test_the_filter_builds_one_model_for_its_conjunct_trials(monkeypatch):
         return lambda *a, **k: builds.append(1) or real(*a, **k)
     monkeypatch.setattr(R, "build", counting(R.build))
     monkeypatch.setattr(S, "build", counting(S.build))
+    monkeypatch.setattr(D, "REUSE_MODEL", True)
     shared_groups, solves, complete = D.deletion_filter(spec)
     shared_builds = len(builds)
     builds.clear()
