@@ -227,13 +227,10 @@ def _ablation_proof(runs: int) -> list[dict]:
 
 
 def ablation_filter(runs: int) -> list[dict]:
-    """The fourth round of issue 21 (branch diag21), each flag alone, the others at their defaults:
-    the deletion filter over the 22 repair cases (CPU s of the whole sweep; same groups in each case),
-    and `diagnose` of the cases no deadline proof answers (wall and CPU s of this process and its
-    children: the idea trades the second core for time; same groups and earliest bounds)."""
+    """The fourth round of issue 21 (branch diag21): the deletion filter's trials without SCIP's
+    presolve, over the 22 repair cases (CPU s of this process and its children, and wall s, of the
+    whole sweep; same groups in each case)."""
     from skyspec.planner import diagnosis as D
-    from skyspec.planner.deadlines import prove_unreachable
-    from skyspec.planner.options import PlanOptions
     from skyspec.planner.repair_cases import cases as all_cases
 
     def used():
@@ -243,41 +240,26 @@ def ablation_filter(runs: int) -> list[dict]:
     def sweep():
         return [sorted(D.deletion_filter(c.spec, None, 30.0)[0]) for c in all_cases()]
 
-    raced = [c for c in all_cases() if prove_unreachable(c.spec, PlanOptions()) is None]
-
-    def diagnoses():
-        out = []
-        for c in raced:
-            d = D.diagnose(c.spec, method="auto", time_limit=30.0)
-            out.append((sorted(d.groups), d.earliest))
-        return out
-
+    cpu: dict = {False: [], True: []}
+    wall: dict = {False: [], True: []}
+    same, default = True, D.FILTER_PRESOLVE
+    for _ in range(runs):
+        got = {}
+        for on in (False, True):          # on: the idea, trials without presolve
+            D.FILTER_PRESOLVE = not on
+            t, c = time.perf_counter(), used()
+            try:
+                got[on] = sweep()
+            finally:
+                D.FILTER_PRESOLVE = default
+            wall[on].append(time.perf_counter() - t)
+            cpu[on].append(used() - c)
+        same = same and got[False] == got[True]
     rows = []
-    for label, flag, idea, fn in (
-            ("deletion filter's trials on one switched model (freeTransform, activations fixed in place): "
-             "22 cases, total", "REUSE_MODEL", True, sweep),
-            ("deletion filter's trials without SCIP's presolve: 22 cases, total", "FILTER_PRESOLVE", False, sweep),
-            (f"earliest bounds of every task event ahead of the race: diagnose, the {len(raced)} cases without "
-             "a deadline proof, total", "EARLIEST_AHEAD", True, diagnoses)):
-        cpu: dict = {False: [], True: []}
-        wall: dict = {False: [], True: []}
-        same, default = True, getattr(D, flag)
-        for _ in range(runs):
-            got = {}
-            for on in (False, True):
-                setattr(D, flag, idea if on else not idea)
-                t, c = time.perf_counter(), used()
-                try:
-                    got[on] = fn()
-                finally:
-                    setattr(D, flag, default)
-                wall[on].append(time.perf_counter() - t)
-                cpu[on].append(used() - c)
-            same = same and got[False] == got[True]
-        for unit, xs in (("CPU s", cpu), ("wall s", wall)):
-            rows.append({"idea": f"{label} ({unit})", "off": statistics.median(xs[False]),
-                         "on": statistics.median(xs[True]), "same": same})
-            print(json.dumps(rows[-1]), flush=True)
+    for unit, xs in (("CPU s", cpu), ("wall s", wall)):
+        rows.append({"idea": f"deletion filter's trials without SCIP's presolve: 22 cases, total ({unit})",
+                     "off": statistics.median(xs[False]), "on": statistics.median(xs[True]), "same": same})
+        print(json.dumps(rows[-1]), flush=True)
     return rows
 
 

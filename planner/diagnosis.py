@@ -9,8 +9,6 @@ Before the race, two cheaper answers: ``geometry`` (a task region walled in by s
 and ``deadline`` (planner.deadlines refutes a top-level F: the proof's few groups are filtered
 alone, and the F's earliest bound is sought from the proof's least open bound on, in a second
 process meanwhile: feasibility solves there, else the relaxed MILP with its taus starting there).
-Without a proof the race answers, and meanwhile the second process seeks the earliest bounds of
-every task event (what the race's conflict asks for when all groups conflict; else it is stopped).
 All end in the paper's conflict tuples (mu, sigma, O, R), one per infeasible atomic event, and a
 paragraph for the operator. The planner is imported inside functions: planner's own
 ``__init__`` may import this module.
@@ -45,8 +43,6 @@ PROOF_EARLIEST = True        # earliest bounds from the deadline proof: feasibil
 EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP (issue 21)
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
-REUSE_MODEL = False          # the filter's trials on one model, conjuncts switched off in place (no gain: issue 21)
-EARLIEST_AHEAD = True        # no proof: the earliest bounds of all task events start while the race runs (issue 21)
 FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 
 
@@ -314,10 +310,6 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
     solves = 0
     complete = True
     options = _filter_options(options)
-    shared = None
-    if REUSE_MODEL:
-        from .reuse import SwitchedModel
-        shared = SwitchedModel(spec, _feasibility_options(options, time_limit), frozenset({VEHICLE}))
     for g in order:
         left = deadline - time.process_time()
         if left <= 0:
@@ -325,10 +317,7 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
             break
         trial = out | (set(order) - set(kept)) | {g}
         solves += 1
-        if shared is not None and shared.fits(trial):
-            answer = shared.feasible(spec_without(spec, trial), trial, left)
-        else:
-            answer = is_feasible(spec_without(spec, trial), options, left)
+        answer = is_feasible(spec_without(spec, trial), options, left)
         if answer is False:
             kept.remove(g)
         elif answer is None:
@@ -896,20 +885,15 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         geo = geometric_diagnosis(spec)
         if geo is not None:
             return geo
-    proof, ahead, found, guess = None, None, None, []
+    proof, ahead, found = None, None, None
     if method == "auto" and PROOF_DIAGNOSIS:
         from .deadlines import prove_unreachable
         from .options import PlanOptions
         proof = prove_unreachable(spec, options or PlanOptions())
+    guess: list[str] = []
     if proof is not None:   # the refuted F is the one event to relax: its earliest bound starts now
         guess = [proof.node_id]
-    elif method == "auto" and EARLIEST_AHEAD:
-        # no task region is walled in (geometric_diagnosis found none): the events to relax when
-        # every group conflicts, as on most specs the race answers
-        guess = _task_ops(_conflicts_from_groups(spec, conjuncts(spec.formula) + [VEHICLE]), {})
-    if guess:
         ahead = _Ahead(earliest_bounds, spec, guess, options, explain_time_limit)
-    if proof is not None:
         found = deadline_groups(spec, options, time_limit, proof)
     if found is not None:
         used, conflicts, groups, dt, timings = found

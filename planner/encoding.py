@@ -105,22 +105,17 @@ class Built:
     bins: list = field(default_factory=list)        # every binary, in creation order
     incumbent: dict | None = None                   # binary name -> value of the solution found by solve()
     deferred: list = field(default_factory=list)    # (zone, step, alternatives) left out (planner.lazy)
-    switches: dict = field(default_factory=dict)    # top-level conjunct id -> its activation (build(switches=True))
-    first_solution: Any = None                      # solve()'s event handler, kept for the next solve of the model
 
 
-def build(world, spec, options=None, near: set | None = None, switches: bool = False) -> Built:
+def build(world, spec, options=None, near: set | None = None) -> Built:
     """The SCIP model of (P1) for ``spec`` (Spec, STL text or Formula), not solved. Raises
     InputError (exit 2) on bad input before building anything. With ``near`` (a set of (zone,
     step) pairs), a keep-out required outright at a step not in it is left out of the model and
-    listed in ``Built.deferred`` (planner.lazy). With ``switches`` (compact encoding), each
-    top-level conjunct is required under its own activation, a variable fixed at 1
-    (``Built.switches``): fixed at 0 instead, the conjunct's rows hold for every reachable
-    state, and the model is the one of the spec without it (planner.reuse)."""
+    listed in ``Built.deferred`` (planner.lazy)."""
     o = (options or PlanOptions()).validate()
     spec = as_spec(world, spec, o)
     validate_input(world, spec, o)
-    return _Encoder(world, spec, o, near, switches).run()
+    return _Encoder(world, spec, o, near).run()
 
 
 def _is_disjunctive(node, neg: bool) -> bool:
@@ -128,10 +123,8 @@ def _is_disjunctive(node, neg: bool) -> bool:
 
 
 class _Encoder:
-    def __init__(self, world, spec: Spec, opts, near: set | None = None, switches: bool = False):
+    def __init__(self, world, spec: Spec, opts, near: set | None = None):
         self.world, self.spec, self.o, self.near = world, spec, opts, near
-        self.switched = switches and opts.encoding == "compact"
-        self.switches: dict[str, Any] = {}
         self.deferred: list = []
         self.m = Model(f"skyspec-{world.name}")
         self.m.hideOutput(not opts.verbose)
@@ -653,8 +646,6 @@ class _Encoder:
             self._zcache: dict[tuple, Any] = {}
             root = self.z(f, "0", False, 0)
             self.cons(root >= 1, "root", "0", 0)
-        elif self.switched:
-            self.require_switched(f, "0")
         else:
             self.require(f, "0", False, 0, 1)
         for key, val in o.scip_params.items():
@@ -663,17 +654,7 @@ class _Encoder:
                      p=self.p, v=self.v, u=self.u, gamma=self.gamma, binaries=self.nbin,
                      taus=self.taus, tau_sign=self.tau_sign, slacks=self.slacks, polarity=self.polarity,
                      stats={"gamma_max": self.ghi, "gamma_floor": self.glo, "rows": len(self.records)},
-                     choices=self.choices, bins=self.bins, deferred=self.deferred, switches=self.switches)
-
-    def require_switched(self, node, nid: str) -> None:
-        """The root's conjuncts (through nested And), each under an activation fixed at 1."""
-        if isinstance(node, stl.And):
-            for i, c in enumerate(node.children):
-                self.require_switched(c, f"{nid}.{i}")
-            return
-        on = self.m.addVar(f"on[{nid}]", lb=1.0, ub=1.0)
-        self.switches[nid] = on
-        self.require(node, nid, False, 0, on)
+                     choices=self.choices, bins=self.bins, deferred=self.deferred)
 
 
 def _is_one(act) -> bool:

@@ -128,11 +128,8 @@ def solve(built: Built, build_s: float = 0.0, warm: dict | None = None) -> Plan 
     if o.time_limit is not None:   # what the build and the warm start used comes off the budget
         spent = build_s + float((warm or {}).get("warm_start_s", 0.0))
         m.setParam("limits/time", max(0.1, float(o.time_limit) - spent))
-    first = built.first_solution
-    if first is None:   # one handler per model: a model solved again (planner.reuse) keeps it
-        first = built.first_solution = _FirstSolution()
-        m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
-    first.time = None
+    first = _FirstSolution()
+    m.includeEventhdlr(first, "skyspec_first", "time of the first incumbent")
     m.optimize()
     status = m.getStatus()
     # Honest clocks: the warm start's coarse solves count as solving time.

@@ -170,18 +170,14 @@ def test_relaxed_milp_from_a_proven_least_tau_finds_the_same_earliest_bound(task
         PlanOptions(tau_min={"0.1": 2}).validate()
 
 
-def test_without_a_proof_the_earliest_bounds_start_while_the_race_runs(monkeypatch):
+def test_the_filters_trials_without_presolve_find_the_same_groups(task3, monkeypatch):
     import skyspec.planner.diagnosis as D
-    # each target is 14.1 m away, within the 17.5 m of reach by 6 s; both together are not
-    w = world("two", [("A", "target", (15, 25, 60, 70)), ("B", "target", (15, 25, 30, 40))])
-    spec = bind("F[0:6](A) & F[0:6](B)", w)
-    here = []
-    real = D.earliest_bounds
-    monkeypatch.setattr(D, "earliest_bounds", lambda *a, **k: here.append(1) or real(*a, **k))
-    ahead = diagnose(spec, method="auto")
-    assert here == []            # answered by the second process, started before the race
-    monkeypatch.setattr(D, "EARLIEST_AHEAD", False)
-    after = diagnose(spec, method="auto")
-    assert here == [1]
-    assert set(ahead.groups) == set(after.groups) == {"0.0", "0.1", "vehicle"}
-    assert ahead.earliest == after.earliest and set(ahead.earliest) == {"0.0", "0.1"}
+    from skyspec.planner import PlanOptions
+    without = D.deletion_filter(task3, None, 30.0)
+    monkeypatch.setattr(D, "FILTER_PRESOLVE", True)
+    assert D.deletion_filter(task3, None, 30.0) == without
+    assert sorted(without[0]) == ["0.0", "0.1", "vehicle"] and without[2]
+    monkeypatch.setattr(D, "FILTER_PRESOLVE", False)
+    assert D._filter_options(None).scip_params["presolving/maxrounds"] == 0
+    own = PlanOptions(scip_params={"presolving/maxrounds": 3})
+    assert D._filter_options(own).scip_params["presolving/maxrounds"] == 3   # the operator's setting is kept
