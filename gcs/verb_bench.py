@@ -14,7 +14,7 @@
 4. Each idea on its own, in this checkout, by its flag (CPU seconds, medians, the two settings
    alternating in one process): the deadline proof (PlanOptions.fast_path) on `plan` of the
    repair cases; feasibility questions without the coarse warm start; the later rounds' flags
-   (_ablation_repair, _ablation_proof).
+   (_ablation_repair, _ablation_proof, ablation_filter; ``--parts filter`` runs the last alone).
 Each checkout runs with its own code first on PYTHONPATH and the same interpreter.
 """
 from __future__ import annotations
@@ -168,6 +168,7 @@ def ablation(runs: int) -> list[dict]:
                      "all 22 cases, total)", lambda: ask("coarse"), lambda: ask(False), lambda x, y: x == y))
     rows += _ablation_repair(pair, runs)
     rows += _ablation_proof(runs)
+    rows += ablation_filter(runs)
     for r in rows:
         print(json.dumps(r), flush=True)
     return rows
@@ -222,6 +223,43 @@ def _ablation_proof(runs: int) -> list[dict]:
     ask = lambda: [isinstance(plan(q.world, q, D._feasibility_options(PlanOptions(), 30.0)), Plan) for q in questions]
     rows.append(pair(f"feasibility questions without cutting planes ({len(questions)} filter trials, all 22 cases, "
                      "total)", "FEASIBILITY_CUTS", ask, lambda x, y: x == y, idea=False))
+    return rows
+
+
+def ablation_filter(runs: int) -> list[dict]:
+    """The fourth round of issue 21 (branch diag21): the deletion filter's trials without SCIP's
+    presolve, over the 22 repair cases (CPU s of this process and its children, and wall s, of the
+    whole sweep; same groups in each case)."""
+    from skyspec.planner import diagnosis as D
+    from skyspec.planner.repair_cases import cases as all_cases
+
+    def used():
+        return sum(getattr(resource.getrusage(w), f) for w in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+                   for f in ("ru_utime", "ru_stime"))
+
+    def sweep():
+        return [sorted(D.deletion_filter(c.spec, None, 30.0)[0]) for c in all_cases()]
+
+    cpu: dict = {False: [], True: []}
+    wall: dict = {False: [], True: []}
+    same, default = True, D.FILTER_PRESOLVE
+    for _ in range(runs):
+        got = {}
+        for on in (False, True):          # on: the idea, trials without presolve
+            D.FILTER_PRESOLVE = not on
+            t, c = time.perf_counter(), used()
+            try:
+                got[on] = sweep()
+            finally:
+                D.FILTER_PRESOLVE = default
+            wall[on].append(time.perf_counter() - t)
+            cpu[on].append(used() - c)
+        same = same and got[False] == got[True]
+    rows = []
+    for unit, xs in (("CPU s", cpu), ("wall s", wall)):
+        rows.append({"idea": f"deletion filter's trials without SCIP's presolve: 22 cases, total ({unit})",
+                     "off": statistics.median(xs[False]), "on": statistics.median(xs[True]), "same": same})
+        print(json.dumps(rows[-1]), flush=True)
     return rows
 
 
@@ -378,6 +416,8 @@ def main(argv=None) -> int:
     case_runs = a.case_runs or a.runs
     bc, tc = cases(base, this, case_runs, not a.no_repair) if "cases" in parts else ({}, {})
     abl = ablation(a.idea_runs or a.runs) if "ablation" in parts else []
+    if "filter" in parts and "ablation" not in parts:   # the fourth round's rows alone
+        abl = ablation_filter(a.idea_runs or a.runs)
     loads = (before, _load())
     Path(a.log).parent.mkdir(parents=True, exist_ok=True)
     Path(a.log).write_text(json.dumps({"verbs": v, "baseline_cases": bc, "this_cases": tc, "ablation": abl,

@@ -43,6 +43,7 @@ PROOF_EARLIEST = True        # earliest bounds from the deadline proof: feasibil
 EARLIEST_PROBES = 2          # feasibility solves from the proof's least open bound on, before the MILP (issue 21)
 FEASIBILITY_CUTS = False     # separation rounds in feasibility solves (off: issue 21, docs/benchmarks.md)
 RANGE_STOP = True            # min_relaxation stops at a range whose optimum no longer range can beat (issue 21)
+FILTER_PRESOLVE = False      # SCIP's presolve in the deletion filter's trials (off: issue 21, docs/benchmarks.md)
 
 
 @dataclass(frozen=True)
@@ -253,6 +254,17 @@ def _feasibility_options(options, time_limit: float | None):
                                scip_params=params, warm_start=False)
 
 
+def _filter_options(options):
+    """The filter's trials without SCIP's presolve unless FILTER_PRESOLVE: a trial drops a group and
+    is mostly a small feasible question, where presolving costs more than it saves (measured on the
+    65 trials of the 22 repair cases, issue 21); the operator's own scip_params are kept."""
+    from .options import PlanOptions
+    base = options or PlanOptions()
+    if FILTER_PRESOLVE:
+        return base
+    return dataclasses.replace(base, scip_params={"presolving/maxrounds": 0, **base.scip_params})
+
+
 def is_feasible(spec: Spec, options=None, time_limit: float | None = 30.0) -> bool | None:
     """True (a plan exists), False (proven infeasible) or None (time-out without an answer)."""
     from . import plan as planner_plan
@@ -297,6 +309,7 @@ def deletion_filter(spec: Spec, options=None, time_limit: float = 20.0,
     kept = list(order)
     solves = 0
     complete = True
+    options = _filter_options(options)
     for g in order:
         left = deadline - time.process_time()
         if left <= 0:
@@ -847,6 +860,19 @@ def _ahead_child(conn, fn, args):
         conn.close()
 
 
+def _task_ops(conflicts, blocked: dict) -> list[str]:
+    """The temporal nodes whose bounds the earliest-bound search relaxes: for each conflicting task
+    event no safety region walls in, its nearest enclosing relaxable F or U."""
+    ops: list[str] = []
+    for c in conflicts:
+        if c.role == "task" and c.node_id not in blocked:
+            for nid, op in c.enclosing:
+                if op in ("F", "U") and nid not in ops:
+                    ops.append(nid)
+                    break
+    return ops
+
+
 def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float = 20.0,
              explain_time_limit: float = 10.0) -> Diagnosis:
     """Diagnose an infeasible spec. ``method``: 'auto' (a geometric check, then a deadline
@@ -864,8 +890,10 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         from .deadlines import prove_unreachable
         from .options import PlanOptions
         proof = prove_unreachable(spec, options or PlanOptions())
+    guess: list[str] = []
     if proof is not None:   # the refuted F is the one event to relax: its earliest bound starts now
-        ahead = _Ahead(earliest_bounds, spec, [proof.node_id], options, explain_time_limit)
+        guess = [proof.node_id]
+        ahead = _Ahead(earliest_bounds, spec, guess, options, explain_time_limit)
         found = deadline_groups(spec, options, time_limit, proof)
     if found is not None:
         used, conflicts, groups, dt, timings = found
@@ -873,14 +901,8 @@ def diagnose(spec: Spec, options=None, method: str = "auto", time_limit: float =
         used, conflicts, groups, dt, timings = race(spec, options, time_limit, methods)
     t0 = time.perf_counter()
     blocked = blocked_events(spec, conflicts)
-    task_ops = []
-    for c in conflicts:
-        if c.role == "task" and c.node_id not in blocked:
-            for nid, op in c.enclosing:
-                if op in ("F", "U") and nid not in task_ops:
-                    task_ops.append(nid)
-                    break
-    if ahead is not None and proof is not None and task_ops == [proof.node_id]:
+    task_ops = _task_ops(conflicts, blocked)
+    if ahead is not None and task_ops == guess:
         earliest, relaxed = ahead.result()
     else:
         if ahead is not None:

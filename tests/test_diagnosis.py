@@ -168,3 +168,16 @@ def test_relaxed_milp_from_a_proven_least_tau_finds_the_same_earliest_bound(task
     assert from_proof.extra["relaxation"]["0.1"] == {"tau": 3, "bound": 23}
     with pytest.raises(InputError, match="tau_min"):      # only on a node relaxed in time
         PlanOptions(tau_min={"0.1": 2}).validate()
+
+
+def test_the_filters_trials_without_presolve_find_the_same_groups(task3, monkeypatch):
+    import skyspec.planner.diagnosis as D
+    from skyspec.planner import PlanOptions
+    without = D.deletion_filter(task3, None, 30.0)
+    monkeypatch.setattr(D, "FILTER_PRESOLVE", True)
+    assert D.deletion_filter(task3, None, 30.0) == without
+    assert sorted(without[0]) == ["0.0", "0.1", "vehicle"] and without[2]
+    monkeypatch.setattr(D, "FILTER_PRESOLVE", False)
+    assert D._filter_options(None).scip_params["presolving/maxrounds"] == 0
+    own = PlanOptions(scip_params={"presolving/maxrounds": 3})
+    assert D._filter_options(own).scip_params["presolving/maxrounds"] == 3   # the operator's setting is kept
