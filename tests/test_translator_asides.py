@@ -83,8 +83,9 @@ def test_a_visit_with_no_time_is_refused(said):
         aside(said)
 
 
-def test_a_time_said_beside_eventually_is_a_time():
-    assert aside("eventually get back to H by 200 steps, R_s1 by 90 steps")[0].startswith("eventually")
+def test_eventually_is_no_visit_without_a_time():
+    said = "Within 110 steps, the UAV must avoid R_nf1, eventually reach R_s1, and hold position in R_s2 for 10 steps."
+    assert aside(said)[0] == lift(said, SAR).text
 
 
 def test_a_check_in_at_a_place_the_world_lacks_is_refused():

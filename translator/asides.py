@@ -45,7 +45,8 @@ REPEATS = re.compile(r"\b(?:twice|thrice|(?:two|three|four|five|\d+)\s+times\b(?
 # "hangar 1 before hangar 2 and hangar 2 before hangar 1"
 _BEFORE = re.compile(r"\b(?P<a>[a-z]+_\d+)\s+(?:before|ahead\s+of|prior\s+to)\s+(?:the\s+)?(?P<b>[a-z]+_\d+)\b", re.IGNORECASE)
 # "swing by the jetty at some point": a visit with no time, which no reading may give one
-_NO_TIME = re.compile(r"\b(?:at\s+some\s+point|some\s*time(?!\s+(?:before|by|within|after))|eventually|whenever\s+you\s+"
+# ('eventually' and 'sometime' are not among them: "within 110 s ..., eventually reach B" gives B that time)
+_NO_TIME = re.compile(r"\b(?:at\s+some\s+point|whenever\s+you\s+"
                       r"(?:can|like|want|get\s+(?:a|the)\s+chance)|in\s+your\s+own\s+time|when\s+you\s+get\s+(?:a|the)\s+"
                       r"chance|no\s+time\s+limit)\b", re.IGNORECASE)
 _STEP_TIME = re.compile(r"\b\d+\s+steps?\b")
