@@ -597,3 +597,8 @@ def test_a_wait_the_words_leave_open_is_a_visit():
     said = "check in at checkpoint_1 before restricted_2, target_3 in any order, 180 steps"
     gated = stl.parse("(~restricted_2)U[0:180](checkpoint_1)&F[0:180](restricted_2)&F[0:180](target_3)")
     assert _order_left_open(gated, said) == gated
+
+
+def test_within_the_hour_is_a_time_to_the_guard():
+    from skyspec.translator import guard
+    assert guard.check("Jetty head, any time within the hour.")

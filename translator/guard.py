@@ -6,6 +6,7 @@ import re
 
 from skyspec.missions.errors import InputError
 
+from .lexicon import spell_out
 from .units import NUMBER, has_duration, spelled_numbers
 
 MAX_CHARS = 1000
@@ -42,7 +43,7 @@ def check(text) -> str:
         raise InputError("the instruction does not look like English", where="instruction",
                          expected="an English mission instruction")
     has_task = any(w in VERBS or w.rstrip("s") in VERBS or w.removesuffix("ing") in VERBS for w in words)
-    has_time = NUMBER.search(text) or has_duration(spelled_numbers(text)[0])    # "by minute four"
+    has_time = NUMBER.search(text) or has_duration(spelled_numbers(spell_out(text)[0])[0])   # "by minute four"
     if not has_time and not has_task:
         raise InputError("this does not look like a mission: no task for the vehicle (reach, visit, avoid, "
                          "loiter, return ...) and no time limit", where="instruction", expected="a mission instruction")
