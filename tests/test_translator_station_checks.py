@@ -602,3 +602,10 @@ def test_a_wait_the_words_leave_open_is_a_visit():
 def test_within_the_hour_is_a_time_to_the_guard():
     from skyspec.translator import guard
     assert guard.check("Jetty head, any time within the hour.")
+
+
+@pytest.mark.parametrize("said, plain", [("hold between 10 and 45 metres", "stay between 10 and 45 metres"),
+                                         ("hold above 80 feet throughout", "stay above 80 feet throughout"),
+                                         ("hold over pad_1 for 20 s", "hold over pad_1 for 20 s")])
+def test_hold_said_of_a_height_is_stay(said, plain):
+    assert lexicon.hold_as_stay(said)[0] == plain

@@ -322,6 +322,18 @@ _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|
 # 'ops' for the ops checkpoint, though 'ops' is also a word the phrasings use, "from ops:")
 CHECK_IN_AT = re.compile(r"\b(?:check(?:ing|s)?[\s-]+in|report(?:ing|s)?(?:[\s-]+in)?|sign(?:ing|s)?[\s-]+in)\s+(?:at|with)\s+"
                          r"(?P<the>(?:the|a|an)\s+)?(?=[A-Za-z])(?!(?:the|a|an)\b)", re.IGNORECASE)
+# "hold between 10 and 45 metres", "hold above 80 feet throughout": a height kept, not a hover
+_HOLD_HEIGHT = re.compile(r"\bhold(?:ing)?(?=\s+(?:(?:an?\s+|the\s+)?(?:altitude|height)\s+)?(?:between|above|below|under|over|"
+                          r"at\s+least|at\s+most)\s+\d+(?:\.\d+)?\s*(?:(?:and|to|-)\s*\d+(?:\.\d+)?\s*)?(?:m|metres|meters|ft|"
+                          r"feet)\b)", re.IGNORECASE)
+
+
+def hold_as_stay(text: str) -> tuple[str, list[str]]:
+    """'hold' said of a height band or a bound (numbers in digits) as 'stay', and a note for each."""
+    notes = [f"read {m.group()!r} before a height as 'stay'" for m in _HOLD_HEIGHT.finditer(text)]
+    return _HOLD_HEIGHT.sub("stay", text), notes
+
+
 # "loiter on station above the tanks", "7 mph speed limit on site": where the vehicle is, not a place named
 _ON_SITE = re.compile(r"\s+on[\s-](?:station|site|scene)\b(?!\s+(?:\d|[a-z]+_\d))", re.IGNORECASE)
 _THE_HOUR = re.compile(r"\b(?:within|inside(?:\s+of)?|in\s+under|under)\s+the\s+hour\b", re.IGNORECASE)

@@ -160,6 +160,8 @@ def prepare(instruction: str, world: World | None) -> Prepared:
     notes += more
     digits_text, more = units.bare_times(digits_text, spans(digits_text))
     notes += more
+    digits_text, more = lexicon.hold_as_stay(digits_text)
+    notes += more
     durations: dict[str, str] = {}
     steps_text, more = units.to_steps(digits_text, world.dt if world else 1.0, keep=spans(digits_text), said=durations)
     notes += more
