@@ -143,6 +143,10 @@ def test_cli_eval_scores_sentences_that_must_be_refused(capsys, tmp_path, transl
     assert code == 0 and obj["must_refuse"] == 2 and obj["refused_answerable"] == 0
     assert obj["exact_match"] == 0.5 and obj["silent_wrong"] == 1
     assert obj["misreadings"][0]["line"] == 2 and obj["misreadings"][0]["expected"] is None
+    assert obj["must_refuse_refused"] == 1 and obj["answerable"] == 0 and obj["silent_wrong_answerable"] == 0
+    # counts only: nothing of the file's sentences comes back (a set scored unseen stays unseen)
+    code, obj = _cli(capsys, "translate", "eval", str(f), "--json", "--counts")
+    assert code == 0 and obj["must_refuse_refused"] == 1 and "Search area" not in json.dumps(obj)
 
 
 def test_hold_arithmetic_is_computed_in_the_trace(translate):

@@ -93,7 +93,7 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     rows = read_jsonl(path)[:limit] if limit else read_jsonl(path)
     worlds: dict[str, object] = {}
     fam: dict[str, list[int]] = defaultdict(lambda: [0, 0])
-    hits = valid = errors = refused_answerable = 0
+    hits = valid = errors = refused_answerable = must_refused = 0
     lat, misread, refusals = [], [], []
     for row in rows:
         world = None
@@ -115,6 +115,7 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
         except SkyspecError as e:
             errors += 1
             refused_answerable += row["_ref"] is not None
+            must_refused += row["_ref"] is None
             if row["_ref"] is not None:
                 refusals.append({"line": row["_line"], "sentence": row["sentence"], "reason": str(e)})
             ok = row["_ref"] is None
@@ -126,7 +127,9 @@ def station_eval(path, model=None, adapter=None, limit: int | None = None) -> di
     must_refuse = sum(r["_ref"] is None for r in rows)
     # a valid mission that is not the operator's: the worst outcome, counted on its own
     return {"n": n, "exact_match": hits / n, "syntax_valid": valid / n, "errors": errors,
-            "must_refuse": must_refuse, "refused_answerable": refused_answerable,
+            "must_refuse": must_refuse, "refused_answerable": refused_answerable, "must_refuse_refused": must_refused,
+            "answerable": n - must_refuse, "right_answerable": hits - must_refused,
+            "silent_wrong_answerable": len(misread) - (must_refuse - must_refused),
             "silent_wrong": len(misread), "silent_wrong_rate": len(misread) / n, "misreadings": misread,
             "refusals": refusals,
             "per_family": {k: {"n": v[1], "exact_match": v[0] / v[1]} for k, v in sorted(fam.items())},

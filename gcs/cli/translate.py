@@ -24,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("--model", help="a local Hugging Face causal LM directory (default: the shipped model)")
     p.add_argument("--adapter", help="a LoRA adapter directory for --model")
     p.add_argument("--limit", type=whole(1, 10**9), help="with 'eval': score only the first N lines")
+    p.add_argument("--counts", action="store_true",
+                   help="with 'eval': the counts only, no sentence of the file (a set scored unseen stays unseen)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=handle)
 
@@ -81,13 +83,20 @@ def spoken_instruction(args, world, strict: bool = False):
 def _eval(args) -> int:
     from skyspec.translator.evaluate import station_eval
     payload = station_eval(Path(args.file), model=args.model, adapter=args.adapter, limit=args.limit)
+    if args.counts:
+        payload = {k: v for k, v in payload.items() if k not in ("misreadings", "refusals", "per_family")}
     text = [f"n={payload['n']} exact_match={100 * payload['exact_match']:.1f}% "
             f"syntax_valid={100 * payload['syntax_valid']:.1f}% refused={payload['errors']} "
             f"(of answerable: {payload['refused_answerable']}; must refuse: {payload['must_refuse']}) "
             f"silently wrong={payload['silent_wrong']} "
             f"latency p50={payload['latency_ms_p50']:.0f} ms p95={payload['latency_ms_p95']:.0f} ms"]
-    text += [f"  {k:16s} n={v['n']:4d} exact_match={100 * v['exact_match']:.1f}%" for k, v in payload["per_family"].items()]
-    text += [f"  line {m['line']}: {m['sentence']!r}\n    expected {m['expected'] or 'a refusal'}\n    got      {m['got']}"
-             for m in payload["misreadings"]]
+    text += [f"  answerable {payload['answerable']}: right {payload['right_answerable']}, silently wrong "
+             f"{payload['silent_wrong_answerable']}, refused {payload['refused_answerable']}; must refuse "
+             f"{payload['must_refuse']}: refused {payload['must_refuse_refused']}"]
+    if not args.counts:
+        text += [f"  {k:16s} n={v['n']:4d} exact_match={100 * v['exact_match']:.1f}%"
+                 for k, v in payload["per_family"].items()]
+        text += [f"  line {m['line']}: {m['sentence']!r}\n    expected {m['expected'] or 'a refusal'}\n    got      "
+                 f"{m['got']}" for m in payload["misreadings"]]
     emit(args, payload, "\n".join(text))
     return 0
