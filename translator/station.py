@@ -7,6 +7,7 @@ import threading
 import time
 from collections import Counter
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import torch
 
@@ -219,27 +220,15 @@ def translate(text: str, world: World | None = None, model: str | None = None, a
         if r is not None:
             reread = (f"the first reading was refused ({e.message}); the rest was read on its own, inside "
                       f"{lifted.regions[inside].mention!r} for all of it")
-        elif (r := _read_limits_apart(reader, model_text, lifted, world, floors)) is not None:
-            reread = (f"the first reading was refused ({e.message}); the rest was read without its height and "
-                      f"speed limits, which are kept for all of it")
-        elif (r := _read_by_phases(reader, model_text, lifted, world, floors)) is not None:
-            reread = (f"the first reading was refused ({e.message}); each part with a time of its own was read on "
-                      f"its own, a part that comes after another from that one's deadline")
-        elif (r := _read_deadlines_moved(reader, model_text, lifted, world, floors)) is not None:
-            reread = (f"the first reading was refused ({e.message}); each region's deadline, said apart, was read "
-                      f"where the region is first named")
-        elif (r := _read_list_as_one(reader, model_text, lifted, world, floors)) is not None:
-            reread = (f"the first reading was refused ({e.message}); the regions listed together were read as one, "
-                      f"what it says of them kept for each")
-        elif (r := _read_list_as_one(reader, model_text, lifted, world, floors, choice=True)) is not None:
-            reread = (f"the first reading was refused ({e.message}); the regions offered as a choice were read as "
-                      f"one, what it says of them offered for each")
-        elif (r := _read_choice_by_parts(reader, model_text, lifted, world, floors)) is not None:
-            reread = (f"the first reading was refused ({e.message}); the two parts offered as a choice were read "
-                      f"each on its own")
         else:
-            r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
-            reread = f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree on this one"
+            for read_again, how in _REREADINGS:
+                if (r := read_again(reader, model_text, lifted, world, floors)) is not None:
+                    reread = f"the first reading was refused ({e.message}); {how}"
+                    break
+            else:
+                r, samples, agree = _resample(dec, model_text, lifted, world, e, floors)
+                reread = (f"the first reading was refused ({e.message}); {agree} of {samples} sampled readings agree "
+                          "on this one")
     t2 = time.perf_counter()
     raw, formula, spec, groundings = r.raw, r.formula, None, r.groundings
     if world is not None:
@@ -932,6 +921,20 @@ def _read_list_as_one(reader, text: str, lifted: Lifted, world: World | None, fl
         return _checked(r.decoded, raw, formula, groundings, added, text, lifted, world, floors)
     except InputError:
         return None
+
+
+# A refused first reading is read again by each of these in turn (after the corridor's), the first that reads
+# the whole instruction kept; the words say how it was read.
+_REREADINGS = (
+    (_read_limits_apart, "the rest was read without its height and speed limits, which are kept for all of it"),
+    (_read_by_phases, "each part with a time of its own was read on its own, a part that comes after another from "
+                      "that one's deadline"),
+    (_read_deadlines_moved, "each region's deadline, said apart, was read where the region is first named"),
+    (_read_list_as_one, "the regions listed together were read as one, what it says of them kept for each"),
+    (partial(_read_list_as_one, choice=True), "the regions offered as a choice were read as one, what it says of them "
+                                              "offered for each"),
+    (_read_choice_by_parts, "the two parts offered as a choice were read each on its own"),
+)
 
 
 def _check_shape(raw: stl.Formula) -> None:
