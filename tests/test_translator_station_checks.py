@@ -606,6 +606,7 @@ def test_within_the_hour_is_a_time_to_the_guard():
 
 @pytest.mark.parametrize("said, plain", [("hold between 10 and 45 metres", "stay between 10 and 45 metres"),
                                          ("hold above 80 feet throughout", "stay above 80 feet throughout"),
-                                         ("hold over pad_1 for 20 s", "hold over pad_1 for 20 s")])
+                                         ("hold over pad_1 for 20 s", "hold over pad_1 for 20 s"),
+                                         ("Hold altitude between 25 and 50 m.", "Hold altitude between 25 and 50 m.")])
 def test_hold_said_of_a_height_is_stay(said, plain):
     assert lexicon.hold_as_stay(said)[0] == plain

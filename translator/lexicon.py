@@ -323,7 +323,8 @@ _ONE_OF_TWO = re.compile(r",?\s*\bone\s+of\s+the\s+(?:two|2)\b(?=\s*(?:[,;:.!?]|
 CHECK_IN_AT = re.compile(r"\b(?:check(?:ing|s)?[\s-]+in|report(?:ing|s)?(?:[\s-]+in)?|sign(?:ing|s)?[\s-]+in)\s+(?:at|with)\s+"
                          r"(?P<the>(?:the|a|an)\s+)?(?=[A-Za-z])(?!(?:the|a|an)\b)", re.IGNORECASE)
 # "hold between 10 and 45 metres", "hold above 80 feet throughout": a height kept, not a hover
-_HOLD_HEIGHT = re.compile(r"\bhold(?:ing)?(?=\s+(?:(?:an?\s+|the\s+)?(?:altitude|height)\s+)?(?:between|above|below|under|over|"
+# ("hold altitude between 25 and 50 m" is the phrasings' own, which the model reads: left as said)
+_HOLD_HEIGHT = re.compile(r"\bhold(?:ing)?(?=\s+(?:between|above|below|under|over|"
                           r"at\s+least|at\s+most)\s+\d+(?:\.\d+)?\s*(?:(?:and|to|-)\s*\d+(?:\.\d+)?\s*)?(?:m|metres|meters|ft|"
                           r"feet)\b)", re.IGNORECASE)
 
