@@ -53,6 +53,8 @@ QT_DEBS := libegl1 libgl1 libfontconfig1 libfreetype6 libglib2.0-0 libdbus-1-3 l
 	xvfb xauth
 # The spoken-mission tests make their audio: espeak-ng speaks, sox converts; PortAudio for the microphone.
 SPEECH_DEBS := espeak-ng sox libportaudio2
+# Speaker enrollment (skyspec speech enroll): sphinx_fe, pocketsphinx_mdef_convert, bw and mllr_solve.
+SPEECH_DEBS += sphinxtrain sphinxbase-utils pocketsphinx
 # tests/test_desktop.py validates the station's desktop entry with desktop-file-validate.
 PACKAGING_DEBS := desktop-file-utils
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)

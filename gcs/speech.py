@@ -50,6 +50,11 @@ Mode = Literal["lm", "grammar"]
 # regions alike), or "off": each sentence's slot filled with one region's form drawn at random
 Classes = Literal["off", "token", "region"]
 CLASSES: Classes = "region"          # tuning missions: WER 16.9% -> 15.1% (docs/benchmarks.md, Spoken missions)
+# Spoken numbers: "words", each number word a word of the n-gram; or "class", each number said one <number> class of
+# the n-gram whose members are the numbers said as one token ("one_hundred_eighty", weighted by how often the
+# corpus says them) and the number words alone (any other number is heard word by word, never a nearby one instead)
+Numbers = Literal["words", "class"]
+NUMBERS: Numbers = "words"
 # batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
 # dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
 DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}
@@ -343,10 +348,10 @@ def _clauses(text: str, said) -> Sentence:
     return tuple(c for c in (tuple(said(part)) for part in _CLAUSE.split(text)) if c)
 
 
-@lru_cache(maxsize=1)
-def corpus() -> tuple[Sentence, ...]:
-    """The translator's training sentences as said, in clauses, each region mention a slot (filled
-    with a region of the recognizer's world drawn at random)."""
+@lru_cache(maxsize=2)
+def corpus(generated: int = GENERATED) -> tuple[Sentence, ...]:
+    """The translator's training sentences as said, in clauses, each region mention a slot, and ``generated``
+    sentences of the translator's own generator."""
     from skyspec.missions import stl
     from skyspec.missions.world import load_world
     from skyspec.translator import generator
@@ -364,13 +369,34 @@ def corpus() -> tuple[Sentence, ...]:
                 out.append(_clauses(row["sentence"], plain_words))
     groups = {phrase for phrase, _ in generator.GROUPS}
     rng = random.Random(17)
-    for _ in range(GENERATED):
+    for _ in range(generated):
         pair = generator.extended(rng, [])
         names = [a for a in stl.atoms(pair.formula) if a not in groups]
         mentions = _mention_re(names) if names else None
         out.append(_clauses(pair.sentence, lambda t: _slotted(t, mentions, lambda m: REGION_SLOT) if mentions
                             else plain_words(t)))
     return tuple(s for s in out if s)
+
+
+def _numbers_as_class(sentences: list[list[str]]) -> tuple[list[list[str]], dict[str, float]]:
+    """Each number said in the sentences -> NUMBER_SLOT; and P(member | <number>): each number said, as one token,
+    and each number word alone, by how often the corpus says it (plus one)."""
+    counts = Counter({w: 1 for w in _NUMBER_WORDS})
+    out = []
+    for words in sentences:
+        said, i = [], 0
+        while i < len(words):
+            j = _read_number(words, i)[1]
+            if j > i:
+                counts["_".join(words[i:j])] += 1
+                said.append(NUMBER_SLOT)
+                i = j
+            else:
+                said.append(words[i])
+                i += 1
+        out.append(said)
+    total = sum(counts.values())
+    return out, {w: n / total for w, n in counts.items()}
 
 
 def _filled(sentence: Sentence, tokens: list[str], rng: random.Random) -> list[str]:
@@ -508,6 +534,7 @@ class Transcript:
     threshold: float = CONFIDENCE
     spelled: tuple[str, ...] = field(default=())   # vocabulary words the dictionary lacked (spelled out)
     doubt: Doubt | None = None             # another reading names another region, or words sound like one
+    cpu_s: float = 0.0                     # the decoding thread's CPU time: what decode_s is without other load
 
     @property
     def confidence(self) -> float:
@@ -529,31 +556,40 @@ class Transcript:
         """Decoding time over audio time."""
         return self.decode_s / self.audio_s if self.audio_s else 0.0
 
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """Decoding CPU time over audio time (on a shared CPU the wall time also counts others' work)."""
+        return self.cpu_s / self.audio_s if self.audio_s else 0.0
+
     def to_dict(self) -> dict:
         """The transcript as `translate --audio --json` prints it."""
         return {"transcript": self.text, "confidence": round(self.confidence, 3), "mode": self.mode,
                 "words": [w.to_dict() for w in self.words], "uncertain": [w.text for w in self.uncertain],
-                "audio_s": round(self.audio_s, 2), "decode_s": round(self.decode_s, 3)}
+                "audio_s": round(self.audio_s, 2), "decode_s": round(self.decode_s, 3),
+                "decode_cpu_s": round(self.cpu_s, 3)}
 
 
 class Recognizer:
     """pocketsphinx with a vocabulary and language of one world; ``transcribe`` is thread-safe."""
 
     def __init__(self, world: World, mode: Mode = "lm", cache: Path | None = None, classes: Classes = CLASSES,
-                 **config):
+                 numbers: Numbers = NUMBERS, generated: int = GENERATED, **config):
         from pocketsphinx import Decoder, get_model_path
         self.world, self.mode = world, mode
         self.forms = {f.token: f for f in region_forms(world)}
         tokens = sorted(self.forms)
         if classes == "off":
             rng = random.Random(0)
-            sentences = [_filled(s, tokens, rng) for s in corpus()]
+            sentences = [_filled(s, tokens, rng) for s in corpus(generated)]
             sentences += [[t] for t in tokens]
         else:
-            sentences = [[w for c in s for w in c] for s in corpus()] + [[REGION_SLOT]] * len(tokens)
+            sentences = [[w for c in s for w in c] for s in corpus(generated)] + [[REGION_SLOT]] * len(tokens)
         vocab = sorted(({w for s in sentences for w in s} | _NUMBER_WORDS | {"and"}) - set(tokens) - {REGION_SLOT})
+        self.numbers: dict[str, float] = {}
+        if numbers == "class" and mode == "lm":
+            sentences, self.numbers = _numbers_as_class(sentences)
         forms = [(f.token, f.written, f.region) for f in self.forms.values()]
-        key = hashlib.sha256(json.dumps([VERSION, mode, classes, GRAMMAR_MIN_COUNT, forms, corpus(),
+        key = hashlib.sha256(json.dumps([VERSION, mode, classes, numbers, GRAMMAR_MIN_COUNT, forms, corpus(generated),
                                          bool(shutil.which("espeak-ng"))]).encode())
         key = key.hexdigest()[:16]
         folder = (cache or _cache_dir()) / key
@@ -566,17 +602,26 @@ class Recognizer:
                 if w not in self.forms:
                     phones = list(dict.fromkeys(pronounce(w).phones + ((said[w],) if w in said else ())))
                     lines += [f"{w if i == 0 else f'{w}({i + 1})'} {p}" for i, p in enumerate(phones)]
+            lines += [f"{w} {' '.join(pronounce(x).phones[0] for x in w.split('_'))}" for w in self.numbers if "_" in w]
             (folder / "words.dict").write_text("\n".join(lines) + "\n", encoding="utf-8")
             if mode == "lm":
                 arpa = _arpa(sentences)
                 if classes != "off":
                     arpa = _expanded(arpa, REGION_SLOT, _members(list(self.forms.values()), classes))
                 (folder / "mission.lm").write_text(arpa, encoding="utf-8")
+                if self.numbers:      # pocketsphinx's own class n-gram: P(<number> | history) * P(member | <number>)
+                    (folder / "numbers.classdef").write_text(
+                        f"LMCLASS {NUMBER_SLOT}\n" + "".join(f"{w} {q:.6g}\n" for w, q in self.numbers.items())
+                        + f"END {NUMBER_SLOT}\n", encoding="utf-8")
+                    (folder / "mission.lmctl").write_text(
+                        f"{{ numbers.classdef }}\nmission.lm mission {{ {NUMBER_SLOT} }}\n", encoding="utf-8")
             else:
                 (folder / "mission.gram").write_text(_jsgf(corpus(), tokens), encoding="utf-8")
             (folder / "done").touch()
         self.folder = folder
-        search = {"lm": str(folder / "mission.lm")} if mode == "lm" else {"jsgf": str(folder / "mission.gram")}
+        search = {"jsgf": str(folder / "mission.gram")} if mode != "lm" else \
+            {"lmctl": str(folder / "mission.lmctl"), "lmname": "mission"} if self.numbers \
+            else {"lm": str(folder / "mission.lm")}
         self._decoder = Decoder(hmm=get_model_path("en-us/en-us"), dict=str(folder / "words.dict"), bestpath=True,
                                 loglevel="FATAL", **(DECODER | search | config))
         self._lock = threading.Lock()
@@ -584,15 +629,15 @@ class Recognizer:
     def transcribe(self, samples: np.ndarray) -> Transcript:
         """Decode 16 kHz mono samples into a transcript with per-word confidences."""
         pcm = (np.clip(samples, -1.0, 1.0) * 32767).astype("<i2").tobytes()
-        t0 = time.perf_counter()
         with self._lock:
+            t0, c0 = time.perf_counter(), time.thread_time()
             d = self._decoder
             d.start_utt()
             d.process_raw(pcm, full_utt=True)
             d.end_utt()
             segs = [(s.word, s.start_frame, s.end_frame, s.prob) for s in d.seg()] if d.hyp() else []
             others = [h.hypstr for h, _ in zip(d.nbest(), range(NBEST))] if segs else []
-        decode_s = time.perf_counter() - t0
+            decode_s, cpu_s = time.perf_counter() - t0, time.thread_time() - c0
         words, text = self._written(segs)
         words = _marked_joins(words)
         readings = [_marked_joins(self._written([(w, 0, 0, 1.0) for w in o.split()])[0]) for o in others]
@@ -600,7 +645,7 @@ class Recognizer:
             or next(filter(None, (_join_doubt(words, r) for r in readings)), None) \
             or _sounds_like_region(words, list(self.forms.values()))
         return Transcript(text, tuple(words), len(samples) / SAMPLE_RATE, decode_s, self.mode, spelled=self.spelled,
-                          doubt=doubt)
+                          doubt=doubt, cpu_s=cpu_s)
 
     def _written(self, segs: list[tuple[str, int, int, float]]) -> tuple[list[Word], str]:
         """Recognized words (word, first frame, last frame, posterior) -> the transcript's words and text:
@@ -632,6 +677,9 @@ class Recognizer:
                         parts[-1] += ","
                 continue
             last_end = end
+            if word in self.numbers and "_" in word:      # a number said as one token: its words
+                pending += [(w, start, end, prob) for w in word.split("_")]
+                continue
             if word in self.forms:
                 flush()
                 if words and words[-1].region and parts and not parts[-1].endswith(","):
@@ -732,16 +780,29 @@ def _cache_dir() -> Path:
     return Path(base) / "skyspec" / "speech"
 
 
+def enrolled_path() -> Path:
+    """Where this user's speaker enrollment (an MLLR transform of the acoustic model, gcs/speech_enroll.py) lives."""
+    return _cache_dir() / "enrolled" / "mllr_matrix"
+
+
+def enrolled() -> Path | None:
+    """This user's enrolled transform, if the operator has enrolled."""
+    path = enrolled_path()
+    return path if path.exists() else None
+
+
 _RECOGNIZERS: dict[tuple, Recognizer] = {}
 _RLOCK = threading.Lock()
 
 
 def recognizer(world: World, mode: Mode = "lm") -> Recognizer:
-    """One per world content and mode per process; on disk the model is rebuilt only when they change."""
-    key = (mode, tuple((r.name, tuple(r.aliases)) for r in world.regions))
+    """One per world content and mode per process (and enrollment: the operator's transform when there is one); on
+    disk the model is rebuilt only when they change."""
+    transform = enrolled()
+    key = (mode, tuple((r.name, tuple(r.aliases)) for r in world.regions), transform and transform.stat().st_mtime)
     with _RLOCK:
         if key not in _RECOGNIZERS:
-            _RECOGNIZERS[key] = Recognizer(world, mode)
+            _RECOGNIZERS[key] = Recognizer(world, mode, **({"mllr": str(transform)} if transform else {}))
         return _RECOGNIZERS[key]
 
 

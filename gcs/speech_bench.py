@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -188,7 +189,8 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: b
         m = dict(wer=wer(got), clean=wer([p for p in got if not p[0]["noisy"]]),
                  noisy=wer([p for p in got if p[0]["noisy"]]),
                  regions=sum(p[3] for p in got) / max(1, sum(len(p[0]["regions"]) for p in got)),
-                 rtf=sum(p[1].decode_s for p in got) / sum(p[1].audio_s for p in got))
+                 rtf=sum(p[1].decode_s for p in got) / sum(p[1].audio_s for p in got),
+                 cpu_rtf=sum(p[1].cpu_s for p in got) / sum(p[1].audio_s for p in got))
         if translate:
             flown = [(p[0], p[1], p[4]) for p in got]
             m |= {g: _outcomes(flown, g) for g in GATES}
@@ -205,17 +207,19 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
     rows = _spoken_set(missions(n), workdir, typed=True)
-    results = {}
-    for label, cfg in modes.items():
-        per = []
-        for r in rows:
+    load = [os.getloadavg()[0]]
+    results: dict[str, list] = {label: [] for label in modes}
+    for r in rows:              # each recording by every recognizer in turn: the machine's load weighs on them alike
+        samples = speech.load_audio(r["wav"])
+        for label, cfg in modes.items():
+            per = results[label]
             rec = _generic() if cfg is None else speech.recognizer(r["mission"].world, cfg["mode"])
-            t = rec.transcribe(speech.load_audio(r["wav"]))
+            t = rec.transcribe(samples)
             hyp = _said(t) if cfg is not None else t.text.split()
             regions_heard = [w.region for w in t.words if w.region]
             ok = sum(b.size for b in difflib.SequenceMatcher(None, r["regions"], regions_heard).get_matching_blocks())
             entry = dict(wer_ref=" ".join(r["ref"]), wer_hyp=" ".join(hyp), regions=len(r["regions"]), regions_ok=ok,
-                         audio_s=t.audio_s, decode_s=t.decode_s, noisy=r["noisy"], transcript=t.text)
+                         audio_s=t.audio_s, decode_s=t.decode_s, cpu_s=t.cpu_s, noisy=r["noisy"], transcript=t.text)
             if cfg is not None and cfg["mode"] == "lm":
                 entry["asked"] = bool(t.questions or t.doubt)
                 entry["asked_before_joins"] = _asked(t, "before")
@@ -226,8 +230,8 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
                 entry["questions"] = [(w.text, round(w.confidence, 2)) for w in t.questions]
                 entry["doubt"] = [t.doubt.heard, t.doubt.other] if t.doubt else None
             per.append(entry)
-        results[label] = per
-    return dict(n=len(rows), summary=summarize(results), results=results, rows=rows)
+    load.append(os.getloadavg()[0])
+    return dict(n=len(rows), summary=summarize(results), results=results, rows=rows, load=load)
 
 
 def summarize(results: dict) -> dict:
@@ -241,7 +245,8 @@ def summarize(results: dict) -> dict:
                           ("all", per)):
             s[part] = dict(n=len(sel), wer=jiwer.wer([p["wer_ref"] for p in sel], [p["wer_hyp"] for p in sel]),
                            regions=sum(p["regions_ok"] for p in sel) / max(1, sum(p["regions"] for p in sel)),
-                           rtf=sum(p["decode_s"] for p in sel) / sum(p["audio_s"] for p in sel))
+                           rtf=sum(p["decode_s"] for p in sel) / sum(p["audio_s"] for p in sel),
+                           cpu_rtf=sum(p["cpu_s"] for p in sel) / sum(p["audio_s"] for p in sel))
         if "spoken" in per[0]:
             typed_ok = [p for p in per if not p["typed"].startswith("refused")]
             share = lambda cond: sum(map(cond, typed_ok)) / len(typed_ok)
@@ -273,13 +278,14 @@ class _Generic:
 
     def transcribe(self, samples):
         pcm = (np.clip(samples, -1.0, 1.0) * 32767).astype("<i2").tobytes()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         self._d.start_utt()
         self._d.process_raw(pcm, full_utt=True)
         self._d.end_utt()
         hyp = self._d.hyp()
+        wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
         text = " ".join(speech.plain_words(hyp.hypstr)) if hyp else ""
-        return speech.Transcript(text, (), len(samples) / speech.SAMPLE_RATE, time.perf_counter() - t0, "generic")
+        return speech.Transcript(text, (), len(samples) / speech.SAMPLE_RATE, wall, "generic", cpu_s=cpu)
 
 
 _GENERIC: list[_Generic] = []
@@ -294,7 +300,9 @@ def _generic() -> _Generic:
 def report(res: dict, command: str) -> str:
     """The 'Spoken missions' markdown section, with the command that made it."""
     lines = ["## Spoken missions", "",
-             f"`{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, this 2-core CPU, loaded). "
+             f"`{command}` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, this 2-core CPU shared with other work: "
+             f"load average {res['load'][0]:.1f} as the decoding began, {res['load'][-1]:.1f} as it ended; the wall "
+             "real-time factor counts that load, the CPU one is the decoding thread's own time). "
              f"{res['n']} missions: the example missions' instructions and held-out sentences of "
              "`translator/data/freeform_test.jsonl` over the example worlds (the recognizer's corpus is the "
              "translator's training sentences, never these), spoken by espeak-ng with voices "
@@ -302,12 +310,12 @@ def report(res: dict, command: str) -> str:
              f"{SNR_DB:.0f} dB SNR mixed into half. Targets (issue 17): WER <= 10% clean, <= 15% noisy; region "
              "names >= 98%; spoken translation == typed translation >= 90%; at least 3x faster than real time "
              "(real-time factor <= 0.33).", "",
-             "| recognizer | WER clean | WER noisy | region names right | real-time factor |",
-             "| --- | --- | --- | --- | --- |"]
+             "| recognizer | WER clean | WER noisy | region names right | real-time factor (wall) | real-time factor (CPU) |",
+             "| --- | --- | --- | --- | --- | --- |"]
     for label, s in res["summary"].items():
         regions = f"{100 * s['all']['regions']:.1f}%" if label != "generic en-us LM" else "n/a (no region words)"
         lines.append(f"| {label} | {100 * s['clean']['wer']:.1f}% | {100 * s['noisy']['wer']:.1f}% | "
-                     f"{regions} | {s['all']['rtf']:.3f} |")
+                     f"{regions} | {s['all']['rtf']:.3f} | {s['all']['cpu_rtf']:.3f} |")
     s = res["summary"]["world LM"]
     n = s["typed_ok"]
     pct = lambda share: f"{100 * share:.1f}% ({round(share * n)})"
@@ -352,7 +360,7 @@ def main(argv=None) -> int:
                 gates = "".join(f" {' / '.join(f'{100 * m[g][k]:.1f}%' for k in ('typed', 'asked', 'refused', 'wrong'))} |"
                                 for g in GATES if g in m)
                 print(f"| `{json.dumps(setting)}` | {100 * m['wer']:.1f}% | {100 * m['clean']:.1f}% | "
-                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} |{gates}")
+                      f"{100 * m['noisy']:.1f}% | {100 * m['regions']:.1f}% | {m['rtf']:.3f} | {m['cpu_rtf']:.3f} |{gates}")
                 for said, heard in m.get("wrong", []):
                     print(f"  silently wrong: {said!r} heard {heard!r}")
         return 0

@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -292,3 +293,45 @@ def test_a_list_heard_as_a_sequence_in_another_reading_is_asked_back():
     assert [w.text for w in speech.Transcript("", tuple(unsure), 3.0, 0.1, "lm").questions] == \
         ["area 2", "then", "area 3"]
     assert not [w for w in heard("then search area_three", confidence=0.4) if w.joins]   # joins no two visits
+
+
+ENROLL_TOOLS = all(shutil.which(t) for t in ("sphinx_fe", "pocketsphinx_mdef_convert")) \
+    and os.path.exists("/usr/lib/sphinxtrain/bw")
+
+
+def test_the_shipped_mixture_weights_read_back_are_distributions():
+    """The wheel's quantized weights (sendump) read back: per senone and stream, weights that sum to one
+    (less what 8-bit quantization drops), for every senone of the model definition."""
+    from pocketsphinx import get_model_path
+
+    from skyspec.gcs import speech_enroll
+    w = speech_enroll.read_sendump(Path(get_model_path("en-us/en-us")) / "sendump")
+    assert w.shape == (5126, 3, 128)
+    sums = w.sum(axis=2)
+    assert 0.85 < sums.min() and sums.max() < 1.01
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not ENROLL_TOOLS, reason="enrollment needs sphinxtrain, sphinxbase-utils, pocketsphinx "
+                                             "(make test installs them)")
+def test_enrollment_writes_a_transform_the_spoken_missions_then_use(capsys, tmp_path, sar_wav):
+    world = str(EXAMPLES / "sar.world.yaml")
+    code, out = run_cli(capsys, "speech", "prompts", "--world", world, "--json")
+    assert code == 0 and len(out["prompts"]) == 20
+    code, refused = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--json")
+    assert code == 2 and "p00.wav" in refused["error"]
+    for p in out["prompts"]:
+        subprocess.run(["espeak-ng", "-v", "en-us+klatt4", "-s", "175", "-g", "3", "-w", str(tmp_path / p["file"]),
+                        p["text"]], check=True)
+    code, enrolled = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--world", world, "--json")
+    assert code == 0, enrolled
+    assert Path(enrolled["transform"]) == speech.enrolled_path()
+    lines = speech.enrolled_path().read_text().split("\n")
+    assert lines[:3] == ["1", "3", "13"]         # one class, three streams of 13: MLLR's A and b per stream
+    try:
+        assert speech.recognizer(load_world(world))._decoder.config["mllr"] == enrolled["transform"]
+        code, heard = run_cli(capsys, "translate", "--audio", str(sar_wav), "--world", world, "--json")
+        expected = stl.to_dataset(stl.canonical(stl.parse(load_mission(EXAMPLES / "sar.mission.yaml").stl)))
+        assert code == 0 and heard["canonical"] == expected
+    finally:
+        speech.enrolled_path().unlink()      # the other tests hear with the shipped model

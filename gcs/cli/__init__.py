@@ -14,7 +14,8 @@ from skyspec.missions.errors import InputError, SkyspecError
 from .extras import missing
 
 # Verb modules, in the order `skyspec --help` lists them. Each room's owner adds its line.
-VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "regress", "sitl", "ui", "demo", "doctor"]
+VERBS = ["world", "stl", "translate", "plan", "repair", "verify", "fly", "regress", "sitl", "ui", "demo", "doctor",
+         "speech"]
 # Names a verb is called by other than its module's (add_parser aliases).
 CALLED = {"station": "ui"}
 
