@@ -18,8 +18,10 @@ import shutil
 import subprocess
 import tempfile
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -81,6 +83,49 @@ def script(sentence: str, world: World) -> tuple[str, list[str], list[str]]:
     text = ". ".join(" ".join(said(c)) for c in clauses)
     regions = [forms[t].region for c in clauses for t in c if t in forms]
     return text, [w for c in clauses for w in said(c)], regions
+
+
+WordKind = Literal["region", "number", "join", "other"]
+KINDS: tuple[WordKind, ...] = ("region", "number", "join", "other")
+
+
+def word_kinds(sentence: str, world: World) -> list[WordKind]:
+    """What each reference word of ``script`` is: a word of a region's name, a number word, a word that joins two
+    visits (and, or, then...), or any other."""
+    forms = {f.token: f for f in speech.region_forms(world)}
+    out: list[WordKind] = []
+    for t in (t for c in speech._clauses(sentence, speech._speaker(world)) for t in c):
+        out += ["region"] * len(forms[t].words) if t in forms else \
+            ["number" if t in speech._NUMBER_WORDS else "join" if t in speech.JOINS else "other"]
+    return out
+
+
+def word_errors(said: list[tuple[list[str], list[WordKind], list[str]]]) -> dict:
+    """Over (reference words, their kinds, words heard): per kind, how many were said and how many substituted or
+    deleted; words inserted; and the most frequent confusions (said -> heard, "" for none)."""
+    import jiwer
+    per = {k: Counter() for k in KINDS}
+    confusions: Counter = Counter()
+    inserted = 0
+    for ref, kinds, hyp in said:
+        for k in kinds:
+            per[k]["said"] += 1
+        if not hyp:
+            for w, k in zip(ref, kinds):
+                per[k]["deleted"] += 1
+                confusions[(w, "")] += 1
+            continue
+        for chunk in jiwer.process_words(" ".join(ref), " ".join(hyp)).alignments[0]:
+            r, h = ref[chunk.ref_start_idx:chunk.ref_end_idx], hyp[chunk.hyp_start_idx:chunk.hyp_end_idx]
+            if chunk.type == "insert":
+                inserted += len(h)
+                confusions[("", " ".join(h))] += 1
+            elif chunk.type in ("substitute", "delete"):
+                for w, k in zip(r, kinds[chunk.ref_start_idx:chunk.ref_end_idx]):
+                    per[k]["substituted" if chunk.type == "substitute" else "deleted"] += 1
+                confusions[(" ".join(r), " ".join(h))] += 1
+    return {"kinds": {k: dict(c) for k, c in per.items()}, "inserted": inserted,
+            "confusions": confusions.most_common(15)}
 
 
 def synthesize(text: str, out: Path, voice: str, rate: int, snr_db: float | None = None, seed: int = 0) -> float | None:
@@ -201,11 +246,36 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: b
     return out
 
 
-def run(n: int, workdir: Path, grammar: bool = False) -> dict:
-    """Speak the missions, recognize them with the world LM and the generic one (and the grammar): per-mission
-    results."""
+ENROLLED = "world LM, enrolled (espeak's voice)"
+
+
+def enroll_voices(workdir: Path) -> dict[str, Path]:
+    """Each benchmark voice enrolled as an operator would be (gcs/speech_enroll.py): it reads the enrollment
+    prompts (the translator's generator over the SAR world, never the benchmark's sentences) at the benchmark's
+    rates, noise mixed into half as in the benchmark; voice -> its MLLR transform."""
+    from . import speech_enroll
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    said = speech_enroll.prompts(world)
+    out = {}
+    for voice in VOICES:
+        folder = workdir / f"enroll-{voice}"
+        folder.mkdir()
+        wavs = [folder / f"p{i:02d}.wav" for i in range(len(said))]
+        for i, (p, wav) in enumerate(zip(said, wavs)):
+            synthesize(p.text, wav, voice, RATES[i % 2], SNR_DB if i % 4 >= 2 else None, seed=i)
+        out[voice] = speech_enroll.enroll(wavs, said, world, out=folder / "mllr_matrix")
+    return out
+
+
+def run(n: int, workdir: Path, grammar: bool = False, enroll: bool = False) -> dict:
+    """Speak the missions, recognize them with the world LM and the generic one (and the grammar; and the world LM
+    with each voice enrolled): per-mission results."""
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
+    transforms = enroll_voices(workdir) if enroll else {}
+    if enroll:
+        modes[ENROLLED] = dict(mode="lm", enrolled=True)
+    recs: dict[tuple, speech.Recognizer] = {}
     rows = _spoken_set(missions(n), workdir, typed=True)
     load = [os.getloadavg()[0]]
     results: dict[str, list] = {label: [] for label in modes}
@@ -213,7 +283,11 @@ def run(n: int, workdir: Path, grammar: bool = False) -> dict:
         samples = speech.load_audio(r["wav"])
         for label, cfg in modes.items():
             per = results[label]
-            rec = _generic() if cfg is None else speech.recognizer(r["mission"].world, cfg["mode"])
+            key = (label, r["mission"].world_name, r["voice"] if cfg and cfg.get("enrolled") else None)
+            if cfg is not None and key not in recs:      # never the operator's own enrollment from the cache
+                recs[key] = speech.Recognizer(r["mission"].world, cfg["mode"],
+                                              **({"mllr": str(transforms[r["voice"]])} if key[2] else {}))
+            rec = _generic() if cfg is None else recs[key]
             t = rec.transcribe(samples)
             hyp = _said(t) if cfg is not None else t.text.split()
             regions_heard = [w.region for w in t.words if w.region]
@@ -243,6 +317,8 @@ def summarize(results: dict) -> dict:
         s = {}
         for part, sel in (("clean", [p for p in per if not p["noisy"]]), ("noisy", [p for p in per if p["noisy"]]),
                           ("all", per)):
+            if not sel:
+                continue
             s[part] = dict(n=len(sel), wer=jiwer.wer([p["wer_ref"] for p in sel], [p["wer_hyp"] for p in sel]),
                            regions=sum(p["regions_ok"] for p in sel) / max(1, sum(p["regions"] for p in sel)),
                            rtf=sum(p["decode_s"] for p in sel) / sum(p["audio_s"] for p in sel),
@@ -314,7 +390,8 @@ def report(res: dict, command: str) -> str:
              "| --- | --- | --- | --- | --- | --- |"]
     for label, s in res["summary"].items():
         regions = f"{100 * s['all']['regions']:.1f}%" if label != "generic en-us LM" else "n/a (no region words)"
-        lines.append(f"| {label} | {100 * s['clean']['wer']:.1f}% | {100 * s['noisy']['wer']:.1f}% | "
+        wer = lambda part: f"{100 * s[part]['wer']:.1f}%" if part in s else "n/a"
+        lines.append(f"| {label} | {wer('clean')} | {wer('noisy')} | "
                      f"{regions} | {s['all']['rtf']:.3f} | {s['all']['cpu_rtf']:.3f} |")
     s = res["summary"]["world LM"]
     n = s["typed_ok"]
@@ -332,6 +409,12 @@ def report(res: dict, command: str) -> str:
               f"{pct(s['asked_but_right'])} asked about a transcript that would have translated right. "
               "Without the check of the words that join two visits (the same decodes): "
               f"{pct(s['same_before_joins'])} as typed, {pct(s['different_before_joins'])} silently wrong."]
+    if ENROLLED in res["summary"]:
+        s = res["summary"][ENROLLED]
+        lines += ["", f"With each voice enrolled (20 prompts of the translator's generator read by the same espeak-ng "
+                  f"voice, so the enrolled speaker is the benchmark's: a best case for an operator who enrolled): "
+                  f"**{pct(s['same'])}** as typed, {pct(s['asked'])} asked back, {pct(s['refused'])} refused, "
+                  f"**{pct(s['different'])} silently wrong**."]
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]
@@ -347,6 +430,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="replace the 'Spoken missions' section of this markdown file")
     ap.add_argument("--json", help="write the raw results here")
     ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
+    ap.add_argument("--enroll", action="store_true",
+                    help="also the world LM with each voice enrolled (gcs/speech_enroll.py; needs sphinxtrain)")
     ap.add_argument("--tune", type=int, metavar="N", help="only: WER per decoder setting on N tuning missions")
     ap.add_argument("--translate", action="store_true",
                     help="with --tune: also translate each transcript and count what the station does with it")
@@ -365,9 +450,10 @@ def main(argv=None) -> int:
                     print(f"  silently wrong: {said!r} heard {heard!r}")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
-        res = run(args.n, Path(tmp), args.grammar)
+        res = run(args.n, Path(tmp), args.grammar, args.enroll)
     command = "python -m skyspec.gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \
-              (" --grammar" if args.grammar else "") + (f" --out {args.out}" if args.out else "")
+              (" --grammar" if args.grammar else "") + (" --enroll" if args.enroll else "") + \
+              (f" --out {args.out}" if args.out else "")
     text = report(res, command)
     print(text)
     if args.json:

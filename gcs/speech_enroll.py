@@ -13,6 +13,7 @@ weights, which the pocketsphinx wheel ships only quantized (`sendump`): they are
 from __future__ import annotations
 
 import random
+import re
 import shutil
 import struct
 import subprocess
@@ -112,7 +113,8 @@ def _model(folder: Path) -> Path:
     return model
 
 
-def _run(argv: list[str]) -> None:
+def _run(argv: list[str]) -> str:
+    """Run a SphinxTrain tool; its log (stderr and stdout)."""
     try:        # bw waits and retries for a feature file it cannot read: bounded here
         done = subprocess.run(argv, capture_output=True, text=True, check=False, timeout=600)
     except subprocess.TimeoutExpired:
@@ -122,6 +124,33 @@ def _run(argv: list[str]) -> None:
         tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
         raise InputError(f"{Path(argv[0]).name} failed: {' / '.join(tail)}", where=Path(argv[0]).name,
                          expected="recordings of the prompts, read aloud")
+    return done.stderr + done.stdout
+
+
+def unaligned(bw_log: str) -> list[str]:
+    """The utterances bw counted nothing from: a word it could not say, or a recording its prompt does not
+    align with. bw skips them with a warning and exits 0, so the transform would silently come from fewer."""
+    out = []
+    for line in bw_log.splitlines():
+        fields = line.split()
+        if fields[:1] != ["utt>"] or "utt" not in fields[3:]:
+            continue
+        # "utt> 1 p01 1114 0 504 26 10 9 2.8e-102 -1.7e+02 -1.9e+05 utt ...": a counted one has its likelihoods
+        # before "utt"; "utt> 3 p03 950 0 348 utt ..." (no transcription) or "... 380 69 utt" (no alignment) not
+        if not any(re.fullmatch(r"-?\d\.\d+e[+-]\d+", f) for f in fields[3:fields.index("utt", 3)]):
+            out.append(fields[2])
+    return out
+
+
+def _dictionary(rec: speech.Recognizer, said: list[Prompt], path: Path) -> Path:
+    """The recognizer's dictionary and a pronunciation of every other word the prompts say (the generator names
+    places the world lacks: 'teal old pylon'): bw skips an utterance with a word it cannot look up."""
+    lines = (rec.folder / "words.dict").read_text(encoding="utf-8").splitlines()
+    known = {line.split()[0] for line in lines if line.strip()}
+    extra = sorted({w for p in said for w in p.words if w not in known})
+    lines += [f"{w} {speech.pronounce(w).phones[0] if w not in speech._LETTERS else speech._LETTERS[w]}" for w in extra]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
 
 
 def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path | None = None) -> Path:
@@ -132,7 +161,7 @@ def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path |
                          expected="one recording per prompt")
     import soundfile
     out = out or speech.enrolled_path()
-    rec = speech.Recognizer(world)        # its dictionary has every prompt's words and the world's region names
+    rec = speech.Recognizer(world)        # its dictionary has the world's region names as the prompts say them
     model = _model(speech._cache_dir() / "acoustic")
     with tempfile.TemporaryDirectory() as tmp:
         tmp_path = Path(tmp)
@@ -144,13 +173,18 @@ def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path |
         _run([_tool("sphinx_fe"), "-argfile", str(model / "feat.params"), "-samprate", str(speech.SAMPLE_RATE),
               "-c", str(tmp_path / "ctl"), "-di", tmp, "-do", tmp, "-ei", "wav", "-eo", "mfc", "-mswav", "yes"])
         (tmp_path / "acc").mkdir()
-        _run([_tool("bw"), "-moddeffn", str(model / "mdef.txt"), "-ts2cbfn", ".ptm.",
-              "-mixwfn", str(model / "mixture_weights"), "-meanfn", str(model / "means"),
-              "-varfn", str(model / "variances"), "-tmatfn", str(model / "transition_matrices"),
-              "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none",
-              "-dictfn", str(rec.folder / "words.dict"), "-fdictfn", str(model / "noisedict"),
-              "-ctlfn", str(tmp_path / "ctl"), "-lsnfn", str(tmp_path / "lsn"), "-cepdir", tmp, "-cepext", "mfc",
-              "-accumdir", str(tmp_path / "acc")])
+        dictionary = _dictionary(rec, said, tmp_path / "words.dict")
+        log = _run([_tool("bw"), "-moddeffn", str(model / "mdef.txt"), "-ts2cbfn", ".ptm.",
+                    "-mixwfn", str(model / "mixture_weights"), "-meanfn", str(model / "means"),
+                    "-varfn", str(model / "variances"), "-tmatfn", str(model / "transition_matrices"),
+                    "-feat", "1s_c_d_dd", "-svspec", "0-12/13-25/26-38", "-cmn", "batch", "-agc", "none",
+                    "-dictfn", str(dictionary), "-fdictfn", str(model / "noisedict"),
+                    "-ctlfn", str(tmp_path / "ctl"), "-lsnfn", str(tmp_path / "lsn"), "-cepdir", tmp,
+                    "-cepext", "mfc", "-accumdir", str(tmp_path / "acc")])
+        if missed := unaligned(log):
+            raise InputError(f"{', '.join(f'{n}.wav' for n in missed)}: the recording does not match its prompt",
+                             where=", ".join(f"{n}.wav" for n in missed),
+                             expected="each prompt read aloud as written (skyspec speech prompts), one per file")
         out.parent.mkdir(parents=True, exist_ok=True)
         _run([_tool("mllr_solve"), "-meanfn", str(model / "means"), "-varfn", str(model / "variances"),
               "-outmllrfn", str(out), "-accumdir", str(tmp_path / "acc")])

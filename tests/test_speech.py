@@ -335,3 +335,50 @@ def test_enrollment_writes_a_transform_the_spoken_missions_then_use(capsys, tmp_
         assert code == 0 and heard["canonical"] == expected
     finally:
         speech.enrolled_path().unlink()      # the other tests hear with the shipped model
+
+
+def test_enrollment_prompts_are_never_the_benchmarks_sentences():
+    """An operator (and the benchmark's enrolled row) adapts on sentences the benchmark never says: no prompt is a
+    benchmark mission as said, nor holds one of its clauses of five words or more."""
+    from skyspec.gcs import speech_bench, speech_enroll
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    said = [p.text for p in speech_enroll.prompts(world)]
+    assert len(set(said)) == len(said) == speech_enroll.PROMPTS
+    clauses = set()
+    for m in speech_bench.missions(speech_bench.BENCHMARK_N):
+        text = speech_bench.script(m.sentence, m.world)[0]
+        clauses |= {c.strip() for c in text.split(".") if len(c.split()) >= 5}
+        assert text.replace(".", "") not in said, m.sentence
+    assert not [(c, p) for c in clauses for p in said if f" {c} " in f" {p} "]
+
+
+def test_a_recording_bw_could_not_count_is_found_in_its_log():
+    """bw (SphinxTrain 1.0.8) skips an utterance it cannot transcribe or align and still exits 0: these are its
+    lines for one counted, one with a word it could not look up, one whose recording was another prompt's."""
+    from skyspec.gcs import speech_enroll
+    log = "\n".join([
+        "utt>     1                       p01 1114    0   504 26  10 9 2.796657e-102 -1.706928e+02 -1.901518e+05 "
+        "utt 0.036x 3.157e upd 0.036x 3.160e fwd 0.014x 3.074e bwd 0.022x 3.220e gau 0.093x 3.332e",
+        "utt>     3                       p03  950    0   348 utt 0.000x 0.999e upd 0.000x 0.968e fwd 0.000x 0.000e",
+        'ERROR: "baum_welch.c", line 324: p04 ignored',
+        "utt>     4                       p04  321    0   380 69  utt 0.027x 3.708e upd 0.026x 3.681e fwd 0.026x",
+        "overall> stats 19207 (-0) -1.590451e+02 -3.054779e+06 0.033x 3.516e"])
+    assert speech_enroll.unaligned(log) == ["p03", "p04"]
+
+
+def test_word_errors_are_counted_by_the_kind_of_word_said():
+    from skyspec.gcs import speech_bench
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    sentence = "search R_s1 and then R_s2 within 60 seconds"
+    said = speech_bench.script(sentence, world)[1]
+    kinds = speech_bench.word_kinds(sentence, world)
+    assert list(zip(said, kinds)) == [("search", "other"), ("r", "region"), ("s", "region"), ("one", "region"),
+                                      ("and", "join"), ("then", "join"), ("r", "region"), ("s", "region"),
+                                      ("two", "region"), ("within", "other"), ("sixty", "number"),
+                                      ("seconds", "other")]
+    heard = "search are s one and r s two within sixty six seconds".split()
+    e = speech_bench.word_errors([(said, kinds, heard), (said, kinds, [])])
+    assert e["kinds"]["region"] == {"said": 12, "substituted": 1, "deleted": 6}
+    assert e["kinds"]["join"] == {"said": 4, "deleted": 3}
+    assert e["kinds"]["number"] == {"said": 2, "deleted": 1}
+    assert e["inserted"] == 1 and (("r", "are"), 1) in e["confusions"] and (("", "six"), 1) in e["confusions"]
