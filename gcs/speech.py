@@ -56,8 +56,11 @@ CLASSES: Classes = "region"          # tuning missions: WER 16.9% -> 15.1% (docs
 Numbers = Literal["words", "class"]
 NUMBERS: Numbers = "words"
 # batch: whole recordings; the rest measured on tuning missions (docs/benchmarks.md, Spoken missions):
-# dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words
-DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2}
+# dither (seeded: the same recording reads the same) for synthetic silence, 16 Gaussians a frame, fewer inserted words;
+# the language weight of the passes that make the transcript (pocketsphinx's defaults 8.5 and 9.5) raised: 40 tuning
+# missions, WER 13.6% -> 12.5%, region names 83.5% -> 85.9%, flown as typed 15.0% -> 22.5%, none silently wrong
+DECODER = {"cmn": "batch", "lw": 7.5, "dither": True, "seed": 1, "topn": 16, "wip": 0.2, "fwdflatlw": 10.5,
+           "bestpathlw": 11.5}
 
 _DATA = Path(__file__).resolve().parent.parent / "translator" / "data"
 CORPUS_FILES = ("freeform_dev.jsonl", "freeform_dev2.jsonl")    # training sentences, never the test files

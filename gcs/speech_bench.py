@@ -177,6 +177,7 @@ def _spoken_set(ms: list[Mission], workdir: Path, typed: bool) -> list[dict]:
         wav = workdir / f"m{i:02d}.wav"
         snr = synthesize(text, wav, voice, rate, SNR_DB if noisy else None, seed=i)
         rows.append(dict(i=i, mission=m, voice=voice, rate=rate, noisy=noisy, snr=snr, ref=ref, regions=regions,
+                         kinds=word_kinds(m.sentence, m.world),
                          wav=wav, typed=_canonical(m.sentence, m.world) if typed else None))
     return rows
 
@@ -267,14 +268,17 @@ def enroll_voices(workdir: Path) -> dict[str, Path]:
     return out
 
 
-def run(n: int, workdir: Path, grammar: bool = False, enroll: bool = False) -> dict:
-    """Speak the missions, recognize them with the world LM and the generic one (and the grammar; and the world LM
-    with each voice enrolled): per-mission results."""
+def run(n: int, workdir: Path, grammar: bool = False, enroll: bool = False, baseline: dict | None = None) -> dict:
+    """Speak the missions, recognize them with the world LM and the generic one (and the grammar; the world LM
+    with each voice enrolled; the world LM with ``baseline`` decoder settings, to compare a change in one run):
+    per-mission results."""
     modes = {"world LM": dict(mode="lm"), "generic en-us LM": None} | ({"world grammar": dict(mode="grammar")}
                                                                       if grammar else {})
     transforms = enroll_voices(workdir) if enroll else {}
     if enroll:
         modes[ENROLLED] = dict(mode="lm", enrolled=True)
+    if baseline:
+        modes[f"world LM, before: {json.dumps(baseline)}"] = dict(mode="lm", config=baseline)
     recs: dict[tuple, speech.Recognizer] = {}
     rows = _spoken_set(missions(n), workdir, typed=True)
     load = [os.getloadavg()[0]]
@@ -285,14 +289,15 @@ def run(n: int, workdir: Path, grammar: bool = False, enroll: bool = False) -> d
             per = results[label]
             key = (label, r["mission"].world_name, r["voice"] if cfg and cfg.get("enrolled") else None)
             if cfg is not None and key not in recs:      # never the operator's own enrollment from the cache
-                recs[key] = speech.Recognizer(r["mission"].world, cfg["mode"],
+                recs[key] = speech.Recognizer(r["mission"].world, cfg["mode"], **cfg.get("config", {}),
                                               **({"mllr": str(transforms[r["voice"]])} if key[2] else {}))
             rec = _generic() if cfg is None else recs[key]
             t = rec.transcribe(samples)
             hyp = _said(t) if cfg is not None else t.text.split()
             regions_heard = [w.region for w in t.words if w.region]
             ok = sum(b.size for b in difflib.SequenceMatcher(None, r["regions"], regions_heard).get_matching_blocks())
-            entry = dict(wer_ref=" ".join(r["ref"]), wer_hyp=" ".join(hyp), regions=len(r["regions"]), regions_ok=ok,
+            entry = dict(wer_ref=" ".join(r["ref"]), wer_hyp=" ".join(hyp), kinds=r["kinds"],
+                         regions=len(r["regions"]), regions_ok=ok,
                          audio_s=t.audio_s, decode_s=t.decode_s, cpu_s=t.cpu_s, noisy=r["noisy"], transcript=t.text)
             if cfg is not None and cfg["mode"] == "lm":
                 entry["asked"] = bool(t.questions or t.doubt)
@@ -415,6 +420,20 @@ def report(res: dict, command: str) -> str:
                   f"voice, so the enrolled speaker is the benchmark's: a best case for an operator who enrolled): "
                   f"**{pct(s['same'])}** as typed, {pct(s['asked'])} asked back, {pct(s['refused'])} refused, "
                   f"**{pct(s['different'])} silently wrong**."]
+    lines += ["", "Which words are heard wrong (substituted or deleted, by what the word said was; inserted words "
+              "apart), share of that kind said and of all errors:", "",
+              "| recognizer | " + " | ".join(KINDS) + " | inserted | most frequent (said -> heard) |",
+              "| --- " * (len(KINDS) + 3) + "|"]
+    for label, per in res["results"].items():
+        if label == "generic en-us LM":
+            continue
+        e = word_errors([(p["wer_ref"].split(), p["kinds"], p["wer_hyp"].split()) for p in per])
+        wrong = {k: c.get("substituted", 0) + c.get("deleted", 0) for k, c in e["kinds"].items()}
+        total = sum(wrong.values()) + e["inserted"]
+        cells = [f"{wrong[k]}/{e['kinds'][k]['said']} ({100 * wrong[k] / total:.0f}%)" for k in KINDS]
+        top = ", ".join(f"{a or '-'} -> {b or '-'} ({n})" for (a, b), n in e["confusions"][:6])
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {e['inserted']} ({100 * e['inserted'] / total:.0f}%) "
+                     f"| {top} |")
     misheard = [p for p in res["results"]["world LM"] if p["wer_ref"] != p["wer_hyp"]]
     lines += ["", f"The first {min(12, len(misheard))} of {len(misheard)} missions misheard by the world LM "
               "(said / transcript):", ""]
@@ -432,6 +451,8 @@ def main(argv=None) -> int:
     ap.add_argument("--grammar", action="store_true", help="also the JSGF grammar (slow: minutes a mission)")
     ap.add_argument("--enroll", action="store_true",
                     help="also the world LM with each voice enrolled (gcs/speech_enroll.py; needs sphinxtrain)")
+    ap.add_argument("--baseline", metavar="JSON", help="also the world LM with these decoder settings (a JSON object "
+                    "on top of the shipped ones): a change and what it replaced, side by side in one run")
     ap.add_argument("--tune", type=int, metavar="N", help="only: WER per decoder setting on N tuning missions")
     ap.add_argument("--translate", action="store_true",
                     help="with --tune: also translate each transcript and count what the station does with it")
@@ -450,9 +471,10 @@ def main(argv=None) -> int:
                     print(f"  silently wrong: {said!r} heard {heard!r}")
         return 0
     with tempfile.TemporaryDirectory() as tmp:
-        res = run(args.n, Path(tmp), args.grammar, args.enroll)
+        res = run(args.n, Path(tmp), args.grammar, args.enroll, json.loads(args.baseline) if args.baseline else None)
     command = "python -m skyspec.gcs.speech_bench" + (f" --n {args.n}" if args.n != 64 else "") + \
               (" --grammar" if args.grammar else "") + (" --enroll" if args.enroll else "") + \
+              (f" --baseline '{args.baseline}'" if args.baseline else "") + \
               (f" --out {args.out}" if args.out else "")
     text = report(res, command)
     print(text)
