@@ -66,11 +66,14 @@ def missions(n: int, tuning: bool = False) -> list[Mission]:
         bench = {m.sentence for m in missions(BENCHMARK_N)}
         by_world = {k: [s for s in v[::-1] if s not in bench] for k, v in by_world.items()}
     names = sorted(by_world)
+    worlds: dict[str, World] = {}        # each world read once: its missions share it
     i = 0
     while len(out) < n and any(by_world.values()):
         name = names[i % len(names)]
         if by_world[name]:
-            out.append(Mission(by_world[name].pop(0), load_world(EXAMPLES / name), name))
+            if name not in worlds:
+                worlds[name] = load_world(EXAMPLES / name)
+            out.append(Mission(by_world[name].pop(0), worlds[name], name))
         i += 1
     return out[:n]
 
@@ -248,6 +251,7 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: b
 
 
 ENROLLED = "world LM, enrolled (espeak's voice)"
+ENROLL_MISSES = 2             # prompts per voice bw may fail to align (espeak garbles one now and then)
 
 
 def enroll_voices(workdir: Path) -> dict[str, Path]:
@@ -264,7 +268,7 @@ def enroll_voices(workdir: Path) -> dict[str, Path]:
         wavs = [folder / f"p{i:02d}.wav" for i in range(len(said))]
         for i, (p, wav) in enumerate(zip(said, wavs)):
             synthesize(p.text, wav, voice, RATES[i % 2], SNR_DB if i % 4 >= 2 else None, seed=i)
-        out[voice] = speech_enroll.enroll(wavs, said, world, out=folder / "mllr_matrix")
+        out[voice] = speech_enroll.enroll(wavs, said, world, out=folder / "mllr_matrix", allow_unaligned=ENROLL_MISSES)
     return out
 
 

@@ -153,9 +153,12 @@ def _dictionary(rec: speech.Recognizer, said: list[Prompt], path: Path) -> Path:
     return path
 
 
-def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path | None = None) -> Path:
+def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path | None = None,
+           allow_unaligned: int = 0) -> Path:
     """Estimate the MLLR transform from the recordings of ``said`` (one each, in order) and write it to ``out``
-    (the user's cache by default). A recording that is no audio or silent is refused, as everywhere."""
+    (the user's cache by default). A recording that is no audio or silent is refused, as everywhere; so are more
+    than ``allow_unaligned`` recordings that bw cannot align with their prompts (the transform is estimated from
+    the others: the benchmark, whose synthetic voice may garble a prompt, says how many it used)."""
     if len(recordings) != len(said):
         raise InputError(f"{len(recordings)} recordings for {len(said)} prompts", where="recordings",
                          expected="one recording per prompt")
@@ -181,8 +184,9 @@ def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path |
                     "-dictfn", str(dictionary), "-fdictfn", str(model / "noisedict"),
                     "-ctlfn", str(tmp_path / "ctl"), "-lsnfn", str(tmp_path / "lsn"), "-cepdir", tmp,
                     "-cepext", "mfc", "-accumdir", str(tmp_path / "acc")])
-        if missed := unaligned(log):
-            raise InputError(f"{', '.join(f'{n}.wav' for n in missed)}: the recording does not match its prompt",
+        missed = unaligned(log)
+        if len(missed) > allow_unaligned:
+            raise InputError(f"bw could not align {len(missed)} recording(s) with their prompts",
                              where=", ".join(f"{n}.wav" for n in missed),
                              expected="each prompt read aloud as written (skyspec speech prompts), one per file")
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -320,9 +320,9 @@ def test_enrollment_writes_a_transform_the_spoken_missions_then_use(capsys, tmp_
     assert code == 0 and len(out["prompts"]) == 20
     code, refused = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--json")
     assert code == 2 and "p00.wav" in refused["error"]
-    for p in out["prompts"]:
-        subprocess.run(["espeak-ng", "-v", "en-us+klatt4", "-s", "175", "-g", "3", "-w", str(tmp_path / p["file"]),
-                        p["text"]], check=True)
+    from skyspec.gcs.speech_bench import synthesize
+    for p in out["prompts"]:      # as the benchmark speaks (16 kHz by sox): bw aligns each of them
+        synthesize(p["text"], tmp_path / p["file"], "en-us+klatt4", 175)
     code, enrolled = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--world", world, "--json")
     assert code == 0, enrolled
     assert Path(enrolled["transform"]) == speech.enrolled_path()
