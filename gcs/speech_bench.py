@@ -251,7 +251,6 @@ def tune(n: int, workdir: Path, settings: list[dict] | None = None, translate: b
 
 
 ENROLLED = "world LM, enrolled (espeak's voice)"
-ENROLL_MISSES = 2             # prompts per voice bw may fail to align (espeak garbles one now and then)
 
 
 def enroll_voices(workdir: Path) -> dict[str, Path]:
@@ -268,7 +267,7 @@ def enroll_voices(workdir: Path) -> dict[str, Path]:
         wavs = [folder / f"p{i:02d}.wav" for i in range(len(said))]
         for i, (p, wav) in enumerate(zip(said, wavs)):
             synthesize(p.text, wav, voice, RATES[i % 2], SNR_DB if i % 4 >= 2 else None, seed=i)
-        out[voice] = speech_enroll.enroll(wavs, said, world, out=folder / "mllr_matrix", allow_unaligned=ENROLL_MISSES)
+        out[voice] = speech_enroll.enroll(wavs, said, world, out=folder / "mllr_matrix")
     return out
 
 

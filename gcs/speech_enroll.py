@@ -153,12 +153,10 @@ def _dictionary(rec: speech.Recognizer, said: list[Prompt], path: Path) -> Path:
     return path
 
 
-def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path | None = None,
-           allow_unaligned: int = 0) -> Path:
+def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path | None = None) -> Path:
     """Estimate the MLLR transform from the recordings of ``said`` (one each, in order) and write it to ``out``
-    (the user's cache by default). A recording that is no audio or silent is refused, as everywhere; so are more
-    than ``allow_unaligned`` recordings that bw cannot align with their prompts (the transform is estimated from
-    the others: the benchmark, whose synthetic voice may garble a prompt, says how many it used)."""
+    (the user's cache by default). A recording that is no audio or silent is refused, as everywhere; so is one
+    that bw cannot align with its prompt."""
     if len(recordings) != len(said):
         raise InputError(f"{len(recordings)} recordings for {len(said)} prompts", where="recordings",
                          expected="one recording per prompt")
@@ -174,7 +172,8 @@ def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path |
         (tmp_path / "ctl").write_text("\n".join(names) + "\n")
         (tmp_path / "lsn").write_text("".join(f"<s> {' '.join(p.words)} </s> ({n})\n" for n, p in zip(names, said)))
         _run([_tool("sphinx_fe"), "-argfile", str(model / "feat.params"), "-samprate", str(speech.SAMPLE_RATE),
-              "-c", str(tmp_path / "ctl"), "-di", tmp, "-do", tmp, "-ei", "wav", "-eo", "mfc", "-mswav", "yes"])
+              "-c", str(tmp_path / "ctl"), "-di", tmp, "-do", tmp, "-ei", "wav", "-eo", "mfc", "-mswav", "yes",
+              "-dither", "yes", "-seed", "1"])      # espeak's digital silence: without dither bw aligned 10 of 20
         (tmp_path / "acc").mkdir()
         dictionary = _dictionary(rec, said, tmp_path / "words.dict")
         log = _run([_tool("bw"), "-moddeffn", str(model / "mdef.txt"), "-ts2cbfn", ".ptm.",
@@ -184,8 +183,7 @@ def enroll(recordings: list[Path], said: list[Prompt], world: World, out: Path |
                     "-dictfn", str(dictionary), "-fdictfn", str(model / "noisedict"),
                     "-ctlfn", str(tmp_path / "ctl"), "-lsnfn", str(tmp_path / "lsn"), "-cepdir", tmp,
                     "-cepext", "mfc", "-accumdir", str(tmp_path / "acc")])
-        missed = unaligned(log)
-        if len(missed) > allow_unaligned:
+        if missed := unaligned(log):
             raise InputError(f"bw could not align {len(missed)} recording(s) with their prompts",
                              where=", ".join(f"{n}.wav" for n in missed),
                              expected="each prompt read aloud as written (skyspec speech prompts), one per file")
