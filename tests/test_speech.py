@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -292,3 +293,92 @@ def test_a_list_heard_as_a_sequence_in_another_reading_is_asked_back():
     assert [w.text for w in speech.Transcript("", tuple(unsure), 3.0, 0.1, "lm").questions] == \
         ["area 2", "then", "area 3"]
     assert not [w for w in heard("then search area_three", confidence=0.4) if w.joins]   # joins no two visits
+
+
+ENROLL_TOOLS = all(shutil.which(t) for t in ("sphinx_fe", "pocketsphinx_mdef_convert")) \
+    and os.path.exists("/usr/lib/sphinxtrain/bw")
+
+
+def test_the_shipped_mixture_weights_read_back_are_distributions():
+    """The wheel's quantized weights (sendump) read back: per senone and stream, weights that sum to one
+    (less what 8-bit quantization drops), for every senone of the model definition."""
+    from pocketsphinx import get_model_path
+
+    from skyspec.gcs import speech_enroll
+    w = speech_enroll.read_sendump(Path(get_model_path("en-us/en-us")) / "sendump")
+    assert w.shape == (5126, 3, 128)
+    sums = w.sum(axis=2)
+    assert 0.85 < sums.min() and sums.max() < 1.01
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not ENROLL_TOOLS, reason="enrollment needs sphinxtrain, sphinxbase-utils, pocketsphinx "
+                                             "(make test installs them)")
+def test_enrollment_writes_a_transform_the_spoken_missions_then_use(capsys, tmp_path, sar_wav):
+    world = str(EXAMPLES / "sar.world.yaml")
+    code, out = run_cli(capsys, "speech", "prompts", "--world", world, "--json")
+    assert code == 0 and len(out["prompts"]) == 20
+    code, refused = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--json")
+    assert code == 2 and "p00.wav" in refused["error"]
+    from skyspec.gcs.speech_bench import synthesize
+    for p in out["prompts"]:      # as the benchmark speaks (16 kHz by sox): bw aligns each of them
+        synthesize(p["text"], tmp_path / p["file"], "en-us+klatt4", 175)
+    code, enrolled = run_cli(capsys, "speech", "enroll", "--recordings", str(tmp_path), "--world", world, "--json")
+    assert code == 0, enrolled
+    assert Path(enrolled["transform"]) == speech.enrolled_path()
+    lines = speech.enrolled_path().read_text().split("\n")
+    assert lines[:3] == ["1", "3", "13"]         # one class, three streams of 13: MLLR's A and b per stream
+    try:
+        assert speech.recognizer(load_world(world))._decoder.config["mllr"] == enrolled["transform"]
+        code, heard = run_cli(capsys, "translate", "--audio", str(sar_wav), "--world", world, "--json")
+        expected = stl.to_dataset(stl.canonical(stl.parse(load_mission(EXAMPLES / "sar.mission.yaml").stl)))
+        assert code == 0 and heard["canonical"] == expected
+    finally:
+        speech.enrolled_path().unlink()      # the other tests hear with the shipped model
+
+
+def test_enrollment_prompts_are_never_the_benchmarks_sentences():
+    """An operator (and the benchmark's enrolled row) adapts on sentences the benchmark never says: no prompt is a
+    benchmark mission as said, nor holds one of its clauses of five words or more."""
+    from skyspec.gcs import speech_bench, speech_enroll
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    said = [p.text for p in speech_enroll.prompts(world)]
+    assert len(set(said)) == len(said) == speech_enroll.PROMPTS
+    clauses = set()
+    for m in speech_bench.missions(speech_bench.BENCHMARK_N):
+        text = speech_bench.script(m.sentence, m.world)[0]
+        clauses |= {c.strip() for c in text.split(".") if len(c.split()) >= 5}
+        assert text.replace(".", "") not in said, m.sentence
+    assert not [(c, p) for c in clauses for p in said if f" {c} " in f" {p} "]
+
+
+def test_a_recording_bw_could_not_count_is_found_in_its_log():
+    """bw (SphinxTrain 1.0.8) skips an utterance it cannot transcribe or align and still exits 0: these are its
+    lines for one counted, one with a word it could not look up, one whose recording was another prompt's."""
+    from skyspec.gcs import speech_enroll
+    log = "\n".join([
+        "utt>     1                       p01 1114    0   504 26  10 9 2.796657e-102 -1.706928e+02 -1.901518e+05 "
+        "utt 0.036x 3.157e upd 0.036x 3.160e fwd 0.014x 3.074e bwd 0.022x 3.220e gau 0.093x 3.332e",
+        "utt>     3                       p03  950    0   348 utt 0.000x 0.999e upd 0.000x 0.968e fwd 0.000x 0.000e",
+        'ERROR: "baum_welch.c", line 324: p04 ignored',
+        "utt>     4                       p04  321    0   380 69  utt 0.027x 3.708e upd 0.026x 3.681e fwd 0.026x",
+        "overall> stats 19207 (-0) -1.590451e+02 -3.054779e+06 0.033x 3.516e"])
+    assert speech_enroll.unaligned(log) == ["p03", "p04"]
+
+
+def test_word_errors_are_counted_by_the_kind_of_word_said():
+    from skyspec.gcs import speech_bench
+    world = load_world(EXAMPLES / "sar.world.yaml")
+    sentence = "search R_s1 and then R_s2 within 60 seconds"
+    said = speech_bench.script(sentence, world)[1]
+    kinds = speech_bench.word_kinds(sentence, world)
+    assert list(zip(said, kinds)) == [("search", "other"), ("r", "region"), ("s", "region"), ("one", "region"),
+                                      ("and", "join"), ("then", "join"), ("r", "region"), ("s", "region"),
+                                      ("two", "region"), ("within", "other"), ("sixty", "number"),
+                                      ("seconds", "other")]
+    heard = "search are s one and r s two within sixty six seconds".split()
+    e = speech_bench.word_errors([(said, kinds, heard), (said, kinds, [])])
+    assert e["kinds"]["region"] == {"said": 12, "substituted": 1, "deleted": 6}
+    assert e["kinds"]["join"] == {"said": 4, "deleted": 3}
+    assert e["kinds"]["number"] == {"said": 2, "deleted": 1}
+    assert e["inserted"] == 1 and (("r", "are"), 1) in e["confusions"] and (("", "six"), 1) in e["confusions"]
