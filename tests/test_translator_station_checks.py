@@ -610,3 +610,11 @@ def test_within_the_hour_is_a_time_to_the_guard():
                                          ("Hold altitude between 25 and 50 m.", "Hold altitude between 25 and 50 m.")])
 def test_hold_said_of_a_height_is_stay(said, plain):
     assert lexicon.hold_as_stay(said)[0] == plain
+
+
+@pytest.mark.parametrize("text", ["Orbit over the target_1 for 20 steps, wrapping up by 100 steps, and have the drone "
+                                  "home_2 by 160 steps.",
+                                  "search_1, search_2 and search_3, deadline 150 steps. Recovery at the home_4 by 210 "
+                                  "steps."])
+def test_a_part_that_names_only_home_after_others_is_the_return(text):
+    assert _phases(text)[-1][1] is True

@@ -713,7 +713,10 @@ def _phases(text: str) -> list[tuple[str, bool]]:
     for m in [*sorted(cuts, key=lambda c: c.start()), None]:
         piece = text[last:m.start() if m else len(text)].strip(" ,;:.!?-")
         if piece:
-            pieces.append((piece, after or bool(lexicon.RETURN.match(piece)), joint))
+            # "..., and have the drone home by 80 s", "Recovery at the launch point by 210 s": a part that names
+            # only home, after others, is the return (a return home comes after the tasks before it)
+            home_only = bool(pieces) and {n.split("_")[0] for n in re.findall(r"\b[a-z]+_\d+\b", piece)} == {"home"}
+            pieces.append((piece, after or bool(lexicon.RETURN.match(piece)) or home_only, joint))
         if m:
             last, after = m.end(), bool(re.search(r"then|after", m.group(), re.IGNORECASE))
             joint = " and " if m.re is _AND_CUT else ", "
