@@ -209,17 +209,18 @@ def test_regions_joined_with_and_are_never_read_as_a_choice(sar):
 
 def test_a_corridor_read_as_a_visit_is_read_apart_and_kept_for_the_whole_reading():
     # "keep inside C, drop by G": the model's sequence C-before-G is refused; the rest is read
-    # without the words that keep the vehicle in C, and C is kept for all of that reading's time
+    # without the words that keep the vehicle in C, and C is kept for all of that reading's time (parking lot B
+    # meets the corridor: a place wholly outside it would be refused as a contradiction)
     world = load_world(Path(__file__).resolve().parents[1] / "translator/data/worlds/campus.world.yaml")
-    text = lift("keep inside the east corridor, drop by the water tank within 90 steps", world)
-    assert text.text == "keep inside the corridor_1, drop by the target_2 within 90 steps"
+    text = lift("keep inside the east corridor, drop by parking lot B within 90 steps", world)
+    assert text.text == "keep inside the corridor_1, drop by search_2 within 90 steps"
     heard = []
 
     def reader(rest):
         heard.append(rest)
-        return _scripted("F[0:90](target_2)")
+        return _scripted("F[0:90](search_2)")
     with pytest.raises(station.NotKeptIn) as e:
-        station._read(_scripted("(~target_2)U[0:90](corridor_1)&F[0:90](target_2)"), text.text, text, world)
+        station._read(_scripted("(~search_2)U[0:90](corridor_1)&F[0:90](search_2)"), text.text, text, world)
     r = station._read_kept_in(reader, text.text, text, world, {}, e.value.placeholder)
-    assert heard == ["drop by the target_2 within 90 steps"]
-    assert stl.canonical(r.raw) == stl.canonical(stl.parse("F[0:90](target_2)&G[0:90](corridor_1)"))
+    assert heard == ["drop by search_2 within 90 steps"]
+    assert stl.canonical(r.raw) == stl.canonical(stl.parse("F[0:90](search_2)&G[0:90](corridor_1)"))
