@@ -85,9 +85,10 @@ class Timeouts:
     retries: int = 2            # extra attempts for a step that failed or timed out
 
 
-def _in_thread(fn: Callable, timeout: float):
+def _in_thread(fn: Callable, timeout: float, running: set | None = None):
     """Run a blocking MAVSDK call with a deadline. A daemon thread: a call the vehicle never
-    answers cannot keep the station from exiting."""
+    answers cannot keep the station from exiting. A call still running at its deadline stays in
+    ``running`` until it returns (it holds its plugin, which must not outlive Mavsdk)."""
     box: dict = {}
 
     def run():
@@ -95,8 +96,13 @@ def _in_thread(fn: Callable, timeout: float):
             box["value"] = fn()
         except BaseException as e:  # noqa: BLE001 - handed back to the caller's thread
             box["error"] = e
+        finally:
+            if running is not None:
+                running.discard(threading.current_thread())
 
     th = threading.Thread(target=run, daemon=True)
+    if running is not None:
+        running.add(th)
     th.start()
     th.join(timeout)
     if th.is_alive():
@@ -116,6 +122,7 @@ class VehicleLink:
         self._on_event = on_event or (lambda text: None)
         self._mavsdk = None
         self._system = None
+        self._running: set = set()     # step threads past their deadline, still inside MAVSDK
         self._last_rx = 0.0          # wall time of the last position message
         self._progress = (0, 0)
         self._mission_total: int | None = None   # items of the mission this link uploaded
@@ -133,7 +140,7 @@ class VehicleLink:
         for attempt in range(retries + 1):
             self._check_alive(name)
             try:
-                return _in_thread(fn, timeout or self.t.step)
+                return _in_thread(fn, timeout or self.t.step, self._running)
             except TimeoutError:
                 last = f"no answer within {timeout or self.t.step:.0f} s"
             except MavsdkError as e:
@@ -416,9 +423,13 @@ class VehicleLink:
         self._closed = True
         # the plugins hold the System, and MAVSDK aborts the process if one outlives its Mavsdk
         self._system = self.telemetry = self.action = self.mission_raw = self.offboard = self.direct = None
-        if self._mavsdk is not None:
+        for th in list(self._running):      # a timed-out call still holds its plugin: let it return first
+            th.join(self.t.step)
+        if self._mavsdk is not None and not self._running:
             self._mavsdk.destroy()           # releases the system and its plugins first
-            self._mavsdk = None
+        elif self._mavsdk is not None:       # destroying it under a call that never returns aborts the process
+            self._on_event("a MAVSDK call did not return: its instance is left to the station's exit")
+        self._mavsdk = None
 
     def __enter__(self):
         return self.connect()
