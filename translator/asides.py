@@ -61,7 +61,8 @@ _MORE_THAN_A_SKIP = re.compile(r"\d|\b(?:until|till|after|before|then|first|last
 _CLAUSE_END = re.compile(r"[,.;:!?]|\s(?:and|but)\s|$")
 _CLAUSE_START = re.compile(r".*(?:[,.;:!?]|\s(?:and|but)\s|^)\s*", re.DOTALL)
 _DANGLING = re.compile(r"[\s,;:]*(?:\b(?:and|but)\b)?[\s,;:]*$", re.IGNORECASE)
-# A condition that names a place of the world ("unless you have checked in at gate_1") is an order, read as one.
+# A condition that names a place of the world ("unless you have checked in at gate_1") is an order, read as one;
+# without a world no place is lifted, and only a condition on one of these is refused.
 _NO_WORLD_CONDITION = re.compile(r"\s*(?:it|it's|there|the\s+weather|weather|visibility|the\s+wind|wind|battery|"
                                  r"the\s+battery|time|possible|needed|necessary|required|safe|you\s+can)\b", re.IGNORECASE)
 
@@ -74,7 +75,8 @@ def _said(text: str, lifted: Lifted) -> str:
 
 def set_aside(text: str, lifted: Lifted, with_world: bool) -> tuple[str, Lifted, list[str]]:
     """The lifted instruction without its skipped regions' clauses, the lifting without those regions, and
-    a note for each; raises InputError for leave to enter a safety zone or an uncheckable condition."""
+    a note for each; raises InputError for an uncheckable condition, a count of visits, a visit with no time,
+    a check-in at no region, two orders of the same visits, or leave to enter a safety zone."""
     for m in CONDITION.finditer(text):
         rest = m.group("rest")
         if _PLACEHOLDER.search(rest) or not with_world and not _NO_WORLD_CONDITION.match(rest):
