@@ -90,6 +90,13 @@ seed: 1
 """
 
 
+def _as_foreground_job():
+    """In the child: Ctrl-C delivered as to a terminal's foreground job. A test run started in the background
+    (`pytest &`, nohup) hands its children SIGINT ignored, which a station would then rightly keep ignoring."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _station_flying_on_ray(tmp_path):
     """`skyspec regress --ray local` in a process group of its own (as a terminal's foreground job), once its
     Ray workers fly; with every descendant seen by then."""
@@ -98,6 +105,7 @@ def _station_flying_on_ray(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen([sys.executable, "-m", "skyspec.gcs", "regress", str(suite), "--ray", "local", "--ray-cpus",
                              "2", "--no-progress", "--time-limit", "600"], env=env, start_new_session=True,
+                            preexec_fn=_as_foreground_job,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     seen: dict[int, str] = {}
     deadline = time.monotonic() + 300
