@@ -27,8 +27,6 @@ from .prepare import Prepared
 from .ray_head import AUTH_ENV, RayHead
 from .suite import Cell
 
-WAIT_S = 0.5       # the longest a Ray wait holds the main thread before it looks at signals again
-
 RETRIES = 2          # flights flown again after their worker died
 
 
@@ -216,8 +214,7 @@ class RayEngine:
             p_ref, c_ref = ray.put(prepared), ray.put(cells)      # once to the object store, not per task
             pending = {remote.remote(p_ref, c_ref, t, keep_flights): t for t in tasks}
             while pending:
-                # a bounded wait: Python's Ctrl-C handler runs in this loop, not inside Ray's C++ wait or shutdown
-                done, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
+                done, _ = ray.wait(list(pending), num_returns=1)
                 for ref in done:
                     t = pending.pop(ref)
                     try:
