@@ -403,14 +403,15 @@ def _then_said_between(kids: list[stl.Formula], text: str) -> list[stl.Formula]:
     """"Stop at A to check in, then into B by 110 s": two visits from the start, A's due no later than B's,
     where the words name A, then B, with 'then' between them and no other place: B waits for A
     ((~B) U[0:ta] (A)), as the ordered missions are labelled. A return home keeps its window."""
-    said = {m.group(): m for m in re.finditer(r"\b[a-z]+_\d+\b", text)}
-    first = lambda ph: re.search(rf"\b{ph}\b", text)
+    first: dict[str, re.Match] = {}      # each place's first mention
+    for m in re.finditer(r"\b[a-z]+_\d+\b", text):
+        first.setdefault(m.group(), m)
     for i, x in enumerate(kids):
         for j, y in enumerate(kids):
             if i == j or not all(isinstance(k, stl.Eventually) and k.a == 0 and isinstance(k.child, stl.Atom)
-                                 and k.child.name in said and not k.child.name.startswith("home_") for k in (x, y)):
+                                 and k.child.name in first and not k.child.name.startswith("home_") for k in (x, y)):
                 continue
-            a, b = first(x.child.name), first(y.child.name)
+            a, b = first[x.child.name], first[y.child.name]
             if a.end() <= b.start() and x.b <= y.b and _THEN_BETWEEN.match(text[a.end():b.start()]) and \
                     len(re.findall(rf"\b{y.child.name}\b", text)) == 1:
                 kids[i] = stl.Until(0, x.b, stl.Not(y.child), x.child)
@@ -440,7 +441,7 @@ def _arrive_then_hold(f: stl.Formula, text: str) -> stl.Formula:
     """"Be at A within T and loiter there for h": arrive by T, then hold (F[0:T](G[0:h](A)), the mission
     lasting to T + h), where the model read the hold as over by T. A hold said with its own deadline
     ("hover over A for h, done by T") is not this and stays as read."""
-    kids = list(f.children if isinstance(f, stl.And) else (f,))
+    kids = _tasks(f)
     end = stl.horizon(f)
     changed = False
     for m in lexicon.ARRIVE_THEN_HOLD.finditer(text):
@@ -464,7 +465,7 @@ def _until_restated(f: stl.Formula, text: str) -> stl.Formula:
     then: B is waited for in an Until and reached, and the operator's words keep B out (and not the
     region waited for): a model that swapped the two regions keeps its contradiction, and is refused.
     A region avoided and never reached stays avoided."""
-    kids = f.children if isinstance(f, stl.And) else (f,)
+    kids = _tasks(f)
     waited = {k.left.child.name for k in kids if isinstance(k, stl.Until) and isinstance(k.left, stl.Not)
               and isinstance(k.left.child, stl.Atom)}
     reached = {k.child.name for k in kids if isinstance(k, stl.Eventually) and isinstance(k.child, stl.Atom)}
@@ -485,7 +486,7 @@ def _stay_inside(f: stl.Formula, corridor: str | None, limits: tuple[stl.Linear,
     if not kept:
         return f
     end = stl.horizon(f)
-    return stl.And((*(f.children if isinstance(f, stl.And) else (f,)), *(stl.Always(0, end, k) for k in kept)))
+    return stl.And((*_tasks(f), *(stl.Always(0, end, k) for k in kept)))
 
 
 def _without(f: stl.Formula, limits: tuple[stl.Linear, ...]) -> stl.Formula:
@@ -573,7 +574,7 @@ def _check_deadlines_kept(raw: stl.Formula, text: str, lifted: Lifted) -> None:
 def _check_not_both_ways(raw: stl.Formula, lifted: Lifted) -> None:
     """No region is both visited and kept out of for the whole mission: the reading contradicts itself
     there, and the operator asked for one of the two."""
-    tops = raw.children if isinstance(raw, stl.And) else (raw,)
+    tops = _tasks(raw)
     end = stl.horizon(raw)
     shut = {k.child.child.name for k in tops if isinstance(k, stl.Always) and k.a == 0 and k.b >= end
             and isinstance(k.child, stl.Not) and isinstance(k.child.child, stl.Atom)}
@@ -774,7 +775,7 @@ def _read_by_phases(reader, text: str, lifted: Lifted, world: World | None, floo
         f = _as_said(d.formula, piece)
         start = end
         # "home to the compound" names home twice ('home_3 to the home_3'): one visit, however often read
-        for k in dict.fromkeys(f.children if isinstance(f, stl.And) else (f,)):
+        for k in dict.fromkeys(_tasks(f)):
             if isinstance(k, stl.Always) and k.a == 0 and isinstance(k.child, (stl.Atom, stl.Not, stl.Linear)):
                 kept.append(k.child)
                 continue
@@ -1126,7 +1127,7 @@ _KEEP_IN_KINDS = ("corridor", "geofence")
 def _check_kinds(formula: stl.Formula, raw: stl.Formula, world: World) -> None:
     """What a region is for, by its kind: a corridor or geofence is stayed in, not visited, and
     nothing else is stayed in from the start ('land at the helipad' read as always at the helipad)."""
-    kids = formula.children if isinstance(formula, stl.And) else (formula,)
+    kids = _tasks(formula)
     for k in kids:
         if isinstance(k, stl.Always) and isinstance(k.child, stl.Atom):
             r = world.find(k.child.name)
